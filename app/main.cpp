@@ -1,0 +1,136 @@
+// pdwcam command line: parses arguments, calls the libraries, prints, maps errors to exit codes.
+// Exit codes: 0 success, 1 a failed check, 2 bad input or unreadable/unwritable files, 3 internal.
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/text.hpp"
+#include "design/design.hpp"
+#include "design/strand_graph.hpp"
+#include "gcode/compile.hpp"
+#include "gcode/estimate.hpp"
+#include "gcode/toolpath_svg.hpp"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+namespace {
+
+using namespace pdw;
+
+std::string default_output(const std::string& design_path, const std::string& ext) {
+    return std::filesystem::path(design_path).stem().string() + ext;
+}
+
+int run_compile(const std::string& design_path, std::string out, bool quiet) {
+    if (out.empty())
+        out = default_output(design_path, ".gcode");
+    design::Design d = design::load_design(design_path);
+    gcode::CompileResult r = gcode::compile_design(d);
+    write_file_atomically(out, r.gcode.text);
+    if (!quiet) {
+        std::printf("%s: %zu strands, %zu crossings (%d fused, %d sliding), %zu channels\n",
+                    out.c_str(), r.graph.strands.size(), r.graph.crossings.size(),
+                    static_cast<int>(r.graph.crossings.size() - r.toolpath.channels.size()),
+                    static_cast<int>(r.toolpath.channels.size()), r.toolpath.channels.size());
+        std::printf("  estimated motion time %s, filament %s mm (%s g), printer %s, %s\n",
+                    gcode::format_duration(r.gcode.motion_time_s).c_str(),
+                    format_fixed(r.gcode.filament_mm, 1).c_str(),
+                    format_fixed(r.gcode.filament_g, 2).c_str(), r.presets.printer.name.c_str(),
+                    r.presets.material.name.c_str());
+    }
+    return 0;
+}
+
+int run_show(const std::string& design_path, std::string out, bool toolpath) {
+    if (out.empty())
+        out = default_output(design_path, toolpath ? ".toolpath.svg" : ".svg");
+    design::Design d = design::load_design(design_path);
+    std::string svg;
+    if (toolpath) {
+        gcode::CompileResult r = gcode::compile_design(d);
+        svg = gcode::render_toolpath_svg(r.toolpath, r.presets.printer, d.name);
+    } else {
+        gcode::PresetSet ps = gcode::resolve_presets(d);
+        design::StrandGraph g = design::build_strand_graph(d, gcode::graph_options(ps.process));
+        svg = design::render_graph_svg(g, d.name);
+        std::printf("%s: %zu strands, %zu crossings\n", out.c_str(), g.strands.size(),
+                    g.crossings.size());
+    }
+    write_file_atomically(out, svg);
+    return 0;
+}
+
+int run_presets() {
+    std::printf("%-10s %-14s %s\n", "KIND", "NAME", "DESCRIPTION");
+    for (const auto& p : gcode::PresetLibrary::list())
+        std::printf("%-10s %-14s %s\n", p.kind.c_str(), p.name.c_str(), p.description.c_str());
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"pdwcam " PDWCAM_VERSION
+                 " - compile Programmable Digital Weave designs into G-code.\n\n"
+                 "  pdwcam design.json -o part.gcode      compile a design (the main job)\n"
+                 "  pdwcam show design.json -o d.svg      draw strands and numbered crossings\n"
+                 "  pdwcam presets                        list the embedded presets\n\n"
+                 "Exit codes: 0 ok, 1 failed check, 2 bad input, 3 internal error.",
+                 "pdwcam"};
+    app.set_version_flag("--version", std::string("pdwcam ") + PDWCAM_VERSION);
+    app.require_subcommand(0, 1);
+
+    std::string design_path, out;
+    bool quiet = false;
+    app.add_option("design", design_path, "Design file (JSON) to compile")->type_name("DESIGN");
+    app.add_option("-o,--output", out, "Output G-code file (default: <design>.gcode)")
+        ->type_name("FILE");
+    app.add_flag("-q,--quiet", quiet, "Print nothing on success");
+
+    auto* compile = app.add_subcommand("compile", "Compile a design into G-code (the default)");
+    std::string c_design, c_out;
+    compile->add_option("design", c_design, "Design file (JSON)")->required();
+    compile->add_option("-o,--output", c_out, "Output G-code file (default: <design>.gcode)");
+    compile->add_flag("-q,--quiet", quiet, "Print nothing on success");
+
+    auto* show = app.add_subcommand("show", "Draw the strands and numbered crossings as SVG");
+    std::string s_design, s_out;
+    bool s_toolpath = false;
+    show->add_option("design", s_design, "Design file (JSON)")->required();
+    show->add_option("-o,--output", s_out, "Output SVG file (default: <design>.svg)");
+    show->add_flag("--toolpath", s_toolpath,
+                   "Draw the planned toolpath instead (bottom strands, lifted strands, channels, "
+                   "travel)");
+
+    auto* presets = app.add_subcommand("presets", "List the embedded printer, material and "
+                                                  "process presets");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        int rc = app.exit(e);
+        return rc == 0 ? 0 : 2;
+    }
+
+    try {
+        if (*compile)
+            return run_compile(c_design, c_out, quiet);
+        if (*show)
+            return run_show(s_design, s_out, s_toolpath);
+        if (*presets)
+            return run_presets();
+        if (design_path.empty()) {
+            std::cerr << app.help() << "\nerror: no design file given\n";
+            return 2;
+        }
+        return run_compile(design_path, out, quiet);
+    } catch (const pdw::Error& e) {
+        std::cerr << "pdwcam: error: " << e.what() << "\n";
+        return 2;
+    } catch (const std::exception& e) {
+        std::cerr << "pdwcam: internal error: " << e.what()
+                  << "\n(please report this with the input that caused it)\n";
+        return 3;
+    }
+}

@@ -1,0 +1,5 @@
+add_library(pdw_core STATIC error.cpp atomic_file.cpp svg.cpp text.cpp json_reader.cpp)
+target_link_libraries(pdw_core PUBLIC nlohmann_json::nlohmann_json)
+target_include_directories(pdw_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(pdw_core PUBLIC PDWCAM_VERSION="${PROJECT_VERSION}")
+pdwcam_target_warnings(pdw_core)

@@ -1,0 +1,19 @@
+#pragma once
+// Small text helpers shared by the modules: number formatting and "did you mean" suggestions.
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace pdw {
+
+/// Fixed-point formatting with trailing zeros removed ("1.500" -> "1.5", "-0.000" -> "0").
+std::string format_fixed(double value, int decimals);
+
+/// Levenshtein distance between two strings.
+std::size_t edit_distance(std::string_view a, std::string_view b);
+
+/// The candidate nearest to `word`, or "" when nothing is reasonably close.
+std::string nearest_word(std::string_view word, const std::vector<std::string>& candidates);
+
+} // namespace pdw

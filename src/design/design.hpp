@@ -1,0 +1,127 @@
+#pragma once
+// The weave design as plain structs: what a design file says, after parsing and validation.
+// Coordinates are design coordinates in mm (placement on the bed happens when compiling).
+
+#include "core/geometry.hpp"
+
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace pdw::design {
+
+constexpr int DESIGN_FORMAT_VERSION = 1;
+
+enum class ConnectionType { Fused, Sliding };
+enum class StrandRole { Structural, Actuation };
+
+/// Which of the two strands at a sliding crossing slides (goes on top, through the channel).
+struct SliderRule {
+    enum class Kind {
+        Horizontal, ///< the strand whose tangent is nearer the pattern's x axis
+        Vertical,   ///< the strand whose tangent is nearer the pattern's y axis
+        First,      ///< the strand generated first (lower strand index)
+        Second,     ///< the strand generated second
+        Self,       ///< the strand of the pattern that owns the rule (curves)
+        Named       ///< a strand id or a pattern id
+    };
+    Kind kind = Kind::Vertical;
+    std::string name; ///< for Named
+};
+
+/// One connection choice: fused, or sliding with an optional slider (else the block's slider).
+struct ConnectionSpec {
+    ConnectionType type = ConnectionType::Fused;
+    std::optional<SliderRule> slider;
+};
+
+/// A periodic assignment over the pattern's lattice: `types[j][i]` for lattice cell (i, j)
+/// modulo the size; each entry lists one spec (all crossings of the cell) or one per local
+/// crossing index.
+struct CellAssignment {
+    int columns = 1, rows = 1;
+    std::vector<std::vector<std::vector<ConnectionSpec>>> types; ///< [row][column][local]
+    std::string json_path;
+};
+
+struct ConnectionRules {
+    std::optional<ConnectionType> default_type;
+    std::optional<SliderRule> slider;
+    std::optional<CellAssignment> cell;
+    std::optional<ConnectionType> tip; ///< curves: the crossing nearest the curve's end
+    std::string json_path;
+};
+
+/// An override for one crossing, chosen by id or by position (nearest within tolerance).
+struct CrossingOverride {
+    std::optional<int> crossing_id;
+    std::optional<Vec2> at_mm;
+    double tolerance_mm = 1.0;
+    ConnectionSpec spec;
+    std::string json_path;
+};
+
+struct GridPattern {
+    int columns = 0; ///< number of vertical strands (along y)
+    int rows = 0;    ///< number of horizontal strands (along x)
+    double pitch_x_mm = 0, pitch_y_mm = 0;
+    double overhang_mm = 0; ///< how far strands run past the outermost crossings
+};
+
+struct SquaresPattern {
+    int rows = 0, columns = 0; ///< of the primary lattice
+    double side_mm = 0;
+    double overlap = 0; ///< fraction of the side by which interleaved squares overlap corners
+    bool interleaved = true;
+};
+
+struct CirclesPattern {
+    int rows = 0, columns = 0;
+    double radius_mm = 0;
+    double overlap = 0; ///< fraction of the radius by which neighbouring circles overlap
+};
+
+struct CurvePattern {
+    std::vector<Vec2> points;
+    bool spline = true; ///< C² interpolating spline through the points, else a polyline
+    bool closed = false;
+    StrandRole role = StrandRole::Structural;
+};
+
+struct Pattern {
+    std::string id;
+    std::string json_path;
+    std::variant<GridPattern, SquaresPattern, CirclesPattern, CurvePattern> shape;
+    Vec2 offset_mm;
+    double rotation_deg = 0;
+    ConnectionRules connections;
+};
+
+struct Placement {
+    std::optional<Vec2> center_mm; ///< bed position of the design's bounding-box centre
+    double rotation_deg = 0;
+};
+
+struct Design {
+    std::string file; ///< path as given, for messages
+    std::string name;
+    std::vector<Pattern> patterns;
+    ConnectionRules connections;
+    std::vector<CrossingOverride> overrides;
+    Placement placement;
+    /// Preset references and process overrides, kept as JSON text for src/gcode to interpret.
+    std::string printer_json = "\"prusa-mk3s\"";
+    std::string material_json = "\"pla\"";
+    std::string process_json = "{}";
+    std::string design_dir; ///< directory of the design file, for relative preset paths
+};
+
+/// Parses and validates a design file. Throws InputError (file, JSON pointer, what is wrong).
+Design load_design(const std::string& path);
+/// Parses design JSON text; `file` names it in messages.
+Design parse_design(const std::string& json_text, const std::string& file);
+
+const char* to_string(ConnectionType t);
+
+} // namespace pdw::design

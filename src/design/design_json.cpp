@@ -1,0 +1,268 @@
+// Design JSON -> Design structs. The only file of src/design that sees nlohmann-json.
+#include "core/atomic_file.hpp"
+#include "core/json_reader.hpp"
+#include "core/text.hpp"
+#include "design/design.hpp"
+
+#include <filesystem>
+
+namespace pdw::design {
+
+using nlohmann::json;
+
+const char* to_string(ConnectionType t) { return t == ConnectionType::Fused ? "fused" : "sliding"; }
+
+namespace {
+
+ConnectionType parse_type(JsonObject& o, const std::string& key) {
+    std::string s = o.one_of(key, {"fused", "sliding"}, "");
+    return s == "fused" ? ConnectionType::Fused : ConnectionType::Sliding;
+}
+
+SliderRule parse_slider_value(const std::string& s) {
+    if (s == "horizontal") return {SliderRule::Kind::Horizontal, ""};
+    if (s == "vertical") return {SliderRule::Kind::Vertical, ""};
+    if (s == "first") return {SliderRule::Kind::First, ""};
+    if (s == "second") return {SliderRule::Kind::Second, ""};
+    if (s == "self") return {SliderRule::Kind::Self, ""};
+    return {SliderRule::Kind::Named, s};
+}
+
+std::optional<SliderRule> parse_slider(JsonObject& o) {
+    if (!o.has("slider"))
+        return std::nullopt;
+    std::string s = o.string("slider");
+    if (s.empty())
+        o.fail("slider", "must not be empty (use \"horizontal\", \"vertical\", \"first\", "
+                         "\"second\", \"self\" or a strand or pattern id)");
+    return parse_slider_value(s);
+}
+
+ConnectionSpec parse_cell_code(const json& v, const std::string& file, const std::string& ptr) {
+    if (!v.is_string())
+        throw InputError(file, ptr, "expected a connection code \"F\", \"S\", \"H\" or \"V\", got " +
+                                        json_type_name(v));
+    std::string s = v.get<std::string>();
+    if (s == "F" || s == "fused") return {ConnectionType::Fused, std::nullopt};
+    if (s == "S" || s == "sliding") return {ConnectionType::Sliding, std::nullopt};
+    if (s == "H") return {ConnectionType::Sliding, SliderRule{SliderRule::Kind::Horizontal, ""}};
+    if (s == "V") return {ConnectionType::Sliding, SliderRule{SliderRule::Kind::Vertical, ""}};
+    throw InputError(file, ptr,
+                     "unknown connection code \"" + s +
+                         "\" (F = fused, S = sliding, H = horizontal strand slides, "
+                         "V = vertical strand slides)");
+}
+
+CellAssignment parse_cell(JsonObject o) {
+    CellAssignment cell;
+    cell.json_path = o.pointer();
+    const json& types = o.array("types");
+    if (types.empty())
+        o.fail("types", "must list at least one row");
+    cell.rows = static_cast<int>(types.size());
+    for (std::size_t j = 0; j < types.size(); ++j) {
+        std::string rp = o.pointer("types") + "/" + std::to_string(j);
+        if (!types[j].is_array() || types[j].empty())
+            throw InputError(o.file(), rp, "each row must be a non-empty array of codes");
+        if (j > 0 && types[j].size() != types[0].size())
+            throw InputError(o.file(), rp,
+                             "row has " + std::to_string(types[j].size()) +
+                                 " entries, the first row has " + std::to_string(types[0].size()));
+        std::vector<std::vector<ConnectionSpec>> row;
+        for (std::size_t i = 0; i < types[j].size(); ++i) {
+            std::string ep = rp + "/" + std::to_string(i);
+            const json& e = types[j][i];
+            std::vector<ConnectionSpec> specs;
+            if (e.is_array()) {
+                if (e.empty())
+                    throw InputError(o.file(), ep, "per-crossing list must not be empty");
+                for (std::size_t k = 0; k < e.size(); ++k)
+                    specs.push_back(parse_cell_code(e[k], o.file(), ep + "/" + std::to_string(k)));
+            } else {
+                specs.push_back(parse_cell_code(e, o.file(), ep));
+            }
+            row.push_back(std::move(specs));
+        }
+        cell.types.push_back(std::move(row));
+    }
+    cell.columns = static_cast<int>(cell.types[0].size());
+    // Rows are written top row first, as a person reads a picture; store bottom row first.
+    std::reverse(cell.types.begin(), cell.types.end());
+    o.finish();
+    return cell;
+}
+
+ConnectionRules parse_rules(JsonObject o, bool is_curve) {
+    ConnectionRules r;
+    r.json_path = o.pointer();
+    if (o.has("default"))
+        r.default_type = parse_type(o, "default");
+    r.slider = parse_slider(o);
+    if (o.has("cell"))
+        r.cell = parse_cell(o.object("cell"));
+    if (is_curve && o.has("tip"))
+        r.tip = parse_type(o, "tip");
+    o.finish();
+    return r;
+}
+
+CrossingOverride parse_override(JsonObject o) {
+    CrossingOverride ov;
+    ov.json_path = o.pointer();
+    if (o.has("crossing"))
+        ov.crossing_id = o.integer("crossing", 1, 100000000);
+    ov.at_mm = o.opt_vec2("at_mm");
+    if (ov.crossing_id.has_value() == ov.at_mm.has_value())
+        throw InputError(o.file(), o.pointer(),
+                         "an override names its crossing by \"crossing\" (its id) or by "
+                         "\"at_mm\" (a position), exactly one of the two");
+    ov.tolerance_mm = o.positive("tolerance_mm", 1.0);
+    ov.spec.type = parse_type(o, "type");
+    ov.spec.slider = parse_slider(o);
+    if (ov.spec.type == ConnectionType::Fused && ov.spec.slider)
+        o.fail("slider", "a fused crossing has no slider");
+    o.finish();
+    return ov;
+}
+
+void check_id(JsonObject& o, const std::string& id) {
+    if (id.empty())
+        o.fail("id", "must not be empty");
+    for (char c : id)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
+            o.fail("id", "\"" + id + "\" may contain only letters, digits, '_' and '-'");
+}
+
+Pattern parse_pattern(JsonObject o, std::size_t index) {
+    Pattern p;
+    p.json_path = o.pointer();
+    std::string type = o.one_of("type", {"grid", "squares", "circles", "curve"}, "");
+    if (type.empty())
+        o.raw("type"); // reports the missing key
+    p.id = o.string("id", type + std::to_string(index + 1));
+    check_id(o, p.id);
+    p.offset_mm = o.opt_vec2("offset_mm").value_or(Vec2{});
+    p.rotation_deg = o.in_range("rotation_deg", 0.0, -360.0, 360.0);
+    if (type == "grid") {
+        GridPattern g;
+        g.rows = o.integer("rows", 1, 2000);
+        g.columns = o.integer("columns", 1, 2000);
+        if (o.has("pitch_mm") && o.raw("pitch_mm").is_array()) {
+            Vec2 pitch = o.vec2("pitch_mm");
+            if (!(pitch.x > 0) || !(pitch.y > 0))
+                o.fail("pitch_mm", "both pitches must be positive");
+            g.pitch_x_mm = pitch.x;
+            g.pitch_y_mm = pitch.y;
+        } else {
+            g.pitch_x_mm = g.pitch_y_mm = o.positive("pitch_mm");
+        }
+        g.overhang_mm = o.non_negative("overhang_mm", 2.0);
+        p.shape = g;
+    } else if (type == "squares") {
+        SquaresPattern s;
+        s.rows = o.integer("rows", 1, 500);
+        s.columns = o.integer("columns", 1, 500);
+        s.side_mm = o.positive("side_mm");
+        s.overlap = o.in_range("overlap", 0.3, 0.0, 0.49);
+        s.interleaved = o.boolean("interleaved", true);
+        if (s.interleaved && !(s.overlap > 0))
+            o.fail("overlap", "interleaved squares need a positive overlap to cross");
+        p.shape = s;
+    } else if (type == "circles") {
+        CirclesPattern c;
+        c.rows = o.integer("rows", 1, 500);
+        c.columns = o.integer("columns", 1, 500);
+        c.radius_mm = o.positive("radius_mm");
+        c.overlap = o.in_range("overlap", 0.1, 0.0, 0.58);
+        p.shape = c;
+    } else {
+        CurvePattern c;
+        const json& pts = o.array("points");
+        for (std::size_t i = 0; i < pts.size(); ++i)
+            c.points.push_back(json_vec2(pts[i], o.file(), o.pointer("points") + "/" +
+                                                               std::to_string(i)));
+        c.closed = o.boolean("closed", false);
+        std::string interp = o.one_of("interpolation", {"spline", "polyline"}, "spline");
+        c.spline = interp == "spline";
+        std::size_t need = c.closed ? 3 : 2;
+        if (c.points.size() < need)
+            o.fail("points", std::string("a") + (c.closed ? " closed" : "n open") +
+                                 " curve needs at least " + std::to_string(need) + " points");
+        for (std::size_t i = 0; i + 1 < c.points.size(); ++i)
+            if (norm(c.points[i + 1] - c.points[i]) < 1e-6)
+                throw InputError(o.file(), o.pointer("points") + "/" + std::to_string(i + 1),
+                                 "repeats the previous point");
+        if (c.closed && norm(c.points.front() - c.points.back()) < 1e-6)
+            o.fail("points", "a closed curve must not repeat its first point at the end "
+                             "(it closes by itself)");
+        std::string role = o.one_of("role", {"strand", "actuation"}, "strand");
+        c.role = role == "actuation" ? StrandRole::Actuation : StrandRole::Structural;
+        p.shape = c;
+    }
+    if (o.has("connections"))
+        p.connections = parse_rules(o.object("connections"), type == "curve");
+    o.finish();
+    return p;
+}
+
+} // namespace
+
+Design parse_design(const std::string& json_text, const std::string& file) {
+    json doc = parse_json_text(json_text, file);
+    JsonObject o(doc, file, "");
+    Design d;
+    d.file = file;
+    if (!o.has("pdwcam"))
+        throw InputError(file, "/", "missing \"pdwcam\": " + std::to_string(DESIGN_FORMAT_VERSION) +
+                                        " (the design format version)");
+    int version = o.integer("pdwcam", 1, 1000);
+    if (version != DESIGN_FORMAT_VERSION)
+        o.fail("pdwcam", "design format version " + std::to_string(version) +
+                             " is not supported by this pdwcam (it reads version " +
+                             std::to_string(DESIGN_FORMAT_VERSION) + ")");
+    std::string stem = std::filesystem::path(file).stem().string();
+    d.name = o.string("name", stem.empty() ? "design" : stem);
+    d.design_dir = std::filesystem::path(file).parent_path().string();
+    if (o.has("printer")) d.printer_json = o.raw("printer").dump();
+    if (o.has("material")) d.material_json = o.raw("material").dump();
+    if (o.has("process")) {
+        const json& p = o.raw("process");
+        if (!p.is_object())
+            o.fail("process", "expected an object, got " + json_type_name(p));
+        d.process_json = p.dump();
+    }
+    if (o.has("placement")) {
+        JsonObject pl = o.object("placement");
+        d.placement.center_mm = pl.opt_vec2("center_mm");
+        d.placement.rotation_deg = pl.in_range("rotation_deg", 0.0, -360.0, 360.0);
+        pl.finish();
+    }
+    if (o.has("connections"))
+        d.connections = parse_rules(o.object("connections"), false);
+    const json& pats = o.array("patterns");
+    if (pats.empty())
+        o.fail("patterns", "a design needs at least one pattern");
+    for (std::size_t i = 0; i < pats.size(); ++i) {
+        JsonObject po(pats[i], file, "/patterns/" + std::to_string(i));
+        d.patterns.push_back(parse_pattern(std::move(po), i));
+        for (std::size_t k = 0; k < i; ++k)
+            if (d.patterns[k].id == d.patterns[i].id)
+                throw InputError(file, "/patterns/" + std::to_string(i) + "/id",
+                                 "duplicate pattern id \"" + d.patterns[i].id + "\" (also " +
+                                     d.patterns[k].json_path + ")");
+    }
+    if (o.has("overrides")) {
+        const json& ovs = o.array("overrides");
+        for (std::size_t i = 0; i < ovs.size(); ++i)
+            d.overrides.push_back(
+                parse_override(JsonObject(ovs[i], file, "/overrides/" + std::to_string(i))));
+    }
+    o.finish();
+    return d;
+}
+
+Design load_design(const std::string& path) {
+    return parse_design(read_file(path), path);
+}
+
+} // namespace pdw::design

@@ -1,0 +1,27 @@
+#pragma once
+// The main job in one call: design -> presets -> strand graph -> toolpath -> G-code text.
+
+#include "design/strand_graph.hpp"
+#include "gcode/preset.hpp"
+#include "gcode/toolpath.hpp"
+#include "gcode/writer.hpp"
+
+namespace pdw::gcode {
+
+/// Resolves the design's printer, material and process references. Throws InputError.
+PresetSet resolve_presets(const design::Design& design);
+
+/// Graph options that match the process (strand width as merge distance).
+design::GraphOptions graph_options(const Process& process);
+
+struct CompileResult {
+    PresetSet presets;
+    design::StrandGraph graph;
+    Toolpath toolpath;
+    WriteResult gcode;
+};
+
+/// Compiles a parsed design. Throws InputError on designs that cannot be printed.
+CompileResult compile_design(const design::Design& design);
+
+} // namespace pdw::gcode

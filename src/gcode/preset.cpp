@@ -1,0 +1,323 @@
+// Preset JSON -> Printer / Material / Process structs; embedded lookup; inheritance.
+#include "gcode/preset.hpp"
+
+#include "core/atomic_file.hpp"
+#include "core/json_reader.hpp"
+#include "core/text.hpp"
+#include "gcode/embedded_presets.hpp"
+
+#include <filesystem>
+
+namespace pdw::gcode {
+
+using nlohmann::json;
+
+namespace {
+
+struct Source {
+    json doc;
+    std::string file; // where it came from, for messages
+};
+
+const json* embedded(const std::string& kind, const std::string& name) {
+    static const std::vector<json> docs = [] {
+        std::vector<json> v;
+        for (const auto& f : embedded_preset_files())
+            v.push_back(json::parse(f.text));
+        return v;
+    }();
+    for (const auto& d : docs)
+        if (d.value("kind", "") == kind && d.value("name", "") == name)
+            return &d;
+    return nullptr;
+}
+
+std::vector<std::string> embedded_names(const std::string& kind) {
+    std::vector<std::string> out;
+    for (const auto& f : embedded_preset_files()) {
+        json d = json::parse(f.text);
+        if (d.value("kind", "") == kind)
+            out.push_back(d.value("name", ""));
+    }
+    return out;
+}
+
+bool looks_like_path(const std::string& s) {
+    return s.find('/') != std::string::npos ||
+           (s.size() > 5 && s.compare(s.size() - 5, 5, ".json") == 0);
+}
+
+Source resolve(const json& spec, const std::string& kind, const std::string& file,
+               const std::string& pointer, const std::string& base_dir, int depth);
+
+Source resolve_name(const std::string& name, const std::string& kind, const std::string& file,
+                    const std::string& pointer, const std::string& base_dir, int depth) {
+    if (looks_like_path(name)) {
+        std::filesystem::path p(name);
+        if (p.is_relative() && !base_dir.empty())
+            p = std::filesystem::path(base_dir) / p;
+        std::string path = p.lexically_normal().string();
+        std::string text;
+        try {
+            text = read_file(path);
+        } catch (const IoError& e) {
+            throw InputError(file, pointer, std::string(e.what()));
+        }
+        json doc = parse_json_text(text, path);
+        if (!doc.is_object())
+            throw InputError(path, "/", "a preset file must hold a JSON object");
+        return resolve(doc, kind, path, "", p.parent_path().string(), depth + 1);
+    }
+    const json* doc = embedded(kind, name);
+    if (!doc) {
+        std::string near = nearest_word(name, embedded_names(kind));
+        throw InputError(file, pointer,
+                         "unknown " + kind + " preset \"" + name + "\"" +
+                             (near.empty() ? "" : "; did you mean \"" + near + "\"?") +
+                             " (`pdwcam presets` lists them; a file path must end in .json)");
+    }
+    return {*doc, "<embedded " + kind + " preset " + name + ">"};
+}
+
+Source resolve(const json& spec, const std::string& kind, const std::string& file,
+               const std::string& pointer, const std::string& base_dir, int depth) {
+    if (depth > 8)
+        throw InputError(file, pointer, "preset inheritance is nested too deeply (a cycle?)");
+    if (spec.is_string())
+        return resolve_name(spec.get<std::string>(), kind, file, pointer, base_dir, depth);
+    if (!spec.is_object())
+        throw InputError(file, pointer,
+                         "expected a preset name, a .json file path or an object, got " +
+                             json_type_name(spec));
+    json child = spec;
+    if (child.contains("kind") && child["kind"] != kind)
+        throw InputError(file, pointer + "/kind",
+                         "expected a " + kind + " preset, got kind " + child["kind"].dump());
+    if (!child.contains("inherits"))
+        return {child, file};
+    const json& parent_ref = child["inherits"];
+    if (!parent_ref.is_string())
+        throw InputError(file, pointer + "/inherits", "expected a preset name or file path");
+    Source parent = resolve_name(parent_ref.get<std::string>(), kind, file, pointer + "/inherits",
+                                 base_dir, depth);
+    child.erase("inherits");
+    json merged = parent.doc;
+    merged.merge_patch(child);
+    if (!child.contains("name") && !child.empty())
+        merged["name"] = parent.doc.value("name", "") + "+overrides";
+    return {merged, file};
+}
+
+Range read_range(JsonObject& o, const std::string& key) {
+    const json& v = o.raw(key);
+    Vec2 r = json_vec2(v, o.file(), o.pointer(key));
+    if (!(r.x < r.y))
+        o.fail(key, "expected [min, max] with min < max");
+    return {r.x, r.y};
+}
+
+void read_box(JsonObject& o, const std::string& key, Range& x, Range& y) {
+    JsonObject b = o.object(key);
+    x = read_range(b, "x");
+    y = read_range(b, "y");
+    b.finish();
+}
+
+Axes4 read_axes(JsonObject& o, const std::string& key) {
+    JsonObject a = o.object(key);
+    Axes4 r{a.positive("x"), a.positive("y"), a.positive("z"), a.positive("e")};
+    a.finish();
+    return r;
+}
+
+std::vector<std::string> read_lines(JsonObject& o, const std::string& key) {
+    const json& v = o.array(key);
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        if (!v[i].is_string())
+            throw InputError(o.file(), o.pointer(key) + "/" + std::to_string(i),
+                             "expected a G-code line (string)");
+        out.push_back(v[i].get<std::string>());
+    }
+    return out;
+}
+
+void read_common(JsonObject& o, std::string& name, std::string& description) {
+    o.string("kind", "");
+    name = o.string("name", "custom");
+    description = o.string("description", "");
+}
+
+Printer parse_printer(const Source& src) {
+    JsonObject o(src.doc, src.file, "");
+    Printer p;
+    read_common(o, p.name, p.description);
+    p.model = o.string("model", "");
+    p.nozzle_diameter_mm = o.positive("nozzle_diameter_mm");
+    p.filament_diameter_mm = o.positive("filament_diameter_mm");
+    read_box(o, "bed_mm", p.bed_x, p.bed_y);
+    if (o.has("purge_area_mm"))
+        read_box(o, "purge_area_mm", p.purge_x, p.purge_y);
+    p.max_height_mm = o.positive("max_height_mm");
+    {
+        JsonObject t = o.object("travel_limits_mm");
+        p.limit_x = read_range(t, "x");
+        p.limit_y = read_range(t, "y");
+        p.limit_z = read_range(t, "z");
+        t.finish();
+    }
+    p.max_feed_mm_per_s = read_axes(o, "max_feed_mm_per_s");
+    p.max_accel_mm_per_s2 = read_axes(o, "max_acceleration_mm_per_s2");
+    p.jerk_mm_per_s = read_axes(o, "jerk_mm_per_s");
+    {
+        JsonObject a = o.object("acceleration_mm_per_s2");
+        p.accel_extruding = a.positive("extruding");
+        p.accel_retract = a.positive("retract");
+        p.accel_travel = a.positive("travel");
+        a.finish();
+    }
+    p.min_extrusion_temp_c = o.positive("min_extrusion_temp_c");
+    p.max_nozzle_temp_c = o.positive("max_nozzle_temp_c");
+    p.max_bed_temp_c = o.positive("max_bed_temp_c");
+    p.max_extrusion_length_mm = o.positive("max_extrusion_length_mm", 200);
+    if (o.has("position_after_start_mm")) {
+        const json& v = o.raw("position_after_start_mm");
+        if (!v.is_array() || v.size() != 3)
+            o.fail("position_after_start_mm", "expected [x, y, z]");
+        for (std::size_t i = 0; i < 3; ++i) {
+            double d = json_number(v[i], o.file(), o.pointer("position_after_start_mm") + "/" +
+                                                      std::to_string(i));
+            (i == 0 ? p.position_after_start.x : i == 1 ? p.position_after_start.y
+                                                        : p.position_after_start.z) = d;
+        }
+    }
+    p.start_gcode = read_lines(o, "start_gcode");
+    p.end_gcode = read_lines(o, "end_gcode");
+    o.finish();
+    if (!(p.bed_x.min >= p.limit_x.min && p.bed_x.max <= p.limit_x.max &&
+          p.bed_y.min >= p.limit_y.min && p.bed_y.max <= p.limit_y.max))
+        throw InputError(src.file, "/bed_mm", "the bed must lie inside the travel limits");
+    return p;
+}
+
+Material parse_material(const Source& src) {
+    JsonObject o(src.doc, src.file, "");
+    Material m;
+    read_common(o, m.name, m.description);
+    m.nozzle_temp_c = o.in_range("nozzle_temp_c", 0, 1, 500);
+    m.bed_temp_c = o.in_range("bed_temp_c", 0, 0, 200);
+    m.density_g_per_cm3 = o.positive("density_g_per_cm3");
+    m.max_volumetric_flow_mm3_per_s = o.positive("max_volumetric_flow_mm3_per_s", 15);
+    m.youngs_modulus_mpa = o.positive("youngs_modulus_mpa", 3500);
+    m.poisson_ratio = o.in_range("poisson_ratio", 0.4, 0.0, 0.5);
+    o.finish();
+    return m;
+}
+
+Process parse_process(const Source& src) {
+    JsonObject o(src.doc, src.file, "");
+    Process p;
+    read_common(o, p.name, p.description);
+    p.strand_width_mm = o.in_range("strand_width_mm", 0.5, 0.1, 3.0);
+    p.strand_height_mm = o.in_range("strand_height_mm", 0.5, 0.05, 3.0);
+    if (!(p.strand_height_mm > 0) || !(p.strand_width_mm > 0))
+        o.fail("strand_width_mm", "must be positive");
+    p.strand_feed_mm_per_min = o.positive("strand_feed_mm_per_min", 600);
+    p.channel_feed_mm_per_min = o.positive("channel_feed_mm_per_min", 300);
+    p.travel_feed_mm_per_min = o.positive("travel_feed_mm_per_min", 3000);
+    p.z_feed_mm_per_min = o.positive("z_feed_mm_per_min", 720);
+    p.lift_gap_mm = o.non_negative("lift_gap_mm", 0.1);
+    p.lift_ramp_mm = o.positive("lift_ramp_mm", 1.0);
+    p.lift_margin_mm = o.non_negative("lift_margin_mm", 0.1);
+    p.fused_lift_mm = o.non_negative("fused_lift_mm", 0.0);
+    double per_width = o.positive("channel_height_per_width", 2.0);
+    p.channel_height_mm = o.positive("channel_height_mm", per_width * p.strand_width_mm);
+    p.channel_half_base_mm = o.positive("channel_half_base_mm", 1.2);
+    p.channel_extension = o.in_range("channel_extension", 0.2, 0.0, 2.0);
+    p.channel_clearance_mm = o.non_negative("channel_clearance_mm", 0.0);
+    p.travel_clearance_mm = o.positive("travel_clearance_mm", 0.4);
+    p.retract_length_mm = o.in_range("retract_length_mm", 0.8, 0.0, 10.0);
+    p.retract_feed_mm_per_min = o.positive("retract_feed_mm_per_min", 2100);
+    p.fan_percent = o.in_range("fan_percent", 0, 0, 100);
+    p.bridge_fan_percent = o.in_range("bridge_fan_percent", 100, 0, 100);
+    p.nozzle_temp_c = o.in_range("nozzle_temp_c", -1, 1, 500);
+    p.bed_temp_c = o.in_range("bed_temp_c", -1, 0, 200);
+    o.finish();
+    if (p.lift_gap_mm + p.strand_height_mm + p.channel_clearance_mm >= p.channel_height_mm)
+        throw InputError(src.file, "/channel_height_mm",
+                         "the channel (" + format_fixed(p.channel_height_mm, 3) +
+                             " mm clear height) cannot enclose a lifted strand of height " +
+                             format_fixed(p.strand_height_mm, 3) + " mm with a lift gap of " +
+                             format_fixed(p.lift_gap_mm, 3) + " mm");
+    return p;
+}
+
+json parse_spec(const std::string& spec_json) { return json::parse(spec_json); }
+
+} // namespace
+
+std::vector<PresetLibrary::Info> PresetLibrary::list() {
+    std::vector<Info> out;
+    for (const auto& f : embedded_preset_files()) {
+        json d = json::parse(f.text);
+        out.push_back({d.value("kind", ""), d.value("name", ""), d.value("description", "")});
+    }
+    return out;
+}
+
+Printer PresetLibrary::printer(const std::string& spec_json, const std::string& file,
+                               const std::string& pointer, const std::string& base_dir) {
+    return parse_printer(resolve(parse_spec(spec_json), "printer", file, pointer, base_dir, 0));
+}
+
+Material PresetLibrary::material(const std::string& spec_json, const std::string& file,
+                                 const std::string& pointer, const std::string& base_dir) {
+    return parse_material(resolve(parse_spec(spec_json), "material", file, pointer, base_dir, 0));
+}
+
+Process PresetLibrary::process(const std::string& spec_json, const std::string& file,
+                               const std::string& pointer, const std::string& base_dir) {
+    json spec = parse_spec(spec_json);
+    if (spec.is_object() && !spec.contains("inherits"))
+        spec["inherits"] = "pdw-paper";
+    return parse_process(resolve(spec, "process", file, pointer, base_dir, 0));
+}
+
+Printer PresetLibrary::printer_by_name_or_file(const std::string& name_or_path) {
+    return printer(json(name_or_path).dump(), "--printer", "", "");
+}
+
+std::string expand_template(const std::string& line,
+                            const std::vector<std::pair<std::string, std::string>>& vars,
+                            const std::string& preset_name) {
+    std::string out;
+    for (std::size_t i = 0; i < line.size(); ++i) {
+        if (line[i] != '{') {
+            out += line[i];
+            continue;
+        }
+        std::size_t close = line.find('}', i);
+        if (close == std::string::npos)
+            throw InputError(preset_name, "", "unterminated placeholder in G-code line: " + line);
+        std::string key = line.substr(i + 1, close - i - 1);
+        bool found = false;
+        for (const auto& [k, v] : vars)
+            if (k == key) {
+                out += v;
+                found = true;
+            }
+        if (!found) {
+            std::vector<std::string> names;
+            for (const auto& kv : vars)
+                names.push_back(kv.first);
+            std::string near = nearest_word(key, names);
+            throw InputError(preset_name, "",
+                             "unknown placeholder {" + key + "} in G-code line \"" + line + "\"" +
+                                 (near.empty() ? "" : "; did you mean {" + near + "}?"));
+        }
+        i = close;
+    }
+    return out;
+}
+
+} // namespace pdw::gcode

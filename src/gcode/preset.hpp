@@ -1,0 +1,98 @@
+#pragma once
+// Printer, material and process presets: plain structs read from JSON (embedded or user files).
+
+#include "core/geometry.hpp"
+
+#include <string>
+#include <vector>
+
+namespace pdw::gcode {
+
+struct Range {
+    double min = 0, max = 0;
+    bool contains(double v, double eps = 1e-9) const { return v >= min - eps && v <= max + eps; }
+};
+
+struct Axes4 {
+    double x = 0, y = 0, z = 0, e = 0;
+};
+
+struct Printer {
+    std::string name, description, model;
+    double nozzle_diameter_mm = 0.4;
+    double filament_diameter_mm = 1.75;
+    Range bed_x, bed_y;     ///< printable bed area
+    Range purge_x, purge_y; ///< area where the start G-code may extrude (intro line)
+    double max_height_mm = 210;
+    Range limit_x, limit_y, limit_z; ///< firmware travel limits (clamped silently beyond)
+    Axes4 max_feed_mm_per_s, max_accel_mm_per_s2, jerk_mm_per_s;
+    double accel_extruding = 1250, accel_retract = 1250, accel_travel = 1250;
+    double min_extrusion_temp_c = 175, max_nozzle_temp_c = 305, max_bed_temp_c = 125;
+    double max_extrusion_length_mm = 200;
+    Vec3 position_after_start{0, 0, 0.2}; ///< nozzle position at the end of start_gcode
+    std::vector<std::string> start_gcode, end_gcode;
+};
+
+struct Material {
+    std::string name, description;
+    double nozzle_temp_c = 180, bed_temp_c = 60;
+    double density_g_per_cm3 = 1.24;
+    double max_volumetric_flow_mm3_per_s = 15;
+    double youngs_modulus_mpa = 3500, poisson_ratio = 0.4;
+};
+
+struct Process {
+    std::string name, description;
+    double strand_width_mm = 0.5, strand_height_mm = 0.5;
+    double strand_feed_mm_per_min = 600, channel_feed_mm_per_min = 300;
+    double travel_feed_mm_per_min = 3000, z_feed_mm_per_min = 720;
+    double lift_gap_mm = 0.1;    ///< gap between a bottom strand's top and the lifted strand
+    double lift_ramp_mm = 1.0;   ///< horizontal length of each lift ramp
+    double lift_margin_mm = 0.1; ///< extra horizontal clearance before a ramp starts down
+    double fused_lift_mm = 0.0;  ///< nozzle raise when laying a strand onto another (fused)
+    double channel_height_mm = 1.0; ///< clear opening above the bottom strand at the apex
+    double channel_half_base_mm = 1.2; ///< first half of the channel base (minimum)
+    double channel_extension = 0.2;    ///< second half = first half * (1 + extension)
+    double channel_clearance_mm = 0.0; ///< clearance of the channel's underside over the slider
+    double travel_clearance_mm = 0.4;  ///< travel height above everything printed so far
+    double retract_length_mm = 0.8, retract_feed_mm_per_min = 2100;
+    double fan_percent = 0, bridge_fan_percent = 100;
+    /// Overrides of the material's temperatures (negative: use the material's).
+    double nozzle_temp_c = -1, bed_temp_c = -1;
+};
+
+/// The three presets a compile uses, and the names they came from.
+struct PresetSet {
+    Printer printer;
+    Material material;
+    Process process;
+};
+
+/// Looks up presets. `design_dir` resolves relative preset file paths.
+class PresetLibrary {
+  public:
+    /// Summary rows for `pdwcam presets`: kind, name, description.
+    struct Info {
+        std::string kind, name, description;
+    };
+    static std::vector<Info> list();
+
+    /// `spec_json`: JSON text of a preset reference: "name", "path/file.json", or an object
+    /// (optionally with "inherits"). `file`/`pointer` locate it for messages.
+    static Printer printer(const std::string& spec_json, const std::string& file,
+                           const std::string& pointer, const std::string& base_dir);
+    static Material material(const std::string& spec_json, const std::string& file,
+                             const std::string& pointer, const std::string& base_dir);
+    /// Process: the object's keys override `inherits` (default "pdw-paper").
+    static Process process(const std::string& spec_json, const std::string& file,
+                           const std::string& pointer, const std::string& base_dir);
+    /// A printer preset by name or file path (for `--printer`).
+    static Printer printer_by_name_or_file(const std::string& name_or_path);
+};
+
+/// Expands {placeholders} in a start/end G-code line. Throws InputError on an unknown one.
+std::string expand_template(const std::string& line,
+                            const std::vector<std::pair<std::string, std::string>>& vars,
+                            const std::string& preset_name);
+
+} // namespace pdw::gcode

@@ -1,0 +1,690 @@
+// Toolpath planning. See docs/fabrication.md for the model and the derivations of the limits.
+#include "gcode/toolpath.hpp"
+
+#include "core/error.hpp"
+#include "core/text.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+namespace pdw::gcode {
+
+using design::ConnectionType;
+using design::Crossing;
+using design::Strand;
+using design::StrandGraph;
+
+const char* role_type_name(Role r) {
+    switch (r) {
+    case Role::BottomStrand: return "Bottom strand";
+    case Role::TopStrand: return "Top strand";
+    case Role::Channel: return "Channel";
+    case Role::Travel: return "Travel";
+    }
+    return "";
+}
+
+double strand_area_mm2(double width_mm, double height_mm, bool in_air) {
+    if (in_air)
+        return PI * width_mm * width_mm / 4.0;
+    double a = std::max(width_mm, height_mm), b = std::min(width_mm, height_mm);
+    return (a - b) * b + PI * b * b / 4.0;
+}
+
+double filament_per_mm(double area_mm2, double filament_diameter_mm) {
+    return area_mm2 / (PI * filament_diameter_mm * filament_diameter_mm / 4.0);
+}
+
+namespace {
+
+constexpr double EPS = 1e-9;
+/// The longest a channel's first half may grow for a shallow crossing, in units of the
+/// configured half base; beyond it the angle is "too shallow for a channel".
+constexpr double MAX_CHANNEL_GROWTH = 3.0;
+
+std::string at(Vec2 p) { return "(" + format_fixed(p.x, 3) + ", " + format_fixed(p.y, 3) + ")"; }
+std::string mm(double v) { return format_fixed(v, 2) + " mm"; }
+
+enum class Occ { Over, Under, Fused };
+
+struct Zone {
+    double lo = 0, hi = 0; ///< arc-length extent on the strand
+    int crossing = -1;     ///< index into graph.crossings
+    Occ kind = Occ::Fused;
+    double plateau_lo = 0, plateau_hi = 0, z = -1; ///< lift profile (z < 0: no lift)
+    std::string what;
+};
+
+struct Run {
+    int strand = -1;
+    double s0 = 0, s1 = 0; ///< s1 > s0; closed strands may run past the length (wrap)
+    int phase = 1;
+};
+
+struct ChannelPlan {
+    int crossing = -1;
+    double s = 0;   ///< on the bottom strand
+    int dir = 1;    ///< +1: the extended half lies towards increasing arc length
+    double a1 = 0, a2 = 0;
+};
+
+/// Half-length, along a strand, of the region where another strand of width w crossing at
+/// `angle` overlaps it (both of width w).
+double footprint_half(double w, double angle_deg) {
+    double th = angle_deg * PI / 180.0;
+    return 0.5 * w * (1 + std::cos(th)) / std::sin(th);
+}
+
+class Planner {
+  public:
+    Planner(const design::Design& d, const StrandGraph& g, const PresetSet& p)
+        : m_design(d), m_graph(g), m_pre(p), m_proc(p.process), m_w(p.process.strand_width_mm),
+          m_h(p.process.strand_height_mm),
+          m_ef_area(PI * p.printer.filament_diameter_mm * p.printer.filament_diameter_mm / 4) {}
+
+    Toolpath plan() {
+        place_on_bed();
+        build_zones();
+        build_runs();
+        emit();
+        return std::move(m_out);
+    }
+
+  private:
+    const design::Design& m_design;
+    const StrandGraph& m_graph;
+    const PresetSet& m_pre;
+    const Process& m_proc;
+    double m_w, m_h, m_ef_area;
+
+    // Placement: bed = m_target + R (p - m_centre).
+    Vec2 m_centre, m_target;
+    double m_rot = 0;
+
+    std::vector<std::vector<Zone>> m_zones; // per strand
+    std::vector<ChannelPlan> m_channels;
+    std::vector<Run> m_runs;
+    Toolpath m_out;
+
+    // Emission state.
+    Vec3 m_pos;
+    double m_top = 0; // highest nozzle z while extruding so far
+    bool m_retracted = false;
+
+    [[noreturn]] void fail(const std::string& what) const {
+        throw InputError(m_design.file, "", what);
+    }
+
+    Vec2 to_bed(Vec2 p) const { return m_target + rotated(p - m_centre, m_rot); }
+
+    void place_on_bed() {
+        const Printer& pr = m_pre.printer;
+        Box2 b = m_graph.bounds();
+        m_centre = {(b.x_min + b.x_max) / 2, (b.y_min + b.y_max) / 2};
+        m_target = m_design.placement.center_mm.value_or(
+            Vec2{(pr.bed_x.min + pr.bed_x.max) / 2, (pr.bed_y.min + pr.bed_y.max) / 2});
+        m_rot = m_design.placement.rotation_deg * PI / 180.0;
+        Box2 bed{1e300, 1e300, -1e300, -1e300};
+        for (const auto& s : m_graph.strands)
+            for (const auto& p : s.points) {
+                Vec2 q = to_bed(p);
+                bed.x_min = std::min(bed.x_min, q.x);
+                bed.y_min = std::min(bed.y_min, q.y);
+                bed.x_max = std::max(bed.x_max, q.x);
+                bed.y_max = std::max(bed.y_max, q.y);
+            }
+        double hw = m_w / 2;
+        if (bed.x_min - hw < pr.bed_x.min || bed.x_max + hw > pr.bed_x.max ||
+            bed.y_min - hw < pr.bed_y.min || bed.y_max + hw > pr.bed_y.max)
+            fail("the design does not fit on the bed of " + pr.name + ": placed, it spans x " +
+                 format_fixed(bed.x_min - hw, 2) + " .. " + format_fixed(bed.x_max + hw, 2) +
+                 ", y " + format_fixed(bed.y_min - hw, 2) + " .. " +
+                 format_fixed(bed.y_max + hw, 2) + " mm (strand width included); the bed is x " +
+                 format_fixed(pr.bed_x.min, 1) + " .. " + format_fixed(pr.bed_x.max, 1) + ", y " +
+                 format_fixed(pr.bed_y.min, 1) + " .. " + format_fixed(pr.bed_y.max, 1) +
+                 " mm (use \"placement\" to move or rotate it, or make it smaller)");
+    }
+
+    Occ occ_kind(const Crossing& c, int side) const {
+        if (c.type == ConnectionType::Fused)
+            return Occ::Fused;
+        return c.slider == side ? Occ::Over : Occ::Under;
+    }
+
+    double channel_first_half(const Crossing& c) const {
+        // The channel's underside, a straight line from the apex (channel height above the
+        // bottom strand) down to the landing, must clear the lifted strand's top over the
+        // whole length where the lifted strand overlaps the channel.
+        double H = m_proc.channel_height_mm, g = m_proc.lift_gap_mm,
+               cl = m_proc.channel_clearance_mm;
+        double overlap = footprint_half(m_w, c.angle_deg);
+        double a_min = (H + m_h) * overlap / (H - g - m_h - cl);
+        double a1 = std::max(m_proc.channel_half_base_mm, a_min);
+        if (a1 > MAX_CHANNEL_GROWTH * m_proc.channel_half_base_mm)
+            fail("crossing " + std::to_string(c.id) + " at " + at(c.pos) + " (" +
+                 m_graph.strands[c.strand[0]].id + " x " + m_graph.strands[c.strand[1]].id +
+                 ") crosses at " + format_fixed(c.angle_deg, 1) +
+                 " degrees, too shallow for a channel: its first half would need " + mm(a1) +
+                 " (at most " + mm(MAX_CHANNEL_GROWTH * m_proc.channel_half_base_mm) +
+                 "); make it fused or cross more steeply");
+        return a1;
+    }
+
+    void build_zones() {
+        m_zones.assign(m_graph.strands.size(), {});
+        double hw = m_w / 2;
+        for (std::size_t si = 0; si < m_graph.strands.size(); ++si) {
+            for (auto [ci, side] : m_graph.along[si]) {
+                const Crossing& c = m_graph.crossings[ci];
+                double s = c.s[side];
+                double fp = footprint_half(m_w, c.angle_deg);
+                Zone z;
+                z.crossing = ci;
+                z.kind = occ_kind(c, side);
+                if (z.kind == Occ::Over) {
+                    double hold = fp + m_proc.lift_margin_mm;
+                    z.plateau_lo = s - hold;
+                    z.plateau_hi = s + hold;
+                    z.lo = z.plateau_lo - m_proc.lift_ramp_mm;
+                    z.hi = z.plateau_hi + m_proc.lift_ramp_mm;
+                    z.z = m_h + m_proc.lift_gap_mm + m_h;
+                    z.what = "the lift-over of crossing " + std::to_string(c.id);
+                } else if (z.kind == Occ::Fused) {
+                    double hold = fp;
+                    z.plateau_lo = s - hold;
+                    z.plateau_hi = s + hold;
+                    double ramp = m_proc.fused_lift_mm > 0 ? m_proc.lift_ramp_mm : 0.0;
+                    z.lo = z.plateau_lo - ramp;
+                    z.hi = z.plateau_hi + ramp;
+                    z.z = m_proc.fused_lift_mm > 0 ? m_h + m_proc.fused_lift_mm : -1;
+                    z.what = "fused crossing " + std::to_string(c.id);
+                } else {
+                    continue; // channels below, once their direction is known
+                }
+                m_zones[si].push_back(z);
+            }
+        }
+        // Channels: the extended half goes to the side with more room.
+        for (std::size_t ci = 0; ci < m_graph.crossings.size(); ++ci) {
+            const Crossing& c = m_graph.crossings[ci];
+            if (c.type != ConnectionType::Sliding)
+                continue;
+            int side = 1 - c.slider;
+            int si = c.strand[side];
+            ChannelPlan ch;
+            ch.crossing = static_cast<int>(ci);
+            ch.s = c.s[side];
+            ch.a1 = channel_first_half(c);
+            ch.a2 = ch.a1 * (1 + m_proc.channel_extension);
+            double room_fwd = room(si, ch.s, +1, ch.crossing), room_back = room(si, ch.s, -1, ch.crossing);
+            ch.dir = room_fwd >= room_back ? 1 : -1;
+            m_channels.push_back(ch);
+            Zone z;
+            z.crossing = ch.crossing;
+            z.kind = Occ::Under;
+            double lo = ch.dir > 0 ? ch.a1 : ch.a2, hi = ch.dir > 0 ? ch.a2 : ch.a1;
+            z.lo = ch.s - lo - hw;
+            z.hi = ch.s + hi + hw;
+            z.what = "the channel of crossing " + std::to_string(c.id);
+            m_zones[si].push_back(z);
+        }
+        for (std::size_t si = 0; si < m_graph.strands.size(); ++si)
+            validate_zones(static_cast<int>(si));
+    }
+
+    /// Free arc length from s in direction dir on strand si before another crossing's zone
+    /// (other channels count with their shorter half).
+    double room(int si, double s, int dir, int self) const {
+        const Strand& st = m_graph.strands[si];
+        double best = st.closed ? st.length : (dir > 0 ? st.length - s : s);
+        for (auto [ci, side] : m_graph.along[si]) {
+            if (ci == self)
+                continue;
+            double t = m_graph.crossings[ci].s[side];
+            double d = dir > 0 ? t - s : s - t;
+            if (st.closed)
+                d = std::fmod(d + 2 * st.length, st.length);
+            if (d <= 0)
+                continue;
+            double reach = 0;
+            for (const Zone& z : m_zones[si])
+                if (z.crossing == ci)
+                    reach = std::max(reach, dir > 0 ? t - z.lo : z.hi - t);
+            if (occ_kind(m_graph.crossings[ci], side) == Occ::Under)
+                reach = channel_first_half(m_graph.crossings[ci]) + m_w / 2;
+            best = std::min(best, d - reach);
+        }
+        return best;
+    }
+
+    void validate_zones(int si) {
+        const Strand& st = m_graph.strands[si];
+        auto& zs = m_zones[si];
+        std::sort(zs.begin(), zs.end(), [](const Zone& a, const Zone& b) {
+            return std::tie(a.lo, a.hi, a.crossing) < std::tie(b.lo, b.hi, b.crossing);
+        });
+        auto pos_of = [&](const Zone& z) { return m_graph.crossings[z.crossing].pos; };
+        auto id_of = [&](const Zone& z) { return m_graph.crossings[z.crossing].id; };
+        if (!st.closed) {
+            for (const Zone& z : zs)
+                if (z.lo < -EPS || z.hi > st.length + EPS)
+                    fail("crossing " + std::to_string(id_of(z)) + " at " + at(pos_of(z)) +
+                         " is too close to the end of strand " + st.id + " for " + z.what +
+                         " (it needs " + mm(z.hi - z.lo) +
+                         " of strand); let the strand run further past it (e.g. overhang_mm)");
+        }
+        std::size_t n = zs.size();
+        for (std::size_t i = 0; i < n; ++i) {
+            std::size_t j = i + 1;
+            double shift = 0;
+            if (j == n) {
+                if (!st.closed || n < 2)
+                    break;
+                j = 0;
+                shift = st.length;
+            }
+            const Zone& a = zs[i];
+            const Zone& b = zs[j];
+            bool overlap = b.lo + shift < a.hi - EPS;
+            bool both_lifts = a.kind == Occ::Over && b.kind == Occ::Over;
+            if (overlap && !both_lifts && a.crossing != b.crossing)
+                fail("crossings " + std::to_string(id_of(a)) + " at " + at(pos_of(a)) + " and " +
+                     std::to_string(id_of(b)) + " at " + at(pos_of(b)) +
+                     " are too close along strand " + st.id + ": " + a.what + " and " + b.what +
+                     " overlap by " + mm(a.hi - b.lo - shift) +
+                     " (increase the spacing, make one of them fused, or shorten lift_ramp_mm / "
+                     "channel_half_base_mm)");
+        }
+        // Lift zones of a closed strand overlapping themselves around the loop, or longer
+        // than the strand, are also too close; covered by the pairwise check above.
+    }
+
+    void build_runs() {
+        for (std::size_t si = 0; si < m_graph.strands.size(); ++si) {
+            const Strand& st = m_graph.strands[si];
+            struct O {
+                double s;
+                Occ k;
+            };
+            std::vector<O> occ;
+            for (auto [ci, side] : m_graph.along[si])
+                occ.push_back({m_graph.crossings[ci].s[side], occ_kind(m_graph.crossings[ci], side)});
+            bool any_over = false, any_under = false;
+            for (const O& o : occ) {
+                any_over = any_over || o.k == Occ::Over;
+                any_under = any_under || o.k == Occ::Under;
+            }
+            int whole_phase = any_over ? 2 : 1;
+            if (!(any_over && any_under)) {
+                if (!st.closed) {
+                    m_runs.push_back({static_cast<int>(si), 0.0, st.length, whole_phase});
+                } else {
+                    double start = largest_gap_mid(st, occ.empty() ? std::vector<double>{}
+                                                                   : arcs_of(occ));
+                    m_runs.push_back({static_cast<int>(si), start, start + st.length, whole_phase});
+                }
+                continue;
+            }
+            // Cut between an Over and an Under occurrence, in the largest gap between them.
+            std::vector<double> cuts;
+            std::size_t n = occ.size();
+            std::vector<std::size_t> idx; // non-fused occurrences
+            for (std::size_t i = 0; i < n; ++i)
+                if (occ[i].k != Occ::Fused)
+                    idx.push_back(i);
+            std::size_t m = idx.size();
+            std::size_t pairs = st.closed ? m : m - 1;
+            for (std::size_t q = 0; q < pairs; ++q) {
+                std::size_t i = idx[q], j = idx[(q + 1) % m];
+                if (occ[i].k == occ[j].k)
+                    continue;
+                double best_gap = -1, best_mid = 0;
+                std::size_t k = i;
+                while (k != j) {
+                    std::size_t k1 = (k + 1) % n;
+                    double a = occ[k].s, b = occ[k1].s;
+                    if (b <= a)
+                        b += st.length;
+                    if (b - a > best_gap) {
+                        best_gap = b - a;
+                        best_mid = std::fmod((a + b) / 2, st.length);
+                    }
+                    k = k1;
+                }
+                check_cut(static_cast<int>(si), best_mid);
+                cuts.push_back(best_mid);
+            }
+            std::sort(cuts.begin(), cuts.end());
+            std::vector<std::pair<double, double>> pieces;
+            if (!st.closed) {
+                double prev = 0;
+                for (double c : cuts) {
+                    pieces.push_back({prev, c});
+                    prev = c;
+                }
+                pieces.push_back({prev, st.length});
+            } else {
+                for (std::size_t q = 0; q < cuts.size(); ++q) {
+                    double a = cuts[q], b = cuts[(q + 1) % cuts.size()];
+                    if (b <= a)
+                        b += st.length;
+                    pieces.push_back({a, b});
+                }
+            }
+            for (auto [a, b] : pieces) {
+                int phase = 1;
+                for (const O& o : occ)
+                    for (double shift : {0.0, st.length})
+                        if (o.k == Occ::Over && o.s + shift > a && o.s + shift < b)
+                            phase = 2;
+                m_runs.push_back({static_cast<int>(si), a, b, phase});
+            }
+        }
+    }
+
+    template <class T> static std::vector<double> arcs_of(const std::vector<T>& occ) {
+        std::vector<double> v;
+        for (const auto& o : occ)
+            v.push_back(o.s);
+        return v;
+    }
+
+    static double largest_gap_mid(const Strand& st, const std::vector<double>& arcs) {
+        if (arcs.empty())
+            return 0.0;
+        double best = -1, mid = 0;
+        for (std::size_t i = 0; i < arcs.size(); ++i) {
+            double a = arcs[i], b = i + 1 < arcs.size() ? arcs[i + 1] : arcs[0] + st.length;
+            if (b - a > best) {
+                best = b - a;
+                mid = std::fmod((a + b) / 2, st.length);
+            }
+        }
+        return mid;
+    }
+
+    void check_cut(int si, double s) const {
+        const Strand& st = m_graph.strands[si];
+        for (const Zone& z : m_zones[si])
+            for (double shift : {-st.length, 0.0, st.length})
+                if (s + shift > z.lo - m_w && s + shift < z.hi + m_w)
+                    fail("strand " + st.id + " must be printed in two pieces (it lies on top at "
+                         "one sliding crossing and below at the next), but there is no room "
+                         "for the joint between crossing " +
+                         std::to_string(m_graph.crossings[z.crossing].id) + " at " +
+                         at(m_graph.crossings[z.crossing].pos) +
+                         " and its neighbour; increase the spacing");
+    }
+
+    // ---- emission ----
+
+    double profile_z(int si, double s, const std::vector<const Zone*>& active) const {
+        const Strand& st = m_graph.strands[si];
+        double z = m_h;
+        for (const Zone* zn : active) {
+            for (double shift : {-st.length, 0.0, st.length}) {
+                if (!st.closed && shift != 0.0)
+                    continue;
+                double t = s - shift;
+                if (t <= zn->lo || t >= zn->hi)
+                    continue;
+                double zz;
+                if (t >= zn->plateau_lo && t <= zn->plateau_hi)
+                    zz = zn->z;
+                else if (t < zn->plateau_lo)
+                    zz = m_h + (zn->z - m_h) * (t - zn->lo) / (zn->plateau_lo - zn->lo);
+                else
+                    zz = m_h + (zn->z - m_h) * (zn->hi - t) / (zn->hi - zn->plateau_hi);
+                z = std::max(z, zz);
+            }
+        }
+        return z;
+    }
+
+    void add_linear(Vec3 to, double e, double feed, Role role) {
+        Move m;
+        m.to = to;
+        m.e = e;
+        m.feed_mm_per_min = feed;
+        m.role = role;
+        m_out.moves.push_back(m);
+        m_pos = to;
+    }
+
+    void add_command(const std::string& cmd) {
+        Move m;
+        m.kind = Move::Kind::Command;
+        m.command = cmd;
+        m_out.moves.push_back(m);
+    }
+
+    void travel_to(Vec3 target) {
+        double d = std::hypot(std::hypot(target.x - m_pos.x, target.y - m_pos.y), target.z - m_pos.z);
+        if (d < 1e-6)
+            return;
+        if (!m_retracted && m_proc.retract_length_mm > 0) {
+            add_linear(m_pos, -m_proc.retract_length_mm, m_proc.retract_feed_mm_per_min,
+                       Role::Travel);
+            m_retracted = true;
+        }
+        double safe = std::max(m_pos.z, m_top + m_proc.travel_clearance_mm);
+        safe = std::max(safe, target.z);
+        if (safe > m_pos.z + EPS)
+            add_linear({m_pos.x, m_pos.y, safe}, 0, m_proc.z_feed_mm_per_min, Role::Travel);
+        add_linear({target.x, target.y, safe}, 0, m_proc.travel_feed_mm_per_min, Role::Travel);
+        if (target.z < safe - EPS)
+            add_linear(target, 0, m_proc.z_feed_mm_per_min, Role::Travel);
+    }
+
+    void extrude_to(Vec3 to, double feed, Role role) {
+        if (m_retracted) {
+            add_linear(m_pos, m_proc.retract_length_mm, m_proc.retract_feed_mm_per_min,
+                       Role::Travel);
+            m_retracted = false;
+        }
+        double len = std::hypot(std::hypot(to.x - m_pos.x, to.y - m_pos.y), to.z - m_pos.z);
+        bool in_air = std::max(to.z, m_pos.z) > m_h + 1e-6;
+        double e = len * strand_area_mm2(m_w, m_h, in_air) / m_ef_area;
+        Vec2 a{m_pos.x, m_pos.y};
+        add_linear(to, e, feed, role);
+        m_out.filament_mm += e;
+        m_top = std::max(m_top, to.z);
+        m_out.max_z_mm = std::max(m_out.max_z_mm, to.z);
+        for (Vec2 p : {a, Vec2{to.x, to.y}}) {
+            Box2& b = m_out.extrusion_bounds;
+            b.x_min = std::min(b.x_min, p.x);
+            b.y_min = std::min(b.y_min, p.y);
+            b.x_max = std::max(b.x_max, p.x);
+            b.y_max = std::max(b.y_max, p.y);
+        }
+    }
+
+    std::vector<Vec3> run_path(const Run& r, const std::vector<char>& printed) {
+        const Strand& st = m_graph.strands[r.strand];
+        std::vector<const Zone*> active;
+        for (const Zone& z : m_zones[r.strand]) {
+            if (z.z < 0)
+                continue;
+            if (z.kind == Occ::Fused) {
+                const Crossing& c = m_graph.crossings[z.crossing];
+                int other_side = c.strand[0] == r.strand ? 1 : 0;
+                if (c.strand[0] == c.strand[1])
+                    other_side = 0;
+                if (!printed[2 * z.crossing + other_side])
+                    continue; // printed first: it is the bottom, no lay-on lift
+            }
+            active.push_back(&z);
+        }
+        std::vector<double> ss = {r.s0, r.s1};
+        for (std::size_t k = 0; k < st.points.size(); ++k)
+            for (double shift : {0.0, st.length, 2 * st.length})
+                if (st.s[k] + shift > r.s0 && st.s[k] + shift < r.s1)
+                    ss.push_back(st.s[k] + shift);
+        for (const Zone* z : active)
+            for (double b : {z->lo, z->plateau_lo, z->plateau_hi, z->hi})
+                for (double shift : {-st.length, 0.0, st.length, 2 * st.length})
+                    if ((st.closed || shift == 0.0) && b + shift > r.s0 && b + shift < r.s1)
+                        ss.push_back(b + shift);
+        std::sort(ss.begin(), ss.end());
+        ss.erase(std::unique(ss.begin(), ss.end(),
+                             [](double a, double b) { return std::abs(a - b) < 1e-7; }),
+                 ss.end());
+        std::vector<Vec3> pts;
+        for (double s : ss) {
+            Vec2 p = to_bed(st.point_at(s));
+            double z = profile_z(r.strand, st.closed ? std::fmod(s, st.length) : s, active);
+            pts.push_back({p.x, p.y, z});
+        }
+        return pts;
+    }
+
+    static double dist2(Vec3 a, Vec3 b) {
+        return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y);
+    }
+
+    void emit() {
+        const Printer& pr = m_pre.printer;
+        m_out.extrusion_bounds = {1e300, 1e300, -1e300, -1e300};
+        m_out.start_position = pr.position_after_start;
+        m_pos = m_out.start_position;
+        std::vector<char> printed(2 * m_graph.crossings.size(), 0);
+        if (m_proc.fan_percent > 0)
+            add_command(fan_command(m_proc.fan_percent));
+        for (int phase : {1, 2}) {
+            if (phase == 2 && m_proc.bridge_fan_percent != m_proc.fan_percent)
+                add_command(fan_command(m_proc.bridge_fan_percent));
+            std::vector<std::size_t> todo;
+            for (std::size_t i = 0; i < m_runs.size(); ++i)
+                if (m_runs[i].phase == phase)
+                    todo.push_back(i);
+            std::vector<char> done(todo.size(), 0);
+            for (std::size_t count = 0; count < todo.size(); ++count) {
+                // Greedy: the run whose nearer end is closest to the nozzle.
+                std::size_t best = 0;
+                bool best_rev = false;
+                double best_d = std::numeric_limits<double>::infinity();
+                for (std::size_t q = 0; q < todo.size(); ++q) {
+                    if (done[q])
+                        continue;
+                    const Run& r = m_runs[todo[q]];
+                    const Strand& st = m_graph.strands[r.strand];
+                    Vec2 a = to_bed(st.point_at(r.s0)), b = to_bed(st.point_at(r.s1));
+                    double da = dist2(m_pos, {a.x, a.y, 0}), db = dist2(m_pos, {b.x, b.y, 0});
+                    bool can_reverse = !st.closed || std::abs(r.s1 - r.s0 - st.length) > EPS;
+                    if (da < best_d - 1e-9) {
+                        best_d = da;
+                        best = q;
+                        best_rev = false;
+                    }
+                    if (can_reverse && db < best_d - 1e-9) {
+                        best_d = db;
+                        best = q;
+                        best_rev = true;
+                    }
+                }
+                done[best] = 1;
+                const Run& r = m_runs[todo[best]];
+                std::vector<Vec3> pts = run_path(r, printed);
+                if (best_rev)
+                    std::reverse(pts.begin(), pts.end());
+                travel_to(pts.front());
+                Role role = phase == 1 ? Role::BottomStrand : Role::TopStrand;
+                m_out.paths.push_back({m_out.moves.size(), role,
+                                       "strand " + m_graph.strands[r.strand].id});
+                for (std::size_t k = 1; k < pts.size(); ++k)
+                    extrude_to(pts[k], m_proc.strand_feed_mm_per_min, role);
+                ++m_out.runs;
+                mark_printed(r, printed);
+            }
+        }
+        record_lifts();
+        emit_channels();
+        // Leave the nozzle retracted and clear of the part for the end G-code.
+        if (!m_retracted && m_proc.retract_length_mm > 0)
+            add_linear(m_pos, -m_proc.retract_length_mm, m_proc.retract_feed_mm_per_min,
+                       Role::Travel);
+        double clear = std::min(pr.limit_z.max, m_top + m_proc.travel_clearance_mm);
+        if (clear > m_pos.z)
+            add_linear({m_pos.x, m_pos.y, clear}, 0, m_proc.z_feed_mm_per_min, Role::Travel);
+    }
+
+    void mark_printed(const Run& r, std::vector<char>& printed) const {
+        const Strand& st = m_graph.strands[r.strand];
+        for (auto [ci, side] : m_graph.along[r.strand]) {
+            double s = m_graph.crossings[ci].s[side];
+            for (double shift : {0.0, st.length})
+                if (s + shift >= r.s0 && s + shift <= r.s1)
+                    printed[2 * ci + side] = 1;
+        }
+    }
+
+    void record_lifts() {
+        for (const auto& zs : m_zones)
+            for (const Zone& z : zs)
+                if (z.kind == Occ::Over) {
+                    LiftGeometry l;
+                    l.crossing_id = m_graph.crossings[z.crossing].id;
+                    l.at = to_bed(m_graph.crossings[z.crossing].pos);
+                    l.hold_half_mm = (z.plateau_hi - z.plateau_lo) / 2;
+                    l.nozzle_z_mm = z.z;
+                    l.bottom_top_z_mm = m_h;
+                    m_out.lifts.push_back(l);
+                }
+    }
+
+    void emit_channels() {
+        if (m_channels.empty())
+            return;
+        // Serpentine order in bands across the bed.
+        constexpr double BAND = 5.0;
+        std::vector<std::size_t> order(m_channels.size());
+        std::vector<Vec2> where(m_channels.size());
+        for (std::size_t i = 0; i < order.size(); ++i) {
+            order[i] = i;
+            where[i] = to_bed(m_graph.crossings[m_channels[i].crossing].pos);
+        }
+        std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+            long ba = std::lround(std::floor(where[a].y / BAND)),
+                 bb = std::lround(std::floor(where[b].y / BAND));
+            if (ba != bb)
+                return ba < bb;
+            bool even = (ba % 2) == 0;
+            if (where[a].x != where[b].x)
+                return even ? where[a].x < where[b].x : where[a].x > where[b].x;
+            return a < b;
+        });
+        double apex_z = m_h + m_proc.channel_height_mm + m_h;
+        for (std::size_t i : order) {
+            const ChannelPlan& ch = m_channels[i];
+            const Crossing& c = m_graph.crossings[ch.crossing];
+            const Strand& st = m_graph.strands[c.strand[1 - c.slider]];
+            Vec2 p0 = to_bed(st.point_at(ch.s - ch.dir * ch.a1));
+            Vec2 p2 = to_bed(st.point_at(ch.s + ch.dir * ch.a2));
+            Vec2 pa = to_bed(c.pos);
+            Vec3 start{p0.x, p0.y, m_h}, apex{pa.x, pa.y, apex_z}, end{p2.x, p2.y, m_h};
+            travel_to(start);
+            m_out.paths.push_back({m_out.moves.size(), Role::Channel,
+                                   "channel " + std::to_string(c.id)});
+            extrude_to(apex, m_proc.channel_feed_mm_per_min, Role::Channel);
+            extrude_to(end, m_proc.channel_feed_mm_per_min, Role::Channel);
+            m_out.channels.push_back({c.id, start, apex, end, ch.a1, ch.a2});
+        }
+    }
+
+    static std::string fan_command(double percent) {
+        int s = static_cast<int>(std::lround(percent / 100.0 * 255.0));
+        return s > 0 ? "M106 S" + std::to_string(s) : "M107";
+    }
+};
+
+} // namespace
+
+Toolpath plan_toolpath(const design::Design& design, const StrandGraph& graph,
+                       const PresetSet& presets) {
+    Planner p(design, graph, presets);
+    return p.plan();
+}
+
+} // namespace pdw::gcode

@@ -1,0 +1,73 @@
+#pragma once
+// Toolpath planning: the fabrication model of docs/fabrication.md. Strand graph + presets ->
+// an ordered list of moves in bed coordinates (mm), ready for the G-code writer.
+
+#include "core/geometry.hpp"
+#include "design/strand_graph.hpp"
+#include "gcode/preset.hpp"
+
+#include <string>
+#include <vector>
+
+namespace pdw::gcode {
+
+enum class Role { BottomStrand, TopStrand, Channel, Travel };
+/// The `;TYPE:` name of a role.
+const char* role_type_name(Role r);
+
+struct Move {
+    enum class Kind { Linear, Command };
+    Kind kind = Kind::Linear;
+    Vec3 to;                    ///< absolute target (Linear)
+    double e = 0;               ///< relative filament length in mm (negative: retract)
+    double feed_mm_per_min = 0; ///< Linear
+    Role role = Role::Travel;
+    std::string command;        ///< a raw G-code line (Command), e.g. "M106 S255"
+};
+
+/// Where each printed path begins in the move list (for comments and `show`).
+struct PathStart {
+    std::size_t move = 0;
+    Role role = Role::BottomStrand;
+    std::string label; ///< "strand grid1.row3", "channel 17"
+};
+
+struct ChannelGeometry {
+    int crossing_id = 0;
+    Vec3 start, apex, end;   ///< nozzle positions, bed coordinates
+    double first_half_mm = 0, second_half_mm = 0;
+};
+
+struct LiftGeometry {
+    int crossing_id = 0;
+    Vec2 at;                     ///< crossing position, bed coordinates
+    double hold_half_mm = 0;     ///< half-length of the lifted plateau along the top strand
+    double nozzle_z_mm = 0;      ///< nozzle height over the bottom strand
+    double bottom_top_z_mm = 0;  ///< top of the bottom strand
+};
+
+struct Toolpath {
+    Vec3 start_position;         ///< nozzle position after the start G-code
+    std::vector<Move> moves;
+    std::vector<PathStart> paths;
+    std::vector<ChannelGeometry> channels;
+    std::vector<LiftGeometry> lifts;
+    double filament_mm = 0;      ///< total extruded filament (retractions excluded)
+    double max_z_mm = 0;         ///< highest nozzle position while extruding
+    int runs = 0;                ///< strand pieces printed in one go
+    Box2 extrusion_bounds;       ///< of all extruding moves (nozzle centre), bed coordinates
+};
+
+/// Cross-section area of a strand (mm²): a stadium of width × height on the bed, a round strand
+/// of diameter `width` in the air.
+double strand_area_mm2(double width_mm, double height_mm, bool in_air);
+/// Filament length per mm of path for a cross-section `area_mm2`.
+double filament_per_mm(double area_mm2, double filament_diameter_mm);
+
+/// Plans the whole print. Throws InputError (naming the design file, crossing ids and
+/// positions in design coordinates) when crossings are too close, angles too shallow for a
+/// channel or the design does not fit the printer's bed.
+Toolpath plan_toolpath(const design::Design& design, const design::StrandGraph& graph,
+                       const PresetSet& presets);
+
+} // namespace pdw::gcode

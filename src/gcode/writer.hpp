@@ -1,0 +1,25 @@
+#pragma once
+// G-code text from a planned toolpath: header, start/end G-code, ;TYPE: roles, M73 progress.
+
+#include "gcode/preset.hpp"
+#include "gcode/toolpath.hpp"
+
+#include <string>
+
+namespace pdw::gcode {
+
+struct JobInfo {
+    std::string design_name;
+    std::string design_file; ///< base name only, so output does not depend on the directory
+    int strands = 0, crossings = 0, fused = 0, sliding = 0;
+};
+
+struct WriteResult {
+    std::string text;
+    double motion_time_s = 0;
+    double filament_mm = 0, filament_g = 0, filament_cm3 = 0;
+};
+
+WriteResult write_gcode(const Toolpath& tp, const PresetSet& presets, const JobInfo& job);
+
+} // namespace pdw::gcode
