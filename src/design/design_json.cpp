@@ -40,17 +40,19 @@ std::optional<SliderRule> parse_slider(JsonObject& o) {
 
 ConnectionSpec parse_cell_code(const json& v, const std::string& file, const std::string& ptr) {
     if (!v.is_string())
-        throw InputError(file, ptr, "expected a connection code \"F\", \"S\", \"H\" or \"V\", got " +
+        throw InputError(file, ptr, "expected a connection code (F, S, H, V, S1 or S2), got " +
                                         json_type_name(v));
     std::string s = v.get<std::string>();
     if (s == "F" || s == "fused") return {ConnectionType::Fused, std::nullopt};
     if (s == "S" || s == "sliding") return {ConnectionType::Sliding, std::nullopt};
     if (s == "H") return {ConnectionType::Sliding, SliderRule{SliderRule::Kind::Horizontal, ""}};
     if (s == "V") return {ConnectionType::Sliding, SliderRule{SliderRule::Kind::Vertical, ""}};
+    if (s == "S1") return {ConnectionType::Sliding, SliderRule{SliderRule::Kind::First, ""}};
+    if (s == "S2") return {ConnectionType::Sliding, SliderRule{SliderRule::Kind::Second, ""}};
     throw InputError(file, ptr,
                      "unknown connection code \"" + s +
                          "\" (F = fused, S = sliding, H = horizontal strand slides, "
-                         "V = vertical strand slides)");
+                         "V = vertical strand slides, S1/S2 = first/second strand slides)");
 }
 
 CellAssignment parse_cell(JsonObject o) {
@@ -145,8 +147,10 @@ Pattern parse_pattern(JsonObject o, std::size_t index) {
     p.rotation_deg = o.in_range("rotation_deg", 0.0, -360.0, 360.0);
     if (type == "grid") {
         GridPattern g;
-        g.rows = o.integer("rows", 1, 2000);
-        g.columns = o.integer("columns", 1, 2000);
+        g.rows = o.integer("rows", 0, 2000);
+        g.columns = o.integer("columns", 0, 2000);
+        if (g.rows + g.columns == 0)
+            o.fail("rows", "a grid needs at least one strand (rows or columns)");
         if (o.has("pitch_mm") && o.raw("pitch_mm").is_array()) {
             Vec2 pitch = o.vec2("pitch_mm");
             if (!(pitch.x > 0) || !(pitch.y > 0))

@@ -52,7 +52,8 @@ std::vector<Vec2> circle_points(Vec2 c, double r, double start_rad) {
 
 void add_grid(const GridPattern& g, int pi, const std::string& pid, const Frame& f,
               std::vector<Strand>& out) {
-    double w = (g.columns - 1) * g.pitch_x_mm, h = (g.rows - 1) * g.pitch_y_mm;
+    // With no strands in one direction the others span just twice the overhang.
+    double w = std::max(0, g.columns - 1) * g.pitch_x_mm, h = std::max(0, g.rows - 1) * g.pitch_y_mm;
     double x0 = -w / 2, y0 = -h / 2;
     for (int j = 0; j < g.rows; ++j) {
         double y = y0 + j * g.pitch_y_mm;

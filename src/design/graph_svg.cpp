@@ -36,7 +36,7 @@ std::string render_graph_svg(const StrandGraph& g, const std::string& title) {
                 svg.line(tip, tip + back - 0.4 * n, "#000000", 0.25);
             }
         }
-        svg.text(c.pos + Vec2{0, r + 0.4}, std::to_string(c.id), 1.3, "#000000");
+        svg.text(c.pos + Vec2{r * 0.8, r * 0.8}, std::to_string(c.id), 1.3, "#000000", "start");
     }
     Vec2 lg{view.x_min + 2, view.y_min + 6};
     svg.circle(lg, r, "#1f5fbf");

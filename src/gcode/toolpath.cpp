@@ -340,16 +340,20 @@ class Planner {
                 std::size_t i = idx[q], j = idx[(q + 1) % m];
                 if (occ[i].k == occ[j].k)
                     continue;
-                double best_gap = -1, best_mid = 0;
+                // The joint goes in the middle of the widest stretch of free strand between
+                // the zones of consecutive crossings.
+                double best_gap = -1e300, best_mid = 0;
                 std::size_t k = i;
                 while (k != j) {
                     std::size_t k1 = (k + 1) % n;
                     double a = occ[k].s, b = occ[k1].s;
                     if (b <= a)
                         b += st.length;
-                    if (b - a > best_gap) {
-                        best_gap = b - a;
-                        best_mid = std::fmod((a + b) / 2, st.length);
+                    double lo = a + zone_reach(static_cast<int>(si), occ[k].s, +1);
+                    double hi = b - zone_reach(static_cast<int>(si), occ[k1].s, -1);
+                    if (hi - lo > best_gap) {
+                        best_gap = hi - lo;
+                        best_mid = std::fmod((lo + hi) / 2, st.length);
                     }
                     k = k1;
                 }
@@ -382,6 +386,21 @@ class Planner {
                 m_runs.push_back({static_cast<int>(si), a, b, phase});
             }
         }
+    }
+
+    /// How far the zones of the crossing at arc position s reach in direction dir.
+    double zone_reach(int si, double s, int dir) const {
+        double reach = 0;
+        for (const Zone& z : m_zones[si]) {
+            double c = m_graph.crossings[z.crossing].s[0];
+            double c1 = m_graph.crossings[z.crossing].s[1];
+            if (std::abs(c - s) > 1e-9 && std::abs(c1 - s) > 1e-9)
+                continue;
+            if (!(z.lo <= s + 1e-9 && z.hi >= s - 1e-9))
+                continue;
+            reach = std::max(reach, dir > 0 ? z.hi - s : s - z.lo);
+        }
+        return reach;
     }
 
     template <class T> static std::vector<double> arcs_of(const std::vector<T>& occ) {
