@@ -1,1 +1,34 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_library(pdw_test_support STATIC support/gcode_model.cpp)
+target_include_directories(pdw_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(pdw_test_support PUBLIC pdw_core)
+target_compile_definitions(pdw_test_support PUBLIC
+  PDWCAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PDWCAM_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+
+function(pdwcam_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE pdw_gcode pdw_design pdw_core pdw_test_support
+                                        GTest::gtest_main)
+  pdwcam_target_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+pdwcam_test(test_core core/test_text.cpp core/test_atomic_file.cpp)
+pdwcam_test(test_design design/test_design_json.cpp design/test_spline.cpp
+            design/test_crossings.cpp design/test_connections.cpp)
+pdwcam_test(test_gcode gcode/test_presets.cpp gcode/test_toolpath.cpp gcode/test_examples.cpp
+            gcode/test_golden.cpp gcode/test_estimate.cpp)
+
+# Command-line tests: exit codes, messages, output files, every example.
+add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.sh $<TARGET_FILE:pdwcam>
+                                ${PROJECT_SOURCE_DIR})
+file(GLOB PDWCAM_EXAMPLES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/*.json)
+foreach(ex ${PDWCAM_EXAMPLES})
+  get_filename_component(exname ${ex} NAME_WE)
+  add_test(NAME example.${exname}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/compile_example.sh $<TARGET_FILE:pdwcam>
+                   ${ex})
+endforeach()

@@ -30,6 +30,12 @@ json parse_json_text(const std::string& text, const std::string& file) {
         std::string detail = pos == std::string::npos ? what : what.substr(pos + 2);
         throw InputError(file, std::to_string(line) + ":" + std::to_string(col),
                          "invalid JSON: " + detail);
+    } catch (const json::exception& e) {
+        // e.g. out_of_range.406 "number overflow parsing '1e400'"
+        std::string what = e.what();
+        auto pos = what.find("] ");
+        throw InputError(file, "", "invalid JSON: " +
+                                       (pos == std::string::npos ? what : what.substr(pos + 2)));
     }
 }
 
@@ -76,9 +82,15 @@ bool JsonObject::has(const std::string& key) {
 const json& JsonObject::raw(const std::string& key) {
     m_known.insert(key);
     auto it = m_json.find(key);
-    if (it == m_json.end())
+    if (it == m_json.end()) {
+        // A misspelt key is the likely cause: name it.
+        std::string hint;
+        for (auto k = m_json.begin(); k != m_json.end(); ++k)
+            if (!m_known.count(k.key()) && nearest_word(k.key(), {key}) == key)
+                hint = " (found unknown key \"" + k.key() + "\": did you mean \"" + key + "\"?)";
         throw InputError(m_file, m_pointer.empty() ? "/" : m_pointer,
-                         "missing required key \"" + key + "\"");
+                         "missing required key \"" + key + "\"" + hint);
+    }
     return *it;
 }
 

@@ -37,6 +37,11 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
 }
 
 std::string nearest_word(std::string_view word, const std::vector<std::string>& candidates) {
+    // A prefix of a candidate ("pitch" for "pitch_mm") is the best hint there is.
+    if (word.size() >= 3)
+        for (const auto& c : candidates)
+            if (c.size() > word.size() && c.compare(0, word.size(), word) == 0)
+                return c;
     std::string best;
     std::size_t best_d = static_cast<std::size_t>(-1);
     for (const auto& c : candidates) {

@@ -16,7 +16,8 @@ namespace {
 
 struct Source {
     json doc;
-    std::string file; // where it came from, for messages
+    std::string file;    // where it came from, for messages
+    std::string pointer; // JSON pointer of the preset inside that file ("" for a whole file)
 };
 
 const json* embedded(const std::string& kind, const std::string& name) {
@@ -76,7 +77,7 @@ Source resolve_name(const std::string& name, const std::string& kind, const std:
                              (near.empty() ? "" : "; did you mean \"" + near + "\"?") +
                              " (`pdwcam presets` lists them; a file path must end in .json)");
     }
-    return {*doc, "<embedded " + kind + " preset " + name + ">"};
+    return {*doc, "<embedded " + kind + " preset " + name + ">", ""};
 }
 
 Source resolve(const json& spec, const std::string& kind, const std::string& file,
@@ -94,7 +95,7 @@ Source resolve(const json& spec, const std::string& kind, const std::string& fil
         throw InputError(file, pointer + "/kind",
                          "expected a " + kind + " preset, got kind " + child["kind"].dump());
     if (!child.contains("inherits"))
-        return {child, file};
+        return {child, file, pointer};
     const json& parent_ref = child["inherits"];
     if (!parent_ref.is_string())
         throw InputError(file, pointer + "/inherits", "expected a preset name or file path");
@@ -105,7 +106,7 @@ Source resolve(const json& spec, const std::string& kind, const std::string& fil
     merged.merge_patch(child);
     if (!child.contains("name") && !child.empty())
         merged["name"] = parent.doc.value("name", "") + "+overrides";
-    return {merged, file};
+    return {merged, file, pointer};
 }
 
 Range read_range(JsonObject& o, const std::string& key) {
@@ -149,7 +150,7 @@ void read_common(JsonObject& o, std::string& name, std::string& description) {
 }
 
 Printer parse_printer(const Source& src) {
-    JsonObject o(src.doc, src.file, "");
+    JsonObject o(src.doc, src.file, src.pointer);
     Printer p;
     read_common(o, p.name, p.description);
     p.model = o.string("model", "");
@@ -196,12 +197,13 @@ Printer parse_printer(const Source& src) {
     o.finish();
     if (!(p.bed_x.min >= p.limit_x.min && p.bed_x.max <= p.limit_x.max &&
           p.bed_y.min >= p.limit_y.min && p.bed_y.max <= p.limit_y.max))
-        throw InputError(src.file, "/bed_mm", "the bed must lie inside the travel limits");
+        throw InputError(src.file, src.pointer + "/bed_mm",
+                         "the bed must lie inside the travel limits");
     return p;
 }
 
 Material parse_material(const Source& src) {
-    JsonObject o(src.doc, src.file, "");
+    JsonObject o(src.doc, src.file, src.pointer);
     Material m;
     read_common(o, m.name, m.description);
     m.nozzle_temp_c = o.in_range("nozzle_temp_c", 0, 1, 500);
@@ -215,7 +217,7 @@ Material parse_material(const Source& src) {
 }
 
 Process parse_process(const Source& src) {
-    JsonObject o(src.doc, src.file, "");
+    JsonObject o(src.doc, src.file, src.pointer);
     Process p;
     read_common(o, p.name, p.description);
     p.strand_width_mm = o.in_range("strand_width_mm", 0.5, 0.1, 3.0);
@@ -244,7 +246,7 @@ Process parse_process(const Source& src) {
     p.bed_temp_c = o.in_range("bed_temp_c", -1, 0, 200);
     o.finish();
     if (p.lift_gap_mm + p.strand_height_mm + p.channel_clearance_mm >= p.channel_height_mm)
-        throw InputError(src.file, "/channel_height_mm",
+        throw InputError(src.file, src.pointer + "/channel_height_mm",
                          "the channel (" + format_fixed(p.channel_height_mm, 3) +
                              " mm clear height) cannot enclose a lifted strand of height " +
                              format_fixed(p.strand_height_mm, 3) + " mm with a lift gap of " +

@@ -572,12 +572,13 @@ class Planner {
         if (m_proc.fan_percent > 0)
             add_command(fan_command(m_proc.fan_percent));
         for (int phase : {1, 2}) {
-            if (phase == 2 && m_proc.bridge_fan_percent != m_proc.fan_percent)
-                add_command(fan_command(m_proc.bridge_fan_percent));
             std::vector<std::size_t> todo;
             for (std::size_t i = 0; i < m_runs.size(); ++i)
                 if (m_runs[i].phase == phase)
                     todo.push_back(i);
+            // Lifted strands and channels bridge in the air: cool them.
+            if (phase == 2 && !todo.empty() && m_proc.bridge_fan_percent != m_proc.fan_percent)
+                add_command(fan_command(m_proc.bridge_fan_percent));
             std::vector<char> done(todo.size(), 0);
             for (std::size_t count = 0; count < todo.size(); ++count) {
                 // Greedy: the run whose nearer end is closest to the nozzle.
@@ -656,6 +657,11 @@ class Planner {
     void emit_channels() {
         if (m_channels.empty())
             return;
+        bool fan_on = false;
+        for (const Run& r : m_runs)
+            fan_on = fan_on || r.phase == 2;
+        if (!fan_on && m_proc.bridge_fan_percent != m_proc.fan_percent)
+            add_command(fan_command(m_proc.bridge_fan_percent));
         // Serpentine order in bands across the bed.
         constexpr double BAND = 5.0;
         std::vector<std::size_t> order(m_channels.size());

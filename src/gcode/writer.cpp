@@ -45,8 +45,9 @@ class Emitter {
 };
 
 std::string m73(double done_s, double total_s) {
-    int pct = total_s > 0 ? static_cast<int>(std::floor(100.0 * done_s / total_s)) : 100;
-    pct = std::min(pct, 100);
+    int pct = done_s >= total_s || total_s <= 0
+                  ? 100
+                  : std::min(99, static_cast<int>(std::floor(100.0 * done_s / total_s)));
     long remaining = std::lround(std::max(0.0, total_s - done_s) / 60.0);
     return "M73 P" + std::to_string(pct) + " R" + std::to_string(remaining) + "\nM73 Q" +
            std::to_string(pct) + " S" + std::to_string(remaining);

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# Command-line behaviour: help, presets, exit codes, messages, and output-file safety.
+set -uo pipefail
+bin=$1 src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fails=0 passes=0
+check() { # description, command status expectation
+    local what=$1; shift
+    if "$@"; then passes=$((passes + 1)); else echo "FAIL: $what"; fails=$((fails + 1)); fi
+}
+# run CMD...: captures stdout+stderr in $out and the exit code in $rc
+run() { out=$("$@" 2>&1); rc=$?; }
+
+run "$bin" --help;            check "--help exits 0" test "$rc" -eq 0
+check "--help mentions show" grep -q "show" <<<"$out"
+run "$bin" --version;         check "--version" grep -q "pdwcam 0" <<<"$out"
+run "$bin" presets;           check "presets lists the MK3S" grep -q "prusa-mk3s" <<<"$out"
+check "presets lists PLA" grep -q "pla" <<<"$out"
+run "$bin";                   check "no design: exit 2" test "$rc" -eq 2
+run "$bin" --bogus x.json;    check "unknown flag: exit 2" test "$rc" -eq 2
+
+# Compile with and without the explicit subcommand; default output name.
+(cd "$tmp" && "$bin" "$src/examples/grid-fused-20x20.json" -q) ; rc=$?
+check "default output name" test "$rc" -eq 0 -a -s "$tmp/grid-fused-20x20.gcode"
+run "$bin" compile "$src/examples/grid-fused-20x20.json" -o "$tmp/a.gcode"
+check "compile subcommand" test "$rc" -eq 0 -a -s "$tmp/a.gcode"
+check "byte-identical reruns" cmp -s "$tmp/a.gcode" "$tmp/grid-fused-20x20.gcode"
+run "$bin" show "$src/examples/squares-type4.json" -o "$tmp/s.svg"
+check "show writes svg" grep -q "<svg" "$tmp/s.svg"
+run "$bin" show "$src/examples/squares-type4.json" --toolpath -o "$tmp/t.svg"
+check "show --toolpath writes svg" grep -q "channels" "$tmp/t.svg"
+
+# Bad input: exit 2, a message naming file and place, no output, existing output untouched.
+bad() { # name, json, expected message fragment
+    local name=$1 json=$2 frag=$3
+    printf '%s' "$json" > "$tmp/$name.json"
+    echo "previous contents" > "$tmp/$name.gcode"
+    run "$bin" "$tmp/$name.json" -o "$tmp/$name.gcode"
+    check "$name: exit 2 (got $rc: $out)" test "$rc" -eq 2
+    check "$name: message names the file" grep -q "$name.json" <<<"$out"
+    check "$name: message '$frag' (got: $out)" grep -qF -- "$frag" <<<"$out"
+    check "$name: existing output untouched" grep -qx "previous contents" "$tmp/$name.gcode"
+    check "$name: no temporary files left" test -z "$(ls -A "$tmp" | grep '\.tmp\.' || true)"
+}
+grid='"patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 4}]'
+bad malformed '{"pdwcam": 1,
+  "patterns": [' ':2:'
+bad unknown_key '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "colums": 3, "pitch_mm": 4}]}' 'did you mean "columns"'
+bad wrong_type '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": "4"}]}' '/patterns/0/pitch_mm: expected a number, got a string'
+bad negative '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": -4}]}' 'must be positive'
+bad zero_radius '{"pdwcam": 1, "patterns": [{"type": "circles", "rows": 2, "columns": 2, "radius_mm": 0}]}' '/patterns/0/radius_mm: must be positive'
+bad nan '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": NaN}]}' 'invalid JSON'
+bad infinite '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 1e400}]}' 'number overflow'
+bad missing '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "pitch_mm": 4}]}' 'missing required key "columns"'
+bad unknown_preset "{\"pdwcam\": 1, \"printer\": \"ender3\", $grid}" 'unknown printer preset "ender3"'
+bad too_big '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 80, "pitch_mm": 4}]}' 'does not fit on the bed'
+bad too_close '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 2, "connections": {"default": "sliding"}}]}' 'too close along strand'
+bad bad_process "{\"pdwcam\": 1, \"process\": {\"strand_feed\": 600}, $grid}" 'did you mean "strand_feed_mm_per_min"'
+bad not_object '[1, 2]' 'expected an object'
+bad empty '' 'invalid JSON'
+printf '\x00\xff\xfe binary junk' > "$tmp/junk.json"
+run "$bin" "$tmp/junk.json" -o "$tmp/junk.gcode"; check "binary junk: exit 2" test "$rc" -eq 2
+run "$bin" "$tmp/does-not-exist.json" -o "$tmp/x.gcode"
+check "missing file: exit 2" test "$rc" -eq 2
+check "missing file: message" grep -q "does-not-exist.json" <<<"$out"
+run "$bin" "$src/examples/grid-fused-20x20.json" -o "$tmp/no/such/dir/x.gcode"
+check "unwritable output: exit 2" test "$rc" -eq 2
+run "$bin" "$tmp"; check "directory as design: exit 2" test "$rc" -eq 2
+
+echo "$passes passed, $fails failed"
+test "$fails" -eq 0

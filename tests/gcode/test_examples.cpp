@@ -1,0 +1,287 @@
+// Property tests over the G-code of every example, read back from the text pdwcam wrote.
+#include "gcode/compile.hpp"
+#include "support/gcode_model.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <gtest/gtest.h>
+#include <map>
+
+using namespace pdw;
+using namespace pdw::gcode;
+using pdw::test::ParsedMove;
+
+namespace {
+
+constexpr double COORD_EPS = 1.5e-3; // coordinates are written with 3 decimals
+
+struct Compiled {
+    CompileResult result;
+    test::ParsedGcode g;
+};
+
+const Compiled& compiled(const std::string& path) {
+    static std::map<std::string, Compiled> cache;
+    auto it = cache.find(path);
+    if (it == cache.end()) {
+        Compiled c;
+        c.result = compile_design(design::load_design(path));
+        c.g = test::parse_gcode(c.result.gcode.text);
+        it = cache.emplace(path, std::move(c)).first;
+    }
+    return it->second;
+}
+
+bool extrudes(const ParsedMove& m) {
+    return m.e > 0 && (std::abs(m.x - m.x0) + std::abs(m.y - m.y0) + std::abs(m.z - m.z0)) > 0;
+}
+
+double seg_dist(double px, double py, double ax, double ay, double bx, double by, double* t_out) {
+    double dx = bx - ax, dy = by - ay, L2 = dx * dx + dy * dy;
+    double t = L2 > 0 ? std::clamp(((px - ax) * dx + (py - ay) * dy) / L2, 0.0, 1.0) : 0.0;
+    if (t_out)
+        *t_out = t;
+    return std::hypot(px - (ax + t * dx), py - (ay + t * dy));
+}
+
+class Example : public ::testing::TestWithParam<std::string> {
+  protected:
+    const Compiled& c() const { return compiled(GetParam()); }
+    const PresetSet& ps() const { return c().result.presets; }
+};
+
+std::string name_of(const ::testing::TestParamInfo<std::string>& info) {
+    std::string n = std::filesystem::path(info.param).stem().string();
+    for (char& ch : n)
+        if (!std::isalnum(static_cast<unsigned char>(ch)))
+            ch = '_';
+    return n;
+}
+
+} // namespace
+
+TEST_P(Example, EveryExtrusionIsOnTheBedOrInThePurgeArea) {
+    const Printer& p = ps().printer;
+    double hw = ps().process.strand_width_mm / 2;
+    for (const auto& m : c().g.moves) {
+        if (!extrudes(m))
+            continue;
+        for (auto [x, y] : {std::pair{m.x0, m.y0}, std::pair{m.x, m.y}}) {
+            bool on_bed = x - hw >= p.bed_x.min - COORD_EPS && x + hw <= p.bed_x.max + COORD_EPS &&
+                          y - hw >= p.bed_y.min - COORD_EPS && y + hw <= p.bed_y.max + COORD_EPS;
+            bool purge = !m.in_body && p.purge_x.contains(x) && p.purge_y.contains(y);
+            EXPECT_TRUE(on_bed || purge) << "line " << m.line << " extrudes at " << x << ", " << y;
+        }
+    }
+}
+
+TEST_P(Example, EveryMoveIsInsideTheFirmwareTravelLimits) {
+    const Printer& p = ps().printer;
+    ASSERT_FALSE(c().g.moves.empty());
+    for (const auto& m : c().g.moves) {
+        EXPECT_TRUE(p.limit_x.contains(m.x) && p.limit_y.contains(m.y) && p.limit_z.contains(m.z))
+            << "line " << m.line << ": " << m.x << ", " << m.y << ", " << m.z;
+        EXPECT_LE(m.z, p.max_height_mm);
+    }
+}
+
+TEST_P(Example, NozzleNeverEntersMaterialDepositedEarlier) {
+    // Every extruding or travel move, sampled every 0.1 mm, stays at or above the nozzle height
+    // (= top) of every earlier deposit under it (centre lines within a tenth of the width).
+    const auto& mv = c().g.moves;
+    struct Dep {
+        double ax, ay, az, bx, by, bz;
+        std::size_t move;
+    };
+    std::vector<Dep> deps;
+    std::map<std::pair<int, int>, std::vector<int>> grid;
+    const double cell = 2.0;
+    auto key = [&](double x, double y) {
+        return std::pair<int, int>{static_cast<int>(std::floor(x / cell)),
+                                   static_cast<int>(std::floor(y / cell))};
+    };
+    std::size_t checked = 0;
+    for (std::size_t i = 0; i < mv.size(); ++i) {
+        const auto& m = mv[i];
+        if (!m.in_body)
+            continue;
+        double L = std::hypot(m.x - m.x0, m.y - m.y0);
+        int n = std::max(1, static_cast<int>(std::ceil(L / 0.1)));
+        for (int k = 0; k <= n; ++k) {
+            double t = static_cast<double>(k) / n;
+            double px = m.x0 + t * (m.x - m.x0), py = m.y0 + t * (m.y - m.y0),
+                   pz = m.z0 + t * (m.z - m.z0);
+            auto it = grid.find(key(px, py));
+            if (it == grid.end())
+                continue;
+            for (int di : it->second) {
+                const Dep& d = deps[di];
+                if (d.move + 1 == i)
+                    continue; // the segment this one continues from
+                double u;
+                if (seg_dist(px, py, d.ax, d.ay, d.bx, d.by, &u) > 0.05)
+                    continue;
+                double top = d.az + u * (d.bz - d.az);
+                ++checked;
+                ASSERT_GE(pz, top - COORD_EPS)
+                    << "line " << m.line << " (" << m.type << ") at " << px << ", " << py
+                    << " is at z " << pz << " below a deposit whose top is at " << top;
+            }
+        }
+        if (extrudes(m) && L > 0) {
+            deps.push_back({m.x0, m.y0, m.z0, m.x, m.y, m.z, i});
+            int idx = static_cast<int>(deps.size()) - 1;
+            auto [i0, j0] = key(std::min(m.x0, m.x) - 0.1, std::min(m.y0, m.y) - 0.1);
+            auto [i1, j1] = key(std::max(m.x0, m.x) + 0.1, std::max(m.y0, m.y) + 0.1);
+            for (int a = i0; a <= i1; ++a)
+                for (int b = j0; b <= j1; ++b)
+                    grid[{a, b}].push_back(idx);
+        }
+    }
+    if (!c().result.graph.crossings.empty()) {
+        EXPECT_GT(checked, 0u);
+    }
+}
+
+TEST_P(Example, LiftedStrandsClearTheBottomStrandAtSlidingCrossings) {
+    const Process& pr = ps().process;
+    double need = pr.strand_height_mm + pr.lift_gap_mm + pr.strand_height_mm;
+    for (const auto& l : c().result.toolpath.lifts) {
+        int passes = 0;
+        for (const auto& m : c().g.moves) {
+            if (!extrudes(m) || m.type != "Top strand")
+                continue;
+            double t;
+            // Within the bottom strand's half-width of the crossing: the lifted plateau.
+            if (seg_dist(l.at.x, l.at.y, m.x0, m.y0, m.x, m.y, &t) > 1e-3)
+                continue;
+            double z = m.z0 + t * (m.z - m.z0);
+            EXPECT_GE(z, need - COORD_EPS) << "crossing " << l.crossing_id << " line " << m.line;
+            ++passes;
+        }
+        EXPECT_GE(passes, 1) << "no lifted strand over sliding crossing " << l.crossing_id;
+    }
+}
+
+TEST_P(Example, ChannelsHaveTheSpecifiedGeometry) {
+    const Process& pr = ps().process;
+    const auto& mv = c().g.moves;
+    std::vector<const ParsedMove*> legs;
+    for (const auto& m : mv)
+        if (extrudes(m) && m.type == "Channel")
+            legs.push_back(&m);
+    ASSERT_EQ(legs.size(), 2 * c().result.toolpath.channels.size());
+    std::vector<std::pair<double, double>> sliding;
+    for (const auto& l : c().result.toolpath.lifts)
+        sliding.push_back({l.at.x, l.at.y});
+    for (std::size_t i = 0; i + 1 < legs.size(); i += 2) {
+        const ParsedMove& up = *legs[i];
+        const ParsedMove& down = *legs[i + 1];
+        ASSERT_EQ(&up + 1, &down) << "the two legs of a channel are consecutive moves";
+        // Height: the apex stands channel_height (2 x width) plus the channel strand above the
+        // bottom strand's top; both feet land on the bottom strand.
+        EXPECT_NEAR(up.z0, pr.strand_height_mm, COORD_EPS);
+        EXPECT_NEAR(down.z, pr.strand_height_mm, COORD_EPS);
+        EXPECT_NEAR(up.z - pr.strand_height_mm,
+                    pr.channel_height_mm + pr.strand_height_mm, COORD_EPS);
+        EXPECT_NEAR(pr.channel_height_mm, 2 * pr.strand_width_mm, 1e-12);
+        // Centred: the apex is over a sliding crossing.
+        double best = 1e9;
+        for (auto [x, y] : sliding)
+            best = std::min(best, std::hypot(up.x - x, up.y - y));
+        EXPECT_LT(best, COORD_EPS) << "channel apex at line " << up.line;
+        // Second half 20 % longer than the first, the first at least the configured half base.
+        double first = std::hypot(up.x - up.x0, up.y - up.y0);
+        double second = std::hypot(down.x - down.x0, down.y - down.y0);
+        EXPECT_GE(first, pr.channel_half_base_mm - COORD_EPS);
+        EXPECT_NEAR(second / first, 1 + pr.channel_extension, 3e-3) << "line " << up.line;
+    }
+}
+
+TEST_P(Example, FeedRatesFollowTheRole) {
+    const Process& pr = ps().process;
+    for (const auto& m : c().g.moves) {
+        if (!m.in_body)
+            continue;
+        if (extrudes(m)) {
+            double want = m.type == "Channel" ? pr.channel_feed_mm_per_min : pr.strand_feed_mm_per_min;
+            EXPECT_DOUBLE_EQ(m.f, want) << "line " << m.line << " (" << m.type << ")";
+        } else if (m.e == 0 && (m.x != m.x0 || m.y != m.y0)) {
+            EXPECT_DOUBLE_EQ(m.f, pr.travel_feed_mm_per_min) << "travel at line " << m.line;
+        }
+    }
+}
+
+TEST_P(Example, ExtrusionPerMillimetreIsTheCrossSectionFormula) {
+    const Process& pr = ps().process;
+    double af = PI * ps().printer.filament_diameter_mm * ps().printer.filament_diameter_mm / 4;
+    double w = pr.strand_width_mm, h = pr.strand_height_mm;
+    double bed = ((std::max(w, h) - std::min(w, h)) * std::min(w, h) + PI * std::min(w, h) * std::min(w, h) / 4) / af;
+    double air = PI * w * w / 4 / af;
+    for (const auto& m : c().g.moves) {
+        if (!m.in_body || !extrudes(m))
+            continue;
+        bool in_air = std::max(m.z0, m.z) > h + 1e-6;
+        double k = in_air ? air : bed;
+        double L = m.length_xyz();
+        // Tolerance: E is written with 5 decimals, coordinates with 3 (length error <= 2e-3).
+        EXPECT_NEAR(m.e, k * L, 1e-5 + k * 2e-3 + 1e-4 * k * L) << "line " << m.line;
+    }
+}
+
+TEST_P(Example, RetractionsAreBalanced) {
+    double state = 0; // filament pulled back
+    int retractions = 0;
+    for (const auto& m : c().g.moves) {
+        if (!m.in_body)
+            continue;
+        bool e_only = m.x == m.x0 && m.y == m.y0 && m.z == m.z0 && m.e != 0;
+        if (e_only) {
+            state += m.e;
+            retractions += m.e < 0;
+            EXPECT_LE(state, 1e-9) << "line " << m.line << ": unretract without retraction";
+            EXPECT_GE(state, -ps().process.retract_length_mm - 1e-9) << "line " << m.line;
+        } else if (m.e > 0) {
+            EXPECT_NEAR(state, 0, 1e-9) << "line " << m.line << " extrudes while retracted";
+        } else if (m.x != m.x0 || m.y != m.y0) {
+            EXPECT_LT(state, 0) << "line " << m.line << " travels without retraction";
+        }
+    }
+    EXPECT_GT(retractions, 0);
+}
+
+TEST_P(Example, HeatersAreSetAndWaitedForBeforeTheFirstExtrusion) {
+    const auto& g = c().g;
+    ASSERT_GT(g.first_extrusion_line, 0);
+    ASSERT_GT(g.m109_line, 0);
+    ASSERT_GT(g.m190_line, 0);
+    EXPECT_LT(g.m109_line, g.first_extrusion_line);
+    EXPECT_LT(g.m190_line, g.first_extrusion_line);
+    EXPECT_GE(g.m109_temp, ps().printer.min_extrusion_temp_c);
+    EXPECT_DOUBLE_EQ(g.m109_temp, ps().material.nozzle_temp_c);
+    EXPECT_DOUBLE_EQ(g.m190_temp, ps().material.bed_temp_c);
+    EXPECT_TRUE(g.relative_e);
+}
+
+TEST_P(Example, HeaderAndProgressAreComplete) {
+    const auto& lines = c().g.lines;
+    ASSERT_GT(lines.size(), 20u);
+    EXPECT_EQ(lines[0].rfind("; generated by pdwcam " PDWCAM_VERSION, 0), 0u);
+    std::string text = c().result.gcode.text;
+    EXPECT_NE(text.find("; estimated printing time (normal mode) = "), std::string::npos);
+    EXPECT_NE(text.find("; filament used [mm] = "), std::string::npos);
+    EXPECT_NE(text.find("; filament used [g] = "), std::string::npos);
+    EXPECT_NE(text.find(";TYPE:Bottom strand"), std::string::npos);
+    int last = -1;
+    for (const auto& l : lines)
+        if (l.rfind("M73 P", 0) == 0) {
+            int p = std::atoi(l.c_str() + 5);
+            EXPECT_GE(p, last);
+            last = p;
+        }
+    EXPECT_EQ(last, 100);
+    EXPECT_EQ(text.find("nan"), std::string::npos);
+    EXPECT_EQ(text.find("inf"), std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllExamples, Example, ::testing::ValuesIn(test::example_files()), name_of);
