@@ -9,5 +9,5 @@ $SUDO apt-get install -y -qq --no-install-recommends \
     build-essential cmake ninja-build ccache pkg-config \
     libeigen3-dev libsuitesparse-dev libcgal-dev libgmp-dev libmpfr-dev \
     nlohmann-json3-dev libcli11-dev libgtest-dev libgmock-dev libbenchmark-dev \
-    clang clang-format >/dev/null
+    clang clang-format python3 python3-jsonschema >/dev/null
 echo "pdwcam dependencies installed"

@@ -32,3 +32,11 @@ foreach(ex ${PDWCAM_EXAMPLES})
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/compile_example.sh $<TARGET_FILE:pdwcam>
                    ${ex})
 endforeach()
+
+# The JSON Schema accepts every example and rejects typical mistakes (Debian's python3 with
+# python3-jsonschema, not whatever python3 is first on PATH).
+find_program(PDWCAM_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(PDWCAM_SYSTEM_PYTHON)
+  add_test(NAME schema COMMAND ${PDWCAM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/schema/validate.py
+                               ${PROJECT_SOURCE_DIR})
+endif()
