@@ -6,18 +6,59 @@
 
 namespace pdw {
 
-std::string format_fixed(double value, int decimals) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.*f", decimals, value);
-    std::string s(buf);
-    if (s.find('.') != std::string::npos) {
-        while (!s.empty() && s.back() == '0')
-            s.pop_back();
-        if (!s.empty() && s.back() == '.')
-            s.pop_back();
+void append_fixed(std::string& out, double value, int decimals) {
+    static constexpr double POW10[] = {1, 10, 100, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
+    if (!std::isfinite(value) || decimals < 0 || decimals > 9 || std::abs(value) >= 1e15) {
+        char buf[400];
+        std::snprintf(buf, sizeof buf, "%.*f", std::clamp(decimals, 0, 9), value);
+        std::string s(buf);
+        if (s.find('.') != std::string::npos) {
+            while (s.back() == '0')
+                s.pop_back();
+            if (s.back() == '.')
+                s.pop_back();
+        }
+        out += s;
+        return;
     }
-    if (s == "-0")
-        s = "0";
+    // Integer arithmetic: round half away from zero at the requested decimals.
+    long long scaled = std::llround(value * POW10[decimals]);
+    if (scaled == 0) {
+        out += '0';
+        return;
+    }
+    if (scaled < 0) {
+        out += '-';
+        scaled = -scaled;
+    }
+    long long unit = static_cast<long long>(POW10[decimals]);
+    long long ip = scaled / unit, fp = scaled % unit;
+    char buf[32];
+    int n = 0;
+    do {
+        buf[n++] = static_cast<char>('0' + ip % 10);
+        ip /= 10;
+    } while (ip > 0);
+    while (n > 0)
+        out += buf[--n];
+    if (fp == 0)
+        return;
+    int d = decimals;
+    while (fp % 10 == 0) { // strip trailing zeros
+        fp /= 10;
+        --d;
+    }
+    out += '.';
+    for (int i = d - 1; i >= 0; --i) {
+        buf[i] = static_cast<char>('0' + fp % 10);
+        fp /= 10;
+    }
+    out.append(buf, static_cast<std::size_t>(d));
+}
+
+std::string format_fixed(double value, int decimals) {
+    std::string s;
+    append_fixed(s, value, decimals);
     return s;
 }
 

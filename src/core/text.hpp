@@ -7,8 +7,11 @@
 
 namespace pdw {
 
-/// Fixed-point formatting with trailing zeros removed ("1.500" -> "1.5", "-0.000" -> "0").
+/// Fixed-point formatting with trailing zeros removed ("1.500" -> "1.5", "-0.000" -> "0"),
+/// rounding half away from zero. `decimals` in 0..9.
 std::string format_fixed(double value, int decimals);
+/// The same, appended to `out` (no allocation in the common case).
+void append_fixed(std::string& out, double value, int decimals);
 
 /// Levenshtein distance between two strings.
 std::size_t edit_distance(std::string_view a, std::string_view b);

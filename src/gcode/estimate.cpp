@@ -7,16 +7,6 @@ namespace pdw::gcode {
 
 namespace {
 
-struct Block {
-    double length = 0;  // mm (xyz, or |e| for extruder-only moves)
-    double v_max = 0;   // mm/s
-    double accel = 0;   // mm/s²
-    double u[4] = {0, 0, 0, 0};
-    double v_entry = 0; // planned
-    double v_entry_max = 0;
-    std::size_t move = 0;
-};
-
 double trapezoid_time(double L, double vi, double vf, double vmax, double a) {
     double da = (vmax * vmax - vi * vi) / (2 * a);
     double dd = (vmax * vmax - vf * vf) / (2 * a);
@@ -28,85 +18,130 @@ double trapezoid_time(double L, double vi, double vf, double vmax, double a) {
 
 } // namespace
 
-MotionEstimate estimate_motion(const std::vector<Move>& moves, Vec3 start, const Printer& pr) {
-    MotionEstimate out;
-    out.move_s.assign(moves.size(), 0.0);
-    const double maxf[4] = {pr.max_feed_mm_per_s.x, pr.max_feed_mm_per_s.y, pr.max_feed_mm_per_s.z,
-                            pr.max_feed_mm_per_s.e};
-    const double maxa[4] = {pr.max_accel_mm_per_s2.x, pr.max_accel_mm_per_s2.y,
-                            pr.max_accel_mm_per_s2.z, pr.max_accel_mm_per_s2.e};
-    const double jerk[4] = {pr.jerk_mm_per_s.x, pr.jerk_mm_per_s.y, pr.jerk_mm_per_s.z,
-                            pr.jerk_mm_per_s.e};
-    std::vector<Block> blocks;
-    Vec3 pos = start;
-    for (std::size_t i = 0; i < moves.size(); ++i) {
-        const Move& m = moves[i];
-        if (m.kind != Move::Kind::Linear)
-            continue;
-        double d[4] = {m.to.x - pos.x, m.to.y - pos.y, m.to.z - pos.z, m.e};
-        pos = m.to;
-        double lxyz = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        Block b;
-        b.move = i;
-        b.length = lxyz > 1e-9 ? lxyz : std::abs(d[3]);
-        if (b.length < 1e-9)
-            continue;
-        for (int a = 0; a < 4; ++a)
-            b.u[a] = d[a] / b.length;
-        b.v_max = m.feed_mm_per_min / 60.0;
-        b.accel = lxyz > 1e-9 ? (m.e > 0 ? pr.accel_extruding : pr.accel_travel) : pr.accel_retract;
-        for (int a = 0; a < 4; ++a) {
-            double ua = std::abs(b.u[a]);
-            if (ua > 1e-12) {
-                b.v_max = std::min(b.v_max, maxf[a] / ua);
-                b.accel = std::min(b.accel, maxa[a] / ua);
-            }
-        }
-        blocks.push_back(b);
+MotionLimits MotionLimits::from(const Printer& p) {
+    MotionLimits l;
+    l.max_feed = {p.max_feed_mm_per_s.x, p.max_feed_mm_per_s.y, p.max_feed_mm_per_s.z,
+                  p.max_feed_mm_per_s.e};
+    l.max_accel = {p.max_accel_mm_per_s2.x, p.max_accel_mm_per_s2.y, p.max_accel_mm_per_s2.z,
+                   p.max_accel_mm_per_s2.e};
+    l.jerk = {p.jerk_mm_per_s.x, p.jerk_mm_per_s.y, p.jerk_mm_per_s.z, p.jerk_mm_per_s.e};
+    l.accel_extruding = p.accel_extruding;
+    l.accel_travel = p.accel_travel;
+    l.accel_retract = p.accel_retract;
+    return l;
+}
+
+MotionPlanner::MotionPlanner(const MotionLimits& limits, Vec3 start, Done on_done)
+    : m_lim(limits), m_pos(start), m_done(std::move(on_done)) {}
+
+double MotionPlanner::stop_speed(const Block& b) const {
+    double v = b.v_max;
+    for (int a = 0; a < 4; ++a)
+        if (std::abs(b.u[a]) > 1e-12)
+            v = std::min(v, m_lim.jerk[a] / std::abs(b.u[a]));
+    return v;
+}
+
+void MotionPlanner::add(Vec3 to, double e, double feed_mm_per_min, std::size_t tag) {
+    double d[4] = {to.x - m_pos.x, to.y - m_pos.y, to.z - m_pos.z, e};
+    m_pos = to;
+    double lxyz = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    Block b;
+    b.tag = tag;
+    b.length = lxyz > 1e-9 ? lxyz : std::abs(d[3]);
+    if (b.length < 1e-9 || !(feed_mm_per_min > 0)) {
+        m_done(tag, 0.0);
+        return;
     }
-    auto from_rest = [&](const Block& b) {
-        double v = b.v_max;
-        for (int a = 0; a < 4; ++a)
-            if (std::abs(b.u[a]) > 1e-12)
-                v = std::min(v, jerk[a] / std::abs(b.u[a]));
-        return v;
-    };
-    std::size_t n = blocks.size();
-    for (std::size_t i = 0; i < n; ++i) {
-        Block& b = blocks[i];
-        if (i == 0) {
-            b.v_entry_max = from_rest(b);
-            continue;
+    for (int a = 0; a < 4; ++a)
+        b.u[a] = d[a] / b.length;
+    b.v_max = feed_mm_per_min / 60.0;
+    b.accel = lxyz > 1e-9 ? (e > 0 ? m_lim.accel_extruding : m_lim.accel_travel)
+                          : m_lim.accel_retract;
+    for (int a = 0; a < 4; ++a) {
+        double ua = std::abs(b.u[a]);
+        if (ua > 1e-12) {
+            b.v_max = std::min(b.v_max, m_lim.max_feed[a] / ua);
+            b.accel = std::min(b.accel, m_lim.max_accel[a] / ua);
         }
-        const Block& p = blocks[i - 1];
+    }
+    if (!m_have_prev || m_blocks.empty()) {
+        b.v_entry_max = stop_speed(b); // starting from rest
+    } else {
+        const Block& p = m_prev;
         double vj = std::min(p.v_max, b.v_max);
         double factor = 1.0;
         for (int a = 0; a < 4; ++a) {
             double dv = std::abs(vj * p.u[a] - vj * b.u[a]);
-            if (dv > jerk[a])
-                factor = std::min(factor, jerk[a] / dv);
+            if (dv > m_lim.jerk[a])
+                factor = std::min(factor, m_lim.jerk[a] / dv);
         }
         b.v_entry_max = vj * factor;
     }
-    // Backward pass (exit of the last block: a stop at jerk speed), then forward pass.
-    std::vector<double> v_exit(n, 0.0);
-    for (std::size_t k = n; k-- > 0;) {
-        Block& b = blocks[k];
-        double exit = k + 1 < n ? blocks[k + 1].v_entry : from_rest(b);
-        v_exit[k] = exit;
+    if (m_blocks.empty())
+        b.v_entry = b.v_entry_max;
+    m_prev = b;
+    m_have_prev = true;
+    m_blocks.push_back(b);
+    replan();
+    while (m_blocks.size() > m_lim.lookahead)
+        finalize_front(false);
+}
+
+void MotionPlanner::replan() {
+    // Backward: the newest block must be able to stop; then each entry is limited by what the
+    // following block allows. The front block's entry is already fixed.
+    // Entries only grow as blocks are appended; once one is at its junction limit, the blocks
+    // before it cannot change, so both passes start there.
+    std::size_t n = m_blocks.size();
+    double exit = stop_speed(m_blocks[n - 1]);
+    std::size_t first = 1;
+    for (std::size_t k = n; k-- > 1;) {
+        Block& b = m_blocks[k];
         b.v_entry = std::min(b.v_entry_max, std::sqrt(exit * exit + 2 * b.accel * b.length));
+        exit = b.v_entry;
+        if (b.v_entry == b.v_entry_max && k + 1 < n) {
+            first = k;
+            break;
+        }
     }
-    for (std::size_t k = 0; k < n; ++k) {
-        Block& b = blocks[k];
-        double vi = b.v_entry;
-        double vf_max = std::sqrt(vi * vi + 2 * b.accel * b.length);
-        double vf = std::min(v_exit[k], vf_max);
-        if (k + 1 < n)
-            blocks[k + 1].v_entry = std::min(blocks[k + 1].v_entry, vf);
-        double t = trapezoid_time(b.length, vi, vf, std::max(b.v_max, std::max(vi, vf)), b.accel);
-        out.move_s[b.move] = t;
-        out.total_s += t;
+    // Forward: entries limited by what acceleration from the previous entry reaches.
+    for (std::size_t k = first; k < n; ++k) {
+        const Block& p = m_blocks[k - 1];
+        double reach = std::sqrt(p.v_entry * p.v_entry + 2 * p.accel * p.length);
+        m_blocks[k].v_entry = std::min(m_blocks[k].v_entry, reach);
     }
+}
+
+void MotionPlanner::finalize_front(bool stopping) {
+    Block b = m_blocks.front();
+    m_blocks.pop_front();
+    double vf = m_blocks.empty() || stopping ? stop_speed(b) : m_blocks.front().v_entry;
+    vf = std::min(vf, std::sqrt(b.v_entry * b.v_entry + 2 * b.accel * b.length));
+    if (!m_blocks.empty() && !stopping)
+        m_blocks.front().v_entry = vf;
+    double t = trapezoid_time(b.length, b.v_entry, vf, std::max({b.v_max, b.v_entry, vf}), b.accel);
+    m_total += t;
+    m_done(b.tag, t);
+}
+
+void MotionPlanner::stop() {
+    // The buffer is planned to come to rest after its last block.
+    while (!m_blocks.empty())
+        finalize_front(false);
+    m_have_prev = false;
+}
+
+MotionEstimate estimate_motion(const std::vector<Move>& moves, Vec3 start, const Printer& pr) {
+    MotionEstimate out;
+    out.move_s.assign(moves.size(), 0.0);
+    MotionPlanner planner(MotionLimits::from(pr), start,
+                          [&](std::size_t tag, double s) { out.move_s[tag] = s; });
+    for (std::size_t i = 0; i < moves.size(); ++i)
+        if (moves[i].kind == Move::Kind::Linear)
+            planner.add(moves[i].to, moves[i].e, moves[i].feed_mm_per_min, i);
+    planner.finish();
+    out.total_s = planner.total_s();
     return out;
 }
 

@@ -105,6 +105,7 @@ class Planner {
 
     std::vector<std::vector<Zone>> m_zones; // per strand
     std::vector<ChannelPlan> m_channels;
+    std::vector<double> m_first_half; // channel first half per (sliding) crossing
     std::vector<Run> m_runs;
     Toolpath m_out;
 
@@ -174,7 +175,6 @@ class Planner {
 
     void build_zones() {
         m_zones.assign(m_graph.strands.size(), {});
-        double hw = m_w / 2;
         for (std::size_t si = 0; si < m_graph.strands.size(); ++si) {
             for (auto [ci, side] : m_graph.along[si]) {
                 const Crossing& c = m_graph.crossings[ci];
@@ -206,57 +206,73 @@ class Planner {
                 m_zones[si].push_back(z);
             }
         }
+        m_first_half.assign(m_graph.crossings.size(), 0.0);
+        for (std::size_t ci = 0; ci < m_graph.crossings.size(); ++ci)
+            if (m_graph.crossings[ci].type == ConnectionType::Sliding)
+                m_first_half[ci] = channel_first_half(m_graph.crossings[ci]);
         // Channels: the extended half goes to the side with more room.
-        for (std::size_t ci = 0; ci < m_graph.crossings.size(); ++ci) {
-            const Crossing& c = m_graph.crossings[ci];
-            if (c.type != ConnectionType::Sliding)
-                continue;
-            int side = 1 - c.slider;
-            int si = c.strand[side];
-            ChannelPlan ch;
-            ch.crossing = static_cast<int>(ci);
-            ch.s = c.s[side];
-            ch.a1 = channel_first_half(c);
-            ch.a2 = ch.a1 * (1 + m_proc.channel_extension);
-            double room_fwd = room(si, ch.s, +1, ch.crossing), room_back = room(si, ch.s, -1, ch.crossing);
-            ch.dir = room_fwd >= room_back ? 1 : -1;
-            m_channels.push_back(ch);
-            Zone z;
-            z.crossing = ch.crossing;
-            z.kind = Occ::Under;
-            double lo = ch.dir > 0 ? ch.a1 : ch.a2, hi = ch.dir > 0 ? ch.a2 : ch.a1;
-            z.lo = ch.s - lo - hw;
-            z.hi = ch.s + hi + hw;
-            z.what = "the channel of crossing " + std::to_string(c.id);
-            m_zones[si].push_back(z);
-        }
+        for (std::size_t si = 0; si < m_graph.strands.size(); ++si)
+            for (std::size_t k = 0; k < m_graph.along[si].size(); ++k) {
+                auto [ci, side] = m_graph.along[si][k];
+                const Crossing& c = m_graph.crossings[ci];
+                if (occ_kind(c, side) != Occ::Under)
+                    continue;
+                ChannelPlan ch;
+                ch.crossing = ci;
+                ch.s = c.s[side];
+                ch.a1 = m_first_half[ci];
+                ch.a2 = ch.a1 * (1 + m_proc.channel_extension);
+                int strand = static_cast<int>(si);
+                ch.dir = room(strand, k, +1) >= room(strand, k, -1) ? 1 : -1;
+                add_channel(strand, ch);
+            }
+        std::sort(m_channels.begin(), m_channels.end(),
+                  [](const ChannelPlan& a, const ChannelPlan& b) { return a.crossing < b.crossing; });
         for (std::size_t si = 0; si < m_graph.strands.size(); ++si)
             validate_zones(static_cast<int>(si));
     }
 
-    /// Free arc length from s in direction dir on strand si before another crossing's zone
-    /// (other channels count with their shorter half).
-    double room(int si, double s, int dir, int self) const {
-        const Strand& st = m_graph.strands[si];
-        double best = st.closed ? st.length : (dir > 0 ? st.length - s : s);
-        for (auto [ci, side] : m_graph.along[si]) {
-            if (ci == self)
-                continue;
-            double t = m_graph.crossings[ci].s[side];
-            double d = dir > 0 ? t - s : s - t;
-            if (st.closed)
-                d = std::fmod(d + 2 * st.length, st.length);
-            if (d <= 0)
-                continue;
-            double reach = 0;
-            for (const Zone& z : m_zones[si])
-                if (z.crossing == ci)
-                    reach = std::max(reach, dir > 0 ? t - z.lo : z.hi - t);
-            if (occ_kind(m_graph.crossings[ci], side) == Occ::Under)
-                reach = channel_first_half(m_graph.crossings[ci]) + m_w / 2;
-            best = std::min(best, d - reach);
+    /// Records a channel and the stretch of its bottom strand it occupies.
+    void add_channel(int si, const ChannelPlan& ch) {
+        m_channels.push_back(ch);
+        Zone z;
+        z.crossing = ch.crossing;
+        z.kind = Occ::Under;
+        double back = ch.dir > 0 ? ch.a1 : ch.a2, fwd = ch.dir > 0 ? ch.a2 : ch.a1;
+        z.lo = ch.s - back - m_w / 2;
+        z.hi = ch.s + fwd + m_w / 2;
+        z.what = "the channel of crossing " + std::to_string(m_graph.crossings[ch.crossing].id);
+        m_zones[si].push_back(z);
+    }
+
+    /// How far the zone of occurrence (ci, side) reaches along its strand, either way.
+    double occurrence_reach(int ci, int side) const {
+        const Crossing& c = m_graph.crossings[ci];
+        double fp = footprint_half(m_w, c.angle_deg);
+        switch (occ_kind(c, side)) {
+        case Occ::Over: return fp + m_proc.lift_margin_mm + m_proc.lift_ramp_mm;
+        case Occ::Fused: return fp + (m_proc.fused_lift_mm > 0 ? m_proc.lift_ramp_mm : 0.0);
+        case Occ::Under: return m_first_half[ci] + m_w / 2; // its shorter half, at least
         }
-        return best;
+        return 0;
+    }
+
+    /// Free arc length on strand si from its k-th crossing in direction dir up to the zone of
+    /// the neighbouring crossing (or the strand's end).
+    double room(int si, std::size_t k, int dir) const {
+        const Strand& st = m_graph.strands[si];
+        const auto& along = m_graph.along[si];
+        double s = m_graph.crossings[along[k].first].s[along[k].second];
+        std::size_t n = along.size();
+        bool has_next = st.closed ? n > 1 : (dir > 0 ? k + 1 < n : k > 0);
+        if (!has_next)
+            return st.closed ? st.length : (dir > 0 ? st.length - s : s);
+        std::size_t j = dir > 0 ? (k + 1) % n : (k + n - 1) % n;
+        double t = m_graph.crossings[along[j].first].s[along[j].second];
+        double d = dir > 0 ? t - s : s - t;
+        if (st.closed && d <= 0)
+            d += st.length;
+        return d - occurrence_reach(along[j].first, along[j].second);
     }
 
     void validate_zones(int si) {
@@ -439,15 +455,25 @@ class Planner {
 
     // ---- emission ----
 
-    double profile_z(int si, double s, const std::vector<const Zone*>& active) const {
-        const Strand& st = m_graph.strands[si];
+    /// Lift zones of one run, sorted by start, for height queries along the strand.
+    struct ActiveZones {
+        std::vector<const Zone*> zones; // sorted by lo
+        double max_len = 0;
+    };
+
+    /// Nozzle height at arc length s (in [0, L) for closed strands): the highest lift profile
+    /// of the zones around s, else the strand height.
+    double profile_z(const Strand& st, double s, const ActiveZones& az) const {
         double z = m_h;
-        for (const Zone* zn : active) {
-            for (double shift : {-st.length, 0.0, st.length}) {
-                if (!st.closed && shift != 0.0)
-                    continue;
-                double t = s - shift;
-                if (t <= zn->lo || t >= zn->hi)
+        for (double shift : {0.0, st.length, -st.length}) {
+            if (!st.closed && shift != 0.0)
+                continue;
+            double t = s + shift; // zones are stored in [lo, hi] around their crossing's s
+            auto first = std::lower_bound(az.zones.begin(), az.zones.end(), t - az.max_len,
+                                          [](const Zone* zn, double v) { return zn->lo < v; });
+            for (auto it = first; it != az.zones.end() && (*it)->lo < t; ++it) {
+                const Zone* zn = *it;
+                if (t >= zn->hi)
                     continue;
                 double zz;
                 if (t >= zn->plateau_lo && t <= zn->plateau_hi)
@@ -475,7 +501,8 @@ class Planner {
     void add_command(const std::string& cmd) {
         Move m;
         m.kind = Move::Kind::Command;
-        m.command = cmd;
+        m.command = static_cast<std::uint32_t>(m_out.commands.size());
+        m_out.commands.push_back(cmd);
         m_out.moves.push_back(m);
     }
 
@@ -522,7 +549,8 @@ class Planner {
 
     std::vector<Vec3> run_path(const Run& r, const std::vector<char>& printed) {
         const Strand& st = m_graph.strands[r.strand];
-        std::vector<const Zone*> active;
+        ActiveZones az;
+        std::vector<const Zone*>& active = az.zones;
         for (const Zone& z : m_zones[r.strand]) {
             if (z.z < 0)
                 continue;
@@ -535,7 +563,10 @@ class Planner {
                     continue; // printed first: it is the bottom, no lay-on lift
             }
             active.push_back(&z);
+            az.max_len = std::max(az.max_len, z.hi - z.lo);
         }
+        std::sort(active.begin(), active.end(),
+                  [](const Zone* a, const Zone* b) { return a->lo < b->lo; });
         std::vector<double> ss = {r.s0, r.s1};
         for (std::size_t k = 0; k < st.points.size(); ++k)
             for (double shift : {0.0, st.length, 2 * st.length})
@@ -553,7 +584,7 @@ class Planner {
         std::vector<Vec3> pts;
         for (double s : ss) {
             Vec2 p = to_bed(st.point_at(s));
-            double z = profile_z(r.strand, st.closed ? std::fmod(s, st.length) : s, active);
+            double z = profile_z(st, st.closed ? std::fmod(s, st.length) : s, az);
             pts.push_back({p.x, p.y, z});
         }
         return pts;
@@ -568,6 +599,11 @@ class Planner {
         m_out.extrusion_bounds = {1e300, 1e300, -1e300, -1e300};
         m_out.start_position = pr.position_after_start;
         m_pos = m_out.start_position;
+        std::size_t points = 0;
+        for (const auto& s : m_graph.strands)
+            points += s.points.size();
+        // Moves: polyline vertices, ~5 per crossing occurrence (ramps), ~8 per channel.
+        m_out.moves.reserve(points + 20 * m_graph.crossings.size() + 8 * m_runs.size());
         std::vector<char> printed(2 * m_graph.crossings.size(), 0);
         if (m_proc.fan_percent > 0)
             add_command(fan_command(m_proc.fan_percent));

@@ -6,6 +6,7 @@
 #include "design/strand_graph.hpp"
 #include "gcode/preset.hpp"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -22,7 +23,7 @@ struct Move {
     double e = 0;               ///< relative filament length in mm (negative: retract)
     double feed_mm_per_min = 0; ///< Linear
     Role role = Role::Travel;
-    std::string command;        ///< a raw G-code line (Command), e.g. "M106 S255"
+    std::uint32_t command = 0;  ///< index into Toolpath::commands (Command)
 };
 
 /// Where each printed path begins in the move list (for comments and `show`).
@@ -49,6 +50,7 @@ struct LiftGeometry {
 struct Toolpath {
     Vec3 start_position;         ///< nozzle position after the start G-code
     std::vector<Move> moves;
+    std::vector<std::string> commands; ///< raw G-code lines of Command moves, e.g. "M106 S255"
     std::vector<PathStart> paths;
     std::vector<ChannelGeometry> channels;
     std::vector<LiftGeometry> lifts;

@@ -1,5 +1,7 @@
 #include "core/text.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <gtest/gtest.h>
 
 using namespace pdw;
@@ -18,4 +20,30 @@ TEST(NearestWord, SuggestsCloseKeysOnly) {
     EXPECT_EQ(nearest_word("colums", keys), "columns");
     EXPECT_EQ(nearest_word("zzzzzzzzzz", keys), "");
     EXPECT_EQ(edit_distance("kitten", "sitting"), 3u);
+}
+
+TEST(FormatFixed, AgreesWithPrintfAwayFromTies) {
+    // Seeded sweep over magnitudes and signs; values chosen away from exact .5 ties.
+    unsigned long long s = 12345;
+    for (int i = 0; i < 20000; ++i) {
+        s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+        double v = (static_cast<double>(s >> 11) / 9007199254740992.0 - 0.5) * std::pow(10.0, i % 7);
+        for (int d : {0, 1, 3, 5}) {
+            char buf[64];
+            std::snprintf(buf, sizeof buf, "%.*f", d, v);
+            std::string ref(buf);
+            if (ref.find('.') != std::string::npos) {
+                while (ref.back() == '0') ref.pop_back();
+                if (ref.back() == '.') ref.pop_back();
+            }
+            if (ref == "-0") ref = "0";
+            double tie = std::abs(v) * std::pow(10.0, d);
+            if (std::abs(tie - std::floor(tie) - 0.5) < 1e-6)
+                continue;
+            ASSERT_EQ(format_fixed(v, d), ref) << v << " with " << d << " decimals";
+        }
+    }
+    EXPECT_EQ(format_fixed(0.0005, 3), "0.001");
+    EXPECT_EQ(format_fixed(-2.5, 0), "-3");
+    EXPECT_EQ(format_fixed(1e20, 2), "100000000000000000000");
 }
