@@ -17,8 +17,8 @@ design::Design grid_design(int n) {
 
 void set_counters(benchmark::State& st, int n) {
     st.counters["crossings"] = static_cast<double>(n) * n;
-    st.counters["crossings_per_s"] =
-        benchmark::Counter(static_cast<double>(n) * n, benchmark::Counter::kIsIterationInvariantRate);
+    st.counters["crossings_per_s"] = benchmark::Counter(
+        static_cast<double>(n) * n, benchmark::Counter::kIsIterationInvariantRate);
 }
 
 void BM_StrandGraph(benchmark::State& st) {
@@ -61,8 +61,32 @@ void BM_CompileTotal(benchmark::State& st) {
 
 } // namespace
 
-BENCHMARK(BM_StrandGraph)->Arg(20)->Arg(50)->Arg(100)->Arg(200)->Arg(300)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_PlanToolpath)->Arg(20)->Arg(50)->Arg(100)->Arg(200)->Arg(300)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_WriteGcode)->Arg(20)->Arg(50)->Arg(100)->Arg(200)->Arg(300)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_CompileTotal)->Arg(20)->Arg(50)->Arg(100)->Arg(200)->Arg(300)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_StrandGraph)
+    ->Arg(20)
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(200)
+    ->Arg(300)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanToolpath)
+    ->Arg(20)
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(200)
+    ->Arg(300)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WriteGcode)
+    ->Arg(20)
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(200)
+    ->Arg(300)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CompileTotal)
+    ->Arg(20)
+    ->Arg(50)
+    ->Arg(100)
+    ->Arg(200)
+    ->Arg(300)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

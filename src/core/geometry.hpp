@@ -14,9 +14,15 @@ struct Vec2 {
     friend bool operator==(Vec2 a, Vec2 b) = default;
 };
 
-inline double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
-inline double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
-inline double norm(Vec2 a) { return std::hypot(a.x, a.y); }
+inline double dot(Vec2 a, Vec2 b) {
+    return a.x * b.x + a.y * b.y;
+}
+inline double cross(Vec2 a, Vec2 b) {
+    return a.x * b.y - a.y * b.x;
+}
+inline double norm(Vec2 a) {
+    return std::hypot(a.x, a.y);
+}
 inline Vec2 normalized(Vec2 a) {
     double n = norm(a);
     return n > 0 ? Vec2{a.x / n, a.y / n} : Vec2{};

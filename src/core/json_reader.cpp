@@ -34,17 +34,22 @@ json parse_json_text(const std::string& text, const std::string& file) {
         // e.g. out_of_range.406 "number overflow parsing '1e400'"
         std::string what = e.what();
         auto pos = what.find("] ");
-        throw InputError(file, "", "invalid JSON: " +
-                                       (pos == std::string::npos ? what : what.substr(pos + 2)));
+        throw InputError(
+            file, "", "invalid JSON: " + (pos == std::string::npos ? what : what.substr(pos + 2)));
     }
 }
 
 std::string json_type_name(const json& v) {
-    if (v.is_null()) return "null";
-    if (v.is_boolean()) return "a boolean";
-    if (v.is_number()) return "a number";
-    if (v.is_string()) return "a string";
-    if (v.is_array()) return "an array";
+    if (v.is_null())
+        return "null";
+    if (v.is_boolean())
+        return "a boolean";
+    if (v.is_number())
+        return "a number";
+    if (v.is_string())
+        return "a string";
+    if (v.is_array())
+        return "an array";
     return "an object";
 }
 
@@ -59,11 +64,10 @@ double json_number(const json& v, const std::string& file, const std::string& po
 
 Vec2 json_vec2(const json& v, const std::string& file, const std::string& pointer) {
     if (!v.is_array() || v.size() != 2)
-        throw InputError(file, pointer, "expected [x, y] (an array of two numbers), got " +
-                                            (v.is_array() ? "an array of " +
-                                                                std::to_string(v.size()) +
-                                                                " elements"
-                                                          : json_type_name(v)));
+        throw InputError(file, pointer,
+                         "expected [x, y] (an array of two numbers), got " +
+                             (v.is_array() ? "an array of " + std::to_string(v.size()) + " elements"
+                                           : json_type_name(v)));
     return {json_number(v[0], file, pointer + "/0"), json_number(v[1], file, pointer + "/1")};
 }
 
@@ -132,8 +136,8 @@ double JsonObject::in_range(const std::string& key, double fallback, double lo, 
 }
 int JsonObject::integer(const std::string& key, int lo, int hi) {
     const json& v = raw(key);
-    if (!v.is_number_integer() && !(v.is_number_float() && std::nearbyint(v.get<double>()) ==
-                                                              v.get<double>()))
+    if (!v.is_number_integer() &&
+        !(v.is_number_float() && std::nearbyint(v.get<double>()) == v.get<double>()))
         fail(key, "expected an integer, got " +
                       (v.is_number() ? format_fixed(v.get<double>(), 6) : json_type_name(v)));
     double d = v.get<double>();
@@ -177,7 +181,9 @@ std::string JsonObject::one_of(const std::string& key, const std::vector<std::st
     fail(key, "unknown value \"" + s + "\" (expected one of " + list + ")" +
                   (near.empty() ? "" : "; did you mean \"" + near + "\"?"));
 }
-Vec2 JsonObject::vec2(const std::string& key) { return json_vec2(raw(key), m_file, pointer(key)); }
+Vec2 JsonObject::vec2(const std::string& key) {
+    return json_vec2(raw(key), m_file, pointer(key));
+}
 std::optional<Vec2> JsonObject::opt_vec2(const std::string& key) {
     if (!has(key))
         return std::nullopt;

@@ -9,11 +9,20 @@ std::string xml_escape(const std::string& s) {
     out.reserve(s.size());
     for (char c : s) {
         switch (c) {
-        case '&': out += "&amp;"; break;
-        case '<': out += "&lt;"; break;
-        case '>': out += "&gt;"; break;
-        case '"': out += "&quot;"; break;
-        default: out += c;
+        case '&':
+            out += "&amp;";
+            break;
+        case '<':
+            out += "&lt;";
+            break;
+        case '>':
+            out += "&gt;";
+            break;
+        case '"':
+            out += "&quot;";
+            break;
+        default:
+            out += c;
         }
     }
     return out;
@@ -21,13 +30,19 @@ std::string xml_escape(const std::string& s) {
 
 SvgWriter::SvgWriter(Box2 view, double px_per_mm) : m_view(view), m_scale(px_per_mm) {}
 
-double SvgWriter::sx(double x) const { return (x - m_view.x_min) * m_scale; }
-double SvgWriter::sy(double y) const { return (m_view.y_max - y) * m_scale; }
+double SvgWriter::sx(double x) const {
+    return (x - m_view.x_min) * m_scale;
+}
+double SvgWriter::sy(double y) const {
+    return (m_view.y_max - y) * m_scale;
+}
 
-static std::string num(double v) { return format_fixed(v, 2); }
+static std::string num(double v) {
+    return format_fixed(v, 2);
+}
 
-void SvgWriter::polyline(const std::vector<Vec2>& pts, const std::string& stroke,
-                         double width_mm, bool closed, const std::string& extra) {
+void SvgWriter::polyline(const std::vector<Vec2>& pts, const std::string& stroke, double width_mm,
+                         bool closed, const std::string& extra) {
     if (pts.empty())
         return;
     m_body += closed ? "<polygon points=\"" : "<polyline points=\"";
@@ -39,9 +54,9 @@ void SvgWriter::polyline(const std::vector<Vec2>& pts, const std::string& stroke
 
 void SvgWriter::line(Vec2 a, Vec2 b, const std::string& stroke, double width_mm,
                      const std::string& extra) {
-    m_body += "<line x1=\"" + num(sx(a.x)) + "\" y1=\"" + num(sy(a.y)) + "\" x2=\"" +
-              num(sx(b.x)) + "\" y2=\"" + num(sy(b.y)) + "\" stroke=\"" + stroke +
-              "\" stroke-width=\"" + num(width_mm * m_scale) + "\" " + extra + "/>\n";
+    m_body += "<line x1=\"" + num(sx(a.x)) + "\" y1=\"" + num(sy(a.y)) + "\" x2=\"" + num(sx(b.x)) +
+              "\" y2=\"" + num(sy(b.y)) + "\" stroke=\"" + stroke + "\" stroke-width=\"" +
+              num(width_mm * m_scale) + "\" " + extra + "/>\n";
 }
 
 void SvgWriter::circle(Vec2 c, double r_mm, const std::string& fill, const std::string& stroke) {
@@ -56,14 +71,16 @@ void SvgWriter::text(Vec2 at, const std::string& s, double size_mm, const std::s
               "\" fill=\"" + fill + "\">" + xml_escape(s) + "</text>\n";
 }
 
-void SvgWriter::title(const std::string& s) { m_title = s; }
+void SvgWriter::title(const std::string& s) {
+    m_title = s;
+}
 
 std::string SvgWriter::str() const {
     double w = (m_view.x_max - m_view.x_min) * m_scale;
     double h = (m_view.y_max - m_view.y_min) * m_scale;
     std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-    out += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(w) + "\" height=\"" +
-           num(h) + "\" viewBox=\"0 0 " + num(w) + " " + num(h) + "\">\n";
+    out += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(w) + "\" height=\"" + num(h) +
+           "\" viewBox=\"0 0 " + num(w) + " " + num(h) + "\">\n";
     if (!m_title.empty())
         out += "<title>" + xml_escape(m_title) + "</title>\n";
     out += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";

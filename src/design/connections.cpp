@@ -10,10 +10,16 @@ namespace pdw::design {
 
 namespace {
 
-std::string at(Vec2 p) { return "(" + format_fixed(p.x, 3) + ", " + format_fixed(p.y, 3) + ")"; }
+std::string at(Vec2 p) {
+    return "(" + format_fixed(p.x, 3) + ", " + format_fixed(p.y, 3) + ")";
+}
 
-Vec2 to_local(const Pattern& p, Vec2 q) { return rotated(q - p.offset_mm, -p.rotation_deg * PI / 180); }
-Vec2 dir_to_local(const Pattern& p, Vec2 d) { return rotated(d, -p.rotation_deg * PI / 180); }
+Vec2 to_local(const Pattern& p, Vec2 q) {
+    return rotated(q - p.offset_mm, -p.rotation_deg * PI / 180);
+}
+Vec2 dir_to_local(const Pattern& p, Vec2 d) {
+    return rotated(d, -p.rotation_deg * PI / 180);
+}
 
 LatticeIndex lattice_index(const Design& d, const StrandGraph& g, const Crossing& c) {
     LatticeIndex li;
@@ -69,8 +75,10 @@ int resolve_slider(const Design& d, const StrandGraph& g, const Crossing& c, con
     const Strand& a = g.strands[c.strand[0]];
     const Strand& b = g.strands[c.strand[1]];
     switch (r.kind) {
-    case SliderRule::Kind::First: return 0;
-    case SliderRule::Kind::Second: return 1;
+    case SliderRule::Kind::First:
+        return 0;
+    case SliderRule::Kind::Second:
+        return 1;
     case SliderRule::Kind::Self:
         if (a.pattern == owner_pattern)
             return 0;
@@ -86,8 +94,8 @@ int resolve_slider(const Design& d, const StrandGraph& g, const Crossing& c, con
             return 0; // both strands belong to the named pattern: the first slides
         throw InputError(d.file, where,
                          "slider \"" + r.name + "\" names neither strand of crossing " +
-                             std::to_string(c.id) + " at " + at(c.pos) + " (" + a.id + ", " +
-                             b.id + ")");
+                             std::to_string(c.id) + " at " + at(c.pos) + " (" + a.id + ", " + b.id +
+                             ")");
     }
     case SliderRule::Kind::Horizontal:
     case SliderRule::Kind::Vertical: {
@@ -203,8 +211,7 @@ void assign_connections(const Design& d, StrandGraph& g) {
                         throw InputError(d.file, cell.json_path,
                                          "a cell entry lists " + std::to_string(entry.size()) +
                                              " crossings, but crossing " + std::to_string(c.id) +
-                                             " has local index " +
-                                             std::to_string(c.lattice.local) +
+                                             " has local index " + std::to_string(c.lattice.local) +
                                              " (list one code, or one per crossing of the cell)");
                     const ConnectionSpec& spec =
                         entry.size() == 1 ? entry[0] : entry[c.lattice.local];

@@ -6,7 +6,6 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/box_intersection_d.h>
 #include <CGAL/intersections.h>
-
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -27,16 +26,20 @@ struct Seg {
     Segment seg;
 };
 
-std::string at(Vec2 p) { return "(" + format_fixed(p.x, 3) + ", " + format_fixed(p.y, 3) + ")"; }
+std::string at(Vec2 p) {
+    return "(" + format_fixed(p.x, 3) + ", " + format_fixed(p.y, 3) + ")";
+}
 
 struct Hit {
-    int a, b;          // strands, a <= b
+    int a, b;           // strands, a <= b
     std::size_t ka, kb; // segments
     Vec2 pos;
     bool at_vertex;
 };
 
-Vec2 to_vec(const Point& p) { return {CGAL::to_double(p.x()), CGAL::to_double(p.y())}; }
+Vec2 to_vec(const Point& p) {
+    return {CGAL::to_double(p.x()), CGAL::to_double(p.y())};
+}
 
 bool adjacent(const Strand& st, std::size_t k1, std::size_t k2) {
     std::size_t n = st.segment_count();
@@ -155,8 +158,9 @@ std::vector<Crossing> find_crossings(const std::vector<Strand>& strands, const s
             if (h.a == h.b && c.s[0] > c.s[1])
                 std::swap(c.s[0], c.s[1]);
             c.pos = h.pos;
-            c.angle_deg = acute_angle_deg(sa.points[(h.ka + 1) % sa.points.size()] - sa.points[h.ka],
-                                          sb.points[(h.kb + 1) % sb.points.size()] - sb.points[h.kb]);
+            c.angle_deg =
+                acute_angle_deg(sa.points[(h.ka + 1) % sa.points.size()] - sa.points[h.ka],
+                                sb.points[(h.kb + 1) % sb.points.size()] - sb.points[h.kb]);
             out.push_back(c);
             continue;
         }
@@ -198,8 +202,9 @@ std::vector<Crossing> find_crossings(const std::vector<Strand>& strands, const s
         if (!separates(h.pos, ap, an, bp, bn))
             throw InputError(file, "",
                              "strands " + sa.id + " and " + sb.id + " touch without crossing at " +
-                                 at(h.pos) + " (design coordinates): tangential contact is not "
-                                             "supported");
+                                 at(h.pos) +
+                                 " (design coordinates): tangential contact is not "
+                                 "supported");
         Crossing c;
         c.strand[0] = h.a;
         c.strand[1] = h.b;
@@ -220,7 +225,8 @@ std::vector<Crossing> find_crossings(const std::vector<Strand>& strands, const s
                                  strands[c.strand[1]].id + " meet at " + at(c.pos) +
                                  " (design coordinates) at " + format_fixed(c.angle_deg, 2) +
                                  " degrees, which is tangential contact (minimum crossing "
-                                 "angle " + format_fixed(options.min_angle_deg, 1) + " degrees)");
+                                 "angle " +
+                                 format_fixed(options.min_angle_deg, 1) + " degrees)");
 
     // More than two strands in one point, or two crossings of one pair within the merge
     // distance (a near-tangency): spatial hash on the merge distance.

@@ -10,7 +10,9 @@ namespace pdw::design {
 
 using nlohmann::json;
 
-const char* to_string(ConnectionType t) { return t == ConnectionType::Fused ? "fused" : "sliding"; }
+const char* to_string(ConnectionType t) {
+    return t == ConnectionType::Fused ? "fused" : "sliding";
+}
 
 namespace {
 
@@ -20,11 +22,16 @@ ConnectionType parse_type(JsonObject& o, const std::string& key) {
 }
 
 SliderRule parse_slider_value(const std::string& s) {
-    if (s == "horizontal") return {SliderRule::Kind::Horizontal, ""};
-    if (s == "vertical") return {SliderRule::Kind::Vertical, ""};
-    if (s == "first") return {SliderRule::Kind::First, ""};
-    if (s == "second") return {SliderRule::Kind::Second, ""};
-    if (s == "self") return {SliderRule::Kind::Self, ""};
+    if (s == "horizontal")
+        return {SliderRule::Kind::Horizontal, ""};
+    if (s == "vertical")
+        return {SliderRule::Kind::Vertical, ""};
+    if (s == "first")
+        return {SliderRule::Kind::First, ""};
+    if (s == "second")
+        return {SliderRule::Kind::Second, ""};
+    if (s == "self")
+        return {SliderRule::Kind::Self, ""};
     return {SliderRule::Kind::Named, s};
 }
 
@@ -40,15 +47,22 @@ std::optional<SliderRule> parse_slider(JsonObject& o) {
 
 ConnectionSpec parse_cell_code(const json& v, const std::string& file, const std::string& ptr) {
     if (!v.is_string())
-        throw InputError(file, ptr, "expected a connection code (F, S, H, V, S1 or S2), got " +
-                                        json_type_name(v));
+        throw InputError(file, ptr,
+                         "expected a connection code (F, S, H, V, S1 or S2), got " +
+                             json_type_name(v));
     std::string s = v.get<std::string>();
-    if (s == "F" || s == "fused") return {ConnectionType::Fused, std::nullopt};
-    if (s == "S" || s == "sliding") return {ConnectionType::Sliding, std::nullopt};
-    if (s == "H") return {ConnectionType::Sliding, SliderRule{SliderRule::Kind::Horizontal, ""}};
-    if (s == "V") return {ConnectionType::Sliding, SliderRule{SliderRule::Kind::Vertical, ""}};
-    if (s == "S1") return {ConnectionType::Sliding, SliderRule{SliderRule::Kind::First, ""}};
-    if (s == "S2") return {ConnectionType::Sliding, SliderRule{SliderRule::Kind::Second, ""}};
+    if (s == "F" || s == "fused")
+        return {ConnectionType::Fused, std::nullopt};
+    if (s == "S" || s == "sliding")
+        return {ConnectionType::Sliding, std::nullopt};
+    if (s == "H")
+        return {ConnectionType::Sliding, SliderRule{SliderRule::Kind::Horizontal, ""}};
+    if (s == "V")
+        return {ConnectionType::Sliding, SliderRule{SliderRule::Kind::Vertical, ""}};
+    if (s == "S1")
+        return {ConnectionType::Sliding, SliderRule{SliderRule::Kind::First, ""}};
+    if (s == "S2")
+        return {ConnectionType::Sliding, SliderRule{SliderRule::Kind::Second, ""}};
     throw InputError(file, ptr,
                      "unknown connection code \"" + s +
                          "\" (F = fused, S = sliding, H = horizontal strand slides, "
@@ -183,8 +197,8 @@ Pattern parse_pattern(JsonObject o, std::size_t index) {
         CurvePattern c;
         const json& pts = o.array("points");
         for (std::size_t i = 0; i < pts.size(); ++i)
-            c.points.push_back(json_vec2(pts[i], o.file(), o.pointer("points") + "/" +
-                                                               std::to_string(i)));
+            c.points.push_back(
+                json_vec2(pts[i], o.file(), o.pointer("points") + "/" + std::to_string(i)));
         c.closed = o.boolean("closed", false);
         std::string interp = o.one_of("interpolation", {"spline", "polyline"}, "spline");
         c.spline = interp == "spline";
@@ -217,8 +231,9 @@ Design parse_design(const std::string& json_text, const std::string& file) {
     Design d;
     d.file = file;
     if (!o.has("pdwcam"))
-        throw InputError(file, "/", "missing \"pdwcam\": " + std::to_string(DESIGN_FORMAT_VERSION) +
-                                        " (the design format version)");
+        throw InputError(file, "/",
+                         "missing \"pdwcam\": " + std::to_string(DESIGN_FORMAT_VERSION) +
+                             " (the design format version)");
     int version = o.integer("pdwcam", 1, 1000);
     if (version != DESIGN_FORMAT_VERSION)
         o.fail("pdwcam", "design format version " + std::to_string(version) +
@@ -227,8 +242,10 @@ Design parse_design(const std::string& json_text, const std::string& file) {
     std::string stem = std::filesystem::path(file).stem().string();
     d.name = o.string("name", stem.empty() ? "design" : stem);
     d.design_dir = std::filesystem::path(file).parent_path().string();
-    if (o.has("printer")) d.printer_json = o.raw("printer").dump();
-    if (o.has("material")) d.material_json = o.raw("material").dump();
+    if (o.has("printer"))
+        d.printer_json = o.raw("printer").dump();
+    if (o.has("material"))
+        d.material_json = o.raw("material").dump();
     if (o.has("process")) {
         const json& p = o.raw("process");
         if (!p.is_object())

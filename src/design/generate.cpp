@@ -53,7 +53,8 @@ std::vector<Vec2> circle_points(Vec2 c, double r, double start_rad) {
 void add_grid(const GridPattern& g, int pi, const std::string& pid, const Frame& f,
               std::vector<Strand>& out) {
     // With no strands in one direction the others span just twice the overhang.
-    double w = std::max(0, g.columns - 1) * g.pitch_x_mm, h = std::max(0, g.rows - 1) * g.pitch_y_mm;
+    double w = std::max(0, g.columns - 1) * g.pitch_x_mm,
+           h = std::max(0, g.rows - 1) * g.pitch_y_mm;
     double x0 = -w / 2, y0 = -h / 2;
     for (int j = 0; j < g.rows; ++j) {
         double y = y0 + j * g.pitch_y_mm;
@@ -85,9 +86,9 @@ void add_squares(const SquaresPattern& q, int pi, const std::string& pid, const 
     for (int j = 0; j < q.rows; ++j)
         for (int i = 0; i < q.columns; ++i) {
             Vec2 lo = origin + Vec2{i * pitch, j * pitch};
-            Strand s = make_strand(pid + ".sq" + std::to_string(i + 1) + "_" +
-                                       std::to_string(j + 1),
-                                   pi, square_loop(lo, q.side_mm), true, f);
+            Strand s =
+                make_strand(pid + ".sq" + std::to_string(i + 1) + "_" + std::to_string(j + 1), pi,
+                            square_loop(lo, q.side_mm), true, f);
             s.family = 0;
             s.lat_i = i;
             s.lat_j = j;
@@ -98,9 +99,9 @@ void add_squares(const SquaresPattern& q, int pi, const std::string& pid, const 
     for (int j = 0; j + 1 < q.rows; ++j)
         for (int i = 0; i + 1 < q.columns; ++i) {
             Vec2 lo = origin + Vec2{i * pitch + pitch / 2, j * pitch + pitch / 2};
-            Strand s = make_strand(pid + ".in" + std::to_string(i + 1) + "_" +
-                                       std::to_string(j + 1),
-                                   pi, square_loop(lo, q.side_mm), true, f);
+            Strand s =
+                make_strand(pid + ".in" + std::to_string(i + 1) + "_" + std::to_string(j + 1), pi,
+                            square_loop(lo, q.side_mm), true, f);
             s.family = 1;
             s.lat_i = i;
             s.lat_j = j;
@@ -116,14 +117,13 @@ void add_circles(const CirclesPattern& c, int pi, const std::string& pid, const 
         for (int i = 0; i < c.columns; ++i) {
             Vec2 centre{-w / 2 + i * pitch, -h / 2 + j * pitch};
             // Start on a diagonal, away from the crossings with the four neighbours.
-            Strand s = make_strand(pid + ".c" + std::to_string(i + 1) + "_" +
-                                       std::to_string(j + 1),
+            Strand s = make_strand(pid + ".c" + std::to_string(i + 1) + "_" + std::to_string(j + 1),
                                    pi, circle_points(centre, c.radius_mm, -0.75 * PI), true, f);
             s.control_points.clear();
             for (int k = 0; k < 8; ++k) // the rest shape: a periodic spline through 8 points
-                s.control_points.push_back(f.to_design(
-                    centre + Vec2{c.radius_mm * std::cos(-0.75 * PI + k * PI / 4),
-                                  c.radius_mm * std::sin(-0.75 * PI + k * PI / 4)}));
+                s.control_points.push_back(
+                    f.to_design(centre + Vec2{c.radius_mm * std::cos(-0.75 * PI + k * PI / 4),
+                                              c.radius_mm * std::sin(-0.75 * PI + k * PI / 4)}));
             s.spline = true;
             s.family = 0;
             s.lat_i = i;

@@ -44,9 +44,9 @@ std::string render_graph_svg(const StrandGraph& g, const std::string& title) {
     svg.circle(lg + Vec2{14, 0}, r, "#f08000");
     svg.text(lg + Vec2{15.5, -0.45}, "sliding (arrow: the strand that slides)", 1.6, "#000000",
              "start");
-    svg.text(lg + Vec2{0, -4}, title + ": " + std::to_string(g.strands.size()) + " strands, " +
-                                   std::to_string(g.crossings.size()) +
-                                   " crossings (design coordinates, mm)",
+    svg.text(lg + Vec2{0, -4},
+             title + ": " + std::to_string(g.strands.size()) + " strands, " +
+                 std::to_string(g.crossings.size()) + " crossings (design coordinates, mm)",
              1.6, "#000000", "start");
     return svg.str();
 }

@@ -18,8 +18,8 @@ class CubicSpline2 {
     Vec2 eval(std::size_t k, double u) const;
 
   private:
-    std::vector<Vec2> m_p;  ///< knots (closed: first repeated at the end)
-    std::vector<Vec2> m_m;  ///< second derivatives at the knots
+    std::vector<Vec2> m_p;   ///< knots (closed: first repeated at the end)
+    std::vector<Vec2> m_m;   ///< second derivatives at the knots
     std::vector<double> m_t; ///< knot parameters
 };
 

@@ -10,8 +10,8 @@
 namespace pdw::design {
 
 struct Strand {
-    std::string id;      ///< "<pattern>.<name>", e.g. "grid1.row3"; a curve's own id
-    int pattern = -1;    ///< index into Design::patterns
+    std::string id;   ///< "<pattern>.<name>", e.g. "grid1.row3"; a curve's own id
+    int pattern = -1; ///< index into Design::patterns
     StrandRole role = StrandRole::Structural;
     bool closed = false;
     std::vector<Vec2> points; ///< polyline vertices (closed: last joins first, not repeated)
@@ -38,16 +38,16 @@ struct LatticeIndex {
 };
 
 struct Crossing {
-    int id = 0;             ///< 1-based, ordered by position (y, then x)
+    int id = 0;               ///< 1-based, ordered by position (y, then x)
     int strand[2] = {-1, -1}; ///< strand indices, strand[0] < strand[1] (or equal: self-crossing)
-    double s[2] = {0, 0};   ///< arc length of the crossing on each strand
+    double s[2] = {0, 0};     ///< arc length of the crossing on each strand
     Vec2 pos;
-    double angle_deg = 90;  ///< angle between the strands, in (0, 90]
+    double angle_deg = 90; ///< angle between the strands, in (0, 90]
     ConnectionType type = ConnectionType::Fused;
-    int slider = -1;        ///< 0 or 1: which of strand[] slides (is on top); -1 when fused
-    int pattern = -1;       ///< pattern of both strands, or -1 when they differ
+    int slider = -1;  ///< 0 or 1: which of strand[] slides (is on top); -1 when fused
+    int pattern = -1; ///< pattern of both strands, or -1 when they differ
     LatticeIndex lattice;
-    std::string rule;       ///< what decided the type, for `show`
+    std::string rule; ///< what decided the type, for `show`
 
     int sliding_strand() const { return slider < 0 ? -1 : strand[slider]; }
     int bottom_strand() const { return slider < 0 ? -1 : strand[1 - slider]; }

@@ -56,8 +56,8 @@ void MotionPlanner::add(Vec3 to, double e, double feed_mm_per_min, std::size_t t
     for (int a = 0; a < 4; ++a)
         b.u[a] = d[a] / b.length;
     b.v_max = feed_mm_per_min / 60.0;
-    b.accel = lxyz > 1e-9 ? (e > 0 ? m_lim.accel_extruding : m_lim.accel_travel)
-                          : m_lim.accel_retract;
+    b.accel =
+        lxyz > 1e-9 ? (e > 0 ? m_lim.accel_extruding : m_lim.accel_travel) : m_lim.accel_retract;
     for (int a = 0; a < 4; ++a) {
         double ua = std::abs(b.u[a]);
         if (ua > 1e-12) {

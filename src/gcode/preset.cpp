@@ -186,10 +186,11 @@ Printer parse_printer(const Source& src) {
         if (!v.is_array() || v.size() != 3)
             o.fail("position_after_start_mm", "expected [x, y, z]");
         for (std::size_t i = 0; i < 3; ++i) {
-            double d = json_number(v[i], o.file(), o.pointer("position_after_start_mm") + "/" +
-                                                      std::to_string(i));
-            (i == 0 ? p.position_after_start.x : i == 1 ? p.position_after_start.y
-                                                        : p.position_after_start.z) = d;
+            double d = json_number(v[i], o.file(),
+                                   o.pointer("position_after_start_mm") + "/" + std::to_string(i));
+            (i == 0   ? p.position_after_start.x
+             : i == 1 ? p.position_after_start.y
+                      : p.position_after_start.z) = d;
         }
     }
     p.start_gcode = read_lines(o, "start_gcode");
@@ -254,7 +255,9 @@ Process parse_process(const Source& src) {
     return p;
 }
 
-json parse_spec(const std::string& spec_json) { return json::parse(spec_json); }
+json parse_spec(const std::string& spec_json) {
+    return json::parse(spec_json);
+}
 
 } // namespace
 

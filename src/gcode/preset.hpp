@@ -46,11 +46,11 @@ struct Process {
     double strand_width_mm = 0.5, strand_height_mm = 0.5;
     double strand_feed_mm_per_min = 600, channel_feed_mm_per_min = 300;
     double travel_feed_mm_per_min = 3000, z_feed_mm_per_min = 720;
-    double lift_gap_mm = 0.1;    ///< gap between a bottom strand's top and the lifted strand
-    double lift_ramp_mm = 1.0;   ///< horizontal length of each lift ramp
-    double lift_margin_mm = 0.1; ///< extra horizontal clearance before a ramp starts down
-    double fused_lift_mm = 0.0;  ///< nozzle raise when laying a strand onto another (fused)
-    double channel_height_mm = 1.0; ///< clear opening above the bottom strand at the apex
+    double lift_gap_mm = 0.1;          ///< gap between a bottom strand's top and the lifted strand
+    double lift_ramp_mm = 1.0;         ///< horizontal length of each lift ramp
+    double lift_margin_mm = 0.1;       ///< extra horizontal clearance before a ramp starts down
+    double fused_lift_mm = 0.0;        ///< nozzle raise when laying a strand onto another (fused)
+    double channel_height_mm = 1.0;    ///< clear opening above the bottom strand at the apex
     double channel_half_base_mm = 1.2; ///< first half of the channel base (minimum)
     double channel_extension = 0.2;    ///< second half = first half * (1 + extension)
     double channel_clearance_mm = 0.0; ///< clearance of the channel's underside over the slider

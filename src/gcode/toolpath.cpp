@@ -18,10 +18,14 @@ using design::StrandGraph;
 
 const char* role_type_name(Role r) {
     switch (r) {
-    case Role::BottomStrand: return "Bottom strand";
-    case Role::TopStrand: return "Top strand";
-    case Role::Channel: return "Channel";
-    case Role::Travel: return "Travel";
+    case Role::BottomStrand:
+        return "Bottom strand";
+    case Role::TopStrand:
+        return "Top strand";
+    case Role::Channel:
+        return "Channel";
+    case Role::Travel:
+        return "Travel";
     }
     return "";
 }
@@ -44,8 +48,12 @@ constexpr double EPS = 1e-9;
 /// configured half base; beyond it the angle is "too shallow for a channel".
 constexpr double MAX_CHANNEL_GROWTH = 3.0;
 
-std::string at(Vec2 p) { return "(" + format_fixed(p.x, 3) + ", " + format_fixed(p.y, 3) + ")"; }
-std::string mm(double v) { return format_fixed(v, 2) + " mm"; }
+std::string at(Vec2 p) {
+    return "(" + format_fixed(p.x, 3) + ", " + format_fixed(p.y, 3) + ")";
+}
+std::string mm(double v) {
+    return format_fixed(v, 2) + " mm";
+}
 
 enum class Occ { Over, Under, Fused };
 
@@ -65,8 +73,8 @@ struct Run {
 
 struct ChannelPlan {
     int crossing = -1;
-    double s = 0;   ///< on the bottom strand
-    int dir = 1;    ///< +1: the extended half lies towards increasing arc length
+    double s = 0; ///< on the bottom strand
+    int dir = 1;  ///< +1: the extended half lies towards increasing arc length
     double a1 = 0, a2 = 0;
 };
 
@@ -226,8 +234,9 @@ class Planner {
                 ch.dir = room(strand, k, +1) >= room(strand, k, -1) ? 1 : -1;
                 add_channel(strand, ch);
             }
-        std::sort(m_channels.begin(), m_channels.end(),
-                  [](const ChannelPlan& a, const ChannelPlan& b) { return a.crossing < b.crossing; });
+        std::sort(
+            m_channels.begin(), m_channels.end(),
+            [](const ChannelPlan& a, const ChannelPlan& b) { return a.crossing < b.crossing; });
         for (std::size_t si = 0; si < m_graph.strands.size(); ++si)
             validate_zones(static_cast<int>(si));
     }
@@ -250,9 +259,12 @@ class Planner {
         const Crossing& c = m_graph.crossings[ci];
         double fp = footprint_half(m_w, c.angle_deg);
         switch (occ_kind(c, side)) {
-        case Occ::Over: return fp + m_proc.lift_margin_mm + m_proc.lift_ramp_mm;
-        case Occ::Fused: return fp + (m_proc.fused_lift_mm > 0 ? m_proc.lift_ramp_mm : 0.0);
-        case Occ::Under: return m_first_half[ci] + m_w / 2; // its shorter half, at least
+        case Occ::Over:
+            return fp + m_proc.lift_margin_mm + m_proc.lift_ramp_mm;
+        case Occ::Fused:
+            return fp + (m_proc.fused_lift_mm > 0 ? m_proc.lift_ramp_mm : 0.0);
+        case Occ::Under:
+            return m_first_half[ci] + m_w / 2; // its shorter half, at least
         }
         return 0;
     }
@@ -326,7 +338,8 @@ class Planner {
             };
             std::vector<O> occ;
             for (auto [ci, side] : m_graph.along[si])
-                occ.push_back({m_graph.crossings[ci].s[side], occ_kind(m_graph.crossings[ci], side)});
+                occ.push_back(
+                    {m_graph.crossings[ci].s[side], occ_kind(m_graph.crossings[ci], side)});
             bool any_over = false, any_under = false;
             for (const O& o : occ) {
                 any_over = any_over || o.k == Occ::Over;
@@ -337,8 +350,8 @@ class Planner {
                 if (!st.closed) {
                     m_runs.push_back({static_cast<int>(si), 0.0, st.length, whole_phase});
                 } else {
-                    double start = largest_gap_mid(st, occ.empty() ? std::vector<double>{}
-                                                                   : arcs_of(occ));
+                    double start =
+                        largest_gap_mid(st, occ.empty() ? std::vector<double>{} : arcs_of(occ));
                     m_runs.push_back({static_cast<int>(si), start, start + st.length, whole_phase});
                 }
                 continue;
@@ -445,7 +458,8 @@ class Planner {
         for (const Zone& z : m_zones[si])
             for (double shift : {-st.length, 0.0, st.length})
                 if (s + shift > z.lo - m_w && s + shift < z.hi + m_w)
-                    fail("strand " + st.id + " must be printed in two pieces (it lies on top at "
+                    fail("strand " + st.id +
+                         " must be printed in two pieces (it lies on top at "
                          "one sliding crossing and below at the next), but there is no room "
                          "for the joint between crossing " +
                          std::to_string(m_graph.crossings[z.crossing].id) + " at " +
@@ -507,7 +521,8 @@ class Planner {
     }
 
     void travel_to(Vec3 target) {
-        double d = std::hypot(std::hypot(target.x - m_pos.x, target.y - m_pos.y), target.z - m_pos.z);
+        double d =
+            std::hypot(std::hypot(target.x - m_pos.x, target.y - m_pos.y), target.z - m_pos.z);
         if (d < 1e-6)
             return;
         if (!m_retracted && m_proc.retract_length_mm > 0) {
@@ -647,8 +662,8 @@ class Planner {
                     std::reverse(pts.begin(), pts.end());
                 travel_to(pts.front());
                 Role role = phase == 1 ? Role::BottomStrand : Role::TopStrand;
-                m_out.paths.push_back({m_out.moves.size(), role,
-                                       "strand " + m_graph.strands[r.strand].id});
+                m_out.paths.push_back(
+                    {m_out.moves.size(), role, "strand " + m_graph.strands[r.strand].id});
                 for (std::size_t k = 1; k < pts.size(); ++k)
                     extrude_to(pts[k], m_proc.strand_feed_mm_per_min, role);
                 ++m_out.runs;
@@ -726,8 +741,8 @@ class Planner {
             Vec2 pa = to_bed(c.pos);
             Vec3 start{p0.x, p0.y, m_h}, apex{pa.x, pa.y, apex_z}, end{p2.x, p2.y, m_h};
             travel_to(start);
-            m_out.paths.push_back({m_out.moves.size(), Role::Channel,
-                                   "channel " + std::to_string(c.id)});
+            m_out.paths.push_back(
+                {m_out.moves.size(), Role::Channel, "channel " + std::to_string(c.id)});
             extrude_to(apex, m_proc.channel_feed_mm_per_min, Role::Channel);
             extrude_to(end, m_proc.channel_feed_mm_per_min, Role::Channel);
             m_out.channels.push_back({c.id, start, apex, end, ch.a1, ch.a2});

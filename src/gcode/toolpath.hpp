@@ -23,7 +23,7 @@ struct Move {
     double e = 0;               ///< relative filament length in mm (negative: retract)
     double feed_mm_per_min = 0; ///< Linear
     Role role = Role::Travel;
-    std::uint32_t command = 0;  ///< index into Toolpath::commands (Command)
+    std::uint32_t command = 0; ///< index into Toolpath::commands (Command)
 };
 
 /// Where each printed path begins in the move list (for comments and `show`).
@@ -35,29 +35,29 @@ struct PathStart {
 
 struct ChannelGeometry {
     int crossing_id = 0;
-    Vec3 start, apex, end;   ///< nozzle positions, bed coordinates
+    Vec3 start, apex, end; ///< nozzle positions, bed coordinates
     double first_half_mm = 0, second_half_mm = 0;
 };
 
 struct LiftGeometry {
     int crossing_id = 0;
-    Vec2 at;                     ///< crossing position, bed coordinates
-    double hold_half_mm = 0;     ///< half-length of the lifted plateau along the top strand
-    double nozzle_z_mm = 0;      ///< nozzle height over the bottom strand
-    double bottom_top_z_mm = 0;  ///< top of the bottom strand
+    Vec2 at;                    ///< crossing position, bed coordinates
+    double hold_half_mm = 0;    ///< half-length of the lifted plateau along the top strand
+    double nozzle_z_mm = 0;     ///< nozzle height over the bottom strand
+    double bottom_top_z_mm = 0; ///< top of the bottom strand
 };
 
 struct Toolpath {
-    Vec3 start_position;         ///< nozzle position after the start G-code
+    Vec3 start_position; ///< nozzle position after the start G-code
     std::vector<Move> moves;
     std::vector<std::string> commands; ///< raw G-code lines of Command moves, e.g. "M106 S255"
     std::vector<PathStart> paths;
     std::vector<ChannelGeometry> channels;
     std::vector<LiftGeometry> lifts;
-    double filament_mm = 0;      ///< total extruded filament (retractions excluded)
-    double max_z_mm = 0;         ///< highest nozzle position while extruding
-    int runs = 0;                ///< strand pieces printed in one go
-    Box2 extrusion_bounds;       ///< of all extruding moves (nozzle centre), bed coordinates
+    double filament_mm = 0; ///< total extruded filament (retractions excluded)
+    double max_z_mm = 0;    ///< highest nozzle position while extruding
+    int runs = 0;           ///< strand pieces printed in one go
+    Box2 extrusion_bounds;  ///< of all extruding moves (nozzle centre), bed coordinates
 };
 
 /// Cross-section area of a strand (mm²): a stadium of width × height on the bed, a round strand

@@ -17,10 +17,14 @@ std::string render_toolpath_svg(const Toolpath& tp, const Printer& pr, const std
     svg.title(title);
     auto colour = [](Role r) {
         switch (r) {
-        case Role::BottomStrand: return "#2060c0";
-        case Role::TopStrand: return "#20a040";
-        case Role::Channel: return "#e06000";
-        case Role::Travel: return "#b0b0b0";
+        case Role::BottomStrand:
+            return "#2060c0";
+        case Role::TopStrand:
+            return "#20a040";
+        case Role::Channel:
+            return "#e06000";
+        case Role::Travel:
+            return "#b0b0b0";
         }
         return "#000000";
     };

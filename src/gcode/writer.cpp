@@ -75,8 +75,8 @@ WriteResult write_gcode(const Toolpath& tp, const PresetSet& ps, const JobInfo& 
     WriteResult res;
     res.motion_time_s = est.total_s;
     res.filament_mm = tp.filament_mm;
-    res.filament_cm3 = tp.filament_mm * PI * pr.filament_diameter_mm * pr.filament_diameter_mm / 4 /
-                       1000.0;
+    res.filament_cm3 =
+        tp.filament_mm * PI * pr.filament_diameter_mm * pr.filament_diameter_mm / 4 / 1000.0;
     res.filament_g = res.filament_cm3 * ps.material.density_g_per_cm3;
 
     double park_z = std::min(pr.max_height_mm, std::max(tp.max_z_mm + 30.0, 30.0));

@@ -27,16 +27,20 @@ TEST(FormatFixed, AgreesWithPrintfAwayFromTies) {
     unsigned long long s = 12345;
     for (int i = 0; i < 20000; ++i) {
         s = s * 6364136223846793005ULL + 1442695040888963407ULL;
-        double v = (static_cast<double>(s >> 11) / 9007199254740992.0 - 0.5) * std::pow(10.0, i % 7);
+        double v =
+            (static_cast<double>(s >> 11) / 9007199254740992.0 - 0.5) * std::pow(10.0, i % 7);
         for (int d : {0, 1, 3, 5}) {
             char buf[64];
             std::snprintf(buf, sizeof buf, "%.*f", d, v);
             std::string ref(buf);
             if (ref.find('.') != std::string::npos) {
-                while (ref.back() == '0') ref.pop_back();
-                if (ref.back() == '.') ref.pop_back();
+                while (ref.back() == '0')
+                    ref.pop_back();
+                if (ref.back() == '.')
+                    ref.pop_back();
             }
-            if (ref == "-0") ref = "0";
+            if (ref == "-0")
+                ref = "0";
             double tie = std::abs(v) * std::pow(10.0, d);
             if (std::abs(tie - std::floor(tie) - 0.5) < 1e-6)
                 continue;

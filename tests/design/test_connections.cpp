@@ -26,7 +26,8 @@ std::string slider_id(const StrandGraph& g, const Crossing& c) {
 } // namespace
 
 TEST(Connections, BuiltInDefaultIsFused) {
-    StrandGraph g = build(R"("patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 4}])");
+    StrandGraph g =
+        build(R"("patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 4}])");
     for (const auto& c : g.crossings) {
         EXPECT_EQ(c.type, ConnectionType::Fused);
         EXPECT_EQ(c.slider, -1);
@@ -42,17 +43,18 @@ TEST(Connections, SliderFamiliesFollowThePatternFrame) {
 }
 
 TEST(Connections, TwoByTwoCellRepeatsWithTopRowWrittenFirst) {
-    StrandGraph g = build(R"("patterns": [{"type": "grid", "id": "g", "rows": 4, "columns": 4, "pitch_mm": 4,
+    StrandGraph g =
+        build(R"("patterns": [{"type": "grid", "id": "g", "rows": 4, "columns": 4, "pitch_mm": 4,
         "connections": {"slider": "vertical", "cell": {"types": [["S", "F"], ["F", "H"]]}}}])");
     // Lattice (i, j) from the bottom-left: the bottom row of the cell is ["F", "H"].
-    EXPECT_EQ(at(g, -6, -6).type, ConnectionType::Fused);       // (0, 0): F
-    EXPECT_EQ(at(g, -2, -6).type, ConnectionType::Sliding);     // (1, 0): H
+    EXPECT_EQ(at(g, -6, -6).type, ConnectionType::Fused);   // (0, 0): F
+    EXPECT_EQ(at(g, -2, -6).type, ConnectionType::Sliding); // (1, 0): H
     EXPECT_NE(slider_id(g, at(g, -2, -6)).find(".row"), std::string::npos);
-    EXPECT_EQ(at(g, -6, -2).type, ConnectionType::Sliding);     // (0, 1): S with the vertical slider
+    EXPECT_EQ(at(g, -6, -2).type, ConnectionType::Sliding); // (0, 1): S with the vertical slider
     EXPECT_NE(slider_id(g, at(g, -6, -2)).find(".col"), std::string::npos);
-    EXPECT_EQ(at(g, -2, -2).type, ConnectionType::Fused);       // (1, 1): F
-    EXPECT_EQ(at(g, 2, 2).type, ConnectionType::Fused);         // (3, 3) = (1, 1) mod 2
-    EXPECT_EQ(at(g, 2, -6).type, ConnectionType::Fused);        // (2, 0) = (0, 0)
+    EXPECT_EQ(at(g, -2, -2).type, ConnectionType::Fused); // (1, 1): F
+    EXPECT_EQ(at(g, 2, 2).type, ConnectionType::Fused);   // (3, 3) = (1, 1) mod 2
+    EXPECT_EQ(at(g, 2, -6).type, ConnectionType::Fused);  // (2, 0) = (0, 0)
 }
 
 TEST(Connections, OverridesByIdAndPositionWin) {
@@ -75,12 +77,16 @@ TEST(Connections, BadOverridesAreReportedWithTheirPath) {
         }
         return std::string("(no error)");
     };
-    std::string grid = R"("patterns": [{"type": "grid", "id": "g", "rows": 2, "columns": 2, "pitch_mm": 4}], )";
-    EXPECT_NE(err(grid + R"("overrides": [{"crossing": 9, "type": "fused"}])").find("/overrides/0/crossing: crossing 9 does not exist (the design has 4"),
+    std::string grid =
+        R"("patterns": [{"type": "grid", "id": "g", "rows": 2, "columns": 2, "pitch_mm": 4}], )";
+    EXPECT_NE(err(grid + R"("overrides": [{"crossing": 9, "type": "fused"}])")
+                  .find("/overrides/0/crossing: crossing 9 does not exist (the design has 4"),
               std::string::npos);
-    EXPECT_NE(err(grid + R"("overrides": [{"at_mm": [50, 50], "type": "fused"}])").find("/overrides/0/at_mm: no crossing within 1 mm"),
+    EXPECT_NE(err(grid + R"("overrides": [{"at_mm": [50, 50], "type": "fused"}])")
+                  .find("/overrides/0/at_mm: no crossing within 1 mm"),
               std::string::npos);
-    EXPECT_NE(err(grid + R"("overrides": [{"crossing": 1, "type": "sliding", "slider": "nope"}])").find("slider \"nope\" names neither strand"),
+    EXPECT_NE(err(grid + R"("overrides": [{"crossing": 1, "type": "sliding", "slider": "nope"}])")
+                  .find("slider \"nope\" names neither strand"),
               std::string::npos);
 }
 
@@ -113,7 +119,8 @@ TEST(Connections, SquaresCellLocalIndicesFollowCornersAndEdges) {
             EXPECT_LT(c.pos.y, 0);
         } else {
             EXPECT_EQ(c.type, ConnectionType::Sliding);
-            EXPECT_NE(slider_id(g, c).find(".in"), std::string::npos) << "interleaved square slides";
+            EXPECT_NE(slider_id(g, c).find(".in"), std::string::npos)
+                << "interleaved square slides";
         }
     }
     EXPECT_EQ(fused, 2);

@@ -26,7 +26,8 @@ std::string error_of(const std::string& patterns_json) {
 } // namespace
 
 TEST(Crossings, GridHasOneCrossingPerRowColumnPairAtRightAngles) {
-    StrandGraph g = build(R"([{"type": "grid", "id": "g", "rows": 5, "columns": 7, "pitch_mm": 4}])");
+    StrandGraph g =
+        build(R"([{"type": "grid", "id": "g", "rows": 5, "columns": 7, "pitch_mm": 4}])");
     ASSERT_EQ(g.strands.size(), 12u);
     ASSERT_EQ(g.crossings.size(), 35u);
     for (const auto& c : g.crossings) {
@@ -56,7 +57,8 @@ TEST(Crossings, RotatedGridKeepsCountsAndAngles) {
 }
 
 TEST(Crossings, InteriorCircleHasEightCrossingsAtTheExpectedAngle) {
-    StrandGraph g = build(R"([{"type": "circles", "rows": 3, "columns": 3, "radius_mm": 8, "overlap": 0.1}])");
+    StrandGraph g =
+        build(R"([{"type": "circles", "rows": 3, "columns": 3, "radius_mm": 8, "overlap": 0.1}])");
     // 12 neighbouring pairs in a 3 x 3 lattice, two crossings each.
     ASSERT_EQ(g.crossings.size(), 24u);
     std::size_t centre = 4;
@@ -69,8 +71,8 @@ TEST(Crossings, InteriorCircleHasEightCrossingsAtTheExpectedAngle) {
 }
 
 TEST(Crossings, InterlacedSquaresMatchThePaperSpecimen) {
-    StrandGraph g = build(
-        R"([{"type": "squares", "rows": 5, "columns": 5, "side_mm": 12, "overlap": 0.3}])");
+    StrandGraph g =
+        build(R"([{"type": "squares", "rows": 5, "columns": 5, "side_mm": 12, "overlap": 0.3}])");
     EXPECT_EQ(g.strands.size(), 41u);
     EXPECT_EQ(g.crossings.size(), 128u); // 16 interleaved squares x 4 corners x 2
     for (const auto& c : g.crossings)
@@ -128,6 +130,7 @@ TEST(Crossings, OverlapAndTouchingContactAreRejected) {
 
 TEST(Crossings, NearlyTangentCirclesAreRejected) {
     // Two circles overlapping by 0.01 % of the radius cross twice, 0.23 mm apart, at ~1.6°.
-    std::string e = error_of(R"([{"type": "circles", "rows": 1, "columns": 2, "radius_mm": 8, "overlap": 0.0001}])");
+    std::string e = error_of(
+        R"([{"type": "circles", "rows": 1, "columns": 2, "radius_mm": 8, "overlap": 0.0001}])");
     EXPECT_TRUE(e.find("tangential") != std::string::npos) << e;
 }

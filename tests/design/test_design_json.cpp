@@ -17,7 +17,8 @@ std::string error_of(const std::string& json) {
     return "(no error)";
 }
 
-const char* GRID = R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 4, "pitch_mm": 4}]})";
+const char* GRID =
+    R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 4, "pitch_mm": 4}]})";
 
 } // namespace
 
@@ -46,28 +47,42 @@ TEST(DesignJson, UnknownKeysSuggestTheNearestValidKey) {
         R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 4, "pich_mm": 4}]})");
     EXPECT_NE(e.find("/patterns/0"), std::string::npos) << e;
     EXPECT_NE(e.find("did you mean \"pitch_mm\""), std::string::npos) << e;
-    e = error_of(R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 4, "pitch_mm": 4, "overhang": 1}]})");
-    EXPECT_NE(e.find("/patterns/0/overhang: unknown key \"overhang\"; did you mean \"overhang_mm\"?"), std::string::npos) << e;
+    e = error_of(
+        R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 4, "pitch_mm": 4, "overhang": 1}]})");
+    EXPECT_NE(
+        e.find("/patterns/0/overhang: unknown key \"overhang\"; did you mean \"overhang_mm\"?"),
+        std::string::npos)
+        << e;
     e = error_of(R"({"pdwcam": 1, "patterns": [], "patern": 3})");
     EXPECT_NE(e.find("at least one pattern"), std::string::npos) << e;
 }
 
 TEST(DesignJson, WrongTypesAndBadNumbersNameThePath) {
-    EXPECT_NE(error_of(R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": "3", "columns": 4, "pitch_mm": 4}]})")
-                  .find("/patterns/0/rows: expected an integer, got a string"),
-              std::string::npos);
-    EXPECT_NE(error_of(R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 4, "pitch_mm": -4}]})")
-                  .find("/patterns/0/pitch_mm: must be positive"),
-              std::string::npos);
-    EXPECT_NE(error_of(R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 4, "pitch_mm": 0}]})")
-                  .find("must be positive"),
-              std::string::npos);
-    EXPECT_NE(error_of(R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 4, "pitch_mm": 1e999}]})")
-                  .find("d.json"),
-              std::string::npos);
-    EXPECT_NE(error_of(R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 2.5, "columns": 4, "pitch_mm": 4}]})")
-                  .find("expected an integer"),
-              std::string::npos);
+    EXPECT_NE(
+        error_of(
+            R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": "3", "columns": 4, "pitch_mm": 4}]})")
+            .find("/patterns/0/rows: expected an integer, got a string"),
+        std::string::npos);
+    EXPECT_NE(
+        error_of(
+            R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 4, "pitch_mm": -4}]})")
+            .find("/patterns/0/pitch_mm: must be positive"),
+        std::string::npos);
+    EXPECT_NE(
+        error_of(
+            R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 4, "pitch_mm": 0}]})")
+            .find("must be positive"),
+        std::string::npos);
+    EXPECT_NE(
+        error_of(
+            R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 4, "pitch_mm": 1e999}]})")
+            .find("d.json"),
+        std::string::npos);
+    EXPECT_NE(
+        error_of(
+            R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 2.5, "columns": 4, "pitch_mm": 4}]})")
+            .find("expected an integer"),
+        std::string::npos);
     EXPECT_NE(error_of(R"({"pdwcam": 1, "patterns": [{"type": "circle", "rows": 2}]})")
                   .find("did you mean \"circles\""),
               std::string::npos);
@@ -103,28 +118,38 @@ TEST(DesignJson, ConnectionsCellsAndOverrides) {
     EXPECT_EQ(*d.overrides[0].crossing_id, 3);
     EXPECT_EQ(d.overrides[1].spec.slider->name, "g.row1");
 
-    EXPECT_NE(error_of(R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 4,
+    EXPECT_NE(
+        error_of(
+            R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 4,
                  "connections": {"cell": {"types": [["F", "X"]]}}}]})")
-                  .find("/patterns/0/connections/cell/types/0/1: unknown connection code \"X\""),
-              std::string::npos);
-    EXPECT_NE(error_of(R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 4}],
+            .find("/patterns/0/connections/cell/types/0/1: unknown connection code \"X\""),
+        std::string::npos);
+    EXPECT_NE(
+        error_of(
+            R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 4}],
                  "overrides": [{"type": "fused"}]})")
-                  .find("exactly one of the two"),
-              std::string::npos);
+            .find("exactly one of the two"),
+        std::string::npos);
 }
 
 TEST(DesignJson, CurvesNeedEnoughDistinctPoints) {
     EXPECT_NE(error_of(R"({"pdwcam": 1, "patterns": [{"type": "curve", "points": [[0, 0]]}]})")
                   .find("at least 2 points"),
               std::string::npos);
-    EXPECT_NE(error_of(R"({"pdwcam": 1, "patterns": [{"type": "curve", "closed": true, "points": [[0, 0], [1, 0]]}]})")
-                  .find("at least 3 points"),
-              std::string::npos);
-    EXPECT_NE(error_of(R"({"pdwcam": 1, "patterns": [{"type": "curve", "points": [[0, 0], [0, 0], [1, 1]]}]})")
-                  .find("/patterns/0/points/1: repeats the previous point"),
-              std::string::npos);
-    EXPECT_NE(error_of(R"({"pdwcam": 1, "patterns": [{"type": "grid", "id": "a", "rows": 2, "columns": 2, "pitch_mm": 4},
+    EXPECT_NE(
+        error_of(
+            R"({"pdwcam": 1, "patterns": [{"type": "curve", "closed": true, "points": [[0, 0], [1, 0]]}]})")
+            .find("at least 3 points"),
+        std::string::npos);
+    EXPECT_NE(
+        error_of(
+            R"({"pdwcam": 1, "patterns": [{"type": "curve", "points": [[0, 0], [0, 0], [1, 1]]}]})")
+            .find("/patterns/0/points/1: repeats the previous point"),
+        std::string::npos);
+    EXPECT_NE(
+        error_of(
+            R"({"pdwcam": 1, "patterns": [{"type": "grid", "id": "a", "rows": 2, "columns": 2, "pitch_mm": 4},
                                                     {"type": "grid", "id": "a", "rows": 2, "columns": 2, "pitch_mm": 4}]})")
-                  .find("duplicate pattern id"),
-              std::string::npos);
+            .find("duplicate pattern id"),
+        std::string::npos);
 }

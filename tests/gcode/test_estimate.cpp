@@ -6,7 +6,9 @@ using namespace pdw;
 using namespace pdw::gcode;
 
 namespace {
-Printer mk3s() { return PresetLibrary::printer("\"prusa-mk3s\"", "t", "", ""); }
+Printer mk3s() {
+    return PresetLibrary::printer("\"prusa-mk3s\"", "t", "", "");
+}
 Move line_to(double x, double y, double z, double e, double f) {
     Move m;
     m.to = {x, y, z};

@@ -182,8 +182,8 @@ TEST_P(Example, ChannelsHaveTheSpecifiedGeometry) {
         // bottom strand's top; both feet land on the bottom strand.
         EXPECT_NEAR(up.z0, pr.strand_height_mm, COORD_EPS);
         EXPECT_NEAR(down.z, pr.strand_height_mm, COORD_EPS);
-        EXPECT_NEAR(up.z - pr.strand_height_mm,
-                    pr.channel_height_mm + pr.strand_height_mm, COORD_EPS);
+        EXPECT_NEAR(up.z - pr.strand_height_mm, pr.channel_height_mm + pr.strand_height_mm,
+                    COORD_EPS);
         EXPECT_NEAR(pr.channel_height_mm, 2 * pr.strand_width_mm, 1e-12);
         // Centred: the apex is over a sliding crossing.
         double best = 1e9;
@@ -204,7 +204,8 @@ TEST_P(Example, FeedRatesFollowTheRole) {
         if (!m.in_body)
             continue;
         if (extrudes(m)) {
-            double want = m.type == "Channel" ? pr.channel_feed_mm_per_min : pr.strand_feed_mm_per_min;
+            double want =
+                m.type == "Channel" ? pr.channel_feed_mm_per_min : pr.strand_feed_mm_per_min;
             EXPECT_DOUBLE_EQ(m.f, want) << "line " << m.line << " (" << m.type << ")";
         } else if (m.e == 0 && (m.x != m.x0 || m.y != m.y0)) {
             EXPECT_DOUBLE_EQ(m.f, pr.travel_feed_mm_per_min) << "travel at line " << m.line;
@@ -216,7 +217,9 @@ TEST_P(Example, ExtrusionPerMillimetreIsTheCrossSectionFormula) {
     const Process& pr = ps().process;
     double af = PI * ps().printer.filament_diameter_mm * ps().printer.filament_diameter_mm / 4;
     double w = pr.strand_width_mm, h = pr.strand_height_mm;
-    double bed = ((std::max(w, h) - std::min(w, h)) * std::min(w, h) + PI * std::min(w, h) * std::min(w, h) / 4) / af;
+    double bed = ((std::max(w, h) - std::min(w, h)) * std::min(w, h) +
+                  PI * std::min(w, h) * std::min(w, h) / 4) /
+                 af;
     double air = PI * w * w / 4 / af;
     for (const auto& m : c().g.moves) {
         if (!m.in_body || !extrudes(m))

@@ -47,42 +47,52 @@ TEST(Presets, EmbeddedPresetsAreListedAndParse) {
 }
 
 TEST(Presets, ProcessOverridesInheritThePaperValues) {
-    Process pr = PresetLibrary::process(R"({"strand_width_mm": 0.6, "channel_feed_mm_per_min": 200})",
-                                        "d.json", "/process", "");
+    Process pr = PresetLibrary::process(
+        R"({"strand_width_mm": 0.6, "channel_feed_mm_per_min": 200})", "d.json", "/process", "");
     EXPECT_DOUBLE_EQ(pr.strand_width_mm, 0.6);
     EXPECT_DOUBLE_EQ(pr.channel_height_mm, 1.2);
     EXPECT_DOUBLE_EQ(pr.channel_feed_mm_per_min, 200);
     EXPECT_DOUBLE_EQ(pr.strand_feed_mm_per_min, 600);
     EXPECT_EQ(pr.name, "pdw-paper+overrides");
-    EXPECT_NE(error_of([] { PresetLibrary::process(R"({"strand_widht_mm": 0.6})", "d.json", "/process", ""); })
-                  .find("did you mean \"strand_width_mm\""),
+    EXPECT_NE(error_of([] {
+                  PresetLibrary::process(R"({"strand_widht_mm": 0.6})", "d.json", "/process", "");
+              }).find("did you mean \"strand_width_mm\""),
               std::string::npos);
-    EXPECT_NE(error_of([] { PresetLibrary::process(R"({"channel_height_mm": 0.5})", "d.json", "/process", ""); })
-                  .find("cannot enclose"),
+    EXPECT_NE(error_of([] {
+                  PresetLibrary::process(R"({"channel_height_mm": 0.5})", "d.json", "/process", "");
+              }).find("cannot enclose"),
               std::string::npos);
 }
 
 TEST(Presets, UnknownNamesSuggestAndFilesInherit) {
-    std::string e = error_of([] { PresetLibrary::printer("\"prusa-mk3\"", "d.json", "/printer", ""); });
-    EXPECT_NE(e.find("d.json: /printer: unknown printer preset \"prusa-mk3\"; did you mean \"prusa-mk3s\"?"),
-              std::string::npos)
+    std::string e =
+        error_of([] { PresetLibrary::printer("\"prusa-mk3\"", "d.json", "/printer", ""); });
+    EXPECT_NE(
+        e.find(
+            "d.json: /printer: unknown printer preset \"prusa-mk3\"; did you mean \"prusa-mk3s\"?"),
+        std::string::npos)
         << e;
     namespace fs = std::filesystem;
     fs::path dir = fs::temp_directory_path() / "pdwcam_test_presets";
     fs::create_directories(dir);
-    write_file_atomically((dir / "tall.json").string(),
-                          R"({"kind": "printer", "inherits": "prusa-mk3s", "name": "tall", "max_height_mm": 180})");
+    write_file_atomically(
+        (dir / "tall.json").string(),
+        R"({"kind": "printer", "inherits": "prusa-mk3s", "name": "tall", "max_height_mm": 180})");
     Printer p = PresetLibrary::printer("\"tall.json\"", "d.json", "/printer", dir.string());
     EXPECT_EQ(p.name, "tall");
     EXPECT_DOUBLE_EQ(p.max_height_mm, 180);
     EXPECT_DOUBLE_EQ(p.bed_x.max, 250);
-    write_file_atomically((dir / "bad.json").string(),
-                          R"({"kind": "printer", "inherits": "prusa-mk3s", "bed_mm": {"x": [0, 300], "y": [0, 210]}})");
-    e = error_of([&] { PresetLibrary::printer("\"bad.json\"", "d.json", "/printer", dir.string()); });
+    write_file_atomically(
+        (dir / "bad.json").string(),
+        R"({"kind": "printer", "inherits": "prusa-mk3s", "bed_mm": {"x": [0, 300], "y": [0, 210]}})");
+    e = error_of(
+        [&] { PresetLibrary::printer("\"bad.json\"", "d.json", "/printer", dir.string()); });
     EXPECT_NE(e.find("inside the travel limits"), std::string::npos) << e;
-    e = error_of([&] { PresetLibrary::printer("\"missing.json\"", "d.json", "/printer", dir.string()); });
+    e = error_of(
+        [&] { PresetLibrary::printer("\"missing.json\"", "d.json", "/printer", dir.string()); });
     EXPECT_NE(e.find("cannot read"), std::string::npos) << e;
-    e = error_of([] { PresetLibrary::material(R"({"kind": "printer"})", "d.json", "/material", ""); });
+    e = error_of(
+        [] { PresetLibrary::material(R"({"kind": "printer"})", "d.json", "/material", ""); });
     EXPECT_NE(e.find("expected a material preset"), std::string::npos) << e;
     fs::remove_all(dir);
 }
@@ -90,8 +100,9 @@ TEST(Presets, UnknownNamesSuggestAndFilesInherit) {
 TEST(Presets, TemplatesExpandKnownPlaceholdersOnly) {
     std::vector<std::pair<std::string, std::string>> vars = {{"nozzle_temp_c", "180"}};
     EXPECT_EQ(expand_template("M109 S{nozzle_temp_c}", vars, "p"), "M109 S180");
-    EXPECT_NE(error_of([&] { expand_template("M109 S{nozzle_temp}", vars, "p"); })
-                  .find("did you mean {nozzle_temp_c}"),
+    EXPECT_NE(error_of([&] {
+                  expand_template("M109 S{nozzle_temp}", vars, "p");
+              }).find("did you mean {nozzle_temp_c}"),
               std::string::npos);
     EXPECT_NE(error_of([&] { expand_template("M109 S{nozzle", vars, "p"); }).find("unterminated"),
               std::string::npos);

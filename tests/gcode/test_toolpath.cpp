@@ -48,27 +48,34 @@ TEST(Toolpath, SlidingGridHasOneChannelAndOneLiftPerCrossing) {
 }
 
 TEST(Toolpath, DesignIsCentredOnTheBedByDefaultAndPlacementMovesIt) {
-    CompileResult r = compile_json(R"("patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 10, "overhang_mm": 5}])");
+    CompileResult r = compile_json(
+        R"("patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 10, "overhang_mm": 5}])");
     const Box2& b = r.toolpath.extrusion_bounds;
     EXPECT_NEAR((b.x_min + b.x_max) / 2, 125, 1e-9);
     EXPECT_NEAR((b.y_min + b.y_max) / 2, 105, 1e-9);
-    r = compile_json(R"("placement": {"center_mm": [40, 30]}, "patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 10, "overhang_mm": 5}])");
-    EXPECT_NEAR((r.toolpath.extrusion_bounds.x_min + r.toolpath.extrusion_bounds.x_max) / 2, 40, 1e-9);
+    r = compile_json(
+        R"("placement": {"center_mm": [40, 30]}, "patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 10, "overhang_mm": 5}])");
+    EXPECT_NEAR((r.toolpath.extrusion_bounds.x_min + r.toolpath.extrusion_bounds.x_max) / 2, 40,
+                1e-9);
 }
 
 TEST(Toolpath, DesignsLargerThanTheBedAreRejected) {
-    std::string e = error_of(R"("patterns": [{"type": "grid", "rows": 2, "columns": 70, "pitch_mm": 4}])");
+    std::string e =
+        error_of(R"("patterns": [{"type": "grid", "rows": 2, "columns": 70, "pitch_mm": 4}])");
     EXPECT_NE(e.find("does not fit on the bed of prusa-mk3s"), std::string::npos) << e;
-    e = error_of(R"("placement": {"center_mm": [3, 100]}, "patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 4}])");
+    e = error_of(
+        R"("placement": {"center_mm": [3, 100]}, "patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 4}])");
     EXPECT_NE(e.find("does not fit"), std::string::npos) << e;
 }
 
 TEST(Toolpath, CrossingsTooCloseForChannelsOrRampsAreRejected) {
-    std::string e = error_of(R"("patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 2,
+    std::string e =
+        error_of(R"("patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 2,
         "connections": {"default": "sliding"}}])");
     EXPECT_NE(e.find("too close along strand"), std::string::npos) << e;
     EXPECT_NE(e.find("overlap by"), std::string::npos) << e;
-    e = error_of(R"("patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 4, "overhang_mm": 0.5,
+    e = error_of(
+        R"("patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 4, "overhang_mm": 0.5,
         "connections": {"default": "sliding"}}])");
     EXPECT_NE(e.find("too close to the end of strand"), std::string::npos) << e;
 }
@@ -88,7 +95,8 @@ TEST(Toolpath, ShallowCrossingsCannotHaveChannels) {
 
 TEST(Toolpath, PaperCirclesAtTenPercentCannotAllSlide) {
     // 36 degree crossings in 5 mm lenses leave no room for channels that clear the slider.
-    std::string e = error_of(R"("patterns": [{"type": "circles", "rows": 2, "columns": 2, "radius_mm": 8,
+    std::string e =
+        error_of(R"("patterns": [{"type": "circles", "rows": 2, "columns": 2, "radius_mm": 8,
         "overlap": 0.1, "connections": {"default": "sliding", "slider": "first"}}])");
     EXPECT_NE(e.find("too close along strand"), std::string::npos) << e;
 }
@@ -105,6 +113,7 @@ TEST(Toolpath, FusedLiftRaisesTheLaterStrandOnly) {
     CompileResult r = compile_json(R"("process": {"fused_lift_mm": 0.2},
         "patterns": [{"type": "grid", "rows": 1, "columns": 1, "pitch_mm": 4, "overhang_mm": 5}])");
     EXPECT_NEAR(r.toolpath.max_z_mm, 0.7, 1e-12);
-    r = compile_json(R"("patterns": [{"type": "grid", "rows": 1, "columns": 1, "pitch_mm": 4, "overhang_mm": 5}])");
+    r = compile_json(
+        R"("patterns": [{"type": "grid", "rows": 1, "columns": 1, "pitch_mm": 4, "overhang_mm": 5}])");
     EXPECT_NEAR(r.toolpath.max_z_mm, 0.5, 1e-12);
 }

@@ -48,8 +48,10 @@ ParsedGcode parse_gcode(const std::string& text) {
                 }
             return false;
         };
-        if (cmd == "M83") g.relative_e = true;
-        if (cmd == "M82") g.relative_e = false;
+        if (cmd == "M83")
+            g.relative_e = true;
+        if (cmd == "M82")
+            g.relative_e = false;
         if (cmd == "M109" && !g.m109_line) {
             g.m109_line = n;
             val('S', g.m109_temp);
@@ -91,8 +93,8 @@ std::string source_file(const std::string& relative) {
 
 std::vector<std::string> example_files() {
     std::vector<std::string> out;
-    for (const auto& e : std::filesystem::directory_iterator(std::string(PDWCAM_SOURCE_DIR) +
-                                                             "/examples"))
+    for (const auto& e :
+         std::filesystem::directory_iterator(std::string(PDWCAM_SOURCE_DIR) + "/examples"))
         if (e.path().extension() == ".json")
             out.push_back(e.path().string());
     std::sort(out.begin(), out.end());
