@@ -61,7 +61,15 @@ int run_show(const std::string& design_path, std::string out, bool toolpath) {
     return 0;
 }
 
-int run_presets() {
+int run_presets(const std::string& show) {
+    if (!show.empty()) {
+        std::string text = gcode::PresetLibrary::embedded_text(show);
+        if (text.empty())
+            throw InputError("--show", "", "no embedded preset named \"" + show +
+                                               "\" (`pdwcam presets` lists them)");
+        std::fputs(text.c_str(), stdout);
+        return 0;
+    }
     std::printf("%-10s %-14s %s\n", "KIND", "NAME", "DESCRIPTION");
     for (const auto& p : gcode::PresetLibrary::list())
         std::printf("%-10s %-14s %s\n", p.kind.c_str(), p.name.c_str(), p.description.c_str());
@@ -105,6 +113,9 @@ int main(int argc, char** argv) {
 
     auto* presets = app.add_subcommand("presets", "List the embedded printer, material and "
                                                   "process presets");
+    std::string p_show;
+    presets->add_option("--show", p_show, "Print the JSON of one embedded preset (a start for "
+                                          "your own preset file)");
 
     try {
         app.parse(argc, argv);
@@ -119,7 +130,7 @@ int main(int argc, char** argv) {
         if (*show)
             return run_show(s_design, s_out, s_toolpath);
         if (*presets)
-            return run_presets();
+            return run_presets(p_show);
         if (design_path.empty()) {
             std::cerr << app.help() << "\nerror: no design file given\n";
             return 2;

@@ -193,6 +193,7 @@ Printer parse_printer(const Source& src) {
                       : p.position_after_start.z) = d;
         }
     }
+    p.park_clearance_mm = o.non_negative("park_clearance_mm", 30);
     p.start_gcode = read_lines(o, "start_gcode");
     p.end_gcode = read_lines(o, "end_gcode");
     o.finish();
@@ -237,6 +238,7 @@ Process parse_process(const Source& src) {
     p.channel_height_mm = o.positive("channel_height_mm", per_width * p.strand_width_mm);
     p.channel_half_base_mm = o.positive("channel_half_base_mm", 1.2);
     p.channel_extension = o.in_range("channel_extension", 0.2, 0.0, 2.0);
+    p.channel_max_growth = o.in_range("channel_max_growth", 3.0, 1.0, 20.0);
     p.channel_clearance_mm = o.non_negative("channel_clearance_mm", 0.0);
     p.travel_clearance_mm = o.positive("travel_clearance_mm", 0.4);
     p.retract_length_mm = o.in_range("retract_length_mm", 0.8, 0.0, 10.0);
@@ -268,6 +270,13 @@ std::vector<PresetLibrary::Info> PresetLibrary::list() {
         out.push_back({d.value("kind", ""), d.value("name", ""), d.value("description", "")});
     }
     return out;
+}
+
+std::string PresetLibrary::embedded_text(const std::string& name) {
+    for (const auto& f : embedded_preset_files())
+        if (json::parse(f.text).value("name", "") == name)
+            return std::string(f.text);
+    return "";
 }
 
 Printer PresetLibrary::printer(const std::string& spec_json, const std::string& file,

@@ -30,6 +30,7 @@ struct Printer {
     double min_extrusion_temp_c = 175, max_nozzle_temp_c = 305, max_bed_temp_c = 125;
     double max_extrusion_length_mm = 200;
     Vec3 position_after_start{0, 0, 0.2}; ///< nozzle position at the end of start_gcode
+    double park_clearance_mm = 30;        ///< {park_z_mm}: this far above the part
     std::vector<std::string> start_gcode, end_gcode;
 };
 
@@ -53,6 +54,7 @@ struct Process {
     double channel_height_mm = 1.0;    ///< clear opening above the bottom strand at the apex
     double channel_half_base_mm = 1.2; ///< first half of the channel base (minimum)
     double channel_extension = 0.2;    ///< second half = first half * (1 + extension)
+    double channel_max_growth = 3.0;   ///< the first half may grow to this x half base
     double channel_clearance_mm = 0.0; ///< clearance of the channel's underside over the slider
     double travel_clearance_mm = 0.4;  ///< travel height above everything printed so far
     double retract_length_mm = 0.8, retract_feed_mm_per_min = 2100;
@@ -76,6 +78,8 @@ class PresetLibrary {
         std::string kind, name, description;
     };
     static std::vector<Info> list();
+    /// The JSON text of an embedded preset (any kind) by name; empty if unknown.
+    static std::string embedded_text(const std::string& name);
 
     /// `spec_json`: JSON text of a preset reference: "name", "path/file.json", or an object
     /// (optionally with "inherits"). `file`/`pointer` locate it for messages.

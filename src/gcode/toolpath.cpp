@@ -44,9 +44,6 @@ double filament_per_mm(double area_mm2, double filament_diameter_mm) {
 namespace {
 
 constexpr double EPS = 1e-9;
-/// The longest a channel's first half may grow for a shallow crossing, in units of the
-/// configured half base; beyond it the angle is "too shallow for a channel".
-constexpr double MAX_CHANNEL_GROWTH = 3.0;
 
 std::string at(Vec2 p) {
     return "(" + format_fixed(p.x, 3) + ", " + format_fixed(p.y, 3) + ")";
@@ -171,12 +168,12 @@ class Planner {
         double overlap = footprint_half(m_w, c.angle_deg);
         double a_min = (H + m_h) * overlap / (H - g - m_h - cl);
         double a1 = std::max(m_proc.channel_half_base_mm, a_min);
-        if (a1 > MAX_CHANNEL_GROWTH * m_proc.channel_half_base_mm)
+        if (a1 > m_proc.channel_max_growth * m_proc.channel_half_base_mm)
             fail("crossing " + std::to_string(c.id) + " at " + at(c.pos) + " (" +
                  m_graph.strands[c.strand[0]].id + " x " + m_graph.strands[c.strand[1]].id +
                  ") crosses at " + format_fixed(c.angle_deg, 1) +
                  " degrees, too shallow for a channel: its first half would need " + mm(a1) +
-                 " (at most " + mm(MAX_CHANNEL_GROWTH * m_proc.channel_half_base_mm) +
+                 " (at most " + mm(m_proc.channel_max_growth * m_proc.channel_half_base_mm) +
                  "); make it fused or cross more steeply");
         return a1;
     }

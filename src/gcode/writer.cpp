@@ -79,7 +79,7 @@ WriteResult write_gcode(const Toolpath& tp, const PresetSet& ps, const JobInfo& 
         tp.filament_mm * PI * pr.filament_diameter_mm * pr.filament_diameter_mm / 4 / 1000.0;
     res.filament_g = res.filament_cm3 * ps.material.density_g_per_cm3;
 
-    double park_z = std::min(pr.max_height_mm, std::max(tp.max_z_mm + 30.0, 30.0));
+    double park_z = std::min(pr.max_height_mm, tp.max_z_mm + pr.park_clearance_mm);
     std::vector<std::pair<std::string, std::string>> vars = {
         {"printer_model", pr.model},
         {"nozzle_diameter_mm", format_fixed(pr.nozzle_diameter_mm, 2)},

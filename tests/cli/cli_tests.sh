@@ -17,6 +17,8 @@ check "--help mentions show" grep -q "show" <<<"$out"
 run "$bin" --version;         check "--version" grep -q "pdwcam 0" <<<"$out"
 run "$bin" presets;           check "presets lists the MK3S" grep -q "prusa-mk3s" <<<"$out"
 check "presets lists PLA" grep -q "pla" <<<"$out"
+run "$bin" presets --show pla; check "presets --show prints JSON" grep -q "\"nozzle_temp_c\": 180" <<<"$out"
+run "$bin" presets --show nope; check "presets --show unknown: exit 2" test "$rc" -eq 2
 run "$bin";                   check "no design: exit 2" test "$rc" -eq 2
 run "$bin" --bogus x.json;    check "unknown flag: exit 2" test "$rc" -eq 2
 
