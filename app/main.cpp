@@ -7,6 +7,7 @@
 #include "design/strand_graph.hpp"
 #include "gcode/compile.hpp"
 #include "gcode/estimate.hpp"
+#include "gcode/lint.hpp"
 #include "gcode/toolpath_svg.hpp"
 
 #include <CLI/CLI.hpp>
@@ -17,6 +18,17 @@
 namespace {
 
 using namespace pdw;
+
+/// A preset name as the JSON string the preset library expects.
+std::string nlohmann_free_quote(const std::string& s) {
+    std::string out = "\"";
+    for (char c : s) {
+        if (c == '"' || c == '\\')
+            out += '\\';
+        out += c;
+    }
+    return out + "\"";
+}
 
 std::string default_output(const std::string& design_path, const std::string& ext) {
     return std::filesystem::path(design_path).stem().string() + ext;
@@ -61,6 +73,51 @@ int run_show(const std::string& design_path, std::string out, bool toolpath) {
     return 0;
 }
 
+struct LintArgs {
+    std::string file, printer = "prusa-mk3s", material = "pla", json;
+    std::vector<std::string> ignore;
+    int max_warnings = -1;
+    std::size_t max_shown = 20;
+    bool quiet = false;
+};
+
+int run_lint(const LintArgs& a) {
+    gcode::LintOptions opt;
+    opt.printer = gcode::PresetLibrary::printer_by_name_or_file(a.printer);
+    opt.material = gcode::PresetLibrary::material(nlohmann_free_quote(a.material), "--material", "", "");
+    for (const auto& r : a.ignore) {
+        bool known = false;
+        for (const auto& info : gcode::lint_rules())
+            known = known || r == info.id || r == info.name;
+        if (!known)
+            throw InputError("--ignore", "", "unknown rule \"" + r + "\" (`pdwcam lint --rules` lists them)");
+        for (const auto& info : gcode::lint_rules())
+            if (r == info.id || r == info.name)
+                opt.ignore.insert(info.id);
+    }
+    gcode::LintReport rep = gcode::lint_file(a.file, opt);
+    std::string text = gcode::format_lint_text(rep, a.file, a.max_shown);
+    if (!a.json.empty())
+        write_file_atomically(a.json, gcode::format_lint_json(rep, a.file));
+    if (!a.quiet || rep.errors > 0)
+        std::fputs(text.c_str(), stdout);
+    if (rep.errors > 0)
+        return 1;
+    if (a.max_warnings >= 0 && rep.warnings > static_cast<std::uint64_t>(a.max_warnings)) {
+        std::printf("%s: %llu warnings exceed --max-warnings %d\n", a.file.c_str(),
+                    static_cast<unsigned long long>(rep.warnings), a.max_warnings);
+        return 1;
+    }
+    return 0;
+}
+
+int run_rules() {
+    for (const auto& r : gcode::lint_rules())
+        std::printf("%s  %-8s %-28s %s\n", r.id, r.severity == gcode::Severity::Error ? "error" : "warning",
+                    r.name, r.description);
+    return 0;
+}
+
 int run_presets(const std::string& show) {
     if (!show.empty()) {
         std::string text = gcode::PresetLibrary::embedded_text(show);
@@ -83,7 +140,8 @@ int main(int argc, char** argv) {
                  " - compile Programmable Digital Weave designs into G-code.\n\n"
                  "  pdwcam design.json -o part.gcode      compile a design (the main job)\n"
                  "  pdwcam show design.json -o d.svg      draw strands and numbered crossings\n"
-                 "  pdwcam presets                        list the embedded presets\n\n"
+                 "  pdwcam presets                        list the embedded presets\n"
+                 "  pdwcam lint part.gcode                check G-code against a printer\n\n"
                  "Exit codes: 0 ok, 1 failed check, 2 bad input, 3 internal error.",
                  "pdwcam"};
     app.set_version_flag("--version", std::string("pdwcam ") + PDWCAM_VERSION);
@@ -117,6 +175,19 @@ int main(int argc, char** argv) {
     presets->add_option("--show", p_show, "Print the JSON of one embedded preset (a start for "
                                           "your own preset file)");
 
+    auto* lint = app.add_subcommand("lint", "Check G-code against a printer preset and print statistics");
+    LintArgs la;
+    bool list_rules = false;
+    lint->add_option("gcode", la.file, "G-code file to check");
+    lint->add_option("--printer", la.printer, "Printer preset: embedded name or .json file (default prusa-mk3s)");
+    lint->add_option("--material", la.material, "Material preset for flow and mass (default pla)");
+    lint->add_option("--ignore", la.ignore, "Do not report this rule (id or name); repeatable")->take_all();
+    lint->add_option("--max-warnings", la.max_warnings, "Fail (exit 1) with more warnings than this");
+    lint->add_option("--max-shown", la.max_shown, "Messages shown per rule (default 20; --json has more)");
+    lint->add_option("--json", la.json, "Also write the report as JSON to this file");
+    lint->add_flag("-q,--quiet", la.quiet, "Print nothing when there are no errors");
+    lint->add_flag("--rules", list_rules, "List the rules and exit");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -131,6 +202,15 @@ int main(int argc, char** argv) {
             return run_show(s_design, s_out, s_toolpath);
         if (*presets)
             return run_presets(p_show);
+        if (*lint) {
+            if (list_rules)
+                return run_rules();
+            if (la.file.empty()) {
+                std::cerr << lint->help() << "\nerror: no G-code file given\n";
+                return 2;
+            }
+            return run_lint(la);
+        }
         if (design_path.empty()) {
             std::cerr << app.help() << "\nerror: no design file given\n";
             return 2;

@@ -10,7 +10,8 @@ add_custom_command(
   VERBATIM)
 
 add_library(pdw_gcode STATIC preset.cpp toolpath.cpp estimate.cpp writer.cpp compile.cpp
-                             toolpath_svg.cpp ${PDWCAM_EMBEDDED_CPP})
+                             toolpath_svg.cpp reader.cpp lint.cpp lint_format.cpp
+                             ${PDWCAM_EMBEDDED_CPP})
 target_link_libraries(pdw_gcode PUBLIC pdw_design pdw_core)
 target_include_directories(pdw_gcode PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 pdwcam_target_warnings(pdw_gcode)

@@ -194,6 +194,10 @@ Printer parse_printer(const Source& src) {
         }
     }
     p.park_clearance_mm = o.non_negative("park_clearance_mm", 30);
+    p.homing_s = o.non_negative("homing_s", 15);
+    p.mesh_leveling_s = o.non_negative("mesh_leveling_s", 45);
+    p.nozzle_heating_c_per_s = o.positive("nozzle_heating_c_per_s", 2.0);
+    p.bed_heating_c_per_s = o.positive("bed_heating_c_per_s", 0.5);
     p.start_gcode = read_lines(o, "start_gcode");
     p.end_gcode = read_lines(o, "end_gcode");
     o.finish();

@@ -31,6 +31,9 @@ struct Printer {
     double max_extrusion_length_mm = 200;
     Vec3 position_after_start{0, 0, 0.2}; ///< nozzle position at the end of start_gcode
     double park_clearance_mm = 30;        ///< {park_z_mm}: this far above the part
+    /// Time estimates for what the motion planner cannot see (lint statistics).
+    double homing_s = 15, mesh_leveling_s = 45;
+    double nozzle_heating_c_per_s = 2.0, bed_heating_c_per_s = 0.5;
     std::vector<std::string> start_gcode, end_gcode;
 };
 

@@ -1,0 +1,703 @@
+// The linter: machine state, rules, deposit model and statistics over a streaming reader.
+#include "gcode/lint.hpp"
+
+#include "core/error.hpp"
+#include "core/text.hpp"
+#include "gcode/estimate.hpp"
+#include "gcode/reader.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <unordered_map>
+
+namespace pdw::gcode {
+
+const std::vector<RuleInfo>& lint_rules() {
+    static const std::vector<RuleInfo> rules = {
+        {"E001", Severity::Error, "extrusion-outside-bed", "an extruding move outside the bed (with half the line width)"},
+        {"E002", Severity::Error, "outside-travel-limits", "a move outside the firmware travel limits (the firmware clamps it silently)"},
+        {"E003", Severity::Error, "above-max-height", "Z above the printer's maximum height"},
+        {"E004", Severity::Error, "cold-extrusion", "extrusion before the nozzle was heated and waited for, or below the cold-extrusion limit"},
+        {"E005", Severity::Error, "temperature-too-high", "a temperature above the printer's maximum"},
+        {"E006", Severity::Error, "motion-before-homing", "motion before G28"},
+        {"E007", Severity::Error, "extrusion-mode-undeclared", "extrusion before M82/M83 declared the E mode"},
+        {"E008", Severity::Error, "extrusion-too-long", "a single extrusion longer than the firmware accepts"},
+        {"E009", Severity::Error, "printer-check-mismatch", "M862.3/M862.1 name another printer or nozzle than the preset"},
+        {"E010", Severity::Error, "changes-firmware-settings", "M500, M502 or M302 change stored firmware settings"},
+        {"E011", Severity::Error, "malformed", "a malformed or non-finite number, or unparsable syntax"},
+        {"E012", Severity::Error, "unexpanded-placeholder", "an unexpanded template placeholder"},
+        {"E013", Severity::Error, "unknown-command", "a command the Prusa firmware does not know (or pdwcam does not check)"},
+        {"E014", Severity::Error, "checksum", "a wrong or malformed checksum"},
+        {"E015", Severity::Error, "unreadable-line", "invalid bytes or a line too long to read"},
+        {"E016", Severity::Error, "nozzle-through-deposit", "the nozzle passes through material deposited earlier"},
+        {"W001", Severity::Warning, "near-cold-extrusion", "print temperature within 10 C of the cold-extrusion limit"},
+        {"W002", Severity::Warning, "feed-above-maximum", "feed above the machine maxima (the firmware clamps it)"},
+        {"W003", Severity::Warning, "flow-too-high", "extrusion cross-section or volumetric flow above the limits"},
+        {"W004", Severity::Warning, "left-on-at-end", "heaters, fan or motors left on at the end"},
+        {"W005", Severity::Warning, "travel-over-print", "travel over printed strands without retraction or lift"},
+    };
+    return rules;
+}
+
+namespace {
+
+constexpr double CONTACT_TOL = 0.02; // mm: a nozzle this close above a deposit touches it
+constexpr double Z_WINDOW = 5.0;     // mm: deposits this far below the nozzle are dropped
+constexpr double CELL = 2.0;         // mm: deposit hash cell
+
+std::string mm(double v) { return format_fixed(v, 3); }
+
+struct Deposit {
+    float ax, ay, az, bx, by, bz, half_width;
+    std::uint32_t line;
+    std::uint32_t path;  ///< continuous extrusion path it belongs to
+    float path_s;        ///< path length at its end
+};
+
+/// The stretch of the current path behind the nozzle that is the strand being drawn, not
+/// material "deposited earlier" (a curved descending ramp lies within a half width of itself).
+constexpr double SELF_PATH_MM = 1.0;
+
+class DepositModel {
+  public:
+    void add(const Deposit& d) {
+        std::uint32_t idx = static_cast<std::uint32_t>(m_deps.size());
+        m_deps.push_back(d);
+        for_cells(d.ax, d.ay, d.bx, d.by, d.half_width, [&](std::uint64_t k) { m_grid[k].push_back(idx); });
+    }
+    /// Calls f(deposit, t_on_deposit, t_on_move) for deposits whose centre line comes within
+    /// their half width of the XY segment a-b, at the point of closest approach.
+    template <class F> void query(double ax, double ay, double bx, double by, F&& f) {
+        ++m_stamp;
+        for_cells(ax, ay, bx, by, 0.0, [&](std::uint64_t k) {
+            auto it = m_grid.find(k);
+            if (it == m_grid.end())
+                return;
+            for (std::uint32_t i : it->second) {
+                if (m_seen.size() <= i)
+                    m_seen.resize(m_deps.size(), 0);
+                if (m_seen[i] == m_stamp)
+                    continue;
+                m_seen[i] = m_stamp;
+                f(m_deps[i]);
+            }
+        });
+    }
+    /// Drops deposits whose top is more than Z_WINDOW below z (tall prints stay bounded).
+    std::uint64_t prune_below(double z) {
+        if (z - m_last_prune_z < 1.0)
+            return 0;
+        m_last_prune_z = z;
+        std::vector<Deposit> keep;
+        for (const auto& d : m_deps)
+            if (std::max(d.az, d.bz) > z - Z_WINDOW)
+                keep.push_back(d);
+        std::uint64_t dropped = m_deps.size() - keep.size();
+        if (dropped == 0)
+            return 0;
+        m_deps.clear();
+        m_grid.clear();
+        m_seen.clear();
+        for (const auto& d : keep)
+            add(d);
+        return dropped;
+    }
+
+  private:
+    template <class F>
+    void for_cells(double ax, double ay, double bx, double by, double pad, F&& f) {
+        long i0 = static_cast<long>(std::floor((std::min(ax, bx) - pad) / CELL));
+        long i1 = static_cast<long>(std::floor((std::max(ax, bx) + pad) / CELL));
+        long j0 = static_cast<long>(std::floor((std::min(ay, by) - pad) / CELL));
+        long j1 = static_cast<long>(std::floor((std::max(ay, by) + pad) / CELL));
+        if ((i1 - i0 + 1) * (j1 - j0 + 1) > 4096)
+            return; // an absurdly long move: skip rather than stall
+        for (long i = i0; i <= i1; ++i)
+            for (long j = j0; j <= j1; ++j)
+                f((static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) |
+                  static_cast<std::uint32_t>(j));
+    }
+    std::vector<Deposit> m_deps;
+    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> m_grid;
+    std::vector<std::uint32_t> m_seen;
+    std::uint32_t m_stamp = 0;
+    double m_last_prune_z = 0;
+};
+
+/// Closest approach of XY segments p(s) = a + s (b - a) and q(t) = c + t (d - c), s, t in [0, 1].
+void closest(double ax, double ay, double bx, double by, double cx, double cy, double dx, double dy,
+             double& s, double& t, double& dist) {
+    double ux = bx - ax, uy = by - ay, vx = dx - cx, vy = dy - cy, wx = ax - cx, wy = ay - cy;
+    double a = ux * ux + uy * uy, b = ux * vx + uy * vy, c = vx * vx + vy * vy;
+    double d = ux * wx + uy * wy, e = vx * wx + vy * wy;
+    double den = a * c - b * b;
+    s = 0;
+    t = 0;
+    if (a < 1e-18 && c < 1e-18) {
+    } else if (a < 1e-18) {
+        t = std::clamp(e / c, 0.0, 1.0);
+    } else if (c < 1e-18) {
+        s = std::clamp(-d / a, 0.0, 1.0);
+    } else {
+        s = den > 1e-18 ? std::clamp((b * e - c * d) / den, 0.0, 1.0) : 0.0;
+        t = std::clamp((b * s + e) / c, 0.0, 1.0);
+        s = std::clamp((b * t - d) / a, 0.0, 1.0);
+    }
+    double px = ax + s * ux - (cx + t * vx), py = ay + s * uy - (cy + t * vy);
+    dist = std::hypot(px, py);
+}
+
+bool known_command(char letter, int code) {
+    if (letter == 'T')
+        return code >= 0 && code <= 9;
+    if (letter == 'G') {
+        static const int g[] = {0, 1, 2, 3, 4, 20, 21, 28, 29, 80, 90, 91, 92};
+        return std::find(std::begin(g), std::end(g), code) != std::end(g);
+    }
+    static const int m[] = {17,  18,  73,  75,  76,  77,  78,  82,  83,  84,  104, 105, 106, 107,
+                            109, 110, 114, 115, 117, 118, 140, 142, 155, 190, 201, 203, 204, 205,
+                            220, 221, 300, 400, 486, 500, 502, 302, 600, 601, 602, 862, 900, 907};
+    return std::find(std::begin(m), std::end(m), code) != std::end(m);
+}
+
+class Linter {
+  public:
+    explicit Linter(const LintOptions& o)
+        : m_opt(o), m_pr(o.printer), m_limits(MotionLimits::from(o.printer)),
+          m_planner(m_limits, {0, 0, 0}, [this](std::size_t tag, double s) { on_time(tag, s); }),
+          m_af(PI * o.printer.filament_diameter_mm * o.printer.filament_diameter_mm / 4) {
+        m_roles.push_back("");
+    }
+
+    void line(const GcodeLine& g) {
+        m_line = g.number;
+        if (g.comment.rfind("TYPE:", 0) == 0) {
+            std::string role(g.comment.substr(5));
+            while (!role.empty() && (role.back() == '\r' || role.back() == ' '))
+                role.pop_back();
+            m_role = role_index(role);
+        }
+        if (g.letter == 0) {
+            if (g.present)
+                report("E011", "parameters without a command");
+            return;
+        }
+        if (!known_command(g.letter, g.code)) {
+            report("E013", std::string("unknown command ") + g.letter + std::to_string(g.code) +
+                               (g.subcode >= 0 ? "." + std::to_string(g.subcode) : ""));
+            return;
+        }
+        if (g.letter == 'G')
+            gcmd(g);
+        else if (g.letter == 'M')
+            mcmd(g);
+    }
+
+    void issue(const ReadIssue& i) {
+        m_line = i.line;
+        report(i.rule, i.message);
+    }
+
+    LintReport finish(std::uint64_t lines, std::uint64_t bytes) {
+        m_planner.finish();
+        if (m_nozzle_target > 0 || m_bed_target > 0)
+            report_at(lines, "W004", std::string("heaters left on at the end (") +
+                                         (m_nozzle_target > 0 ? "nozzle " + format_fixed(m_nozzle_target, 0) + " C" : "") +
+                                         (m_nozzle_target > 0 && m_bed_target > 0 ? ", " : "") +
+                                         (m_bed_target > 0 ? "bed " + format_fixed(m_bed_target, 0) + " C" : "") +
+                                         "): end with M104 S0 and M140 S0");
+        if (m_fan > 0)
+            report_at(lines, "W004", "part fan left on at the end: end with M107");
+        if (m_motors_on)
+            report_at(lines, "W004", "motors left enabled at the end: end with M84");
+        LintStats& s = m_rep.stats;
+        s.motion_time_s = m_time_offset + m_planner.total_s();
+        s.lines = lines;
+        s.bytes = bytes;
+        s.filament_cm3 = s.filament_mm * m_af / 1000.0;
+        s.filament_g = s.filament_cm3 * m_opt.material.density_g_per_cm3;
+        for (std::size_t i = 0; i < m_roles.size(); ++i)
+            if (m_role_stats[i].moves > 0 || m_role_stats[i].time_s > 0)
+                s.by_role[m_roles[i]] = m_role_stats[i];
+        return std::move(m_rep);
+    }
+
+  private:
+    const LintOptions& m_opt;
+    const Printer& m_pr;
+    MotionLimits m_limits;
+    MotionPlanner m_planner;
+    double m_af;
+    LintReport m_rep;
+    std::uint64_t m_line = 0;
+
+    // Machine state.
+    bool m_homed = false, m_e_declared = false, m_rel_e = false, m_rel_xyz = false;
+    double m_x = 0, m_y = 0, m_z = 0, m_e = 0;    // logical
+    double m_ox = 0, m_oy = 0, m_oz = 0;          // G92 offsets: machine = logical + offset
+    double m_feed = 0, m_feed_mult = 1, m_flow_mult = 1;
+    double m_nozzle_target = 0, m_bed_target = 0, m_nozzle_temp = 25, m_bed_temp = 25;
+    bool m_nozzle_waited = false;
+    double m_fan = 0;
+    bool m_motors_on = false;
+    double m_retracted = 0; // filament pulled back (positive)
+    std::set<long> m_warned_temps;
+    bool m_reported_homing = false, m_reported_emode = false, m_reported_cold = false;
+    DepositModel m_deposits;
+    std::uint32_t m_path = 0;
+    double m_path_s = 0;
+
+    std::vector<std::string> m_roles;
+    std::vector<RoleStats> m_role_stats = std::vector<RoleStats>(1);
+    std::size_t m_role = 0;
+
+    std::size_t role_index(const std::string& r) {
+        for (std::size_t i = 0; i < m_roles.size(); ++i)
+            if (m_roles[i] == r)
+                return i;
+        if (m_roles.size() >= 256)
+            return 0;
+        m_roles.push_back(r);
+        m_role_stats.emplace_back();
+        return m_roles.size() - 1;
+    }
+
+    void on_time(std::size_t tag, double s) {
+        if (tag < m_role_stats.size())
+            m_role_stats[tag].time_s += s;
+    }
+
+    void report_at(std::uint64_t line, const std::string& rule, const std::string& msg) {
+        if (m_opt.ignore.count(rule))
+            return;
+        bool warn = rule[0] == 'W';
+        (warn ? m_rep.warnings : m_rep.errors)++;
+        if (m_rep.count_by_rule[rule]++ < m_opt.keep_per_rule)
+            m_rep.diagnostics.push_back({line, rule, warn ? Severity::Warning : Severity::Error, msg});
+    }
+    void report(const std::string& rule, const std::string& msg) { report_at(m_line, rule, msg); }
+
+    // ---- G commands ----
+    void gcmd(const GcodeLine& g) {
+        switch (g.code) {
+        case 0:
+        case 1: move(g, g.get('X', m_rel_xyz ? 0 : m_x), g.get('Y', m_rel_xyz ? 0 : m_y),
+                     g.get('Z', m_rel_xyz ? 0 : m_z)); break;
+        case 2:
+        case 3: arc(g); break;
+        case 4: {
+            double s = g.has('S') ? g.get('S') : g.get('P') / 1000.0;
+            m_planner.stop();
+            m_rep.stats.dwell_s += std::max(0.0, s);
+            break;
+        }
+        case 20: report("E013", "G20 (inches) is not supported: pdwcam checks millimetre files"); break;
+        case 28:
+            m_planner.stop();
+            m_homed = true;
+            m_motors_on = true;
+            // After homing the nozzle is at the axis minima (MK3S: X0 Y-4, Z at the probe).
+            m_x = m_pr.limit_x.min - m_ox;
+            m_y = m_pr.limit_y.min - m_oy;
+            m_z = m_pr.limit_z.min - m_oz;
+            m_rep.stats.homing_s += m_pr.homing_s;
+            break;
+        case 29:
+        case 80:
+            m_planner.stop();
+            m_rep.stats.leveling_s += m_pr.mesh_leveling_s;
+            break;
+        case 90: m_rel_xyz = false; break;
+        case 91: m_rel_xyz = true; break;
+        case 92:
+            if (g.has('X')) { m_ox += m_x - g.get('X'); m_x = g.get('X'); }
+            if (g.has('Y')) { m_oy += m_y - g.get('Y'); m_y = g.get('Y'); }
+            if (g.has('Z')) { m_oz += m_z - g.get('Z'); m_z = g.get('Z'); }
+            if (g.has('E')) m_e = g.get('E');
+            if (!g.has('X') && !g.has('Y') && !g.has('Z') && !g.has('E')) m_e = 0;
+            break;
+        default: break;
+        }
+    }
+
+    void arc(const GcodeLine& g) {
+        double x0 = m_x, y0 = m_y;
+        double x1 = g.has('X') ? (m_rel_xyz ? m_x + g.get('X') : g.get('X')) : m_x;
+        double y1 = g.has('Y') ? (m_rel_xyz ? m_y + g.get('Y') : g.get('Y')) : m_y;
+        double z1 = g.has('Z') ? (m_rel_xyz ? m_z + g.get('Z') : g.get('Z')) : m_z;
+        double cx, cy;
+        if (g.has('R')) {
+            double r = g.get('R'), dx = x1 - x0, dy = y1 - y0, d = std::hypot(dx, dy);
+            if (d < 1e-9 || std::abs(r) < d / 2 - 1e-9) {
+                report("E011", "arc radius R" + mm(r) + " cannot reach the end point");
+                return;
+            }
+            double h = std::sqrt(std::max(0.0, r * r - d * d / 4)) * ((g.code == 2) == (r > 0) ? -1 : 1);
+            cx = (x0 + x1) / 2 - h * dy / d;
+            cy = (y0 + y1) / 2 + h * dx / d;
+        } else {
+            cx = x0 + g.get('I');
+            cy = y0 + g.get('J');
+        }
+        double r = std::hypot(x0 - cx, y0 - cy);
+        double a0 = std::atan2(y0 - cy, x0 - cx), a1 = std::atan2(y1 - cy, x1 - cx);
+        double sweep = a1 - a0;
+        if (g.code == 2) { // clockwise
+            while (sweep >= 0) sweep -= 2 * PI;
+        } else {
+            while (sweep <= 0) sweep += 2 * PI;
+        }
+        if (std::abs(x1 - x0) < 1e-9 && std::abs(y1 - y0) < 1e-9 && !(g.has('I') || g.has('J')))
+            sweep = 0;
+        int n = std::clamp(static_cast<int>(std::ceil(std::abs(sweep) * r / 1.0)), 1, 720);
+        double e_total = g.has('E') ? (m_rel_e ? g.get('E') : g.get('E') - m_e) : 0.0;
+        double zs = m_z;
+        for (int k = 1; k <= n; ++k) {
+            double t = static_cast<double>(k) / n;
+            double a = a0 + sweep * t;
+            double px = k == n ? x1 : cx + r * std::cos(a), py = k == n ? y1 : cy + r * std::sin(a);
+            segment(px, py, zs + (z1 - zs) * t, e_total / n, g.has('F') ? g.get('F') : m_feed);
+        }
+        if (g.has('F'))
+            m_feed = g.get('F');
+        if (g.has('E') && !m_rel_e)
+            m_e = g.get('E');
+    }
+
+    void move(const GcodeLine& g, double x, double y, double z) {
+        double tx = m_rel_xyz ? m_x + x : x, ty = m_rel_xyz ? m_y + y : y, tz = m_rel_xyz ? m_z + z : z;
+        if (!g.has('X')) tx = m_x;
+        if (!g.has('Y')) ty = m_y;
+        if (!g.has('Z')) tz = m_z;
+        double de = 0;
+        if (g.has('E')) {
+            de = m_rel_e ? g.get('E') : g.get('E') - m_e;
+            if (!m_rel_e)
+                m_e = g.get('E');
+        }
+        if (g.has('F')) {
+            if (!(g.get('F') > 0))
+                report("E011", "feed F" + mm(g.get('F')) + " is not positive");
+            else
+                m_feed = g.get('F');
+        }
+        bool moves_axes = g.has('X') || g.has('Y') || g.has('Z');
+        if (moves_axes && !m_homed && !m_reported_homing) {
+            report("E006", "motion before homing (G28): the printer does not know where it is");
+            m_reported_homing = true;
+        }
+        segment(tx, ty, tz, de, m_feed);
+    }
+
+    /// One straight piece of motion (G0/G1, or a chord of an arc).
+    void segment(double tx, double ty, double tz, double de, double feed) {
+        double mx0 = m_x + m_ox, my0 = m_y + m_oy, mz0 = m_z + m_oz;
+        double mx = tx + m_ox, my = ty + m_oy, mz = tz + m_oz; // machine coordinates
+        double dx = mx - mx0, dy = my - my0, dz = mz - mz0;
+        double L = std::sqrt(dx * dx + dy * dy + dz * dz);
+        bool xy = std::abs(dx) + std::abs(dy) > 1e-9;
+        LintStats& st = m_rep.stats;
+        if (L > 1e-9 || de != 0) {
+            ++st.moves;
+            m_motors_on = true;
+        }
+        if (de != 0 && !m_e_declared && !m_reported_emode) {
+            report("E007", "extrusion before M82 or M83 declared the extrusion mode");
+            m_reported_emode = true;
+        }
+        if (std::abs(de) > m_pr.max_extrusion_length_mm)
+            report("E008", "a single extrusion of " + mm(std::abs(de)) + " mm exceeds the firmware's " +
+                               mm(m_pr.max_extrusion_length_mm) + " mm (it is refused)");
+        if (L > 1e-9) {
+            if (!m_pr.limit_x.contains(mx) || !m_pr.limit_y.contains(my) || !m_pr.limit_z.contains(mz))
+                report("E002", "move to X" + mm(mx) + " Y" + mm(my) + " Z" + mm(mz) +
+                                   " is outside the travel limits (X " + mm(m_pr.limit_x.min) + ".." +
+                                   mm(m_pr.limit_x.max) + ", Y " + mm(m_pr.limit_y.min) + ".." +
+                                   mm(m_pr.limit_y.max) + ", Z " + mm(m_pr.limit_z.min) + ".." +
+                                   mm(m_pr.limit_z.max) + "): the firmware clamps it silently");
+            if (mz > m_pr.max_height_mm + 1e-9)
+                report("E003", "Z" + mm(mz) + " is above the maximum height " + mm(m_pr.max_height_mm));
+        }
+        double fe = feed * m_feed_mult;
+        double v = fe / 60.0;
+        if (L > 1e-9 && v > 0) {
+            double axes[3] = {std::abs(dx), std::abs(dy), std::abs(dz)};
+            double maxf[3] = {m_limits.max_feed[0], m_limits.max_feed[1], m_limits.max_feed[2]};
+            double clamp = v;
+            for (int a = 0; a < 3; ++a)
+                if (axes[a] > 1e-12)
+                    clamp = std::min(clamp, maxf[a] * L / axes[a]);
+            if (clamp < v - 1e-6)
+                report("W002", "feed F" + format_fixed(fe, 0) + " exceeds the machine maximum (" +
+                                   format_fixed(clamp * 60, 0) + " mm/min for this move): the firmware clamps it");
+            st.naive_time_s += L / clamp;
+        } else if (std::abs(de) > 1e-12 && v > 0) {
+            st.naive_time_s += std::abs(de) / std::min(v, m_limits.max_feed[3]);
+        }
+        bool extruding = de > 0 && xy;
+        if (de > 0) {
+            if (!m_nozzle_waited || m_nozzle_target < m_pr.min_extrusion_temp_c) {
+                if (!m_reported_cold) {
+                    report("E004", m_nozzle_target < m_pr.min_extrusion_temp_c
+                                       ? "extrusion with the nozzle target at " + format_fixed(m_nozzle_target, 0) +
+                                             " C, below the cold-extrusion limit " +
+                                             format_fixed(m_pr.min_extrusion_temp_c, 0) + " C (the firmware refuses it)"
+                                       : "extrusion before the nozzle was waited for (M109)");
+                    m_reported_cold = true;
+                }
+            }
+        }
+        // Filament: extrusion counts once retractions are made good.
+        if (de < 0) {
+            m_retracted += -de;
+        } else if (de > 0) {
+            double refill = std::min(m_retracted, de);
+            m_retracted -= refill;
+            double net = de - refill;
+            st.filament_mm += net;
+            m_role_stats[m_role].filament_mm += net;
+        }
+        if (extruding) {
+            double area = de * m_flow_mult * m_af / L;
+            double width = std::sqrt(4 * area / PI); // a round strand of the same cross-section
+            double hw = width / 2;
+            bool in_bed = mx0 - hw >= m_pr.bed_x.min - 1e-6 && mx0 + hw <= m_pr.bed_x.max + 1e-6 &&
+                          my0 - hw >= m_pr.bed_y.min - 1e-6 && my0 + hw <= m_pr.bed_y.max + 1e-6 &&
+                          mx - hw >= m_pr.bed_x.min - 1e-6 && mx + hw <= m_pr.bed_x.max + 1e-6 &&
+                          my - hw >= m_pr.bed_y.min - 1e-6 && my + hw <= m_pr.bed_y.max + 1e-6;
+            bool in_purge = m_pr.purge_x.contains(mx0) && m_pr.purge_x.contains(mx) &&
+                            m_pr.purge_y.contains(my0) && m_pr.purge_y.contains(my);
+            if (!in_bed && !in_purge)
+                report("E001", "extrusion at X" + mm(mx) + " Y" + mm(my) + " (line width " + mm(width) +
+                                   ") is outside the bed (X " + mm(m_pr.bed_x.min) + ".." + mm(m_pr.bed_x.max) +
+                                   ", Y " + mm(m_pr.bed_y.min) + ".." + mm(m_pr.bed_y.max) + ")");
+            double max_area = 3 * m_pr.nozzle_diameter_mm * m_pr.nozzle_diameter_mm;
+            double flow = area * v; // mm³/s at the commanded feed
+            if (area > max_area && !in_purge) // the intro line is a deliberate thick purge
+                report("W003", "extrusion cross-section " + mm(area) + " mm^2 is above " + mm(max_area) +
+                                   " mm^2 (3 x nozzle diameter squared)");
+            else if (flow > m_opt.material.max_volumetric_flow_mm3_per_s)
+                report("W003", "volumetric flow " + format_fixed(flow, 1) + " mm^3/s is above the material's " +
+                                   format_fixed(m_opt.material.max_volumetric_flow_mm3_per_s, 1) + " mm^3/s");
+            grow(st.extrusion_bbox, mx0, my0);
+            grow(st.extrusion_bbox, mx, my);
+        } else if (L > 1e-9) {
+            grow(st.travel_bbox, mx0, my0);
+            grow(st.travel_bbox, mx, my);
+        }
+        if (!extruding && (xy || de < 0)) { // travel or retraction ends the extrusion path
+            ++m_path;
+            m_path_s = 0;
+        }
+        if (L > 1e-9) {
+            st.z_min = std::min(st.z_min, mz);
+            st.z_max = std::max(st.z_max, mz);
+            check_deposits(mx0, my0, mz0, mx, my, mz, extruding);
+        }
+        if (extruding) {
+            double area = de * m_flow_mult * m_af / L;
+            float hw = static_cast<float>(std::sqrt(4 * area / PI) / 2);
+            m_path_s += L;
+            m_deposits.add({static_cast<float>(mx0), static_cast<float>(my0), static_cast<float>(mz0),
+                            static_cast<float>(mx), static_cast<float>(my), static_cast<float>(mz), hw,
+                            static_cast<std::uint32_t>(std::min<std::uint64_t>(m_line, 0xffffffffu)),
+                            m_path, static_cast<float>(m_path_s)});
+            if (mz > mz0 + 1e-9 || mz > 0)
+                m_rep.stats.deposits_pruned += m_deposits.prune_below(mz);
+        }
+        if (L > 1e-9 || de != 0) {
+            ++m_role_stats[m_role].moves;
+            m_planner.add({mx, my, mz}, de, fe, m_role);
+        }
+        m_x = tx;
+        m_y = ty;
+        m_z = tz;
+    }
+
+    static void grow(Box2& b, double x, double y) {
+        b.x_min = std::min(b.x_min, x);
+        b.y_min = std::min(b.y_min, y);
+        b.x_max = std::max(b.x_max, x);
+        b.y_max = std::max(b.y_max, y);
+    }
+
+    /// The nozzle tip must stay at or above every deposit it passes over; a travel that only
+    /// touches printed strands without retraction is a warning.
+    void check_deposits(double ax, double ay, double az, double bx, double by, double bz, bool extruding) {
+        if (std::abs(bx - ax) + std::abs(by - ay) < 1e-9 && bz >= az)
+            return; // straight up cannot hit anything
+        bool reported_hit = false, reported_touch = false;
+        std::uint64_t my_line = m_line;
+        m_deposits.query(ax, ay, bx, by, [&](const Deposit& d) {
+            if (reported_hit)
+                return;
+            if (d.line == static_cast<std::uint32_t>(my_line))
+                return;
+            if (d.path == m_path && m_path_s - d.path_s < std::max(SELF_PATH_MM, 4.0 * d.half_width))
+                return;
+            double s, t, dist;
+            closest(ax, ay, bx, by, d.ax, d.ay, d.bx, d.by, s, t, dist);
+            if (dist > d.half_width)
+                return;
+            double tip = az + s * (bz - az);
+            double top = d.az + t * (d.bz - d.az);
+            // A move that merely continues from the deposit's end point shares that point.
+            bool shares_end = (std::abs(ax - d.bx) < 1e-4 && std::abs(ay - d.by) < 1e-4 && s < 1e-9);
+            if (shares_end)
+                return;
+            if (tip < top - CONTACT_TOL) {
+                report("E016", std::string(extruding ? "extrusion" : "travel") + " at X" + mm(ax + s * (bx - ax)) +
+                                   " Y" + mm(ay + s * (by - ay)) + " passes through material printed at line " +
+                                   std::to_string(d.line) + ": nozzle at Z" + mm(tip) + ", deposit top Z" + mm(top));
+                reported_hit = true;
+            } else if (!extruding && !reported_touch && m_retracted <= 0 && tip < top + CONTACT_TOL &&
+                       std::abs(bx - ax) + std::abs(by - ay) > 1e-9) {
+                report("W005", "travel over the strand printed at line " + std::to_string(d.line) +
+                                   " without retraction or lift (nozzle at its top, Z" + mm(tip) + ")");
+                reported_touch = true;
+            }
+        });
+    }
+
+    // ---- M commands ----
+    void mcmd(const GcodeLine& g) {
+        switch (g.code) {
+        case 82: m_e_declared = true; m_rel_e = false; break;
+        case 83: m_e_declared = true; m_rel_e = true; break;
+        case 104:
+        case 109: nozzle(g); break;
+        case 140:
+        case 190: bed(g); break;
+        case 106: m_fan = g.has('S') ? g.get('S') : 255; break;
+        case 107: m_fan = 0; break;
+        case 17: m_motors_on = true; break;
+        case 18:
+        case 84: m_motors_on = false; break;
+        case 201:
+            for (int a = 0; a < 4; ++a)
+                if (g.has("XYZE"[a]) && g.get("XYZE"[a]) > 0)
+                    m_limits.max_accel[a] = g.get("XYZE"[a]);
+            replan_limits();
+            break;
+        case 203:
+            for (int a = 0; a < 4; ++a)
+                if (g.has("XYZE"[a]) && g.get("XYZE"[a]) > 0)
+                    m_limits.max_feed[a] = g.get("XYZE"[a]);
+            replan_limits();
+            break;
+        case 204:
+            if (g.has('S') && g.get('S') > 0) m_limits.accel_extruding = m_limits.accel_travel = g.get('S');
+            if (g.has('P') && g.get('P') > 0) m_limits.accel_extruding = g.get('P');
+            if (g.has('R') && g.get('R') > 0) m_limits.accel_retract = g.get('R');
+            if (g.has('T') && g.get('T') > 0) m_limits.accel_travel = g.get('T');
+            replan_limits();
+            break;
+        case 205:
+            for (int a = 0; a < 4; ++a)
+                if (g.has("XYZE"[a]) && g.get("XYZE"[a]) >= 0)
+                    m_limits.jerk[a] = g.get("XYZE"[a]);
+            replan_limits();
+            break;
+        case 220: if (g.has('S') && g.get('S') > 0) m_feed_mult = g.get('S') / 100.0; break;
+        case 221: if (g.has('S') && g.get('S') > 0) m_flow_mult = g.get('S') / 100.0; break;
+        case 302: report("E010", "M302 allows cold extrusion: it changes a firmware safety setting"); break;
+        case 500: report("E010", "M500 stores settings in the printer's EEPROM"); break;
+        case 502: report("E010", "M502 resets the printer's settings to factory defaults"); break;
+        case 862: printer_check(g); break;
+        default: break;
+        }
+    }
+
+    void replan_limits() {
+        // New limits apply to moves after this line; finish the buffered ones with the old ones.
+        m_planner.stop();
+        MotionPlanner fresh(m_limits, m_planner.position(), [this](std::size_t tag, double s) { on_time(tag, s); });
+        double done = m_planner.total_s();
+        m_planner = std::move(fresh);
+        m_time_offset += done;
+    }
+    double m_time_offset = 0; // planner time before the last change of limits
+
+    void nozzle(const GcodeLine& g) {
+        double t = g.has('S') ? g.get('S') : g.has('R') ? g.get('R') : m_nozzle_target;
+        if (t > m_pr.max_nozzle_temp_c)
+            report("E005", "nozzle temperature " + format_fixed(t, 0) + " C is above the printer's maximum " +
+                               format_fixed(m_pr.max_nozzle_temp_c, 0) + " C");
+        if (t >= m_pr.min_extrusion_temp_c && t < m_pr.min_extrusion_temp_c + 10 &&
+            m_warned_temps.insert(std::lround(t)).second)
+            report("W001", "nozzle at " + format_fixed(t, 0) + " C is within 10 C of the cold-extrusion limit (" +
+                               format_fixed(m_pr.min_extrusion_temp_c, 0) +
+                               " C); it prints (the PDW paper uses 180 C for PLA) but a low-reading thermistor "
+                               "or a draft can stop extrusion");
+        m_nozzle_target = t;
+        if (g.code == 109) {
+            m_planner.stop();
+            m_rep.stats.heating_s += std::max(0.0, t - m_nozzle_temp) / m_pr.nozzle_heating_c_per_s;
+            m_nozzle_temp = t;
+            m_nozzle_waited = t >= m_pr.min_extrusion_temp_c;
+            if (m_nozzle_waited)
+                m_reported_cold = false;
+        } else if (t < m_pr.min_extrusion_temp_c) {
+            m_nozzle_waited = false;
+        }
+    }
+
+    void bed(const GcodeLine& g) {
+        double t = g.has('S') ? g.get('S') : g.has('R') ? g.get('R') : m_bed_target;
+        if (t > m_pr.max_bed_temp_c)
+            report("E005", "bed temperature " + format_fixed(t, 0) + " C is above the printer's maximum " +
+                               format_fixed(m_pr.max_bed_temp_c, 0) + " C");
+        m_bed_target = t;
+        if (g.code == 190) {
+            m_planner.stop();
+            m_rep.stats.heating_s += std::max(0.0, t - m_bed_temp) / m_pr.bed_heating_c_per_s;
+            m_bed_temp = t;
+        }
+    }
+
+    void printer_check(const GcodeLine& g) {
+        if (g.subcode == 3 && !m_pr.model.empty()) {
+            std::string model(g.string_arg);
+            if (!model.empty() && model != m_pr.model)
+                report("E009", "M862.3 expects printer \"" + model + "\" but the preset is " + m_pr.name +
+                                   " (\"" + m_pr.model + "\"): the printer will refuse or warn");
+        } else if (g.subcode == 1 && g.has('P')) {
+            if (std::abs(g.get('P') - m_pr.nozzle_diameter_mm) > 1e-3)
+                report("E009", "M862.1 expects a " + mm(g.get('P')) + " mm nozzle but the preset has " +
+                                   mm(m_pr.nozzle_diameter_mm) + " mm");
+        }
+    }
+};
+
+} // namespace
+
+LintReport lint_stream(std::istream& in, const LintOptions& options) {
+    Linter linter(options);
+    GcodeReader reader([&](const GcodeLine& g) { linter.line(g); },
+                       [&](const ReadIssue& i) { linter.issue(i); });
+    std::vector<char> buf(1 << 16);
+    while (in) {
+        in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+        std::streamsize n = in.gcount();
+        if (n <= 0)
+            break;
+        reader.feed(buf.data(), static_cast<std::size_t>(n));
+    }
+    reader.finish();
+    LintReport r = linter.finish(reader.lines(), reader.bytes());
+    std::stable_sort(r.diagnostics.begin(), r.diagnostics.end(),
+                     [](const Diagnostic& a, const Diagnostic& b) { return a.line < b.line; });
+    return r;
+}
+
+LintReport lint_file(const std::string& path, const LintOptions& options) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+        throw IoError("cannot read " + path + ": " + std::strerror(errno));
+    return lint_stream(in, options);
+}
+
+} // namespace pdw::gcode
