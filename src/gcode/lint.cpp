@@ -203,16 +203,21 @@ class Linter {
 
     LintReport finish(std::uint64_t lines, std::uint64_t bytes) {
         m_planner.finish();
-        if (m_nozzle_target > 0 || m_bed_target > 0)
-            report_at(lines, "W004", std::string("heaters left on at the end (") +
-                                         (m_nozzle_target > 0 ? "nozzle " + format_fixed(m_nozzle_target, 0) + " C" : "") +
-                                         (m_nozzle_target > 0 && m_bed_target > 0 ? ", " : "") +
-                                         (m_bed_target > 0 ? "bed " + format_fixed(m_bed_target, 0) + " C" : "") +
-                                         "): end with M104 S0 and M140 S0");
+        std::vector<std::string> on;
+        if (m_nozzle_target > 0)
+            on.push_back("the nozzle heater (" + format_fixed(m_nozzle_target, 0) + " C; M104 S0)");
+        if (m_bed_target > 0)
+            on.push_back("the bed heater (" + format_fixed(m_bed_target, 0) + " C; M140 S0)");
         if (m_fan > 0)
-            report_at(lines, "W004", "part fan left on at the end: end with M107");
+            on.push_back("the part fan (M107)");
         if (m_motors_on)
-            report_at(lines, "W004", "motors left enabled at the end: end with M84");
+            on.push_back("the motors (M84)");
+        if (!on.empty()) {
+            std::string list;
+            for (std::size_t i = 0; i < on.size(); ++i)
+                list += (i == 0 ? "" : i + 1 == on.size() ? " and " : ", ") + on[i];
+            report_at(lines, "W004", "left on at the end: " + list);
+        }
         LintStats& s = m_rep.stats;
         s.motion_time_s = m_time_offset + m_planner.total_s();
         s.lines = lines;
@@ -233,6 +238,7 @@ class Linter {
     double m_af;
     LintReport m_rep;
     std::uint64_t m_line = 0;
+    std::map<std::string, std::uint64_t> m_last_line;
 
     // Machine state.
     bool m_homed = false, m_e_declared = false, m_rel_e = false, m_rel_xyz = false;
@@ -273,6 +279,10 @@ class Linter {
     void report_at(std::uint64_t line, const std::string& rule, const std::string& msg) {
         if (m_opt.ignore.count(rule))
             return;
+        auto [it, fresh] = m_last_line.try_emplace(rule, line);
+        if (!fresh && it->second == line)
+            return; // one finding per rule and line (an arc's chords, a move's deposits)
+        it->second = line;
         bool warn = rule[0] == 'W';
         (warn ? m_rep.warnings : m_rep.errors)++;
         if (m_rep.count_by_rule[rule]++ < m_opt.keep_per_rule)

@@ -236,6 +236,12 @@ void GcodeReader::parse(std::string_view line) {
             continue;
         }
         // A parameter word: letter followed by an optional number (G28 W, M84 with no value).
+        if (p < code_end && (*p == '{' || *p == '[')) {
+            issue("E012", std::string("unexpanded template placeholder \"") +
+                              std::string(p - 1, static_cast<std::size_t>(std::min<std::ptrdiff_t>(code_end - p + 1, 40))) +
+                              "\" (a slicer variable that was never filled in)");
+            return;
+        }
         double v = 0;
         const char* after = parse_number(p, code_end, v);
         if (!after) {
