@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -61,70 +62,156 @@ struct Deposit {
 /// material "deposited earlier" (a curved descending ramp lies within a half width of itself).
 constexpr double SELF_PATH_MM = 1.0;
 
+/// Deposited segments, indexed by Z slab and XY cell. A nozzle at height z can only hit
+/// deposits whose top is above z, so a query visits only the slabs from the move's lowest
+/// point up: on a tall print, the current layer. Slabs far below the nozzle are dropped whole
+/// (Z_WINDOW), so memory stays bounded on tall prints; weaves (a few mm tall) keep everything.
 class DepositModel {
   public:
     void add(const Deposit& d) {
-        std::uint32_t idx = static_cast<std::uint32_t>(m_deps.size());
-        m_deps.push_back(d);
-        for_cells(d.ax, d.ay, d.bx, d.by, d.half_width, [&](std::uint64_t k) { m_grid[k].push_back(idx); });
+        int s0 = slab(std::min(d.az, d.bz)), s1 = slab(std::max(d.az, d.bz));
+        for (int s = s0; s <= s1; ++s)
+            slab_at(s).deps.push_back(d); // indexed lazily, when a query first needs it
     }
-    /// Calls f(deposit, t_on_deposit, t_on_move) for deposits whose centre line comes within
-    /// their half width of the XY segment a-b, at the point of closest approach.
-    template <class F> void query(double ax, double ay, double bx, double by, F&& f) {
-        ++m_stamp;
-        for_cells(ax, ay, bx, by, 0.0, [&](std::uint64_t k) {
-            auto it = m_grid.find(k);
-            if (it == m_grid.end())
-                return;
-            for (std::uint32_t i : it->second) {
-                if (m_seen.size() <= i)
-                    m_seen.resize(m_deps.size(), 0);
-                if (m_seen[i] == m_stamp)
-                    continue;
-                m_seen[i] = m_stamp;
-                f(m_deps[i]);
+
+    /// Calls f(deposit) for deposits near the XY segment a-b in slabs reaching above z_min
+    /// (a deposit spanning several slabs may be seen once per slab).
+    template <class F> void query(double ax, double ay, double bx, double by, double z_min, F&& f) {
+        int first = slab(z_min);
+        for (auto& [s, sl] : m_slabs) {
+            if (s < first || sl.deps.empty())
+                continue;
+            for (; sl.indexed < sl.deps.size(); ++sl.indexed) {
+                const Deposit& d = sl.deps[sl.indexed];
+                std::uint32_t idx = static_cast<std::uint32_t>(sl.indexed);
+                cells(d.ax, d.ay, d.bx, d.by, d.half_width, [&](std::uint64_t k) { sl.insert(k, idx); });
             }
-        });
+            ++sl.stamp;
+            if (sl.seen.size() < sl.deps.size())
+                sl.seen.resize(sl.deps.size(), 0);
+            cells(ax, ay, bx, by, 0.0, [&](std::uint64_t k) {
+                for (std::uint32_t e = sl.head(k); e != NONE; e = sl.next[e]) {
+                    std::uint32_t i = sl.dep[e];
+                    if (sl.seen[i] == sl.stamp)
+                        continue;
+                    sl.seen[i] = sl.stamp;
+                    f(sl.deps[i]);
+                }
+            });
+        }
     }
-    /// Drops deposits whose top is more than Z_WINDOW below z (tall prints stay bounded).
+
+    /// Drops the slabs whose top lies more than Z_WINDOW below z; returns deposits dropped.
     std::uint64_t prune_below(double z) {
-        if (z - m_last_prune_z < 1.0)
-            return 0;
-        m_last_prune_z = z;
-        std::vector<Deposit> keep;
-        for (const auto& d : m_deps)
-            if (std::max(d.az, d.bz) > z - Z_WINDOW)
-                keep.push_back(d);
-        std::uint64_t dropped = m_deps.size() - keep.size();
-        if (dropped == 0)
-            return 0;
-        m_deps.clear();
-        m_grid.clear();
-        m_seen.clear();
-        for (const auto& d : keep)
-            add(d);
+        std::uint64_t dropped = 0;
+        int limit = slab(z - Z_WINDOW);
+        for (auto it = m_slabs.begin(); it != m_slabs.end();) {
+            if (it->first < limit) {
+                dropped += it->second.deps.size();
+                it = m_slabs.erase(it);
+            } else {
+                ++it;
+            }
+        }
         return dropped;
     }
 
   private:
-    template <class F>
-    void for_cells(double ax, double ay, double bx, double by, double pad, F&& f) {
+    static constexpr double SLAB = 0.5; // mm
+    static constexpr std::uint32_t NONE = 0xffffffffu;
+    static int slab(double z) { return static_cast<int>(std::floor(std::clamp(z, -1e6, 1e6) / SLAB)); }
+
+    /// One Z slab: its deposits and an open-addressing index from cell to a linked list of
+    /// entries (flat arrays: no allocation per cell).
+    struct Slab {
+        std::vector<Deposit> deps;
+        std::vector<std::uint64_t> keys;   // cell keys (EMPTY when free)
+        std::vector<std::uint32_t> heads;  // first entry of each cell
+        std::vector<std::uint32_t> dep, next; // entries
+        std::vector<std::uint32_t> seen;
+        std::uint32_t stamp = 0;
+        std::size_t used = 0;
+        std::size_t indexed = 0; // deposits [0, indexed) are in the cell index
+        static constexpr std::uint64_t EMPTY = ~0ull;
+
+        std::size_t find(std::uint64_t k) const {
+            std::size_t mask = keys.size() - 1;
+            std::size_t h = static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+            while (keys[h] != EMPTY && keys[h] != k)
+                h = (h + 1) & mask;
+            return h;
+        }
+        std::uint32_t head(std::uint64_t k) const {
+            if (keys.empty())
+                return NONE;
+            std::size_t h = find(k);
+            return keys[h] == k ? heads[h] : NONE;
+        }
+        void grow() {
+            std::vector<std::uint64_t> ok = std::move(keys);
+            std::vector<std::uint32_t> oh = std::move(heads);
+            keys.assign(ok.empty() ? 1024 : ok.size() * 2, EMPTY);
+            heads.assign(keys.size(), NONE);
+            for (std::size_t i = 0; i < ok.size(); ++i)
+                if (ok[i] != EMPTY) {
+                    std::size_t h = find(ok[i]);
+                    keys[h] = ok[i];
+                    heads[h] = oh[i];
+                }
+        }
+        void insert(std::uint64_t k, std::uint32_t idx) {
+            if (2 * (used + 1) > keys.size())
+                grow();
+            std::size_t h = find(k);
+            if (keys[h] == EMPTY) {
+                keys[h] = k;
+                heads[h] = NONE;
+                ++used;
+            }
+            dep.push_back(idx);
+            next.push_back(heads[h]);
+            heads[h] = static_cast<std::uint32_t>(dep.size() - 1);
+        }
+    };
+
+    Slab& slab_at(int s) { return m_slabs[s]; }
+
+    /// Visits the cells a segment (widened by pad) may touch: its bounding box when that is
+    /// small, else the 3 x 3 neighbourhoods of points every cell along it.
+    template <class F> void cells(double ax, double ay, double bx, double by, double pad, F&& f) {
+        auto key = [](long i, long j) {
+            return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) |
+                   static_cast<std::uint32_t>(j);
+        };
         long i0 = static_cast<long>(std::floor((std::min(ax, bx) - pad) / CELL));
         long i1 = static_cast<long>(std::floor((std::max(ax, bx) + pad) / CELL));
         long j0 = static_cast<long>(std::floor((std::min(ay, by) - pad) / CELL));
         long j1 = static_cast<long>(std::floor((std::max(ay, by) + pad) / CELL));
-        if ((i1 - i0 + 1) * (j1 - j0 + 1) > 4096)
-            return; // an absurdly long move: skip rather than stall
-        for (long i = i0; i <= i1; ++i)
-            for (long j = j0; j <= j1; ++j)
-                f((static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) |
-                  static_cast<std::uint32_t>(j));
+        long n = (i1 - i0 + 1) * (j1 - j0 + 1);
+        if (n <= 48) {
+            for (long i = i0; i <= i1; ++i)
+                for (long j = j0; j <= j1; ++j)
+                    f(key(i, j));
+            return;
+        }
+        double L = std::hypot(bx - ax, by - ay);
+        int steps = std::min(100000, static_cast<int>(std::ceil(L / CELL)) + 1);
+        long pi = LONG_MIN, pj = LONG_MIN;
+        for (int k = 0; k <= steps; ++k) {
+            double t = static_cast<double>(k) / steps;
+            long ci = static_cast<long>(std::floor((ax + t * (bx - ax)) / CELL));
+            long cj = static_cast<long>(std::floor((ay + t * (by - ay)) / CELL));
+            if (ci == pi && cj == pj)
+                continue;
+            pi = ci;
+            pj = cj;
+            for (long di = -1; di <= 1; ++di)
+                for (long dj = -1; dj <= 1; ++dj)
+                    f(key(ci + di, cj + dj));
+        }
     }
-    std::vector<Deposit> m_deps;
-    std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> m_grid;
-    std::vector<std::uint32_t> m_seen;
-    std::uint32_t m_stamp = 0;
-    double m_last_prune_z = 0;
+
+    std::map<int, Slab> m_slabs;
 };
 
 /// Closest approach of XY segments p(s) = a + s (b - a) and q(t) = c + t (d - c), s, t in [0, 1].
@@ -253,6 +340,8 @@ class Linter {
     std::set<long> m_warned_temps;
     bool m_reported_homing = false, m_reported_emode = false, m_reported_cold = false;
     DepositModel m_deposits;
+    double m_last_prune_z = 0;
+    double m_max_top = -1e300; // highest deposit top so far
     std::uint32_t m_path = 0;
     double m_path_s = 0;
 
@@ -511,12 +600,15 @@ class Linter {
             double area = de * m_flow_mult * m_af / L;
             float hw = static_cast<float>(std::sqrt(4 * area / PI) / 2);
             m_path_s += L;
+            m_max_top = std::max(m_max_top, std::max(mz0, mz));
             m_deposits.add({static_cast<float>(mx0), static_cast<float>(my0), static_cast<float>(mz0),
                             static_cast<float>(mx), static_cast<float>(my), static_cast<float>(mz), hw,
                             static_cast<std::uint32_t>(std::min<std::uint64_t>(m_line, 0xffffffffu)),
                             m_path, static_cast<float>(m_path_s)});
-            if (mz > mz0 + 1e-9 || mz > 0)
+            if (mz > m_last_prune_z + 1.0) { // a layer or more higher: drop what lies far below
+                m_last_prune_z = mz;
                 m_rep.stats.deposits_pruned += m_deposits.prune_below(mz);
+            }
         }
         if (L > 1e-9 || de != 0) {
             ++m_role_stats[m_role].moves;
@@ -539,13 +631,22 @@ class Linter {
     void check_deposits(double ax, double ay, double az, double bx, double by, double bz, bool extruding) {
         if (std::abs(bx - ax) + std::abs(by - ay) < 1e-9 && bz >= az)
             return; // straight up cannot hit anything
+        // Nothing can be hit from at or above the highest deposit top; a travel there can
+        // only graze (W005) when it is not retracted.
+        double tip_min = std::min(az, bz);
+        bool may_pass_through = tip_min < m_max_top - CONTACT_TOL;
+        bool may_graze = !extruding && m_retracted <= 0 && tip_min < m_max_top + CONTACT_TOL;
+        if (!may_pass_through && !may_graze)
+            return;
         bool reported_hit = false, reported_touch = false;
         std::uint64_t my_line = m_line;
-        m_deposits.query(ax, ay, bx, by, [&](const Deposit& d) {
+        m_deposits.query(ax, ay, bx, by, std::min(az, bz) - CONTACT_TOL, [&](const Deposit& d) {
             if (reported_hit)
                 return;
             if (d.line == static_cast<std::uint32_t>(my_line))
                 return;
+            if (std::max(d.az, d.bz) < tip_min - CONTACT_TOL)
+                return; // entirely below the nozzle
             if (d.path == m_path && m_path_s - d.path_s < std::max(SELF_PATH_MM, 4.0 * d.half_width))
                 return;
             double s, t, dist;
