@@ -70,5 +70,41 @@ run "$bin" "$src/examples/grid-fused-20x20.json" -o "$tmp/no/such/dir/x.gcode"
 check "unwritable output: exit 2" test "$rc" -eq 2
 run "$bin" "$tmp"; check "directory as design: exit 2" test "$rc" -eq 2
 
+# pdwcam lint: exit 0 clean, 1 with errors or too many warnings, 2 unreadable; --json; --ignore.
+"$bin" "$src/examples/grid-sliding-20x20.json" -o "$tmp/ours.gcode" -q
+run "$bin" lint "$tmp/ours.gcode" --json "$tmp/ours.json"
+check "lint of our output: exit 0 ($out)" test "$rc" -eq 0
+check "lint of our output: only W001" grep -q "0 errors, 1 warning" <<<"$out"
+check "lint --json has stats" grep -q '"print_time_s"' "$tmp/ours.json"
+check "lint --json has the warning" grep -q '"rule": "W001"' "$tmp/ours.json"
+run "$bin" lint "$tmp/ours.gcode" --max-warnings 0
+check "lint --max-warnings 0: exit 1" test "$rc" -eq 1
+run "$bin" lint "$tmp/ours.gcode" --max-warnings 0 --ignore W001
+check "lint --ignore W001: exit 0" test "$rc" -eq 0
+run "$bin" lint "$tmp/ours.gcode" --ignore near-cold-extrusion --max-warnings 0
+check "lint --ignore by name" test "$rc" -eq 0
+run "$bin" lint "$tmp/ours.gcode" --ignore W999
+check "lint --ignore unknown rule: exit 2" test "$rc" -eq 2
+printf 'G1 X10\nM500\n' > "$tmp/bad.gcode"
+run "$bin" lint "$tmp/bad.gcode"
+check "lint with errors: exit 1" test "$rc" -eq 1
+check "lint compiler-style line" grep -q "bad.gcode:2: error E010" <<<"$out"
+run "$bin" lint "$tmp/no-such-file.gcode"
+check "lint unreadable: exit 2" test "$rc" -eq 2
+run "$bin" lint "$tmp/ours.gcode" --printer nope
+check "lint unknown printer: exit 2" test "$rc" -eq 2
+run "$bin" lint --rules
+check "lint --rules lists E016" grep -q "E016" <<<"$out"
+head -c 100000 /dev/urandom > "$tmp/random.gcode"
+run "$bin" lint "$tmp/random.gcode"
+check "lint of random bytes: exit 1, no crash ($rc)" test "$rc" -eq 1
+ref="$src/../shared/reference-gcode/SlidingGrid.gcode"
+if [ -f "$ref" ]; then
+    run "$bin" lint "$ref"
+    check "lint of the authors' sliding grid finds the nozzle collisions" grep -q "E016" <<<"$out"
+else
+    echo "skip: $ref not found beside the checkout"
+fi
+
 echo "$passes passed, $fails failed"
 test "$fails" -eq 0
