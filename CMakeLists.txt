@@ -14,6 +14,7 @@ endif()
 option(PDWCAM_WARNINGS_AS_ERRORS "Treat warnings in pdwcam's own targets as errors" OFF)
 option(PDWCAM_BUILD_TESTS "Build the test suite" ON)
 option(PDWCAM_BUILD_BENCH "Build the benchmarks (Google Benchmark)" ON)
+option(PDWCAM_FUZZ "Build the libFuzzer targets (clang; see the fuzz preset)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -29,8 +30,10 @@ find_package(CLI11 REQUIRED)
 # Warnings for our own targets only.
 function(pdwcam_target_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-                                           -Wno-sign-conversion
-                                           -Wno-restrict) # GCC 12 false positives at -O3
+                                           -Wno-sign-conversion)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wno-restrict) # GCC 12 false positives at -O3
+  endif()
   if(PDWCAM_WARNINGS_AS_ERRORS)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
@@ -45,6 +48,9 @@ add_subdirectory(app)
 if(PDWCAM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(PDWCAM_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(PDWCAM_BUILD_BENCH)
   find_package(benchmark QUIET)

@@ -7,6 +7,7 @@
 #include "gcode/reader.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cerrno>
 #include <climits>
 #include <cmath>
@@ -70,6 +71,7 @@ class DepositModel {
   public:
     void add(const Deposit& d) {
         int s0 = slab(std::min(d.az, d.bz)), s1 = slab(std::max(d.az, d.bz));
+        s1 = std::min(s1, s0 + MAX_SLABS_PER_DEPOSIT); // a 20 mm tall extrusion is E002/E003
         for (int s = s0; s <= s1; ++s)
             slab_at(s).deps.push_back(d); // indexed lazily, when a query first needs it
     }
@@ -78,11 +80,14 @@ class DepositModel {
     /// (a deposit spanning several slabs may be seen once per slab).
     template <class F> void query(double ax, double ay, double bx, double by, double z_min, F&& f) {
         int first = slab(z_min);
-        for (auto& [s, sl] : m_slabs) {
-            if (s < first || sl.deps.empty())
+        for (auto& entry : m_slabs) {
+            Slab& sl = entry.second; // (clang 14 cannot capture structured bindings)
+            if (entry.first < first || sl.deps.empty())
                 continue;
             for (; sl.indexed < sl.deps.size(); ++sl.indexed) {
                 const Deposit& d = sl.deps[sl.indexed];
+                if (std::hypot(d.bx - d.ax, d.by - d.ay) > MAX_INDEXED_MM)
+                    continue; // far beyond any bed: reported as E002, not modelled
                 std::uint32_t idx = static_cast<std::uint32_t>(sl.indexed);
                 cells(d.ax, d.ay, d.bx, d.by, d.half_width, [&](std::uint64_t k) { sl.insert(k, idx); });
             }
@@ -117,7 +122,9 @@ class DepositModel {
     }
 
   private:
-    static constexpr double SLAB = 0.5; // mm
+    static constexpr double SLAB = 0.5;             // mm
+    static constexpr double MAX_INDEXED_MM = 1000.0; // longer deposits are not indexed
+    static constexpr int MAX_SLABS_PER_DEPOSIT = 40;
     static constexpr std::uint32_t NONE = 0xffffffffu;
     static int slab(double z) { return static_cast<int>(std::floor(std::clamp(z, -1e6, 1e6) / SLAB)); }
 
@@ -134,9 +141,11 @@ class DepositModel {
         std::size_t indexed = 0; // deposits [0, indexed) are in the cell index
         static constexpr std::uint64_t EMPTY = ~0ull;
 
+        int shift = 64; // 64 - log2(table size)
         std::size_t find(std::uint64_t k) const {
             std::size_t mask = keys.size() - 1;
-            std::size_t h = static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+            // Fibonacci hashing: the top bits of the product depend on every bit of the key.
+            std::size_t h = static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> shift);
             while (keys[h] != EMPTY && keys[h] != k)
                 h = (h + 1) & mask;
             return h;
@@ -152,6 +161,7 @@ class DepositModel {
             std::vector<std::uint32_t> oh = std::move(heads);
             keys.assign(ok.empty() ? 1024 : ok.size() * 2, EMPTY);
             heads.assign(keys.size(), NONE);
+            shift = 64 - std::countr_zero(keys.size());
             for (std::size_t i = 0; i < ok.size(); ++i)
                 if (ok[i] != EMPTY) {
                     std::size_t h = find(ok[i]);
@@ -195,7 +205,9 @@ class DepositModel {
             return;
         }
         double L = std::hypot(bx - ax, by - ay);
-        int steps = std::min(100000, static_cast<int>(std::ceil(L / CELL)) + 1);
+        if (!(L < MAX_INDEXED_MM))
+            return;
+        int steps = static_cast<int>(std::ceil(L / CELL)) + 1;
         long pi = LONG_MIN, pj = LONG_MIN;
         for (int k = 0; k <= steps; ++k) {
             double t = static_cast<double>(k) / steps;
@@ -598,7 +610,9 @@ class Linter {
         }
         if (extruding) {
             double area = de * m_flow_mult * m_af / L;
-            float hw = static_cast<float>(std::sqrt(4 * area / PI) / 2);
+            // Modelled width: a round strand of the same cross-section, at most 2 mm (absurd
+            // extrusions are W003 already and must not make the model huge).
+            float hw = static_cast<float>(std::min(1.0, std::sqrt(4 * area / PI) / 2));
             m_path_s += L;
             m_max_top = std::max(m_max_top, std::max(mz0, mz));
             m_deposits.add({static_cast<float>(mx0), static_cast<float>(my0), static_cast<float>(mz0),
