@@ -84,13 +84,15 @@ struct LintArgs {
 int run_lint(const LintArgs& a) {
     gcode::LintOptions opt;
     opt.printer = gcode::PresetLibrary::printer_by_name_or_file(a.printer);
-    opt.material = gcode::PresetLibrary::material(nlohmann_free_quote(a.material), "--material", "", "");
+    opt.material =
+        gcode::PresetLibrary::material(nlohmann_free_quote(a.material), "--material", "", "");
     for (const auto& r : a.ignore) {
         bool known = false;
         for (const auto& info : gcode::lint_rules())
             known = known || r == info.id || r == info.name;
         if (!known)
-            throw InputError("--ignore", "", "unknown rule \"" + r + "\" (`pdwcam lint --rules` lists them)");
+            throw InputError("--ignore", "",
+                             "unknown rule \"" + r + "\" (`pdwcam lint --rules` lists them)");
         for (const auto& info : gcode::lint_rules())
             if (r == info.id || r == info.name)
                 opt.ignore.insert(info.id);
@@ -113,8 +115,9 @@ int run_lint(const LintArgs& a) {
 
 int run_rules() {
     for (const auto& r : gcode::lint_rules())
-        std::printf("%s  %-8s %-28s %s\n", r.id, r.severity == gcode::Severity::Error ? "error" : "warning",
-                    r.name, r.description);
+        std::printf("%s  %-8s %-28s %s\n", r.id,
+                    r.severity == gcode::Severity::Error ? "error" : "warning", r.name,
+                    r.description);
     return 0;
 }
 
@@ -122,8 +125,9 @@ int run_presets(const std::string& show) {
     if (!show.empty()) {
         std::string text = gcode::PresetLibrary::embedded_text(show);
         if (text.empty())
-            throw InputError("--show", "", "no embedded preset named \"" + show +
-                                               "\" (`pdwcam presets` lists them)");
+            throw InputError("--show", "",
+                             "no embedded preset named \"" + show +
+                                 "\" (`pdwcam presets` lists them)");
         std::fputs(text.c_str(), stdout);
         return 0;
     }
@@ -172,18 +176,24 @@ int main(int argc, char** argv) {
     auto* presets = app.add_subcommand("presets", "List the embedded printer, material and "
                                                   "process presets");
     std::string p_show;
-    presets->add_option("--show", p_show, "Print the JSON of one embedded preset (a start for "
-                                          "your own preset file)");
+    presets->add_option("--show", p_show,
+                        "Print the JSON of one embedded preset (a start for "
+                        "your own preset file)");
 
-    auto* lint = app.add_subcommand("lint", "Check G-code against a printer preset and print statistics");
+    auto* lint =
+        app.add_subcommand("lint", "Check G-code against a printer preset and print statistics");
     LintArgs la;
     bool list_rules = false;
     lint->add_option("gcode", la.file, "G-code file to check");
-    lint->add_option("--printer", la.printer, "Printer preset: embedded name or .json file (default prusa-mk3s)");
+    lint->add_option("--printer", la.printer,
+                     "Printer preset: embedded name or .json file (default prusa-mk3s)");
     lint->add_option("--material", la.material, "Material preset for flow and mass (default pla)");
-    lint->add_option("--ignore", la.ignore, "Do not report this rule (id or name); repeatable")->take_all();
-    lint->add_option("--max-warnings", la.max_warnings, "Fail (exit 1) with more warnings than this");
-    lint->add_option("--max-shown", la.max_shown, "Messages shown per rule (default 20; --json has more)");
+    lint->add_option("--ignore", la.ignore, "Do not report this rule (id or name); repeatable")
+        ->take_all();
+    lint->add_option("--max-warnings", la.max_warnings,
+                     "Fail (exit 1) with more warnings than this");
+    lint->add_option("--max-shown", la.max_shown,
+                     "Messages shown per rule (default 20; --json has more)");
     lint->add_option("--json", la.json, "Also write the report as JSON to this file");
     lint->add_flag("-q,--quiet", la.quiet, "Print nothing when there are no errors");
     lint->add_flag("--rules", list_rules, "List the rules and exit");

@@ -40,6 +40,15 @@ struct Vec3 {
 /// Axis-aligned 2D box.
 struct Box2 {
     double x_min = 0, y_min = 0, x_max = 0, y_max = 0;
+    /// A box that contains nothing; expand() it with points.
+    static Box2 empty() { return {1e300, 1e300, -1e300, -1e300}; }
+    bool is_empty() const { return x_min > x_max; }
+    void expand(Vec2 p) {
+        x_min = p.x < x_min ? p.x : x_min;
+        y_min = p.y < y_min ? p.y : y_min;
+        x_max = p.x > x_max ? p.x : x_max;
+        y_max = p.y > y_max ? p.y : y_max;
+    }
     bool contains(Vec2 p, double margin = 0) const {
         return p.x >= x_min + margin && p.x <= x_max - margin && p.y >= y_min + margin &&
                p.y <= y_max - margin;

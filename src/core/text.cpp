@@ -62,6 +62,10 @@ std::string format_fixed(double value, int decimals) {
     return s;
 }
 
+std::string format_point(Vec2 p) {
+    return "(" + format_fixed(p.x, 3) + ", " + format_fixed(p.y, 3) + ")";
+}
+
 std::size_t edit_distance(std::string_view a, std::string_view b) {
     std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
     for (std::size_t j = 0; j <= b.size(); ++j)

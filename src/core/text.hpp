@@ -1,6 +1,8 @@
 #pragma once
 // Small text helpers shared by the modules: number formatting and "did you mean" suggestions.
 
+#include "core/geometry.hpp"
+
 #include <string>
 #include <string_view>
 #include <vector>
@@ -12,6 +14,9 @@ namespace pdw {
 std::string format_fixed(double value, int decimals);
 /// The same, appended to `out` (no allocation in the common case).
 void append_fixed(std::string& out, double value, int decimals);
+
+/// "(12.345, -6.7)": a position in mm for messages.
+std::string format_point(Vec2 p);
 
 /// Levenshtein distance between two strings.
 std::size_t edit_distance(std::string_view a, std::string_view b);

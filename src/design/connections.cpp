@@ -10,10 +10,6 @@ namespace pdw::design {
 
 namespace {
 
-std::string at(Vec2 p) {
-    return "(" + format_fixed(p.x, 3) + ", " + format_fixed(p.y, 3) + ")";
-}
-
 Vec2 to_local(const Pattern& p, Vec2 q) {
     return rotated(q - p.offset_mm, -p.rotation_deg * PI / 180);
 }
@@ -94,8 +90,8 @@ int resolve_slider(const Design& d, const StrandGraph& g, const Crossing& c, con
             return 0; // both strands belong to the named pattern: the first slides
         throw InputError(d.file, where,
                          "slider \"" + r.name + "\" names neither strand of crossing " +
-                             std::to_string(c.id) + " at " + at(c.pos) + " (" + a.id + ", " + b.id +
-                             ")");
+                             std::to_string(c.id) + " at " + format_point(c.pos) + " (" + a.id +
+                             ", " + b.id + ")");
     }
     case SliderRule::Kind::Horizontal:
     case SliderRule::Kind::Vertical: {
@@ -145,7 +141,7 @@ void assign_connections(const Design& d, StrandGraph& g) {
             if (target < 0)
                 throw InputError(d.file, ov.json_path + "/at_mm",
                                  "no crossing within " + format_fixed(ov.tolerance_mm, 3) +
-                                     " mm of " + at(*ov.at_mm) + " (design coordinates)");
+                                     " mm of " + format_point(*ov.at_mm) + " (design coordinates)");
         }
         override_of[target] = &ov;
     }

@@ -26,10 +26,6 @@ struct Seg {
     Segment seg;
 };
 
-std::string at(Vec2 p) {
-    return "(" + format_fixed(p.x, 3) + ", " + format_fixed(p.y, 3) + ")";
-}
-
 struct Hit {
     int a, b;           // strands, a <= b
     std::size_t ka, kb; // segments
@@ -129,7 +125,7 @@ std::vector<Crossing> find_crossings(const std::vector<Strand>& strands, const s
             Vec2 p = to_vec(overlap->source()), q = to_vec(overlap->target());
             throw InputError(file, "",
                              "strands " + strands[A.strand].id + " and " + strands[B.strand].id +
-                                 " overlap along " + at(p) + " - " + at(q) +
+                                 " overlap along " + format_point(p) + " - " + format_point(q) +
                                  " (design coordinates); strands may only cross");
         }
         const Point* p = boost::get<Point>(&*result);
@@ -196,13 +192,13 @@ std::vector<Crossing> find_crossings(const std::vector<Strand>& strands, const s
         if (a_end || b_end)
             throw InputError(file, "",
                              "strand " + (a_end ? sa.id : sb.id) + " ends on strand " +
-                                 (a_end ? sb.id : sa.id) + " at " + at(h.pos) +
+                                 (a_end ? sb.id : sa.id) + " at " + format_point(h.pos) +
                                  " (design coordinates): a touching contact, not a crossing; "
                                  "extend or shorten the strand");
         if (!separates(h.pos, ap, an, bp, bn))
             throw InputError(file, "",
                              "strands " + sa.id + " and " + sb.id + " touch without crossing at " +
-                                 at(h.pos) +
+                                 format_point(h.pos) +
                                  " (design coordinates): tangential contact is not "
                                  "supported");
         Crossing c;
@@ -222,7 +218,7 @@ std::vector<Crossing> find_crossings(const std::vector<Strand>& strands, const s
         if (c.angle_deg < options.min_angle_deg)
             throw InputError(file, "",
                              "strands " + strands[c.strand[0]].id + " and " +
-                                 strands[c.strand[1]].id + " meet at " + at(c.pos) +
+                                 strands[c.strand[1]].id + " meet at " + format_point(c.pos) +
                                  " (design coordinates) at " + format_fixed(c.angle_deg, 2) +
                                  " degrees, which is tangential contact (minimum crossing "
                                  "angle " +
@@ -263,14 +259,15 @@ std::vector<Crossing> find_crossings(const std::vector<Strand>& strands, const s
                         throw InputError(
                             file, "",
                             "more than two strands (" + names + ") meet within " +
-                                format_fixed(options.merge_distance_mm, 3) + " mm at " + at(c.pos) +
+                                format_fixed(options.merge_distance_mm, 3) + " mm at " +
+                                format_point(c.pos) +
                                 " (design coordinates); a crossing joins exactly two strands");
                     }
                     throw InputError(file, "",
                                      "strands " + strands[c.strand[0]].id + " and " +
                                          strands[c.strand[1]].id + " cross twice within " +
                                          format_fixed(norm(c.pos - d.pos), 3) + " mm near " +
-                                         at(c.pos) +
+                                         format_point(c.pos) +
                                          " (design coordinates): nearly tangential contact");
                 }
             }

@@ -208,14 +208,10 @@ Vec2 Strand::tangent_at(double arc) const {
 }
 
 Box2 StrandGraph::bounds() const {
-    Box2 b{1e300, 1e300, -1e300, -1e300};
+    Box2 b = Box2::empty();
     for (const auto& s : strands)
-        for (const auto& p : s.points) {
-            b.x_min = std::min(b.x_min, p.x);
-            b.y_min = std::min(b.y_min, p.y);
-            b.x_max = std::max(b.x_max, p.x);
-            b.y_max = std::max(b.y_max, p.y);
-        }
+        for (const auto& p : s.points)
+            b.expand(p);
     return b;
 }
 

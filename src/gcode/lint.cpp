@@ -19,27 +19,43 @@ namespace pdw::gcode {
 
 const std::vector<RuleInfo>& lint_rules() {
     static const std::vector<RuleInfo> rules = {
-        {"E001", Severity::Error, "extrusion-outside-bed", "an extruding move outside the bed (with half the line width)"},
-        {"E002", Severity::Error, "outside-travel-limits", "a move outside the firmware travel limits (the firmware clamps it silently)"},
+        {"E001", Severity::Error, "extrusion-outside-bed",
+         "an extruding move outside the bed (with half the line width)"},
+        {"E002", Severity::Error, "outside-travel-limits",
+         "a move outside the firmware travel limits (the firmware clamps it silently)"},
         {"E003", Severity::Error, "above-max-height", "Z above the printer's maximum height"},
-        {"E004", Severity::Error, "cold-extrusion", "extrusion before the nozzle was heated and waited for, or below the cold-extrusion limit"},
-        {"E005", Severity::Error, "temperature-too-high", "a temperature above the printer's maximum"},
+        {"E004", Severity::Error, "cold-extrusion",
+         "extrusion before the nozzle was heated and waited for, or below the cold-extrusion "
+         "limit"},
+        {"E005", Severity::Error, "temperature-too-high",
+         "a temperature above the printer's maximum"},
         {"E006", Severity::Error, "motion-before-homing", "motion before G28"},
-        {"E007", Severity::Error, "extrusion-mode-undeclared", "extrusion before M82/M83 declared the E mode"},
-        {"E008", Severity::Error, "extrusion-too-long", "a single extrusion longer than the firmware accepts"},
-        {"E009", Severity::Error, "printer-check-mismatch", "M862.3/M862.1 name another printer or nozzle than the preset"},
-        {"E010", Severity::Error, "changes-firmware-settings", "M500, M502 or M302 change stored firmware settings"},
-        {"E011", Severity::Error, "malformed", "a malformed or non-finite number, or unparsable syntax"},
+        {"E007", Severity::Error, "extrusion-mode-undeclared",
+         "extrusion before M82/M83 declared the E mode"},
+        {"E008", Severity::Error, "extrusion-too-long",
+         "a single extrusion longer than the firmware accepts"},
+        {"E009", Severity::Error, "printer-check-mismatch",
+         "M862.3/M862.1 name another printer or nozzle than the preset"},
+        {"E010", Severity::Error, "changes-firmware-settings",
+         "M500, M502 or M302 change stored firmware settings"},
+        {"E011", Severity::Error, "malformed",
+         "a malformed or non-finite number, or unparsable syntax"},
         {"E012", Severity::Error, "unexpanded-placeholder", "an unexpanded template placeholder"},
-        {"E013", Severity::Error, "unknown-command", "a command the Prusa firmware does not know (or pdwcam does not check)"},
+        {"E013", Severity::Error, "unknown-command",
+         "a command the Prusa firmware does not know (or pdwcam does not check)"},
         {"E014", Severity::Error, "checksum", "a wrong or malformed checksum"},
         {"E015", Severity::Error, "unreadable-line", "invalid bytes or a line too long to read"},
-        {"E016", Severity::Error, "nozzle-through-deposit", "the nozzle passes through material deposited earlier"},
-        {"W001", Severity::Warning, "near-cold-extrusion", "print temperature within 10 C of the cold-extrusion limit"},
-        {"W002", Severity::Warning, "feed-above-maximum", "feed above the machine maxima (the firmware clamps it)"},
-        {"W003", Severity::Warning, "flow-too-high", "extrusion cross-section or volumetric flow above the limits"},
+        {"E016", Severity::Error, "nozzle-through-deposit",
+         "the nozzle passes through material deposited earlier"},
+        {"W001", Severity::Warning, "near-cold-extrusion",
+         "print temperature within 10 C of the cold-extrusion limit"},
+        {"W002", Severity::Warning, "feed-above-maximum",
+         "feed above the machine maxima (the firmware clamps it)"},
+        {"W003", Severity::Warning, "flow-too-high",
+         "extrusion cross-section or volumetric flow above the limits"},
         {"W004", Severity::Warning, "left-on-at-end", "heaters, fan or motors left on at the end"},
-        {"W005", Severity::Warning, "travel-over-print", "travel over printed strands without retraction or lift"},
+        {"W005", Severity::Warning, "travel-over-print",
+         "travel over printed strands without retraction or lift"},
     };
     return rules;
 }
@@ -50,13 +66,15 @@ constexpr double CONTACT_TOL = 0.02; // mm: a nozzle this close above a deposit 
 constexpr double Z_WINDOW = 5.0;     // mm: deposits this far below the nozzle are dropped
 constexpr double CELL = 2.0;         // mm: deposit hash cell
 
-std::string mm(double v) { return format_fixed(v, 3); }
+std::string mm(double v) {
+    return format_fixed(v, 3);
+}
 
 struct Deposit {
     float ax, ay, az, bx, by, bz, half_width;
     std::uint32_t line;
-    std::uint32_t path;  ///< continuous extrusion path it belongs to
-    float path_s;        ///< path length at its end
+    std::uint32_t path; ///< continuous extrusion path it belongs to
+    float path_s;       ///< path length at its end
 };
 
 /// The stretch of the current path behind the nozzle that is the strand being drawn, not
@@ -89,7 +107,8 @@ class DepositModel {
                 if (std::hypot(d.bx - d.ax, d.by - d.ay) > MAX_INDEXED_MM)
                     continue; // far beyond any bed: reported as E002, not modelled
                 std::uint32_t idx = static_cast<std::uint32_t>(sl.indexed);
-                cells(d.ax, d.ay, d.bx, d.by, d.half_width, [&](std::uint64_t k) { sl.insert(k, idx); });
+                cells(d.ax, d.ay, d.bx, d.by, d.half_width,
+                      [&](std::uint64_t k) { sl.insert(k, idx); });
             }
             ++sl.stamp;
             if (sl.seen.size() < sl.deps.size())
@@ -122,18 +141,20 @@ class DepositModel {
     }
 
   private:
-    static constexpr double SLAB = 0.5;             // mm
+    static constexpr double SLAB = 0.5;              // mm
     static constexpr double MAX_INDEXED_MM = 1000.0; // longer deposits are not indexed
     static constexpr int MAX_SLABS_PER_DEPOSIT = 40;
     static constexpr std::uint32_t NONE = 0xffffffffu;
-    static int slab(double z) { return static_cast<int>(std::floor(std::clamp(z, -1e6, 1e6) / SLAB)); }
+    static int slab(double z) {
+        return static_cast<int>(std::floor(std::clamp(z, -1e6, 1e6) / SLAB));
+    }
 
     /// One Z slab: its deposits and an open-addressing index from cell to a linked list of
     /// entries (flat arrays: no allocation per cell).
     struct Slab {
         std::vector<Deposit> deps;
-        std::vector<std::uint64_t> keys;   // cell keys (EMPTY when free)
-        std::vector<std::uint32_t> heads;  // first entry of each cell
+        std::vector<std::uint64_t> keys;      // cell keys (EMPTY when free)
+        std::vector<std::uint32_t> heads;     // first entry of each cell
         std::vector<std::uint32_t> dep, next; // entries
         std::vector<std::uint32_t> seen;
         std::uint32_t stamp = 0;
@@ -341,8 +362,8 @@ class Linter {
 
     // Machine state.
     bool m_homed = false, m_e_declared = false, m_rel_e = false, m_rel_xyz = false;
-    double m_x = 0, m_y = 0, m_z = 0, m_e = 0;    // logical
-    double m_ox = 0, m_oy = 0, m_oz = 0;          // G92 offsets: machine = logical + offset
+    double m_x = 0, m_y = 0, m_z = 0, m_e = 0; // logical
+    double m_ox = 0, m_oy = 0, m_oz = 0;       // G92 offsets: machine = logical + offset
     double m_feed = 0, m_feed_mult = 1, m_flow_mult = 1;
     double m_nozzle_target = 0, m_bed_target = 0, m_nozzle_temp = 25, m_bed_temp = 25;
     bool m_nozzle_waited = false;
@@ -387,7 +408,8 @@ class Linter {
         bool warn = rule[0] == 'W';
         (warn ? m_rep.warnings : m_rep.errors)++;
         if (m_rep.count_by_rule[rule]++ < m_opt.keep_per_rule)
-            m_rep.diagnostics.push_back({line, rule, warn ? Severity::Warning : Severity::Error, msg});
+            m_rep.diagnostics.push_back(
+                {line, rule, warn ? Severity::Warning : Severity::Error, msg});
     }
     void report(const std::string& rule, const std::string& msg) { report_at(m_line, rule, msg); }
 
@@ -395,17 +417,23 @@ class Linter {
     void gcmd(const GcodeLine& g) {
         switch (g.code) {
         case 0:
-        case 1: move(g, g.get('X', m_rel_xyz ? 0 : m_x), g.get('Y', m_rel_xyz ? 0 : m_y),
-                     g.get('Z', m_rel_xyz ? 0 : m_z)); break;
+        case 1:
+            move(g, g.get('X', m_rel_xyz ? 0 : m_x), g.get('Y', m_rel_xyz ? 0 : m_y),
+                 g.get('Z', m_rel_xyz ? 0 : m_z));
+            break;
         case 2:
-        case 3: arc(g); break;
+        case 3:
+            arc(g);
+            break;
         case 4: {
             double s = g.has('S') ? g.get('S') : g.get('P') / 1000.0;
             m_planner.stop();
             m_rep.stats.dwell_s += std::max(0.0, s);
             break;
         }
-        case 20: report("E013", "G20 (inches) is not supported: pdwcam checks millimetre files"); break;
+        case 20:
+            report("E013", "G20 (inches) is not supported: pdwcam checks millimetre files");
+            break;
         case 28:
             m_planner.stop();
             m_homed = true;
@@ -421,16 +449,32 @@ class Linter {
             m_planner.stop();
             m_rep.stats.leveling_s += m_pr.mesh_leveling_s;
             break;
-        case 90: m_rel_xyz = false; break;
-        case 91: m_rel_xyz = true; break;
-        case 92:
-            if (g.has('X')) { m_ox += m_x - g.get('X'); m_x = g.get('X'); }
-            if (g.has('Y')) { m_oy += m_y - g.get('Y'); m_y = g.get('Y'); }
-            if (g.has('Z')) { m_oz += m_z - g.get('Z'); m_z = g.get('Z'); }
-            if (g.has('E')) m_e = g.get('E');
-            if (!g.has('X') && !g.has('Y') && !g.has('Z') && !g.has('E')) m_e = 0;
+        case 90:
+            m_rel_xyz = false;
             break;
-        default: break;
+        case 91:
+            m_rel_xyz = true;
+            break;
+        case 92:
+            if (g.has('X')) {
+                m_ox += m_x - g.get('X');
+                m_x = g.get('X');
+            }
+            if (g.has('Y')) {
+                m_oy += m_y - g.get('Y');
+                m_y = g.get('Y');
+            }
+            if (g.has('Z')) {
+                m_oz += m_z - g.get('Z');
+                m_z = g.get('Z');
+            }
+            if (g.has('E'))
+                m_e = g.get('E');
+            if (!g.has('X') && !g.has('Y') && !g.has('Z') && !g.has('E'))
+                m_e = 0;
+            break;
+        default:
+            break;
         }
     }
 
@@ -446,7 +490,8 @@ class Linter {
                 report("E011", "arc radius R" + mm(r) + " cannot reach the end point");
                 return;
             }
-            double h = std::sqrt(std::max(0.0, r * r - d * d / 4)) * ((g.code == 2) == (r > 0) ? -1 : 1);
+            double h =
+                std::sqrt(std::max(0.0, r * r - d * d / 4)) * ((g.code == 2) == (r > 0) ? -1 : 1);
             cx = (x0 + x1) / 2 - h * dy / d;
             cy = (y0 + y1) / 2 + h * dx / d;
         } else {
@@ -457,9 +502,11 @@ class Linter {
         double a0 = std::atan2(y0 - cy, x0 - cx), a1 = std::atan2(y1 - cy, x1 - cx);
         double sweep = a1 - a0;
         if (g.code == 2) { // clockwise
-            while (sweep >= 0) sweep -= 2 * PI;
+            while (sweep >= 0)
+                sweep -= 2 * PI;
         } else {
-            while (sweep <= 0) sweep += 2 * PI;
+            while (sweep <= 0)
+                sweep += 2 * PI;
         }
         if (std::abs(x1 - x0) < 1e-9 && std::abs(y1 - y0) < 1e-9 && !(g.has('I') || g.has('J')))
             sweep = 0;
@@ -479,10 +526,14 @@ class Linter {
     }
 
     void move(const GcodeLine& g, double x, double y, double z) {
-        double tx = m_rel_xyz ? m_x + x : x, ty = m_rel_xyz ? m_y + y : y, tz = m_rel_xyz ? m_z + z : z;
-        if (!g.has('X')) tx = m_x;
-        if (!g.has('Y')) ty = m_y;
-        if (!g.has('Z')) tz = m_z;
+        double tx = m_rel_xyz ? m_x + x : x, ty = m_rel_xyz ? m_y + y : y,
+               tz = m_rel_xyz ? m_z + z : z;
+        if (!g.has('X'))
+            tx = m_x;
+        if (!g.has('Y'))
+            ty = m_y;
+        if (!g.has('Z'))
+            tz = m_z;
         double de = 0;
         if (g.has('E')) {
             de = m_rel_e ? g.get('E') : g.get('E') - m_e;
@@ -520,17 +571,21 @@ class Linter {
             m_reported_emode = true;
         }
         if (std::abs(de) > m_pr.max_extrusion_length_mm)
-            report("E008", "a single extrusion of " + mm(std::abs(de)) + " mm exceeds the firmware's " +
-                               mm(m_pr.max_extrusion_length_mm) + " mm (it is refused)");
+            report("E008", "a single extrusion of " + mm(std::abs(de)) +
+                               " mm exceeds the firmware's " + mm(m_pr.max_extrusion_length_mm) +
+                               " mm (it is refused)");
         if (L > 1e-9) {
-            if (!m_pr.limit_x.contains(mx) || !m_pr.limit_y.contains(my) || !m_pr.limit_z.contains(mz))
+            if (!m_pr.limit_x.contains(mx) || !m_pr.limit_y.contains(my) ||
+                !m_pr.limit_z.contains(mz))
                 report("E002", "move to X" + mm(mx) + " Y" + mm(my) + " Z" + mm(mz) +
-                                   " is outside the travel limits (X " + mm(m_pr.limit_x.min) + ".." +
-                                   mm(m_pr.limit_x.max) + ", Y " + mm(m_pr.limit_y.min) + ".." +
-                                   mm(m_pr.limit_y.max) + ", Z " + mm(m_pr.limit_z.min) + ".." +
-                                   mm(m_pr.limit_z.max) + "): the firmware clamps it silently");
+                                   " is outside the travel limits (X " + mm(m_pr.limit_x.min) +
+                                   ".." + mm(m_pr.limit_x.max) + ", Y " + mm(m_pr.limit_y.min) +
+                                   ".." + mm(m_pr.limit_y.max) + ", Z " + mm(m_pr.limit_z.min) +
+                                   ".." + mm(m_pr.limit_z.max) +
+                                   "): the firmware clamps it silently");
             if (mz > m_pr.max_height_mm + 1e-9)
-                report("E003", "Z" + mm(mz) + " is above the maximum height " + mm(m_pr.max_height_mm));
+                report("E003",
+                       "Z" + mm(mz) + " is above the maximum height " + mm(m_pr.max_height_mm));
         }
         double fe = feed * m_feed_mult;
         double v = fe / 60.0;
@@ -543,7 +598,8 @@ class Linter {
                     clamp = std::min(clamp, maxf[a] * L / axes[a]);
             if (clamp < v - 1e-6)
                 report("W002", "feed F" + format_fixed(fe, 0) + " exceeds the machine maximum (" +
-                                   format_fixed(clamp * 60, 0) + " mm/min for this move): the firmware clamps it");
+                                   format_fixed(clamp * 60, 0) +
+                                   " mm/min for this move): the firmware clamps it");
             st.naive_time_s += L / clamp;
         } else if (std::abs(de) > 1e-12 && v > 0) {
             st.naive_time_s += std::abs(de) / std::min(v, m_limits.max_feed[3]);
@@ -553,9 +609,11 @@ class Linter {
             if (!m_nozzle_waited || m_nozzle_target < m_pr.min_extrusion_temp_c) {
                 if (!m_reported_cold) {
                     report("E004", m_nozzle_target < m_pr.min_extrusion_temp_c
-                                       ? "extrusion with the nozzle target at " + format_fixed(m_nozzle_target, 0) +
+                                       ? "extrusion with the nozzle target at " +
+                                             format_fixed(m_nozzle_target, 0) +
                                              " C, below the cold-extrusion limit " +
-                                             format_fixed(m_pr.min_extrusion_temp_c, 0) + " C (the firmware refuses it)"
+                                             format_fixed(m_pr.min_extrusion_temp_c, 0) +
+                                             " C (the firmware refuses it)"
                                        : "extrusion before the nozzle was waited for (M109)");
                     m_reported_cold = true;
                 }
@@ -582,22 +640,25 @@ class Linter {
             bool in_purge = m_pr.purge_x.contains(mx0) && m_pr.purge_x.contains(mx) &&
                             m_pr.purge_y.contains(my0) && m_pr.purge_y.contains(my);
             if (!in_bed && !in_purge)
-                report("E001", "extrusion at X" + mm(mx) + " Y" + mm(my) + " (line width " + mm(width) +
-                                   ") is outside the bed (X " + mm(m_pr.bed_x.min) + ".." + mm(m_pr.bed_x.max) +
-                                   ", Y " + mm(m_pr.bed_y.min) + ".." + mm(m_pr.bed_y.max) + ")");
+                report("E001", "extrusion at X" + mm(mx) + " Y" + mm(my) + " (line width " +
+                                   mm(width) + ") is outside the bed (X " + mm(m_pr.bed_x.min) +
+                                   ".." + mm(m_pr.bed_x.max) + ", Y " + mm(m_pr.bed_y.min) + ".." +
+                                   mm(m_pr.bed_y.max) + ")");
             double max_area = 3 * m_pr.nozzle_diameter_mm * m_pr.nozzle_diameter_mm;
-            double flow = area * v; // mm³/s at the commanded feed
+            double flow = area * v;           // mm³/s at the commanded feed
             if (area > max_area && !in_purge) // the intro line is a deliberate thick purge
-                report("W003", "extrusion cross-section " + mm(area) + " mm^2 is above " + mm(max_area) +
-                                   " mm^2 (3 x nozzle diameter squared)");
+                report("W003", "extrusion cross-section " + mm(area) + " mm^2 is above " +
+                                   mm(max_area) + " mm^2 (3 x nozzle diameter squared)");
             else if (flow > m_opt.material.max_volumetric_flow_mm3_per_s)
-                report("W003", "volumetric flow " + format_fixed(flow, 1) + " mm^3/s is above the material's " +
-                                   format_fixed(m_opt.material.max_volumetric_flow_mm3_per_s, 1) + " mm^3/s");
-            grow(st.extrusion_bbox, mx0, my0);
-            grow(st.extrusion_bbox, mx, my);
+                report("W003", "volumetric flow " + format_fixed(flow, 1) +
+                                   " mm^3/s is above the material's " +
+                                   format_fixed(m_opt.material.max_volumetric_flow_mm3_per_s, 1) +
+                                   " mm^3/s");
+            st.extrusion_bbox.expand({mx0, my0});
+            st.extrusion_bbox.expand({mx, my});
         } else if (L > 1e-9) {
-            grow(st.travel_bbox, mx0, my0);
-            grow(st.travel_bbox, mx, my);
+            st.travel_bbox.expand({mx0, my0});
+            st.travel_bbox.expand({mx, my});
         }
         if (!extruding && (xy || de < 0)) { // travel or retraction ends the extrusion path
             ++m_path;
@@ -615,10 +676,11 @@ class Linter {
             float hw = static_cast<float>(std::min(1.0, std::sqrt(4 * area / PI) / 2));
             m_path_s += L;
             m_max_top = std::max(m_max_top, std::max(mz0, mz));
-            m_deposits.add({static_cast<float>(mx0), static_cast<float>(my0), static_cast<float>(mz0),
-                            static_cast<float>(mx), static_cast<float>(my), static_cast<float>(mz), hw,
-                            static_cast<std::uint32_t>(std::min<std::uint64_t>(m_line, 0xffffffffu)),
-                            m_path, static_cast<float>(m_path_s)});
+            m_deposits.add(
+                {static_cast<float>(mx0), static_cast<float>(my0), static_cast<float>(mz0),
+                 static_cast<float>(mx), static_cast<float>(my), static_cast<float>(mz), hw,
+                 static_cast<std::uint32_t>(std::min<std::uint64_t>(m_line, 0xffffffffu)), m_path,
+                 static_cast<float>(m_path_s)});
             if (mz > m_last_prune_z + 1.0) { // a layer or more higher: drop what lies far below
                 m_last_prune_z = mz;
                 m_rep.stats.deposits_pruned += m_deposits.prune_below(mz);
@@ -633,16 +695,10 @@ class Linter {
         m_z = tz;
     }
 
-    static void grow(Box2& b, double x, double y) {
-        b.x_min = std::min(b.x_min, x);
-        b.y_min = std::min(b.y_min, y);
-        b.x_max = std::max(b.x_max, x);
-        b.y_max = std::max(b.y_max, y);
-    }
-
     /// The nozzle tip must stay at or above every deposit it passes over; a travel that only
     /// touches printed strands without retraction is a warning.
-    void check_deposits(double ax, double ay, double az, double bx, double by, double bz, bool extruding) {
+    void check_deposits(double ax, double ay, double az, double bx, double by, double bz,
+                        bool extruding) {
         if (std::abs(bx - ax) + std::abs(by - ay) < 1e-9 && bz >= az)
             return; // straight up cannot hit anything
         // Nothing can be hit from at or above the highest deposit top; a travel there can
@@ -661,7 +717,8 @@ class Linter {
                 return;
             if (std::max(d.az, d.bz) < tip_min - CONTACT_TOL)
                 return; // entirely below the nozzle
-            if (d.path == m_path && m_path_s - d.path_s < std::max(SELF_PATH_MM, 4.0 * d.half_width))
+            if (d.path == m_path &&
+                m_path_s - d.path_s < std::max(SELF_PATH_MM, 4.0 * d.half_width))
                 return;
             double s, t, dist;
             closest(ax, ay, bx, by, d.ax, d.ay, d.bx, d.by, s, t, dist);
@@ -670,18 +727,22 @@ class Linter {
             double tip = az + s * (bz - az);
             double top = d.az + t * (d.bz - d.az);
             // A move that merely continues from the deposit's end point shares that point.
-            bool shares_end = (std::abs(ax - d.bx) < 1e-4 && std::abs(ay - d.by) < 1e-4 && s < 1e-9);
+            bool shares_end =
+                (std::abs(ax - d.bx) < 1e-4 && std::abs(ay - d.by) < 1e-4 && s < 1e-9);
             if (shares_end)
                 return;
             if (tip < top - CONTACT_TOL) {
-                report("E016", std::string(extruding ? "extrusion" : "travel") + " at X" + mm(ax + s * (bx - ax)) +
-                                   " Y" + mm(ay + s * (by - ay)) + " passes through material printed at line " +
-                                   std::to_string(d.line) + ": nozzle at Z" + mm(tip) + ", deposit top Z" + mm(top));
+                report("E016", std::string(extruding ? "extrusion" : "travel") + " at X" +
+                                   mm(ax + s * (bx - ax)) + " Y" + mm(ay + s * (by - ay)) +
+                                   " passes through material printed at line " +
+                                   std::to_string(d.line) + ": nozzle at Z" + mm(tip) +
+                                   ", deposit top Z" + mm(top));
                 reported_hit = true;
-            } else if (!extruding && !reported_touch && m_retracted <= 0 && tip < top + CONTACT_TOL &&
-                       std::abs(bx - ax) + std::abs(by - ay) > 1e-9) {
+            } else if (!extruding && !reported_touch && m_retracted <= 0 &&
+                       tip < top + CONTACT_TOL && std::abs(bx - ax) + std::abs(by - ay) > 1e-9) {
                 report("W005", "travel over the strand printed at line " + std::to_string(d.line) +
-                                   " without retraction or lift (nozzle at its top, Z" + mm(tip) + ")");
+                                   " without retraction or lift (nozzle at its top, Z" + mm(tip) +
+                                   ")");
                 reported_touch = true;
             }
         });
@@ -690,17 +751,35 @@ class Linter {
     // ---- M commands ----
     void mcmd(const GcodeLine& g) {
         switch (g.code) {
-        case 82: m_e_declared = true; m_rel_e = false; break;
-        case 83: m_e_declared = true; m_rel_e = true; break;
+        case 82:
+            m_e_declared = true;
+            m_rel_e = false;
+            break;
+        case 83:
+            m_e_declared = true;
+            m_rel_e = true;
+            break;
         case 104:
-        case 109: nozzle(g); break;
+        case 109:
+            nozzle(g);
+            break;
         case 140:
-        case 190: bed(g); break;
-        case 106: m_fan = g.has('S') ? g.get('S') : 255; break;
-        case 107: m_fan = 0; break;
-        case 17: m_motors_on = true; break;
+        case 190:
+            bed(g);
+            break;
+        case 106:
+            m_fan = g.has('S') ? g.get('S') : 255;
+            break;
+        case 107:
+            m_fan = 0;
+            break;
+        case 17:
+            m_motors_on = true;
+            break;
         case 18:
-        case 84: m_motors_on = false; break;
+        case 84:
+            m_motors_on = false;
+            break;
         case 201:
             for (int a = 0; a < 4; ++a)
                 if (g.has("XYZE"[a]) && g.get("XYZE"[a]) > 0)
@@ -714,10 +793,14 @@ class Linter {
             replan_limits();
             break;
         case 204:
-            if (g.has('S') && g.get('S') > 0) m_limits.accel_extruding = m_limits.accel_travel = g.get('S');
-            if (g.has('P') && g.get('P') > 0) m_limits.accel_extruding = g.get('P');
-            if (g.has('R') && g.get('R') > 0) m_limits.accel_retract = g.get('R');
-            if (g.has('T') && g.get('T') > 0) m_limits.accel_travel = g.get('T');
+            if (g.has('S') && g.get('S') > 0)
+                m_limits.accel_extruding = m_limits.accel_travel = g.get('S');
+            if (g.has('P') && g.get('P') > 0)
+                m_limits.accel_extruding = g.get('P');
+            if (g.has('R') && g.get('R') > 0)
+                m_limits.accel_retract = g.get('R');
+            if (g.has('T') && g.get('T') > 0)
+                m_limits.accel_travel = g.get('T');
             replan_limits();
             break;
         case 205:
@@ -726,20 +809,36 @@ class Linter {
                     m_limits.jerk[a] = g.get("XYZE"[a]);
             replan_limits();
             break;
-        case 220: if (g.has('S') && g.get('S') > 0) m_feed_mult = g.get('S') / 100.0; break;
-        case 221: if (g.has('S') && g.get('S') > 0) m_flow_mult = g.get('S') / 100.0; break;
-        case 302: report("E010", "M302 allows cold extrusion: it changes a firmware safety setting"); break;
-        case 500: report("E010", "M500 stores settings in the printer's EEPROM"); break;
-        case 502: report("E010", "M502 resets the printer's settings to factory defaults"); break;
-        case 862: printer_check(g); break;
-        default: break;
+        case 220:
+            if (g.has('S') && g.get('S') > 0)
+                m_feed_mult = g.get('S') / 100.0;
+            break;
+        case 221:
+            if (g.has('S') && g.get('S') > 0)
+                m_flow_mult = g.get('S') / 100.0;
+            break;
+        case 302:
+            report("E010", "M302 allows cold extrusion: it changes a firmware safety setting");
+            break;
+        case 500:
+            report("E010", "M500 stores settings in the printer's EEPROM");
+            break;
+        case 502:
+            report("E010", "M502 resets the printer's settings to factory defaults");
+            break;
+        case 862:
+            printer_check(g);
+            break;
+        default:
+            break;
         }
     }
 
     void replan_limits() {
         // New limits apply to moves after this line; finish the buffered ones with the old ones.
         m_planner.stop();
-        MotionPlanner fresh(m_limits, m_planner.position(), [this](std::size_t tag, double s) { on_time(tag, s); });
+        MotionPlanner fresh(m_limits, m_planner.position(),
+                            [this](std::size_t tag, double s) { on_time(tag, s); });
         double done = m_planner.total_s();
         m_planner = std::move(fresh);
         m_time_offset += done;
@@ -749,13 +848,16 @@ class Linter {
     void nozzle(const GcodeLine& g) {
         double t = g.has('S') ? g.get('S') : g.has('R') ? g.get('R') : m_nozzle_target;
         if (t > m_pr.max_nozzle_temp_c)
-            report("E005", "nozzle temperature " + format_fixed(t, 0) + " C is above the printer's maximum " +
+            report("E005", "nozzle temperature " + format_fixed(t, 0) +
+                               " C is above the printer's maximum " +
                                format_fixed(m_pr.max_nozzle_temp_c, 0) + " C");
         if (t >= m_pr.min_extrusion_temp_c && t < m_pr.min_extrusion_temp_c + 10 &&
             m_warned_temps.insert(std::lround(t)).second)
-            report("W001", "nozzle at " + format_fixed(t, 0) + " C is within 10 C of the cold-extrusion limit (" +
+            report("W001", "nozzle at " + format_fixed(t, 0) +
+                               " C is within 10 C of the cold-extrusion limit (" +
                                format_fixed(m_pr.min_extrusion_temp_c, 0) +
-                               " C); it prints (the PDW paper uses 180 C for PLA) but a low-reading thermistor "
+                               " C); it prints (the PDW paper uses 180 C for PLA) but a "
+                               "low-reading thermistor "
                                "or a draft can stop extrusion");
         m_nozzle_target = t;
         if (g.code == 109) {
@@ -773,7 +875,8 @@ class Linter {
     void bed(const GcodeLine& g) {
         double t = g.has('S') ? g.get('S') : g.has('R') ? g.get('R') : m_bed_target;
         if (t > m_pr.max_bed_temp_c)
-            report("E005", "bed temperature " + format_fixed(t, 0) + " C is above the printer's maximum " +
+            report("E005", "bed temperature " + format_fixed(t, 0) +
+                               " C is above the printer's maximum " +
                                format_fixed(m_pr.max_bed_temp_c, 0) + " C");
         m_bed_target = t;
         if (g.code == 190) {
@@ -787,12 +890,14 @@ class Linter {
         if (g.subcode == 3 && !m_pr.model.empty()) {
             std::string model(g.string_arg);
             if (!model.empty() && model != m_pr.model)
-                report("E009", "M862.3 expects printer \"" + model + "\" but the preset is " + m_pr.name +
-                                   " (\"" + m_pr.model + "\"): the printer will refuse or warn");
+                report("E009", "M862.3 expects printer \"" + model + "\" but the preset is " +
+                                   m_pr.name + " (\"" + m_pr.model +
+                                   "\"): the printer will refuse or warn");
         } else if (g.subcode == 1 && g.has('P')) {
             if (std::abs(g.get('P') - m_pr.nozzle_diameter_mm) > 1e-3)
-                report("E009", "M862.1 expects a " + mm(g.get('P')) + " mm nozzle but the preset has " +
-                                   mm(m_pr.nozzle_diameter_mm) + " mm");
+                report("E009", "M862.1 expects a " + mm(g.get('P')) +
+                                   " mm nozzle but the preset has " + mm(m_pr.nozzle_diameter_mm) +
+                                   " mm");
         }
     }
 };

@@ -38,12 +38,12 @@ struct RoleStats {
 };
 
 struct LintStats {
-    double motion_time_s = 0;  ///< trapezoidal planner with the firmware's lookahead
-    double naive_time_s = 0;   ///< sum of move length / feed (clamped to the machine maxima)
+    double motion_time_s = 0; ///< trapezoidal planner with the firmware's lookahead
+    double naive_time_s = 0;  ///< sum of move length / feed (clamped to the machine maxima)
     double heating_s = 0, homing_s = 0, leveling_s = 0, dwell_s = 0;
     double filament_mm = 0, filament_cm3 = 0, filament_g = 0;
-    Box2 extrusion_bbox{1e300, 1e300, -1e300, -1e300};
-    Box2 travel_bbox{1e300, 1e300, -1e300, -1e300};
+    Box2 extrusion_bbox = Box2::empty();
+    Box2 travel_bbox = Box2::empty();
     double z_min = 1e300, z_max = -1e300;
     std::uint64_t lines = 0, bytes = 0, moves = 0;
     std::map<std::string, RoleStats> by_role; ///< by ;TYPE: (empty name: none given)

@@ -7,8 +7,12 @@ namespace pdw::gcode {
 
 namespace {
 
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r'; }
-bool is_digit(char c) { return c >= '0' && c <= '9'; }
+bool is_space(char c) {
+    return c == ' ' || c == '\t' || c == '\r';
+}
+bool is_digit(char c) {
+    return c >= '0' && c <= '9';
+}
 
 /// Parses a G-code number at p (sign, digits, one '.', optional exponent is not G-code).
 /// Returns the end pointer, or nullptr if no well-formed number starts there.
@@ -59,7 +63,8 @@ void GcodeReader::feed(const char* data, std::size_t size) {
     const char* p = data;
     const char* end = data + size;
     while (p < end) {
-        const char* nl = static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
+        const char* nl =
+            static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(end - p)));
         const char* stop = nl ? nl : end;
         std::size_t n = static_cast<std::size_t>(stop - p);
         if (!m_overlong) {
@@ -147,7 +152,8 @@ void GcodeReader::parse(std::string_view line) {
                 return;
             }
             if (static_cast<unsigned>(want) != x) {
-                issue("E014", "checksum mismatch (line says " + std::to_string(static_cast<unsigned>(want)) +
+                issue("E014", "checksum mismatch (line says " +
+                                  std::to_string(static_cast<unsigned>(want)) +
                                   ", the bytes give " + std::to_string(x) + ")");
                 return;
             }
@@ -201,7 +207,8 @@ void GcodeReader::parse(std::string_view line) {
         }
         if (c == '{' || c == '[') {
             issue("E012", std::string("unexpanded template placeholder \"") +
-                              std::string(p, static_cast<std::size_t>(std::min<std::ptrdiff_t>(code_end - p, 40))) +
+                              std::string(p, static_cast<std::size_t>(
+                                                 std::min<std::ptrdiff_t>(code_end - p, 40))) +
                               "\" (a slicer variable that was never filled in)");
             return;
         }
@@ -222,23 +229,25 @@ void GcodeReader::parse(std::string_view line) {
             double ip = std::floor(v);
             g.code = ip > 1e6 ? 1000000 : static_cast<int>(ip);
             if (after > p && std::memchr(p, '.', static_cast<std::size_t>(after - p))) {
-                const char* dot = static_cast<const char*>(std::memchr(p, '.', static_cast<std::size_t>(after - p)));
+                const char* dot = static_cast<const char*>(
+                    std::memchr(p, '.', static_cast<std::size_t>(after - p)));
                 double sub = 0;
                 parse_number(dot + 1, after, sub);
                 g.subcode = static_cast<int>(std::min(sub, 1e6));
             }
             p = after;
             // Free-text arguments: display messages, firmware version strings, file names.
-            if ((g.letter == 'M' && (g.code == 117 || g.code == 118 || g.code == 115 ||
-                                     g.code == 23 || g.code == 28 || g.code == 30 ||
-                                     g.code == 486)))
+            if ((g.letter == 'M' &&
+                 (g.code == 117 || g.code == 118 || g.code == 115 || g.code == 23 || g.code == 28 ||
+                  g.code == 30 || g.code == 486)))
                 break;
             continue;
         }
         // A parameter word: letter followed by an optional number (G28 W, M84 with no value).
         if (p < code_end && (*p == '{' || *p == '[')) {
             issue("E012", std::string("unexpanded template placeholder \"") +
-                              std::string(p - 1, static_cast<std::size_t>(std::min<std::ptrdiff_t>(code_end - p + 1, 40))) +
+                              std::string(p - 1, static_cast<std::size_t>(std::min<std::ptrdiff_t>(
+                                                     code_end - p + 1, 40))) +
                               "\" (a slicer variable that was never filled in)");
             return;
         }
@@ -247,11 +256,13 @@ void GcodeReader::parse(std::string_view line) {
         if (!after) {
             // Letter alone (flag) is fine if followed by a space or the end.
             if (p < code_end && !is_space(*p) && *p != '"') {
-                std::string tok(p - 1, static_cast<std::size_t>(std::min<std::ptrdiff_t>(code_end - p + 1, 24)));
+                std::string tok(p - 1, static_cast<std::size_t>(
+                                           std::min<std::ptrdiff_t>(code_end - p + 1, 24)));
                 bool nonfinite = tok.find("nan") != std::string::npos ||
                                  tok.find("NaN") != std::string::npos ||
                                  tok.find("inf") != std::string::npos;
-                issue("E011", std::string(nonfinite ? "non-finite" : "malformed") + " number in \"" + tok + "\"");
+                issue("E011", std::string(nonfinite ? "non-finite" : "malformed") +
+                                  " number in \"" + tok + "\"");
                 return;
             }
             v = 0;

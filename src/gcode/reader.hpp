@@ -14,16 +14,16 @@ namespace pdw::gcode {
 
 /// One parsed line. Words are indexed by letter ('A'..'Z'); `code` is the number after G/M/T.
 struct GcodeLine {
-    std::uint64_t number = 0;   ///< 1-based line number in the file
-    char letter = 0;            ///< 'G', 'M', 'T', or 0 for a line without a command
-    int code = -1;              ///< e.g. 1 for G1, 862 for M862.3
-    int subcode = -1;           ///< e.g. 3 for M862.3, -1 if none
+    std::uint64_t number = 0; ///< 1-based line number in the file
+    char letter = 0;          ///< 'G', 'M', 'T', or 0 for a line without a command
+    int code = -1;            ///< e.g. 1 for G1, 862 for M862.3
+    int subcode = -1;         ///< e.g. 3 for M862.3, -1 if none
     std::array<double, 26> value{};
-    std::uint32_t present = 0;  ///< bit i: letter 'A' + i present
-    std::string_view text;      ///< the code part (without comment, line number, checksum)
-    std::string_view comment;   ///< text after ';' (without the ';'), or inside ( )
+    std::uint32_t present = 0;   ///< bit i: letter 'A' + i present
+    std::string_view text;       ///< the code part (without comment, line number, checksum)
+    std::string_view comment;    ///< text after ';' (without the ';'), or inside ( )
     std::string_view string_arg; ///< quoted argument, e.g. M862.3 P "MK3S" -> MK3S
-    std::string_view raw;       ///< the whole line as read (may be truncated for long lines)
+    std::string_view raw;        ///< the whole line as read (may be truncated for long lines)
 
     bool has(char c) const { return present & (1u << (c - 'A')); }
     double get(char c, double fallback = 0) const { return has(c) ? value[c - 'A'] : fallback; }
@@ -35,7 +35,7 @@ struct GcodeLine {
 /// A problem the reader found in a line (malformed number, checksum, bytes, length).
 struct ReadIssue {
     std::uint64_t line = 0;
-    std::string rule;    ///< lint rule id, e.g. "E011"
+    std::string rule; ///< lint rule id, e.g. "E011"
     std::string message;
 };
 
@@ -59,7 +59,7 @@ class GcodeReader {
 
     LineFn m_on_line;
     IssueFn m_on_issue;
-    std::string m_buf;      ///< the current partial line (at most MAX_LINE bytes)
+    std::string m_buf; ///< the current partial line (at most MAX_LINE bytes)
     bool m_overlong = false;
     std::uint64_t m_line = 0, m_bytes = 0, m_overlong_bytes = 0;
     GcodeLine m_parsed;

@@ -45,9 +45,6 @@ namespace {
 
 constexpr double EPS = 1e-9;
 
-std::string at(Vec2 p) {
-    return "(" + format_fixed(p.x, 3) + ", " + format_fixed(p.y, 3) + ")";
-}
 std::string mm(double v) {
     return format_fixed(v, 2) + " mm";
 }
@@ -132,15 +129,10 @@ class Planner {
         m_target = m_design.placement.center_mm.value_or(
             Vec2{(pr.bed_x.min + pr.bed_x.max) / 2, (pr.bed_y.min + pr.bed_y.max) / 2});
         m_rot = m_design.placement.rotation_deg * PI / 180.0;
-        Box2 bed{1e300, 1e300, -1e300, -1e300};
+        Box2 bed = Box2::empty();
         for (const auto& s : m_graph.strands)
-            for (const auto& p : s.points) {
-                Vec2 q = to_bed(p);
-                bed.x_min = std::min(bed.x_min, q.x);
-                bed.y_min = std::min(bed.y_min, q.y);
-                bed.x_max = std::max(bed.x_max, q.x);
-                bed.y_max = std::max(bed.y_max, q.y);
-            }
+            for (const auto& p : s.points)
+                bed.expand(to_bed(p));
         double hw = m_w / 2;
         if (bed.x_min - hw < pr.bed_x.min || bed.x_max + hw > pr.bed_x.max ||
             bed.y_min - hw < pr.bed_y.min || bed.y_max + hw > pr.bed_y.max)
@@ -169,7 +161,7 @@ class Planner {
         double a_min = (H + m_h) * overlap / (H - g - m_h - cl);
         double a1 = std::max(m_proc.channel_half_base_mm, a_min);
         if (a1 > m_proc.channel_max_growth * m_proc.channel_half_base_mm)
-            fail("crossing " + std::to_string(c.id) + " at " + at(c.pos) + " (" +
+            fail("crossing " + std::to_string(c.id) + " at " + format_point(c.pos) + " (" +
                  m_graph.strands[c.strand[0]].id + " x " + m_graph.strands[c.strand[1]].id +
                  ") crosses at " + format_fixed(c.angle_deg, 1) +
                  " degrees, too shallow for a channel: its first half would need " + mm(a1) +
@@ -295,7 +287,7 @@ class Planner {
         if (!st.closed) {
             for (const Zone& z : zs)
                 if (z.lo < -EPS || z.hi > st.length + EPS)
-                    fail("crossing " + std::to_string(id_of(z)) + " at " + at(pos_of(z)) +
+                    fail("crossing " + std::to_string(id_of(z)) + " at " + format_point(pos_of(z)) +
                          " is too close to the end of strand " + st.id + " for " + z.what +
                          " (it needs " + mm(z.hi - z.lo) +
                          " of strand); let the strand run further past it (e.g. overhang_mm)");
@@ -315,8 +307,8 @@ class Planner {
             bool overlap = b.lo + shift < a.hi - EPS;
             bool both_lifts = a.kind == Occ::Over && b.kind == Occ::Over;
             if (overlap && !both_lifts && a.crossing != b.crossing)
-                fail("crossings " + std::to_string(id_of(a)) + " at " + at(pos_of(a)) + " and " +
-                     std::to_string(id_of(b)) + " at " + at(pos_of(b)) +
+                fail("crossings " + std::to_string(id_of(a)) + " at " + format_point(pos_of(a)) +
+                     " and " + std::to_string(id_of(b)) + " at " + format_point(pos_of(b)) +
                      " are too close along strand " + st.id + ": " + a.what + " and " + b.what +
                      " overlap by " + mm(a.hi - b.lo - shift) +
                      " (increase the spacing, make one of them fused, or shorten lift_ramp_mm / "
@@ -460,7 +452,7 @@ class Planner {
                          "one sliding crossing and below at the next), but there is no room "
                          "for the joint between crossing " +
                          std::to_string(m_graph.crossings[z.crossing].id) + " at " +
-                         at(m_graph.crossings[z.crossing].pos) +
+                         format_point(m_graph.crossings[z.crossing].pos) +
                          " and its neighbour; increase the spacing");
     }
 
@@ -550,13 +542,8 @@ class Planner {
         m_out.filament_mm += e;
         m_top = std::max(m_top, to.z);
         m_out.max_z_mm = std::max(m_out.max_z_mm, to.z);
-        for (Vec2 p : {a, Vec2{to.x, to.y}}) {
-            Box2& b = m_out.extrusion_bounds;
-            b.x_min = std::min(b.x_min, p.x);
-            b.y_min = std::min(b.y_min, p.y);
-            b.x_max = std::max(b.x_max, p.x);
-            b.y_max = std::max(b.y_max, p.y);
-        }
+        m_out.extrusion_bounds.expand(a);
+        m_out.extrusion_bounds.expand({to.x, to.y});
     }
 
     std::vector<Vec3> run_path(const Run& r, const std::vector<char>& printed) {
@@ -608,7 +595,7 @@ class Planner {
 
     void emit() {
         const Printer& pr = m_pre.printer;
-        m_out.extrusion_bounds = {1e300, 1e300, -1e300, -1e300};
+        m_out.extrusion_bounds = Box2::empty();
         m_out.start_position = pr.position_after_start;
         m_pos = m_out.start_position;
         std::size_t points = 0;

@@ -35,7 +35,9 @@ std::uint64_t count(const LintReport& r, const std::string& rule) {
 const std::string START = "M83\nM104 S215\nM140 S60\nM190 S60\nM109 S215\nG28 W\nG1 Z0.2 F720\n";
 const std::string END = "M104 S0\nM140 S0\nM107\nM84\n";
 
-std::string job(const std::string& body) { return START + body + END; }
+std::string job(const std::string& body) {
+    return START + body + END;
+}
 
 } // namespace
 
@@ -148,10 +150,19 @@ TEST(LintRules, E015_UnreadableLines) {
 TEST(LintRules, E016_NozzleThroughDeposits) {
     std::string strand = "G1 X10 Y10 Z0.5 F3000\nG1 X20 Y10 E0.8 F600\nG1 E-0.8\nG1 Z1.5\n";
     // Crossing it on top (fused contact at 0.5, or lifted at 1.1) is fine.
-    EXPECT_EQ(count(lint_text(job(strand + "G1 X15 Y5 F3000\nG1 Z0.5\nG1 E0.8\nG1 Y15 E0.8 F600\n")), "E016"), 0u);
-    EXPECT_EQ(count(lint_text(job(strand + "G1 X15 Y5 F3000\nG1 Z0.5\nG1 E0.8\nG1 Y9 E0.4 F600\nG1 Y11 Z1.1 E0.2\nG1 Y15 Z0.5 E0.3\n")), "E016"), 0u);
+    EXPECT_EQ(
+        count(lint_text(job(strand + "G1 X15 Y5 F3000\nG1 Z0.5\nG1 E0.8\nG1 Y15 E0.8 F600\n")),
+              "E016"),
+        0u);
+    EXPECT_EQ(count(lint_text(job(strand + "G1 X15 Y5 F3000\nG1 Z0.5\nG1 E0.8\nG1 Y9 E0.4 F600\nG1 "
+                                           "Y11 Z1.1 E0.2\nG1 Y15 Z0.5 E0.3\n")),
+                    "E016"),
+              0u);
     // Through it, lower than its top.
-    EXPECT_EQ(count(lint_text(job(strand + "G1 X15 Y5 F3000\nG1 Z0.3\nG1 E0.8\nG1 Y15 E0.8 F600\n")), "E016"), 1u);
+    EXPECT_EQ(
+        count(lint_text(job(strand + "G1 X15 Y5 F3000\nG1 Z0.3\nG1 E0.8\nG1 Y15 E0.8 F600\n")),
+              "E016"),
+        1u);
     // Travel through it.
     EXPECT_EQ(count(lint_text(job(strand + "G1 X15 Y5 F3000\nG1 Z0.3\nG1 Y15\n")), "E016"), 1u);
 }
@@ -171,7 +182,8 @@ TEST(LintRules, W002_FeedAboveTheMachineMaxima) {
 
 TEST(LintRules, W003_CrossSectionOrFlowTooHigh) {
     EXPECT_EQ(count(lint_text(job("G1 X10 Y10 F3000\nG1 X20 E0.5 F1200\n")), "W003"), 0u);
-    EXPECT_EQ(count(lint_text(job("G1 X10 Y10 F3000\nG1 X20 E5 F600\n")), "W003"), 1u) << "1.2 mm^2";
+    EXPECT_EQ(count(lint_text(job("G1 X10 Y10 F3000\nG1 X20 E5 F600\n")), "W003"), 1u)
+        << "1.2 mm^2";
     // 0.2 mm² at 100 mm/s is 20 mm³/s, above PLA's 15.
     EXPECT_EQ(count(lint_text(job("G1 X10 Y10 F3000\nG1 X110 E8.3 F6000\n")), "W003"), 1u);
 }
@@ -201,8 +213,9 @@ TEST(LintRules, IgnoreAndRuleTable) {
 }
 
 TEST(LintStats, FilamentTimeAndBoundingBoxes) {
-    LintReport r = lint_text(job("G1 X10 Y10 F3000\nG1 X110 Y10 E4 F6000\nG1 E-0.8\nG1 X10 Y20\nG1 E0.8\n"
-                                 ";TYPE:Perimeter\nG1 X110 E4 F3000\n"));
+    LintReport r =
+        lint_text(job("G1 X10 Y10 F3000\nG1 X110 Y10 E4 F6000\nG1 E-0.8\nG1 X10 Y20\nG1 E0.8\n"
+                      ";TYPE:Perimeter\nG1 X110 E4 F3000\n"));
     EXPECT_NEAR(r.stats.filament_mm, 8.0, 1e-9) << "the unretract makes good the retraction";
     EXPECT_NEAR(r.stats.extrusion_bbox.x_min, 10, 1e-9);
     EXPECT_NEAR(r.stats.extrusion_bbox.x_max, 110, 1e-9);
@@ -213,8 +226,8 @@ TEST(LintStats, FilamentTimeAndBoundingBoxes) {
     EXPECT_EQ(r.stats.by_role.at("Perimeter").moves, 1u);
     EXPECT_NEAR(r.stats.by_role.at("Perimeter").filament_mm, 4.0, 1e-9);
     std::string json = format_lint_json(r, "x.gcode");
-    for (const char* key : {"\"errors\"", "\"warnings\"", "\"stats\"", "\"print_time_s\"", "\"filament_mm\"",
-                            "\"filament_g\"", "\"bbox\""})
+    for (const char* key : {"\"errors\"", "\"warnings\"", "\"stats\"", "\"print_time_s\"",
+                            "\"filament_mm\"", "\"filament_g\"", "\"bbox\""})
         EXPECT_NE(json.find(key), std::string::npos) << key;
 }
 
