@@ -26,6 +26,7 @@ find_package(CHOLMOD REQUIRED)
 find_package(CGAL 5.5 REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
 
 # Warnings for our own targets only.
 function(pdwcam_target_warnings target)
@@ -43,6 +44,7 @@ add_subdirectory(src/core)
 add_subdirectory(src/design)
 add_subdirectory(src/sim)
 add_subdirectory(src/gcode)
+add_subdirectory(src/batch)
 add_subdirectory(app)
 
 if(PDWCAM_BUILD_TESTS)

@@ -90,17 +90,24 @@ class DepositModel {
     void add(const Deposit& d) {
         int s0 = slab(std::min(d.az, d.bz)), s1 = slab(std::max(d.az, d.bz));
         s1 = std::min(s1, s0 + MAX_SLABS_PER_DEPOSIT); // a 20 mm tall extrusion is E002/E003
-        for (int s = s0; s <= s1; ++s)
-            slab_at(s).deps.push_back(d); // indexed lazily, when a query first needs it
+        for (int s = s0; s <= s1; ++s) {
+            Slab& sl = slab_at(s);
+            sl.deps.push_back(d); // indexed lazily, when a query first needs it
+            sl.bounds.expand({std::min(d.ax, d.bx) - d.half_width, std::min(d.ay, d.by) - d.half_width});
+            sl.bounds.expand({std::max(d.ax, d.bx) + d.half_width, std::max(d.ay, d.by) + d.half_width});
+        }
     }
 
     /// Calls f(deposit) for deposits near the XY segment a-b in slabs reaching above z_min
-    /// (a deposit spanning several slabs may be seen once per slab).
+    /// (a deposit spanning several slabs may be seen once per slab) until f returns true.
     template <class F> void query(double ax, double ay, double bx, double by, double z_min, F&& f) {
         int first = slab(z_min);
-        for (auto& entry : m_slabs) {
-            Slab& sl = entry.second; // (clang 14 cannot capture structured bindings)
-            if (entry.first < first || sl.deps.empty())
+        bool stop = false;
+        for (auto it = m_slabs.lower_bound(first); it != m_slabs.end() && !stop; ++it) {
+            Slab& sl = it->second; // (clang 14 cannot capture structured bindings)
+            const Box2& b = sl.bounds;
+            if (sl.deps.empty() || std::max(ax, bx) < b.x_min || std::min(ax, bx) > b.x_max ||
+                std::max(ay, by) < b.y_min || std::min(ay, by) > b.y_max)
                 continue;
             for (; sl.indexed < sl.deps.size(); ++sl.indexed) {
                 const Deposit& d = sl.deps[sl.indexed];
@@ -114,12 +121,12 @@ class DepositModel {
             if (sl.seen.size() < sl.deps.size())
                 sl.seen.resize(sl.deps.size(), 0);
             cells(ax, ay, bx, by, 0.0, [&](std::uint64_t k) {
-                for (std::uint32_t e = sl.head(k); e != NONE; e = sl.next[e]) {
+                for (std::uint32_t e = sl.head(k); e != NONE && !stop; e = sl.next[e]) {
                     std::uint32_t i = sl.dep[e];
                     if (sl.seen[i] == sl.stamp)
                         continue;
                     sl.seen[i] = sl.stamp;
-                    f(sl.deps[i]);
+                    stop = f(sl.deps[i]);
                 }
             });
         }
@@ -160,6 +167,7 @@ class DepositModel {
         std::uint32_t stamp = 0;
         std::size_t used = 0;
         std::size_t indexed = 0; // deposits [0, indexed) are in the cell index
+        Box2 bounds = Box2::empty();
         static constexpr std::uint64_t EMPTY = ~0ull;
 
         int shift = 64; // 64 - log2(table size)
@@ -667,9 +675,14 @@ class Linter {
         if (L > 1e-9) {
             st.z_min = std::min(st.z_min, mz);
             st.z_max = std::max(st.z_max, mz);
-            check_deposits(mx0, my0, mz0, mx, my, mz, extruding);
         }
-        if (extruding) {
+        // Moves outside the machine are E002 already: they are neither checked nor modelled,
+        // which also keeps the deposit model bounded by the machine's volume.
+        bool inside = m_pr.limit_x.contains(mx0) && m_pr.limit_x.contains(mx) && m_pr.limit_y.contains(my0) &&
+                      m_pr.limit_y.contains(my) && m_pr.limit_z.contains(mz0, 1.0) && m_pr.limit_z.contains(mz, 1.0);
+        if (L > 1e-9 && inside)
+            check_deposits(mx0, my0, mz0, mx, my, mz, extruding);
+        if (extruding && inside) {
             double area = de * m_flow_mult * m_af / L;
             // Modelled width: a round strand of the same cross-section, at most 2 mm (absurd
             // extrusions are W003 already and must not make the model huge).
@@ -708,36 +721,34 @@ class Linter {
         bool may_graze = !extruding && m_retracted <= 0 && tip_min < m_max_top + CONTACT_TOL;
         if (!may_pass_through && !may_graze)
             return;
-        bool reported_hit = false, reported_touch = false;
+        bool reported_touch = false;
         std::uint64_t my_line = m_line;
         m_deposits.query(ax, ay, bx, by, std::min(az, bz) - CONTACT_TOL, [&](const Deposit& d) {
-            if (reported_hit)
-                return;
             if (d.line == static_cast<std::uint32_t>(my_line))
-                return;
+                return false;
             if (std::max(d.az, d.bz) < tip_min - CONTACT_TOL)
-                return; // entirely below the nozzle
+                return false; // entirely below the nozzle
             if (d.path == m_path &&
                 m_path_s - d.path_s < std::max(SELF_PATH_MM, 4.0 * d.half_width))
-                return;
+                return false;
             double s, t, dist;
             closest(ax, ay, bx, by, d.ax, d.ay, d.bx, d.by, s, t, dist);
             if (dist > d.half_width)
-                return;
+                return false;
             double tip = az + s * (bz - az);
             double top = d.az + t * (d.bz - d.az);
             // A move that merely continues from the deposit's end point shares that point.
             bool shares_end =
                 (std::abs(ax - d.bx) < 1e-4 && std::abs(ay - d.by) < 1e-4 && s < 1e-9);
             if (shares_end)
-                return;
+                return false;
             if (tip < top - CONTACT_TOL) {
                 report("E016", std::string(extruding ? "extrusion" : "travel") + " at X" +
                                    mm(ax + s * (bx - ax)) + " Y" + mm(ay + s * (by - ay)) +
                                    " passes through material printed at line " +
                                    std::to_string(d.line) + ": nozzle at Z" + mm(tip) +
                                    ", deposit top Z" + mm(top));
-                reported_hit = true;
+                return true; // one finding per move
             } else if (!extruding && !reported_touch && m_retracted <= 0 &&
                        tip < top + CONTACT_TOL && std::abs(bx - ax) + std::abs(by - ay) > 1e-9) {
                 report("W005", "travel over the strand printed at line " + std::to_string(d.line) +
@@ -745,6 +756,7 @@ class Linter {
                                    ")");
                 reported_touch = true;
             }
+            return false;
         });
     }
 

@@ -650,6 +650,7 @@ class Planner {
                     {m_out.moves.size(), role, "strand " + m_graph.strands[r.strand].id});
                 for (std::size_t k = 1; k < pts.size(); ++k)
                     extrude_to(pts[k], m_proc.strand_feed_mm_per_min, role);
+                m_out.paths.back().end = m_out.moves.size();
                 ++m_out.runs;
                 mark_printed(r, printed);
             }
@@ -729,6 +730,7 @@ class Planner {
                 {m_out.moves.size(), Role::Channel, "channel " + std::to_string(c.id)});
             extrude_to(apex, m_proc.channel_feed_mm_per_min, Role::Channel);
             extrude_to(end, m_proc.channel_feed_mm_per_min, Role::Channel);
+            m_out.paths.back().end = m_out.moves.size();
             m_out.channels.push_back({c.id, start, apex, end, ch.a1, ch.a2});
         }
     }

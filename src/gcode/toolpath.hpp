@@ -30,7 +30,8 @@ struct Move {
 struct PathStart {
     std::size_t move = 0;
     Role role = Role::BottomStrand;
-    std::string label; ///< "strand grid1.row3", "channel 17"
+    std::string label;   ///< "strand grid1.row3", "channel 17"
+    std::size_t end = 0; ///< one past the path's last move (travel to the next path excluded)
 };
 
 struct ChannelGeometry {

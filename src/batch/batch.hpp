@@ -1,0 +1,66 @@
+#pragma once
+// `pdwcam batch`: every variant of a sweep compiled, plated, linted and listed in a manifest.
+
+#include "batch/plate.hpp"
+#include "batch/sweep.hpp"
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace pdw::batch {
+
+struct BatchOptions {
+    std::string out_dir;
+    int jobs = 1;
+    int shard_index = 0, shard_count = 1; ///< run variants with index % count == index
+    bool variant_files = true;            ///< one G-code per variant
+    bool plates = false;                  ///< plates of several variants
+    PlateOrder order = PlateOrder::Sequential;
+};
+
+struct LintSummary {
+    std::uint64_t errors = 0, warnings = 0;
+    std::map<std::string, std::uint64_t> rules;
+    std::string text() const; ///< "ok", "1 warning (W001)", "2 errors (E002, E016)"
+};
+
+struct VariantResult {
+    Variant variant;
+    bool ok = false;
+    std::string error;
+    std::string file;     ///< relative to the output directory ("" when not written)
+    std::string plate;    ///< plate file it is on ("" when none)
+    double print_time_s = 0, filament_mm = 0, filament_g = 0;
+    LintSummary lint;
+    Vec2 footprint;       ///< mm, strand width included
+};
+
+struct PlateResult {
+    std::string file;
+    std::vector<std::string> parts;
+    double print_time_s = 0, filament_mm = 0, filament_g = 0;
+    LintSummary lint;
+};
+
+struct BatchResult {
+    std::string sweep_name, shard;
+    std::vector<std::string> parameter_names;
+    std::vector<VariantResult> variants; ///< in sweep order
+    std::vector<PlateResult> plates;
+    std::size_t failed() const;
+};
+
+/// Runs the sweep. Files go to options.out_dir (created). `progress` gets one line per variant.
+BatchResult run_batch(const Sweep& sweep, const BatchOptions& options,
+                      const std::function<void(const std::string&)>& progress);
+
+std::string manifest_csv(const BatchResult& r);
+std::string manifest_json(const BatchResult& r);
+
+/// Merges shard manifests (JSON) into one result, variants in sweep order. Throws InputError
+/// when they come from different sweeps or overlap.
+BatchResult merge_manifests(const std::vector<std::string>& manifest_files);
+
+} // namespace pdw::batch

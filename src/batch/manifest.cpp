@@ -1,0 +1,145 @@
+// Batch manifests: BatchResult <-> JSON, and CSV. The only file of src/batch that sees JSON.
+#include "batch/batch.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "core/json_reader.hpp"
+#include "core/text.hpp"
+
+#include <algorithm>
+
+namespace pdw::batch {
+
+using ojson = nlohmann::ordered_json;
+
+namespace {
+
+ojson lint_json(const LintSummary& l) {
+    ojson rules = ojson::object();
+    for (const auto& [k, n] : l.rules)
+        rules[k] = n;
+    return {{"status", l.text()}, {"errors", l.errors}, {"warnings", l.warnings}, {"rules", rules}};
+}
+
+LintSummary lint_from(const nlohmann::json& j) {
+    LintSummary l;
+    l.errors = j.value("errors", 0ull);
+    l.warnings = j.value("warnings", 0ull);
+    if (j.contains("rules"))
+        for (auto it = j["rules"].begin(); it != j["rules"].end(); ++it)
+            l.rules[it.key()] = it.value().get<std::uint64_t>();
+    return l;
+}
+
+double round3(double v) { return std::round(v * 1000.0) / 1000.0; }
+
+std::string csv_field(const std::string& s) {
+    if (s.find_first_of(",\"\n") == std::string::npos)
+        return s;
+    std::string out = "\"";
+    for (char c : s)
+        out += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return out + "\"";
+}
+
+} // namespace
+
+std::string manifest_json(const BatchResult& r) {
+    ojson j;
+    j["sweep"] = r.sweep_name;
+    j["shard"] = r.shard;
+    j["parameters"] = r.parameter_names;
+    ojson vs = ojson::array();
+    for (const auto& v : r.variants) {
+        ojson params = ojson::object();
+        for (std::size_t i = 0; i < r.parameter_names.size() && i < v.variant.labels.size(); ++i)
+            params[r.parameter_names[i]] = v.variant.labels[i];
+        ojson e = {{"variant", v.variant.name}, {"index", v.variant.index}, {"parameters", params},
+                   {"status", v.ok ? "ok" : "error"}, {"file", v.file}, {"plate", v.plate},
+                   {"print_time_s", round3(v.print_time_s)}, {"filament_mm", round3(v.filament_mm)},
+                   {"filament_g", round3(v.filament_g)}, {"lint", lint_json(v.lint)}};
+        if (!v.ok)
+            e["error"] = v.error;
+        vs.push_back(e);
+    }
+    j["variants"] = vs;
+    ojson ps = ojson::array();
+    for (const auto& p : r.plates)
+        ps.push_back({{"file", p.file}, {"parts", p.parts}, {"print_time_s", round3(p.print_time_s)},
+                      {"filament_mm", round3(p.filament_mm)}, {"filament_g", round3(p.filament_g)},
+                      {"lint", lint_json(p.lint)}});
+    j["plates"] = ps;
+    return j.dump(2) + "\n";
+}
+
+std::string manifest_csv(const BatchResult& r) {
+    std::string out = "variant,index";
+    for (const auto& p : r.parameter_names)
+        out += "," + csv_field(p);
+    out += ",status,file,plate,print_time_s,filament_mm,filament_g,lint,error\n";
+    for (const auto& v : r.variants) {
+        out += csv_field(v.variant.name) + "," + std::to_string(v.variant.index);
+        for (const auto& l : v.variant.labels)
+            out += "," + csv_field(l);
+        out += std::string(",") + (v.ok ? "ok" : "error") + "," + csv_field(v.file) + "," +
+               csv_field(v.plate) + "," + format_fixed(v.print_time_s, 1) + "," +
+               format_fixed(v.filament_mm, 2) + "," + format_fixed(v.filament_g, 3) + "," +
+               csv_field(v.ok ? v.lint.text() : "") + "," + csv_field(v.error) + "\n";
+    }
+    return out;
+}
+
+BatchResult merge_manifests(const std::vector<std::string>& files) {
+    BatchResult out;
+    bool first = true;
+    for (const auto& f : files) {
+        nlohmann::json j = parse_json_text(read_file(f), f);
+        if (!j.is_object() || !j.contains("variants") || !j.contains("sweep"))
+            throw InputError(f, "", "not a pdwcam batch manifest (manifest.json)");
+        std::string sweep = j["sweep"].get<std::string>();
+        std::vector<std::string> params = j.value("parameters", std::vector<std::string>{});
+        if (first) {
+            out.sweep_name = sweep;
+            out.parameter_names = params;
+            first = false;
+        } else if (sweep != out.sweep_name || params != out.parameter_names) {
+            throw InputError(f, "", "comes from sweep \"" + sweep + "\", not \"" + out.sweep_name + "\"");
+        }
+        for (const auto& e : j["variants"]) {
+            VariantResult v;
+            v.variant.name = e.value("variant", "");
+            v.variant.index = e.value("index", 0ull);
+            for (const auto& p : out.parameter_names)
+                v.variant.labels.push_back(e["parameters"].value(p, ""));
+            v.ok = e.value("status", "") == "ok";
+            v.error = e.value("error", "");
+            v.file = e.value("file", "");
+            v.plate = e.value("plate", "");
+            v.print_time_s = e.value("print_time_s", 0.0);
+            v.filament_mm = e.value("filament_mm", 0.0);
+            v.filament_g = e.value("filament_g", 0.0);
+            if (e.contains("lint"))
+                v.lint = lint_from(e["lint"]);
+            for (const auto& other : out.variants)
+                if (other.variant.index == v.variant.index)
+                    throw InputError(f, "", "variant " + v.variant.name + " also appears in another manifest");
+            out.variants.push_back(std::move(v));
+        }
+        for (const auto& p : j.value("plates", nlohmann::json::array())) {
+            PlateResult pr;
+            pr.file = p.value("file", "");
+            pr.parts = p.value("parts", std::vector<std::string>{});
+            pr.print_time_s = p.value("print_time_s", 0.0);
+            pr.filament_mm = p.value("filament_mm", 0.0);
+            pr.filament_g = p.value("filament_g", 0.0);
+            if (p.contains("lint"))
+                pr.lint = lint_from(p["lint"]);
+            out.plates.push_back(std::move(pr));
+        }
+    }
+    std::sort(out.variants.begin(), out.variants.end(),
+              [](const VariantResult& a, const VariantResult& b) { return a.variant.index < b.variant.index; });
+    out.shard = "merged";
+    return out;
+}
+
+} // namespace pdw::batch
