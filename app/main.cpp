@@ -1,5 +1,6 @@
 // pdwcam command line: parses arguments, calls the libraries, prints, maps errors to exit codes.
 // Exit codes: 0 success, 1 a failed check, 2 bad input or unreadable/unwritable files, 3 internal.
+#include "batch/batch.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/text.hpp"
@@ -113,6 +114,54 @@ int run_lint(const LintArgs& a) {
     return 0;
 }
 
+struct BatchArgs {
+    std::string sweep, out, shard = "1/1", order = "sequential";
+    int jobs = 1;
+    bool plates = false, plates_only = false, preview = false, quiet = false;
+};
+
+int run_batch(const BatchArgs& a) {
+    if (a.preview)
+        throw InputError("--preview", "",
+                         "the stiffness preview is not available yet (pdwcam preview, issue #5); "
+                         "run the batch without --preview");
+    batch::BatchOptions o;
+    o.out_dir = a.out.empty() ? "prints" : a.out;
+    o.jobs = std::max(1, a.jobs);
+    int i = 0, n = 0;
+    char slash = 0;
+    if (std::sscanf(a.shard.c_str(), "%d%c%d", &i, &slash, &n) != 3 || slash != '/' || n < 1 ||
+        i < 1 || i > n)
+        throw InputError("--shard", "", "expected i/N with 1 <= i <= N, got \"" + a.shard + "\"");
+    o.shard_index = i - 1;
+    o.shard_count = n;
+    o.plates = a.plates || a.plates_only;
+    o.variant_files = !a.plates_only;
+    o.order = a.order == "together" ? batch::PlateOrder::Together : batch::PlateOrder::Sequential;
+    batch::Sweep sweep = batch::load_sweep(a.sweep);
+    batch::BatchResult r = batch::run_batch(sweep, o, [&](const std::string& line) {
+        if (!a.quiet)
+            std::printf("%s\n", line.c_str());
+    });
+    write_file_atomically(o.out_dir + "/manifest.json", batch::manifest_json(r));
+    write_file_atomically(o.out_dir + "/manifest.csv", batch::manifest_csv(r));
+    std::printf("%s: %zu variants (%zu failed), %zu plates; manifest in %s/manifest.{json,csv}\n",
+                sweep.name.c_str(), r.variants.size(), r.failed(), r.plates.size(),
+                o.out_dir.c_str());
+    return r.failed() > 0 ? 2 : 0;
+}
+
+int run_merge(const std::vector<std::string>& files, const std::string& out) {
+    batch::BatchResult r = batch::merge_manifests(files);
+    std::string dir = out.empty() ? "." : out;
+    std::filesystem::create_directories(dir);
+    write_file_atomically(dir + "/manifest.json", batch::manifest_json(r));
+    write_file_atomically(dir + "/manifest.csv", batch::manifest_csv(r));
+    std::printf("%s: %zu variants from %zu manifests -> %s/manifest.{json,csv}\n",
+                r.sweep_name.c_str(), r.variants.size(), files.size(), dir.c_str());
+    return r.failed() > 0 ? 2 : 0;
+}
+
 int run_rules() {
     for (const auto& r : gcode::lint_rules())
         std::printf("%s  %-8s %-28s %s\n", r.id,
@@ -145,7 +194,8 @@ int main(int argc, char** argv) {
                  "  pdwcam design.json -o part.gcode      compile a design (the main job)\n"
                  "  pdwcam show design.json -o d.svg      draw strands and numbered crossings\n"
                  "  pdwcam presets                        list the embedded presets\n"
-                 "  pdwcam lint part.gcode                check G-code against a printer\n\n"
+                 "  pdwcam lint part.gcode                check G-code against a printer\n"
+                 "  pdwcam batch sweep.json -o prints/    many variants, plates, manifest\n\n"
                  "Exit codes: 0 ok, 1 failed check, 2 bad input, 3 internal error.",
                  "pdwcam"};
     app.set_version_flag("--version", std::string("pdwcam ") + PDWCAM_VERSION);
@@ -198,6 +248,32 @@ int main(int argc, char** argv) {
     lint->add_flag("-q,--quiet", la.quiet, "Print nothing when there are no errors");
     lint->add_flag("--rules", list_rules, "List the rules and exit");
 
+    auto* batch_cmd =
+        app.add_subcommand("batch", "Compile every variant of a sweep: G-code per variant, "
+                                    "plates, and a manifest");
+    BatchArgs ba;
+    batch_cmd->add_option("sweep", ba.sweep, "Sweep file (JSON)")->required();
+    batch_cmd->add_option("-o,--output", ba.out, "Output directory (default: prints)");
+    batch_cmd->add_option("-j,--jobs", ba.jobs, "Variants compiled in parallel (default 1)");
+    batch_cmd->add_option("--shard", ba.shard,
+                          "Run shard i of N (i/N), e.g. $SLURM_ARRAY_TASK_ID/N");
+    batch_cmd->add_flag("--plates", ba.plates,
+                        "Also arrange the variants on plates (several per bed)");
+    batch_cmd->add_flag("--plates-only", ba.plates_only, "Write plates but no per-variant files");
+    batch_cmd
+        ->add_option("--order", ba.order,
+                     "Plate printing order: sequential (part after part) or "
+                     "together (all bottom strands, then lifted, then channels)")
+        ->check(CLI::IsMember({"sequential", "together"}));
+    batch_cmd->add_flag("--preview", ba.preview, "Add the predicted stiffness to the manifest");
+    batch_cmd->add_flag("-q,--quiet", ba.quiet, "Only the summary line");
+    auto* merge_cmd = app.add_subcommand("batch-merge", "Merge the manifests of batch shards");
+    std::vector<std::string> merge_files;
+    std::string merge_out;
+    merge_cmd->add_option("manifests", merge_files, "manifest.json files of the shards")
+        ->required();
+    merge_cmd->add_option("-o,--output", merge_out, "Directory for the merged manifest.{json,csv}");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -212,6 +288,10 @@ int main(int argc, char** argv) {
             return run_show(s_design, s_out, s_toolpath);
         if (*presets)
             return run_presets(p_show);
+        if (*batch_cmd)
+            return run_batch(ba);
+        if (*merge_cmd)
+            return run_merge(merge_files, merge_out);
         if (*lint) {
             if (list_rules)
                 return run_rules();

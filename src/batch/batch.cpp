@@ -28,7 +28,8 @@ std::string LintSummary::text() const {
     if (errors)
         s = std::to_string(errors) + (errors == 1 ? " error" : " errors");
     if (warnings)
-        s += (s.empty() ? "" : ", ") + std::to_string(warnings) + (warnings == 1 ? " warning" : " warnings");
+        s += (s.empty() ? "" : ", ") + std::to_string(warnings) +
+             (warnings == 1 ? " warning" : " warnings");
     return s + " (" + ids + ")";
 }
 
@@ -90,8 +91,8 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
     for (const auto& p : sweep.parameters)
         res.parameter_names.push_back(p.name);
     for (auto& v : expand(sweep))
-        if (static_cast<int>(v.index % static_cast<std::size_t>(opt.shard_count)) == opt.shard_index)
-        {
+        if (static_cast<int>(v.index % static_cast<std::size_t>(opt.shard_count)) ==
+            opt.shard_index) {
             VariantResult r;
             r.variant = std::move(v);
             res.variants.push_back(std::move(r));
@@ -127,8 +128,8 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
             r.error = e.what();
         }
         std::lock_guard<std::mutex> lock(mu);
-        progress(r.ok ? "ok    " + r.variant.name + "  " + gcode::format_duration(r.print_time_s) + ", " +
-                            format_fixed(r.filament_g, 2) + " g, lint " + r.lint.text()
+        progress(r.ok ? "ok    " + r.variant.name + "  " + gcode::format_duration(r.print_time_s) +
+                            ", " + format_fixed(r.filament_g, 2) + " g, lint " + r.lint.text()
                       : "FAIL  " + r.variant.name + ": " + r.error);
     });
 
@@ -144,9 +145,10 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
             const gcode::PresetSet& ps0 = presets[ok[0]];
             PlateLayout layout = pack_plates(sizes, ps0.printer, sweep.plate_spacing_mm);
             for (std::size_t u : layout.unplaceable)
-                progress("note  " + res.variants[ok[u]].variant.name + " is larger than a plate; printed alone only");
-            std::string shard = opt.shard_count > 1 ? "-s" + std::to_string(opt.shard_index + 1) + "of" +
-                                                          std::to_string(opt.shard_count)
+                progress("note  " + res.variants[ok[u]].variant.name +
+                         " is larger than a plate; printed alone only");
+            std::string shard = opt.shard_count > 1 ? "-s" + std::to_string(opt.shard_index + 1) +
+                                                          "of" + std::to_string(opt.shard_count)
                                                     : "";
             for (std::size_t pi = 0; pi < layout.plates.size(); ++pi) {
                 const auto& slots = layout.plates[pi];
@@ -160,10 +162,12 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
                                placed[k].presets.process.name == placed[0].presets.process.name;
                 }
                 if (!plate_ok)
-                    throw InputError(sweep.file, "", "variants of one plate use different printers or processes");
+                    throw InputError(sweep.file, "",
+                                     "variants of one plate use different printers or processes");
                 std::vector<PlatePart> parts;
                 for (std::size_t k = 0; k < slots.size(); ++k)
-                    parts.push_back({res.variants[ok[slots[k].part]].variant.name, &placed[k].toolpath});
+                    parts.push_back(
+                        {res.variants[ok[slots[k].part]].variant.name, &placed[k].toolpath});
                 gcode::Toolpath tp = stitch_plate(parts, opt.order, placed[0].presets.process);
                 gcode::JobInfo job;
                 job.design_name = sweep.name + " plate " + std::to_string(pi + 1) + " (" +
@@ -177,7 +181,8 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
                 }
                 gcode::WriteResult w = gcode::write_gcode(tp, placed[0].presets, job);
                 PlateResult pr;
-                pr.file = sd_card_name(sweep.name + shard + "-plate" + std::to_string(pi + 1), 46) + ".gcode";
+                pr.file = sd_card_name(sweep.name + shard + "-plate" + std::to_string(pi + 1), 46) +
+                          ".gcode";
                 for (const auto& p : parts)
                     pr.parts.push_back(p.name);
                 pr.print_time_s = w.motion_time_s;

@@ -30,11 +30,11 @@ struct VariantResult {
     Variant variant;
     bool ok = false;
     std::string error;
-    std::string file;     ///< relative to the output directory ("" when not written)
-    std::string plate;    ///< plate file it is on ("" when none)
+    std::string file;  ///< relative to the output directory ("" when not written)
+    std::string plate; ///< plate file it is on ("" when none)
     double print_time_s = 0, filament_mm = 0, filament_g = 0;
     LintSummary lint;
-    Vec2 footprint;       ///< mm, strand width included
+    Vec2 footprint; ///< mm, strand width included
 };
 
 struct PlateResult {

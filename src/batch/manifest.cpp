@@ -30,8 +30,6 @@ LintSummary lint_from(const nlohmann::json& j) {
     return l;
 }
 
-double round3(double v) { return std::round(v * 1000.0) / 1000.0; }
-
 std::string csv_field(const std::string& s) {
     if (s.find_first_of(",\"\n") == std::string::npos)
         return s;
@@ -53,10 +51,16 @@ std::string manifest_json(const BatchResult& r) {
         ojson params = ojson::object();
         for (std::size_t i = 0; i < r.parameter_names.size() && i < v.variant.labels.size(); ++i)
             params[r.parameter_names[i]] = v.variant.labels[i];
-        ojson e = {{"variant", v.variant.name}, {"index", v.variant.index}, {"parameters", params},
-                   {"status", v.ok ? "ok" : "error"}, {"file", v.file}, {"plate", v.plate},
-                   {"print_time_s", round3(v.print_time_s)}, {"filament_mm", round3(v.filament_mm)},
-                   {"filament_g", round3(v.filament_g)}, {"lint", lint_json(v.lint)}};
+        ojson e = {{"variant", v.variant.name},
+                   {"index", v.variant.index},
+                   {"parameters", params},
+                   {"status", v.ok ? "ok" : "error"},
+                   {"file", v.file},
+                   {"plate", v.plate},
+                   {"print_time_s", v.print_time_s},
+                   {"filament_mm", v.filament_mm},
+                   {"filament_g", v.filament_g},
+                   {"lint", lint_json(v.lint)}};
         if (!v.ok)
             e["error"] = v.error;
         vs.push_back(e);
@@ -64,8 +68,11 @@ std::string manifest_json(const BatchResult& r) {
     j["variants"] = vs;
     ojson ps = ojson::array();
     for (const auto& p : r.plates)
-        ps.push_back({{"file", p.file}, {"parts", p.parts}, {"print_time_s", round3(p.print_time_s)},
-                      {"filament_mm", round3(p.filament_mm)}, {"filament_g", round3(p.filament_g)},
+        ps.push_back({{"file", p.file},
+                      {"parts", p.parts},
+                      {"print_time_s", p.print_time_s},
+                      {"filament_mm", p.filament_mm},
+                      {"filament_g", p.filament_g},
                       {"lint", lint_json(p.lint)}});
     j["plates"] = ps;
     return j.dump(2) + "\n";
@@ -102,7 +109,8 @@ BatchResult merge_manifests(const std::vector<std::string>& files) {
             out.parameter_names = params;
             first = false;
         } else if (sweep != out.sweep_name || params != out.parameter_names) {
-            throw InputError(f, "", "comes from sweep \"" + sweep + "\", not \"" + out.sweep_name + "\"");
+            throw InputError(f, "",
+                             "comes from sweep \"" + sweep + "\", not \"" + out.sweep_name + "\"");
         }
         for (const auto& e : j["variants"]) {
             VariantResult v;
@@ -121,7 +129,8 @@ BatchResult merge_manifests(const std::vector<std::string>& files) {
                 v.lint = lint_from(e["lint"]);
             for (const auto& other : out.variants)
                 if (other.variant.index == v.variant.index)
-                    throw InputError(f, "", "variant " + v.variant.name + " also appears in another manifest");
+                    throw InputError(
+                        f, "", "variant " + v.variant.name + " also appears in another manifest");
             out.variants.push_back(std::move(v));
         }
         for (const auto& p : j.value("plates", nlohmann::json::array())) {
@@ -137,7 +146,9 @@ BatchResult merge_manifests(const std::vector<std::string>& files) {
         }
     }
     std::sort(out.variants.begin(), out.variants.end(),
-              [](const VariantResult& a, const VariantResult& b) { return a.variant.index < b.variant.index; });
+              [](const VariantResult& a, const VariantResult& b) {
+                  return a.variant.index < b.variant.index;
+              });
     out.shard = "merged";
     return out;
 }

@@ -120,7 +120,8 @@ class Stitcher {
 
     void end_object() {
         command("M486 S-1");
-        command("; stop printing object " + m_object_name + " id:" + std::to_string(m_object) + " copy 0");
+        command("; stop printing object " + m_object_name + " id:" + std::to_string(m_object) +
+                " copy 0");
     }
     void command(const std::string& c) {
         Move m;
@@ -188,7 +189,8 @@ Toolpath stitch_plate(const std::vector<PlatePart>& parts, PlateOrder order,
         st.out.runs += part.toolpath->runs;
         st.out.channels.insert(st.out.channels.end(), part.toolpath->channels.begin(),
                                part.toolpath->channels.end());
-        st.out.lifts.insert(st.out.lifts.end(), part.toolpath->lifts.begin(), part.toolpath->lifts.end());
+        st.out.lifts.insert(st.out.lifts.end(), part.toolpath->lifts.begin(),
+                            part.toolpath->lifts.end());
     }
     return st.out;
 }

@@ -115,7 +115,8 @@ Parameter parse_parameter(JsonObject o) {
         values = all_cells(cols, rows, codes);
     }
     if (values.empty())
-        throw InputError(o.file(), o.pointer(), "the parameter has no values (an empty list or range)");
+        throw InputError(o.file(), o.pointer(),
+                         "the parameter has no values (an empty list or range)");
     for (const auto& v : values) {
         p.values_json.push_back(v.dump());
         p.labels.push_back(label_of(v));
@@ -154,7 +155,8 @@ Sweep parse_sweep(const std::string& text, const std::string& file) {
     s.file = file;
     int version = o.integer("pdwcam_sweep", 1, 1000);
     if (version != 1)
-        o.fail("pdwcam_sweep", "sweep format version " + std::to_string(version) + " is not supported (1 is)");
+        o.fail("pdwcam_sweep",
+               "sweep format version " + std::to_string(version) + " is not supported (1 is)");
     s.base_dir = std::filesystem::path(file).parent_path().string();
     std::string stem = std::filesystem::path(file).stem().string();
     s.name = o.string("name", stem.empty() ? "sweep" : stem);
@@ -180,7 +182,8 @@ Sweep parse_sweep(const std::string& text, const std::string& file) {
     s.base_json = base_doc.dump();
     const json& params = o.array("parameters");
     for (std::size_t i = 0; i < params.size(); ++i)
-        s.parameters.push_back(parse_parameter(JsonObject(params[i], file, "/parameters/" + std::to_string(i))));
+        s.parameters.push_back(
+            parse_parameter(JsonObject(params[i], file, "/parameters/" + std::to_string(i))));
     if (o.has("plates")) {
         JsonObject pl = o.object("plates");
         s.plate_spacing_mm = pl.in_range("spacing_mm", 6, 0, 100);
@@ -190,7 +193,9 @@ Sweep parse_sweep(const std::string& text, const std::string& file) {
     return s;
 }
 
-Sweep load_sweep(const std::string& path) { return parse_sweep(read_file(path), path); }
+Sweep load_sweep(const std::string& path) {
+    return parse_sweep(read_file(path), path);
+}
 
 std::vector<Variant> expand(const Sweep& s) {
     std::vector<Variant> out;
@@ -199,8 +204,9 @@ std::vector<Variant> expand(const Sweep& s) {
     for (const auto& p : s.parameters)
         total *= p.values_json.size();
     if (total > 1000000)
-        throw InputError(s.file, "/parameters", "the sweep has " + std::to_string(total) +
-                                                    " variants; at most 1000000 are supported");
+        throw InputError(s.file, "/parameters",
+                         "the sweep has " + std::to_string(total) +
+                             " variants; at most 1000000 are supported");
     for (std::size_t k = 0; k < total; ++k) {
         Variant v;
         v.index = k;

@@ -15,11 +15,11 @@ struct Parameter {
 };
 
 struct Variant {
-    std::string name;                 ///< stable, readable, at most 46 characters (+ ".gcode")
-    std::vector<std::string> labels;  ///< one per parameter
-    std::string design_json;          ///< the base design with the values applied
-    std::size_t index = 0;            ///< position in the full (unsharded) sweep
-    std::string error;                ///< a parameter that does not fit the design, if any
+    std::string name;                ///< stable, readable, at most 46 characters (+ ".gcode")
+    std::vector<std::string> labels; ///< one per parameter
+    std::string design_json;         ///< the base design with the values applied
+    std::size_t index = 0;           ///< position in the full (unsharded) sweep
+    std::string error;               ///< a parameter that does not fit the design, if any
 };
 
 struct Sweep {

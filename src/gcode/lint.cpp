@@ -93,8 +93,10 @@ class DepositModel {
         for (int s = s0; s <= s1; ++s) {
             Slab& sl = slab_at(s);
             sl.deps.push_back(d); // indexed lazily, when a query first needs it
-            sl.bounds.expand({std::min(d.ax, d.bx) - d.half_width, std::min(d.ay, d.by) - d.half_width});
-            sl.bounds.expand({std::max(d.ax, d.bx) + d.half_width, std::max(d.ay, d.by) + d.half_width});
+            sl.bounds.expand(
+                {std::min(d.ax, d.bx) - d.half_width, std::min(d.ay, d.by) - d.half_width});
+            sl.bounds.expand(
+                {std::max(d.ax, d.bx) + d.half_width, std::max(d.ay, d.by) + d.half_width});
         }
     }
 
@@ -678,8 +680,9 @@ class Linter {
         }
         // Moves outside the machine are E002 already: they are neither checked nor modelled,
         // which also keeps the deposit model bounded by the machine's volume.
-        bool inside = m_pr.limit_x.contains(mx0) && m_pr.limit_x.contains(mx) && m_pr.limit_y.contains(my0) &&
-                      m_pr.limit_y.contains(my) && m_pr.limit_z.contains(mz0, 1.0) && m_pr.limit_z.contains(mz, 1.0);
+        bool inside = m_pr.limit_x.contains(mx0) && m_pr.limit_x.contains(mx) &&
+                      m_pr.limit_y.contains(my0) && m_pr.limit_y.contains(my) &&
+                      m_pr.limit_z.contains(mz0, 1.0) && m_pr.limit_z.contains(mz, 1.0);
         if (L > 1e-9 && inside)
             check_deposits(mx0, my0, mz0, mx, my, mz, extruding);
         if (extruding && inside) {

@@ -106,5 +106,29 @@ else
     echo "skip: $ref not found beside the checkout"
 fi
 
+# pdwcam batch / batch-merge
+run "$bin" batch "$src/examples/sweeps/fig4-all-cells.json" -o "$tmp/batch" --plates -j 2 -q
+check "batch: exit 0 ($out)" test "$rc" -eq 0
+check "batch: 16 variant files" test "$(ls "$tmp/batch"/fig4_cell*.gcode | wc -l)" -eq 16
+check "batch: a plate" test -s "$tmp/batch/fig4-plate1.gcode"
+check "batch: manifest.csv" grep -q "^variant,index,cell,status" "$tmp/batch/manifest.csv"
+check "batch: manifest.json" grep -q '"variants"' "$tmp/batch/manifest.json"
+check "batch: plate labels objects" grep -q '^M486 S0 A"' "$tmp/batch/fig4-plate1.gcode"
+run "$bin" lint "$tmp/batch/fig4-plate1.gcode"
+check "batch: the plate lints without errors" test "$rc" -eq 0
+for i in 1 2; do "$bin" batch "$src/examples/sweeps/fig4-all-cells.json" -o "$tmp/shard$i" --shard "$i/2" -q >/dev/null; done
+run "$bin" batch-merge "$tmp/shard1/manifest.json" "$tmp/shard2/manifest.json" -o "$tmp/merged"
+check "batch-merge: exit 0" test "$rc" -eq 0
+check "batch-merge: 16 variants" test "$(grep -c '^fig4_cell' "$tmp/merged/manifest.csv")" -eq 16
+run "$bin" batch "$src/examples/sweeps/fig4-all-cells.json" -o "$tmp/b2" --shard 3/2
+check "batch --shard 3/2: exit 2" test "$rc" -eq 2
+run "$bin" batch "$src/examples/sweeps/fig4-all-cells.json" -o "$tmp/b3" --preview
+check "batch --preview (not available yet): exit 2 with a reason" grep -q "issue #5" <<<"$out"
+printf '{"pdwcam_sweep": 1, "base": {"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 4, "connections": {"default": "sliding"}}]}, "parameters": [{"path": "/patterns/0/pitch_mm", "values": [4, 1]}]}' > "$tmp/badsweep.json"
+run "$bin" batch "$tmp/badsweep.json" -o "$tmp/b4"
+check "batch with a failing variant: exit 2" test "$rc" -eq 2
+check "batch with a failing variant: the good one is written" test -s "$tmp/b4/badsweep_pitch4.gcode"
+check "batch with a failing variant: reported" grep -q "FAIL  badsweep_pitch1" <<<"$out"
+
 echo "$passes passed, $fails failed"
 test "$fails" -eq 0
