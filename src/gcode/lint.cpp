@@ -520,7 +520,9 @@ class Linter {
         }
         if (std::abs(x1 - x0) < 1e-9 && std::abs(y1 - y0) < 1e-9 && !(g.has('I') || g.has('J')))
             sweep = 0;
-        int n = std::clamp(static_cast<int>(std::ceil(std::abs(sweep) * r / 1.0)), 1, 720);
+        // 1 mm chords, at most 720: clamp before converting (a huge radius overflows an int).
+        double chords = std::ceil(std::abs(sweep) * r / 1.0);
+        int n = std::isfinite(chords) ? static_cast<int>(std::clamp(chords, 1.0, 720.0)) : 720;
         double e_total = g.has('E') ? (m_rel_e ? g.get('E') : g.get('E') - m_e) : 0.0;
         double zs = m_z;
         for (int k = 1; k <= n; ++k) {

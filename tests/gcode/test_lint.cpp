@@ -303,3 +303,9 @@ TEST(LintOwnOutput, EveryExampleLintsCleanButForThePapersTemperature) {
             << f;
     }
 }
+
+TEST(LintRobustness, HugeArcRadiusIsBounded) {
+    // Found by the fuzzer: the chord count of a 4e13 mm arc overflowed an int.
+    LintReport r = lint_text(job("G1 X10 Y10 F3000\nG2 X20 Y10 I41887900000000 J0 E1\n"));
+    EXPECT_GT(r.errors, 0u); // the arc leaves the machine
+}
