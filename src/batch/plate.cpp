@@ -1,5 +1,7 @@
 #include "batch/plate.hpp"
 
+#include "gcode/move_emitter.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -51,7 +53,7 @@ class Stitcher {
     void begin(Vec3 start) {
         out.start_position = start;
         out.extrusion_bounds = Box2::empty();
-        m_pos = start;
+        m_em.start_at(start);
     }
 
     void path(const Toolpath& tp, std::size_t k, int object, const std::string& name) {
@@ -59,109 +61,58 @@ class Stitcher {
         if (object != m_object) {
             if (m_object >= 0)
                 end_object();
-            bool first = m_named.size() <= static_cast<std::size_t>(object) || !m_named[object];
             if (m_named.size() <= static_cast<std::size_t>(object))
                 m_named.resize(object + 1, false);
+            bool first = !m_named[object];
             m_named[object] = true;
-            command("; printing object " + name + " id:" + std::to_string(object) + " copy 0");
-            command("M486 S" + std::to_string(object) + (first ? " A\"" + name + "\"" : ""));
+            m_em.command("; printing object " + name + " id:" + std::to_string(object) + " copy 0");
+            m_em.command("M486 S" + std::to_string(object) + (first ? " A\"" + name + "\"" : ""));
             m_object = object;
             m_object_name = name;
         }
         double fan = ps.role == Role::BottomStrand ? m_p.fan_percent : m_p.bridge_fan_percent;
         if (fan != m_fan) {
-            int s = static_cast<int>(std::lround(fan / 100.0 * 255.0));
-            command(s > 0 ? "M106 S" + std::to_string(s) : "M107");
+            m_em.command(gcode::fan_command(fan));
             m_fan = fan;
         }
-        Vec3 start = ps.move > 0 ? tp.moves[ps.move - 1].to : tp.start_position;
-        travel_to(start);
+        m_em.travel_to(ps.move > 0 ? tp.moves[ps.move - 1].to : tp.start_position);
         out.paths.push_back({out.moves.size(), ps.role, name + ": " + ps.label, 0});
         for (std::size_t i = ps.move; i < ps.end; ++i) {
             const Move& m = tp.moves[i];
             if (m.kind != Move::Kind::Linear)
                 continue;
-            bool e_only = m.to == m_pos && m.e != 0;
-            if (e_only) {
-                if (m.e > 0 && m_retracted)
-                    unretract();
-                continue; // retractions are the stitcher's own
-            }
-            if (m.e > 0 && m_retracted)
-                unretract();
-            add(m);
+            if (m.to == m_em.pos() && m.e != 0)
+                continue; // the part's own retractions: the emitter keeps its own
             if (m.e > 0) {
+                m_em.extrude(m.to, m.e, m.feed_mm_per_min, m.role);
                 out.filament_mm += m.e;
-                m_top = std::max(m_top, m.to.z);
                 out.max_z_mm = std::max(out.max_z_mm, m.to.z);
                 out.extrusion_bounds.expand({m.to.x, m.to.y});
+            } else {
+                m_em.linear(m.to, m.e, m.feed_mm_per_min, m.role);
             }
         }
         out.paths.back().end = out.moves.size();
     }
 
-    void finish() {
+    void finish(double z_max) {
         if (m_object >= 0)
             end_object();
-        retract();
-        double clear = m_top + m_p.travel_clearance_mm;
-        if (clear > m_pos.z)
-            linear({m_pos.x, m_pos.y, clear}, 0, m_p.z_feed_mm_per_min, Role::Travel);
+        m_em.park(z_max);
     }
 
   private:
     const gcode::Process& m_p;
-    Vec3 m_pos;
-    double m_top = 0, m_fan = -1;
-    bool m_retracted = false;
+    gcode::MoveEmitter m_em{out, m_p};
+    double m_fan = -1;
     int m_object = -1;
     std::string m_object_name;
     std::vector<bool> m_named;
 
     void end_object() {
-        command("M486 S-1");
-        command("; stop printing object " + m_object_name + " id:" + std::to_string(m_object) +
-                " copy 0");
-    }
-    void command(const std::string& c) {
-        Move m;
-        m.kind = Move::Kind::Command;
-        m.command = static_cast<std::uint32_t>(out.commands.size());
-        out.commands.push_back(c);
-        out.moves.push_back(m);
-    }
-    void add(const Move& m) {
-        out.moves.push_back(m);
-        m_pos = m.to;
-    }
-    void linear(Vec3 to, double e, double feed, Role role) {
-        Move m;
-        m.to = to;
-        m.e = e;
-        m.feed_mm_per_min = feed;
-        m.role = role;
-        add(m);
-    }
-    void retract() {
-        if (!m_retracted && m_p.retract_length_mm > 0) {
-            linear(m_pos, -m_p.retract_length_mm, m_p.retract_feed_mm_per_min, Role::Travel);
-            m_retracted = true;
-        }
-    }
-    void unretract() {
-        linear(m_pos, m_p.retract_length_mm, m_p.retract_feed_mm_per_min, Role::Travel);
-        m_retracted = false;
-    }
-    void travel_to(Vec3 t) {
-        if (std::hypot(std::hypot(t.x - m_pos.x, t.y - m_pos.y), t.z - m_pos.z) < 1e-6)
-            return;
-        retract();
-        double safe = std::max({m_pos.z, m_top + m_p.travel_clearance_mm, t.z});
-        if (safe > m_pos.z + 1e-9)
-            linear({m_pos.x, m_pos.y, safe}, 0, m_p.z_feed_mm_per_min, Role::Travel);
-        linear({t.x, t.y, safe}, 0, m_p.travel_feed_mm_per_min, Role::Travel);
-        if (t.z < safe - 1e-9)
-            linear(t, 0, m_p.z_feed_mm_per_min, Role::Travel);
+        m_em.command("M486 S-1");
+        m_em.command("; stop printing object " + m_object_name + " id:" + std::to_string(m_object) +
+                     " copy 0");
     }
 };
 
@@ -184,7 +135,7 @@ Toolpath stitch_plate(const std::vector<PlatePart>& parts, PlateOrder order,
                     if (parts[p].toolpath->paths[k].role == role)
                         st.path(*parts[p].toolpath, k, static_cast<int>(p), parts[p].name);
     }
-    st.finish();
+    st.finish(1e300);
     for (const auto& part : parts) {
         st.out.runs += part.toolpath->runs;
         st.out.channels.insert(st.out.channels.end(), part.toolpath->channels.begin(),

@@ -3,6 +3,7 @@
 
 #include "core/error.hpp"
 #include "core/text.hpp"
+#include "gcode/move_emitter.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -112,9 +113,7 @@ class Planner {
     Toolpath m_out;
 
     // Emission state.
-    Vec3 m_pos;
-    double m_top = 0; // highest nozzle z while extruding so far
-    bool m_retracted = false;
+    MoveEmitter m_em{m_out, m_proc};
 
     [[noreturn]] void fail(const std::string& what) const {
         throw InputError(m_design.file, "", what);
@@ -491,58 +490,15 @@ class Planner {
         return z;
     }
 
-    void add_linear(Vec3 to, double e, double feed, Role role) {
-        Move m;
-        m.to = to;
-        m.e = e;
-        m.feed_mm_per_min = feed;
-        m.role = role;
-        m_out.moves.push_back(m);
-        m_pos = to;
-    }
-
-    void add_command(const std::string& cmd) {
-        Move m;
-        m.kind = Move::Kind::Command;
-        m.command = static_cast<std::uint32_t>(m_out.commands.size());
-        m_out.commands.push_back(cmd);
-        m_out.moves.push_back(m);
-    }
-
-    void travel_to(Vec3 target) {
-        double d =
-            std::hypot(std::hypot(target.x - m_pos.x, target.y - m_pos.y), target.z - m_pos.z);
-        if (d < 1e-6)
-            return;
-        if (!m_retracted && m_proc.retract_length_mm > 0) {
-            add_linear(m_pos, -m_proc.retract_length_mm, m_proc.retract_feed_mm_per_min,
-                       Role::Travel);
-            m_retracted = true;
-        }
-        double safe = std::max(m_pos.z, m_top + m_proc.travel_clearance_mm);
-        safe = std::max(safe, target.z);
-        if (safe > m_pos.z + EPS)
-            add_linear({m_pos.x, m_pos.y, safe}, 0, m_proc.z_feed_mm_per_min, Role::Travel);
-        add_linear({target.x, target.y, safe}, 0, m_proc.travel_feed_mm_per_min, Role::Travel);
-        if (target.z < safe - EPS)
-            add_linear(target, 0, m_proc.z_feed_mm_per_min, Role::Travel);
-    }
-
     void extrude_to(Vec3 to, double feed, Role role) {
-        if (m_retracted) {
-            add_linear(m_pos, m_proc.retract_length_mm, m_proc.retract_feed_mm_per_min,
-                       Role::Travel);
-            m_retracted = false;
-        }
-        double len = std::hypot(std::hypot(to.x - m_pos.x, to.y - m_pos.y), to.z - m_pos.z);
-        bool in_air = std::max(to.z, m_pos.z) > m_h + 1e-6;
+        Vec3 from = m_em.pos();
+        double len = std::hypot(std::hypot(to.x - from.x, to.y - from.y), to.z - from.z);
+        bool in_air = std::max(to.z, from.z) > m_h + 1e-6;
         double e = len * strand_area_mm2(m_w, m_h, in_air) / m_ef_area;
-        Vec2 a{m_pos.x, m_pos.y};
-        add_linear(to, e, feed, role);
+        m_em.extrude(to, e, feed, role);
         m_out.filament_mm += e;
-        m_top = std::max(m_top, to.z);
         m_out.max_z_mm = std::max(m_out.max_z_mm, to.z);
-        m_out.extrusion_bounds.expand(a);
+        m_out.extrusion_bounds.expand({from.x, from.y});
         m_out.extrusion_bounds.expand({to.x, to.y});
     }
 
@@ -597,7 +553,7 @@ class Planner {
         const Printer& pr = m_pre.printer;
         m_out.extrusion_bounds = Box2::empty();
         m_out.start_position = pr.position_after_start;
-        m_pos = m_out.start_position;
+        m_em.start_at(m_out.start_position);
         std::size_t points = 0;
         for (const auto& s : m_graph.strands)
             points += s.points.size();
@@ -605,7 +561,7 @@ class Planner {
         m_out.moves.reserve(points + 20 * m_graph.crossings.size() + 8 * m_runs.size());
         std::vector<char> printed(2 * m_graph.crossings.size(), 0);
         if (m_proc.fan_percent > 0)
-            add_command(fan_command(m_proc.fan_percent));
+            m_em.command(fan_command(m_proc.fan_percent));
         for (int phase : {1, 2}) {
             std::vector<std::size_t> todo;
             for (std::size_t i = 0; i < m_runs.size(); ++i)
@@ -613,7 +569,7 @@ class Planner {
                     todo.push_back(i);
             // Lifted strands and channels bridge in the air: cool them.
             if (phase == 2 && !todo.empty() && m_proc.bridge_fan_percent != m_proc.fan_percent)
-                add_command(fan_command(m_proc.bridge_fan_percent));
+                m_em.command(fan_command(m_proc.bridge_fan_percent));
             std::vector<char> done(todo.size(), 0);
             for (std::size_t count = 0; count < todo.size(); ++count) {
                 // Greedy: the run whose nearer end is closest to the nozzle.
@@ -626,7 +582,8 @@ class Planner {
                     const Run& r = m_runs[todo[q]];
                     const Strand& st = m_graph.strands[r.strand];
                     Vec2 a = to_bed(st.point_at(r.s0)), b = to_bed(st.point_at(r.s1));
-                    double da = dist2(m_pos, {a.x, a.y, 0}), db = dist2(m_pos, {b.x, b.y, 0});
+                    double da = dist2(m_em.pos(), {a.x, a.y, 0}),
+                           db = dist2(m_em.pos(), {b.x, b.y, 0});
                     bool can_reverse = !st.closed || std::abs(r.s1 - r.s0 - st.length) > EPS;
                     if (da < best_d - 1e-9) {
                         best_d = da;
@@ -644,7 +601,7 @@ class Planner {
                 std::vector<Vec3> pts = run_path(r, printed);
                 if (best_rev)
                     std::reverse(pts.begin(), pts.end());
-                travel_to(pts.front());
+                m_em.travel_to(pts.front());
                 Role role = phase == 1 ? Role::BottomStrand : Role::TopStrand;
                 m_out.paths.push_back(
                     {m_out.moves.size(), role, "strand " + m_graph.strands[r.strand].id});
@@ -658,12 +615,7 @@ class Planner {
         record_lifts();
         emit_channels();
         // Leave the nozzle retracted and clear of the part for the end G-code.
-        if (!m_retracted && m_proc.retract_length_mm > 0)
-            add_linear(m_pos, -m_proc.retract_length_mm, m_proc.retract_feed_mm_per_min,
-                       Role::Travel);
-        double clear = std::min(pr.limit_z.max, m_top + m_proc.travel_clearance_mm);
-        if (clear > m_pos.z)
-            add_linear({m_pos.x, m_pos.y, clear}, 0, m_proc.z_feed_mm_per_min, Role::Travel);
+        m_em.park(pr.limit_z.max);
     }
 
     void mark_printed(const Run& r, std::vector<char>& printed) const {
@@ -697,7 +649,7 @@ class Planner {
         for (const Run& r : m_runs)
             fan_on = fan_on || r.phase == 2;
         if (!fan_on && m_proc.bridge_fan_percent != m_proc.fan_percent)
-            add_command(fan_command(m_proc.bridge_fan_percent));
+            m_em.command(fan_command(m_proc.bridge_fan_percent));
         // Serpentine order in bands across the bed.
         constexpr double BAND = 5.0;
         std::vector<std::size_t> order(m_channels.size());
@@ -725,7 +677,7 @@ class Planner {
             Vec2 p2 = to_bed(st.point_at(ch.s + ch.dir * ch.a2));
             Vec2 pa = to_bed(c.pos);
             Vec3 start{p0.x, p0.y, m_h}, apex{pa.x, pa.y, apex_z}, end{p2.x, p2.y, m_h};
-            travel_to(start);
+            m_em.travel_to(start);
             m_out.paths.push_back(
                 {m_out.moves.size(), Role::Channel, "channel " + std::to_string(c.id)});
             extrude_to(apex, m_proc.channel_feed_mm_per_min, Role::Channel);
@@ -733,11 +685,6 @@ class Planner {
             m_out.paths.back().end = m_out.moves.size();
             m_out.channels.push_back({c.id, start, apex, end, ch.a1, ch.a2});
         }
-    }
-
-    static std::string fan_command(double percent) {
-        int s = static_cast<int>(std::lround(percent / 100.0 * 255.0));
-        return s > 0 ? "M106 S" + std::to_string(s) : "M107";
     }
 };
 
