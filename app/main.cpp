@@ -20,17 +20,6 @@ namespace {
 
 using namespace pdw;
 
-/// A preset name as the JSON string the preset library expects.
-std::string nlohmann_free_quote(const std::string& s) {
-    std::string out = "\"";
-    for (char c : s) {
-        if (c == '"' || c == '\\')
-            out += '\\';
-        out += c;
-    }
-    return out + "\"";
-}
-
 std::string default_output(const std::string& design_path, const std::string& ext) {
     return std::filesystem::path(design_path).stem().string() + ext;
 }
@@ -85,8 +74,7 @@ struct LintArgs {
 int run_lint(const LintArgs& a) {
     gcode::LintOptions opt;
     opt.printer = gcode::PresetLibrary::printer_by_name_or_file(a.printer);
-    opt.material =
-        gcode::PresetLibrary::material(nlohmann_free_quote(a.material), "--material", "", "");
+    opt.material = gcode::PresetLibrary::material_by_name_or_file(a.material);
     for (const auto& r : a.ignore) {
         bool known = false;
         for (const auto& info : gcode::lint_rules())

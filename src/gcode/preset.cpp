@@ -305,6 +305,10 @@ Printer PresetLibrary::printer_by_name_or_file(const std::string& name_or_path) 
     return printer(json(name_or_path).dump(), "--printer", "", "");
 }
 
+Material PresetLibrary::material_by_name_or_file(const std::string& name_or_path) {
+    return material(json(name_or_path).dump(), "--material", "", "");
+}
+
 std::string expand_template(const std::string& line,
                             const std::vector<std::pair<std::string, std::string>>& vars,
                             const std::string& preset_name) {

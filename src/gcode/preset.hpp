@@ -95,6 +95,8 @@ class PresetLibrary {
                            const std::string& pointer, const std::string& base_dir);
     /// A printer preset by name or file path (for `--printer`).
     static Printer printer_by_name_or_file(const std::string& name_or_path);
+    /// A material preset by name or file path (for `--material`).
+    static Material material_by_name_or_file(const std::string& name_or_path);
 };
 
 /// Expands {placeholders} in a start/end G-code line. Throws InputError on an unknown one.
