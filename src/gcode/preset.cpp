@@ -20,14 +20,19 @@ struct Source {
     std::string pointer; // JSON pointer of the preset inside that file ("" for a whole file)
 };
 
-const json* embedded(const std::string& kind, const std::string& name) {
-    static const std::vector<json> docs = [] {
-        std::vector<json> v;
+/// The embedded preset files, parsed once: (document, its text).
+const std::vector<std::pair<json, std::string_view>>& embedded_docs() {
+    static const std::vector<std::pair<json, std::string_view>> docs = [] {
+        std::vector<std::pair<json, std::string_view>> v;
         for (const auto& f : embedded_preset_files())
-            v.push_back(json::parse(f.text));
+            v.emplace_back(json::parse(f.text), f.text);
         return v;
     }();
-    for (const auto& d : docs)
+    return docs;
+}
+
+const json* embedded(const std::string& kind, const std::string& name) {
+    for (const auto& [d, text] : embedded_docs())
         if (d.value("kind", "") == kind && d.value("name", "") == name)
             return &d;
     return nullptr;
@@ -35,11 +40,9 @@ const json* embedded(const std::string& kind, const std::string& name) {
 
 std::vector<std::string> embedded_names(const std::string& kind) {
     std::vector<std::string> out;
-    for (const auto& f : embedded_preset_files()) {
-        json d = json::parse(f.text);
+    for (const auto& [d, text] : embedded_docs())
         if (d.value("kind", "") == kind)
             out.push_back(d.value("name", ""));
-    }
     return out;
 }
 
@@ -269,17 +272,15 @@ json parse_spec(const std::string& spec_json) {
 
 std::vector<PresetLibrary::Info> PresetLibrary::list() {
     std::vector<Info> out;
-    for (const auto& f : embedded_preset_files()) {
-        json d = json::parse(f.text);
+    for (const auto& [d, text] : embedded_docs())
         out.push_back({d.value("kind", ""), d.value("name", ""), d.value("description", "")});
-    }
     return out;
 }
 
 std::string PresetLibrary::embedded_text(const std::string& name) {
-    for (const auto& f : embedded_preset_files())
-        if (json::parse(f.text).value("name", "") == name)
-            return std::string(f.text);
+    for (const auto& [d, text] : embedded_docs())
+        if (d.value("name", "") == name)
+            return std::string(text);
     return "";
 }
 

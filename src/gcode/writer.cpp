@@ -54,13 +54,22 @@ class Emitter {
     std::string m_x, m_y, m_z, m_f;
 };
 
-std::string m73(double done_s, double total_s) {
+/// Percent done (100 only at the end) and whole minutes remaining, as M73 reports them.
+struct Progress {
+    int pct;
+    long minutes;
+};
+
+Progress progress(double done_s, double total_s) {
     int pct = done_s >= total_s || total_s <= 0
                   ? 100
                   : std::min(99, static_cast<int>(std::floor(100.0 * done_s / total_s)));
-    long remaining = std::lround(std::max(0.0, total_s - done_s) / 60.0);
-    return "M73 P" + std::to_string(pct) + " R" + std::to_string(remaining) + "\nM73 Q" +
-           std::to_string(pct) + " S" + std::to_string(remaining);
+    return {pct, std::lround(std::max(0.0, total_s - done_s) / 60.0)};
+}
+
+std::string m73(Progress p) {
+    return "M73 P" + std::to_string(p.pct) + " R" + std::to_string(p.minutes) + "\nM73 Q" +
+           std::to_string(p.pct) + " S" + std::to_string(p.minutes);
 }
 
 } // namespace
@@ -111,7 +120,7 @@ WriteResult write_gcode(const Toolpath& tp, const PresetSet& ps, const JobInfo& 
     g.line("; filament used [mm] = " + format_fixed(res.filament_mm, 2));
     g.line("; filament used [cm3] = " + format_fixed(res.filament_cm3, 3));
     g.line("; filament used [g] = " + format_fixed(res.filament_g, 3));
-    g.line(m73(0, est.total_s));
+    g.line(m73(progress(0, est.total_s)));
     for (const auto& l : pr.start_gcode)
         g.line(expand_template(l, vars, pr.name + " start_gcode"));
     g.line("; --- pdwcam toolpath ---");
@@ -138,16 +147,15 @@ WriteResult write_gcode(const Toolpath& tp, const PresetSet& ps, const JobInfo& 
         else
             g.move(m);
         done += est.move_s[i];
-        int pct = est.total_s > 0 ? static_cast<int>(std::floor(100.0 * done / est.total_s)) : 100;
-        long rem = std::lround(std::max(0.0, est.total_s - done) / 60.0);
-        if ((pct > last_pct || rem < last_min) && pct < 100) {
-            g.line(m73(done, est.total_s));
-            last_pct = pct;
-            last_min = rem;
+        Progress now = progress(done, est.total_s);
+        if ((now.pct > last_pct || now.minutes < last_min) && now.pct < 100) {
+            g.line(m73(now));
+            last_pct = now.pct;
+            last_min = now.minutes;
         }
     }
     g.line("; --- end of toolpath ---");
-    g.line(m73(est.total_s, est.total_s));
+    g.line(m73(progress(est.total_s, est.total_s)));
     for (const auto& l : pr.end_gcode)
         g.line(expand_template(l, vars, pr.name + " end_gcode"));
     res.text = std::move(g.out);
