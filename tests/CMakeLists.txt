@@ -42,3 +42,11 @@ if(PDWCAM_SYSTEM_PYTHON)
   add_test(NAME schema COMMAND ${PDWCAM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/schema/validate.py
                                ${PROJECT_SOURCE_DIR})
 endif()
+
+# Simulator tests (physics in the optimised build; the slow ones carry the label "slow").
+function(pdwcam_sim_test name)
+  pdwcam_test(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE pdw_sim)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/sim)
+endfunction()
+pdwcam_sim_test(test_sim sim/test_energies.cpp)

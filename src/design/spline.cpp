@@ -43,13 +43,24 @@ std::vector<double> solve_cyclic(const std::vector<double>& a, std::vector<doubl
 
 } // namespace
 
-CubicSpline2::CubicSpline2(const std::vector<Vec2>& points, bool closed) : m_p(points) {
+namespace {
+std::vector<double> chord_params(const std::vector<Vec2>& points, bool closed) {
+    std::vector<double> t(points.size() + (closed ? 1 : 0), 0.0);
+    for (std::size_t i = 1; i < t.size(); ++i)
+        t[i] = t[i - 1] + norm(points[i % points.size()] - points[i - 1]);
+    return t;
+}
+} // namespace
+
+CubicSpline2::CubicSpline2(const std::vector<Vec2>& points, bool closed)
+    : CubicSpline2(points, chord_params(points, closed), closed) {}
+
+CubicSpline2::CubicSpline2(const std::vector<Vec2>& points, std::vector<double> params,
+                           bool closed)
+    : m_p(points), m_t(std::move(params)) {
     if (closed)
         m_p.push_back(points.front());
     std::size_t n = m_p.size();
-    m_t.assign(n, 0.0);
-    for (std::size_t i = 1; i < n; ++i)
-        m_t[i] = m_t[i - 1] + norm(m_p[i] - m_p[i - 1]);
     m_m.assign(n, Vec2{});
     if (n == 2)
         return; // a straight segment

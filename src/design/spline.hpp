@@ -12,10 +12,15 @@ class CubicSpline2 {
   public:
     /// `points`: at least 2 (open) or 3 (closed) distinct consecutive points.
     CubicSpline2(const std::vector<Vec2>& points, bool closed);
+    /// With explicit increasing knot parameters (closed: one more than points, for the seam).
+    CubicSpline2(const std::vector<Vec2>& points, std::vector<double> params, bool closed);
     std::size_t span_count() const { return m_t.size() - 1; }
     double span_length_param(std::size_t k) const { return m_t[k + 1] - m_t[k]; }
     /// Position at local parameter u in [0, 1] of span k.
     Vec2 eval(std::size_t k, double u) const;
+    const std::vector<Vec2>& knots() const { return m_p; }
+    const std::vector<Vec2>& second_derivatives() const { return m_m; }
+    const std::vector<double>& params() const { return m_t; }
 
   private:
     std::vector<Vec2> m_p;   ///< knots (closed: first repeated at the end)

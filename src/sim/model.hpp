@@ -1,0 +1,100 @@
+#pragma once
+// The rod-network model: discrete elastic rods sharing one node per crossing, Eulerian sliding
+// coordinates where a strand slides, rigid joint frames where strands are fused, and optional
+// macro-strain DoFs with periodic images for homogenisation. Plain data; no Eigen in here.
+
+#include "core/geometry.hpp"
+#include "design/strand_graph.hpp"
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace pdw::sim {
+
+/// Strand cross-section and material, from the printed strand (an ellipse w x h).
+struct Section {
+    double youngs_modulus_mpa = 3500;
+    double poisson = 0.4;
+    double width_mm = 0.5;
+    double height_mm = 0.5;
+    double area() const;      ///< mm²
+    double i_in_plane() const;  ///< mm⁴, bending in the sheet's plane
+    double i_out_of_plane() const; ///< mm⁴
+    double torsion_j() const; ///< mm⁴ (ellipse)
+    double ea() const { return youngs_modulus_mpa * area(); } ///< N
+};
+
+struct ModelOptions {
+    double max_edge_mm = 1.0;     ///< discretisation: longest rod edge
+    int min_edges_per_link = 2;   ///< edges between consecutive crossings (or a crossing and an end)
+    double fillet_mm = 0.5;       ///< rest-shape corner rounding of polyline strands
+    double sliding_gap_mm = 1.5;  ///< closest a sliding crossing comes to a neighbour / strand end
+    double sliding_regularizer_n_per_mm = 1e-4; ///< friction-like spring on each sliding coordinate
+};
+
+/// What each DoF is (for masks, units and reports).
+enum class DofKind { X, Y, Z, Twist, JointX, JointY, JointZ, Slide, Macro };
+
+/// A rod vertex: a node (possibly a periodic image, shifted by a lattice vector) at material
+/// coordinate m = s + (1 - lambda) * slide_a + lambda * slide_b on the strand's rest curve.
+struct RodVertex {
+    int node = -1;
+    Vec2 shift;
+    double s = 0;
+    int slide_a = -1, slide_b = -1;
+    double lambda = 0;
+};
+
+struct Rod {
+    int strand = -1; ///< design strand (rest curve) index
+    std::vector<RodVertex> v; ///< closed: the last vertex is the first one's closure image
+    bool closed = false;
+    Vec2 closure_shift;
+    double closure_s = 0;
+    int first_edge = 0; ///< index of its first edge in the model's edge list
+    std::vector<int> fused_vertex; ///< per vertex: joint index, or -1
+};
+
+struct Node {
+    Vec3 rest;
+    int crossing = -1; ///< graph crossing index, or -1 for rod-interior / end nodes
+    int joint = -1;
+    int strand = -1;   ///< for non-crossing nodes: the strand it lies on
+    double s = 0;      ///< and its arc length there
+    bool strand_end = false;
+};
+
+struct Joint {
+    int node = -1;
+    int crossing = -1;
+    std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1}; ///< accumulated frame, row-major
+};
+
+struct Slide {
+    int crossing = -1;
+    int node = -1;
+    int rod = -1;
+    double s = 0; ///< rest arc length on the sliding strand
+};
+
+/// Periodic cell description for homogenisation (lattice vectors in mm).
+struct PeriodicCell {
+    Vec2 a1, a2;
+    double area() const { return std::abs(cross(a1, a2)); }
+};
+
+class RodNetwork;
+
+/// Builds the model of a finite patch: every strand one rod, every crossing one node.
+std::unique_ptr<RodNetwork> build_patch_model(const design::StrandGraph& graph,
+                                              const Section& section,
+                                              const ModelOptions& options = {});
+
+/// Energy term selection (for tests and reports).
+enum class Term { Stretch, Bend, Joint, SlideLimit, Regularizer, External, COUNT };
+const char* to_string(Term t);
+constexpr int TERM_COUNT = static_cast<int>(Term::COUNT);
+
+} // namespace pdw::sim

@@ -1,0 +1,745 @@
+// Rod-network energies (stretch, bend-twist, fused joints, sliding limits, regulariser, loads)
+// and their assembly into a gradient and a sparse Hessian over the free DoFs.
+#include "sim/network.hpp"
+
+#include "sim/rest_curve.hpp"
+#include "sim/rod_math.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <stdexcept>
+
+namespace pdw::sim {
+
+const char* to_string(Term t) {
+    switch (t) {
+    case Term::Stretch: return "stretch";
+    case Term::Bend: return "bend_twist";
+    case Term::Joint: return "fused_joints";
+    case Term::SlideLimit: return "sliding_limits";
+    case Term::Regularizer: return "sliding_regularizer";
+    case Term::External: return "external";
+    case Term::COUNT: break;
+    }
+    return "?";
+}
+
+double Section::area() const {
+    return PI * width_mm * height_mm / 4;
+}
+double Section::i_in_plane() const {
+    return PI * height_mm * width_mm * width_mm * width_mm / 64;
+}
+double Section::i_out_of_plane() const {
+    return PI * width_mm * height_mm * height_mm * height_mm / 64;
+}
+double Section::torsion_j() const {
+    double a = width_mm / 2, b = height_mm / 2;
+    return PI * a * a * a * b * b * b / (a * a + b * b);
+}
+
+struct RodNetwork::Stencil {
+    Term term = Term::Stretch;
+    int rod = -1;
+    int k = -1;       ///< Stretch / Arm: edge index within the rod; Bend: vertex index
+    int joint = -1;   ///< Arm
+    bool arriving = false;
+    std::array<double, 3> t_rest{}; ///< Arm: the strand's rest tangent at the joint (forward)
+    int slide_a = -1, slide_b = -1; ///< SlideLimit / Regularizer
+    double s_a = 0, s_b = 0;
+    std::array<int, JET_MAX> dof{};
+    int ndof = 0;
+    void add(int d) {
+        for (int i = 0; i < ndof; ++i)
+            if (dof[i] == d)
+                return;
+        assert(ndof < JET_MAX);
+        dof[ndof++] = d;
+    }
+};
+
+RodNetwork::RodNetwork(const design::StrandGraph& graph, const Section& section,
+                       const ModelOptions& options)
+    : m_graph(graph), m_section(section), m_options(options) {
+    m_curves.reserve(graph.strands.size());
+    for (const auto& s : graph.strands)
+        m_curves.emplace_back(s, options.fillet_mm);
+}
+
+RodNetwork::~RodNetwork() = default;
+
+int RodNetwork::add_node(const Node& n) {
+    m_nodes.push_back(n);
+    return static_cast<int>(m_nodes.size()) - 1;
+}
+int RodNetwork::add_joint(int node, int crossing) {
+    Joint j;
+    j.node = node;
+    j.crossing = crossing;
+    m_joints.push_back(j);
+    m_nodes[node].joint = static_cast<int>(m_joints.size()) - 1;
+    return m_nodes[node].joint;
+}
+int RodNetwork::add_slide(const Slide& s) {
+    m_slides.push_back(s);
+    return static_cast<int>(m_slides.size()) - 1;
+}
+int RodNetwork::add_rod(Rod rod) {
+    rod.first_edge = static_cast<int>(m_edges.size());
+    int r = static_cast<int>(m_rods.size());
+    for (int k = 0; k + 1 < static_cast<int>(rod.v.size()); ++k)
+        m_edges.push_back({r, k});
+    if (rod.fused_vertex.size() != rod.v.size())
+        rod.fused_vertex.assign(rod.v.size(), -1);
+    m_rods.push_back(std::move(rod));
+    return r;
+}
+void RodNetwork::enable_macro(const PeriodicCell& cell) {
+    m_cell = cell;
+    m_macro_enabled = true;
+}
+void RodNetwork::set_macro_direction(double theta_rad) {
+    m_macro_theta = theta_rad;
+}
+
+// ---- state access ----
+
+namespace {
+
+// Material coordinate of a vertex with T-typed slides.
+template <class T, class Get> T material(const RodVertex& v, Get&& get, int slide0) {
+    T m = T(v.s);
+    if (v.slide_a >= 0)
+        m = m + (1.0 - v.lambda) * get(slide0 + v.slide_a);
+    if (v.slide_b >= 0)
+        m = m + v.lambda * get(slide0 + v.slide_b);
+    return m;
+}
+
+template <class T> V3<T> normalized(const V3<T>& a) {
+    return scaled(1.0 / norm(a), a);
+}
+
+} // namespace
+
+template <class T, class Get> T RodNetwork::stencil_energy(const Stencil& st, Get&& get) const {
+    const double E = m_section.youngs_modulus_mpa;
+    const double EA = m_section.ea();
+    const double EI_in = E * m_section.i_in_plane(), EI_out = E * m_section.i_out_of_plane();
+    const double GJ = E / (2 * (1 + m_section.poisson)) * m_section.torsion_j();
+
+    auto macro_apply = [&](const Vec2& s, V3<T>& p) {
+        if (m_macro0 < 0 || (s.x == 0 && s.y == 0))
+            return;
+        double c = std::cos(m_macro_theta), sn = std::sin(m_macro_theta);
+        double dn_d = c * s.x + sn * s.y, dn_n = -sn * s.x + c * s.y; // d.s, n.s
+        T h0 = get(m_macro0), h1 = get(m_macro0 + 1), h2 = get(m_macro0 + 2);
+        T a = h0 * dn_d + h2 * dn_n; // coefficient of d
+        T b = h1 * dn_n + h2 * dn_d; // coefficient of n
+        p.x = p.x + a * c - b * sn;
+        p.y = p.y + a * sn + b * c;
+    };
+    auto pos = [&](const RodVertex& v) {
+        int d = 3 * v.node;
+        V3<T> p{get(d) + v.shift.x, get(d + 1) + v.shift.y, get(d + 2)};
+        macro_apply(v.shift, p);
+        return p;
+    };
+    const Rod* rod = st.rod >= 0 ? &m_rods[st.rod] : nullptr;
+    auto rest_point = [&](const RodVertex& v) {
+        return m_curves[rod->strand].at(material<T>(v, get, m_slide0));
+    };
+    const V3<double> Z{0, 0, 1};
+    // Current material frame and rest frame of rod edge k; rest length.
+    auto edge_frames = [&](int k, Frame<T>& cur, Frame<T>& rest, T& rest_len) {
+        const RodVertex& va = rod->v[k];
+        const RodVertex& vb = rod->v[k + 1];
+        int e = rod->first_edge + k;
+        V3<T> t = normalized(pos(vb) - pos(va));
+        V3<double> tr{m_ref_t[e][0], m_ref_t[e][1], m_ref_t[e][2]};
+        V3<double> dr{m_ref_d1[e][0], m_ref_d1[e][1], m_ref_d1[e][2]};
+        V3<T> d1 = transport(dr, lift<T>(tr), t);
+        T th = get(m_twist0 + e);
+        using std::cos;
+        using std::sin;
+        cur = {t, scaled(cos(th), d1) + scaled(sin(th), cross(t, d1))};
+        V3<T> re = rest_point(vb) - rest_point(va);
+        rest_len = norm(re);
+        rest = {scaled(1.0 / rest_len, re), lift<T>(Z)};
+    };
+    auto bend_energy = [&](const Frame<T>& a, const Frame<T>& b, const Frame<T>& a0,
+                           const Frame<T>& b0, const T& lbar) {
+        T k1, k2, tw, k10, k20, tw0;
+        bend_twist_measures(a, b, k1, k2, tw);
+        bend_twist_measures(a0, b0, k10, k20, tw0);
+        T d1 = k1 - k10, d2 = k2 - k20, dt = tw - tw0;
+        return (EI_out * d1 * d1 + EI_in * d2 * d2 + GJ * dt * dt) / (2.0 * lbar);
+    };
+
+    switch (st.term) {
+    case Term::Stretch: {
+        const RodVertex& va = rod->v[st.k];
+        const RodVertex& vb = rod->v[st.k + 1];
+        T L0 = norm(rest_point(vb) - rest_point(va));
+        T l = norm(pos(vb) - pos(va));
+        T strain = l / L0 - 1.0;
+        return 0.5 * EA * strain * strain * L0;
+    }
+    case Term::Bend: {
+        int n = static_cast<int>(rod->v.size()) - 1; // edges
+        int ka = st.k == 0 ? n - 1 : st.k - 1, kb = st.k;
+        Frame<T> a, b, a0, b0;
+        T la, lb;
+        edge_frames(ka, a, a0, la);
+        edge_frames(kb, b, b0, lb);
+        return bend_energy(a, b, a0, b0, 0.5 * (la + lb));
+    }
+    case Term::Joint: {
+        Frame<T> e, e0;
+        T le;
+        edge_frames(st.k, e, e0, le);
+        const Joint& J = m_joints[st.joint];
+        const auto& R = J.rotation;
+        auto rot = [&](const std::array<double, 3>& v) {
+            return V3<double>{R[0] * v[0] + R[1] * v[1] + R[2] * v[2],
+                              R[3] * v[0] + R[4] * v[1] + R[5] * v[2],
+                              R[6] * v[0] + R[7] * v[1] + R[8] * v[2]};
+        };
+        int jd = m_joint0 + 3 * st.joint;
+        V3<T> w{get(jd), get(jd + 1), get(jd + 2)};
+        Frame<T> f{rotate_by(w, lift<T>(rot(st.t_rest))), rotate_by(w, lift<T>(rot({0, 0, 1})))};
+        Frame<T> f0{lift<T>(V3<double>{st.t_rest[0], st.t_rest[1], st.t_rest[2]}), lift<T>(Z)};
+        return st.arriving ? bend_energy(e, f, e0, f0, 0.5 * le)
+                           : bend_energy(f, e, f0, e0, 0.5 * le);
+    }
+    case Term::SlideLimit: {
+        T ma = T(st.s_a), mb = T(st.s_b);
+        if (st.slide_a >= 0)
+            ma = ma + get(m_slide0 + st.slide_a);
+        if (st.slide_b >= 0)
+            mb = mb + get(m_slide0 + st.slide_b);
+        double g = std::min(m_options.sliding_gap_mm, 0.5 * (st.s_b - st.s_a));
+        T p = g - (mb - ma);
+        if (value_of(p) <= 0)
+            return T(0.0);
+        return (EA / (3 * g * g)) * p * p * p;
+    }
+    case Term::Regularizer: {
+        T u = get(m_slide0 + st.slide_a);
+        return 0.5 * m_options.sliding_regularizer_n_per_mm * u * u;
+    }
+    case Term::External:
+    case Term::COUNT: break;
+    }
+    return T(0.0);
+}
+
+void RodNetwork::gather(Stencil& st) const {
+    st.ndof = 0;
+    auto vert = [&](const RodVertex& v) {
+        st.add(3 * v.node);
+        st.add(3 * v.node + 1);
+        st.add(3 * v.node + 2);
+        if (v.slide_a >= 0)
+            st.add(m_slide0 + v.slide_a);
+        if (v.slide_b >= 0)
+            st.add(m_slide0 + v.slide_b);
+        if (m_macro0 >= 0 && (v.shift.x != 0 || v.shift.y != 0))
+            for (int i = 0; i < 3; ++i)
+                st.add(m_macro0 + i);
+    };
+    auto edge = [&](int k) {
+        const Rod& r = m_rods[st.rod];
+        vert(r.v[k]);
+        vert(r.v[k + 1]);
+        st.add(m_twist0 + r.first_edge + k);
+    };
+    switch (st.term) {
+    case Term::Stretch: {
+        const Rod& r = m_rods[st.rod];
+        vert(r.v[st.k]);
+        vert(r.v[st.k + 1]);
+        break;
+    }
+    case Term::Bend: {
+        const Rod& r = m_rods[st.rod];
+        int n = static_cast<int>(r.v.size()) - 1;
+        edge(st.k == 0 ? n - 1 : st.k - 1);
+        edge(st.k);
+        break;
+    }
+    case Term::Joint:
+        edge(st.k);
+        for (int i = 0; i < 3; ++i)
+            st.add(m_joint0 + 3 * st.joint + i);
+        break;
+    case Term::SlideLimit:
+        if (st.slide_a >= 0)
+            st.add(m_slide0 + st.slide_a);
+        if (st.slide_b >= 0)
+            st.add(m_slide0 + st.slide_b);
+        break;
+    case Term::Regularizer: st.add(m_slide0 + st.slide_a); break;
+    default: break;
+    }
+}
+
+void RodNetwork::finalize() {
+    int nn = static_cast<int>(m_nodes.size());
+    m_twist0 = 3 * nn;
+    m_joint0 = m_twist0 + static_cast<int>(m_edges.size());
+    m_slide0 = m_joint0 + 3 * static_cast<int>(m_joints.size());
+    int total = m_slide0 + static_cast<int>(m_slides.size());
+    m_macro0 = -1;
+    if (m_macro_enabled) {
+        m_macro0 = total;
+        total += 3;
+    }
+    m_kind.assign(total, DofKind::X);
+    m_q.assign(total, 0.0);
+    m_load.assign(total, 0.0);
+    for (int i = 0; i < nn; ++i) {
+        m_kind[3 * i] = DofKind::X;
+        m_kind[3 * i + 1] = DofKind::Y;
+        m_kind[3 * i + 2] = DofKind::Z;
+        m_q[3 * i] = m_nodes[i].rest.x;
+        m_q[3 * i + 1] = m_nodes[i].rest.y;
+        m_q[3 * i + 2] = m_nodes[i].rest.z;
+    }
+    for (int e = m_twist0; e < m_joint0; ++e)
+        m_kind[e] = DofKind::Twist;
+    for (int j = 0; j < static_cast<int>(m_joints.size()); ++j) {
+        m_kind[m_joint0 + 3 * j] = DofKind::JointX;
+        m_kind[m_joint0 + 3 * j + 1] = DofKind::JointY;
+        m_kind[m_joint0 + 3 * j + 2] = DofKind::JointZ;
+    }
+    for (int s = m_slide0; s < m_slide0 + static_cast<int>(m_slides.size()); ++s)
+        m_kind[s] = DofKind::Slide;
+    if (m_macro0 >= 0)
+        for (int i = 0; i < 3; ++i)
+            m_kind[m_macro0 + i] = DofKind::Macro;
+
+    // Reference frames: rest tangents, d1 = z.
+    m_ref_t.assign(m_edges.size(), {1, 0, 0});
+    m_ref_d1.assign(m_edges.size(), {0, 0, 1});
+    for (std::size_t e = 0; e < m_edges.size(); ++e) {
+        const Rod& r = m_rods[m_edges[e].rod];
+        Vec3 a = vertex_position(r.v[m_edges[e].k]), b = vertex_position(r.v[m_edges[e].k + 1]);
+        double dx = b.x - a.x, dy = b.y - a.y, dz = b.z - a.z, l = std::sqrt(dx * dx + dy * dy + dz * dz);
+        m_ref_t[e] = {dx / l, dy / l, dz / l};
+    }
+
+    // Stencils.
+    m_stencils.clear();
+    for (int r = 0; r < static_cast<int>(m_rods.size()); ++r) {
+        const Rod& rod = m_rods[r];
+        int n = static_cast<int>(rod.v.size()) - 1;
+        for (int k = 0; k < n; ++k) {
+            Stencil st;
+            st.term = Term::Stretch;
+            st.rod = r;
+            st.k = k;
+            m_stencils.push_back(st);
+        }
+        const RestCurve& curve = m_curves[rod.strand];
+        for (int k = rod.closed ? 0 : 1; k < n; ++k) {
+            int joint = rod.fused_vertex[k];
+            if (joint < 0) {
+                Stencil st;
+                st.term = Term::Bend;
+                st.rod = r;
+                st.k = k;
+                m_stencils.push_back(st);
+                continue;
+            }
+            // Fused: both adjacent edges couple to the joint frame.
+            double s = rod.v[k].s, h = 1e-4;
+            V3<double> t = curve.at(s + h) - curve.at(s - h);
+            double l = norm(t);
+            Stencil arr, lea;
+            arr.term = lea.term = Term::Joint;
+            arr.rod = lea.rod = r;
+            arr.joint = lea.joint = joint;
+            arr.t_rest = lea.t_rest = {t.x / l, t.y / l, 0};
+            arr.arriving = true;
+            arr.k = k == 0 ? n - 1 : k - 1;
+            lea.k = k;
+            m_stencils.push_back(arr);
+            m_stencils.push_back(lea);
+        }
+        // Open rods fused at their first/last vertex (a crossing at a strand end) couple too.
+        if (!rod.closed)
+            for (int k : {0, n})
+                if (rod.fused_vertex[k] >= 0) {
+                    double s = rod.v[k].s, h = 1e-4;
+                    V3<double> t = curve.at(s + h) - curve.at(s - h);
+                    double l = norm(t);
+                    Stencil st;
+                    st.term = Term::Joint;
+                    st.rod = r;
+                    st.joint = rod.fused_vertex[k];
+                    st.t_rest = {t.x / l, t.y / l, 0};
+                    st.arriving = k == n;
+                    st.k = k == n ? n - 1 : 0;
+                    m_stencils.push_back(st);
+                }
+        // Sliding limits between consecutive anchors (vertices with lambda == 0 that carry a
+        // slide, crossings or strand ends) when at least one of them slides.
+        struct Anchor {
+            double s;
+            int slide;
+        };
+        std::vector<Anchor> anchors;
+        for (int k = 0; k <= n; ++k) {
+            const RodVertex& v = rod.v[k];
+            const Node& nd = m_nodes[v.node];
+            bool anchor = v.lambda == 0 && (nd.crossing >= 0 || nd.strand_end);
+            if (anchor)
+                anchors.push_back({v.s, v.slide_b < 0 ? v.slide_a : -1});
+        }
+        for (std::size_t i = 0; i + 1 < anchors.size(); ++i) {
+            if (anchors[i].slide < 0 && anchors[i + 1].slide < 0)
+                continue;
+            Stencil st;
+            st.term = Term::SlideLimit;
+            st.slide_a = anchors[i].slide;
+            st.slide_b = anchors[i + 1].slide;
+            st.s_a = anchors[i].s;
+            st.s_b = anchors[i + 1].s;
+            m_stencils.push_back(st);
+        }
+    }
+    for (int s = 0; s < static_cast<int>(m_slides.size()); ++s) {
+        Stencil st;
+        st.term = Term::Regularizer;
+        st.slide_a = s;
+        m_stencils.push_back(st);
+    }
+    for (auto& st : m_stencils)
+        gather(st);
+    set_free(std::vector<char>(m_q.size(), 1));
+}
+
+Vec3 RodNetwork::vertex_position(const RodVertex& v) const {
+    return vertex_position(v, m_q);
+}
+Vec3 RodNetwork::vertex_position(const RodVertex& v, const std::vector<double>& q) const {
+    Vec3 p{q[3 * v.node] + v.shift.x, q[3 * v.node + 1] + v.shift.y, q[3 * v.node + 2]};
+    if (m_macro0 >= 0 && (v.shift.x != 0 || v.shift.y != 0)) {
+        double c = std::cos(m_macro_theta), sn = std::sin(m_macro_theta);
+        double sd = c * v.shift.x + sn * v.shift.y, sn_ = -sn * v.shift.x + c * v.shift.y;
+        double h0 = q[m_macro0], h1 = q[m_macro0 + 1], h2 = q[m_macro0 + 2];
+        double a = h0 * sd + h2 * sn_, b = h1 * sn_ + h2 * sd;
+        p.x += a * c - b * sn;
+        p.y += a * sn + b * c;
+    }
+    return p;
+}
+Vec3 RodNetwork::vertex_rest_position(const Rod& rod, const RodVertex& v) const {
+    auto get = [&](int d) { return m_q[d]; };
+    V3<double> p = m_curves[rod.strand].at(material<double>(v, get, m_slide0));
+    return {p.x, p.y, p.z};
+}
+
+Vec3 RodNetwork::rest_point(int strand, double s) const {
+    V3<double> p = m_curves[strand].at(s);
+    return {p.x, p.y, 0};
+}
+
+void RodNetwork::refine_crossing(int a, int b, double& s0, double& s1) const {
+    for (int it = 0; it < 20; ++it) {
+        const double h = 1e-6;
+        V3<double> pa = m_curves[a].at(s0), pb = m_curves[b].at(s1);
+        V3<double> ta = scaled(1 / (2 * h), m_curves[a].at(s0 + h) - m_curves[a].at(s0 - h));
+        V3<double> tb = scaled(1 / (2 * h), m_curves[b].at(s1 + h) - m_curves[b].at(s1 - h));
+        // pa + ta d0 = pb + tb d1
+        double rx = pb.x - pa.x, ry = pb.y - pa.y;
+        double det = ta.x * (-tb.y) - (-tb.x) * ta.y;
+        if (std::abs(det) < 1e-12)
+            return;
+        double d0 = (rx * (-tb.y) - (-tb.x) * ry) / det;
+        double d1 = (ta.x * ry - ta.y * rx) / det;
+        s0 += d0;
+        s1 += d1;
+        if (std::abs(d0) + std::abs(d1) < 1e-13)
+            return;
+    }
+}
+
+// ---- evaluation ----
+
+double RodNetwork::evaluate(const std::vector<double>& q, unsigned mask,
+                            std::array<double, TERM_COUNT>* by_term) const {
+    auto get = [&](int d) { return q[d]; };
+    std::array<double, TERM_COUNT> sum{};
+    for (const auto& st : m_stencils)
+        if (mask & (1u << static_cast<int>(st.term)))
+            sum[static_cast<int>(st.term)] += stencil_energy<double>(st, get);
+    if (mask & (1u << static_cast<int>(Term::External)))
+        for (std::size_t i = 0; i < q.size(); ++i)
+            if (m_load[i] != 0)
+                sum[static_cast<int>(Term::External)] -= m_load[i] * q[i];
+    if (by_term)
+        *by_term = sum;
+    double total = 0;
+    for (double v : sum)
+        total += v;
+    return total;
+}
+
+std::array<double, TERM_COUNT> RodNetwork::energy_by_term(const std::vector<double>& q) const {
+    std::array<double, TERM_COUNT> t{};
+    evaluate(q, ~0u, &t);
+    return t;
+}
+double RodNetwork::energy_full(const std::vector<double>& q, unsigned mask) const {
+    return evaluate(q, mask, nullptr);
+}
+
+namespace {
+// Evaluates one stencil with jets seeded on the listed DoFs (all of them when free == null).
+template <class F>
+Jet eval_jet(const std::array<int, JET_MAX>& dof, int ndof, const std::vector<double>& q,
+             const std::vector<int>* to_free, int& nseed, std::array<int, JET_MAX>& seeded, F&& f) {
+    std::array<int, JET_MAX> local{};
+    nseed = 0;
+    for (int i = 0; i < ndof; ++i) {
+        bool is_free = !to_free || (*to_free)[dof[i]] >= 0;
+        local[i] = is_free ? nseed : -1;
+        if (is_free)
+            seeded[nseed++] = dof[i];
+    }
+    JetScope scope(nseed);
+    std::array<Jet, JET_MAX> vals;
+    for (int i = 0; i < ndof; ++i)
+        vals[i] = local[i] >= 0 ? Jet::variable(q[dof[i]], local[i]) : Jet(q[dof[i]]);
+    auto get = [&](int d) -> const Jet& {
+        for (int i = 0; i < ndof; ++i)
+            if (dof[i] == d)
+                return vals[i];
+        throw std::logic_error("stencil DoF not gathered");
+    };
+    return f(get);
+}
+} // namespace
+
+std::vector<double> RodNetwork::gradient_full(const std::vector<double>& q, unsigned mask) {
+    std::vector<double> g(q.size(), 0.0);
+    for (const auto& st : m_stencils) {
+        if (!(mask & (1u << static_cast<int>(st.term))))
+            continue;
+        int ns;
+        std::array<int, JET_MAX> seeded;
+        Jet r = eval_jet(st.dof, st.ndof, q, nullptr, ns, seeded,
+                         [&](auto& get) { return stencil_energy<Jet>(st, get); });
+        for (int i = 0; i < ns; ++i)
+            g[seeded[i]] += r.g[i];
+    }
+    if (mask & (1u << static_cast<int>(Term::External)))
+        for (std::size_t i = 0; i < q.size(); ++i)
+            g[i] -= m_load[i];
+    return g;
+}
+
+std::vector<double> RodNetwork::hessian_full_dense(const std::vector<double>& q, unsigned mask) {
+    std::size_t n = q.size();
+    std::vector<double> H(n * n, 0.0);
+    for (const auto& st : m_stencils) {
+        if (!(mask & (1u << static_cast<int>(st.term))))
+            continue;
+        int ns;
+        std::array<int, JET_MAX> seeded;
+        Jet r = eval_jet(st.dof, st.ndof, q, nullptr, ns, seeded,
+                         [&](auto& get) { return stencil_energy<Jet>(st, get); });
+        for (int i = 0, k = 0; i < ns; ++i)
+            for (int j = 0; j <= i; ++j, ++k) {
+                H[seeded[i] * n + seeded[j]] += r.h[k];
+                if (i != j)
+                    H[seeded[j] * n + seeded[i]] += r.h[k];
+            }
+    }
+    return H;
+}
+
+void RodNetwork::update_frames() {
+    for (std::size_t e = 0; e < m_edges.size(); ++e) {
+        const Rod& r = m_rods[m_edges[e].rod];
+        Vec3 a = vertex_position(r.v[m_edges[e].k]), b = vertex_position(r.v[m_edges[e].k + 1]);
+        V3<double> t{b.x - a.x, b.y - a.y, b.z - a.z};
+        t = scaled(1.0 / norm(t), t);
+        V3<double> told{m_ref_t[e][0], m_ref_t[e][1], m_ref_t[e][2]};
+        V3<double> d{m_ref_d1[e][0], m_ref_d1[e][1], m_ref_d1[e][2]};
+        if (1 + dot(told, t) > 1e-9)
+            d = transport(d, told, t);
+        d = d - scaled(dot(d, t), t);
+        d = scaled(1.0 / norm(d), d);
+        m_ref_t[e] = {t.x, t.y, t.z};
+        m_ref_d1[e] = {d.x, d.y, d.z};
+    }
+    for (std::size_t j = 0; j < m_joints.size(); ++j) {
+        int jd = m_joint0 + 3 * static_cast<int>(j);
+        V3<double> w{m_q[jd], m_q[jd + 1], m_q[jd + 2]};
+        if (dot(w, w) == 0)
+            continue;
+        auto& R = m_joints[j].rotation;
+        std::array<double, 9> out{};
+        for (int c = 0; c < 3; ++c) { // rotate each column
+            V3<double> col{R[c], R[3 + c], R[6 + c]};
+            V3<double> rc = rotate_by(w, col);
+            out[c] = rc.x;
+            out[3 + c] = rc.y;
+            out[6 + c] = rc.z;
+        }
+        R = out;
+        m_q[jd] = m_q[jd + 1] = m_q[jd + 2] = 0;
+    }
+}
+
+// ---- free DoFs and the sparse pattern ----
+
+void RodNetwork::set_free(const std::vector<char>& free) {
+    m_free = free;
+    m_free_index.clear();
+    m_full_to_free.assign(m_q.size(), -1);
+    for (std::size_t i = 0; i < m_q.size(); ++i)
+        if (m_free[i]) {
+            m_full_to_free[i] = static_cast<int>(m_free_index.size());
+            m_free_index.push_back(static_cast<int>(i));
+        }
+    build_pattern();
+}
+
+void RodNetwork::build_pattern() {
+    std::size_t n = m_free_index.size();
+    std::vector<std::vector<int>> cols(n);
+    for (const auto& st : m_stencils)
+        for (int a = 0; a < st.ndof; ++a) {
+            int fa = m_full_to_free[st.dof[a]];
+            if (fa < 0)
+                continue;
+            for (int b = 0; b < st.ndof; ++b) {
+                int fb = m_full_to_free[st.dof[b]];
+                if (fb >= 0 && fb <= fa)
+                    cols[fa].push_back(fb);
+            }
+        }
+    m_pattern.n = n;
+    m_pattern.col_start.assign(n + 1, 0);
+    m_pattern.row.clear();
+    for (std::size_t c = 0; c < n; ++c) {
+        auto& v = cols[c];
+        v.push_back(static_cast<int>(c)); // always a diagonal entry
+        std::sort(v.begin(), v.end());
+        v.erase(std::unique(v.begin(), v.end()), v.end());
+        m_pattern.row.insert(m_pattern.row.end(), v.begin(), v.end());
+        m_pattern.col_start[c + 1] = static_cast<int>(m_pattern.row.size());
+    }
+    auto slot = [&](int r, int c) {
+        auto b = m_pattern.row.begin() + m_pattern.col_start[c];
+        auto e = m_pattern.row.begin() + m_pattern.col_start[c + 1];
+        return static_cast<int>(std::lower_bound(b, e, r) - m_pattern.row.begin());
+    };
+    m_slots.assign(m_stencils.size(), {});
+    for (std::size_t s = 0; s < m_stencils.size(); ++s) {
+        const auto& st = m_stencils[s];
+        std::vector<int> fr;
+        for (int a = 0; a < st.ndof; ++a)
+            if (m_full_to_free[st.dof[a]] >= 0)
+                fr.push_back(m_full_to_free[st.dof[a]]);
+        auto& sl = m_slots[s];
+        for (std::size_t i = 0; i < fr.size(); ++i)
+            for (std::size_t j = 0; j <= i; ++j)
+                sl.push_back(slot(std::min(fr[i], fr[j]), std::max(fr[i], fr[j])));
+    }
+}
+
+void RodNetwork::get(std::vector<double>& x) const {
+    x.resize(m_free_index.size());
+    for (std::size_t i = 0; i < x.size(); ++i)
+        x[i] = m_q[m_free_index[i]];
+}
+void RodNetwork::set(const std::vector<double>& x) {
+    for (std::size_t i = 0; i < x.size(); ++i)
+        m_q[m_free_index[i]] = x[i];
+}
+double RodNetwork::value() const {
+    return evaluate(m_q, ~0u, nullptr);
+}
+double RodNetwork::value_at(const std::vector<double>& x) {
+    std::vector<double> q = m_q;
+    for (std::size_t i = 0; i < x.size(); ++i)
+        q[m_free_index[i]] = x[i];
+    return evaluate(q, ~0u, nullptr);
+}
+
+void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hess) {
+    grad.assign(m_free_index.size(), 0.0);
+    hess.assign(m_pattern.row.size(), 0.0);
+    for (std::size_t s = 0; s < m_stencils.size(); ++s) {
+        const auto& st = m_stencils[s];
+        int ns;
+        std::array<int, JET_MAX> seeded;
+        Jet r = eval_jet(st.dof, st.ndof, m_q, &m_full_to_free, ns, seeded,
+                         [&](auto& get) { return stencil_energy<Jet>(st, get); });
+        for (int i = 0; i < ns; ++i)
+            grad[m_full_to_free[seeded[i]]] += r.g[i];
+        const auto& sl = m_slots[s];
+        for (int k = 0, e = ns * (ns + 1) / 2; k < e; ++k)
+            hess[sl[k]] += r.h[k];
+    }
+    for (std::size_t i = 0; i < m_free_index.size(); ++i)
+        grad[i] -= m_load[m_free_index[i]];
+}
+
+void RodNetwork::scale(std::vector<double>& d) const {
+    // Lumped stiffness per DoF kind: positions EA / edge, angles EI / edge, slides EA / edge,
+    // macro strain EA x cell size.
+    double h = m_options.max_edge_mm;
+    double EA = m_section.ea(), EI = m_section.youngs_modulus_mpa * m_section.i_in_plane();
+    d.resize(m_free_index.size());
+    for (std::size_t i = 0; i < d.size(); ++i) {
+        switch (m_kind[m_free_index[i]]) {
+        case DofKind::X:
+        case DofKind::Y:
+        case DofKind::Z:
+        case DofKind::Slide: d[i] = EA / h; break;
+        case DofKind::Twist:
+        case DofKind::JointX:
+        case DofKind::JointY:
+        case DofKind::JointZ: d[i] = EI / h; break;
+        case DofKind::Macro: d[i] = EA * std::sqrt(m_cell.area()); break;
+        }
+    }
+}
+
+double RodNetwork::residual(const std::vector<double>& g) const {
+    double r = 0, h = m_options.max_edge_mm;
+    for (std::size_t i = 0; i < g.size(); ++i) {
+        DofKind k = m_kind[m_free_index[i]];
+        double v = std::abs(g[i]);
+        if (k == DofKind::Twist || k == DofKind::JointX || k == DofKind::JointY ||
+            k == DofKind::JointZ)
+            v /= h;
+        else if (k == DofKind::Macro)
+            v /= std::sqrt(m_cell.area());
+        r = std::max(r, v);
+    }
+    return r;
+}
+
+void RodNetwork::perturb(double amplitude, unsigned seed) {
+    // Out-of-plane offsets of the free nodes (a deterministic hash of the seed and index).
+    for (std::size_t i = 0; i < m_free_index.size(); ++i) {
+        int d = m_free_index[i];
+        if (m_kind[d] != DofKind::Z)
+            continue;
+        unsigned h = seed * 2654435761u ^ static_cast<unsigned>(d) * 2246822519u;
+        h ^= h >> 15;
+        h *= 2654435761u;
+        h ^= h >> 13;
+        m_q[d] += amplitude * ((h & 0xffff) / 32767.5 - 1.0);
+    }
+}
+
+} // namespace pdw::sim

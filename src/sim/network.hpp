@@ -1,0 +1,132 @@
+#pragma once
+// The assembled rod network: DoF layout, energy, gradient and sparse Hessian over the free DoFs.
+
+#include "sim/model.hpp"
+#include "sim/objective.hpp"
+
+#include <vector>
+
+namespace pdw::sim {
+
+class RestCurve;
+
+class RodNetwork final : public Objective {
+  public:
+    RodNetwork(const design::StrandGraph& graph, const Section& section,
+               const ModelOptions& options);
+    ~RodNetwork() override;
+
+    // ---- construction (used by the builders) ----
+    int add_node(const Node& n);
+    int add_joint(int node, int crossing);
+    int add_slide(const Slide& s);
+    /// Adds a rod; joints at fused vertices couple the adjacent edges. Returns its index.
+    int add_rod(Rod rod);
+    void enable_macro(const PeriodicCell& cell); ///< adds 3 macro-strain DoFs
+    /// Finishes construction: DoF layout, stencils, rest state. All DoFs start free.
+    void finalize();
+
+    // ---- layout ----
+    std::size_t dof_count() const { return m_q.size(); }
+    DofKind kind(std::size_t dof) const { return m_kind[dof]; }
+    int dof_x(int node) const { return 3 * node; }
+    int dof_twist(int edge) const { return m_twist0 + edge; }
+    int dof_joint(int joint) const { return m_joint0 + 3 * joint; }
+    int dof_slide(int slide) const { return m_slide0 + slide; }
+    int dof_macro() const { return m_macro0; }
+    bool has_macro() const { return m_macro0 >= 0; }
+
+    const std::vector<Node>& nodes() const { return m_nodes; }
+    const std::vector<Rod>& rods() const { return m_rods; }
+    const std::vector<Joint>& joints() const { return m_joints; }
+    const std::vector<Slide>& slides() const { return m_slides; }
+    const design::StrandGraph& graph() const { return m_graph; }
+    const Section& section() const { return m_section; }
+    const ModelOptions& options() const { return m_options; }
+    const PeriodicCell& cell() const { return m_cell; }
+    std::size_t edge_count() const { return m_edges.size(); }
+
+    /// Full state: positions (mm), twists and joint increments (rad), slides (mm), macro strain.
+    std::vector<double>& state() { return m_q; }
+    const std::vector<double>& state() const { return m_q; }
+    /// Free-DoF mask over the full state; changing it rebuilds the sparsity pattern.
+    void set_free(const std::vector<char>& free);
+    const std::vector<char>& free_mask() const { return m_free; }
+    /// External dead loads on the full DoFs (N on positions); energy -f.q.
+    std::vector<double>& loads() { return m_load; }
+    /// Macro-strain basis direction (radians): H = h0 d d^T + h1 n n^T + h2 (d n^T + n d^T).
+    void set_macro_direction(double theta_rad);
+
+    /// Position of a rod vertex in the current (or given) state.
+    Vec3 vertex_position(const RodVertex& v) const;
+    Vec3 vertex_position(const RodVertex& v, const std::vector<double>& q) const;
+    /// Rest position of a rod vertex (its rest curve at its current material coordinate).
+    Vec3 vertex_rest_position(const Rod& rod, const RodVertex& v) const;
+
+    /// Rest curve of a strand at arc length s (z = 0).
+    Vec3 rest_point(int strand, double s) const;
+    /// Refines where the rest curves of two strands cross, from a starting guess (s0, s1).
+    void refine_crossing(int strand0, int strand1, double& s0, double& s1) const;
+
+    /// Energy of the full state q by term (N mm).
+    std::array<double, TERM_COUNT> energy_by_term(const std::vector<double>& q) const;
+    double energy_full(const std::vector<double>& q, unsigned term_mask = ~0u) const;
+    /// Gradient over all DoFs (for reactions and tests).
+    std::vector<double> gradient_full(const std::vector<double>& q, unsigned term_mask = ~0u);
+    /// Dense Hessian over all DoFs (tests only: small models).
+    std::vector<double> hessian_full_dense(const std::vector<double>& q,
+                                           unsigned term_mask = ~0u);
+    /// Refreshes reference frames (parallel transport to the current tangents) and folds the
+    /// joint increments into the joint frames.
+    void update_frames();
+
+    // ---- Objective over the free DoFs ----
+    std::size_t size() const override { return m_free_index.size(); }
+    void get(std::vector<double>& x) const override;
+    void set(const std::vector<double>& x) override;
+    double value() const override;
+    double value_at(const std::vector<double>& x) override;
+    void derivatives(std::vector<double>& grad, std::vector<double>& hess_values) override;
+    const SparsePattern& pattern() const override { return m_pattern; }
+    void accept() override { update_frames(); }
+    void scale(std::vector<double>& d) const override;
+    double residual(const std::vector<double>& grad) const override;
+    void perturb(double amplitude, unsigned seed) override;
+
+  private:
+    struct Stencil;
+    struct EdgeRef {
+        int rod, k;
+    };
+    template <class T, class Get> T stencil_energy(const Stencil& st, Get&& get) const;
+    void gather(Stencil& st) const;
+    void build_pattern();
+    double evaluate(const std::vector<double>& q, unsigned mask,
+                    std::array<double, TERM_COUNT>* by_term) const;
+
+    const design::StrandGraph& m_graph;
+    Section m_section;
+    ModelOptions m_options;
+    std::vector<RestCurve> m_curves;
+    std::vector<Node> m_nodes;
+    std::vector<Rod> m_rods;
+    std::vector<EdgeRef> m_edges;
+    std::vector<Joint> m_joints;
+    std::vector<Slide> m_slides;
+    std::vector<Stencil> m_stencils;
+    PeriodicCell m_cell;
+    bool m_macro_enabled = false;
+    double m_macro_theta = 0;
+
+    int m_twist0 = 0, m_joint0 = 0, m_slide0 = 0, m_macro0 = -1;
+    std::vector<DofKind> m_kind;
+    std::vector<double> m_q, m_load;
+    std::vector<char> m_free;
+    std::vector<int> m_free_index; ///< free position -> full DoF
+    std::vector<int> m_full_to_free;
+    std::vector<std::array<double, 3>> m_ref_t, m_ref_d1; ///< per edge reference frame
+    SparsePattern m_pattern;
+    std::vector<std::vector<int>> m_slots; ///< per stencil: CSC slot per local (i >= j) pair
+};
+
+} // namespace pdw::sim

@@ -1,0 +1,156 @@
+#include "sim/newton.hpp"
+
+#include <chrono>
+#include <cmath>
+
+namespace pdw::sim {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
+bool same_pattern(const SparsePattern& a, const SparsePattern& b) {
+    return a.n == b.n && a.col_start == b.col_start && a.row == b.row;
+}
+bool finite(const std::vector<double>& v) {
+    for (double x : v)
+        if (!std::isfinite(x))
+            return false;
+    return true;
+}
+} // namespace
+
+NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
+    NewtonReport rep;
+    if (!m_chol.analyzed() || !same_pattern(m_pattern, f.pattern())) {
+        m_pattern = f.pattern();
+        m_chol.analyze(m_pattern);
+    }
+    const std::size_t n = f.size();
+    std::vector<double> x, g, h, d, shift, dx, trial;
+    double mu = 0;
+    if (n == 0) {
+        rep.converged = true;
+        rep.energy = f.value();
+        rep.reason = "no free DoFs";
+        return rep;
+    }
+    for (int it = 0;; ++it) {
+        auto t0 = Clock::now();
+        f.derivatives(g, h);
+        rep.assembly_s += seconds_since(t0);
+        rep.residual = f.residual(g);
+        rep.residual_history.push_back(rep.residual);
+        rep.energy = f.value();
+        rep.iterations = it;
+        if (!std::isfinite(rep.residual) || !finite(h)) {
+            rep.reason = "the energy is not finite (a strand collapsed to zero length or "
+                         "folded back on itself)";
+            return rep;
+        }
+        f.scale(d);
+        // Factorise, regularising when the Hessian is not positive definite.
+        bool pd_at_zero = false;
+        bool ok = false;
+        for (;;) {
+            shift.assign(n, 0.0);
+            if (mu > 0)
+                for (std::size_t i = 0; i < n; ++i)
+                    shift[i] = mu * d[i];
+            auto tf = Clock::now();
+            ok = m_chol.factorize(h, shift);
+            rep.factor_s += seconds_since(tf);
+            if (ok) {
+                pd_at_zero = mu == 0;
+                break;
+            }
+            if (o.naive) {
+                rep.reason = "the Hessian is not positive definite (plain Newton stops here)";
+                return rep;
+            }
+            mu = mu == 0 ? o.mu_min : mu * 10;
+            if (mu > o.mu_max) {
+                rep.reason = "the Hessian stays indefinite under regularisation";
+                return rep;
+            }
+        }
+        if (rep.residual <= o.force_tolerance_n) {
+            if (pd_at_zero || !o.require_positive_definite) {
+                rep.converged = true;
+                rep.reason = "residual below tolerance at a positive-definite Hessian";
+                return rep;
+            }
+            // A stationary point that is not a minimum: a symmetric state that must buckle.
+            if (rep.perturbations >= o.max_perturbations) {
+                rep.reason = "stationary but unstable (indefinite Hessian) after " +
+                             std::to_string(rep.perturbations) + " perturbations";
+                return rep;
+            }
+            f.perturb(o.perturbation, static_cast<unsigned>(++rep.perturbations));
+            continue;
+        }
+        if (it >= o.max_iterations) {
+            rep.reason = "no convergence in " + std::to_string(o.max_iterations) +
+                         " Newton iterations (residual " + std::to_string(rep.residual) + " N)";
+            return rep;
+        }
+        if (mu > 0)
+            ++rep.regularized_steps;
+        for (auto& v : g)
+            v = -v;
+        auto ts = Clock::now();
+        m_chol.solve(g, dx);
+        rep.solve_s += seconds_since(ts);
+        double slope = 0;
+        for (std::size_t i = 0; i < n; ++i)
+            slope -= g[i] * dx[i]; // g holds -gradient
+        f.get(x);
+        if (o.naive) {
+            for (std::size_t i = 0; i < n; ++i)
+                x[i] += dx[i];
+            f.set(x);
+            f.accept();
+            continue;
+        }
+        if (!(slope < 0)) { // not a descent direction: regularise more
+            mu = std::max(o.mu_min, mu * 10);
+            continue;
+        }
+        double e0 = rep.energy, alpha = 1;
+        bool accepted = false;
+        trial.resize(n);
+        for (int k = 0; k <= o.max_halvings; ++k, alpha *= 0.5) {
+            for (std::size_t i = 0; i < n; ++i)
+                trial[i] = x[i] + alpha * dx[i];
+            double e = f.value_at(trial);
+            // Armijo, with a round-off allowance near convergence (energy differences below
+            // ~1e-13 relative are noise).
+            if (std::isfinite(e) &&
+                e <= e0 + o.armijo * alpha * slope + 1e-13 * std::abs(e0)) {
+                accepted = true;
+                break;
+            }
+        }
+        if (!accepted) {
+            if (mu < o.mu_max) {
+                mu = std::max(o.mu_min, mu * 10);
+                continue;
+            }
+            rep.reason = "the line search found no decrease";
+            return rep;
+        }
+        f.set(trial);
+        f.accept();
+        mu = pd_at_zero ? 0 : mu / 10;
+        if (mu < o.mu_min)
+            mu = 0;
+    }
+}
+
+NewtonReport solve_equilibrium(Objective& f, const NewtonOptions& options) {
+    NewtonSolver s;
+    return s.solve(f, options);
+}
+
+} // namespace pdw::sim

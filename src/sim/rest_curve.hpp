@@ -1,0 +1,58 @@
+#pragma once
+// The rest shape X(s) of a strand as a C² interpolating cubic spline in arc length (internal to
+// src/sim). Polyline corners are rounded by fillets of a given radius first (a printed corner is
+// rounded by the nozzle), so the rest curvature and with it the energy are smooth in the
+// sliding coordinates.
+
+#include "design/strand_graph.hpp"
+#include "sim/rod_math.hpp"
+
+#include <algorithm>
+#include <vector>
+
+namespace pdw::sim {
+
+class RestCurve {
+  public:
+    RestCurve() = default;
+    /// `fillet_mm`: radius of the fillets at polyline corners.
+    RestCurve(const design::Strand& strand, double fillet_mm);
+
+    bool closed() const { return m_closed; }
+    double length() const { return m_t.back() - m_t.front(); }
+
+    /// Rest position (z = 0) at arc length s (wrapped for closed strands, extrapolated linearly
+    /// past open ends).
+    template <class T> V3<T> at(const T& s) const {
+        double sv = value_of(s);
+        double shift = 0;
+        if (m_closed) {
+            double L = length();
+            shift = std::floor((sv - m_t.front()) / L) * L;
+            sv -= shift;
+        }
+        std::size_t k = span_of(sv);
+        double h = m_t[k + 1] - m_t[k];
+        T u = (s - shift - m_t[k]) / h;
+        T A = 1.0 - u;
+        T c0 = (A * A * A - A) * (h * h / 6.0), c1 = (u * u * u - u) * (h * h / 6.0);
+        if (!m_closed && (sv < m_t.front() || sv > m_t.back())) { // beyond an end: straight on
+            c0 = T(0.0);
+            c1 = T(0.0);
+        }
+        return {A * m_p[k].x + u * m_p[k + 1].x + c0 * m_m[k].x + c1 * m_m[k + 1].x,
+                A * m_p[k].y + u * m_p[k + 1].y + c0 * m_m[k].y + c1 * m_m[k + 1].y, T(0.0)};
+    }
+
+  private:
+    std::size_t span_of(double s) const {
+        auto it = std::upper_bound(m_t.begin(), m_t.end(), s);
+        std::size_t k = it == m_t.begin() ? 0 : static_cast<std::size_t>(it - m_t.begin()) - 1;
+        return std::min(k, m_t.size() - 2);
+    }
+    std::vector<Vec2> m_p, m_m;
+    std::vector<double> m_t;
+    bool m_closed = false;
+};
+
+} // namespace pdw::sim

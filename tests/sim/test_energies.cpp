@@ -1,0 +1,175 @@
+// Every energy term: gradient and Hessian against central finite differences on random
+// configurations; rigid motions give zero gradient; the rest state has zero energy and force.
+#include "sim/network.hpp"
+#include "sim_fixtures.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace pdw::sim {
+namespace {
+
+using test::graph_of;
+
+const char* CIRCLE_AND_LINE = R"({"pdwcam": 1, "connections": {"default": "fused"}, "patterns": [
+  {"type": "circles", "id": "c", "rows": 1, "columns": 2, "radius_mm": 5, "overlap": 0.3,
+   "connections": {"default": "sliding", "slider": "first"}},
+  {"type": "curve", "id": "bar", "interpolation": "polyline", "points": [[-12, 1], [12, 1.5]],
+   "connections": {"default": "sliding", "slider": "self"}}]})";
+
+const char* SQUARES = R"({"pdwcam": 1, "patterns": [{"type": "squares", "id": "q", "rows": 2,
+  "columns": 2, "side_mm": 6, "overlap": 0.2, "connections": {"cell": {"types": [[["F", "H", "V",
+  "F", "H", "F", "V", "H"]]]}}}]})";
+
+void randomize(RodNetwork& net, unsigned seed, double amp) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1, 1);
+    auto& q = net.state();
+    for (std::size_t i = 0; i < q.size(); ++i) {
+        switch (net.kind(i)) {
+        case DofKind::X:
+        case DofKind::Y:
+        case DofKind::Z: q[i] += amp * 0.1 * u(rng); break;
+        case DofKind::Twist: q[i] += amp * 0.3 * u(rng); break;
+        case DofKind::JointX:
+        case DofKind::JointY:
+        case DofKind::JointZ: q[i] += amp * 0.2 * u(rng); break;
+        case DofKind::Slide: q[i] += amp * 0.3 * u(rng); break;
+        case DofKind::Macro: q[i] += amp * 0.02 * u(rng); break;
+        }
+    }
+}
+
+// Checks gradient (vs energy differences) and Hessian (vs gradient differences) on a sample
+// of DoFs, for one term mask.
+void check_derivatives(RodNetwork& net, unsigned mask, const char* what) {
+    std::vector<double> q = net.state();
+    std::vector<double> g = net.gradient_full(q, mask);
+    std::vector<double> H = net.hessian_full_dense(q, mask);
+    const std::size_t n = q.size();
+    std::mt19937 rng(7);
+    int checked = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (n > 120 && rng() % (n / 120) != 0)
+            continue;
+        double h = net.kind(i) == DofKind::X || net.kind(i) == DofKind::Y ||
+                           net.kind(i) == DofKind::Z
+                       ? 1e-5
+                       : 1e-6;
+        std::vector<double> qp = q, qm = q;
+        qp[i] += h;
+        qm[i] -= h;
+        double fd = (net.energy_full(qp, mask) - net.energy_full(qm, mask)) / (2 * h);
+        double scale = std::max(1.0, std::abs(g[i]));
+        EXPECT_NEAR(g[i], fd, 2e-5 * scale) << what << ": gradient, DoF " << i;
+        std::vector<double> gp = net.gradient_full(qp, mask), gm = net.gradient_full(qm, mask);
+        for (std::size_t j = 0; j < n; ++j) {
+            double fdh = (gp[j] - gm[j]) / (2 * h);
+            double sc = std::max(1.0, std::abs(H[j * n + i]));
+            ASSERT_NEAR(H[j * n + i], fdh, 2e-4 * sc) << what << ": Hessian (" << j << ", " << i
+                                                      << ")";
+        }
+        ++checked;
+    }
+    EXPECT_GT(checked, 10);
+}
+
+void check_all_terms(RodNetwork& net) {
+    for (int t = 0; t < TERM_COUNT; ++t)
+        check_derivatives(net, 1u << t, to_string(static_cast<Term>(t)));
+}
+
+TEST(Energies, RestStateHasZeroEnergyAndForce) {
+    for (const char* json : {CIRCLE_AND_LINE, SQUARES}) {
+        auto g = graph_of(json);
+        auto net = build_patch_model(g, Section{});
+        double e = net->energy_full(net->state());
+        EXPECT_NEAR(e, 0.0, 1e-12);
+        auto grad = net->gradient_full(net->state());
+        double mx = 0;
+        for (double v : grad)
+            mx = std::max(mx, std::abs(v));
+        EXPECT_LT(mx, 1e-8) << json;
+    }
+}
+
+TEST(Energies, FiniteDifferencesMixedGrid) {
+    auto g = graph_of(test::mixed_grid_json(3));
+    auto net = build_patch_model(g, Section{});
+    ASSERT_GT(net->slides().size(), 0u);
+    ASSERT_GT(net->joints().size(), 0u);
+    randomize(*net, 1, 1.0);
+    check_all_terms(*net);
+}
+
+TEST(Energies, FiniteDifferencesCurvedAndSliding) {
+    auto g = graph_of(CIRCLE_AND_LINE);
+    auto net = build_patch_model(g, Section{});
+    randomize(*net, 2, 1.0);
+    check_all_terms(*net);
+}
+
+TEST(Energies, FiniteDifferencesSquaresWithCorners) {
+    auto g = graph_of(SQUARES);
+    auto net = build_patch_model(g, Section{});
+    randomize(*net, 3, 1.0);
+    check_all_terms(*net);
+}
+
+TEST(Energies, SlidingLimitActiveDerivatives) {
+    // Push slides deep into the limit so the contact penalty is active.
+    auto g = graph_of(test::mixed_grid_json(3, 3));
+    ModelOptions o;
+    o.sliding_gap_mm = 2.5;
+    auto net = build_patch_model(g, Section{}, o);
+    for (std::size_t s = 0; s < net->slides().size(); ++s)
+        net->state()[net->dof_slide(static_cast<int>(s))] = 1.3;
+    EXPECT_GT(net->energy_by_term(net->state())[static_cast<int>(Term::SlideLimit)], 0);
+    check_derivatives(*net, 1u << static_cast<int>(Term::SlideLimit), "sliding limit");
+}
+
+TEST(Energies, RigidMotionsGiveZeroGradient) {
+    auto g = graph_of(test::mixed_grid_json(3));
+    auto net = build_patch_model(g, Section{});
+    randomize(*net, 4, 1.0);
+    net->update_frames(); // rigid rotations are measured from refreshed frames
+    const auto& q = net->state();
+    auto grad = net->gradient_full(q, ~0u & ~(1u << static_cast<int>(Term::External)));
+    // Translations.
+    for (int axis = 0; axis < 3; ++axis) {
+        double dot = 0;
+        for (std::size_t i = 0; i < q.size(); ++i)
+            if (static_cast<int>(net->kind(i)) == axis)
+                dot += grad[i];
+        EXPECT_NEAR(dot, 0.0, 1e-7) << "translation " << axis;
+    }
+    // Infinitesimal rotations about x, y, z: dx = w x x, joint increment w, twist w . t_edge.
+    for (int axis = 0; axis < 3; ++axis) {
+        double w[3] = {0, 0, 0};
+        w[axis] = 1;
+        double dot = 0;
+        for (std::size_t node = 0; node < net->nodes().size(); ++node) {
+            double x = q[3 * node], y = q[3 * node + 1], z = q[3 * node + 2];
+            double v[3] = {w[1] * z - w[2] * y, w[2] * x - w[0] * z, w[0] * y - w[1] * x};
+            for (int c = 0; c < 3; ++c)
+                dot += grad[3 * node + c] * v[c];
+        }
+        for (std::size_t j = 0; j < net->joints().size(); ++j)
+            for (int c = 0; c < 3; ++c)
+                dot += grad[net->dof_joint(static_cast<int>(j)) + c] * w[c];
+        int e = 0;
+        for (const auto& rod : net->rods())
+            for (std::size_t k = 0; k + 1 < rod.v.size(); ++k, ++e) {
+                Vec3 a = net->vertex_position(rod.v[k]), b = net->vertex_position(rod.v[k + 1]);
+                double t[3] = {b.x - a.x, b.y - a.y, b.z - a.z};
+                double l = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+                dot += grad[net->dof_twist(e)] * (w[0] * t[0] + w[1] * t[1] + w[2] * t[2]) / l;
+            }
+        EXPECT_NEAR(dot, 0.0, 1e-6) << "rotation " << axis;
+    }
+}
+
+} // namespace
+} // namespace pdw::sim
