@@ -103,6 +103,46 @@ struct Placement {
     double rotation_deg = 0;
 };
 
+/// Boundary conditions and loads for `pdwcam simulate` (design coordinates, mm and N).
+/// A region selects every model node whose rest position lies in its box; `at_mm` selects the
+/// node nearest to a point.
+struct NodeSelector {
+    std::optional<Box2> region;
+    std::optional<Vec2> at_mm;
+    std::string json_path;
+};
+struct FixSpec {
+    NodeSelector where;
+    bool rotations = true; ///< also fix twists of edges inside and fused-joint rotations there
+};
+struct DisplacementSpec {
+    NodeSelector where;
+    Vec3 by_mm;
+};
+struct ForceSpec {
+    NodeSelector where;
+    Vec3 force_n; ///< total, shared equally by the selected nodes
+};
+/// A force along a strand at one of its ends (actuation): positive pulls the end outward along
+/// the strand, negative pushes it in (compression).
+struct AxialForceSpec {
+    std::string strand;
+    bool at_start = true;
+    double force_n = 0;
+    std::string json_path;
+};
+enum class SimModel { Auto, Planar, Full3D };
+struct SimulationSpec {
+    std::vector<FixSpec> fix;
+    std::vector<DisplacementSpec> displace;
+    std::vector<ForceSpec> forces;
+    std::vector<AxialForceSpec> axial_forces;
+    int steps = 10;
+    SimModel model = SimModel::Auto;
+    double max_edge_mm = 1.0;
+    std::string json_path = "/simulation";
+};
+
 struct Design {
     std::string file; ///< path as given, for messages
     std::string name;
@@ -115,6 +155,7 @@ struct Design {
     std::string material_json = "\"pla\"";
     std::string process_json = "{}";
     std::string design_dir; ///< directory of the design file, for relative preset paths
+    std::optional<SimulationSpec> simulation;
 };
 
 /// Parses and validates a design file. Throws InputError (file, JSON pointer, what is wrong).

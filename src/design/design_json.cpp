@@ -4,6 +4,7 @@
 #include "core/text.hpp"
 #include "design/design.hpp"
 
+#include <cmath>
 #include <filesystem>
 
 namespace pdw::design {
@@ -223,6 +224,88 @@ Pattern parse_pattern(JsonObject o, std::size_t index) {
     return p;
 }
 
+Vec3 parse_vec3(JsonObject& o, const std::string& key, bool allow_2d) {
+    const json& v = o.raw(key);
+    if (!v.is_array() || (v.size() != 3 && !(allow_2d && v.size() == 2)))
+        o.fail(key, std::string("expected [x, y") + (allow_2d ? "] or [x, y, z]" : ", z]") +
+                        ", got " + json_type_name(v));
+    double c[3] = {0, 0, 0};
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        if (!v[i].is_number() || !std::isfinite(v[i].get<double>()))
+            throw InputError(o.file(), o.pointer(key) + "/" + std::to_string(i),
+                             "expected a finite number, got " + json_type_name(v[i]));
+        c[i] = v[i].get<double>();
+    }
+    return {c[0], c[1], c[2]};
+}
+
+NodeSelector parse_selector(JsonObject& o) {
+    NodeSelector s;
+    s.json_path = o.pointer();
+    if (o.has("region")) {
+        JsonObject r = o.object("region");
+        Vec2 lo = r.vec2("min_mm"), hi = r.vec2("max_mm");
+        if (lo.x > hi.x || lo.y > hi.y)
+            r.fail("max_mm", "must not be below min_mm in x or y");
+        s.region = Box2{lo.x, lo.y, hi.x, hi.y};
+        r.finish();
+    }
+    s.at_mm = o.opt_vec2("at_mm");
+    if (s.region.has_value() == s.at_mm.has_value())
+        throw InputError(o.file(), o.pointer(),
+                         "give exactly one of \"region\" ({\"min_mm\": [x, y], \"max_mm\": "
+                         "[x, y]}) or \"at_mm\" ([x, y])");
+    return s;
+}
+
+template <class F> void each_object(JsonObject& o, const std::string& key, F&& f) {
+    if (!o.has(key))
+        return;
+    const json& a = o.array(key);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        JsonObject e(a[i], o.file(), o.pointer(key) + "/" + std::to_string(i));
+        f(e);
+        e.finish();
+    }
+}
+
+SimulationSpec parse_simulation(JsonObject o) {
+    SimulationSpec sim;
+    sim.json_path = o.pointer();
+    each_object(o, "fix", [&](JsonObject& e) {
+        FixSpec f;
+        f.where = parse_selector(e);
+        f.rotations = e.boolean("rotations", true);
+        sim.fix.push_back(f);
+    });
+    each_object(o, "displace", [&](JsonObject& e) {
+        DisplacementSpec d;
+        d.where = parse_selector(e);
+        d.by_mm = parse_vec3(e, "by_mm", true);
+        sim.displace.push_back(d);
+    });
+    each_object(o, "forces", [&](JsonObject& e) {
+        ForceSpec f;
+        f.where = parse_selector(e);
+        f.force_n = parse_vec3(e, "force_N", true);
+        sim.forces.push_back(f);
+    });
+    each_object(o, "axial_forces", [&](JsonObject& e) {
+        AxialForceSpec a;
+        a.json_path = e.pointer();
+        a.strand = e.string("strand");
+        a.at_start = e.one_of("end", {"start", "end"}, "start") == "start";
+        a.force_n = e.number("force_N");
+        sim.axial_forces.push_back(a);
+    });
+    sim.steps = o.integer("steps", 10, 1, 10000);
+    std::string m = o.one_of("model", {"auto", "planar", "3d"}, "auto");
+    sim.model = m == "planar" ? SimModel::Planar : m == "3d" ? SimModel::Full3D : SimModel::Auto;
+    sim.max_edge_mm = o.in_range("max_edge_mm", 1.0, 0.01, 100.0);
+    o.finish();
+    return sim;
+}
+
 } // namespace
 
 Design parse_design(const std::string& json_text, const std::string& file) {
@@ -278,6 +361,8 @@ Design parse_design(const std::string& json_text, const std::string& file) {
             d.overrides.push_back(
                 parse_override(JsonObject(ovs[i], file, "/overrides/" + std::to_string(i))));
     }
+    if (o.has("simulation"))
+        d.simulation = parse_simulation(o.object("simulation"));
     o.finish();
     return d;
 }

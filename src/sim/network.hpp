@@ -80,6 +80,20 @@ class RodNetwork final : public Objective {
     /// joint increments into the joint frames.
     void update_frames();
 
+    /// The whole mutable state (DoFs, reference frames, joint frames), to retry a load step.
+    struct Snapshot {
+        std::vector<double> q;
+        std::vector<std::array<double, 3>> ref_t, ref_d1;
+        std::vector<Joint> joints;
+    };
+    Snapshot snapshot() const { return {m_q, m_ref_t, m_ref_d1, m_joints}; }
+    void restore(const Snapshot& s) {
+        m_q = s.q;
+        m_ref_t = s.ref_t;
+        m_ref_d1 = s.ref_d1;
+        m_joints = s.joints;
+    }
+
     // ---- Objective over the free DoFs ----
     std::size_t size() const override { return m_free_index.size(); }
     void get(std::vector<double>& x) const override;

@@ -1,0 +1,305 @@
+#include "sim/simulate.hpp"
+
+#include "core/error.hpp"
+#include "core/text.hpp"
+#include "sim/network.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace pdw::sim {
+
+SimulationResult::SimulationResult() = default;
+SimulationResult::~SimulationResult() = default;
+SimulationResult::SimulationResult(SimulationResult&&) noexcept = default;
+SimulationResult& SimulationResult::operator=(SimulationResult&&) noexcept = default;
+
+Section section_from(double e, double nu, double w, double h) {
+    Section s;
+    s.youngs_modulus_mpa = e;
+    s.poisson = nu;
+    s.width_mm = w;
+    s.height_mm = h;
+    return s;
+}
+
+namespace {
+
+std::vector<int> select_nodes(const RodNetwork& net, const design::NodeSelector& sel,
+                              const std::string& file) {
+    std::vector<int> out;
+    const auto& nodes = net.nodes();
+    if (sel.region) {
+        for (std::size_t i = 0; i < nodes.size(); ++i)
+            if (sel.region->contains({nodes[i].rest.x, nodes[i].rest.y}, -1e-6))
+                out.push_back(static_cast<int>(i));
+        if (out.empty())
+            throw InputError(file, sel.json_path + "/region",
+                             "selects no node of the model (the box " +
+                                 format_point({sel.region->x_min, sel.region->y_min}) + " to " +
+                                 format_point({sel.region->x_max, sel.region->y_max}) +
+                                 " mm contains no strand point)");
+    } else {
+        double best = 1e300;
+        int bi = -1;
+        for (std::size_t i = 0; i < nodes.size(); ++i) {
+            double d = std::hypot(nodes[i].rest.x - sel.at_mm->x, nodes[i].rest.y - sel.at_mm->y);
+            if (d < best) {
+                best = d;
+                bi = static_cast<int>(i);
+            }
+        }
+        if (bi < 0 || best > 2.0)
+            throw InputError(file, sel.json_path + "/at_mm",
+                             "no strand point within 2 mm of " + format_point(*sel.at_mm) +
+                                 " mm");
+        out.push_back(bi);
+    }
+    return out;
+}
+
+struct Scene {
+    std::vector<char> fixed;        ///< full DoFs held by the boundary conditions
+    std::vector<double> target;     ///< displacement at full load, per full DoF
+    std::vector<double> load;       ///< external load at full load
+    bool in_plane = true;
+    double load_scale = 0;          ///< largest load component (N)
+};
+
+Scene make_scene(RodNetwork& net, const design::SimulationSpec& spec, const std::string& file) {
+    Scene sc;
+    std::size_t n = net.dof_count();
+    sc.fixed.assign(n, 0);
+    sc.target.assign(n, 0.0);
+    sc.load.assign(n, 0.0);
+    std::vector<char> node_fixed(net.nodes().size(), 0);
+    auto fix_node = [&](int node, bool rotations) {
+        for (int c = 0; c < 3; ++c)
+            sc.fixed[3 * node + c] = 1;
+        node_fixed[node] = 1;
+        int j = net.nodes()[node].joint;
+        if (rotations && j >= 0)
+            for (int c = 0; c < 3; ++c)
+                sc.fixed[net.dof_joint(j) + c] = 1;
+    };
+    std::vector<char> rot_node(net.nodes().size(), 0);
+    for (const auto& f : spec.fix)
+        for (int node : select_nodes(net, f.where, file)) {
+            fix_node(node, f.rotations);
+            rot_node[node] = f.rotations ? 1 : rot_node[node];
+        }
+    for (const auto& d : spec.displace) {
+        for (int node : select_nodes(net, d.where, file)) {
+            fix_node(node, true);
+            rot_node[node] = 1;
+            sc.target[3 * node] = d.by_mm.x;
+            sc.target[3 * node + 1] = d.by_mm.y;
+            sc.target[3 * node + 2] = d.by_mm.z;
+        }
+        if (d.by_mm.z != 0)
+            sc.in_plane = false;
+    }
+    // Twists of edges held at both ends (a clamp).
+    int e = 0;
+    for (const auto& rod : net.rods())
+        for (std::size_t k = 0; k + 1 < rod.v.size(); ++k, ++e)
+            if (rot_node[rod.v[k].node] && rot_node[rod.v[k + 1].node])
+                sc.fixed[net.dof_twist(e)] = 1;
+    for (const auto& f : spec.forces) {
+        auto nodes = select_nodes(net, f.where, file);
+        double share = 1.0 / static_cast<double>(nodes.size());
+        for (int node : nodes) {
+            sc.load[3 * node] += share * f.force_n.x;
+            sc.load[3 * node + 1] += share * f.force_n.y;
+            sc.load[3 * node + 2] += share * f.force_n.z;
+        }
+        if (f.force_n.z != 0)
+            sc.in_plane = false;
+        sc.load_scale = std::max({sc.load_scale, std::abs(f.force_n.x), std::abs(f.force_n.y),
+                                  std::abs(f.force_n.z)});
+    }
+    for (const auto& a : spec.axial_forces) {
+        const design::StrandGraph& g = net.graph();
+        int strand = -1;
+        std::vector<std::string> ids;
+        for (std::size_t i = 0; i < g.strands.size(); ++i) {
+            ids.push_back(g.strands[i].id);
+            if (g.strands[i].id == a.strand)
+                strand = static_cast<int>(i);
+        }
+        if (strand < 0) {
+            std::string hint = nearest_word(a.strand, ids);
+            throw InputError(file, a.json_path + "/strand",
+                             "no strand \"" + a.strand + "\"" +
+                                 (hint.empty() ? "" : " (did you mean \"" + hint + "\"?)"));
+        }
+        if (g.strands[strand].closed)
+            throw InputError(file, a.json_path + "/strand",
+                             "strand \"" + a.strand + "\" is closed: it has no end to load");
+        for (const auto& rod : net.rods()) {
+            if (rod.strand != strand)
+                continue;
+            const RodVertex& end = a.at_start ? rod.v.front() : rod.v.back();
+            const RodVertex& next = a.at_start ? rod.v[1] : rod.v[rod.v.size() - 2];
+            Vec3 pe = net.vertex_position(end), pn = net.vertex_position(next);
+            double dx = pe.x - pn.x, dy = pe.y - pn.y, l = std::hypot(dx, dy);
+            sc.load[3 * end.node] += a.force_n * dx / l;
+            sc.load[3 * end.node + 1] += a.force_n * dy / l;
+        }
+        sc.load_scale = std::max(sc.load_scale, std::abs(a.force_n));
+    }
+    return sc;
+}
+
+// Full-DoF free mask for a model: the scene's fixed DoFs, plus out-of-plane DoFs when planar.
+std::vector<char> free_mask(const RodNetwork& net, const Scene& sc, bool planar) {
+    std::vector<char> free(net.dof_count(), 1);
+    for (std::size_t i = 0; i < free.size(); ++i) {
+        if (sc.fixed[i])
+            free[i] = 0;
+        DofKind k = net.kind(i);
+        if (planar && (k == DofKind::Z || k == DofKind::Twist || k == DofKind::JointX ||
+                       k == DofKind::JointY))
+            free[i] = 0;
+    }
+    return free;
+}
+
+struct RunOutcome {
+    bool ok = false;
+    std::string reason;
+};
+
+RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, const SimulationOptions& o,
+                     NewtonSolver& solver, std::vector<StepReport>& reports) {
+    std::vector<double> rest = net.state();
+    double lam = 0, dlam = 1.0 / steps;
+    int halvings = 0;
+    while (lam < 1 - 1e-12) {
+        double next = std::min(1.0, lam + dlam);
+        auto snap = net.snapshot();
+        auto& q = net.state();
+        for (std::size_t i = 0; i < q.size(); ++i) {
+            if (sc.fixed[i] && i < 3 * net.nodes().size())
+                q[i] = rest[i] + next * sc.target[i];
+            net.loads()[i] = next * sc.load[i];
+        }
+        StepReport rep;
+        rep.load_factor = next;
+        rep.newton = solver.solve(net, o.newton);
+        reports.push_back(rep);
+        if (rep.newton.converged) {
+            lam = next;
+            continue;
+        }
+        net.restore(snap);
+        if (++halvings > o.max_step_halvings)
+            return {false, "load step to " + format_fixed(100 * next, 1) + " % of the load: " +
+                               rep.newton.reason};
+        dlam /= 2;
+    }
+    return {true, ""};
+}
+
+} // namespace
+
+SimulationResult simulate(const design::StrandGraph& graph, const design::SimulationSpec& spec,
+                          const Section& section, const SimulationOptions& options) {
+    auto t0 = std::chrono::steady_clock::now();
+    SimulationOptions o = options;
+    o.model.max_edge_mm = spec.max_edge_mm;
+    SimulationResult res;
+    auto net = build_patch_model(graph, section, o.model);
+    Scene sc = make_scene(*net, spec, o.file);
+    double ea = section.ea();
+    o.newton.force_tolerance_n =
+        std::max(1e-12 * ea, std::min(1e-9 * ea, sc.load_scale > 0 ? 1e-7 * sc.load_scale : 1e9));
+
+    bool planar = spec.model == design::SimModel::Planar ||
+                  (spec.model == design::SimModel::Auto && sc.in_plane);
+    if (spec.model == design::SimModel::Planar && !sc.in_plane)
+        throw InputError(o.file, spec.json_path + "/model",
+                         "\"planar\" cannot carry the out-of-plane loads or displacements given "
+                         "(use \"auto\" or \"3d\")");
+    res.model_reason = spec.model == design::SimModel::Planar ? "requested"
+                       : spec.model == design::SimModel::Full3D
+                           ? "requested"
+                           : (sc.in_plane ? "loads in plane" : "loads leave the plane");
+    NewtonSolver solver;
+    net->set_free(free_mask(*net, sc, planar));
+    RunOutcome out = run_steps(*net, sc, spec.steps, o, solver, res.steps);
+    if (planar && out.ok && spec.model == design::SimModel::Auto) {
+        // Stability out of plane: the 3D Hessian at the planar equilibrium must be positive
+        // definite (up to a round-off shift).
+        net->set_free(free_mask(*net, sc, false));
+        std::vector<double> g, h, d;
+        net->derivatives(g, h);
+        net->scale(d);
+        for (auto& v : d)
+            v *= 1e-10;
+        SparseCholesky chol;
+        chol.analyze(net->pattern());
+        if (chol.factorize(h, d)) {
+            res.model_reason += "; the planar equilibrium is stable out of plane";
+            net->set_free(free_mask(*net, sc, true));
+        } else {
+            res.model_reason += "; the planar equilibrium is unstable out of plane (indefinite "
+                                "3D Hessian), so the 3D model was solved from a perturbed state";
+            planar = false;
+            net = build_patch_model(graph, section, o.model);
+            net->set_free(free_mask(*net, sc, false));
+            net->perturb(1e-6 * std::max(1.0, net->graph().bounds().x_max -
+                                                   net->graph().bounds().x_min),
+                         1);
+            res.steps.clear();
+            NewtonSolver solver3;
+            out = run_steps(*net, sc, spec.steps, o, solver3, res.steps);
+        }
+    }
+    res.model = planar ? "planar" : "3d";
+    res.converged = out.ok;
+    res.reason = out.ok ? "converged" : out.reason;
+    res.ordering = solver.ordering();
+    res.dofs = net->dof_count();
+    res.free_dofs = net->size();
+    res.nodes = net->nodes().size();
+    res.edges = net->edge_count();
+    res.joints = net->joints().size();
+    res.slides = net->slides().size();
+    res.energy = net->energy_by_term(net->state());
+    for (std::size_t s = 0; s < net->slides().size(); ++s) {
+        const Slide& sl = net->slides()[s];
+        res.sliding.push_back({graph.crossings[sl.crossing].id,
+                               graph.strands[graph.crossings[sl.crossing].sliding_strand()].id,
+                               net->state()[net->dof_slide(static_cast<int>(s))]});
+    }
+    // Reactions: internal force at held DoFs, summed per boundary condition.
+    auto grad = net->gradient_full(net->state(), ~0u & ~(1u << static_cast<int>(Term::External)));
+    auto reaction_of = [&](const design::NodeSelector& sel, const std::string& path) {
+        Vec3 r;
+        for (int node : select_nodes(*net, sel, o.file)) {
+            r.x += grad[3 * node] - net->loads()[3 * node];
+            r.y += grad[3 * node + 1] - net->loads()[3 * node + 1];
+            r.z += grad[3 * node + 2] - net->loads()[3 * node + 2];
+        }
+        res.reactions.push_back({path, r});
+    };
+    for (const auto& f : spec.fix)
+        reaction_of(f.where, f.where.json_path);
+    for (const auto& d : spec.displace)
+        reaction_of(d.where, d.where.json_path);
+    for (std::size_t i = 0; i < net->nodes().size(); ++i) {
+        const auto& q = net->state();
+        const Vec3& r = net->nodes()[i].rest;
+        res.max_displacement_mm = std::max(
+            res.max_displacement_mm, std::sqrt((q[3 * i] - r.x) * (q[3 * i] - r.x) +
+                                               (q[3 * i + 1] - r.y) * (q[3 * i + 1] - r.y) +
+                                               (q[3 * i + 2] - r.z) * (q[3 * i + 2] - r.z)));
+    }
+    res.network = std::move(net);
+    res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+}
+
+} // namespace pdw::sim

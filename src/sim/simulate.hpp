@@ -1,0 +1,69 @@
+#pragma once
+// `pdwcam simulate`: equilibrium of a patch under the design's boundary conditions and loads,
+// in load steps, with the model chosen for the scene (planar when loads are in plane and the
+// planar equilibrium is stable out of plane, else 3D).
+
+#include "design/design.hpp"
+#include "sim/model.hpp"
+#include "sim/newton.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace pdw::sim {
+
+struct SimulationOptions {
+    ModelOptions model;
+    NewtonOptions newton;
+    std::string file; ///< design file, for messages
+    int max_step_halvings = 8;
+};
+
+struct StepReport {
+    double load_factor = 0;
+    NewtonReport newton;
+};
+
+struct SlideResult {
+    int crossing_id = 0;
+    std::string strand;
+    double amount_mm = 0;
+};
+
+struct Reaction {
+    std::string json_path;
+    Vec3 force_n;
+};
+
+struct SimulationResult {
+    bool converged = false;
+    std::string reason;
+    std::string model; ///< "planar" or "3d"
+    std::string model_reason;
+    std::size_t dofs = 0, free_dofs = 0;
+    std::size_t nodes = 0, edges = 0, joints = 0, slides = 0;
+    std::vector<StepReport> steps;
+    std::array<double, TERM_COUNT> energy{};
+    std::vector<SlideResult> sliding;
+    std::vector<Reaction> reactions;
+    double max_displacement_mm = 0;
+    double seconds = 0;
+    std::string ordering;
+    std::unique_ptr<RodNetwork> network; ///< the final state, for pictures and files
+    SimulationResult();
+    ~SimulationResult();
+    SimulationResult(SimulationResult&&) noexcept;
+    SimulationResult& operator=(SimulationResult&&) noexcept;
+};
+
+/// Solves the design's simulation block on its strand graph. Throws InputError for selectors
+/// that select nothing or name unknown strands; non-convergence is reported in the result.
+SimulationResult simulate(const design::StrandGraph& graph, const design::SimulationSpec& spec,
+                          const Section& section, const SimulationOptions& options = {});
+
+/// Section from the design's material and process (printed strand width and height).
+Section section_from(double youngs_modulus_mpa, double poisson, double width_mm,
+                     double height_mm);
+
+} // namespace pdw::sim

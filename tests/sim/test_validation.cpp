@@ -1,0 +1,252 @@
+// Physics against analytic results, with the tolerances stated per test.
+#include "core/error.hpp"
+#include "sim/network.hpp"
+#include "sim/newton.hpp"
+#include "sim/simulate.hpp"
+#include "sim_fixtures.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace pdw::sim {
+namespace {
+
+const Section SEC{}; // PLA, 0.5 mm round
+const double EI = SEC.youngs_modulus_mpa * SEC.i_in_plane();
+const double EA = SEC.ea();
+
+std::string fmt(double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.17g", v);
+    return b;
+}
+
+// A straight strand of N + 1/2 edges from (-h/2, 0) to (L, 0), clamped at its first edge,
+// whose midpoint is the support (x = 0); tip force (fx, fy). With the clamp centred on the
+// support the tip deflection converges at second order (a clamp edge starting at the support
+// would make the beam effectively L + h/2 long: first order).
+SimulationResult cantilever(double L, int N, double fx, double fy, int steps) {
+    double h = L / (N + 0.5);
+    std::string json = R"({"pdwcam": 1, "patterns": [{"type": "curve", "id": "beam",
+      "interpolation": "polyline", "points": [[)" + fmt(-h / 2) + R"(, 0], [)" + fmt(L) + R"(, 0]]}],
+      "simulation": {"max_edge_mm": )" + fmt(h * 1.000001) + R"(, "steps": )" +
+                       std::to_string(steps) + R"(,
+        "fix": [{"region": {"min_mm": [)" + fmt(-h) + R"(, -1], "max_mm": [)" + fmt(0.51 * h) +
+                       R"(, 1]}}],
+        "forces": [{"at_mm": [)" + fmt(L) + R"(, 0], "force_N": [)" + fmt(fx) + ", " + fmt(fy) +
+                       R"(]}]}})";
+    design::Design d = design::parse_design(json, "beam.json");
+    auto g = design::build_strand_graph(d);
+    return simulate(g, *d.simulation, SEC);
+}
+
+Vec3 tip(const SimulationResult& r) {
+    const auto& rod = r.network->rods()[0];
+    return r.network->vertex_position(rod.v.back());
+}
+
+// Small deflection: PL^3 / 3EI within 0.1 % at N = 80 edges, and second-order convergence
+// (the error falls by more than 3x per halving of the edge length).
+TEST(Validation, CantileverSmallDeflectionConverges) {
+    const double L = 20, P = 1e-4;
+    const double exact = P * L * L * L / (3 * EI);
+    double prev_err = 1e9;
+    for (int N : {10, 20, 40, 80}) {
+        auto r = cantilever(L, N, 0, P, 1);
+        ASSERT_TRUE(r.converged) << r.reason;
+        EXPECT_EQ(r.model, "planar");
+        double err = std::abs(tip(r).y - exact) / exact;
+        EXPECT_LT(err, prev_err / 3) << "N = " << N << ": error " << err;
+        prev_err = err;
+        if (N == 80) {
+            EXPECT_LT(err, 0.001) << "tip " << tip(r).y << " vs " << exact;
+        }
+    }
+}
+
+// Large deflection against the tabulated elastica (alpha = PL^2/EI): within 0.5 %.
+TEST(Validation, CantileverElastica) {
+    const double L = 20;
+    for (auto [alpha, ratio] : {std::pair{2.0, 0.49346}, std::pair{10.0, 0.81061}}) {
+        auto r = cantilever(L, 80, 0, alpha * EI / (L * L), 20);
+        ASSERT_TRUE(r.converged) << r.reason;
+        EXPECT_NEAR(tip(r).y / L, ratio, 0.005 * ratio) << "alpha " << alpha;
+    }
+}
+
+// Axial stretch: FL/EA (the stretching energy is exact for a straight rod): 1e-6 relative.
+TEST(Validation, AxialStretch) {
+    const double L = 20, F = 5;
+    auto r = cantilever(L, 40, F, 0, 1);
+    ASSERT_TRUE(r.converged) << r.reason;
+    double free_length = L - 0.5 * L / 40.5; // from the far vertex of the clamped edge
+    EXPECT_NEAR(tip(r).x - L, F * free_length / EA, 1e-6 * F * L / EA);
+    EXPECT_NEAR(r.reactions.at(0).force_n.x, -F, 1e-6 * F);
+}
+
+// Pure twist: torque T = GJ phi / L_eff, L_eff the distance between the held edges' midpoints;
+// 1e-6 relative (the twist energy is quadratic in the twist angles).
+TEST(Validation, PureTwist) {
+    const double L = 20, h = 0.5, phi = 0.3;
+    auto g = test::graph_of(R"({"pdwcam": 1, "patterns": [{"type": "curve", "id": "bar",
+      "interpolation": "polyline", "points": [[0, 0], [20, 0]]}]})");
+    ModelOptions mo;
+    mo.max_edge_mm = h;
+    auto net = build_patch_model(g, SEC, mo);
+    std::vector<char> free(net->dof_count(), 0);
+    int edges = static_cast<int>(net->edge_count());
+    for (int e = 1; e + 1 < edges; ++e)
+        free[net->dof_twist(e)] = 1;
+    net->state()[net->dof_twist(edges - 1)] = phi;
+    net->set_free(free);
+    auto rep = solve_equilibrium(*net);
+    ASSERT_TRUE(rep.converged) << rep.reason;
+    auto grad = net->gradient_full(net->state());
+    double GJ = SEC.youngs_modulus_mpa / (2 * (1 + SEC.poisson)) * SEC.torsion_j();
+    double l_eff = L - h;
+    EXPECT_NEAR(grad[net->dof_twist(edges - 1)], GJ * phi / l_eff, 1e-6 * GJ * phi / l_eff);
+}
+
+const char* RING = R"({"pdwcam": 1, "patterns": [{"type": "circles", "id": "ring", "rows": 1,
+  "columns": 1, "radius_mm": 10}], "simulation": {"max_edge_mm": 0.4909, "steps": 1, %s}})";
+
+std::string ring_json(const std::string& body) {
+    char buf[2048];
+    std::snprintf(buf, sizeof buf, RING, body.c_str());
+    return buf;
+}
+
+// A naturally curved ring stays at rest with zero load: no spurious forces from the rest shape.
+TEST(Validation, RingAtRest) {
+    auto d = design::parse_design(
+        ring_json(R"("fix": [{"at_mm": [0, -10]}])"), "ring.json");
+    auto g = design::build_strand_graph(d);
+    auto r = simulate(g, *d.simulation, SEC);
+    ASSERT_TRUE(r.converged) << r.reason;
+    EXPECT_LT(r.max_displacement_mm, 1e-9);
+    EXPECT_EQ(r.steps.at(0).newton.iterations, 0);
+}
+
+// Ring under diametral loads P: the loaded diameter shortens by 0.148678 PR^3/EI, the other
+// grows by 0.136620 PR^3/EI (inextensible theory; stretching adds ~EI/(EA R^2) = 2e-4): 1 %.
+TEST(Validation, RingDiametralLoad) {
+    const double R = 10, P = 1e-3;
+    auto d = design::parse_design(
+        ring_json(R"("forces": [{"at_mm": [0, 10], "force_N": [0, -0.001]},
+                               {"at_mm": [0, -10], "force_N": [0, 0.001]}],
+                    "fix": [{"at_mm": [10, 0], "rotations": false},
+                            {"at_mm": [-10, 0], "rotations": false}])"),
+        "ring.json");
+    // Hold only what removes rigid motion: fixing the side points fully would over-constrain,
+    // so the test frees their x again below through a custom mask.
+    auto g = design::build_strand_graph(d);
+    ModelOptions mo;
+    mo.max_edge_mm = 0.4909;
+    auto net = build_patch_model(g, SEC, mo);
+    auto nearest = [&](double x, double y) {
+        int best = -1;
+        double bd = 1e9;
+        for (std::size_t i = 0; i < net->nodes().size(); ++i) {
+            double dd = std::hypot(net->nodes()[i].rest.x - x, net->nodes()[i].rest.y - y);
+            if (dd < bd) {
+                bd = dd;
+                best = static_cast<int>(i);
+            }
+        }
+        EXPECT_LT(bd, 1e-6);
+        return best;
+    };
+    int top = nearest(0, R), bottom = nearest(0, -R), right = nearest(R, 0), left = nearest(-R, 0);
+    std::vector<char> free(net->dof_count(), 1);
+    for (std::size_t i = 0; i < free.size(); ++i)
+        if (net->kind(i) == DofKind::Z || net->kind(i) == DofKind::Twist)
+            free[i] = 0;
+    free[3 * top] = free[3 * bottom] = 0;       // x of the loaded points: no rotation/x drift
+    free[3 * right + 1] = free[3 * left + 1] = 0; // y of the side points: no y drift
+    net->set_free(free);
+    net->loads()[3 * top + 1] = -P;
+    net->loads()[3 * bottom + 1] = P;
+    auto rep = solve_equilibrium(*net);
+    ASSERT_TRUE(rep.converged) << rep.reason;
+    const auto& q = net->state();
+    double shorten = (2 * R) - (q[3 * top + 1] - q[3 * bottom + 1]);
+    double grow = (q[3 * right] - q[3 * left]) - 2 * R;
+    double unit = P * R * R * R / EI;
+    EXPECT_NEAR(shorten / unit, 0.148678, 0.01 * 0.148678);
+    EXPECT_NEAR(grow / unit, 0.136620, 0.01 * 0.136620);
+}
+
+// One horizontal strand through three vertical bars (held at their ends), pulled at its left
+// end by a prescribed displacement.
+SimulationResult pull(const char* type, double by, double overhang = 3) {
+    std::string json = R"({"pdwcam": 1, "patterns": [
+      {"type": "grid", "id": "bars", "rows": 0, "columns": 3, "pitch_mm": 4, "overhang_mm": 6},
+      {"type": "curve", "id": "slider", "interpolation": "polyline",
+       "points": [[)" + fmt(-4 - overhang) + R"(, 0], [)" + fmt(4 + overhang) + R"(, 0]],
+       "connections": {"default": ")" + type + R"(", "slider": "self"}}],
+      "simulation": {"steps": 4, "max_edge_mm": 0.5,
+        "fix": [{"region": {"min_mm": [-5, -6.1], "max_mm": [5, -5.9]}},
+                {"region": {"min_mm": [-5, 5.9], "max_mm": [5, 6.1]}}],
+        "displace": [{"at_mm": [)" + fmt(-4 - overhang) + R"(, 0], "by_mm": [)" + fmt(-by) +
+                       R"(, 0]}]}})";
+    auto d = design::parse_design(json, "pull.json");
+    auto g = design::build_strand_graph(d);
+    return simulate(g, *d.simulation, SEC);
+}
+
+// Sliding: the strand translates through the channels resisted only by the regulariser
+// (3 crossings x 1e-4 N/mm x 1 mm = 3e-4 N, within 5 %); fused: the bars bend (Fig. 2, right)
+// and the pull needs > 100x more force.
+TEST(Validation, PullThroughSlidingVersusFused) {
+    auto s = pull("sliding", 1.0);
+    ASSERT_TRUE(s.converged) << s.reason;
+    double fs = std::abs(s.reactions.back().force_n.x);
+    EXPECT_NEAR(fs, 3e-4, 0.05 * 3e-4);
+    for (const auto& sl : s.sliding)
+        EXPECT_NEAR(sl.amount_mm, 1.0, 0.02);
+    auto f = pull("fused", 1.0);
+    ASSERT_TRUE(f.converged) << f.reason;
+    double ff = std::abs(f.reactions.back().force_n.x);
+    EXPECT_GT(ff, 100 * fs);
+}
+
+// The sliding limit stops the strand when its far end reaches the last channel: with 3 mm of
+// overhang and a 1.5 mm gap the strand slides freely for 1.5 mm, then resists strongly.
+TEST(Validation, SlidingLimitStopsAtStrandEnd) {
+    auto free_pull = pull("sliding", 1.2);
+    auto blocked = pull("sliding", 2.5);
+    ASSERT_TRUE(free_pull.converged) << free_pull.reason;
+    ASSERT_TRUE(blocked.converged) << blocked.reason;
+    double f1 = std::abs(free_pull.reactions.back().force_n.x);
+    double f2 = std::abs(blocked.reactions.back().force_n.x);
+    EXPECT_GT(f2, 100 * f1);
+    // The crossing next to the far end (id 3, at x = 4) is held by the limit near
+    // 3 - 1.5 mm; the strand then drags its bar along (the others slide on).
+    double last = 0;
+    for (const auto& sl : blocked.sliding)
+        if (sl.crossing_id == 3)
+            last = sl.amount_mm;
+    EXPECT_GT(last, 1.3);
+    EXPECT_LT(last, 1.65) << "pull force " << f2 << " N vs free " << f1 << " N";
+}
+
+TEST(Validation, SelectorThatSelectsNothingIsAnInputError) {
+    std::string json = R"({"pdwcam": 1, "patterns": [{"type": "curve", "id": "b",
+      "interpolation": "polyline", "points": [[0, 0], [10, 0]]}],
+      "simulation": {"fix": [{"region": {"min_mm": [50, 50], "max_mm": [60, 60]}}]}})";
+    auto d = design::parse_design(json, "x.json");
+    auto g = design::build_strand_graph(d);
+    try {
+        SimulationOptions so;
+        so.file = "x.json";
+        simulate(g, *d.simulation, SEC, so);
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("/simulation/fix/0/region"), std::string::npos)
+            << e.what();
+    }
+}
+
+} // namespace
+} // namespace pdw::sim
