@@ -10,6 +10,8 @@
 #include "gcode/estimate.hpp"
 #include "gcode/lint.hpp"
 #include "gcode/toolpath_svg.hpp"
+#include "sim/report.hpp"
+#include "sim/simulate.hpp"
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -41,6 +43,62 @@ int run_compile(const std::string& design_path, std::string out, bool quiet) {
                     format_fixed(r.gcode.filament_g, 2).c_str(), r.presets.printer.name.c_str(),
                     r.presets.material.name.c_str());
     }
+    return 0;
+}
+
+// The printed strand as the simulator's rod cross-section: one strand graph, one set of process
+// values for both the G-code and the mechanics.
+sim::Section section_of(const gcode::PresetSet& ps) {
+    return sim::section_from(ps.material.youngs_modulus_mpa, ps.material.poisson_ratio,
+                             ps.process.strand_width_mm, ps.process.strand_height_mm);
+}
+
+struct SimulateArgs {
+    std::string design, json, svg, vtp, model;
+    int steps = 0;
+    bool quiet = false;
+};
+
+int run_simulate(const SimulateArgs& a) {
+    design::Design d = design::load_design(a.design);
+    if (!d.simulation)
+        throw InputError(a.design, "/simulation",
+                         "no \"simulation\" block: give boundary conditions and loads "
+                         "(\"fix\", \"displace\", \"forces\", \"axial_forces\"; see "
+                         "docs/simulation.md)");
+    design::SimulationSpec spec = *d.simulation;
+    if (!a.model.empty())
+        spec.model = a.model == "planar" ? design::SimModel::Planar
+                     : a.model == "3d"    ? design::SimModel::Full3D
+                                          : design::SimModel::Auto;
+    if (a.steps > 0)
+        spec.steps = a.steps;
+    gcode::PresetSet ps = gcode::resolve_presets(d);
+    design::StrandGraph g = design::build_strand_graph(d, gcode::graph_options(ps.process));
+    sim::SimulationOptions so;
+    so.file = a.design;
+    so.model.sliding_gap_mm = ps.process.strand_width_mm;
+    sim::SimulationResult r = sim::simulate(g, spec, section_of(ps), so);
+    if (!a.quiet || !r.converged)
+        std::printf("%s: %s", d.name.c_str(), sim::simulation_summary(r).c_str());
+    if (!r.converged) {
+        std::fprintf(stderr, "pdwcam: simulation did not converge: %s (no files written)\n",
+                     r.reason.c_str());
+        return 1;
+    }
+    std::string svg = a.svg.empty() && a.json.empty() && a.vtp.empty()
+                          ? default_output(a.design, ".sim.svg")
+                          : a.svg;
+    if (!a.json.empty())
+        write_file_atomically(a.json, sim::simulation_json(r, d.name));
+    if (!svg.empty())
+        write_file_atomically(svg, sim::simulation_svg(r, d.name + " - simulation"));
+    if (!a.vtp.empty())
+        write_file_atomically(a.vtp, sim::simulation_vtp(r));
+    if (!a.quiet)
+        for (const std::string* f : {&a.json, static_cast<const std::string*>(&svg), &a.vtp})
+            if (!f->empty())
+                std::printf("  wrote %s\n", f->c_str());
     return 0;
 }
 
@@ -181,6 +239,7 @@ int main(int argc, char** argv) {
                  " - compile Programmable Digital Weave designs into G-code.\n\n"
                  "  pdwcam design.json -o part.gcode      compile a design (the main job)\n"
                  "  pdwcam show design.json -o d.svg      draw strands and numbered crossings\n"
+                 "  pdwcam simulate design.json           equilibrium under the design's loads\n"
                  "  pdwcam presets                        list the embedded presets\n"
                  "  pdwcam lint part.gcode                check G-code against a printer\n"
                  "  pdwcam batch sweep.json -o prints/    many variants, plates, manifest\n\n"
@@ -210,6 +269,24 @@ int main(int argc, char** argv) {
     show->add_flag("--toolpath", s_toolpath,
                    "Draw the planned toolpath instead (bottom strands, lifted strands, channels, "
                    "travel)");
+
+    auto* simulate_cmd = app.add_subcommand(
+        "simulate", "Solve the design's \"simulation\" block (boundary conditions, loads) to "
+                    "equilibrium and draw the deformed weave");
+    SimulateArgs sa;
+    simulate_cmd->add_option("design", sa.design, "Design file (JSON) with a simulation block")
+        ->required();
+    simulate_cmd->add_option("--json", sa.json,
+                             "Write positions, sliding, reactions, energies, iterations (JSON)");
+    simulate_cmd->add_option("--svg", sa.svg,
+                             "Write top and side views, rest vs deformed (default "
+                             "<design>.sim.svg when no other output is given)");
+    simulate_cmd->add_option("--vtp", sa.vtp, "Write VTK PolyData for ParaView");
+    simulate_cmd->add_option("--model", sa.model, "auto (default), planar or 3d")
+        ->check(CLI::IsMember({"auto", "planar", "3d"}));
+    simulate_cmd->add_option("--steps", sa.steps, "Load steps (overrides the design's)")
+        ->check(CLI::Range(1, 10000));
+    simulate_cmd->add_flag("-q,--quiet", sa.quiet, "Print nothing on success");
 
     auto* presets = app.add_subcommand("presets", "List the embedded printer, material and "
                                                   "process presets");
@@ -276,6 +353,8 @@ int main(int argc, char** argv) {
             return run_show(s_design, s_out, s_toolpath);
         if (*presets)
             return run_presets(p_show);
+        if (*simulate_cmd)
+            return run_simulate(sa);
         if (*batch_cmd)
             return run_batch(ba);
         if (*merge_cmd)

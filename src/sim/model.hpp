@@ -30,7 +30,7 @@ struct ModelOptions {
     double max_edge_mm = 1.0;     ///< discretisation: longest rod edge
     int min_edges_per_link = 2;   ///< edges between consecutive crossings (or a crossing and an end)
     double fillet_mm = 0.5;       ///< rest-shape corner rounding of polyline strands
-    double sliding_gap_mm = 1.5;  ///< closest a sliding crossing comes to a neighbour / strand end
+    double sliding_gap_mm = 0.5;  ///< closest a channel comes to a fixed crossing / strand end
     double sliding_regularizer_n_per_mm = 1e-4; ///< friction-like spring on each sliding coordinate
 };
 

@@ -384,8 +384,8 @@ void RodNetwork::finalize() {
                     st.k = k == n ? n - 1 : 0;
                     m_stencils.push_back(st);
                 }
-        // Sliding limits between consecutive anchors (vertices with lambda == 0 that carry a
-        // slide, crossings or strand ends) when at least one of them slides.
+        // Sliding limits between consecutive anchors (crossings and strand ends) where one
+        // slides and the other is fixed to this strand.
         struct Anchor {
             double s;
             int slide;
@@ -399,7 +399,9 @@ void RodNetwork::finalize() {
                 anchors.push_back({v.s, v.slide_b < 0 ? v.slide_a : -1});
         }
         for (std::size_t i = 0; i + 1 < anchors.size(); ++i) {
-            if (anchors[i].slide < 0 && anchors[i + 1].slide < 0)
+            // A channel cannot pass a feature fixed on the sliding strand (a fused crossing,
+            // a channel it carries, its end); two sliding crossings keep their order anyway.
+            if ((anchors[i].slide < 0) == (anchors[i + 1].slide < 0))
                 continue;
             Stencil st;
             st.term = Term::SlideLimit;

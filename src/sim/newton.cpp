@@ -19,7 +19,72 @@ bool finite(const std::vector<double>& v) {
             return false;
     return true;
 }
+// y = A x for the symmetric matrix stored as its upper triangle.
+void sym_matvec(const SparsePattern& p, const std::vector<double>& a, const std::vector<double>& x,
+                std::vector<double>& y) {
+    y.assign(p.n, 0.0);
+    for (std::size_t c = 0; c < p.n; ++c)
+        for (int k = p.col_start[c]; k < p.col_start[c + 1]; ++k) {
+            std::size_t r = static_cast<std::size_t>(p.row[k]);
+            y[r] += a[k] * x[c];
+            if (r != c)
+                y[c] += a[k] * x[r];
+        }
+}
+
 } // namespace
+
+// At a stationary point whose Hessian is indefinite (a symmetric state that must buckle), step
+// along the direction of most negative curvature: inverse iteration on the regularised factor
+// (H + mu D), which is positive definite and whose lowest mode is H's most negative one.
+bool NewtonSolver::escape_saddle(Objective& f, const std::vector<double>& h,
+                                 const std::vector<double>& d, unsigned seed) {
+    const std::size_t n = f.size();
+    std::vector<double> v(n), w, Hv, x, trial(n);
+    unsigned st = seed * 747796405u + 2891336453u;
+    for (std::size_t i = 0; i < n; ++i) {
+        st = st * 1664525u + 1013904223u;
+        v[i] = ((st >> 8) & 0xffff) / 32767.5 - 1.0;
+    }
+    double rho = 0;
+    for (int it = 0; it < 40; ++it) {
+        for (std::size_t i = 0; i < n; ++i)
+            v[i] *= d[i];
+        m_chol.solve(v, w);
+        double nd = 0;
+        for (std::size_t i = 0; i < n; ++i)
+            nd += w[i] * w[i] * d[i];
+        nd = std::sqrt(nd);
+        if (!(nd > 0))
+            return false;
+        for (std::size_t i = 0; i < n; ++i)
+            v[i] = w[i] / nd;
+        sym_matvec(m_pattern, h, v, Hv);
+        double num = 0;
+        for (std::size_t i = 0; i < n; ++i)
+            num += v[i] * Hv[i];
+        rho = num; // v^T D v = 1
+    }
+    if (!(rho < 0))
+        return false;
+    double vmax = 0;
+    for (double e : v)
+        vmax = std::max(vmax, std::abs(e));
+    f.get(x);
+    double e0 = f.value();
+    for (double sign : {1.0, -1.0})
+        for (double alpha = 0.1 / vmax; alpha > 1e-9 / vmax; alpha *= 0.5) {
+            for (std::size_t i = 0; i < n; ++i)
+                trial[i] = x[i] + sign * alpha * v[i];
+            double e = f.value_at(trial);
+            if (std::isfinite(e) && e < e0 - 1e-14 * std::abs(e0)) {
+                f.set(trial);
+                f.accept();
+                return true;
+            }
+        }
+    return false;
+}
 
 NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
     NewtonReport rep;
@@ -84,10 +149,13 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
             // A stationary point that is not a minimum: a symmetric state that must buckle.
             if (rep.perturbations >= o.max_perturbations) {
                 rep.reason = "stationary but unstable (indefinite Hessian) after " +
-                             std::to_string(rep.perturbations) + " perturbations";
+                             std::to_string(rep.perturbations) + " negative-curvature steps";
                 return rep;
             }
-            f.perturb(o.perturbation, static_cast<unsigned>(++rep.perturbations));
+            ++rep.perturbations;
+            if (!escape_saddle(f, h, d, static_cast<unsigned>(rep.perturbations)))
+                f.perturb(o.perturbation, static_cast<unsigned>(rep.perturbations));
+            mu = 0;
             continue;
         }
         if (it >= o.max_iterations) {

@@ -18,7 +18,7 @@ struct NewtonOptions {
     int max_halvings = 40;
     double mu_min = 1e-10, mu_max = 1e6; ///< regularisation tau (relative to the lumped scale)
     bool require_positive_definite = true;
-    int max_perturbations = 4; ///< symmetric saddles broken by perturbing out of plane
+    int max_perturbations = 20; ///< saddles left along negative curvature (else perturbed)
     double perturbation = 1e-6; ///< mm
     bool naive = false; ///< plain Newton (full steps, no regularisation): for comparisons
 };
@@ -42,6 +42,8 @@ class NewtonSolver {
     const std::string& ordering() const { return m_chol.ordering(); }
 
   private:
+    bool escape_saddle(Objective& f, const std::vector<double>& h, const std::vector<double>& d,
+                       unsigned seed);
     SparseCholesky m_chol;
     SparsePattern m_pattern;
 };

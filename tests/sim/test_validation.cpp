@@ -212,23 +212,24 @@ TEST(Validation, PullThroughSlidingVersusFused) {
 }
 
 // The sliding limit stops the strand when its far end reaches the last channel: with 3 mm of
-// overhang and a 1.5 mm gap the strand slides freely for 1.5 mm, then resists strongly.
+// overhang and the default 0.5 mm gap the strand slides freely for 2.5 mm, then resists
+// strongly.
 TEST(Validation, SlidingLimitStopsAtStrandEnd) {
     auto free_pull = pull("sliding", 1.2);
-    auto blocked = pull("sliding", 2.5);
+    auto blocked = pull("sliding", 3.5);
     ASSERT_TRUE(free_pull.converged) << free_pull.reason;
     ASSERT_TRUE(blocked.converged) << blocked.reason;
     double f1 = std::abs(free_pull.reactions.back().force_n.x);
     double f2 = std::abs(blocked.reactions.back().force_n.x);
     EXPECT_GT(f2, 100 * f1);
     // The crossing next to the far end (id 3, at x = 4) is held by the limit near
-    // 3 - 1.5 mm; the strand then drags its bar along (the others slide on).
+    // 3 - 0.5 mm; the strand then drags its bar along (the others slide on).
     double last = 0;
     for (const auto& sl : blocked.sliding)
         if (sl.crossing_id == 3)
             last = sl.amount_mm;
-    EXPECT_GT(last, 1.3);
-    EXPECT_LT(last, 1.65) << "pull force " << f2 << " N vs free " << f1 << " N";
+    EXPECT_GT(last, 2.3);
+    EXPECT_LT(last, 2.65) << "pull force " << f2 << " N vs free " << f1 << " N";
 }
 
 TEST(Validation, SelectorThatSelectsNothingIsAnInputError) {

@@ -1,0 +1,245 @@
+#include "sim/report.hpp"
+
+#include "core/svg.hpp"
+#include "core/text.hpp"
+#include "sim/network.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace pdw::sim {
+
+namespace {
+
+using ojson = nlohmann::ordered_json;
+
+double round_to(double v, double q) {
+    return std::round(v / q) * q;
+}
+ojson vec(const Vec3& p) {
+    return ojson::array({round_to(p.x, 1e-9), round_to(p.y, 1e-9), round_to(p.z, 1e-9)});
+}
+Vec3 node_pos(const RodNetwork& net, std::size_t i) {
+    const auto& q = net.state();
+    return {q[3 * i], q[3 * i + 1], q[3 * i + 2]};
+}
+
+// Rod polylines, rest and deformed.
+struct Polylines {
+    std::vector<std::vector<Vec3>> rest, deformed;
+};
+Polylines polylines(const RodNetwork& net) {
+    Polylines p;
+    for (const auto& rod : net.rods()) {
+        std::vector<Vec3> r, d;
+        for (const auto& v : rod.v) {
+            r.push_back(net.vertex_rest_position(rod, v));
+            d.push_back(net.vertex_position(v));
+        }
+        p.rest.push_back(std::move(r));
+        p.deformed.push_back(std::move(d));
+    }
+    return p;
+}
+
+} // namespace
+
+std::string simulation_json(const SimulationResult& r, const std::string& design_name) {
+    const RodNetwork& net = *r.network;
+    ojson j;
+    j["pdwcam_simulation"] = 1;
+    j["design"] = design_name;
+    j["converged"] = r.converged;
+    j["reason"] = r.reason;
+    j["model"] = {{"kind", r.model}, {"why", r.model_reason}, {"dofs", r.dofs},
+                  {"free_dofs", r.free_dofs}, {"nodes", r.nodes}, {"edges", r.edges},
+                  {"fused_joints", r.joints}, {"sliding_coordinates", r.slides},
+                  {"ordering", r.ordering}};
+    ojson energy = ojson::object();
+    for (int t = 0; t < TERM_COUNT; ++t)
+        energy[std::string(to_string(static_cast<Term>(t))) + "_N_mm"] = r.energy[t];
+    j["energy"] = energy;
+    ojson steps = ojson::array();
+    for (const auto& s : r.steps)
+        steps.push_back({{"load_factor", s.load_factor},
+                         {"converged", s.newton.converged},
+                         {"iterations", s.newton.iterations},
+                         {"residual_N", s.newton.residual},
+                         {"residuals_N", s.newton.residual_history},
+                         {"regularized_iterations", s.newton.regularized_steps},
+                         {"perturbations", s.newton.perturbations},
+                         {"reason", s.newton.reason}});
+    j["steps"] = steps;
+    ojson sliding = ojson::array();
+    for (const auto& s : r.sliding)
+        sliding.push_back({{"crossing", s.crossing_id}, {"strand", s.strand},
+                           {"sliding_mm", round_to(s.amount_mm, 1e-9)}});
+    j["sliding"] = sliding;
+    ojson reactions = ojson::array();
+    for (const auto& re : r.reactions)
+        reactions.push_back({{"where", re.json_path}, {"force_N", vec(re.force_n)}});
+    j["reactions"] = reactions;
+    j["max_displacement_mm"] = r.max_displacement_mm;
+    ojson nodes = ojson::array();
+    const auto& g = net.graph();
+    for (std::size_t i = 0; i < net.nodes().size(); ++i) {
+        const Node& n = net.nodes()[i];
+        ojson o;
+        if (n.crossing >= 0)
+            o["crossing"] = g.crossings[n.crossing].id;
+        else {
+            o["strand"] = g.strands[n.strand].id;
+            o["s_mm"] = round_to(n.s, 1e-9);
+        }
+        o["rest_mm"] = vec(n.rest);
+        o["deformed_mm"] = vec(node_pos(net, i));
+        nodes.push_back(o);
+    }
+    j["nodes"] = nodes;
+    return j.dump(1) + "\n";
+}
+
+std::string simulation_svg(const SimulationResult& r, const std::string& title) {
+    Polylines p = polylines(*r.network);
+    Box2 top = Box2::empty();
+    double zmin = 0, zmax = 0;
+    for (const auto* set : {&p.rest, &p.deformed})
+        for (const auto& line : *set)
+            for (const auto& v : line) {
+                top.expand({v.x, v.y});
+                zmin = std::min(zmin, v.z);
+                zmax = std::max(zmax, v.z);
+            }
+    double margin = 3, gap = 8;
+    double side_h = std::max(zmax - zmin, 2.0);
+    // Side view (x, z) drawn below the top view.
+    double side_base = top.y_min - gap - zmax; // z maps to side_base + z
+    Box2 view{top.x_min - margin, side_base + zmin - margin, top.x_max + margin,
+              top.y_max + margin + 4};
+    (void)side_h;
+    double w = view.x_max - view.x_min;
+    SvgWriter svg(view, std::clamp(800.0 / w, 2.0, 40.0));
+    svg.title(title);
+    svg.text({view.x_min + 1, top.y_max + 2}, "top view: rest (grey), deformed (blue)", 2.0,
+             "#333", "start");
+    svg.text({view.x_min + 1, top.y_min - 2.5}, "side view (x, z): rest (grey), deformed (blue)",
+             2.0, "#333", "start");
+    auto draw = [&](const std::vector<std::vector<Vec3>>& set, const std::string& colour,
+                    double width) {
+        for (const auto& line : set) {
+            std::vector<Vec2> t, s;
+            for (const auto& v : line) {
+                t.push_back({v.x, v.y});
+                s.push_back({v.x, side_base + v.z});
+            }
+            svg.polyline(t, colour, width);
+            svg.polyline(s, colour, width);
+        }
+    };
+    draw(p.rest, "#bbbbbb", 0.5);
+    draw(p.deformed, "#1f5fbf", 0.35);
+    svg.line({top.x_min, side_base}, {top.x_max, side_base}, "#999", 0.1,
+             "stroke-dasharray=\"1,1\"");
+    return svg.str();
+}
+
+std::string simulation_vtp(const SimulationResult& r) {
+    const RodNetwork& net = *r.network;
+    Polylines p = polylines(net);
+    std::size_t npts = 0, nlines = p.deformed.size();
+    for (const auto& l : p.deformed)
+        npts += l.size();
+    std::string s;
+    s += "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" "
+         "byte_order=\"LittleEndian\">\n<PolyData>\n";
+    s += "<Piece NumberOfPoints=\"" + std::to_string(npts) + "\" NumberOfLines=\"" +
+         std::to_string(nlines) + "\">\n<Points>\n<DataArray type=\"Float64\" "
+         "NumberOfComponents=\"3\" format=\"ascii\">\n";
+    auto put = [&](const Vec3& v) {
+        append_fixed(s, v.x, 6);
+        s += ' ';
+        append_fixed(s, v.y, 6);
+        s += ' ';
+        append_fixed(s, v.z, 6);
+        s += '\n';
+    };
+    for (const auto& l : p.deformed)
+        for (const auto& v : l)
+            put(v);
+    s += "</DataArray>\n</Points>\n<PointData Vectors=\"displacement_mm\">\n"
+         "<DataArray type=\"Float64\" Name=\"displacement_mm\" NumberOfComponents=\"3\" "
+         "format=\"ascii\">\n";
+    for (std::size_t i = 0; i < nlines; ++i)
+        for (std::size_t k = 0; k < p.deformed[i].size(); ++k) {
+            const Vec3& a = p.deformed[i][k];
+            const Vec3& b = p.rest[i][k];
+            put({a.x - b.x, a.y - b.y, a.z - b.z});
+        }
+    s += "</DataArray>\n<DataArray type=\"Float64\" Name=\"rest_mm\" NumberOfComponents=\"3\" "
+         "format=\"ascii\">\n";
+    for (const auto& l : p.rest)
+        for (const auto& v : l)
+            put(v);
+    s += "</DataArray>\n</PointData>\n<CellData Scalars=\"strand\">\n<DataArray type=\"Int32\" "
+         "Name=\"strand\" format=\"ascii\">\n";
+    for (const auto& rod : net.rods())
+        s += std::to_string(rod.strand) + "\n";
+    s += "</DataArray>\n</CellData>\n<Lines>\n<DataArray type=\"Int32\" Name=\"connectivity\" "
+         "format=\"ascii\">\n";
+    std::size_t k = 0;
+    for (const auto& l : p.deformed) {
+        for (std::size_t i = 0; i < l.size(); ++i)
+            s += std::to_string(k++) + (i + 1 < l.size() ? " " : "\n");
+    }
+    s += "</DataArray>\n<DataArray type=\"Int32\" Name=\"offsets\" format=\"ascii\">\n";
+    k = 0;
+    for (const auto& l : p.deformed) {
+        k += l.size();
+        s += std::to_string(k) + "\n";
+    }
+    s += "</DataArray>\n</Lines>\n</Piece>\n</PolyData>\n</VTKFile>\n";
+    return s;
+}
+
+std::string simulation_summary(const SimulationResult& r) {
+    int iters = 0, regularized = 0;
+    for (const auto& s : r.steps) {
+        iters += s.newton.iterations;
+        regularized += s.newton.regularized_steps;
+    }
+    double total = 0;
+    for (double e : r.energy)
+        total += e;
+    std::string out;
+    out += "model: " + r.model + " (" + r.model_reason + ")\n";
+    out += "  " + std::to_string(r.free_dofs) + " free DoFs of " + std::to_string(r.dofs) + ": " +
+           std::to_string(r.nodes) + " nodes, " + std::to_string(r.edges) + " edges, " +
+           std::to_string(r.joints) + " fused joints, " + std::to_string(r.slides) +
+           " sliding coordinates\n";
+    out += "  " + std::to_string(r.steps.size()) + " load steps, " + std::to_string(iters) +
+           " Newton iterations (" + std::to_string(regularized) + " regularised), residual " +
+           (r.steps.empty() ? std::string("-")
+                            : format_fixed(r.steps.back().newton.residual * 1e6, 3) + " uN") +
+           ", " + format_fixed(r.seconds, 2) + " s\n";
+    if (r.converged) {
+        out += "  max displacement " + format_fixed(r.max_displacement_mm, 3) +
+               " mm, elastic energy " + format_fixed(total - r.energy[static_cast<int>(Term::External)], 4) +
+               " N mm";
+        double smax = 0;
+        for (const auto& s : r.sliding)
+            smax = std::max(smax, std::abs(s.amount_mm));
+        if (!r.sliding.empty())
+            out += ", largest slide " + format_fixed(smax, 3) + " mm";
+        out += "\n";
+        for (const auto& re : r.reactions)
+            out += "  reaction at " + re.json_path + ": (" + format_fixed(re.force_n.x, 4) + ", " +
+                   format_fixed(re.force_n.y, 4) + ", " + format_fixed(re.force_n.z, 4) + ") N\n";
+    } else {
+        out += "  did not converge: " + r.reason + "\n";
+    }
+    return out;
+}
+
+} // namespace pdw::sim
