@@ -69,8 +69,8 @@ int run_simulate(const SimulateArgs& a) {
     design::SimulationSpec spec = *d.simulation;
     if (!a.model.empty())
         spec.model = a.model == "planar" ? design::SimModel::Planar
-                     : a.model == "3d"    ? design::SimModel::Full3D
-                                          : design::SimModel::Auto;
+                     : a.model == "3d"   ? design::SimModel::Full3D
+                                         : design::SimModel::Auto;
     if (a.steps > 0)
         spec.steps = a.steps;
     gcode::PresetSet ps = gcode::resolve_presets(d);

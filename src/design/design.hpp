@@ -109,6 +109,7 @@ struct Placement {
 struct NodeSelector {
     std::optional<Box2> region;
     std::optional<Vec2> at_mm;
+    std::vector<std::string> strands; ///< only nodes on these strands or patterns (ids)
     std::string json_path;
 };
 struct FixSpec {
@@ -129,6 +130,9 @@ struct AxialForceSpec {
     std::string strand;
     bool at_start = true;
     double force_n = 0;
+    /// Held in a guide (the way a strand is pushed through a tube): the end and its neighbour
+    /// move only along the strand's end direction (x or y).
+    bool guided = true;
     std::string json_path;
 };
 enum class SimModel { Auto, Planar, Full3D };

@@ -251,6 +251,15 @@ NodeSelector parse_selector(JsonObject& o) {
         r.finish();
     }
     s.at_mm = o.opt_vec2("at_mm");
+    if (o.has("strands")) {
+        const json& a = o.array("strands");
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            if (!a[i].is_string() || a[i].get<std::string>().empty())
+                throw InputError(o.file(), o.pointer("strands") + "/" + std::to_string(i),
+                                 "expected a strand or pattern id, got " + json_type_name(a[i]));
+            s.strands.push_back(a[i].get<std::string>());
+        }
+    }
     if (s.region.has_value() == s.at_mm.has_value())
         throw InputError(o.file(), o.pointer(),
                          "give exactly one of \"region\" ({\"min_mm\": [x, y], \"max_mm\": "
@@ -296,6 +305,7 @@ SimulationSpec parse_simulation(JsonObject o) {
         a.strand = e.string("strand");
         a.at_start = e.one_of("end", {"start", "end"}, "start") == "start";
         a.force_n = e.number("force_N");
+        a.guided = e.boolean("guided", true);
         sim.axial_forces.push_back(a);
     });
     sim.steps = o.integer("steps", 10, 1, 10000);

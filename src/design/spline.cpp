@@ -55,8 +55,7 @@ std::vector<double> chord_params(const std::vector<Vec2>& points, bool closed) {
 CubicSpline2::CubicSpline2(const std::vector<Vec2>& points, bool closed)
     : CubicSpline2(points, chord_params(points, closed), closed) {}
 
-CubicSpline2::CubicSpline2(const std::vector<Vec2>& points, std::vector<double> params,
-                           bool closed)
+CubicSpline2::CubicSpline2(const std::vector<Vec2>& points, std::vector<double> params, bool closed)
     : m_p(points), m_t(std::move(params)) {
     if (closed)
         m_p.push_back(points.front());

@@ -28,7 +28,8 @@ void add_rod_from_anchors(RodNetwork& net, int strand, const std::vector<Anchor>
         const Anchor& b = anchors[i + 1];
         push_anchor(a);
         double len = b.s - a.s;
-        int n = std::max(o.min_edges_per_link, static_cast<int>(std::ceil(len / o.max_edge_mm - 1e-9)));
+        int n =
+            std::max(o.min_edges_per_link, static_cast<int>(std::ceil(len / o.max_edge_mm - 1e-9)));
         for (int k = 1; k < n; ++k) {
             double lam = static_cast<double>(k) / n;
             Node nd;
@@ -50,8 +51,7 @@ void add_rod_from_anchors(RodNetwork& net, int strand, const std::vector<Anchor>
 }
 
 std::unique_ptr<RodNetwork> build_patch_model(const design::StrandGraph& graph,
-                                              const Section& section,
-                                              const ModelOptions& options) {
+                                              const Section& section, const ModelOptions& options) {
     auto net = std::make_unique<RodNetwork>(graph, section, options);
     const auto& X = graph.crossings;
     // Refined crossing parameters on the rest curves (exact intersections of the splines).

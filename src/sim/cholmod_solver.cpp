@@ -1,7 +1,6 @@
 #include "sim/cholmod_solver.hpp"
 
 #include <cholmod.h>
-
 #include <cstring>
 #include <stdexcept>
 

@@ -19,18 +19,18 @@ struct Section {
     double poisson = 0.4;
     double width_mm = 0.5;
     double height_mm = 0.5;
-    double area() const;      ///< mm²
-    double i_in_plane() const;  ///< mm⁴, bending in the sheet's plane
+    double area() const;           ///< mm²
+    double i_in_plane() const;     ///< mm⁴, bending in the sheet's plane
     double i_out_of_plane() const; ///< mm⁴
-    double torsion_j() const; ///< mm⁴ (ellipse)
+    double torsion_j() const;      ///< mm⁴ (ellipse)
     double ea() const { return youngs_modulus_mpa * area(); } ///< N
 };
 
 struct ModelOptions {
-    double max_edge_mm = 1.0;     ///< discretisation: longest rod edge
-    int min_edges_per_link = 2;   ///< edges between consecutive crossings (or a crossing and an end)
-    double fillet_mm = 0.5;       ///< rest-shape corner rounding of polyline strands
-    double sliding_gap_mm = 0.5;  ///< closest a channel comes to a fixed crossing / strand end
+    double max_edge_mm = 1.0;    ///< discretisation: longest rod edge
+    int min_edges_per_link = 2;  ///< edges between consecutive crossings (or a crossing and an end)
+    double fillet_mm = 0.5;      ///< rest-shape corner rounding of polyline strands
+    double sliding_gap_mm = 0.5; ///< closest a channel comes to a fixed crossing / strand end
     double sliding_regularizer_n_per_mm = 1e-4; ///< friction-like spring on each sliding coordinate
 };
 
@@ -48,12 +48,12 @@ struct RodVertex {
 };
 
 struct Rod {
-    int strand = -1; ///< design strand (rest curve) index
+    int strand = -1;          ///< design strand (rest curve) index
     std::vector<RodVertex> v; ///< closed: the last vertex is the first one's closure image
     bool closed = false;
     Vec2 closure_shift;
     double closure_s = 0;
-    int first_edge = 0; ///< index of its first edge in the model's edge list
+    int first_edge = 0;            ///< index of its first edge in the model's edge list
     std::vector<int> fused_vertex; ///< per vertex: joint index, or -1
 };
 
@@ -61,8 +61,8 @@ struct Node {
     Vec3 rest;
     int crossing = -1; ///< graph crossing index, or -1 for rod-interior / end nodes
     int joint = -1;
-    int strand = -1;   ///< for non-crossing nodes: the strand it lies on
-    double s = 0;      ///< and its arc length there
+    int strand = -1; ///< for non-crossing nodes: the strand it lies on
+    double s = 0;    ///< and its arc length there
     bool strand_end = false;
 };
 

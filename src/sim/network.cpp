@@ -14,13 +14,20 @@ namespace pdw::sim {
 
 const char* to_string(Term t) {
     switch (t) {
-    case Term::Stretch: return "stretch";
-    case Term::Bend: return "bend_twist";
-    case Term::Joint: return "fused_joints";
-    case Term::SlideLimit: return "sliding_limits";
-    case Term::Regularizer: return "sliding_regularizer";
-    case Term::External: return "external";
-    case Term::COUNT: break;
+    case Term::Stretch:
+        return "stretch";
+    case Term::Bend:
+        return "bend_twist";
+    case Term::Joint:
+        return "fused_joints";
+    case Term::SlideLimit:
+        return "sliding_limits";
+    case Term::Regularizer:
+        return "sliding_regularizer";
+    case Term::External:
+        return "external";
+    case Term::COUNT:
+        break;
     }
     return "?";
 }
@@ -42,8 +49,8 @@ double Section::torsion_j() const {
 struct RodNetwork::Stencil {
     Term term = Term::Stretch;
     int rod = -1;
-    int k = -1;       ///< Stretch / Arm: edge index within the rod; Bend: vertex index
-    int joint = -1;   ///< Arm
+    int k = -1;     ///< Stretch / Arm: edge index within the rod; Bend: vertex index
+    int joint = -1; ///< Arm
     bool arriving = false;
     std::array<double, 3> t_rest{}; ///< Arm: the strand's rest tangent at the joint (forward)
     int slide_a = -1, slide_b = -1; ///< SlideLimit / Regularizer
@@ -230,7 +237,8 @@ template <class T, class Get> T RodNetwork::stencil_energy(const Stencil& st, Ge
         return 0.5 * m_options.sliding_regularizer_n_per_mm * u * u;
     }
     case Term::External:
-    case Term::COUNT: break;
+    case Term::COUNT:
+        break;
     }
     return T(0.0);
 }
@@ -280,8 +288,11 @@ void RodNetwork::gather(Stencil& st) const {
         if (st.slide_b >= 0)
             st.add(m_slide0 + st.slide_b);
         break;
-    case Term::Regularizer: st.add(m_slide0 + st.slide_a); break;
-    default: break;
+    case Term::Regularizer:
+        st.add(m_slide0 + st.slide_a);
+        break;
+    default:
+        break;
     }
 }
 
@@ -326,7 +337,8 @@ void RodNetwork::finalize() {
     for (std::size_t e = 0; e < m_edges.size(); ++e) {
         const Rod& r = m_rods[m_edges[e].rod];
         Vec3 a = vertex_position(r.v[m_edges[e].k]), b = vertex_position(r.v[m_edges[e].k + 1]);
-        double dx = b.x - a.x, dy = b.y - a.y, dz = b.z - a.z, l = std::sqrt(dx * dx + dy * dy + dz * dz);
+        double dx = b.x - a.x, dy = b.y - a.y, dz = b.z - a.z,
+               l = std::sqrt(dx * dx + dy * dy + dz * dz);
         m_ref_t[e] = {dx / l, dy / l, dz / l};
     }
 
@@ -705,12 +717,18 @@ void RodNetwork::scale(std::vector<double>& d) const {
         case DofKind::X:
         case DofKind::Y:
         case DofKind::Z:
-        case DofKind::Slide: d[i] = EA / h; break;
+        case DofKind::Slide:
+            d[i] = EA / h;
+            break;
         case DofKind::Twist:
         case DofKind::JointX:
         case DofKind::JointY:
-        case DofKind::JointZ: d[i] = EI / h; break;
-        case DofKind::Macro: d[i] = EA * std::sqrt(m_cell.area()); break;
+        case DofKind::JointZ:
+            d[i] = EI / h;
+            break;
+        case DofKind::Macro:
+            d[i] = EA * std::sqrt(m_cell.area());
+            break;
         }
     }
 }

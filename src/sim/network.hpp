@@ -74,8 +74,7 @@ class RodNetwork final : public Objective {
     /// Gradient over all DoFs (for reactions and tests).
     std::vector<double> gradient_full(const std::vector<double>& q, unsigned term_mask = ~0u);
     /// Dense Hessian over all DoFs (tests only: small models).
-    std::vector<double> hessian_full_dense(const std::vector<double>& q,
-                                           unsigned term_mask = ~0u);
+    std::vector<double> hessian_full_dense(const std::vector<double>& q, unsigned term_mask = ~0u);
     /// Refreshes reference frames (parallel transport to the current tangents) and folds the
     /// joint increments into the joint frames.
     void update_frames();

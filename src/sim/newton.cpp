@@ -194,8 +194,7 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
             double e = f.value_at(trial);
             // Armijo, with a round-off allowance near convergence (energy differences below
             // ~1e-13 relative are noise).
-            if (std::isfinite(e) &&
-                e <= e0 + o.armijo * alpha * slope + 1e-13 * std::abs(e0)) {
+            if (std::isfinite(e) && e <= e0 + o.armijo * alpha * slope + 1e-13 * std::abs(e0)) {
                 accepted = true;
                 break;
             }

@@ -20,7 +20,7 @@ struct NewtonOptions {
     bool require_positive_definite = true;
     int max_perturbations = 20; ///< saddles left along negative curvature (else perturbed)
     double perturbation = 1e-6; ///< mm
-    bool naive = false; ///< plain Newton (full steps, no regularisation): for comparisons
+    bool naive = false;         ///< plain Newton (full steps, no regularisation): for comparisons
 };
 
 struct NewtonReport {

@@ -20,7 +20,7 @@ class Objective {
     virtual std::size_t size() const = 0;
     virtual void get(std::vector<double>& x) const = 0;
     virtual void set(const std::vector<double>& x) = 0;
-    virtual double value() const = 0;                       ///< at the current x
+    virtual double value() const = 0;                          ///< at the current x
     virtual double value_at(const std::vector<double>& x) = 0; ///< without moving
     /// Gradient and Hessian values (in pattern() order) at the current x.
     virtual void derivatives(std::vector<double>& grad, std::vector<double>& hess_values) = 0;

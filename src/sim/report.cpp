@@ -4,10 +4,9 @@
 #include "core/text.hpp"
 #include "sim/network.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 namespace pdw::sim {
 
@@ -53,8 +52,9 @@ std::string simulation_json(const SimulationResult& r, const std::string& design
     j["design"] = design_name;
     j["converged"] = r.converged;
     j["reason"] = r.reason;
-    j["model"] = {{"kind", r.model}, {"why", r.model_reason}, {"dofs", r.dofs},
-                  {"free_dofs", r.free_dofs}, {"nodes", r.nodes}, {"edges", r.edges},
+    j["model"] = {{"kind", r.model},          {"why", r.model_reason},
+                  {"dofs", r.dofs},           {"free_dofs", r.free_dofs},
+                  {"nodes", r.nodes},         {"edges", r.edges},
                   {"fused_joints", r.joints}, {"sliding_coordinates", r.slides},
                   {"ordering", r.ordering}};
     ojson energy = ojson::object();
@@ -74,7 +74,8 @@ std::string simulation_json(const SimulationResult& r, const std::string& design
     j["steps"] = steps;
     ojson sliding = ojson::array();
     for (const auto& s : r.sliding)
-        sliding.push_back({{"crossing", s.crossing_id}, {"strand", s.strand},
+        sliding.push_back({{"crossing", s.crossing_id},
+                           {"strand", s.strand},
                            {"sliding_mm", round_to(s.amount_mm, 1e-9)}});
     j["sliding"] = sliding;
     ojson reactions = ojson::array();
@@ -102,6 +103,7 @@ std::string simulation_json(const SimulationResult& r, const std::string& design
 }
 
 std::string simulation_svg(const SimulationResult& r, const std::string& title) {
+    // Top view (x, y); below it the front view (x, z); right of it the side view (z, y).
     Polylines p = polylines(*r.network);
     Box2 top = Box2::empty();
     double zmin = 0, zmax = 0;
@@ -112,36 +114,36 @@ std::string simulation_svg(const SimulationResult& r, const std::string& title) 
                 zmin = std::min(zmin, v.z);
                 zmax = std::max(zmax, v.z);
             }
-    double margin = 3, gap = 8;
-    double side_h = std::max(zmax - zmin, 2.0);
-    // Side view (x, z) drawn below the top view.
-    double side_base = top.y_min - gap - zmax; // z maps to side_base + z
-    Box2 view{top.x_min - margin, side_base + zmin - margin, top.x_max + margin,
-              top.y_max + margin + 4};
-    (void)side_h;
+    double size = std::max(top.x_max - top.x_min, top.y_max - top.y_min);
+    double gap = 0.12 * size, font = 0.035 * size;
+    double front_base = top.y_min - gap - zmax; // z -> front_base + z
+    double side_base = top.x_max + gap - zmin;  // z -> side_base + z
+    Box2 view{top.x_min - gap / 2, front_base + zmin - gap / 2, side_base + zmax + gap / 2,
+              top.y_max + gap};
     double w = view.x_max - view.x_min;
-    SvgWriter svg(view, std::clamp(800.0 / w, 2.0, 40.0));
+    SvgWriter svg(view, std::clamp(1000.0 / w, 2.0, 40.0));
     svg.title(title);
-    svg.text({view.x_min + 1, top.y_max + 2}, "top view: rest (grey), deformed (blue)", 2.0,
+    svg.text({top.x_min, top.y_max + 0.4 * gap}, "top (x, y): rest grey, deformed blue", font,
              "#333", "start");
-    svg.text({view.x_min + 1, top.y_min - 2.5}, "side view (x, z): rest (grey), deformed (blue)",
-             2.0, "#333", "start");
+    svg.text({top.x_min, top.y_min - 0.45 * gap}, "front (x, z)", font, "#333", "start");
+    svg.text({side_base + zmin, top.y_max + 0.4 * gap}, "side (z, y)", font, "#333", "start");
     auto draw = [&](const std::vector<std::vector<Vec3>>& set, const std::string& colour,
                     double width) {
         for (const auto& line : set) {
-            std::vector<Vec2> t, s;
+            std::vector<Vec2> t, f, sd;
             for (const auto& v : line) {
                 t.push_back({v.x, v.y});
-                s.push_back({v.x, side_base + v.z});
+                f.push_back({v.x, front_base + v.z});
+                sd.push_back({side_base + v.z, v.y});
             }
             svg.polyline(t, colour, width);
-            svg.polyline(s, colour, width);
+            svg.polyline(f, colour, width);
+            svg.polyline(sd, colour, width);
         }
     };
-    draw(p.rest, "#bbbbbb", 0.5);
-    draw(p.deformed, "#1f5fbf", 0.35);
-    svg.line({top.x_min, side_base}, {top.x_max, side_base}, "#999", 0.1,
-             "stroke-dasharray=\"1,1\"");
+    double lw = std::max(0.3, 0.006 * size);
+    draw(p.rest, "#bbbbbb", 1.4 * lw);
+    draw(p.deformed, "#1f5fbf", lw);
     return svg.str();
 }
 
@@ -155,7 +157,8 @@ std::string simulation_vtp(const SimulationResult& r) {
     s += "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" "
          "byte_order=\"LittleEndian\">\n<PolyData>\n";
     s += "<Piece NumberOfPoints=\"" + std::to_string(npts) + "\" NumberOfLines=\"" +
-         std::to_string(nlines) + "\">\n<Points>\n<DataArray type=\"Float64\" "
+         std::to_string(nlines) +
+         "\">\n<Points>\n<DataArray type=\"Float64\" "
          "NumberOfComponents=\"3\" format=\"ascii\">\n";
     auto put = [&](const Vec3& v) {
         append_fixed(s, v.x, 6);
@@ -225,8 +228,8 @@ std::string simulation_summary(const SimulationResult& r) {
            ", " + format_fixed(r.seconds, 2) + " s\n";
     if (r.converged) {
         out += "  max displacement " + format_fixed(r.max_displacement_mm, 3) +
-               " mm, elastic energy " + format_fixed(total - r.energy[static_cast<int>(Term::External)], 4) +
-               " N mm";
+               " mm, elastic energy " +
+               format_fixed(total - r.energy[static_cast<int>(Term::External)], 4) + " N mm";
         double smax = 0;
         for (const auto& s : r.sliding)
             smax = std::max(smax, std::abs(s.amount_mm));

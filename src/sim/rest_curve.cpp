@@ -46,7 +46,8 @@ RestCurve::RestCurve(const design::Strand& strand, double fillet_mm) : m_closed(
             Vec2 a = P[(i + n - 1) % n], b = P[i % n], c = P[(i + 1) % n];
             if (!is_corner(a, b, c))
                 return 0.0;
-            double turn = std::acos(std::clamp(dot(normalized(b - a), normalized(c - b)), -1.0, 1.0));
+            double turn =
+                std::acos(std::clamp(dot(normalized(b - a), normalized(c - b)), -1.0, 1.0));
             double d = fillet_mm * std::tan(turn / 2);
             return std::min(d, 0.45 * std::min(norm(b - a), norm(c - b)));
         };

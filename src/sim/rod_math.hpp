@@ -7,9 +7,7 @@
 
 namespace pdw::sim {
 
-template <class T> struct V3 {
-    T x, y, z;
-};
+template <class T> struct V3 { T x, y, z; };
 template <class T> V3<T> operator+(const V3<T>& a, const V3<T>& b) {
     return {a.x + b.x, a.y + b.y, a.z + b.z};
 }
@@ -34,8 +32,7 @@ template <class T> V3<T> lift(const V3<double>& a) {
 }
 
 /// Parallel transport of u from unit t1 to unit t2 (the rotation about t1 x t2 taking t1 to t2).
-template <class T, class U>
-V3<T> transport(const V3<U>& u, const V3<T>& t1, const V3<T>& t2) {
+template <class T, class U> V3<T> transport(const V3<U>& u, const V3<T>& t1, const V3<T>& t2) {
     V3<T> b = cross(t1, t2);
     T c = dot(t1, t2);
     V3<T> uu{T(u.x), T(u.y), T(u.z)};
@@ -43,15 +40,13 @@ V3<T> transport(const V3<U>& u, const V3<T>& t1, const V3<T>& t2) {
 }
 
 /// An orthonormal frame: tangent t and first material direction m1 (m2 = t x m1).
-template <class T> struct Frame {
-    V3<T> t, m1;
-};
+template <class T> struct Frame { V3<T> t, m1; };
 
 /// Material curvatures (kappa1, kappa2) and twist between two consecutive frames (Bergou 2008):
 /// curvature binormal kb = 2 ta x tb / (1 + ta.tb); kappa1 = (m2a + m2b)/2 . kb,
 /// kappa2 = -(m1a + m1b)/2 . kb; twist = signed angle from transported m1a to m1b about tb.
-template <class T> void bend_twist_measures(const Frame<T>& a, const Frame<T>& b, T& k1, T& k2,
-                                            T& tw) {
+template <class T>
+void bend_twist_measures(const Frame<T>& a, const Frame<T>& b, T& k1, T& k2, T& tw) {
     using std::atan2;
     V3<T> kb = scaled(2.0 / (1.0 + dot(a.t, b.t)), cross(a.t, b.t));
     V3<T> m2a = cross(a.t, a.m1), m2b = cross(b.t, b.m1);

@@ -30,9 +30,39 @@ std::vector<int> select_nodes(const RodNetwork& net, const design::NodeSelector&
                               const std::string& file) {
     std::vector<int> out;
     const auto& nodes = net.nodes();
+    const auto& g = net.graph();
+    // The strand filter: strand ids or pattern ids.
+    std::vector<char> strand_ok(g.strands.size(), sel.strands.empty() ? 1 : 0);
+    for (std::size_t k = 0; k < sel.strands.size(); ++k) {
+        bool found = false;
+        std::vector<std::string> ids;
+        for (std::size_t i = 0; i < g.strands.size(); ++i) {
+            const std::string& id = g.strands[i].id;
+            ids.push_back(id);
+            std::string pattern = id.substr(0, id.find('.'));
+            if (id == sel.strands[k] || pattern == sel.strands[k]) {
+                strand_ok[i] = 1;
+                found = true;
+            }
+        }
+        if (!found) {
+            std::string hint = nearest_word(sel.strands[k], ids);
+            throw InputError(file, sel.json_path + "/strands/" + std::to_string(k),
+                             "no strand or pattern \"" + sel.strands[k] + "\"" +
+                                 (hint.empty() ? "" : " (did you mean \"" + hint + "\"?)"));
+        }
+    }
+    auto on_selected_strand = [&](std::size_t i) {
+        const Node& n = nodes[i];
+        if (n.crossing < 0)
+            return strand_ok[n.strand] != 0;
+        const auto& c = g.crossings[n.crossing];
+        return strand_ok[c.strand[0]] != 0 || strand_ok[c.strand[1]] != 0;
+    };
     if (sel.region) {
         for (std::size_t i = 0; i < nodes.size(); ++i)
-            if (sel.region->contains({nodes[i].rest.x, nodes[i].rest.y}, -1e-6))
+            if (sel.region->contains({nodes[i].rest.x, nodes[i].rest.y}, -1e-6) &&
+                on_selected_strand(i))
                 out.push_back(static_cast<int>(i));
         if (out.empty())
             throw InputError(file, sel.json_path + "/region",
@@ -44,6 +74,8 @@ std::vector<int> select_nodes(const RodNetwork& net, const design::NodeSelector&
         double best = 1e300;
         int bi = -1;
         for (std::size_t i = 0; i < nodes.size(); ++i) {
+            if (!on_selected_strand(i))
+                continue;
             double d = std::hypot(nodes[i].rest.x - sel.at_mm->x, nodes[i].rest.y - sel.at_mm->y);
             if (d < best) {
                 best = d;
@@ -52,19 +84,18 @@ std::vector<int> select_nodes(const RodNetwork& net, const design::NodeSelector&
         }
         if (bi < 0 || best > 2.0)
             throw InputError(file, sel.json_path + "/at_mm",
-                             "no strand point within 2 mm of " + format_point(*sel.at_mm) +
-                                 " mm");
+                             "no strand point within 2 mm of " + format_point(*sel.at_mm) + " mm");
         out.push_back(bi);
     }
     return out;
 }
 
 struct Scene {
-    std::vector<char> fixed;        ///< full DoFs held by the boundary conditions
-    std::vector<double> target;     ///< displacement at full load, per full DoF
-    std::vector<double> load;       ///< external load at full load
+    std::vector<char> fixed;    ///< full DoFs held by the boundary conditions
+    std::vector<double> target; ///< displacement at full load, per full DoF
+    std::vector<double> load;   ///< external load at full load
     bool in_plane = true;
-    double load_scale = 0;          ///< largest load component (N)
+    double load_scale = 0; ///< largest load component (N)
 };
 
 Scene make_scene(RodNetwork& net, const design::SimulationSpec& spec, const std::string& file) {
@@ -116,8 +147,8 @@ Scene make_scene(RodNetwork& net, const design::SimulationSpec& spec, const std:
         }
         if (f.force_n.z != 0)
             sc.in_plane = false;
-        sc.load_scale = std::max({sc.load_scale, std::abs(f.force_n.x), std::abs(f.force_n.y),
-                                  std::abs(f.force_n.z)});
+        sc.load_scale = std::max(
+            {sc.load_scale, std::abs(f.force_n.x), std::abs(f.force_n.y), std::abs(f.force_n.z)});
     }
     for (const auto& a : spec.axial_forces) {
         const design::StrandGraph& g = net.graph();
@@ -146,6 +177,19 @@ Scene make_scene(RodNetwork& net, const design::SimulationSpec& spec, const std:
             double dx = pe.x - pn.x, dy = pe.y - pn.y, l = std::hypot(dx, dy);
             sc.load[3 * end.node] += a.force_n * dx / l;
             sc.load[3 * end.node + 1] += a.force_n * dy / l;
+            if (a.guided) {
+                int lateral = std::abs(dx) > 0.999 * l ? 1 : std::abs(dy) > 0.999 * l ? 0 : -1;
+                if (lateral < 0)
+                    throw InputError(file, a.json_path + "/guided",
+                                     "a guided end must run along x or y (this one runs at " +
+                                         format_fixed(std::atan2(dy, dx) * 180 / PI, 1) +
+                                         " deg); set \"guided\": false or push it with a "
+                                         "prescribed displacement");
+                for (const RodVertex* v : {&end, &next}) {
+                    sc.fixed[3 * v->node + lateral] = 1;
+                    sc.fixed[3 * v->node + 2] = 1;
+                }
+            }
         }
         sc.load_scale = std::max(sc.load_scale, std::abs(a.force_n));
     }
@@ -195,8 +239,8 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, const Simulati
         }
         net.restore(snap);
         if (++halvings > o.max_step_halvings)
-            return {false, "load step to " + format_fixed(100 * next, 1) + " % of the load: " +
-                               rep.newton.reason};
+            return {false, "load step to " + format_fixed(100 * next, 1) +
+                               " % of the load: " + rep.newton.reason};
         dlam /= 2;
     }
     return {true, ""};
@@ -249,9 +293,8 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
             planar = false;
             net = build_patch_model(graph, section, o.model);
             net->set_free(free_mask(*net, sc, false));
-            net->perturb(1e-6 * std::max(1.0, net->graph().bounds().x_max -
-                                                   net->graph().bounds().x_min),
-                         1);
+            net->perturb(
+                1e-6 * std::max(1.0, net->graph().bounds().x_max - net->graph().bounds().x_min), 1);
             res.steps.clear();
             NewtonSolver solver3;
             out = run_steps(*net, sc, spec.steps, o, solver3, res.steps);
@@ -292,10 +335,10 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
     for (std::size_t i = 0; i < net->nodes().size(); ++i) {
         const auto& q = net->state();
         const Vec3& r = net->nodes()[i].rest;
-        res.max_displacement_mm = std::max(
-            res.max_displacement_mm, std::sqrt((q[3 * i] - r.x) * (q[3 * i] - r.x) +
-                                               (q[3 * i + 1] - r.y) * (q[3 * i + 1] - r.y) +
-                                               (q[3 * i + 2] - r.z) * (q[3 * i + 2] - r.z)));
+        res.max_displacement_mm = std::max(res.max_displacement_mm,
+                                           std::sqrt((q[3 * i] - r.x) * (q[3 * i] - r.x) +
+                                                     (q[3 * i + 1] - r.y) * (q[3 * i + 1] - r.y) +
+                                                     (q[3 * i + 2] - r.z) * (q[3 * i + 2] - r.z)));
     }
     res.network = std::move(net);
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

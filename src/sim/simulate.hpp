@@ -63,7 +63,6 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
                           const Section& section, const SimulationOptions& options = {});
 
 /// Section from the design's material and process (printed strand width and height).
-Section section_from(double youngs_modulus_mpa, double poisson, double width_mm,
-                     double height_mm);
+Section section_from(double youngs_modulus_mpa, double poisson, double width_mm, double height_mm);
 
 } // namespace pdw::sim

@@ -3,9 +3,8 @@
 #include "sim/network.hpp"
 #include "sim_fixtures.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
+#include <gtest/gtest.h>
 #include <random>
 
 namespace pdw::sim {
@@ -31,13 +30,23 @@ void randomize(RodNetwork& net, unsigned seed, double amp) {
         switch (net.kind(i)) {
         case DofKind::X:
         case DofKind::Y:
-        case DofKind::Z: q[i] += amp * 0.1 * u(rng); break;
-        case DofKind::Twist: q[i] += amp * 0.3 * u(rng); break;
+        case DofKind::Z:
+            q[i] += amp * 0.1 * u(rng);
+            break;
+        case DofKind::Twist:
+            q[i] += amp * 0.3 * u(rng);
+            break;
         case DofKind::JointX:
         case DofKind::JointY:
-        case DofKind::JointZ: q[i] += amp * 0.2 * u(rng); break;
-        case DofKind::Slide: q[i] += amp * 0.3 * u(rng); break;
-        case DofKind::Macro: q[i] += amp * 0.02 * u(rng); break;
+        case DofKind::JointZ:
+            q[i] += amp * 0.2 * u(rng);
+            break;
+        case DofKind::Slide:
+            q[i] += amp * 0.3 * u(rng);
+            break;
+        case DofKind::Macro:
+            q[i] += amp * 0.02 * u(rng);
+            break;
         }
     }
 }
@@ -54,10 +63,10 @@ void check_derivatives(RodNetwork& net, unsigned mask, const char* what) {
     for (std::size_t i = 0; i < n; ++i) {
         if (n > 120 && rng() % (n / 120) != 0)
             continue;
-        double h = net.kind(i) == DofKind::X || net.kind(i) == DofKind::Y ||
-                           net.kind(i) == DofKind::Z
-                       ? 1e-5
-                       : 1e-6;
+        double h =
+            net.kind(i) == DofKind::X || net.kind(i) == DofKind::Y || net.kind(i) == DofKind::Z
+                ? 1e-5
+                : 1e-6;
         std::vector<double> qp = q, qm = q;
         qp[i] += h;
         qm[i] -= h;
@@ -68,8 +77,8 @@ void check_derivatives(RodNetwork& net, unsigned mask, const char* what) {
         for (std::size_t j = 0; j < n; ++j) {
             double fdh = (gp[j] - gm[j]) / (2 * h);
             double sc = std::max(1.0, std::abs(H[j * n + i]));
-            ASSERT_NEAR(H[j * n + i], fdh, 2e-4 * sc) << what << ": Hessian (" << j << ", " << i
-                                                      << ")";
+            ASSERT_NEAR(H[j * n + i], fdh, 2e-4 * sc)
+                << what << ": Hessian (" << j << ", " << i << ")";
         }
         ++checked;
     }

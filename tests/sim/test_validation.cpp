@@ -5,9 +5,8 @@
 #include "sim/simulate.hpp"
 #include "sim_fixtures.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
+#include <gtest/gtest.h>
 
 namespace pdw::sim {
 namespace {
@@ -29,13 +28,15 @@ std::string fmt(double v) {
 SimulationResult cantilever(double L, int N, double fx, double fy, int steps) {
     double h = L / (N + 0.5);
     std::string json = R"({"pdwcam": 1, "patterns": [{"type": "curve", "id": "beam",
-      "interpolation": "polyline", "points": [[)" + fmt(-h / 2) + R"(, 0], [)" + fmt(L) + R"(, 0]]}],
-      "simulation": {"max_edge_mm": )" + fmt(h * 1.000001) + R"(, "steps": )" +
-                       std::to_string(steps) + R"(,
-        "fix": [{"region": {"min_mm": [)" + fmt(-h) + R"(, -1], "max_mm": [)" + fmt(0.51 * h) +
+      "interpolation": "polyline", "points": [[)" +
+                       fmt(-h / 2) + R"(, 0], [)" + fmt(L) + R"(, 0]]}],
+      "simulation": {"max_edge_mm": )" +
+                       fmt(h * 1.000001) + R"(, "steps": )" + std::to_string(steps) + R"(,
+        "fix": [{"region": {"min_mm": [)" +
+                       fmt(-h) + R"(, -1], "max_mm": [)" + fmt(0.51 * h) +
                        R"(, 1]}}],
-        "forces": [{"at_mm": [)" + fmt(L) + R"(, 0], "force_N": [)" + fmt(fx) + ", " + fmt(fy) +
-                       R"(]}]}})";
+        "forces": [{"at_mm": [)" +
+                       fmt(L) + R"(, 0], "force_N": [)" + fmt(fx) + ", " + fmt(fy) + R"(]}]}})";
     design::Design d = design::parse_design(json, "beam.json");
     auto g = design::build_strand_graph(d);
     return simulate(g, *d.simulation, SEC);
@@ -119,8 +120,7 @@ std::string ring_json(const std::string& body) {
 
 // A naturally curved ring stays at rest with zero load: no spurious forces from the rest shape.
 TEST(Validation, RingAtRest) {
-    auto d = design::parse_design(
-        ring_json(R"("fix": [{"at_mm": [0, -10]}])"), "ring.json");
+    auto d = design::parse_design(ring_json(R"("fix": [{"at_mm": [0, -10]}])"), "ring.json");
     auto g = design::build_strand_graph(d);
     auto r = simulate(g, *d.simulation, SEC);
     ASSERT_TRUE(r.converged) << r.reason;
@@ -132,12 +132,12 @@ TEST(Validation, RingAtRest) {
 // grows by 0.136620 PR^3/EI (inextensible theory; stretching adds ~EI/(EA R^2) = 2e-4): 1 %.
 TEST(Validation, RingDiametralLoad) {
     const double R = 10, P = 1e-3;
-    auto d = design::parse_design(
-        ring_json(R"("forces": [{"at_mm": [0, 10], "force_N": [0, -0.001]},
+    auto d =
+        design::parse_design(ring_json(R"("forces": [{"at_mm": [0, 10], "force_N": [0, -0.001]},
                                {"at_mm": [0, -10], "force_N": [0, 0.001]}],
                     "fix": [{"at_mm": [10, 0], "rotations": false},
                             {"at_mm": [-10, 0], "rotations": false}])"),
-        "ring.json");
+                             "ring.json");
     // Hold only what removes rigid motion: fixing the side points fully would over-constrain,
     // so the test frees their x again below through a custom mask.
     auto g = design::build_strand_graph(d);
@@ -162,7 +162,7 @@ TEST(Validation, RingDiametralLoad) {
     for (std::size_t i = 0; i < free.size(); ++i)
         if (net->kind(i) == DofKind::Z || net->kind(i) == DofKind::Twist)
             free[i] = 0;
-    free[3 * top] = free[3 * bottom] = 0;       // x of the loaded points: no rotation/x drift
+    free[3 * top] = free[3 * bottom] = 0;         // x of the loaded points: no rotation/x drift
     free[3 * right + 1] = free[3 * left + 1] = 0; // y of the side points: no y drift
     net->set_free(free);
     net->loads()[3 * top + 1] = -P;
@@ -183,13 +183,15 @@ SimulationResult pull(const char* type, double by, double overhang = 3) {
     std::string json = R"({"pdwcam": 1, "patterns": [
       {"type": "grid", "id": "bars", "rows": 0, "columns": 3, "pitch_mm": 4, "overhang_mm": 6},
       {"type": "curve", "id": "slider", "interpolation": "polyline",
-       "points": [[)" + fmt(-4 - overhang) + R"(, 0], [)" + fmt(4 + overhang) + R"(, 0]],
-       "connections": {"default": ")" + type + R"(", "slider": "self"}}],
+       "points": [[)" + fmt(-4 - overhang) +
+                       R"(, 0], [)" + fmt(4 + overhang) + R"(, 0]],
+       "connections": {"default": ")" +
+                       type + R"(", "slider": "self"}}],
       "simulation": {"steps": 4, "max_edge_mm": 0.5,
         "fix": [{"region": {"min_mm": [-5, -6.1], "max_mm": [5, -5.9]}},
                 {"region": {"min_mm": [-5, 5.9], "max_mm": [5, 6.1]}}],
-        "displace": [{"at_mm": [)" + fmt(-4 - overhang) + R"(, 0], "by_mm": [)" + fmt(-by) +
-                       R"(, 0]}]}})";
+        "displace": [{"at_mm": [)" +
+                       fmt(-4 - overhang) + R"(, 0], "by_mm": [)" + fmt(-by) + R"(, 0]}]}})";
     auto d = design::parse_design(json, "pull.json");
     auto g = design::build_strand_graph(d);
     return simulate(g, *d.simulation, SEC);

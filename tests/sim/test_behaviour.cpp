@@ -1,0 +1,233 @@
+// The paper's behaviour (Figs. 3 and 9) and the cases that break plain Newton: a zero-stiffness
+// mechanism, a symmetric state that must buckle, a fused joint rotated past 90 degrees, and
+// sliding limits switching on. Each robustness case also runs the naive method (full Newton
+// steps, no regularisation, no line search) to show what it does.
+#include "design/design.hpp"
+#include "sim/network.hpp"
+#include "sim/simulate.hpp"
+#include "sim_fixtures.hpp"
+
+#include <cmath>
+#include <gtest/gtest.h>
+
+namespace pdw::sim {
+namespace {
+
+const Section SEC{};
+
+struct ExampleRun {
+    design::Design design;
+    design::StrandGraph graph;
+    SimulationResult result;
+};
+
+ExampleRun run_example(const std::string& name, bool naive = false) {
+    ExampleRun r;
+    r.design = design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name);
+    r.graph = design::build_strand_graph(r.design);
+    SimulationOptions o;
+    o.newton.naive = naive;
+    o.max_step_halvings = naive ? 0 : 8;
+    r.result = simulate(r.graph, *r.design.simulation, SEC, o);
+    return r;
+}
+
+double max_abs_z(const SimulationResult& r) {
+    double m = 0;
+    for (std::size_t i = 0; i < r.network->nodes().size(); ++i)
+        m = std::max(m, std::abs(r.network->state()[3 * i + 2]));
+    return m;
+}
+
+double norm3(Vec3 v) {
+    return std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
+}
+
+// Paper Fig. 3: pulled along its diagonal, the fused grid resists by bending and buckles out of
+// plane; the sliding grid deforms in plane (a mechanism: rotation and sliding) with < 1 % of the
+// force.
+TEST(Behaviour, DiagonalPullFusedBucklesSlidingStaysInPlane) {
+    ExampleRun fused = run_example("diagonal-pull-fused-8x8.json");
+    ExampleRun sliding = run_example("diagonal-pull-sliding-8x8.json");
+    ASSERT_TRUE(fused.result.converged) << fused.result.reason;
+    ASSERT_TRUE(sliding.result.converged) << sliding.result.reason;
+    EXPECT_EQ(fused.result.model, "3d");
+    EXPECT_NE(fused.result.model_reason.find("unstable out of plane"), std::string::npos);
+    EXPECT_GT(max_abs_z(fused.result), 1.0);
+    EXPECT_EQ(sliding.result.model, "planar");
+    double ff = norm3(fused.result.reactions.back().force_n);
+    double fs = norm3(sliding.result.reactions.back().force_n);
+    EXPECT_LT(fs, 0.01 * ff) << "sliding " << fs << " N vs fused " << ff << " N";
+    double slide = 0;
+    for (const auto& s : sliding.result.sliding)
+        slide = std::max(slide, std::abs(s.amount_mm));
+    EXPECT_GT(slide, 1.0);
+}
+
+// Paper Fig. 9: a compressive axial force on the actuation strand deploys the planar sheet out
+// of plane into a parabolic shape: the ring's height z(y) fits a parabola with R^2 > 0.99 and a
+// sag of more than 5 mm.
+TEST(Behaviour, ActuationDeploysIntoAParabola) {
+    ExampleRun a = run_example("actuation.json");
+    ASSERT_TRUE(a.result.converged) << a.result.reason;
+    EXPECT_EQ(a.result.model, "3d");
+    const auto& net = *a.result.network;
+    // Least squares z = c0 + c1 y + c2 y^2 over the ring's nodes.
+    double S[3][3] = {}, T[3] = {};
+    std::vector<std::pair<double, double>> pts;
+    for (std::size_t i = 0; i < net.nodes().size(); ++i) {
+        const Node& n = net.nodes()[i];
+        if (n.crossing >= 0 || a.graph.strands[n.strand].id != "ring.c1_1")
+            continue;
+        double y = net.state()[3 * i + 1], z = net.state()[3 * i + 2];
+        pts.push_back({y, z});
+        double p[3] = {1, y, y * y};
+        for (int r = 0; r < 3; ++r) {
+            T[r] += p[r] * z;
+            for (int c = 0; c < 3; ++c)
+                S[r][c] += p[r] * p[c];
+        }
+    }
+    ASSERT_GT(pts.size(), 50u);
+    auto det = [](double M[3][3]) {
+        return M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) -
+               M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+               M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]);
+    };
+    double coef[3];
+    for (int k = 0; k < 3; ++k) {
+        double M[3][3];
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c)
+                M[r][c] = c == k ? T[r] : S[r][c];
+        coef[k] = det(M) / det(S);
+    }
+    double mean = 0, ss = 0, sr = 0, ymin = 1e9, ymax = -1e9;
+    for (auto [y, z] : pts)
+        mean += z / static_cast<double>(pts.size());
+    for (auto [y, z] : pts) {
+        double f = coef[0] + coef[1] * y + coef[2] * y * y;
+        ss += (z - mean) * (z - mean);
+        sr += (z - f) * (z - f);
+        ymin = std::min(ymin, y);
+        ymax = std::max(ymax, y);
+    }
+    EXPECT_GT(1 - sr / ss, 0.99);
+    double sag = std::abs(coef[2]) * (ymax - ymin) * (ymax - ymin) / 4;
+    EXPECT_GT(sag, 5.0);
+}
+
+// Zero-stiffness mechanism: the sliding grid pulled along its diagonal. Plain Newton (full
+// steps on a nearly singular Hessian) does not converge; ours does.
+TEST(Robustness, MechanismNaiveFailsOursConverges) {
+    ExampleRun ours = run_example("diagonal-pull-sliding-8x8.json");
+    ASSERT_TRUE(ours.result.converged) << ours.result.reason;
+    ExampleRun naive = run_example("diagonal-pull-sliding-8x8.json", true);
+    EXPECT_FALSE(naive.result.converged);
+}
+
+// A symmetric state that must buckle: plain Newton stays on the flat branch and stops at an
+// indefinite Hessian; ours leaves it along the negative curvature.
+TEST(Robustness, SymmetricStateMustBuckle) {
+    ExampleRun naive = run_example("diagonal-pull-fused-8x8.json", true);
+    EXPECT_FALSE(naive.result.converged);
+    ExampleRun ours = run_example("diagonal-pull-fused-8x8.json");
+    ASSERT_TRUE(ours.result.converged) << ours.result.reason;
+}
+
+std::string column_json(double force, const char* model) {
+    char buf[1024];
+    std::snprintf(buf, sizeof buf, R"({"pdwcam": 1, "patterns": [{"type": "curve", "id": "col",
+      "interpolation": "polyline", "points": [[-0.25, 0], [20, 0]]}],
+      "simulation": {"max_edge_mm": 0.5, "steps": 5, "model": "%s",
+        "fix": [{"region": {"min_mm": [-1, -1], "max_mm": [0.26, 1]}}],
+        "axial_forces": [{"strand": "col", "end": "end", "force_N": %.17g, "guided": false}]}})",
+                  model, force);
+    return buf;
+}
+
+// Euler buckling of a clamped-free column, P_cr = pi^2 EI / (2L)^2: below it the column stays
+// straight, above it (1.2 P_cr) it buckles, found from the straight symmetric state.
+TEST(Robustness, EulerColumnBelowAndAboveCriticalLoad) {
+    const double L = 20, EI = SEC.youngs_modulus_mpa * SEC.i_in_plane();
+    const double pcr = PI * PI * EI / (4 * L * L);
+    for (auto [factor, buckles] : {std::pair{0.8, false}, std::pair{1.2, true}}) {
+        auto d = design::parse_design(column_json(-factor * pcr, "3d"), "column.json");
+        auto g = design::build_strand_graph(d);
+        auto r = simulate(g, *d.simulation, SEC);
+        ASSERT_TRUE(r.converged) << r.reason;
+        Vec3 tip = r.network->vertex_position(r.network->rods()[0].v.back());
+        double lateral = std::hypot(tip.y, tip.z);
+        if (buckles)
+            EXPECT_GT(lateral, 2.0) << "factor " << factor;
+        else
+            EXPECT_LT(lateral, 1e-4) << "factor " << factor;
+    }
+}
+
+// A fused joint turned by 120 degrees (past 90) about the in-plane diagonal: the ends of a fused
+// cross are moved to where a rigid rotation takes them. The joint frame accumulates the
+// rotation (incremental rotation vectors reset every step, no Euler angles), the free arm of
+// the cross follows rigidly and no energy is stored.
+TEST(Robustness, FusedJointRotatedPast90Degrees) {
+    const double a = 120 * PI / 180, s2 = std::sqrt(0.5);
+    const double n[3] = {s2, s2, 0};
+    double Rm[3][3];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            double K = (i == j ? 0 : 0);
+            if (i == 0 && j == 1)
+                K = -n[2];
+            if (i == 0 && j == 2)
+                K = n[1];
+            if (i == 1 && j == 0)
+                K = n[2];
+            if (i == 1 && j == 2)
+                K = -n[0];
+            if (i == 2 && j == 0)
+                K = -n[1];
+            if (i == 2 && j == 1)
+                K = n[0];
+            Rm[i][j] =
+                (i == j ? std::cos(a) : 0) + std::sin(a) * K + (1 - std::cos(a)) * n[i] * n[j];
+        }
+    auto moved = [&](double x, double y) {
+        return Vec3{Rm[0][0] * x + Rm[0][1] * y - x, Rm[1][0] * x + Rm[1][1] * y - y,
+                    Rm[2][0] * x + Rm[2][1] * y};
+    };
+    Vec3 top = moved(0, 8), bottom = moved(0, -8), left = moved(-12, 0);
+    char buf[2048];
+    std::snprintf(buf, sizeof buf, R"({"pdwcam": 1, "connections": {"default": "fused"},
+      "patterns": [
+        {"type": "curve", "id": "h", "interpolation": "polyline", "points": [[-12, 0], [8, 0]]},
+        {"type": "curve", "id": "v", "interpolation": "polyline", "points": [[0, -8], [0, 8]]}],
+      "simulation": {"steps": 24, "max_edge_mm": 0.5, "displace": [
+        {"at_mm": [0, 8], "by_mm": [%.17g, %.17g, %.17g]},
+        {"at_mm": [0, -8], "by_mm": [%.17g, %.17g, %.17g]},
+        {"at_mm": [-12, 0], "by_mm": [%.17g, %.17g, %.17g]}]}})",
+                  top.x, top.y, top.z, bottom.x, bottom.y, bottom.z, left.x, left.y, left.z);
+    auto d = design::parse_design(buf, "cross.json");
+    auto g = design::build_strand_graph(d);
+    auto r = simulate(g, *d.simulation, SEC);
+    ASSERT_TRUE(r.converged) << r.reason;
+    EXPECT_EQ(r.model, "3d");
+    const auto& net = *r.network;
+    ASSERT_EQ(net.joints().size(), 1u);
+    const auto& J = net.joints()[0].rotation;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            EXPECT_NEAR(J[3 * i + j], Rm[i][j], 1e-4) << i << ", " << j;
+    // The free end of the horizontal arm, at (8, 0) at rest.
+    Vec3 tip = net.vertex_position(net.rods()[0].v.back());
+    EXPECT_NEAR(tip.x, Rm[0][0] * 8, 1e-4);
+    EXPECT_NEAR(tip.y, Rm[1][0] * 8, 1e-4);
+    EXPECT_NEAR(tip.z, Rm[2][0] * 8, 1e-4);
+    double elastic = 0;
+    for (int t = 0; t < TERM_COUNT; ++t)
+        if (t != static_cast<int>(Term::External))
+            elastic += r.energy[t];
+    EXPECT_LT(elastic, 1e-8);
+}
+
+} // namespace
+} // namespace pdw::sim
