@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <unistd.h>
 
 namespace {
 
@@ -99,6 +100,51 @@ int run_simulate(const SimulateArgs& a) {
         for (const std::string* f : {&a.json, static_cast<const std::string*>(&svg), &a.vtp})
             if (!f->empty())
                 std::printf("  wrote %s\n", f->c_str());
+    return 0;
+}
+
+struct PreviewArgs {
+    std::string design, json, svg;
+    double strain = 0;
+    int directions = 200;
+    int tiles = 1;
+    bool quiet = false;
+};
+
+int run_preview(const PreviewArgs& a) {
+    design::Design d = design::load_design(a.design);
+    gcode::PresetSet ps = gcode::resolve_presets(d);
+    sim::HomogenizationOptions ho;
+    ho.strain = a.strain;
+    ho.directions = a.directions;
+    ho.tiles = a.tiles;
+    ho.model.sliding_gap_mm = ps.process.strand_width_mm;
+    bool bar = a.strain != 0 && !a.quiet && isatty(fileno(stderr));
+    if (bar)
+        ho.progress = [](int done, int total) {
+            int w = 40, f = w * done / total;
+            std::fprintf(stderr, "\r  [%s%s] %d/%d directions", std::string(f, '#').c_str(),
+                         std::string(w - f, ' ').c_str(), done, total);
+            if (done == total)
+                std::fprintf(stderr, "\n");
+        };
+    sim::HomogenizationResult r = sim::homogenize(d, section_of(ps), ho);
+    if (!a.quiet || !r.converged)
+        std::printf("%s: %s", d.name.c_str(), sim::homogenization_summary(r).c_str());
+    std::string svg =
+        a.svg.empty() && a.json.empty() ? default_output(a.design, ".preview.svg") : a.svg;
+    if (!a.json.empty())
+        write_file_atomically(a.json, sim::homogenization_json(r, d.name));
+    if (!svg.empty())
+        write_file_atomically(svg, sim::homogenization_svg(r, d.name + " - predicted stiffness"));
+    if (!a.quiet)
+        for (const std::string* f : {&a.json, static_cast<const std::string*>(&svg)})
+            if (!f->empty())
+                std::printf("  wrote %s\n", f->c_str());
+    if (!r.converged) {
+        std::fprintf(stderr, "pdwcam: preview: %s\n", r.reason.c_str());
+        return 1;
+    }
     return 0;
 }
 
@@ -239,6 +285,7 @@ int main(int argc, char** argv) {
                  " - compile Programmable Digital Weave designs into G-code.\n\n"
                  "  pdwcam design.json -o part.gcode      compile a design (the main job)\n"
                  "  pdwcam show design.json -o d.svg      draw strands and numbered crossings\n"
+                 "  pdwcam preview design.json            predicted stiffness E(theta), nu(theta)\n"
                  "  pdwcam simulate design.json           equilibrium under the design's loads\n"
                  "  pdwcam presets                        list the embedded presets\n"
                  "  pdwcam lint part.gcode                check G-code against a printer\n"
@@ -287,6 +334,29 @@ int main(int argc, char** argv) {
     simulate_cmd->add_option("--steps", sa.steps, "Load steps (overrides the design's)")
         ->check(CLI::Range(1, 10000));
     simulate_cmd->add_flag("-q,--quiet", sa.quiet, "Print nothing on success");
+
+    auto* preview_cmd = app.add_subcommand(
+        "preview", "Predict the sheet's stiffness before printing: homogenise the periodic unit "
+                   "cell, E(theta) and nu(theta) as a polar plot");
+    PreviewArgs pa;
+    preview_cmd->add_option("design", pa.design, "Design file (JSON) with one periodic pattern")
+        ->required();
+    preview_cmd
+        ->add_option("--strain", pa.strain,
+                     "Applied uniaxial strain, e.g. 0.1 or 0.3 (default 0: small strain, the "
+                     "tangent)")
+        ->check(CLI::Range(-0.5, 1.0));
+    preview_cmd->add_option("--directions", pa.directions, "Directions over [0, 180) (default 200)")
+        ->check(CLI::Range(1, 3600));
+    preview_cmd
+        ->add_option("--tiles", pa.tiles,
+                     "Cells per side of the periodic domain (default 1: the unit cell)")
+        ->check(CLI::Range(1, 64));
+    preview_cmd->add_option("--json", pa.json, "Write the unit cell and samples as JSON");
+    preview_cmd->add_option("--svg", pa.svg,
+                            "Write polar plots of E and nu (default <design>.preview.svg when "
+                            "no other output is given)");
+    preview_cmd->add_flag("-q,--quiet", pa.quiet, "Print nothing on success");
 
     auto* presets = app.add_subcommand("presets", "List the embedded printer, material and "
                                                   "process presets");
@@ -355,6 +425,8 @@ int main(int argc, char** argv) {
             return run_presets(p_show);
         if (*simulate_cmd)
             return run_simulate(sa);
+        if (*preview_cmd)
+            return run_preview(pa);
         if (*batch_cmd)
             return run_batch(ba);
         if (*merge_cmd)

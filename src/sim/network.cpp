@@ -410,9 +410,32 @@ void RodNetwork::finalize() {
             if (anchor)
                 anchors.push_back({v.s, v.slide_b < 0 ? v.slide_a : -1});
         }
+        // Sharp corners of a polyline strand cannot pass through a (straight) channel either.
+        const design::Strand& strand = m_graph.strands[rod.strand];
+        if (!strand.spline && !anchors.empty()) {
+            const auto& P = strand.points;
+            const std::size_t np = P.size();
+            double s0 = rod.v.front().s, s1 = rod.v.back().s;
+            for (std::size_t i = 0; i < np; ++i) {
+                if (!strand.closed && (i == 0 || i + 1 == np))
+                    continue;
+                Vec2 u = normalized(P[i] - P[(i + np - 1) % np]);
+                Vec2 w = normalized(P[(i + 1) % np] - P[i]);
+                if (dot(u, w) > std::cos(30 * PI / 180))
+                    continue;
+                for (double wrap : {-strand.length, 0.0, strand.length, 2 * strand.length}) {
+                    double sc = strand.s[i] + wrap;
+                    if ((strand.closed || wrap == 0) && sc > s0 && sc < s1)
+                        anchors.push_back({sc, -1});
+                }
+            }
+            std::sort(anchors.begin(), anchors.end(),
+                      [](const auto& a, const auto& b) { return a.s < b.s; });
+        }
         for (std::size_t i = 0; i + 1 < anchors.size(); ++i) {
             // A channel cannot pass a feature fixed on the sliding strand (a fused crossing,
-            // a channel it carries, its end); two sliding crossings keep their order anyway.
+            // a channel it carries, a sharp corner, its end); two sliding crossings keep their
+            // order anyway.
             if ((anchors[i].slide < 0) == (anchors[i + 1].slide < 0))
                 continue;
             Stencil st;

@@ -245,4 +245,156 @@ std::string simulation_summary(const SimulationResult& r) {
     return out;
 }
 
+std::string homogenization_json(const HomogenizationResult& r, const std::string& design_name) {
+    ojson j;
+    j["pdwcam_preview"] = 1;
+    j["design"] = design_name;
+    j["unit_cell"] = {{"description", r.cell.description()},
+                      {"kind", r.cell.kind},
+                      {"lattice_cells", {r.cell.columns, r.cell.rows}},
+                      {"a1_mm", {r.cell.a1.x, r.cell.a1.y}},
+                      {"a2_mm", {r.cell.a2.x, r.cell.a2.y}},
+                      {"area_mm2", r.cell_area_mm2}};
+    j["strain"] = r.strain;
+    j["strain_kind"] = r.strain == 0 ? "small (tangent)" : "finite";
+    j["model"] = {
+        {"kind", r.model}, {"why", r.model_reason}, {"dofs", r.dofs}, {"free_dofs", r.free_dofs}};
+    j["converged"] = r.converged;
+    if (!r.converged)
+        j["reason"] = r.reason;
+    j["E_min_N_per_mm"] = r.e_min();
+    j["E_min_theta_deg"] = r.theta_of_e_min();
+    j["E_max_N_per_mm"] = r.e_max();
+    j["E_max_theta_deg"] = r.theta_of_e_max();
+    j["mechanism_directions_deg"] = r.mechanisms_deg;
+    ojson samples = ojson::array();
+    for (const auto& s : r.samples) {
+        ojson o = {{"theta_deg", round_to(s.theta_deg, 1e-9)},
+                   {"E_N_per_mm", s.converged ? ojson(s.e_n_per_mm) : ojson(nullptr)},
+                   {"nu", s.converged ? ojson(s.nu) : ojson(nullptr)}};
+        if (r.strain != 0) {
+            o["converged"] = s.converged;
+            o["newton_iterations"] = s.iterations;
+        }
+        samples.push_back(o);
+    }
+    j["samples"] = samples;
+    j["seconds"] = r.seconds;
+    return j.dump(1) + "\n";
+}
+
+std::string homogenization_svg(const HomogenizationResult& r, const std::string& title) {
+    // Two polar plots side by side (paper Figs. 4, 6, 8): E(theta) and nu(theta) over the full
+    // circle (both have period 180 degrees). nu is drawn as nu - nu_floor with nu_floor =
+    // min(0, nu_min) so negative values stay visible; the dashed circle is nu = 0.
+    const double R = 40, gap = 30;
+    Box2 view{-R - 12, -R - 16, 3 * R + gap + 12, R + 14};
+    SvgWriter svg(view, 6);
+    svg.title(title);
+    double emax = std::max(r.e_max(), 1e-300);
+    double nu_min = 0, nu_max = 0;
+    for (const auto& s : r.samples)
+        if (s.converged) {
+            nu_min = std::min(nu_min, s.nu);
+            nu_max = std::max(nu_max, s.nu);
+        }
+    double nu_span = std::max(nu_max - nu_min, 1e-9);
+    auto panel = [&](double cx, const std::string& name, auto value, double vmax,
+                     const std::string& colour, double zero_ring) {
+        for (int k = 1; k <= 4; ++k) {
+            std::vector<Vec2> ring;
+            for (int i = 0; i < 120; ++i)
+                ring.push_back({cx + R * k / 4 * std::cos(2 * PI * i / 120),
+                                R * k / 4 * std::sin(2 * PI * i / 120)});
+            svg.polyline(ring, "#dddddd", 0.15, true);
+        }
+        for (int a = 0; a < 180; a += 30) {
+            double t = a * PI / 180;
+            svg.line({cx - R * std::cos(t), -R * std::sin(t)},
+                     {cx + R * std::cos(t), R * std::sin(t)}, "#dddddd", 0.15);
+            svg.text({cx + (R + 5) * std::cos(t), (R + 5) * std::sin(t) - 1},
+                     std::to_string(a) + "\u00b0", 2.6, "#777");
+        }
+        if (zero_ring > 0) {
+            std::vector<Vec2> ring;
+            for (int i = 0; i < 120; ++i)
+                ring.push_back({cx + zero_ring * std::cos(2 * PI * i / 120),
+                                zero_ring * std::sin(2 * PI * i / 120)});
+            svg.polyline(ring, "#999999", 0.2, true, "stroke-dasharray=\"1,1\"");
+        }
+        std::vector<Vec2> curve;
+        for (int half = 0; half < 2; ++half)
+            for (const auto& s : r.samples) {
+                if (!s.converged)
+                    continue;
+                double t = s.theta_deg * PI / 180 + half * PI;
+                double rad = R * value(s) / vmax;
+                curve.push_back({cx + rad * std::cos(t), rad * std::sin(t)});
+            }
+        svg.polyline(curve, colour, 0.5, true);
+        svg.text({cx, R + 8}, name, 3.5, "#333");
+    };
+    panel(
+        0, "E(\u03b8), N/mm: outer ring " + format_fixed(emax, 3),
+        [](const DirectionSample& s) { return std::max(0.0, s.e_n_per_mm); }, emax, "#1f5fbf", 0);
+    panel(
+        2 * R + gap,
+        "\u03bd(\u03b8): " + format_fixed(nu_min, 3) + " to " + format_fixed(nu_max, 3),
+        [&](const DirectionSample& s) { return s.nu - nu_min; }, nu_span, "#c0392b",
+        nu_min < 0 ? R * (-nu_min) / nu_span : 0);
+    svg.text({R + gap / 2, -R - 10},
+             r.cell.description() + ", " +
+                 (r.strain == 0 ? std::string("small strain")
+                                : "strain " + format_fixed(100 * r.strain, 1) + " %"),
+             3.0, "#333");
+    return svg.str();
+}
+
+std::string homogenization_one_line(const HomogenizationResult& r) {
+    double emin = r.e_min(), emax = r.e_max();
+    std::string s = "E " + format_fixed(emin, 3) + " N/mm at " +
+                    format_fixed(r.theta_of_e_min(), 1) + "\u00b0 to " + format_fixed(emax, 3) +
+                    " N/mm at " + format_fixed(r.theta_of_e_max(), 1) + "\u00b0";
+    if (!r.mechanisms_deg.empty())
+        s += ", zero-stiffness mechanism near " + format_fixed(r.mechanisms_deg.front(), 1) +
+             "\u00b0 (" + std::to_string(r.mechanisms_deg.size()) + " of " +
+             std::to_string(r.samples.size()) + " directions)";
+    else
+        s += ", anisotropy " + format_fixed(emax / emin, 2);
+    return s;
+}
+
+std::string homogenization_summary(const HomogenizationResult& r) {
+    std::string out;
+    out += "unit cell: " + r.cell.description() + " (" + std::to_string(r.free_dofs) +
+           " free DoFs, " + r.model + " model: " + r.model_reason + ")\n";
+    out += "strain: " +
+           (r.strain == 0 ? std::string("small (tangent)")
+                          : format_fixed(100 * r.strain, 1) + " % (finite)") +
+           ", " + std::to_string(r.samples.size()) + " directions in " +
+           format_fixed(r.seconds, 3) + " s\n";
+    double nu_min = 1e300, nu_max = -1e300;
+    for (const auto& s : r.samples)
+        if (s.converged) {
+            nu_min = std::min(nu_min, s.nu);
+            nu_max = std::max(nu_max, s.nu);
+        }
+    out += "  E min " + format_fixed(r.e_min(), 4) + " N/mm at " +
+           format_fixed(r.theta_of_e_min(), 1) + " deg, max " + format_fixed(r.e_max(), 4) +
+           " N/mm at " + format_fixed(r.theta_of_e_max(), 1) + " deg";
+    if (r.mechanisms_deg.empty())
+        out += ", anisotropy " + format_fixed(r.e_max() / r.e_min(), 2) + "\n";
+    else
+        out += "\n";
+    out += "  nu from " + format_fixed(nu_min, 3) + " to " + format_fixed(nu_max, 3) + "\n";
+    if (!r.mechanisms_deg.empty())
+        out += "  zero-stiffness mechanism: E < 0.1 % of the maximum at " +
+               std::to_string(r.mechanisms_deg.size()) + " directions, from " +
+               format_fixed(r.mechanisms_deg.front(), 1) + " to " +
+               format_fixed(r.mechanisms_deg.back(), 1) + " deg\n";
+    if (!r.converged)
+        out += "  not converged: " + r.reason + "\n";
+    return out;
+}
+
 } // namespace pdw::sim

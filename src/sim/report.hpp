@@ -2,6 +2,7 @@
 // Simulation results as files: JSON (numbers), SVG (top and side view, rest vs deformed) and
 // VTK PolyData (.vtp, for ParaView).
 
+#include "sim/homogenize.hpp"
 #include "sim/simulate.hpp"
 
 #include <string>
@@ -13,5 +14,12 @@ std::string simulation_svg(const SimulationResult& r, const std::string& title);
 std::string simulation_vtp(const SimulationResult& r);
 /// A few lines for the terminal.
 std::string simulation_summary(const SimulationResult& r);
+
+/// `pdwcam preview` outputs: the samples as JSON, polar plots of E(theta) and nu(theta) as SVG,
+/// and the terminal summary (and its one-line form for the main job and batch manifests).
+std::string homogenization_json(const HomogenizationResult& r, const std::string& design_name);
+std::string homogenization_svg(const HomogenizationResult& r, const std::string& title);
+std::string homogenization_summary(const HomogenizationResult& r);
+std::string homogenization_one_line(const HomogenizationResult& r);
 
 } // namespace pdw::sim
