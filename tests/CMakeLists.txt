@@ -49,4 +49,5 @@ function(pdwcam_sim_test name)
   target_link_libraries(${name} PRIVATE pdw_sim)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/sim)
 endfunction()
-pdwcam_sim_test(test_sim sim/test_energies.cpp sim/test_validation.cpp sim/test_behaviour.cpp)
+pdwcam_sim_test(test_sim sim/test_energies.cpp sim/test_validation.cpp sim/test_behaviour.cpp
+                sim/test_homogenize.cpp)

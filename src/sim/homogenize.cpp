@@ -67,14 +67,14 @@ bool same_entry(const std::vector<design::ConnectionSpec>& a,
     return true;
 }
 
-// The generated patch: (tiles + 2) cells per side, so every walk from the middle tiles to the
-// periodic image of its start stays inside.
+// The generated patch: 2 tiles + 1 cells per side (masters in cells [1, tiles + 1)), so every
+// walk from a master to its periodic image one domain further stays inside.
 design::Design patch_design(const design::Design& d, const UnitCell& cell, int tiles) {
     design::Design p = d;
     p.overrides.clear();
     p.simulation.reset();
     design::Pattern& pat = p.patterns[cell.pattern];
-    int n = tiles + 2;
+    int n = 2 * tiles + 1;
     if (auto* g = std::get_if<design::GridPattern>(&pat.shape)) {
         g->columns = cell.columns * n;
         g->rows = cell.rows * n;

@@ -4,6 +4,12 @@
 #include "design/design.hpp"
 #include "design/strand_graph.hpp"
 #include "sim/build.hpp"
+#include "sim/network.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
 
 #include <memory>
 #include <string>
@@ -20,6 +26,69 @@ inline std::string mixed_grid_json(int n = 3, double pitch = 4) {
            std::to_string(n) + R"(, "columns": )" + std::to_string(n) + R"(, "pitch_mm": )" +
            std::to_string(pitch) +
            R"(, "overhang_mm": 2, "connections": {"cell": {"types": [["F", "H"], ["V", "F"]]}}}]})";
+}
+
+inline void randomize(RodNetwork& net, unsigned seed, double amp) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1, 1);
+    auto& q = net.state();
+    for (std::size_t i = 0; i < q.size(); ++i) {
+        switch (net.kind(i)) {
+        case DofKind::X:
+        case DofKind::Y:
+        case DofKind::Z:
+            q[i] += amp * 0.1 * u(rng);
+            break;
+        case DofKind::Twist:
+            q[i] += amp * 0.3 * u(rng);
+            break;
+        case DofKind::JointX:
+        case DofKind::JointY:
+        case DofKind::JointZ:
+            q[i] += amp * 0.2 * u(rng);
+            break;
+        case DofKind::Slide:
+            q[i] += amp * 0.3 * u(rng);
+            break;
+        case DofKind::Macro:
+            q[i] += amp * 0.02 * u(rng);
+            break;
+        }
+    }
+}
+
+// Checks gradient (vs energy differences) and Hessian (vs gradient differences) on a sample
+// of DoFs, for one term mask.
+inline void check_derivatives(RodNetwork& net, unsigned mask, const char* what) {
+    std::vector<double> q = net.state();
+    std::vector<double> g = net.gradient_full(q, mask);
+    std::vector<double> H = net.hessian_full_dense(q, mask);
+    const std::size_t n = q.size();
+    std::mt19937 rng(7);
+    int checked = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (n > 120 && rng() % (n / 120) != 0)
+            continue;
+        double h =
+            net.kind(i) == DofKind::X || net.kind(i) == DofKind::Y || net.kind(i) == DofKind::Z
+                ? 1e-5
+                : 1e-6;
+        std::vector<double> qp = q, qm = q;
+        qp[i] += h;
+        qm[i] -= h;
+        double fd = (net.energy_full(qp, mask) - net.energy_full(qm, mask)) / (2 * h);
+        double scale = std::max(1.0, std::abs(g[i]));
+        EXPECT_NEAR(g[i], fd, 2e-5 * scale) << what << ": gradient, DoF " << i;
+        std::vector<double> gp = net.gradient_full(qp, mask), gm = net.gradient_full(qm, mask);
+        for (std::size_t j = 0; j < n; ++j) {
+            double fdh = (gp[j] - gm[j]) / (2 * h);
+            double sc = std::max(1.0, std::abs(H[j * n + i]));
+            ASSERT_NEAR(H[j * n + i], fdh, 2e-4 * sc)
+                << what << ": Hessian (" << j << ", " << i << ")";
+        }
+        ++checked;
+    }
+    EXPECT_GT(checked, 10);
 }
 
 } // namespace pdw::sim::test

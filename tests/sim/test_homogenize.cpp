@@ -1,0 +1,219 @@
+// Homogenisation against analytic results and the paper's qualitative findings; periodicity.
+#include "core/error.hpp"
+#include "sim/homogenize.hpp"
+#include "sim/network.hpp"
+#include "sim_fixtures.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace pdw::sim {
+namespace {
+
+const Section SEC{};
+
+design::Design design_of(const std::string& json) {
+    return design::parse_design(json, "cell.json");
+}
+design::Design example(const std::string& name) {
+    return design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name);
+}
+std::string grid_json(const std::string& connections, int n = 4, double pitch = 4) {
+    return R"({"pdwcam": 1, "patterns": [{"type": "grid", "id": "g", "rows": )" +
+           std::to_string(n) + R"(, "columns": )" + std::to_string(n) +
+           R"(, "pitch_mm": )" + std::to_string(pitch) + R"(, "connections": )" + connections +
+           "}]}";
+}
+const std::string FUSED = R"({"default": "fused"})";
+const std::string SLIDING = R"({"default": "sliding", "slider": "vertical"})";
+
+HomogenizationResult run(const design::Design& d, int directions = 8, double strain = 0,
+                         int tiles = 1, double h = 0.25) {
+    HomogenizationOptions o;
+    o.directions = directions;
+    o.strain = strain;
+    o.tiles = tiles;
+    o.max_edge_mm = h;
+    return homogenize(d, SEC, o);
+}
+double at(const HomogenizationResult& r, double theta) {
+    for (const auto& s : r.samples)
+        if (std::abs(s.theta_deg - theta) < 1e-9)
+            return s.e_n_per_mm;
+    ADD_FAILURE() << "no sample at " << theta;
+    return 0;
+}
+
+// A grid of 0.5 mm PLA strands at 4 mm pitch: along the strands E = EA / pitch = 171.8 N/mm
+// within 0.5 %, fused and sliding alike (the paper: connections do not matter along strands).
+TEST(Homogenize, GridAlongStrandsIsAxialStiffnessOverPitch) {
+    const double expected = SEC.ea() / 4;
+    EXPECT_NEAR(expected, 171.8, 0.05);
+    for (const auto& c : {FUSED, SLIDING}) {
+        auto r = run(design_of(grid_json(c)));
+        ASSERT_TRUE(r.converged) << r.reason;
+        EXPECT_NEAR(at(r, 0), expected, 0.005 * expected) << c;
+        EXPECT_NEAR(at(r, 90), expected, 0.005 * expected) << c;
+        EXPECT_EQ(r.cell.description(), "1 x 1 grid cell, 4 x 4 mm");
+    }
+}
+
+// Sliding grid at 45 degrees: a mechanism (E ~ 0, flagged). Fused grid at 45 degrees resists
+// by bending: rigid-jointed square lattice, E(45) = 2 (EA/l) k / (1 + k) with
+// k = 12 EI / (EA l^2), nu(45) = (1 - k) / (1 + k); within 1 % at 0.25 mm edges, converging at
+// second order.
+TEST(Homogenize, GridAt45DegreesMechanismAndBeamTheory) {
+    auto s = run(design_of(grid_json(SLIDING)));
+    EXPECT_LT(at(s, 45), 1e-3 * at(s, 0));
+    EXPECT_NE(std::find(s.mechanisms_deg.begin(), s.mechanisms_deg.end(), 45.0),
+              s.mechanisms_deg.end());
+
+    const double EA = SEC.ea(), EI = SEC.youngs_modulus_mpa * SEC.i_in_plane(), l = 4;
+    const double k = 12 * EI / (EA * l * l);
+    const double e45 = 2 * (EA / l) * k / (1 + k), nu45 = (1 - k) / (1 + k);
+    double prev = 1e9;
+    for (double h : {0.5, 0.25, 0.125}) {
+        auto f = run(design_of(grid_json(FUSED)), 8, 0, 1, h);
+        double err = std::abs(at(f, 45) - e45) / e45;
+        EXPECT_LT(err, prev / 3) << "h = " << h;
+        prev = err;
+        if (h == 0.25) {
+            EXPECT_LT(err, 0.01) << at(f, 45) << " vs " << e45;
+            EXPECT_NEAR(f.samples[2].nu, nu45, 0.01 * nu45);
+        }
+    }
+}
+
+// The same material from a 1 x 1, 2 x 2 and 4 x 4 tiling of the cell (1e-6 relative).
+TEST(Homogenize, TilingsGiveTheSameMaterial) {
+    for (const char* name : {"fig4-cell-two-fused-diagonal.json", "squares-type3.json"}) {
+        auto d = example(name);
+        auto one = run(d, 6, 0, 1, 0.5);
+        for (int tiles : {2, 4}) {
+            if (tiles == 4 && std::string(name) == "squares-type3.json")
+                continue; // 4 x 4 squares: covered by the grid, keeps the suite fast
+            auto many = run(d, 6, 0, tiles, 0.5);
+            for (std::size_t i = 0; i < one.samples.size(); ++i) {
+                EXPECT_NEAR(many.samples[i].e_n_per_mm, one.samples[i].e_n_per_mm,
+                            1e-6 * one.e_max() + 1e-9)
+                    << name << " tiles " << tiles << " theta " << one.samples[i].theta_deg;
+                EXPECT_NEAR(many.samples[i].nu, one.samples[i].nu, 1e-5) << name;
+            }
+        }
+    }
+}
+
+TEST(Homogenize, SmallestCellOfTheAssignment) {
+    std::string why;
+    auto c1 = find_unit_cell(design_of(grid_json(R"({"cell": {"types": [["F", "F"], ["F", "F"]]}})")), &why);
+    ASSERT_TRUE(c1);
+    EXPECT_EQ(c1->columns, 1);
+    EXPECT_EQ(c1->rows, 1);
+    auto c2 = find_unit_cell(design_of(grid_json(R"({"cell": {"types": [["F", "S"], ["F", "S"]]}})")), &why);
+    ASSERT_TRUE(c2);
+    EXPECT_EQ(c2->columns, 2);
+    EXPECT_EQ(c2->rows, 1);
+    EXPECT_FALSE(find_unit_cell(example("actuation.json"), &why));
+    EXPECT_NE(why.find("3 patterns"), std::string::npos) << why;
+    try {
+        run(example("actuation.json"));
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("not periodic"), std::string::npos) << e.what();
+    }
+}
+
+// The periodic models are stress free at rest (the images and the rest curves agree) and their
+// derivatives, macro strain included, match finite differences.
+TEST(Homogenize, PeriodicModelsAtRestAndDerivatives) {
+    for (const char* name : {"fig4-cell-two-fused-diagonal.json", "squares-type4.json",
+                             "circles-sliding.json"}) {
+        auto d = example(name);
+        std::string why;
+        auto cell = find_unit_cell(d, &why);
+        ASSERT_TRUE(cell) << why;
+        ModelOptions mo;
+        mo.max_edge_mm = 1.0;
+        auto pm = build_periodic_model(d, *cell, SEC, mo);
+        RodNetwork& net = *pm.network;
+        EXPECT_NEAR(net.energy_full(net.state()), 0, 1e-10) << name;
+        auto g = net.gradient_full(net.state());
+        double mx = 0;
+        for (double v : g)
+            mx = std::max(mx, std::abs(v));
+        EXPECT_LT(mx, 1e-7) << name;
+        if (std::string(name) == "fig4-cell-two-fused-diagonal.json") {
+            net.set_macro_direction(0.3);
+            test::randomize(net, 5, 1.0);
+            for (int t = 0; t < TERM_COUNT; ++t)
+                test::check_derivatives(net, 1u << t, to_string(static_cast<Term>(t)));
+        }
+    }
+}
+
+bool symmetric_about_axes(const HomogenizationResult& r, double tol) {
+    // samples at k * 180 / n: E(theta) == E(180 - theta)
+    std::size_t n = r.samples.size();
+    for (std::size_t k = 1; k < n; ++k)
+        if (std::abs(r.samples[k].e_n_per_mm - r.samples[n - k].e_n_per_mm) > tol * r.e_max())
+            return false;
+    return true;
+}
+bool symmetric_about_diagonal(const HomogenizationResult& r, double tol) {
+    // E(45 + x) == E(45 - x): with n divisible by 4, sample 45 is n/4
+    std::size_t n = r.samples.size(), q = n / 4;
+    for (std::size_t k = 1; k < q; ++k)
+        if (std::abs(r.samples[q + k].e_n_per_mm - r.samples[q - k].e_n_per_mm) > tol * r.e_max())
+            return false;
+    return true;
+}
+
+// The paper's qualitative results (Figs. 6 and 8) as numbers, at small strain.
+TEST(Homogenize, SquaresAndCirclesQualitativeResults) {
+    auto t1 = run(example("squares-type1.json"), 40);
+    auto t2 = run(example("squares-type2.json"), 40);
+    auto t3 = run(example("squares-type3.json"), 40);
+    auto t4 = run(example("squares-type4.json"), 40);
+    // Type 1 (all fused): the stiffest, and quasi-isotropic (max/min below 2.5).
+    EXPECT_LT(t1.e_max() / t1.e_min(), 2.5);
+    EXPECT_GT(t1.e_min(), t3.e_max());
+    EXPECT_GT(t1.e_min(), t4.e_max());
+    // Type 2 (every channel sliding horizontally): zero horizontal stiffness.
+    EXPECT_LT(at(t2, 0), 1e-3 * t2.e_max());
+    EXPECT_GT(at(t2, 90), 0.5 * t1.e_min());
+    // Type 3: orthotropic (mirror symmetric about the lattice axes), clearly anisotropic.
+    EXPECT_TRUE(symmetric_about_axes(t3, 1e-6));
+    EXPECT_GT(t3.e_max() / t3.e_min(), 1.5);
+    // Type 4 (Type 3 with one corner fused): the symmetry is broken.
+    EXPECT_FALSE(symmetric_about_axes(t4, 1e-3));
+
+    auto cf = run(example("circles-fused.json"), 40);
+    auto cs = run(example("circles-sliding.json"), 40);
+    // All fused: orthotropic. All sliding: softer and asymmetric about the diagonal (the
+    // channels are asymmetric).
+    EXPECT_TRUE(symmetric_about_axes(cf, 1e-6));
+    EXPECT_TRUE(symmetric_about_diagonal(cf, 1e-6));
+    EXPECT_FALSE(symmetric_about_axes(cs, 1e-3));
+    EXPECT_LT(cs.e_max(), cf.e_max());
+}
+
+// Finite strain: at 0.01 % strain the secant modulus equals the tangent (1e-3 relative), and
+// the grid along its strands stays EA / pitch at 10 %.
+TEST(Homogenize, FiniteStrainMatchesTangentAndGridAxial) {
+    auto d = design_of(grid_json(FUSED));
+    auto tangent = run(d, 4);
+    auto tiny = run(d, 4, 1e-4);
+    ASSERT_TRUE(tiny.converged) << tiny.reason;
+    for (std::size_t i = 0; i < tangent.samples.size(); ++i)
+        EXPECT_NEAR(tiny.samples[i].e_n_per_mm, tangent.samples[i].e_n_per_mm,
+                    1e-3 * tangent.samples[i].e_n_per_mm);
+    auto ten = run(d, 4, 0.1);
+    ASSERT_TRUE(ten.converged) << ten.reason;
+    EXPECT_NEAR(at(ten, 0), SEC.ea() / 4, 0.005 * SEC.ea() / 4);
+    EXPECT_GT(at(ten, 45), at(tangent, 45)); // stiffening as the strands align
+}
+
+} // namespace
+} // namespace pdw::sim
