@@ -12,6 +12,7 @@
 #include "gcode/toolpath_svg.hpp"
 #include "sim/report.hpp"
 #include "sim/simulate.hpp"
+#include "sim/validate.hpp"
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -27,12 +28,27 @@ std::string default_output(const std::string& design_path, const std::string& ex
     return std::filesystem::path(design_path).stem().string() + ext;
 }
 
-int run_compile(const std::string& design_path, std::string out, bool quiet) {
+// The printed strand as the simulator's rod cross-section: one strand graph, one set of process
+// values for both the G-code and the mechanics.
+sim::Section section_of(const gcode::PresetSet& ps) {
+    return sim::section_from(ps.material.youngs_modulus_mpa, ps.material.poisson_ratio,
+                             ps.process.strand_width_mm, ps.process.strand_height_mm);
+}
+
+int run_compile(const std::string& design_path, std::string out, bool quiet, bool validate) {
     if (out.empty())
         out = default_output(design_path, ".gcode");
     design::Design d = design::load_design(design_path);
     gcode::CompileResult r = gcode::compile_design(d);
     write_file_atomically(out, r.gcode.text);
+    if (validate) {
+        sim::ValidationReport v = sim::validate_design(d, r.graph, section_of(r.presets),
+                                                       r.presets.process.strand_width_mm);
+        if (!quiet)
+            std::printf("%s\n", v.stiffness.c_str());
+        for (const auto& w : v.warnings)
+            std::fprintf(stderr, "pdwcam: warning: %s: %s\n", design_path.c_str(), w.c_str());
+    }
     if (!quiet) {
         std::printf("%s: %zu strands, %zu crossings (%d fused, %d sliding), %zu channels\n",
                     out.c_str(), r.graph.strands.size(), r.graph.crossings.size(),
@@ -45,13 +61,6 @@ int run_compile(const std::string& design_path, std::string out, bool quiet) {
                     r.presets.material.name.c_str());
     }
     return 0;
-}
-
-// The printed strand as the simulator's rod cross-section: one strand graph, one set of process
-// values for both the G-code and the mechanics.
-sim::Section section_of(const gcode::PresetSet& ps) {
-    return sim::section_from(ps.material.youngs_modulus_mpa, ps.material.poisson_ratio,
-                             ps.process.strand_width_mm, ps.process.strand_height_mm);
 }
 
 struct SimulateArgs {
@@ -301,12 +310,17 @@ int main(int argc, char** argv) {
     app.add_option("-o,--output", out, "Output G-code file (default: <design>.gcode)")
         ->type_name("FILE");
     app.add_flag("-q,--quiet", quiet, "Print nothing on success");
+    bool no_validate = false;
+    app.add_flag("--no-validate", no_validate,
+                 "Skip the check by simulation before compiling (connectivity, sliding travel, "
+                 "stiffness summary, mechanisms)");
 
     auto* compile = app.add_subcommand("compile", "Compile a design into G-code (the default)");
     std::string c_design, c_out;
     compile->add_option("design", c_design, "Design file (JSON)")->required();
     compile->add_option("-o,--output", c_out, "Output G-code file (default: <design>.gcode)");
     compile->add_flag("-q,--quiet", quiet, "Print nothing on success");
+    compile->add_flag("--no-validate", no_validate, "Skip the check by simulation");
 
     auto* show = app.add_subcommand("show", "Draw the strands and numbered crossings as SVG");
     std::string s_design, s_out;
@@ -418,7 +432,7 @@ int main(int argc, char** argv) {
 
     try {
         if (*compile)
-            return run_compile(c_design, c_out, quiet);
+            return run_compile(c_design, c_out, quiet, !no_validate);
         if (*show)
             return run_show(s_design, s_out, s_toolpath);
         if (*presets)
@@ -444,7 +458,7 @@ int main(int argc, char** argv) {
             std::cerr << app.help() << "\nerror: no design file given\n";
             return 2;
         }
-        return run_compile(design_path, out, quiet);
+        return run_compile(design_path, out, quiet, !no_validate);
     } catch (const pdw::Error& e) {
         std::cerr << "pdwcam: error: " << e.what() << "\n";
         return 2;

@@ -1,0 +1,151 @@
+#include "sim/validate.hpp"
+
+#include "core/error.hpp"
+#include "core/text.hpp"
+#include "sim/homogenize.hpp"
+#include "sim/report.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+namespace pdw::sim {
+
+namespace {
+
+// Strands not connected (through crossings) to the largest group of strands.
+void check_connectivity(const design::StrandGraph& g, std::vector<std::string>& warnings) {
+    std::size_t n = g.strands.size();
+    std::vector<std::size_t> parent(n);
+    std::iota(parent.begin(), parent.end(), 0);
+    auto find = [&](std::size_t a) {
+        while (parent[a] != a)
+            a = parent[a] = parent[parent[a]];
+        return a;
+    };
+    for (const auto& c : g.crossings)
+        parent[find(c.strand[0])] = find(c.strand[1]);
+    std::vector<std::size_t> size(n, 0);
+    for (std::size_t i = 0; i < n; ++i)
+        ++size[find(i)];
+    std::size_t big = 0;
+    for (std::size_t i = 0; i < n; ++i)
+        if (size[i] > size[big])
+            big = i;
+    std::vector<std::string> loose;
+    for (std::size_t i = 0; i < n; ++i)
+        if (find(i) != big)
+            loose.push_back(g.strands[i].id);
+    if (loose.empty())
+        return;
+    std::string list;
+    for (std::size_t i = 0; i < loose.size() && i < 5; ++i)
+        list += (i ? ", " : "") + loose[i];
+    if (loose.size() > 5)
+        list += " and " + std::to_string(loose.size() - 5) + " more";
+    warnings.push_back(std::to_string(loose.size()) + " strand" + (loose.size() > 1 ? "s" : "") +
+                       " not connected to the rest of the weave (nothing holds " +
+                       (loose.size() > 1 ? "them" : "it") + "): " + list);
+}
+
+// Sliding crossings whose channel has no travel: the nearest features fixed on the sliding
+// strand (fused crossings, channels it carries, strand ends, sharp corners) on both sides are
+// within the sliding gap.
+void check_sliding_travel(const design::StrandGraph& g, double gap,
+                          std::vector<std::string>& warnings) {
+    std::vector<std::string> stuck;
+    for (std::size_t si = 0; si < g.strands.size(); ++si) {
+        const auto& st = g.strands[si];
+        std::vector<std::pair<double, bool>> features; // (s, slides here)
+        for (auto [c, side] : g.along[si]) {
+            const auto& x = g.crossings[c];
+            bool slides = x.type == design::ConnectionType::Sliding && x.slider == side;
+            features.push_back({x.s[side], slides});
+        }
+        if (!st.closed) {
+            features.push_back({0, false});
+            features.push_back({st.length, false});
+        }
+        if (!st.spline)
+            for (std::size_t i = 0; i < st.points.size(); ++i) {
+                std::size_t np = st.points.size();
+                if (!st.closed && (i == 0 || i + 1 == np))
+                    continue;
+                Vec2 u = normalized(st.points[i] - st.points[(i + np - 1) % np]);
+                Vec2 w = normalized(st.points[(i + 1) % np] - st.points[i]);
+                if (dot(u, w) < std::cos(30 * PI / 180))
+                    features.push_back({st.s[i], false});
+            }
+        for (auto [c, side] : g.along[si]) {
+            const auto& x = g.crossings[c];
+            if (!(x.type == design::ConnectionType::Sliding && x.slider == side))
+                continue;
+            double s = x.s[side], before = 1e300, after = 1e300;
+            for (auto [fs, slides] : features) {
+                if (slides)
+                    continue;
+                double d = fs - s;
+                if (st.closed) {
+                    d = std::fmod(d, st.length);
+                    if (d < 0)
+                        d += st.length;
+                    after = std::min(after, d);
+                    before = std::min(before, st.length - d);
+                } else if (d > 0)
+                    after = std::min(after, d);
+                else if (d < 0)
+                    before = std::min(before, -d);
+            }
+            if (before - gap < 0.1 && after - gap < 0.1)
+                stuck.push_back(std::to_string(x.id));
+        }
+    }
+    if (stuck.empty())
+        return;
+    std::string list;
+    for (std::size_t i = 0; i < stuck.size() && i < 8; ++i)
+        list += (i ? ", " : "") + stuck[i];
+    if (stuck.size() > 8)
+        list += " and " + std::to_string(stuck.size() - 8) + " more";
+    warnings.push_back(std::to_string(stuck.size()) + " sliding crossing" +
+                       (stuck.size() > 1 ? "s" : "") +
+                       " cannot slide (a fused crossing, channel, corner or strand end within " +
+                       format_fixed(gap, 2) + " mm on both sides): " + list);
+}
+
+} // namespace
+
+ValidationReport validate_design(const design::Design& design, const design::StrandGraph& graph,
+                                 const Section& section, double sliding_gap_mm) {
+    auto t0 = std::chrono::steady_clock::now();
+    ValidationReport rep;
+    check_connectivity(graph, rep.warnings);
+    check_sliding_travel(graph, sliding_gap_mm, rep.warnings);
+    std::string why;
+    if (find_unit_cell(design, &why)) {
+        HomogenizationOptions o;
+        o.directions = 36;      // every 5 degrees: enough to find mechanisms
+        o.max_edge_mm = 0.5;    // ~3 % on bending-dominated moduli; `pdwcam preview` refines
+        o.model.sliding_gap_mm = sliding_gap_mm;
+        try {
+            HomogenizationResult h = homogenize(design, section, o);
+            rep.stiffness = "predicted stiffness (small strain, " + h.cell.description() +
+                            "): " + homogenization_one_line(h);
+            if (!h.mechanisms_deg.empty())
+                rep.warnings.push_back(
+                    "zero-stiffness mechanism: the sheet gives way without resistance near " +
+                    format_fixed(h.mechanisms_deg.front(), 1) + " to " +
+                    format_fixed(h.mechanisms_deg.back(), 1) +
+                    " deg (intended for sliding weaves; see `pdwcam preview`)");
+        } catch (const InputError& e) {
+            rep.stiffness = std::string("no stiffness prediction: ") + e.what();
+        }
+    } else {
+        rep.stiffness = "no stiffness prediction: " + why + " (use `pdwcam simulate`)";
+    }
+    rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return rep;
+}
+
+} // namespace pdw::sim
