@@ -66,6 +66,7 @@ int run_compile(const std::string& design_path, std::string out, bool quiet, boo
 struct SimulateArgs {
     std::string design, json, svg, vtp, model;
     int steps = 0;
+    int max_iterations = 300;
     bool quiet = false;
 };
 
@@ -88,6 +89,7 @@ int run_simulate(const SimulateArgs& a) {
     sim::SimulationOptions so;
     so.file = a.design;
     so.model.sliding_gap_mm = ps.process.strand_width_mm;
+    so.newton.max_iterations = a.max_iterations;
     sim::SimulationResult r = sim::simulate(g, spec, section_of(ps), so);
     if (!a.quiet || !r.converged)
         std::printf("%s: %s", d.name.c_str(), sim::simulation_summary(r).c_str());
@@ -222,10 +224,6 @@ struct BatchArgs {
 };
 
 int run_batch(const BatchArgs& a) {
-    if (a.preview)
-        throw InputError("--preview", "",
-                         "the stiffness preview is not available yet (pdwcam preview, issue #5); "
-                         "run the batch without --preview");
     batch::BatchOptions o;
     o.out_dir = a.out.empty() ? "prints" : a.out;
     o.jobs = std::max(1, a.jobs);
@@ -237,6 +235,7 @@ int run_batch(const BatchArgs& a) {
     o.shard_index = i - 1;
     o.shard_count = n;
     o.plates = a.plates || a.plates_only;
+    o.preview = a.preview;
     o.variant_files = !a.plates_only;
     o.order = a.order == "together" ? batch::PlateOrder::Together : batch::PlateOrder::Sequential;
     batch::Sweep sweep = batch::load_sweep(a.sweep);
@@ -347,6 +346,10 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"auto", "planar", "3d"}));
     simulate_cmd->add_option("--steps", sa.steps, "Load steps (overrides the design's)")
         ->check(CLI::Range(1, 10000));
+    simulate_cmd
+        ->add_option("--max-iterations", sa.max_iterations,
+                     "Newton iterations per load step before giving up (default 300)")
+        ->check(CLI::Range(1, 100000));
     simulate_cmd->add_flag("-q,--quiet", sa.quiet, "Print nothing on success");
 
     auto* preview_cmd = app.add_subcommand(

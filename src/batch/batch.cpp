@@ -7,7 +7,10 @@
 #include "gcode/compile.hpp"
 #include "gcode/estimate.hpp"
 #include "gcode/lint.hpp"
+#include "sim/homogenize.hpp"
+#include "sim/simulate.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <mutex>
@@ -67,6 +70,38 @@ gcode::CompileResult compile_variant(const Sweep& s, const Variant& v, const Vec
     return gcode::compile_design(d);
 }
 
+// Small-strain homogenisation of the variant's periodic cell (the same as `pdwcam preview`).
+StiffnessSummary preview_variant(const Sweep& s, const Variant& v, const gcode::PresetSet& ps) {
+    StiffnessSummary out;
+    design::Design d = design::parse_design(v.design_json, variant_file_label(s, v));
+    std::string why;
+    if (!sim::find_unit_cell(d, &why)) {
+        out.unit_cell = "not periodic: " + why;
+        return out;
+    }
+    sim::HomogenizationOptions o;
+    o.model.sliding_gap_mm = ps.process.strand_width_mm;
+    sim::HomogenizationResult h =
+        sim::homogenize(d,
+                        sim::section_from(ps.material.youngs_modulus_mpa, ps.material.poisson_ratio,
+                                          ps.process.strand_width_mm, ps.process.strand_height_mm),
+                        o);
+    out.available = h.converged;
+    out.unit_cell = h.converged ? h.cell.description() : h.reason;
+    out.e_min = h.e_min();
+    out.e_max = h.e_max();
+    out.e_min_theta_deg = h.theta_of_e_min();
+    out.e_max_theta_deg = h.theta_of_e_max();
+    out.nu_min = 1e300;
+    out.nu_max = -1e300;
+    for (const auto& smp : h.samples) {
+        out.nu_min = std::min(out.nu_min, smp.nu);
+        out.nu_max = std::max(out.nu_max, smp.nu);
+    }
+    out.mechanism = !h.mechanisms_deg.empty();
+    return out;
+}
+
 template <class F> void parallel_for(std::size_t n, int jobs, F&& f) {
     std::atomic<std::size_t> next{0};
     auto worker = [&] {
@@ -88,6 +123,7 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
     BatchResult res;
     res.sweep_name = sweep.name;
     res.shard = std::to_string(opt.shard_index + 1) + "/" + std::to_string(opt.shard_count);
+    res.preview = opt.preview;
     for (const auto& p : sweep.parameters)
         res.parameter_names.push_back(p.name);
     for (auto& v : expand(sweep))
@@ -118,6 +154,8 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
             r.filament_mm = c.gcode.filament_mm;
             r.filament_g = c.gcode.filament_g;
             r.lint = lint_text(c.gcode.text, c.presets);
+            if (opt.preview)
+                r.stiffness = preview_variant(sweep, r.variant, c.presets);
             if (opt.variant_files) {
                 r.file = r.variant.name + ".gcode";
                 write_file_atomically((fs::path(opt.out_dir) / r.file).string(), c.gcode.text);

@@ -18,6 +18,16 @@ struct BatchOptions {
     bool variant_files = true;            ///< one G-code per variant
     bool plates = false;                  ///< plates of several variants
     PlateOrder order = PlateOrder::Sequential;
+    bool preview = false; ///< predicted stiffness (small-strain homogenisation) per variant
+};
+
+/// The predicted stiffness of a variant (`--preview`).
+struct StiffnessSummary {
+    bool available = false;
+    std::string unit_cell; ///< or why there is no prediction
+    double e_min = 0, e_min_theta_deg = 0, e_max = 0, e_max_theta_deg = 0; ///< N/mm
+    double nu_min = 0, nu_max = 0;
+    bool mechanism = false; ///< a zero-stiffness direction
 };
 
 struct LintSummary {
@@ -35,6 +45,7 @@ struct VariantResult {
     double print_time_s = 0, filament_mm = 0, filament_g = 0;
     LintSummary lint;
     Vec2 footprint; ///< mm, strand width included
+    StiffnessSummary stiffness;
 };
 
 struct PlateResult {
@@ -49,6 +60,7 @@ struct BatchResult {
     std::vector<std::string> parameter_names;
     std::vector<VariantResult> variants; ///< in sweep order
     std::vector<PlateResult> plates;
+    bool preview = false;
     std::size_t failed() const;
 };
 

@@ -46,6 +46,7 @@ std::string manifest_json(const BatchResult& r) {
     j["sweep"] = r.sweep_name;
     j["shard"] = r.shard;
     j["parameters"] = r.parameter_names;
+    j["preview"] = r.preview;
     ojson vs = ojson::array();
     for (const auto& v : r.variants) {
         ojson params = ojson::object();
@@ -63,6 +64,20 @@ std::string manifest_json(const BatchResult& r) {
                    {"lint", lint_json(v.lint)}};
         if (!v.ok)
             e["error"] = v.error;
+        if (r.preview && v.ok) {
+            const auto& st = v.stiffness;
+            if (st.available)
+                e["stiffness"] = {{"unit_cell", st.unit_cell},
+                                  {"E_min_N_per_mm", st.e_min},
+                                  {"E_min_theta_deg", st.e_min_theta_deg},
+                                  {"E_max_N_per_mm", st.e_max},
+                                  {"E_max_theta_deg", st.e_max_theta_deg},
+                                  {"nu_min", st.nu_min},
+                                  {"nu_max", st.nu_max},
+                                  {"mechanism", st.mechanism}};
+            else
+                e["stiffness"] = {{"unavailable", st.unit_cell}};
+        }
         vs.push_back(e);
     }
     j["variants"] = vs;
@@ -82,7 +97,11 @@ std::string manifest_csv(const BatchResult& r) {
     std::string out = "variant,index";
     for (const auto& p : r.parameter_names)
         out += "," + csv_field(p);
-    out += ",status,file,plate,print_time_s,filament_mm,filament_g,lint,error\n";
+    out += ",status,file,plate,print_time_s,filament_mm,filament_g,lint,error";
+    if (r.preview)
+        out += ",E_min_N_per_mm,E_min_theta_deg,E_max_N_per_mm,E_max_theta_deg,nu_min,nu_max,"
+               "mechanism,unit_cell";
+    out += "\n";
     for (const auto& v : r.variants) {
         out += csv_field(v.variant.name) + "," + std::to_string(v.variant.index);
         for (const auto& l : v.variant.labels)
@@ -90,7 +109,18 @@ std::string manifest_csv(const BatchResult& r) {
         out += std::string(",") + (v.ok ? "ok" : "error") + "," + csv_field(v.file) + "," +
                csv_field(v.plate) + "," + format_fixed(v.print_time_s, 1) + "," +
                format_fixed(v.filament_mm, 2) + "," + format_fixed(v.filament_g, 3) + "," +
-               csv_field(v.ok ? v.lint.text() : "") + "," + csv_field(v.error) + "\n";
+               csv_field(v.ok ? v.lint.text() : "") + "," + csv_field(v.error);
+        if (r.preview) {
+            const auto& st = v.stiffness;
+            if (st.available)
+                out += "," + format_fixed(st.e_min, 4) + "," + format_fixed(st.e_min_theta_deg, 1) +
+                       "," + format_fixed(st.e_max, 4) + "," + format_fixed(st.e_max_theta_deg, 1) +
+                       "," + format_fixed(st.nu_min, 4) + "," + format_fixed(st.nu_max, 4) + "," +
+                       (st.mechanism ? "yes" : "no") + "," + csv_field(st.unit_cell);
+            else
+                out += ",,,,,,,," + csv_field(st.unit_cell);
+        }
+        out += "\n";
     }
     return out;
 }
@@ -105,6 +135,7 @@ BatchResult merge_manifests(const std::vector<std::string>& files) {
         std::string sweep = j["sweep"].get<std::string>();
         std::vector<std::string> params = j.value("parameters", std::vector<std::string>{});
         if (first) {
+            out.preview = j.value("preview", false);
             out.sweep_name = sweep;
             out.parameter_names = params;
             first = false;
@@ -127,6 +158,19 @@ BatchResult merge_manifests(const std::vector<std::string>& files) {
             v.filament_g = e.value("filament_g", 0.0);
             if (e.contains("lint"))
                 v.lint = lint_from(e["lint"]);
+            if (e.contains("stiffness")) {
+                const auto& st = e["stiffness"];
+                v.stiffness.available = !st.contains("unavailable");
+                v.stiffness.unit_cell =
+                    st.value("unit_cell", st.value("unavailable", std::string()));
+                v.stiffness.e_min = st.value("E_min_N_per_mm", 0.0);
+                v.stiffness.e_min_theta_deg = st.value("E_min_theta_deg", 0.0);
+                v.stiffness.e_max = st.value("E_max_N_per_mm", 0.0);
+                v.stiffness.e_max_theta_deg = st.value("E_max_theta_deg", 0.0);
+                v.stiffness.nu_min = st.value("nu_min", 0.0);
+                v.stiffness.nu_max = st.value("nu_max", 0.0);
+                v.stiffness.mechanism = st.value("mechanism", false);
+            }
             for (const auto& other : out.variants)
                 if (other.variant.index == v.variant.index)
                     throw InputError(

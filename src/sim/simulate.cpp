@@ -131,6 +131,11 @@ Scene make_scene(RodNetwork& net, const design::SimulationSpec& spec, const std:
         if (d.by_mm.z != 0)
             sc.in_plane = false;
     }
+    if (spec.fix.empty() && spec.displace.empty())
+        throw InputError(file, spec.json_path,
+                         "nothing is held (no \"fix\" or \"displace\"): the loads would move "
+                         "the weave as a rigid body; fix a region, e.g. \"fix\": [{\"region\": "
+                         "{\"min_mm\": [x, y], \"max_mm\": [x, y]}}]");
     // Twists of edges held at both ends (a clamp).
     int e = 0;
     for (const auto& rod : net.rods())

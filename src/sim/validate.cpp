@@ -125,8 +125,8 @@ ValidationReport validate_design(const design::Design& design, const design::Str
     std::string why;
     if (find_unit_cell(design, &why)) {
         HomogenizationOptions o;
-        o.directions = 36;      // every 5 degrees: enough to find mechanisms
-        o.max_edge_mm = 0.5;    // ~3 % on bending-dominated moduli; `pdwcam preview` refines
+        o.directions = 36;   // every 5 degrees: enough to find mechanisms
+        o.max_edge_mm = 0.5; // ~3 % on bending-dominated moduli; `pdwcam preview` refines
         o.model.sliding_gap_mm = sliding_gap_mm;
         try {
             HomogenizationResult h = homogenize(design, section, o);

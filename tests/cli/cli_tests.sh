@@ -122,13 +122,69 @@ check "batch-merge: exit 0" test "$rc" -eq 0
 check "batch-merge: 16 variants" test "$(grep -c '^fig4_cell' "$tmp/merged/manifest.csv")" -eq 16
 run "$bin" batch "$src/examples/sweeps/fig4-all-cells.json" -o "$tmp/b2" --shard 3/2
 check "batch --shard 3/2: exit 2" test "$rc" -eq 2
-run "$bin" batch "$src/examples/sweeps/fig4-all-cells.json" -o "$tmp/b3" --preview
-check "batch --preview (not available yet): exit 2 with a reason" grep -q "issue #5" <<<"$out"
+run "$bin" batch "$src/examples/sweeps/fig4-all-cells.json" -o "$tmp/b3" --preview -q
+check "batch --preview: exit 0 ($out)" test "$rc" -eq 0
+check "batch --preview: stiffness columns" grep -q "E_min_N_per_mm" "$tmp/b3/manifest.csv"
+check "batch --preview: stiffness in JSON" grep -q '"stiffness"' "$tmp/b3/manifest.json"
+check "batch --preview: the sliding cell is a mechanism" grep -q "^fig4_cellS-S-S-S.*,yes," "$tmp/b3/manifest.csv"
 printf '{"pdwcam_sweep": 1, "base": {"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 4, "connections": {"default": "sliding"}}]}, "parameters": [{"path": "/patterns/0/pitch_mm", "values": [4, 1]}]}' > "$tmp/badsweep.json"
 run "$bin" batch "$tmp/badsweep.json" -o "$tmp/b4"
 check "batch with a failing variant: exit 2" test "$rc" -eq 2
 check "batch with a failing variant: the good one is written" test -s "$tmp/b4/badsweep_pitch4.gcode"
 check "batch with a failing variant: reported" grep -q "FAIL  badsweep_pitch1" <<<"$out"
+
+# pdwcam simulate
+run "$bin" simulate "$src/examples/diagonal-pull-sliding-8x8.json" --json "$tmp/sim.json" --vtp "$tmp/sim.vtp" --svg "$tmp/sim.svg"
+check "simulate: exit 0 ($out)" test "$rc" -eq 0
+check "simulate: summary names the model" grep -q "model: planar" <<<"$out"
+check "simulate: JSON converged" grep -q '"converged": true' "$tmp/sim.json"
+check "simulate: JSON has sliding amounts" grep -q '"sliding_mm"' "$tmp/sim.json"
+check "simulate: JSON has no NaN" bash -c "! grep -qiE 'nan|inf' '$tmp/sim.json'"
+check "simulate: VTP" grep -q "<VTKFile type=\"PolyData\"" "$tmp/sim.vtp"
+check "simulate: SVG" grep -q "<svg" "$tmp/sim.svg"
+run "$bin" simulate "$src/examples/squares-type1.json" --json "$tmp/none.json"
+check "simulate without a simulation block: exit 2" test "$rc" -eq 2
+check "simulate without a simulation block: says so" grep -q 'no "simulation" block' <<<"$out"
+printf '{"pdwcam": 1, "patterns": [{"type": "curve", "id": "b", "interpolation": "polyline", "points": [[0, 0], [10, 0]]}], "simulation": {"forces": [{"at_mm": [10, 0], "force_N": [1, 0]}]}}' > "$tmp/free.json"
+run "$bin" simulate "$tmp/free.json"
+check "simulate with nothing held: exit 2 ($out)" test "$rc" -eq 2
+check "simulate with nothing held: names the block" grep -q "free.json: /simulation" <<<"$out"
+echo "previous contents" > "$tmp/pin.out.json"
+run "$bin" simulate "$src/examples/diagonal-pull-fused-8x8.json" --max-iterations 2 --json "$tmp/pin.out.json"
+check "simulate that does not converge: exit 1 ($rc)" test "$rc" -eq 1
+check "simulate that does not converge: the reason" grep -q "did not converge" <<<"$out"
+check "simulate that cannot converge: output untouched" grep -qx "previous contents" "$tmp/pin.out.json"
+printf '{"pdwcam": 1, "patterns": [{"type": "curve", "id": "b", "interpolation": "polyline", "points": [[0, 0], [10, 0]]}], "simulation": {"fix": [{"region": {"min_mm": [50, 50], "max_mm": [60, 60]}}]}}' > "$tmp/empty.json"
+run "$bin" simulate "$tmp/empty.json"
+check "simulate with an empty region: exit 2" test "$rc" -eq 2
+check "simulate with an empty region: JSON path" grep -q "/simulation/fix/0/region" <<<"$out"
+
+# pdwcam preview
+run "$bin" preview "$src/examples/grid-fused-20x20.json" --json "$tmp/p.json" --svg "$tmp/p.svg"
+check "preview: exit 0 ($out)" test "$rc" -eq 0
+check "preview: summary has E min and max" grep -q "E min" <<<"$out"
+check "preview: JSON unit cell" grep -q '"unit_cell"' "$tmp/p.json"
+check "preview: 200 samples" test "$(grep -c '"theta_deg"' "$tmp/p.json")" -eq 200
+check "preview: polar SVG" grep -q "<svg" "$tmp/p.svg"
+run "$bin" preview "$src/examples/grid-sliding-20x20.json" --json "$tmp/ps.json" -q
+check "preview: the sliding grid's mechanism is flagged" grep -q '"mechanism_directions_deg": \[' "$tmp/ps.json"
+run "$bin" preview "$src/examples/actuation.json"
+check "preview of a non-periodic design: exit 2" test "$rc" -eq 2
+check "preview of a non-periodic design: says why" grep -q "not periodic" <<<"$out"
+run "$bin" preview "$src/examples/squares-type2.json" --strain 0.05 --directions 4 --json "$tmp/p5.json" -q
+check "preview --strain: exit 0 or 1 with a reason ($rc)" test "$rc" -le 1
+check "preview --strain: JSON strain" grep -q '"strain": 0.05' "$tmp/p5.json"
+
+# The main job validates by simulation
+run "$bin" "$src/examples/grid-sliding-20x20.json" -o "$tmp/v.gcode"
+check "main job: stiffness summary" grep -q "predicted stiffness" <<<"$out"
+check "main job: mechanism warning" grep -q "warning: .*zero-stiffness mechanism" <<<"$out"
+run "$bin" "$src/examples/grid-sliding-20x20.json" -o "$tmp/v2.gcode" --no-validate
+check "main job --no-validate: no summary" bash -c "! grep -q 'predicted stiffness' <<<'$out'"
+cmp -s "$tmp/v.gcode" "$tmp/v2.gcode"; check "main job: validation does not change the G-code" test $? -eq 0
+printf '{"pdwcam": 1, "patterns": [{"type": "grid", "id": "g", "rows": 3, "columns": 3, "pitch_mm": 4, "overhang_mm": 4}, {"type": "curve", "id": "loose", "interpolation": "polyline", "points": [[20, 20], [30, 20]]}]}' > "$tmp/loose.json"
+run "$bin" "$tmp/loose.json" -o "$tmp/loose.gcode"
+check "main job: warns about a strand nothing holds ($out)" grep -q "not connected to the rest" <<<"$out"
 
 echo "$passes passed, $fails failed"
 test "$fails" -eq 0

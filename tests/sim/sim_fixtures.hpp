@@ -6,12 +6,10 @@
 #include "sim/build.hpp"
 #include "sim/network.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
-#include <random>
-
+#include <gtest/gtest.h>
 #include <memory>
+#include <random>
 #include <string>
 
 namespace pdw::sim::test {

@@ -4,10 +4,9 @@
 #include "sim/network.hpp"
 #include "sim_fixtures.hpp"
 
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cmath>
+#include <gtest/gtest.h>
 
 namespace pdw::sim {
 namespace {
@@ -22,9 +21,8 @@ design::Design example(const std::string& name) {
 }
 std::string grid_json(const std::string& connections, int n = 4, double pitch = 4) {
     return R"({"pdwcam": 1, "patterns": [{"type": "grid", "id": "g", "rows": )" +
-           std::to_string(n) + R"(, "columns": )" + std::to_string(n) +
-           R"(, "pitch_mm": )" + std::to_string(pitch) + R"(, "connections": )" + connections +
-           "}]}";
+           std::to_string(n) + R"(, "columns": )" + std::to_string(n) + R"(, "pitch_mm": )" +
+           std::to_string(pitch) + R"(, "connections": )" + connections + "}]}";
 }
 const std::string FUSED = R"({"default": "fused"})";
 const std::string SLIDING = R"({"default": "sliding", "slider": "vertical"})";
@@ -107,11 +105,13 @@ TEST(Homogenize, TilingsGiveTheSameMaterial) {
 
 TEST(Homogenize, SmallestCellOfTheAssignment) {
     std::string why;
-    auto c1 = find_unit_cell(design_of(grid_json(R"({"cell": {"types": [["F", "F"], ["F", "F"]]}})")), &why);
+    auto c1 = find_unit_cell(
+        design_of(grid_json(R"({"cell": {"types": [["F", "F"], ["F", "F"]]}})")), &why);
     ASSERT_TRUE(c1);
     EXPECT_EQ(c1->columns, 1);
     EXPECT_EQ(c1->rows, 1);
-    auto c2 = find_unit_cell(design_of(grid_json(R"({"cell": {"types": [["F", "S"], ["F", "S"]]}})")), &why);
+    auto c2 = find_unit_cell(
+        design_of(grid_json(R"({"cell": {"types": [["F", "S"], ["F", "S"]]}})")), &why);
     ASSERT_TRUE(c2);
     EXPECT_EQ(c2->columns, 2);
     EXPECT_EQ(c2->rows, 1);
@@ -128,8 +128,8 @@ TEST(Homogenize, SmallestCellOfTheAssignment) {
 // The periodic models are stress free at rest (the images and the rest curves agree) and their
 // derivatives, macro strain included, match finite differences.
 TEST(Homogenize, PeriodicModelsAtRestAndDerivatives) {
-    for (const char* name : {"fig4-cell-two-fused-diagonal.json", "squares-type4.json",
-                             "circles-sliding.json"}) {
+    for (const char* name :
+         {"fig4-cell-two-fused-diagonal.json", "squares-type4.json", "circles-sliding.json"}) {
         auto d = example(name);
         std::string why;
         auto cell = find_unit_cell(d, &why);
