@@ -2,6 +2,6 @@
 # homogenisation. Knows the strand graph, never G-code.
 add_library(pdw_sim STATIC rest_curve.cpp network.cpp build.cpp cholmod_solver.cpp newton.cpp
                             simulate.cpp report.cpp homogenize.cpp validate.cpp)
-target_link_libraries(pdw_sim PUBLIC pdw_design pdw_core PRIVATE CHOLMOD::CHOLMOD)
+target_link_libraries(pdw_sim PUBLIC pdw_design pdw_core PRIVATE CHOLMOD::CHOLMOD Threads::Threads)
 target_include_directories(pdw_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 pdwcam_target_warnings(pdw_sim)

@@ -406,7 +406,14 @@ HomogenizationResult homogenize(const design::Design& d, const Section& section,
     res.cell_area_mm2 = area;
     res.dofs = net.dof_count();
     res.model_reason = "in-plane macro strain";
-    const int nd = std::max(1, o.directions);
+    std::vector<double> thetas;
+    if (o.thetas_deg.empty())
+        for (int k = 0, nd = std::max(1, o.directions); k < nd; ++k)
+            thetas.push_back(PI * k / nd);
+    else
+        for (double t : o.thetas_deg)
+            thetas.push_back(t * PI / 180);
+    const int nd = static_cast<int>(thetas.size());
 
     if (o.strain == 0) {
         // Tangent: condense the rest-state Hessian onto the three macro DoFs.
@@ -463,8 +470,8 @@ HomogenizationResult homogenize(const design::Design& d, const Section& section,
                 C[b][a] = K[b][a] - dotv;
             }
         }
-        for (int k = 0; k < nd; ++k)
-            res.samples.push_back(sample_from_tangent(C, PI * k / nd, area));
+        for (double theta : thetas)
+            res.samples.push_back(sample_from_tangent(C, theta, area));
     } else {
         // Finite strain: Newton per direction, warm-started from the neighbouring direction.
         net.set_free(cell_free_mask(net, true, false));
@@ -476,18 +483,26 @@ HomogenizationResult homogenize(const design::Design& d, const Section& section,
         int steps = o.strain_steps > 0
                         ? o.strain_steps
                         : std::max(1, static_cast<int>(std::ceil(std::abs(o.strain) / 0.02)));
+        // From rest to the target strain along theta: one step from the affine guess, else in
+        // load steps of at most 2 % strain.
         auto load_path = [&](double theta) {
-            net.restore(rest);
-            net.set_macro_direction(theta);
             NewtonReport last;
             int iters = 0;
-            for (int k = 1; k <= steps; ++k) {
-                const double* q = &net.state()[net.dof_macro()];
-                double h[3] = {o.strain * k / steps, q[1], q[2]};
-                set_macro(net, theta, theta, h);
-                last = solver.solve(net, no);
-                iters += last.iterations;
-                if (!last.converged)
+            for (int attempt = 0; attempt < 2; ++attempt) {
+                int nsteps = attempt == 0 ? 1 : steps;
+                net.restore(rest);
+                net.set_macro_direction(theta);
+                iters = 0;
+                for (int k = 1; k <= nsteps; ++k) {
+                    const double* q = &net.state()[net.dof_macro()];
+                    double h[3] = {o.strain * k / nsteps, q[1], q[2]};
+                    set_macro(net, theta, theta, h);
+                    last = solver.solve(net, no);
+                    iters += last.iterations;
+                    if (!last.converged)
+                        break;
+                }
+                if (last.converged || nsteps == steps)
                     break;
             }
             last.iterations = iters;
@@ -496,7 +511,7 @@ HomogenizationResult homogenize(const design::Design& d, const Section& section,
         double prev_theta = 0;
         bool have_prev = false;
         for (int k = 0; k < nd; ++k) {
-            double theta = PI * k / nd;
+            double theta = thetas[k];
             NewtonReport rep;
             if (have_prev) {
                 // Re-express the macro strain in the new basis, then solve at the target.
@@ -539,8 +554,7 @@ HomogenizationResult homogenize(const design::Design& d, const Section& section,
             s.converged = rep.converged;
             s.iterations = rep.iterations;
             if (rep.converged) {
-                auto grad = net.gradient_full(net.state());
-                s.e_n_per_mm = grad[net.dof_macro()] / (o.strain * area);
+                s.e_n_per_mm = net.partial_derivative(net.dof_macro()) / (o.strain * area);
                 s.nu = -net.state()[net.dof_macro() + 1] / o.strain;
                 prev_theta = theta;
                 have_prev = true;

@@ -35,10 +35,11 @@ struct HomogenizationOptions {
     /// dominated moduli within ~1 % (see tests/sim/test_homogenize.cpp).
     double max_edge_mm = 0.25;
     NewtonOptions newton;
-    int directions = 200; ///< samples over [0, 180) degrees
-    double strain = 0;    ///< 0: small strain (the tangent); else the applied strain
-    int tiles = 1;        ///< cells per side in the periodic domain (1 = the unit cell)
-    int strain_steps = 0; ///< load steps to the finite strain (0: automatic)
+    int directions = 200;           ///< samples over [0, 180) degrees
+    std::vector<double> thetas_deg; ///< explicit directions instead (benchmarks, spot checks)
+    double strain = 0;              ///< 0: small strain (the tangent); else the applied strain
+    int tiles = 1;                  ///< cells per side in the periodic domain (1 = the unit cell)
+    int strain_steps = 0;           ///< load steps to the finite strain (0: automatic)
     /// Called with (directions done, total) during finite-strain runs.
     std::function<void(int, int)> progress;
 };

@@ -32,6 +32,7 @@ struct ModelOptions {
     double fillet_mm = 0.5;      ///< rest-shape corner rounding of polyline strands
     double sliding_gap_mm = 0.5; ///< closest a channel comes to a fixed crossing / strand end
     double sliding_regularizer_n_per_mm = 1e-4; ///< friction-like spring on each sliding coordinate
+    int threads = 0; ///< assembly threads (0: up to 4, as the machine has cores)
 };
 
 /// What each DoF is (for masks, units and reports).

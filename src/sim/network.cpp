@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <new>
 #include <stdexcept>
+#include <thread>
 
 namespace pdw::sim {
 
@@ -57,6 +59,8 @@ struct RodNetwork::Stencil {
     double s_a = 0, s_b = 0;
     std::array<int, JET_MAX> dof{};
     int ndof = 0;
+    bool cached = false; ///< rest quantities below are valid (no sliding coordinate involved)
+    double c_len = 0, c_k1 = 0, c_k2 = 0, c_tw = 0;
     void add(int d) {
         for (int i = 0; i < ndof; ++i)
             if (dof[i] == d)
@@ -130,6 +134,52 @@ template <class T> V3<T> normalized(const V3<T>& a) {
 
 } // namespace
 
+template <class T, class Get>
+void RodNetwork::rest_state(const Stencil& st, Get&& get, T& len, T& k1, T& k2, T& tw) const {
+    const Rod& rod = m_rods[st.rod];
+    const V3<double> Z{0, 0, 1};
+    auto rest_point = [&](const RodVertex& v) {
+        return m_curves[rod.strand].at(material<T>(v, get, m_slide0));
+    };
+    // Rest frame (tangent, m1 = z) and rest length of rod edge k.
+    auto rest_edge = [&](int k, Frame<T>& f, T& l) {
+        V3<T> re = rest_point(rod.v[k + 1]) - rest_point(rod.v[k]);
+        l = norm(re);
+        f = {scaled(1.0 / l, re), lift<T>(Z)};
+    };
+    k1 = k2 = tw = T(0.0);
+    switch (st.term) {
+    case Term::Stretch:
+        len = norm(rest_point(rod.v[st.k + 1]) - rest_point(rod.v[st.k]));
+        break;
+    case Term::Bend: {
+        int n = static_cast<int>(rod.v.size()) - 1;
+        Frame<T> a0, b0;
+        T la, lb;
+        rest_edge(st.k == 0 ? n - 1 : st.k - 1, a0, la);
+        rest_edge(st.k, b0, lb);
+        len = 0.5 * (la + lb);
+        bend_twist_measures(a0, b0, k1, k2, tw);
+        break;
+    }
+    case Term::Joint: {
+        Frame<T> e0;
+        T le;
+        rest_edge(st.k, e0, le);
+        Frame<T> f0{lift<T>(V3<double>{st.t_rest[0], st.t_rest[1], st.t_rest[2]}), lift<T>(Z)};
+        len = 0.5 * le;
+        if (st.arriving)
+            bend_twist_measures(e0, f0, k1, k2, tw);
+        else
+            bend_twist_measures(f0, e0, k1, k2, tw);
+        break;
+    }
+    default:
+        len = T(1.0);
+        break;
+    }
+}
+
 template <class T, class Get> T RodNetwork::stencil_energy(const Stencil& st, Get&& get) const {
     const double E = m_section.youngs_modulus_mpa;
     const double EA = m_section.ea();
@@ -154,60 +204,53 @@ template <class T, class Get> T RodNetwork::stencil_energy(const Stencil& st, Ge
         return p;
     };
     const Rod* rod = st.rod >= 0 ? &m_rods[st.rod] : nullptr;
-    auto rest_point = [&](const RodVertex& v) {
-        return m_curves[rod->strand].at(material<T>(v, get, m_slide0));
-    };
-    const V3<double> Z{0, 0, 1};
-    // Current material frame and rest frame of rod edge k; rest length.
-    auto edge_frames = [&](int k, Frame<T>& cur, Frame<T>& rest, T& rest_len) {
+    // Current material frame of rod edge k: the reference frame transported to the current
+    // tangent, turned by the edge's twist angle.
+    auto edge_frame = [&](int k) {
         const RodVertex& va = rod->v[k];
         const RodVertex& vb = rod->v[k + 1];
         int e = rod->first_edge + k;
         V3<T> t = normalized(pos(vb) - pos(va));
         V3<double> tr{m_ref_t[e][0], m_ref_t[e][1], m_ref_t[e][2]};
         V3<double> dr{m_ref_d1[e][0], m_ref_d1[e][1], m_ref_d1[e][2]};
-        V3<T> d1 = transport(dr, lift<T>(tr), t);
+        V3<T> d1 = transport_const(dr, tr, t);
         T th = get(m_twist0 + e);
         using std::cos;
         using std::sin;
-        cur = {t, scaled(cos(th), d1) + scaled(sin(th), cross(t, d1))};
-        V3<T> re = rest_point(vb) - rest_point(va);
-        rest_len = norm(re);
-        rest = {scaled(1.0 / rest_len, re), lift<T>(Z)};
+        return Frame<T>{t, scaled(cos(th), d1) + scaled(sin(th), cross(t, d1))};
     };
-    auto bend_energy = [&](const Frame<T>& a, const Frame<T>& b, const Frame<T>& a0,
-                           const Frame<T>& b0, const T& lbar) {
-        T k1, k2, tw, k10, k20, tw0;
+    // Rest state: cached where nothing slides, else a function of the sliding coordinates.
+    T len, k10, k20, tw0;
+    if (st.term == Term::Stretch || st.term == Term::Bend || st.term == Term::Joint) {
+        if (st.cached) {
+            len = T(st.c_len);
+            k10 = T(st.c_k1);
+            k20 = T(st.c_k2);
+            tw0 = T(st.c_tw);
+        } else {
+            rest_state<T>(st, get, len, k10, k20, tw0);
+        }
+    }
+    auto bend_energy = [&](const Frame<T>& a, const Frame<T>& b) {
+        T k1, k2, tw;
         bend_twist_measures(a, b, k1, k2, tw);
-        bend_twist_measures(a0, b0, k10, k20, tw0);
         T d1 = k1 - k10, d2 = k2 - k20, dt = tw - tw0;
-        return (EI_out * d1 * d1 + EI_in * d2 * d2 + GJ * dt * dt) / (2.0 * lbar);
+        return (EI_out * d1 * d1 + EI_in * d2 * d2 + GJ * dt * dt) / (2.0 * len);
     };
 
     switch (st.term) {
     case Term::Stretch: {
-        const RodVertex& va = rod->v[st.k];
-        const RodVertex& vb = rod->v[st.k + 1];
-        T L0 = norm(rest_point(vb) - rest_point(va));
-        T l = norm(pos(vb) - pos(va));
-        T strain = l / L0 - 1.0;
-        return 0.5 * EA * strain * strain * L0;
+        T l = norm(pos(rod->v[st.k + 1]) - pos(rod->v[st.k]));
+        T strain = l / len - 1.0;
+        return 0.5 * EA * strain * strain * len;
     }
     case Term::Bend: {
         int n = static_cast<int>(rod->v.size()) - 1; // edges
-        int ka = st.k == 0 ? n - 1 : st.k - 1, kb = st.k;
-        Frame<T> a, b, a0, b0;
-        T la, lb;
-        edge_frames(ka, a, a0, la);
-        edge_frames(kb, b, b0, lb);
-        return bend_energy(a, b, a0, b0, 0.5 * (la + lb));
+        return bend_energy(edge_frame(st.k == 0 ? n - 1 : st.k - 1), edge_frame(st.k));
     }
     case Term::Joint: {
-        Frame<T> e, e0;
-        T le;
-        edge_frames(st.k, e, e0, le);
-        const Joint& J = m_joints[st.joint];
-        const auto& R = J.rotation;
+        Frame<T> e = edge_frame(st.k);
+        const auto& R = m_joints[st.joint].rotation;
         auto rot = [&](const std::array<double, 3>& v) {
             return V3<double>{R[0] * v[0] + R[1] * v[1] + R[2] * v[2],
                               R[3] * v[0] + R[4] * v[1] + R[5] * v[2],
@@ -215,10 +258,8 @@ template <class T, class Get> T RodNetwork::stencil_energy(const Stencil& st, Ge
         };
         int jd = m_joint0 + 3 * st.joint;
         V3<T> w{get(jd), get(jd + 1), get(jd + 2)};
-        Frame<T> f{rotate_by(w, lift<T>(rot(st.t_rest))), rotate_by(w, lift<T>(rot({0, 0, 1})))};
-        Frame<T> f0{lift<T>(V3<double>{st.t_rest[0], st.t_rest[1], st.t_rest[2]}), lift<T>(Z)};
-        return st.arriving ? bend_energy(e, f, e0, f0, 0.5 * le)
-                           : bend_energy(f, e, f0, e0, 0.5 * le);
+        Frame<T> f{rotate_by(w, rot(st.t_rest)), rotate_by(w, rot({0, 0, 1}))};
+        return st.arriving ? bend_energy(e, f) : bend_energy(f, e);
     }
     case Term::SlideLimit: {
         T ma = T(st.s_a), mb = T(st.s_b);
@@ -453,8 +494,20 @@ void RodNetwork::finalize() {
         st.slide_a = s;
         m_stencils.push_back(st);
     }
-    for (auto& st : m_stencils)
+    for (auto& st : m_stencils) {
         gather(st);
+        // Rest quantities are constants where nothing slides: evaluate them once.
+        if (st.term == Term::Stretch || st.term == Term::Bend || st.term == Term::Joint) {
+            bool slides = false;
+            for (int i = 0; i < st.ndof; ++i)
+                slides = slides || m_kind[st.dof[i]] == DofKind::Slide;
+            if (!slides) {
+                auto get = [&](int d) { return m_q[d]; };
+                rest_state<double>(st, get, st.c_len, st.c_k1, st.c_k2, st.c_tw);
+                st.cached = true;
+            }
+        }
+    }
     set_free(std::vector<char>(m_q.size(), 1));
 }
 
@@ -534,49 +587,88 @@ double RodNetwork::energy_full(const std::vector<double>& q, unsigned mask) cons
     return evaluate(q, mask, nullptr);
 }
 
-namespace {
-// Evaluates one stencil with jets seeded on the listed DoFs (all of them when free == null).
-template <class F>
-Jet eval_jet(const std::array<int, JET_MAX>& dof, int ndof, const std::vector<double>& q,
-             const std::vector<int>* to_free, int& nseed, std::array<int, JET_MAX>& seeded, F&& f) {
-    std::array<int, JET_MAX> local{};
-    nseed = 0;
-    for (int i = 0; i < ndof; ++i) {
-        bool is_free = !to_free || (*to_free)[dof[i]] >= 0;
-        local[i] = is_free ? nseed : -1;
-        if (is_free)
-            seeded[nseed++] = dof[i];
-    }
-    JetScope scope(nseed);
-    std::array<Jet, JET_MAX> vals;
-    for (int i = 0; i < ndof; ++i)
-        vals[i] = local[i] >= 0 ? Jet::variable(q[dof[i]], local[i]) : Jet(q[dof[i]]);
-    auto get = [&](int d) -> const Jet& {
-        for (int i = 0; i < ndof; ++i)
-            if (dof[i] == d)
+static_assert(JET_MAX == 20, "network.hpp declares the stencil arrays with 20 entries");
+
+template <int N, class Sink>
+void RodNetwork::stencil_derivatives_n(const Stencil& st, const std::vector<double>& q,
+                                       const std::array<int, JET_MAX>& local, int nseed,
+                                       const std::array<int, JET_MAX>& seeded, Sink& sink) const {
+    // Only the stencil's own DoFs are constructed (a union does not construct its members).
+    union Storage {
+        Storage() {}
+        Jet<N> j[JET_MAX];
+    } store;
+    Jet<N>* vals = store.j;
+    for (int i = 0; i < st.ndof; ++i)
+        new (&vals[i])
+            Jet<N>(local[i] >= 0 ? Jet<N>::variable(q[st.dof[i]], local[i]) : Jet<N>(q[st.dof[i]]));
+    auto get = [&](int d) -> const Jet<N>& {
+        for (int i = 0; i < st.ndof; ++i)
+            if (st.dof[i] == d)
                 return vals[i];
         throw std::logic_error("stencil DoF not gathered");
     };
-    return f(get);
+    Jet<N> r = stencil_energy<Jet<N>>(st, get);
+    // The lower triangle's first nseed rows are its first nseed (nseed + 1) / 2 entries.
+    sink(nseed, seeded, r.g, r.h);
 }
-} // namespace
+
+// Evaluates one stencil's gradient and Hessian in its free DoFs (all DoFs when to_free is
+// null) with the smallest jet that holds them; sink(n, dofs, grad, lower-triangle Hessian).
+template <class Sink>
+void RodNetwork::stencil_derivatives(const Stencil& st, const std::vector<double>& q,
+                                     const std::vector<int>* to_free, Sink&& sink) const {
+    std::array<int, JET_MAX> local{}, seeded{};
+    int nseed = 0;
+    for (int i = 0; i < st.ndof; ++i) {
+        bool is_free = !to_free || (*to_free)[st.dof[i]] >= 0;
+        local[i] = is_free ? nseed : -1;
+        if (is_free)
+            seeded[nseed++] = st.dof[i];
+    }
+    if (nseed <= 4)
+        stencil_derivatives_n<4>(st, q, local, nseed, seeded, sink);
+    else if (nseed <= 8)
+        stencil_derivatives_n<8>(st, q, local, nseed, seeded, sink);
+    else if (nseed <= 12)
+        stencil_derivatives_n<12>(st, q, local, nseed, seeded, sink);
+    else if (nseed <= 16)
+        stencil_derivatives_n<16>(st, q, local, nseed, seeded, sink);
+    else
+        stencil_derivatives_n<JET_MAX>(st, q, local, nseed, seeded, sink);
+}
 
 std::vector<double> RodNetwork::gradient_full(const std::vector<double>& q, unsigned mask) {
     std::vector<double> g(q.size(), 0.0);
     for (const auto& st : m_stencils) {
         if (!(mask & (1u << static_cast<int>(st.term))))
             continue;
-        int ns;
-        std::array<int, JET_MAX> seeded;
-        Jet r = eval_jet(st.dof, st.ndof, q, nullptr, ns, seeded,
-                         [&](auto& get) { return stencil_energy<Jet>(st, get); });
-        for (int i = 0; i < ns; ++i)
-            g[seeded[i]] += r.g[i];
+        stencil_derivatives(st, q, nullptr,
+                            [&](int ns, const auto& seeded, const double* sg, const double*) {
+                                for (int i = 0; i < ns; ++i)
+                                    g[seeded[i]] += sg[i];
+                            });
     }
     if (mask & (1u << static_cast<int>(Term::External)))
         for (std::size_t i = 0; i < q.size(); ++i)
             g[i] -= m_load[i];
     return g;
+}
+
+double RodNetwork::partial_derivative(int dof) const {
+    std::vector<int> only(m_q.size(), -1);
+    only[dof] = 0;
+    double d = 0;
+    for (const auto& st : m_stencils) {
+        bool has = false;
+        for (int i = 0; i < st.ndof && !has; ++i)
+            has = st.dof[i] == dof;
+        if (!has)
+            continue;
+        stencil_derivatives(st, m_q, &only,
+                            [&](int, const auto&, const double* sg, const double*) { d += sg[0]; });
+    }
+    return d - m_load[dof];
 }
 
 std::vector<double> RodNetwork::hessian_full_dense(const std::vector<double>& q, unsigned mask) {
@@ -585,16 +677,15 @@ std::vector<double> RodNetwork::hessian_full_dense(const std::vector<double>& q,
     for (const auto& st : m_stencils) {
         if (!(mask & (1u << static_cast<int>(st.term))))
             continue;
-        int ns;
-        std::array<int, JET_MAX> seeded;
-        Jet r = eval_jet(st.dof, st.ndof, q, nullptr, ns, seeded,
-                         [&](auto& get) { return stencil_energy<Jet>(st, get); });
-        for (int i = 0, k = 0; i < ns; ++i)
-            for (int j = 0; j <= i; ++j, ++k) {
-                H[seeded[i] * n + seeded[j]] += r.h[k];
-                if (i != j)
-                    H[seeded[j] * n + seeded[i]] += r.h[k];
-            }
+        stencil_derivatives(st, q, nullptr,
+                            [&](int ns, const auto& seeded, const double*, const double* sh) {
+                                for (int i = 0, k = 0; i < ns; ++i)
+                                    for (int j = 0; j <= i; ++j, ++k) {
+                                        H[seeded[i] * n + seeded[j]] += sh[k];
+                                        if (i != j)
+                                            H[seeded[j] * n + seeded[i]] += sh[k];
+                                    }
+                            });
     }
     return H;
 }
@@ -711,21 +802,48 @@ double RodNetwork::value_at(const std::vector<double>& x) {
 }
 
 void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hess) {
-    grad.assign(m_free_index.size(), 0.0);
-    hess.assign(m_pattern.row.size(), 0.0);
-    for (std::size_t s = 0; s < m_stencils.size(); ++s) {
-        const auto& st = m_stencils[s];
-        int ns;
-        std::array<int, JET_MAX> seeded;
-        Jet r = eval_jet(st.dof, st.ndof, m_q, &m_full_to_free, ns, seeded,
-                         [&](auto& get) { return stencil_energy<Jet>(st, get); });
-        for (int i = 0; i < ns; ++i)
-            grad[m_full_to_free[seeded[i]]] += r.g[i];
-        const auto& sl = m_slots[s];
-        for (int k = 0, e = ns * (ns + 1) / 2; k < e; ++k)
-            hess[sl[k]] += r.h[k];
+    const std::size_t ns = m_stencils.size(), nf = m_free_index.size(), nnz = m_pattern.row.size();
+    auto assemble = [&](std::size_t begin, std::size_t end, double* g, double* h) {
+        for (std::size_t s = begin; s < end; ++s) {
+            const auto& sl = m_slots[s];
+            stencil_derivatives(m_stencils[s], m_q, &m_full_to_free,
+                                [&](int n, const auto& seeded, const double* sg, const double* sh) {
+                                    for (int i = 0; i < n; ++i)
+                                        g[m_full_to_free[seeded[i]]] += sg[i];
+                                    for (int k = 0, e = n * (n + 1) / 2; k < e; ++k)
+                                        h[sl[k]] += sh[k];
+                                });
+        }
+    };
+    grad.assign(nf, 0.0);
+    hess.assign(nnz, 0.0);
+    int threads =
+        m_options.threads > 0
+            ? m_options.threads
+            : static_cast<int>(std::min(4u, std::max(1u, std::thread::hardware_concurrency())));
+    if (threads <= 1 || ns < 4000) {
+        assemble(0, ns, grad.data(), hess.data());
+    } else {
+        // Stencils split in contiguous chunks, each thread into its own buffers, then summed.
+        std::vector<std::vector<double>> g(threads - 1, std::vector<double>(nf, 0.0));
+        std::vector<std::vector<double>> h(threads - 1, std::vector<double>(nnz, 0.0));
+        std::vector<std::thread> pool;
+        for (int t = 1; t < threads; ++t)
+            pool.emplace_back([&, t] {
+                assemble(ns * t / threads, ns * (t + 1) / threads, g[t - 1].data(),
+                         h[t - 1].data());
+            });
+        assemble(0, ns / threads, grad.data(), hess.data());
+        for (auto& th : pool)
+            th.join();
+        for (int t = 0; t + 1 < threads; ++t) {
+            for (std::size_t i = 0; i < nf; ++i)
+                grad[i] += g[t][i];
+            for (std::size_t k = 0; k < nnz; ++k)
+                hess[k] += h[t][k];
+        }
     }
-    for (std::size_t i = 0; i < m_free_index.size(); ++i)
+    for (std::size_t i = 0; i < nf; ++i)
         grad[i] -= m_load[m_free_index[i]];
 }
 

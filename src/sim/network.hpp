@@ -73,6 +73,9 @@ class RodNetwork final : public Objective {
     double energy_full(const std::vector<double>& q, unsigned term_mask = ~0u) const;
     /// Gradient over all DoFs (for reactions and tests).
     std::vector<double> gradient_full(const std::vector<double>& q, unsigned term_mask = ~0u);
+    /// Energy derivative with respect to one DoF (free or not), evaluating only the stencils
+    /// that involve it.
+    double partial_derivative(int dof) const;
     /// Dense Hessian over all DoFs (tests only: small models).
     std::vector<double> hessian_full_dense(const std::vector<double>& q, unsigned term_mask = ~0u);
     /// Refreshes reference frames (parallel transport to the current tangents) and folds the
@@ -112,6 +115,15 @@ class RodNetwork final : public Objective {
         int rod, k;
     };
     template <class T, class Get> T stencil_energy(const Stencil& st, Get&& get) const;
+    template <class T, class Get>
+    void rest_state(const Stencil& st, Get&& get, T& len, T& k1, T& k2, T& tw) const;
+    template <class Sink>
+    void stencil_derivatives(const Stencil& st, const std::vector<double>& q,
+                             const std::vector<int>* to_free, Sink&& sink) const;
+    template <int N, class Sink>
+    void stencil_derivatives_n(const Stencil& st, const std::vector<double>& q,
+                               const std::array<int, 20>& local, int nseed,
+                               const std::array<int, 20>& seeded, Sink& sink) const;
     void gather(Stencil& st) const;
     void build_pattern();
     double evaluate(const std::vector<double>& q, unsigned mask,

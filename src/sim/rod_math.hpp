@@ -30,6 +30,20 @@ template <class T> T norm(const V3<T>& a) {
 template <class T> V3<T> lift(const V3<double>& a) {
     return {T(a.x), T(a.y), T(a.z)};
 }
+// Mixed products with constant vectors: a jet times a double is far cheaper than a jet times a
+// constant jet.
+template <class T> T dot(const V3<T>& a, const V3<double>& b) {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+template <class T> V3<T> cross(const V3<T>& a, const V3<double>& b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+inline double dot(const V3<double>& a, const V3<double>& b) {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+inline V3<double> cross(const V3<double>& a, const V3<double>& b) {
+    return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
 
 /// Parallel transport of u from unit t1 to unit t2 (the rotation about t1 x t2 taking t1 to t2).
 template <class T, class U> V3<T> transport(const V3<U>& u, const V3<T>& t1, const V3<T>& t2) {
@@ -37,6 +51,15 @@ template <class T, class U> V3<T> transport(const V3<U>& u, const V3<T>& t1, con
     T c = dot(t1, t2);
     V3<T> uu{T(u.x), T(u.y), T(u.z)};
     return scaled(c, uu) + cross(b, uu) + scaled(dot(b, uu) / (1.0 + c), b);
+}
+/// The same with a constant vector and a constant start tangent (the stored reference frame).
+template <class T>
+V3<T> transport_const(const V3<double>& u, const V3<double>& t1, const V3<T>& t2) {
+    // b = t1 x t2 = -(t2 x t1); c = t1 . t2
+    V3<T> b = scaled(-1.0, cross(t2, t1));
+    T c = dot(t2, t1);
+    V3<T> cu = scaled(c, lift<T>(u));
+    return cu + cross(b, u) + scaled(dot(b, u) / (1.0 + c), b);
 }
 
 /// An orthonormal frame: tangent t and first material direction m1 (m2 = t x m1).
@@ -58,17 +81,17 @@ void bend_twist_measures(const Frame<T>& a, const Frame<T>& b, T& k1, T& k2, T& 
 
 /// Rotation matrix exp([w]x) applied to v (Rodrigues; second-order series near zero, exact in
 /// value, gradient and Hessian at w = 0 where Newton evaluates the joint derivatives).
-template <class T> V3<T> rotate_by(const V3<T>& w, const V3<T>& v) {
+template <class T> V3<T> rotate_by(const V3<T>& w, const V3<double>& v) {
     using std::cos;
     using std::sin;
     using std::sqrt;
     T th2 = dot(w, w);
     V3<T> wxv = cross(w, v);
     if (value_of(th2) < 1e-16)
-        return v + wxv + scaled(0.5, cross(w, wxv));
+        return lift<T>(v) + wxv + scaled(0.5, cross(w, wxv));
     T th = sqrt(th2);
     T a = sin(th) / th, b = (1.0 - cos(th)) / th2;
-    return v + scaled(a, wxv) + scaled(b, cross(w, wxv));
+    return lift<T>(v) + scaled(a, wxv) + scaled(b, cross(w, wxv));
 }
 
 } // namespace pdw::sim

@@ -1,0 +1,139 @@
+// Simulator benchmarks (a timed run, not ctest): Newton on a 20 x 20 grid patch split into
+// assembly, factorisation and solve; homogenisation of the authors' periodic 20 x 20 grid at
+// 10 % strain (0 and 45 degrees, fused and sliding); all 200 small-strain directions for the
+// grid, squares and circle cells. Usage: bench_sim [section ...] (default: all).
+#include "design/design.hpp"
+#include "design/strand_graph.hpp"
+#include "sim/homogenize.hpp"
+#include "sim/network.hpp"
+#include "sim/simulate.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+using namespace pdw;
+
+namespace {
+
+double now_s() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+}
+
+std::string grid20(const char* connections, const char* extra) {
+    return std::string(R"({"pdwcam": 1, "patterns": [{"type": "grid", "id": "g", "rows": 20,
+      "columns": 20, "pitch_mm": 4, "overhang_mm": 4, "connections": )") +
+           connections + "}]" + extra + "}";
+}
+
+void patch_newton() {
+    std::printf("20 x 20 grid patch, diagonal pull by 3 mm (corner held), 10 load steps:\n");
+    std::printf("  %-8s %6s %6s %6s %9s %9s %9s %9s %8s\n", "", "model", "DoFs", "iters",
+                "assemble", "factor", "solve", "per iter", "total");
+    for (const char* conn :
+         {R"({"default": "fused"})", R"({"default": "sliding", "slider": "vertical"})"}) {
+        std::string json = grid20(conn, R"(, "simulation": {"steps": 10,
+          "fix": [{"region": {"min_mm": [-39, -39], "max_mm": [-37, -37]}}],
+          "displace": [{"region": {"min_mm": [37, 37], "max_mm": [39, 39]}, "by_mm": [3, 3]}]})");
+        auto d = design::parse_design(json, "bench.json");
+        auto g = design::build_strand_graph(d);
+        double t0 = now_s();
+        auto r = sim::simulate(g, *d.simulation, sim::Section{});
+        double total = now_s() - t0;
+        int it = 0;
+        double a = 0, f = 0, s = 0;
+        for (const auto& st : r.steps) {
+            it += st.newton.iterations;
+            a += st.newton.assembly_s;
+            f += st.newton.factor_s;
+            s += st.newton.solve_s;
+        }
+        std::printf("  %-8s %6s %6zu %6d %8.1fms %8.1fms %8.1fms %8.1fms %7.2fs%s\n",
+                    std::strstr(conn, "fused") ? "fused" : "sliding", r.model.c_str(), r.free_dofs,
+                    it, 1e3 * a / it, 1e3 * f / it, 1e3 * s / it, 1e3 * total / it, total,
+                    r.converged ? "" : "  (NOT CONVERGED)");
+    }
+}
+
+void authors_comparison() {
+    std::printf("\nperiodic 20 x 20 grid (tiles of the 4 mm cell), 10 %% strain, one direction "
+                "(authors: sliding 46 s at 0 deg, 175 s at 45 deg; fused 2.8 s / 2.0 s):\n");
+    for (const char* conn :
+         {R"({"default": "fused"})", R"({"default": "sliding", "slider": "vertical"})"})
+        for (double theta : {0.0, 45.0}) {
+            auto d = design::parse_design(grid20(conn, ""), "bench.json");
+            sim::HomogenizationOptions o;
+            o.strain = 0.1;
+            o.tiles = 20;
+            o.max_edge_mm = 1.0; // the authors' resolution: 4 edges per 4 mm link
+            o.thetas_deg = {theta};
+            double t0 = now_s();
+            auto r = sim::homogenize(d, sim::Section{}, o);
+            double t = now_s() - t0;
+            bool fused = std::strstr(conn, "fused") != nullptr;
+            double ref = fused ? (theta == 0 ? 2.8 : 2.0) : (theta == 0 ? 46 : 175);
+            std::printf("  %-8s %4.0f deg: %6zu free DoFs, %4d Newton iterations, E = %8.3f N/mm, "
+                        "%6.2f s  (authors %6.1f s: %5.0fx)%s\n",
+                        fused ? "fused" : "sliding", theta, r.free_dofs, r.samples[0].iterations,
+                        r.samples[0].e_n_per_mm, t, ref, ref / t,
+                        r.converged ? "" : "  NOT CONVERGED");
+        }
+}
+
+void preview_cells() {
+    std::printf("\nall 200 directions, small strain (pdwcam preview defaults), one core:\n");
+    for (const char* name :
+         {"grid-fused-20x20", "grid-sliding-20x20", "fig4-cell-one-fused", "squares-type1",
+          "squares-type3", "circles-fused", "circles-sliding"}) {
+        auto d =
+            design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name + ".json");
+        double best = 1e9;
+        sim::HomogenizationResult r;
+        for (int rep = 0; rep < 5; ++rep) {
+            double t0 = now_s();
+            r = sim::homogenize(d, sim::Section{});
+            best = std::min(best, now_s() - t0);
+        }
+        std::printf("  %-22s %-34s %6zu free DoFs %8.1f ms (%6.3f ms per direction)\n", name,
+                    r.cell.description().c_str(), r.free_dofs, 1e3 * best,
+                    1e3 * best / static_cast<double>(r.samples.size()));
+    }
+    std::printf("\nfinite strain 10 %%, 200 directions (warm-started from the neighbour):\n");
+    for (const char* name :
+         {"grid-fused-20x20", "grid-sliding-20x20", "squares-type1", "circles-fused"}) {
+        auto d =
+            design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name + ".json");
+        sim::HomogenizationOptions o;
+        o.strain = 0.1;
+        double t0 = now_s();
+        auto r = sim::homogenize(d, sim::Section{}, o);
+        double t = now_s() - t0;
+        int iters = 0;
+        for (const auto& s : r.samples)
+            iters += s.iterations;
+        std::printf("  %-22s %8.2f s (%6.1f ms per direction, %5.1f Newton iterations each)%s\n",
+                    name, t, 1e3 * t / 200, iters / 200.0, r.converged ? "" : "  NOT CONVERGED");
+    }
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    auto want = [&](const char* s) {
+        if (argc < 2)
+            return true;
+        for (int i = 1; i < argc; ++i)
+            if (std::strcmp(argv[i], s) == 0)
+                return true;
+        return false;
+    };
+    if (want("patch"))
+        patch_newton();
+    if (want("authors"))
+        authors_comparison();
+    if (want("preview"))
+        preview_cells();
+    return 0;
+}
