@@ -127,7 +127,7 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
             ok = m_chol.factorize(h, shift);
             rep.factor_s += seconds_since(tf);
             if (ok) {
-                pd_at_zero = mu == 0;
+                pd_at_zero = mu <= o.mu_min; // neutral (zero) modes are not instabilities
                 break;
             }
             if (o.naive) {
