@@ -48,3 +48,6 @@ for f in plate-20 plate-120 weave; do
 done
 echo
 "$build/bench/bench_compile" --benchmark_min_time=0.2 "${@:2}"
+echo
+echo "simulator (bench_sim):"
+"$build/bench/bench_sim"
