@@ -45,9 +45,13 @@ endif()
 
 # Simulator tests (physics in the optimised build; the slow ones carry the label "slow").
 function(pdwcam_sim_test name)
-  pdwcam_test(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE pdw_sim)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE pdw_sim pdw_design pdw_core pdw_test_support
+                                        GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/sim)
+  pdwcam_target_warnings(${name})
+  # Physics runs in the optimised build (the test workflow); `ctest -LE physics` skips it.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS physics)
 endfunction()
 pdwcam_sim_test(test_sim sim/test_energies.cpp sim/test_validation.cpp sim/test_behaviour.cpp
                 sim/test_homogenize.cpp)

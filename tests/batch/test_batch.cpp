@@ -218,3 +218,46 @@ TEST(Batch, SdCardNamesAreShortStableAndSafe) {
     EXPECT_NE(a, b);
     EXPECT_EQ(a, sd_card_name(long_name, 46));
 }
+
+// --preview: every 2 x 2 cell gets its predicted stiffness; along the strands all have EA/pitch,
+// the all-sliding cell is a mechanism and the all-fused one is not; a shard merge keeps it.
+TEST(Batch, PreviewAddsTheStiffnessAndSurvivesAMerge) {
+    Sweep s = load_sweep(sweep_path());
+    fs::path dir = fresh_dir("preview"), s1 = fresh_dir("preview1"), s2 = fresh_dir("preview2");
+    BatchOptions o;
+    o.out_dir = dir.string();
+    o.preview = true;
+    o.jobs = 2;
+    BatchResult r = run_batch(s, o, [](const std::string&) {});
+    ASSERT_EQ(r.variants.size(), 16u);
+    for (const auto& v : r.variants) {
+        ASSERT_TRUE(v.stiffness.available) << v.variant.name << ": " << v.stiffness.unit_cell;
+        EXPECT_NEAR(v.stiffness.e_max, 171.806, 0.01) << v.variant.name;
+        bool all_sliding = v.variant.name.find("S-S-S-S") != std::string::npos;
+        bool all_fused = v.variant.name.find("F-F-F-F") != std::string::npos;
+        if (all_sliding) {
+            EXPECT_TRUE(v.stiffness.mechanism);
+        }
+        if (all_fused) {
+            EXPECT_FALSE(v.stiffness.mechanism);
+        }
+    }
+    std::string csv = manifest_csv(r);
+    EXPECT_NE(csv.find("E_min_N_per_mm"), std::string::npos);
+    std::vector<std::string> manifests;
+    int k = 0;
+    for (const fs::path& d : {s1, s2}) {
+        BatchOptions so = o;
+        so.out_dir = d.string();
+        so.shard_index = k++;
+        so.shard_count = 2;
+        BatchResult part = run_batch(s, so, [](const std::string&) {});
+        write_file_atomically((d / "manifest.json").string(), manifest_json(part));
+        manifests.push_back((d / "manifest.json").string());
+    }
+    BatchResult merged = merge_manifests(manifests);
+    r.shard = "merged";
+    EXPECT_EQ(manifest_csv(merged), csv);
+    for (const fs::path& d : {dir, s1, s2})
+        fs::remove_all(d);
+}
