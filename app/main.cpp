@@ -67,6 +67,7 @@ struct SimulateArgs {
     std::string design, json, svg, vtp, model;
     int steps = 0;
     int max_iterations = 300;
+    double sliding_gap = 0;
     bool quiet = false;
 };
 
@@ -88,7 +89,7 @@ int run_simulate(const SimulateArgs& a) {
     design::StrandGraph g = design::build_strand_graph(d, gcode::graph_options(ps.process));
     sim::SimulationOptions so;
     so.file = a.design;
-    so.model.sliding_gap_mm = ps.process.strand_width_mm;
+    so.model.sliding_gap_mm = a.sliding_gap > 0 ? a.sliding_gap : ps.process.strand_width_mm;
     so.newton.max_iterations = a.max_iterations;
     sim::SimulationResult r = sim::simulate(g, spec, section_of(ps), so);
     if (!a.quiet || !r.converged)
@@ -117,6 +118,7 @@ int run_simulate(const SimulateArgs& a) {
 struct PreviewArgs {
     std::string design, json, svg;
     double strain = 0;
+    double sliding_gap = 0;
     int directions = 200;
     int tiles = 1;
     bool quiet = false;
@@ -129,7 +131,7 @@ int run_preview(const PreviewArgs& a) {
     ho.strain = a.strain;
     ho.directions = a.directions;
     ho.tiles = a.tiles;
-    ho.model.sliding_gap_mm = ps.process.strand_width_mm;
+    ho.model.sliding_gap_mm = a.sliding_gap > 0 ? a.sliding_gap : ps.process.strand_width_mm;
     bool bar = a.strain != 0 && !a.quiet && isatty(fileno(stderr));
     if (bar)
         ho.progress = [](int done, int total) {
@@ -347,6 +349,11 @@ int main(int argc, char** argv) {
     simulate_cmd->add_option("--steps", sa.steps, "Load steps (overrides the design's)")
         ->check(CLI::Range(1, 10000));
     simulate_cmd
+        ->add_option("--sliding-gap", sa.sliding_gap,
+                     "Closest a channel comes to a fixed feature on its slider, mm (default: the "
+                     "strand width)")
+        ->check(CLI::Range(0.01, 20.0));
+    simulate_cmd
         ->add_option("--max-iterations", sa.max_iterations,
                      "Newton iterations per load step before giving up (default 300)")
         ->check(CLI::Range(1, 100000));
@@ -369,6 +376,11 @@ int main(int argc, char** argv) {
         ->add_option("--tiles", pa.tiles,
                      "Cells per side of the periodic domain (default 1: the unit cell)")
         ->check(CLI::Range(1, 64));
+    preview_cmd
+        ->add_option("--sliding-gap", pa.sliding_gap,
+                     "Closest a channel comes to a fused crossing, channel, corner or strand end "
+                     "on its slider, mm (default: the strand width)")
+        ->check(CLI::Range(0.01, 20.0));
     preview_cmd->add_option("--json", pa.json, "Write the unit cell and samples as JSON");
     preview_cmd->add_option("--svg", pa.svg,
                             "Write polar plots of E and nu (default <design>.preview.svg when "

@@ -215,5 +215,26 @@ TEST(Homogenize, FiniteStrainMatchesTangentAndGridAxial) {
     EXPECT_GT(at(ten, 45), at(tangent, 45)); // stiffening as the strands align
 }
 
+// Squares Type 2 at finite strain: horizontally a mechanism at 10 %, stiffening once the
+// sliding limits engage. With the limit at the strand width (0.5 mm, the default) the channels
+// have 3.1 mm of travel per crossing, ~37 % strain per cell; with the limit at the channel's
+// half base (1.2 mm) they run out at ~29 %, so at 30 % E(0) is finite (> 50x its 10 % value).
+TEST(Homogenize, SquaresType2StiffensWhenTheSlidingLimitsEngage) {
+    auto d = example("squares-type2.json");
+    auto at_strain = [&](double strain) {
+        HomogenizationOptions o;
+        o.strain = strain;
+        o.thetas_deg = {0};
+        o.model.sliding_gap_mm = 1.2;
+        auto r = homogenize(d, SEC, o);
+        EXPECT_TRUE(r.converged) << r.reason;
+        return r.samples.at(0).e_n_per_mm;
+    };
+    double e10 = at_strain(0.1), e30 = at_strain(0.3);
+    auto tangent = run(d, 4);
+    EXPECT_LT(e10, 1e-3 * at(tangent, 90));
+    EXPECT_GT(e30, 50 * e10) << "E(0) " << e10 << " at 10 %, " << e30 << " at 30 %";
+}
+
 } // namespace
 } // namespace pdw::sim
