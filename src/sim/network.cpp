@@ -735,10 +735,17 @@ void RodNetwork::set_free(const std::vector<char>& free) {
             m_full_to_free[i] = static_cast<int>(m_free_index.size());
             m_free_index.push_back(static_cast<int>(i));
         }
-    build_pattern();
+    m_pattern_dirty = true;
 }
 
-void RodNetwork::build_pattern() {
+const SparsePattern& RodNetwork::pattern() const {
+    if (m_pattern_dirty)
+        build_pattern();
+    return m_pattern;
+}
+
+void RodNetwork::build_pattern() const {
+    m_pattern_dirty = false;
     std::size_t n = m_free_index.size();
     std::vector<std::vector<int>> cols(n);
     for (const auto& st : m_stencils)
@@ -802,6 +809,8 @@ double RodNetwork::value_at(const std::vector<double>& x) {
 }
 
 void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hess) {
+    if (m_pattern_dirty)
+        build_pattern();
     const std::size_t ns = m_stencils.size(), nf = m_free_index.size(), nnz = m_pattern.row.size();
     auto assemble = [&](std::size_t begin, std::size_t end, double* g, double* h) {
         for (std::size_t s = begin; s < end; ++s) {

@@ -103,7 +103,7 @@ class RodNetwork final : public Objective {
     double value() const override;
     double value_at(const std::vector<double>& x) override;
     void derivatives(std::vector<double>& grad, std::vector<double>& hess_values) override;
-    const SparsePattern& pattern() const override { return m_pattern; }
+    const SparsePattern& pattern() const override;
     void accept() override { update_frames(); }
     void scale(std::vector<double>& d) const override;
     double residual(const std::vector<double>& grad) const override;
@@ -125,7 +125,7 @@ class RodNetwork final : public Objective {
                                const std::array<int, 20>& local, int nseed,
                                const std::array<int, 20>& seeded, Sink& sink) const;
     void gather(Stencil& st) const;
-    void build_pattern();
+    void build_pattern() const;
     double evaluate(const std::vector<double>& q, unsigned mask,
                     std::array<double, TERM_COUNT>* by_term) const;
 
@@ -150,8 +150,10 @@ class RodNetwork final : public Objective {
     std::vector<int> m_free_index; ///< free position -> full DoF
     std::vector<int> m_full_to_free;
     std::vector<std::array<double, 3>> m_ref_t, m_ref_d1; ///< per edge reference frame
-    SparsePattern m_pattern;
-    std::vector<std::vector<int>> m_slots; ///< per stencil: CSC slot per local (i >= j) pair
+    // Built on first use after the free set changes.
+    mutable SparsePattern m_pattern;
+    mutable std::vector<std::vector<int>> m_slots; ///< per stencil: CSC slot per local pair
+    mutable bool m_pattern_dirty = true;
 };
 
 } // namespace pdw::sim
