@@ -180,7 +180,132 @@ void RodNetwork::rest_state(const Stencil& st, Get&& get, T& len, T& k1, T& k2, 
     }
 }
 
+// The planar kernels: the same energies for a planar state (z = 0, no twist, joint frames
+// turned about z, reference d1 = z), where kappa1 = 0, the twist is 0 and kappa2 = -kappa with
+// kappa = 2 (ta x tb)_z / (1 + ta . tb).
+template <class T, class Get> T RodNetwork::planar_energy(const Stencil& st, Get&& get) const {
+    const double E = m_section.youngs_modulus_mpa;
+    const double EA = m_section.ea(), EI = E * m_section.i_in_plane();
+    const Rod& rod = m_rods[st.rod];
+    struct P2 {
+        T x, y;
+    };
+    auto pos = [&](const RodVertex& v) {
+        int d = 3 * v.node;
+        P2 p{get(d) + v.shift.x, get(d + 1) + v.shift.y};
+        if (m_macro0 >= 0 && (v.shift.x != 0 || v.shift.y != 0)) {
+            double c = std::cos(m_macro_theta), sn = std::sin(m_macro_theta);
+            double sd = c * v.shift.x + sn * v.shift.y, snn = -sn * v.shift.x + c * v.shift.y;
+            T h0 = get(m_macro0), h1 = get(m_macro0 + 1), h2 = get(m_macro0 + 2);
+            T a = h0 * sd + h2 * snn, b = h1 * snn + h2 * sd;
+            p.x = p.x + a * c - b * sn;
+            p.y = p.y + a * sn + b * c;
+        }
+        return p;
+    };
+    auto tangent = [&](int k, T& l) {
+        P2 a = pos(rod.v[k]), b = pos(rod.v[k + 1]);
+        T dx = b.x - a.x, dy = b.y - a.y;
+        using std::sqrt;
+        l = sqrt(dx * dx + dy * dy);
+        return P2{dx / l, dy / l};
+    };
+    auto kappa = [](const P2& a, const P2& b) {
+        return 2.0 * (a.x * b.y - a.y * b.x) / (1.0 + a.x * b.x + a.y * b.y);
+    };
+    // Rest state (k20 = -kappa at rest): cached where nothing slides, else from the rest curve
+    // at the material coordinates, in 2D.
+    T len, k20;
+    if (st.cached) {
+        len = T(st.c_len);
+        k20 = T(st.c_k2);
+    } else {
+        auto rest_tangent = [&](int k, T& l) {
+            V3<T> a = m_curves[rod.strand].at(material<T>(rod.v[k], get, m_slide0));
+            V3<T> b = m_curves[rod.strand].at(material<T>(rod.v[k + 1], get, m_slide0));
+            T dx = b.x - a.x, dy = b.y - a.y;
+            using std::sqrt;
+            l = sqrt(dx * dx + dy * dy);
+            return P2{dx / l, dy / l};
+        };
+        k20 = T(0.0);
+        if (st.term == Term::Stretch) {
+            rest_tangent(st.k, len);
+        } else if (st.term == Term::Bend) {
+            int n = static_cast<int>(rod.v.size()) - 1;
+            T la, lb;
+            P2 ta = rest_tangent(st.k == 0 ? n - 1 : st.k - 1, la), tb = rest_tangent(st.k, lb);
+            len = 0.5 * (la + lb);
+            k20 = -kappa(ta, tb);
+        } else {
+            T le;
+            P2 te = rest_tangent(st.k, le);
+            P2 tr{T(st.t_rest[0]), T(st.t_rest[1])};
+            len = 0.5 * le;
+            k20 = -(st.arriving ? kappa(te, tr) : kappa(tr, te));
+        }
+    }
+    switch (st.term) {
+    case Term::Stretch: {
+        T l;
+        tangent(st.k, l);
+        T strain = l / len - 1.0;
+        return 0.5 * EA * strain * strain * len;
+    }
+    case Term::Bend: {
+        int n = static_cast<int>(rod.v.size()) - 1;
+        T la, lb;
+        P2 ta = tangent(st.k == 0 ? n - 1 : st.k - 1, la), tb = tangent(st.k, lb);
+        T d = kappa(ta, tb) + k20;
+        return EI * d * d / (2.0 * len);
+    }
+    case Term::Joint: {
+        T le;
+        P2 te = tangent(st.k, le);
+        const auto& R = m_joints[st.joint].rotation;
+        double rx = R[0] * st.t_rest[0] + R[1] * st.t_rest[1];
+        double ry = R[3] * st.t_rest[0] + R[4] * st.t_rest[1];
+        T phi = get(m_joint0 + 3 * st.joint + 2);
+        using std::cos;
+        using std::sin;
+        T c = cos(phi), sn = sin(phi);
+        P2 tj{c * rx - sn * ry, sn * rx + c * ry};
+        T d = (st.arriving ? kappa(te, tj) : kappa(tj, te)) + k20;
+        return EI * d * d / (2.0 * len);
+    }
+    default:
+        break;
+    }
+    return T(0.0);
+}
+
+bool RodNetwork::planar_state(const std::vector<double>& q) const {
+    if (!m_allow_planar)
+        return false;
+    for (std::size_t i = 0; i < m_free_index.size(); ++i) {
+        DofKind k = m_kind[m_free_index[i]];
+        if (k == DofKind::Z || k == DofKind::Twist || k == DofKind::JointX || k == DofKind::JointY)
+            return false;
+    }
+    for (std::size_t i = 0; i < m_nodes.size(); ++i)
+        if (q[3 * i + 2] != 0)
+            return false;
+    for (std::size_t e = 0; e < m_edges.size(); ++e)
+        if (q[m_twist0 + e] != 0 || std::abs(m_ref_d1[e][2] - 1.0) > 1e-14)
+            return false;
+    for (std::size_t j = 0; j < m_joints.size(); ++j) {
+        const auto& R = m_joints[j].rotation;
+        if (q[m_joint0 + 3 * j] != 0 || q[m_joint0 + 3 * j + 1] != 0 || R[2] != 0 || R[5] != 0 ||
+            R[6] != 0 || R[7] != 0 || R[8] != 1.0)
+            return false;
+    }
+    return true;
+}
+
 template <class T, class Get> T RodNetwork::stencil_energy(const Stencil& st, Get&& get) const {
+    if (m_planar_now &&
+        (st.term == Term::Stretch || st.term == Term::Bend || st.term == Term::Joint))
+        return planar_energy<T>(st, get);
     const double E = m_section.youngs_modulus_mpa;
     const double EA = m_section.ea();
     const double EI_in = E * m_section.i_in_plane(), EI_out = E * m_section.i_out_of_plane();
@@ -562,6 +687,7 @@ void RodNetwork::refine_crossing(int a, int b, double& s0, double& s1) const {
 double RodNetwork::evaluate(const std::vector<double>& q, unsigned mask,
                             std::array<double, TERM_COUNT>* by_term) const {
     auto get = [&](int d) { return q[d]; };
+    m_planar_now = planar_state(q);
     std::array<double, TERM_COUNT> sum{};
     for (const auto& st : m_stencils)
         if (mask & (1u << static_cast<int>(st.term)))
@@ -639,6 +765,7 @@ void RodNetwork::stencil_derivatives(const Stencil& st, const std::vector<double
 }
 
 std::vector<double> RodNetwork::gradient_full(const std::vector<double>& q, unsigned mask) {
+    m_planar_now = false; // every DoF is seeded, out-of-plane ones included
     std::vector<double> g(q.size(), 0.0);
     for (const auto& st : m_stencils) {
         if (!(mask & (1u << static_cast<int>(st.term))))
@@ -656,6 +783,9 @@ std::vector<double> RodNetwork::gradient_full(const std::vector<double>& q, unsi
 }
 
 double RodNetwork::partial_derivative(int dof) const {
+    DofKind k = m_kind[dof];
+    m_planar_now = planar_state(m_q) && k != DofKind::Z && k != DofKind::Twist &&
+                   k != DofKind::JointX && k != DofKind::JointY;
     std::vector<int> only(m_q.size(), -1);
     only[dof] = 0;
     double d = 0;
@@ -672,6 +802,7 @@ double RodNetwork::partial_derivative(int dof) const {
 }
 
 std::vector<double> RodNetwork::hessian_full_dense(const std::vector<double>& q, unsigned mask) {
+    m_planar_now = false;
     std::size_t n = q.size();
     std::vector<double> H(n * n, 0.0);
     for (const auto& st : m_stencils) {
@@ -811,6 +942,7 @@ double RodNetwork::value_at(const std::vector<double>& x) {
 void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hess) {
     if (m_pattern_dirty)
         build_pattern();
+    m_planar_now = planar_state(m_q);
     const std::size_t ns = m_stencils.size(), nf = m_free_index.size(), nnz = m_pattern.row.size();
     auto assemble = [&](std::size_t begin, std::size_t end, double* g, double* h) {
         for (std::size_t s = begin; s < end; ++s) {

@@ -78,6 +78,10 @@ class RodNetwork final : public Objective {
     double partial_derivative(int dof) const;
     /// Dense Hessian over all DoFs (tests only: small models).
     std::vector<double> hessian_full_dense(const std::vector<double>& q, unsigned term_mask = ~0u);
+    /// Planar kernels: when the free DoFs and the state are planar (no z, twist or out-of-plane
+    /// joint rotation), stencils are evaluated by 2D formulas that equal the 3D ones restricted
+    /// to the plane (tested), at a fraction of the cost. On by default.
+    void allow_planar_kernels(bool allow) { m_allow_planar = allow; }
     /// Refreshes reference frames (parallel transport to the current tangents) and folds the
     /// joint increments into the joint frames.
     void update_frames();
@@ -117,6 +121,8 @@ class RodNetwork final : public Objective {
     template <class T, class Get> T stencil_energy(const Stencil& st, Get&& get) const;
     template <class T, class Get>
     void rest_state(const Stencil& st, Get&& get, T& len, T& k1, T& k2, T& tw) const;
+    template <class T, class Get> T planar_energy(const Stencil& st, Get&& get) const;
+    bool planar_state(const std::vector<double>& q) const;
     template <class Sink>
     void stencil_derivatives(const Stencil& st, const std::vector<double>& q,
                              const std::vector<int>* to_free, Sink&& sink) const;
@@ -154,6 +160,8 @@ class RodNetwork final : public Objective {
     mutable SparsePattern m_pattern;
     mutable std::vector<std::vector<int>> m_slots; ///< per stencil: CSC slot per local pair
     mutable bool m_pattern_dirty = true;
+    bool m_allow_planar = true;
+    mutable bool m_planar_now = false; ///< set per evaluation by planar_state()
 };
 
 } // namespace pdw::sim

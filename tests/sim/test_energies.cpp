@@ -78,6 +78,54 @@ TEST(Energies, SlidingLimitActiveDerivatives) {
     check_derivatives(*net, 1u << static_cast<int>(Term::SlideLimit), "sliding limit");
 }
 
+// The planar kernels equal the 3D energies restricted to the plane: gradient and Hessian of a
+// random planar state (sliding, fused, curved, periodic with macro strain) to 1e-9 relative.
+TEST(Energies, PlanarKernelsEqualThe3DEnergiesInThePlane) {
+    auto check = [](RodNetwork& net, const char* what) {
+        std::mt19937 rng(11);
+        std::uniform_real_distribution<double> u(-1, 1);
+        std::vector<char> free(net.dof_count(), 1);
+        for (std::size_t i = 0; i < free.size(); ++i) {
+            DofKind k = net.kind(i);
+            if (k == DofKind::Z || k == DofKind::Twist || k == DofKind::JointX ||
+                k == DofKind::JointY)
+                free[i] = 0;
+            else if (k == DofKind::X || k == DofKind::Y)
+                net.state()[i] += 0.1 * u(rng);
+            else if (k == DofKind::JointZ)
+                net.state()[i] += 0.2 * u(rng);
+            else if (k == DofKind::Slide)
+                net.state()[i] += 0.3 * u(rng);
+            else if (k == DofKind::Macro)
+                net.state()[i] += 0.02 * u(rng);
+        }
+        net.set_free(free);
+        std::vector<double> g2, h2, g3, h3;
+        net.allow_planar_kernels(true);
+        net.derivatives(g2, h2);
+        double e2 = net.value();
+        net.allow_planar_kernels(false);
+        net.derivatives(g3, h3);
+        double e3 = net.value();
+        EXPECT_NEAR(e2, e3, 1e-10 * std::max(1.0, std::abs(e3))) << what;
+        double gmax = 0, hmax = 0;
+        for (double v : g3)
+            gmax = std::max(gmax, std::abs(v));
+        for (double v : h3)
+            hmax = std::max(hmax, std::abs(v));
+        for (std::size_t i = 0; i < g2.size(); ++i)
+            ASSERT_NEAR(g2[i], g3[i], 1e-9 * gmax) << what << " gradient " << i;
+        for (std::size_t i = 0; i < h2.size(); ++i)
+            ASSERT_NEAR(h2[i], h3[i], 1e-9 * hmax) << what << " Hessian " << i;
+    };
+    auto g1 = graph_of(test::mixed_grid_json(3));
+    check(*build_patch_model(g1, Section{}), "mixed grid");
+    auto g2 = graph_of(CIRCLE_AND_LINE);
+    check(*build_patch_model(g2, Section{}), "circles and a bar");
+    auto g3 = graph_of(SQUARES);
+    check(*build_patch_model(g3, Section{}), "squares");
+}
+
 TEST(Energies, RigidMotionsGiveZeroGradient) {
     auto g = graph_of(test::mixed_grid_json(3));
     auto net = build_patch_model(g, Section{});
