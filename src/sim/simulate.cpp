@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 
 namespace pdw::sim {
 
@@ -218,20 +219,30 @@ std::vector<char> free_mask(const RodNetwork& net, const Scene& sc, bool planar)
 struct RunOutcome {
     bool ok = false;
     std::string reason;
+    double load = 0; ///< load factor reached
 };
 
-RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, const SimulationOptions& o,
-                     NewtonSolver& solver, std::vector<StepReport>& reports) {
-    std::vector<double> rest = net.state();
-    double lam = 0, dlam = 1.0 / steps;
+struct Checkpoint {
+    double load;
+    RodNetwork::Snapshot state;
+};
+
+// Load steps from `lam0` to 1, halving a step that fails; the state after each converged step
+// goes to `checkpoints` when given.
+RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
+                     const SimulationOptions& o, NewtonSolver& solver,
+                     std::vector<StepReport>& reports, std::vector<Checkpoint>* checkpoints) {
+    double lam = lam0, dlam = 1.0 / steps;
     int halvings = 0;
     while (lam < 1 - 1e-12) {
         double next = std::min(1.0, lam + dlam);
         auto snap = net.snapshot();
         auto& q = net.state();
         for (std::size_t i = 0; i < q.size(); ++i) {
-            if (sc.fixed[i] && i < 3 * net.nodes().size())
-                q[i] = rest[i] + next * sc.target[i];
+            if (sc.fixed[i] && i < 3 * net.nodes().size()) {
+                const Vec3& r = net.nodes()[i / 3].rest;
+                q[i] = (i % 3 == 0 ? r.x : i % 3 == 1 ? r.y : r.z) + next * sc.target[i];
+            }
             net.loads()[i] = next * sc.load[i];
         }
         StepReport rep;
@@ -240,15 +251,36 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, const Simulati
         reports.push_back(rep);
         if (rep.newton.converged) {
             lam = next;
+            if (checkpoints)
+                checkpoints->push_back({lam, net.snapshot()});
             continue;
         }
         net.restore(snap);
         if (++halvings > o.max_step_halvings)
-            return {false, "load step to " + format_fixed(100 * next, 1) +
-                               " % of the load: " + rep.newton.reason};
+            return {false,
+                    "load step to " + format_fixed(100 * next, 1) +
+                        " % of the load: " + rep.newton.reason,
+                    lam};
         dlam /= 2;
     }
-    return {true, ""};
+    return {true, "", 1.0};
+}
+
+// Stability out of plane of a planar equilibrium: the 3D Hessian must be positive definite (up
+// to a round-off shift). Leaves the planar free set in place.
+bool stable_out_of_plane(RodNetwork& net, const std::vector<char>& planar_free,
+                         const std::vector<char>& full_free) {
+    net.set_free(full_free);
+    std::vector<double> g, h, d;
+    net.derivatives(g, h);
+    net.scale(d);
+    for (auto& v : d)
+        v *= 1e-10;
+    SparseCholesky chol;
+    chol.analyze(net.pattern());
+    bool ok = chol.factorize(h, d);
+    net.set_free(planar_free);
+    return ok;
 }
 
 } // namespace
@@ -276,33 +308,42 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
                            ? "requested"
                            : (sc.in_plane ? "loads in plane" : "loads leave the plane");
     NewtonSolver solver;
-    net->set_free(free_mask(*net, sc, planar));
-    RunOutcome out = run_steps(*net, sc, spec.steps, o, solver, res.steps);
-    if (planar && out.ok && spec.model == design::SimModel::Auto) {
-        // Stability out of plane: the 3D Hessian at the planar equilibrium must be positive
-        // definite (up to a round-off shift).
-        net->set_free(free_mask(*net, sc, false));
-        std::vector<double> g, h, d;
-        net->derivatives(g, h);
-        net->scale(d);
-        for (auto& v : d)
-            v *= 1e-10;
-        SparseCholesky chol;
-        chol.analyze(net->pattern());
-        if (chol.factorize(h, d)) {
+    const std::vector<char> planar_free = free_mask(*net, sc, true);
+    const std::vector<char> full_free = free_mask(*net, sc, false);
+    net->set_free(planar ? planar_free : full_free);
+    std::vector<Checkpoint> checkpoints;
+    const bool auto_planar = planar && spec.model == design::SimModel::Auto;
+    RunOutcome out = run_steps(*net, sc, spec.steps, 0.0, o, solver, res.steps,
+                               auto_planar ? &checkpoints : nullptr);
+    if (auto_planar && out.ok) {
+        if (stable_out_of_plane(*net, planar_free, full_free)) {
             res.model_reason += "; the planar equilibrium is stable out of plane";
-            net->set_free(free_mask(*net, sc, true));
         } else {
-            res.model_reason += "; the planar equilibrium is unstable out of plane (indefinite "
-                                "3D Hessian), so the 3D model was solved from a perturbed state";
+            // The last stable planar step (bisection over the steps), then 3D from there with
+            // the symmetry broken out of plane.
+            int lo = -1, hi = static_cast<int>(checkpoints.size()) - 1; // hi unstable
+            while (hi - lo > 1) {
+                int mid = (lo + hi) / 2;
+                net->restore(checkpoints[mid].state);
+                (stable_out_of_plane(*net, planar_free, full_free) ? lo : hi) = mid;
+            }
+            double from = 0;
+            if (lo >= 0) {
+                net->restore(checkpoints[lo].state);
+                from = checkpoints[lo].load;
+            } else {
+                auto fresh = build_patch_model(graph, section, o.model);
+                net->restore(fresh->snapshot());
+            }
+            res.model_reason += "; the planar equilibrium becomes unstable out of plane after " +
+                                format_fixed(100 * from, 1) +
+                                " % of the load (indefinite 3D Hessian), so the 3D model was "
+                                "solved from there, from a perturbed state";
             planar = false;
-            net = build_patch_model(graph, section, o.model);
-            net->set_free(free_mask(*net, sc, false));
-            net->perturb(
-                1e-6 * std::max(1.0, net->graph().bounds().x_max - net->graph().bounds().x_min), 1);
-            res.steps.clear();
-            NewtonSolver solver3;
-            out = run_steps(*net, sc, spec.steps, o, solver3, res.steps);
+            net->set_free(full_free);
+            Box2 b = net->graph().bounds();
+            net->perturb(1e-6 * std::max(1.0, b.x_max - b.x_min), 1);
+            out = run_steps(*net, sc, spec.steps, from, o, solver, res.steps, nullptr);
         }
     }
     res.model = planar ? "planar" : "3d";
