@@ -179,7 +179,7 @@ TEST(Validation, RingDiametralLoad) {
 
 // One horizontal strand through three vertical bars (held at their ends), pulled at its left
 // end by a prescribed displacement.
-SimulationResult pull(const char* type, double by, double overhang = 3) {
+SimulationResult pull(const char* type, double by, double overhang = 3, bool naive = false) {
     std::string json = R"({"pdwcam": 1, "patterns": [
       {"type": "grid", "id": "bars", "rows": 0, "columns": 3, "pitch_mm": 4, "overhang_mm": 6},
       {"type": "curve", "id": "slider", "interpolation": "polyline",
@@ -194,7 +194,20 @@ SimulationResult pull(const char* type, double by, double overhang = 3) {
                        fmt(-4 - overhang) + R"(, 0], "by_mm": [)" + fmt(-by) + R"(, 0]}]}})";
     auto d = design::parse_design(json, "pull.json");
     auto g = design::build_strand_graph(d);
-    return simulate(g, *d.simulation, SEC);
+    SimulationOptions o;
+    o.newton.naive = naive;
+    o.max_step_halvings = naive ? 0 : 8;
+    return simulate(g, *d.simulation, SEC, o);
+}
+
+// How far the crossing nodes moved along the pull (the bars' midpoints).
+double max_crossing_shift(const SimulationResult& r) {
+    double m = 0;
+    const auto& net = *r.network;
+    for (std::size_t i = 0; i < net.nodes().size(); ++i)
+        if (net.nodes()[i].crossing >= 0)
+            m = std::max(m, std::abs(net.state()[3 * i] - net.nodes()[i].rest.x));
+    return m;
 }
 
 // Sliding: the strand translates through the channels resisted only by the regulariser
@@ -211,6 +224,9 @@ TEST(Validation, PullThroughSlidingVersusFused) {
     ASSERT_TRUE(f.converged) << f.reason;
     double ff = std::abs(f.reactions.back().force_n.x);
     EXPECT_GT(ff, 100 * fs);
+    // Sliding leaves the bars in place; fused drags the crossings along, bending the bars.
+    EXPECT_LT(max_crossing_shift(s), 0.01);
+    EXPECT_GT(max_crossing_shift(f), 0.5);
 }
 
 // The sliding limit stops the strand when its far end reaches the last channel: with 3 mm of
@@ -230,6 +246,10 @@ TEST(Validation, SlidingLimitStopsAtStrandEnd) {
     for (const auto& sl : blocked.sliding)
         if (sl.crossing_id == 3)
             last = sl.amount_mm;
+    // Plain Newton (full steps, one load step each) on the same pull for comparison: the
+    // contact switching on is where it breaks down.
+    auto naive = pull("sliding", 3.5, 3, true);
+    EXPECT_FALSE(naive.converged);
     EXPECT_GT(last, 2.3);
     EXPECT_LT(last, 2.65) << "pull force " << f2 << " N vs free " << f1 << " N";
 }
