@@ -141,6 +141,9 @@ check "simulate: JSON converged" grep -q '"converged": true' "$tmp/sim.json"
 check "simulate: JSON has sliding amounts" grep -q '"sliding_mm"' "$tmp/sim.json"
 check "simulate: JSON has no NaN" bash -c "! grep -qiE 'nan|inf' '$tmp/sim.json'"
 check "simulate: VTP" grep -q "<VTKFile type=\"PolyData\"" "$tmp/sim.vtp"
+check "simulate: JSON parses" python3 -c "import json, sys; json.load(open(sys.argv[1]))" "$tmp/sim.json"
+check "simulate: VTP is XML" python3 -c "import sys, xml.etree.ElementTree as E; E.parse(sys.argv[1])" "$tmp/sim.vtp"
+check "simulate: SVG is XML" python3 -c "import sys, xml.etree.ElementTree as E; E.parse(sys.argv[1])" "$tmp/sim.svg"
 check "simulate: SVG" grep -q "<svg" "$tmp/sim.svg"
 run "$bin" simulate "$src/examples/squares-type1.json" --json "$tmp/none.json"
 check "simulate without a simulation block: exit 2" test "$rc" -eq 2
@@ -166,6 +169,8 @@ check "preview: summary has E min and max" grep -q "E min" <<<"$out"
 check "preview: JSON unit cell" grep -q '"unit_cell"' "$tmp/p.json"
 check "preview: 200 samples" test "$(grep -c '"theta_deg"' "$tmp/p.json")" -eq 200
 check "preview: polar SVG" grep -q "<svg" "$tmp/p.svg"
+check "preview: JSON parses" python3 -c "import json, sys; d = json.load(open(sys.argv[1])); assert len(d['samples']) == 200 and abs(d['samples'][0]['E_N_per_mm'] - 171.806) < 0.01" "$tmp/p.json"
+check "preview: SVG is XML" python3 -c "import sys, xml.etree.ElementTree as E; E.parse(sys.argv[1])" "$tmp/p.svg"
 run "$bin" preview "$src/examples/grid-sliding-20x20.json" --json "$tmp/ps.json" -q
 check "preview: the sliding grid's mechanism is flagged" grep -q '"mechanism_directions_deg": \[' "$tmp/ps.json"
 run "$bin" preview "$src/examples/actuation.json"
