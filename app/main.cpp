@@ -17,6 +17,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <unistd.h>
 
@@ -63,6 +64,18 @@ int run_compile(const std::string& design_path, std::string out, bool quiet, boo
     return 0;
 }
 
+// Writes each (path, content) whose path is not empty, atomically, and says so.
+void write_outputs(const std::vector<std::pair<std::string, std::function<std::string()>>>& files,
+                   bool quiet) {
+    for (const auto& [path, content] : files)
+        if (!path.empty())
+            write_file_atomically(path, content());
+    if (!quiet)
+        for (const auto& f : files)
+            if (!f.first.empty())
+                std::printf("  wrote %s\n", f.first.c_str());
+}
+
 struct SimulateArgs {
     std::string design, json, svg, vtp, model;
     int steps = 0;
@@ -102,16 +115,10 @@ int run_simulate(const SimulateArgs& a) {
     std::string svg = a.svg.empty() && a.json.empty() && a.vtp.empty()
                           ? default_output(a.design, ".sim.svg")
                           : a.svg;
-    if (!a.json.empty())
-        write_file_atomically(a.json, sim::simulation_json(r, d.name));
-    if (!svg.empty())
-        write_file_atomically(svg, sim::simulation_svg(r, d.name + " - simulation"));
-    if (!a.vtp.empty())
-        write_file_atomically(a.vtp, sim::simulation_vtp(r));
-    if (!a.quiet)
-        for (const std::string* f : {&a.json, static_cast<const std::string*>(&svg), &a.vtp})
-            if (!f->empty())
-                std::printf("  wrote %s\n", f->c_str());
+    write_outputs({{a.json, [&] { return sim::simulation_json(r, d.name); }},
+                   {svg, [&] { return sim::simulation_svg(r, d.name + " - simulation"); }},
+                   {a.vtp, [&] { return sim::simulation_vtp(r); }}},
+                  a.quiet);
     return 0;
 }
 
@@ -144,20 +151,16 @@ int run_preview(const PreviewArgs& a) {
     sim::HomogenizationResult r = sim::homogenize(d, section_of(ps), ho);
     if (!a.quiet || !r.converged)
         std::printf("%s: %s", d.name.c_str(), sim::homogenization_summary(r).c_str());
-    std::string svg =
-        a.svg.empty() && a.json.empty() ? default_output(a.design, ".preview.svg") : a.svg;
-    if (!a.json.empty())
-        write_file_atomically(a.json, sim::homogenization_json(r, d.name));
-    if (!svg.empty())
-        write_file_atomically(svg, sim::homogenization_svg(r, d.name + " - predicted stiffness"));
-    if (!a.quiet)
-        for (const std::string* f : {&a.json, static_cast<const std::string*>(&svg)})
-            if (!f->empty())
-                std::printf("  wrote %s\n", f->c_str());
     if (!r.converged) {
-        std::fprintf(stderr, "pdwcam: preview: %s\n", r.reason.c_str());
+        std::fprintf(stderr, "pdwcam: preview: %s (no files written)\n", r.reason.c_str());
         return 1;
     }
+    std::string svg =
+        a.svg.empty() && a.json.empty() ? default_output(a.design, ".preview.svg") : a.svg;
+    write_outputs(
+        {{a.json, [&] { return sim::homogenization_json(r, d.name); }},
+         {svg, [&] { return sim::homogenization_svg(r, d.name + " - predicted stiffness"); }}},
+        a.quiet);
     return 0;
 }
 

@@ -176,8 +176,8 @@ check "preview: the sliding grid's mechanism is flagged" grep -q '"mechanism_dir
 run "$bin" preview "$src/examples/actuation.json"
 check "preview of a non-periodic design: exit 2" test "$rc" -eq 2
 check "preview of a non-periodic design: says why" grep -q "not periodic" <<<"$out"
-run "$bin" preview "$src/examples/squares-type2.json" --strain 0.05 --directions 4 --json "$tmp/p5.json" -q
-check "preview --strain: exit 0 or 1 with a reason ($rc)" test "$rc" -le 1
+run "$bin" preview "$src/examples/squares-type1.json" --strain 0.05 --directions 4 --json "$tmp/p5.json" -q
+check "preview --strain: exit 0 ($rc: $out)" test "$rc" -eq 0
 check "preview --strain: JSON strain" grep -q '"strain": 0.05' "$tmp/p5.json"
 
 # The main job validates by simulation
