@@ -41,8 +41,7 @@ int run_compile(const std::string& design_path, std::string out, bool quiet, boo
         out = default_output(design_path, ".gcode");
     design::Design d = design::load_design(design_path);
     gcode::CompileResult r = gcode::compile_design(d);
-    write_file_atomically(out, r.gcode.text);
-    if (validate) {
+    if (validate) { // the check by simulation comes before the file is written
         sim::ValidationReport v = sim::validate_design(d, r.graph, section_of(r.presets),
                                                        r.presets.process.strand_width_mm);
         if (!quiet)
@@ -50,6 +49,7 @@ int run_compile(const std::string& design_path, std::string out, bool quiet, boo
         for (const auto& w : v.warnings)
             std::fprintf(stderr, "pdwcam: warning: %s: %s\n", design_path.c_str(), w.c_str());
     }
+    write_file_atomically(out, r.gcode.text);
     if (!quiet) {
         std::printf("%s: %zu strands, %zu crossings (%d fused, %d sliding), %zu channels\n",
                     out.c_str(), r.graph.strands.size(), r.graph.crossings.size(),

@@ -138,7 +138,7 @@ ValidationReport validate_design(const design::Design& design, const design::Str
                     format_fixed(h.mechanisms_deg.front(), 1) + " to " +
                     format_fixed(h.mechanisms_deg.back(), 1) +
                     " deg (intended for sliding weaves; see `pdwcam preview`)");
-        } catch (const InputError& e) {
+        } catch (const std::exception& e) { // the G-code does not depend on it
             rep.stiffness = std::string("no stiffness prediction: ") + e.what();
         }
     } else {
