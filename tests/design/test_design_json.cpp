@@ -153,3 +153,55 @@ TEST(DesignJson, CurvesNeedEnoughDistinctPoints) {
             .find("duplicate pattern id"),
         std::string::npos);
 }
+
+TEST(DesignJson, SimulationBlock) {
+    auto with = [](const std::string& sim) {
+        return std::string(R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 4,
+          "pitch_mm": 4}], "simulation": )") +
+               sim + "}";
+    };
+    Design d = parse_design(with(R"({"steps": 4, "model": "3d", "max_edge_mm": 0.5,
+        "fix": [{"region": {"min_mm": [-1, -2], "max_mm": [1, 2]}, "strands": ["grid1"],
+                 "rotations": false}],
+        "displace": [{"at_mm": [3, 0], "by_mm": [1, 2]}],
+        "forces": [{"at_mm": [0, 0], "force_N": [0, 0, -1]}],
+        "axial_forces": [{"strand": "grid1.row1", "end": "end", "force_N": -2}]})"),
+                            "d.json");
+    ASSERT_TRUE(d.simulation);
+    const auto& s = *d.simulation;
+    EXPECT_EQ(s.steps, 4);
+    EXPECT_EQ(s.model, SimModel::Full3D);
+    EXPECT_DOUBLE_EQ(s.max_edge_mm, 0.5);
+    ASSERT_EQ(s.fix.size(), 1u);
+    EXPECT_FALSE(s.fix[0].rotations);
+    EXPECT_EQ(s.fix[0].where.strands, std::vector<std::string>{"grid1"});
+    EXPECT_DOUBLE_EQ(s.fix[0].where.region->y_max, 2);
+    EXPECT_DOUBLE_EQ(s.displace[0].by_mm.y, 2);
+    EXPECT_DOUBLE_EQ(s.displace[0].by_mm.z, 0);
+    EXPECT_DOUBLE_EQ(s.forces[0].force_n.z, -1);
+    EXPECT_FALSE(s.axial_forces[0].at_start);
+    EXPECT_TRUE(s.axial_forces[0].guided);
+    EXPECT_DOUBLE_EQ(s.axial_forces[0].force_n, -2);
+
+    auto has = [](const std::string& e, const std::string& frag) {
+        return e.find(frag) != std::string::npos;
+    };
+    std::string e =
+        error_of(with(R"({"fix": [{"region": {"min_mm": [1, 0], "max_mm": [0, 1]}}]})"));
+    EXPECT_TRUE(has(e, "/simulation/fix/0/region/max_mm")) << e;
+    e = error_of(
+        with(R"({"fix": [{"at_mm": [0, 0], "region": {"min_mm": [0, 0], "max_mm": [1, 1]}}]})"));
+    EXPECT_TRUE(has(e, "exactly one of")) << e;
+    e = error_of(with(R"({"displace": [{"at_mm": [0, 0]}]})"));
+    EXPECT_TRUE(has(e, "/simulation/displace/0") && has(e, "by_mm")) << e;
+    e = error_of(with(R"({"forces": [{"at_mm": [0, 0], "force_N": [1]}]})"));
+    EXPECT_TRUE(has(e, "/simulation/forces/0/force_N")) << e;
+    e = error_of(with(R"({"model": "2d"})"));
+    EXPECT_TRUE(has(e, "/simulation/model")) << e;
+    e = error_of(with(R"({"fix": [{"at_mm": [0, 0], "rotation": false}]})"));
+    EXPECT_TRUE(has(e, "rotations")) << e; // the nearest valid key
+    e = error_of(with(R"({"steps": 0})"));
+    EXPECT_TRUE(has(e, "/simulation/steps")) << e;
+    e = error_of(with(R"({"fix": [{"at_mm": [0, 0], "strands": [3]}]})"));
+    EXPECT_TRUE(has(e, "/simulation/fix/0/strands/0")) << e;
+}
