@@ -2,6 +2,7 @@
 // and their assembly into a gradient and a sparse Hessian over the free DoFs.
 #include "sim/network.hpp"
 
+#include "sim/energies.hpp"
 #include "sim/rest_curve.hpp"
 #include "sim/rod_math.hpp"
 
@@ -210,9 +211,7 @@ template <class T, class Get> T RodNetwork::planar_energy(const Stencil& st, Get
         l = sqrt(dx * dx + dy * dy);
         return P2{dx / l, dy / l};
     };
-    auto kappa = [](const P2& a, const P2& b) {
-        return 2.0 * (a.x * b.y - a.y * b.x) / (1.0 + a.x * b.x + a.y * b.y);
-    };
+    auto kappa = [](const P2& a, const P2& b) { return planar_curvature(a.x, a.y, b.x, b.y); };
     // Rest state (k20 = -kappa at rest): cached where nothing slides, else from the rest curve
     // at the material coordinates, in 2D.
     T len, k20;
@@ -249,15 +248,13 @@ template <class T, class Get> T RodNetwork::planar_energy(const Stencil& st, Get
     case Term::Stretch: {
         T l;
         tangent(st.k, l);
-        T strain = l / len - 1.0;
-        return 0.5 * EA * strain * strain * len;
+        return stretch_energy(l, len, EA);
     }
     case Term::Bend: {
         int n = static_cast<int>(rod.v.size()) - 1;
         T la, lb;
         P2 ta = tangent(st.k == 0 ? n - 1 : st.k - 1, la), tb = tangent(st.k, lb);
-        T d = kappa(ta, tb) + k20;
-        return EI * d * d / (2.0 * len);
+        return planar_bend_energy(kappa(ta, tb), -k20, len, EI);
     }
     case Term::Joint: {
         T le;
@@ -270,8 +267,7 @@ template <class T, class Get> T RodNetwork::planar_energy(const Stencil& st, Get
         using std::sin;
         T c = cos(phi), sn = sin(phi);
         P2 tj{c * rx - sn * ry, sn * rx + c * ry};
-        T d = (st.arriving ? kappa(te, tj) : kappa(tj, te)) + k20;
-        return EI * d * d / (2.0 * len);
+        return planar_bend_energy(st.arriving ? kappa(te, tj) : kappa(tj, te), -k20, len, EI);
     }
     default:
         break;
@@ -329,20 +325,13 @@ template <class T, class Get> T RodNetwork::stencil_energy(const Stencil& st, Ge
         return p;
     };
     const Rod* rod = st.rod >= 0 ? &m_rods[st.rod] : nullptr;
-    // Current material frame of rod edge k: the reference frame transported to the current
-    // tangent, turned by the edge's twist angle.
+    // Current material frame of rod edge k.
     auto edge_frame = [&](int k) {
-        const RodVertex& va = rod->v[k];
-        const RodVertex& vb = rod->v[k + 1];
         int e = rod->first_edge + k;
-        V3<T> t = normalized(pos(vb) - pos(va));
-        V3<double> tr{m_ref_t[e][0], m_ref_t[e][1], m_ref_t[e][2]};
-        V3<double> dr{m_ref_d1[e][0], m_ref_d1[e][1], m_ref_d1[e][2]};
-        V3<T> d1 = transport_const(dr, tr, t);
-        T th = get(m_twist0 + e);
-        using std::cos;
-        using std::sin;
-        return Frame<T>{t, scaled(cos(th), d1) + scaled(sin(th), cross(t, d1))};
+        return material_frame(pos(rod->v[k]), pos(rod->v[k + 1]),
+                              V3<double>{m_ref_t[e][0], m_ref_t[e][1], m_ref_t[e][2]},
+                              V3<double>{m_ref_d1[e][0], m_ref_d1[e][1], m_ref_d1[e][2]},
+                              get(m_twist0 + e));
     };
     // Rest state: cached where nothing slides, else a function of the sliding coordinates.
     T len, k10, k20, tw0;
@@ -356,19 +345,14 @@ template <class T, class Get> T RodNetwork::stencil_energy(const Stencil& st, Ge
             rest_state<T>(st, get, len, k10, k20, tw0);
         }
     }
+    const RodStiffness stiff{EI_out, EI_in, GJ};
     auto bend_energy = [&](const Frame<T>& a, const Frame<T>& b) {
-        T k1, k2, tw;
-        bend_twist_measures(a, b, k1, k2, tw);
-        T d1 = k1 - k10, d2 = k2 - k20, dt = tw - tw0;
-        return (EI_out * d1 * d1 + EI_in * d2 * d2 + GJ * dt * dt) / (2.0 * len);
+        return bend_twist_energy(a, b, k10, k20, tw0, len, stiff);
     };
 
     switch (st.term) {
-    case Term::Stretch: {
-        T l = norm(pos(rod->v[st.k + 1]) - pos(rod->v[st.k]));
-        T strain = l / len - 1.0;
-        return 0.5 * EA * strain * strain * len;
-    }
+    case Term::Stretch:
+        return stretch_energy(norm(pos(rod->v[st.k + 1]) - pos(rod->v[st.k])), len, EA);
     case Term::Bend: {
         int n = static_cast<int>(rod->v.size()) - 1; // edges
         return bend_energy(edge_frame(st.k == 0 ? n - 1 : st.k - 1), edge_frame(st.k));
@@ -393,14 +377,11 @@ template <class T, class Get> T RodNetwork::stencil_energy(const Stencil& st, Ge
         if (st.slide_b >= 0)
             mb = mb + get(m_slide0 + st.slide_b);
         double g = std::min(m_options.sliding_gap_mm, 0.5 * (st.s_b - st.s_a));
-        T p = g - (mb - ma);
-        if (value_of(p) <= 0)
-            return T(0.0);
-        return (EA / (3 * g * g)) * p * p * p;
+        return sliding_limit_energy(mb - ma, g, EA);
     }
     case Term::Regularizer: {
-        T u = get(m_slide0 + st.slide_a);
-        return 0.5 * m_options.sliding_regularizer_n_per_mm * u * u;
+        return sliding_regularizer_energy(get(m_slide0 + st.slide_a),
+                                          m_options.sliding_regularizer_n_per_mm);
     }
     case Term::External:
     case Term::COUNT:
