@@ -1,8 +1,10 @@
 // Every energy term: gradient and Hessian against central finite differences on random
 // configurations; rigid motions give zero gradient; the rest state has zero energy and force.
+#include "sim/energies.hpp"
 #include "sim/network.hpp"
 #include "sim_fixtures.hpp"
 
+#include <array>
 #include <cmath>
 #include <gtest/gtest.h>
 #include <random>
@@ -165,6 +167,67 @@ TEST(Energies, RigidMotionsGiveZeroGradient) {
             }
         EXPECT_NEAR(dot, 0.0, 1e-6) << "rotation " << axis;
     }
+}
+
+} // namespace
+} // namespace pdw::sim
+
+namespace pdw::sim {
+namespace {
+
+// The free energy functions on their own: exact jet derivatives against central differences
+// of the double evaluation, in the functions' own scalar inputs.
+template <int N, class F> void check_free_function(F&& f, const std::array<double, N>& x0) {
+    std::array<Jet<N>, N> v;
+    for (int i = 0; i < N; ++i)
+        v[i] = Jet<N>::variable(x0[i], i);
+    Jet<N> r = f(v);
+    auto value = [&](std::array<double, N> x) { return f(x); };
+    for (int i = 0; i < N; ++i) {
+        const double h = 1e-6;
+        auto xp = x0, xm = x0;
+        xp[i] += h;
+        xm[i] -= h;
+        double fd = (value(xp) - value(xm)) / (2 * h);
+        EXPECT_NEAR(r.g[i], fd, 1e-6 * std::max(1.0, std::abs(fd))) << "gradient " << i;
+        for (int j = 0; j <= i; ++j) {
+            auto xpp = x0, xpm = x0, xmp = x0, xmm = x0;
+            xpp[i] += h, xpp[j] += h;
+            xpm[i] += h, xpm[j] -= h;
+            xmp[i] -= h, xmp[j] += h;
+            xmm[i] -= h, xmm[j] -= h;
+            double fdh = (value(xpp) - value(xpm) - value(xmp) + value(xmm)) / (4 * h * h);
+            EXPECT_NEAR(r.h[i * (i + 1) / 2 + j], fdh, 2e-3 * std::max(1.0, std::abs(fdh)))
+                << "Hessian " << i << ", " << j;
+        }
+    }
+}
+
+TEST(FreeEnergies, DerivativesMatchFiniteDifferences) {
+    check_free_function<2>([](const auto& x) { return stretch_energy(x[0], x[1], 687.0); },
+                           {1.07, 0.98});
+    check_free_function<4>(
+        [](const auto& x) {
+            return planar_bend_energy(planar_curvature(x[0], x[1], x[2], x[3]), 0.1 + 0 * x[0],
+                                      0.5 + 0 * x[0], 10.7);
+        },
+        {0.96, 0.28, 0.8, 0.6});
+    check_free_function<1>([](const auto& x) { return sliding_limit_energy(x[0], 0.5, 687.0); },
+                           {0.31});
+    check_free_function<1>([](const auto& x) { return sliding_regularizer_energy(x[0], 1e-4); },
+                           {1.7});
+    // Bending and twisting between two material frames built from positions and twists.
+    check_free_function<8>(
+        [](const auto& x) {
+            using T = std::decay_t<decltype(x[0])>;
+            V3<T> a{T(0.0), T(0.0), T(0.0)}, b{x[0], x[1], x[2]}, c{x[3], x[4], x[5]};
+            V3<double> rt{1, 0, 0}, rd{0, 0, 1}, rt2{0.8, 0.6, 0}, rd2{0, 0, 1};
+            Frame<T> fa = material_frame(a, b, rt, rd, x[6]);
+            Frame<T> fb = material_frame(b, c, rt2, rd2, x[7]);
+            return bend_twist_energy(fa, fb, T(0.01), T(-0.2), T(0.05), T(0.5),
+                                     RodStiffness{10.7, 10.7, 7.7});
+        },
+        {1.0, 0.05, 0.02, 1.8, 0.62, -0.03, 0.1, -0.2});
 }
 
 } // namespace
