@@ -156,6 +156,13 @@ TEST(Robustness, EulerColumnBelowAndAboveCriticalLoad) {
         auto g = design::build_strand_graph(d);
         auto r = simulate(g, *d.simulation, SEC);
         ASSERT_TRUE(r.converged) << r.reason;
+        SimulationOptions plain;
+        plain.newton.naive = true;
+        plain.max_step_halvings = 0;
+        auto naive = simulate(g, *d.simulation, SEC, plain);
+        // Plain Newton is fine below the critical load and stops at the indefinite Hessian of
+        // the straight column above it.
+        EXPECT_EQ(naive.converged, !buckles) << naive.reason;
         Vec3 tip = r.network->vertex_position(r.network->rods()[0].v.back());
         double lateral = std::hypot(tip.y, tip.z);
         if (buckles)
@@ -210,6 +217,11 @@ TEST(Robustness, FusedJointRotatedPast90Degrees) {
     auto g = design::build_strand_graph(d);
     auto r = simulate(g, *d.simulation, SEC);
     ASSERT_TRUE(r.converged) << r.reason;
+    SimulationOptions plain;
+    plain.newton.naive = true;
+    plain.max_step_halvings = 0;
+    auto naive = simulate(g, *d.simulation, SEC, plain);
+    EXPECT_FALSE(naive.converged); // stops at an indefinite Hessian early in the turn
     EXPECT_EQ(r.model, "3d");
     const auto& net = *r.network;
     ASSERT_EQ(net.joints().size(), 1u);
