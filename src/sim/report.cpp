@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 namespace pdw::sim {
@@ -13,6 +14,12 @@ namespace pdw::sim {
 namespace {
 
 using ojson = nlohmann::ordered_json;
+
+std::string scientific(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.1e", v);
+    return b;
+}
 
 double round_to(double v, double q) {
     return std::round(v / q) * q;
@@ -221,11 +228,11 @@ std::string simulation_summary(const SimulationResult& r) {
            std::to_string(r.nodes) + " nodes, " + std::to_string(r.edges) + " edges, " +
            std::to_string(r.joints) + " fused joints, " + std::to_string(r.slides) +
            " sliding coordinates\n";
-    out += "  " + std::to_string(r.steps.size()) + " load steps, " + std::to_string(iters) +
-           " Newton iterations (" + std::to_string(regularized) + " regularised), residual " +
-           (r.steps.empty() ? std::string("-")
-                            : format_fixed(r.steps.back().newton.residual * 1e6, 3) + " uN") +
-           ", " + format_fixed(r.seconds, 2) + " s\n";
+    out +=
+        "  " + std::to_string(r.steps.size()) + " load steps, " + std::to_string(iters) +
+        " Newton iterations (" + std::to_string(regularized) + " regularised), residual " +
+        (r.steps.empty() ? std::string("-") : scientific(r.steps.back().newton.residual) + " N") +
+        ", " + format_fixed(r.seconds, 2) + " s\n";
     if (r.converged) {
         out += "  max displacement " + format_fixed(r.max_displacement_mm, 3) +
                " mm, elastic energy " +
