@@ -132,12 +132,20 @@ ValidationReport validate_design(const design::Design& design, const design::Str
             HomogenizationResult h = homogenize(design, section, o);
             rep.stiffness = "predicted stiffness (small strain, " + h.cell.description() +
                             "): " + homogenization_one_line(h);
-            if (!h.mechanisms_deg.empty())
+            bool all_sliding = !graph.crossings.empty();
+            for (const auto& c : graph.crossings)
+                all_sliding = all_sliding && c.type == design::ConnectionType::Sliding;
+            // Every crossing sliding: the mechanism is the point of the design (paper Fig. 3),
+            // so the summary line says so; otherwise it may be unintended and is a warning.
+            if (!h.mechanisms_deg.empty() && all_sliding)
+                rep.stiffness += " (expected: every crossing slides)";
+            else if (!h.mechanisms_deg.empty())
                 rep.warnings.push_back(
                     "zero-stiffness mechanism: the sheet gives way without resistance near " +
                     format_fixed(h.mechanisms_deg.front(), 1) + " to " +
                     format_fixed(h.mechanisms_deg.back(), 1) +
-                    " deg (intended for sliding weaves; see `pdwcam preview`)");
+                    " deg; fuse crossings to stiffen it if it is not intended (see `pdwcam "
+                    "preview`)");
         } catch (const std::exception& e) { // the G-code does not depend on it
             rep.stiffness = std::string("no stiffness prediction: ") + e.what();
         }
