@@ -227,17 +227,33 @@ struct Checkpoint {
     RodNetwork::Snapshot state;
 };
 
-// Load steps from `lam0` to 1, halving a step that fails; the state after each converged step
-// goes to `checkpoints` when given.
+// Load steps from `lam0` to 1: each starts from a secant prediction, is retried once from the
+// last state, then halved (at most max_step_halvings times in a row; steps grow back after a
+// success). The state after each converged step goes to `checkpoints` when given.
 RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
                      const SimulationOptions& o, NewtonSolver& solver,
                      std::vector<StepReport>& reports, std::vector<Checkpoint>* checkpoints) {
     double lam = lam0, dlam = 1.0 / steps;
     int halvings = 0;
+    // Secant predictor: the free DoFs extrapolated from the last two converged steps (joint
+    // increments are zero after every step and stay so).
+    std::vector<double> prev_q;
+    double prev_lam = -1;
+    bool predict = true;
     while (lam < 1 - 1e-12) {
         double next = std::min(1.0, lam + dlam);
         auto snap = net.snapshot();
         auto& q = net.state();
+        const bool predicted = predict && prev_lam >= 0 && lam > prev_lam;
+        if (predicted) {
+            double f = (next - lam) / (lam - prev_lam);
+            for (std::size_t i = 0; i < q.size(); ++i) {
+                DofKind k = net.kind(i);
+                if (!sc.fixed[i] && k != DofKind::JointX && k != DofKind::JointY &&
+                    k != DofKind::JointZ)
+                    q[i] += f * (q[i] - prev_q[i]);
+            }
+        }
         for (std::size_t i = 0; i < q.size(); ++i) {
             if (sc.fixed[i] && i < 3 * net.nodes().size()) {
                 const Vec3& r = net.nodes()[i / 3].rest;
@@ -250,12 +266,21 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
         rep.newton = solver.solve(net, o.newton);
         reports.push_back(rep);
         if (rep.newton.converged) {
+            prev_q = snap.q;
+            prev_lam = lam;
             lam = next;
+            predict = true;
+            halvings = 0;                           // consecutive failures of one step count
+            dlam = std::min(2 * dlam, 1.0 / steps); // grow back after a halving
             if (checkpoints)
                 checkpoints->push_back({lam, net.snapshot()});
             continue;
         }
         net.restore(snap);
+        if (predicted) { // the same step again from the last state before halving it
+            predict = false;
+            continue;
+        }
         if (++halvings > o.max_step_halvings)
             return {false,
                     "load step to " + format_fixed(100 * next, 1) +
