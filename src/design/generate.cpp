@@ -195,6 +195,23 @@ std::pair<std::size_t, double> locate(const Strand& st, double arc) {
 }
 } // namespace
 
+std::vector<double> Strand::sharp_corners(double min_turn_deg) const {
+    std::vector<double> out;
+    if (spline)
+        return out;
+    const std::size_t np = points.size();
+    const double limit = std::cos(min_turn_deg * PI / 180);
+    for (std::size_t i = 0; i < np; ++i) {
+        if (!closed && (i == 0 || i + 1 == np))
+            continue;
+        Vec2 u = normalized(points[i] - points[(i + np - 1) % np]);
+        Vec2 w = normalized(points[(i + 1) % np] - points[i]);
+        if (dot(u, w) < limit)
+            out.push_back(s[i]);
+    }
+    return out;
+}
+
 Vec2 Strand::point_at(double arc) const {
     auto [k, t] = locate(*this, arc);
     Vec2 a = points[k], b = points[(k + 1) % points.size()];

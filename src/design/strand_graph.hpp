@@ -29,6 +29,9 @@ struct Strand {
     std::size_t segment_count() const { return closed ? points.size() : points.size() - 1; }
     Vec2 point_at(double arc) const;   ///< position at arc length (wrapped if closed)
     Vec2 tangent_at(double arc) const; ///< unit tangent at arc length
+    /// Arc lengths of the polyline vertices where the strand turns by more than min_turn_deg
+    /// (interior vertices of open strands; none for splines, which are smooth).
+    std::vector<double> sharp_corners(double min_turn_deg) const;
 };
 
 /// A lattice address of a crossing for periodic assignments: cell (i, j), local index.

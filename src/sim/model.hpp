@@ -35,6 +35,9 @@ struct ModelOptions {
     int threads = 0; ///< assembly threads (0: up to 4, as the machine has cores)
 };
 
+/// Polyline corners sharper than this cannot pass through a channel (a sliding limit).
+constexpr double SHARP_CORNER_DEG = 30;
+
 /// What each DoF is (for masks, units and reports).
 enum class DofKind { X, Y, Z, Twist, JointX, JointY, JointZ, Slide, Macro };
 

@@ -560,18 +560,10 @@ void RodNetwork::finalize() {
         // Sharp corners of a polyline strand cannot pass through a (straight) channel either.
         const design::Strand& strand = m_graph.strands[rod.strand];
         if (!strand.spline && !anchors.empty()) {
-            const auto& P = strand.points;
-            const std::size_t np = P.size();
             double s0 = rod.v.front().s, s1 = rod.v.back().s;
-            for (std::size_t i = 0; i < np; ++i) {
-                if (!strand.closed && (i == 0 || i + 1 == np))
-                    continue;
-                Vec2 u = normalized(P[i] - P[(i + np - 1) % np]);
-                Vec2 w = normalized(P[(i + 1) % np] - P[i]);
-                if (dot(u, w) > std::cos(30 * PI / 180))
-                    continue;
+            for (double corner : strand.sharp_corners(SHARP_CORNER_DEG)) {
                 for (double wrap : {-strand.length, 0.0, strand.length, 2 * strand.length}) {
-                    double sc = strand.s[i] + wrap;
+                    double sc = corner + wrap;
                     if ((strand.closed || wrap == 0) && sc > s0 && sc < s1)
                         anchors.push_back({sc, -1});
                 }

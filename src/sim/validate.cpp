@@ -67,16 +67,8 @@ void check_sliding_travel(const design::StrandGraph& g, double gap,
             features.push_back({0, false});
             features.push_back({st.length, false});
         }
-        if (!st.spline)
-            for (std::size_t i = 0; i < st.points.size(); ++i) {
-                std::size_t np = st.points.size();
-                if (!st.closed && (i == 0 || i + 1 == np))
-                    continue;
-                Vec2 u = normalized(st.points[i] - st.points[(i + np - 1) % np]);
-                Vec2 w = normalized(st.points[(i + 1) % np] - st.points[i]);
-                if (dot(u, w) < std::cos(30 * PI / 180))
-                    features.push_back({st.s[i], false});
-            }
+        for (double corner : st.sharp_corners(SHARP_CORNER_DEG))
+            features.push_back({corner, false});
         for (auto [c, side] : g.along[si]) {
             const auto& x = g.crossings[c];
             if (!(x.type == design::ConnectionType::Sliding && x.slider == side))

@@ -5,6 +5,7 @@
 #include "design/strand_graph.hpp"
 #include "sim/build.hpp"
 #include "sim/network.hpp"
+#include "sim/simulate.hpp"
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -13,6 +14,15 @@
 #include <string>
 
 namespace pdw::sim::test {
+
+/// Plain Newton for comparisons: full steps, no regularisation, no line search, no step
+/// halving.
+inline SimulationOptions plain_newton() {
+    SimulationOptions o;
+    o.newton.naive = true;
+    o.max_step_halvings = 0;
+    return o;
+}
 
 inline design::StrandGraph graph_of(const std::string& json) {
     return design::build_strand_graph(design::parse_design(json, "test.json"));

@@ -25,10 +25,8 @@ ExampleRun run_example(const std::string& name, bool naive = false) {
     ExampleRun r;
     r.design = design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name);
     r.graph = design::build_strand_graph(r.design);
-    SimulationOptions o;
-    o.newton.naive = naive;
-    o.max_step_halvings = naive ? 0 : 8;
-    r.result = simulate(r.graph, *r.design.simulation, SEC, o);
+    r.result = simulate(r.graph, *r.design.simulation, SEC,
+                        naive ? test::plain_newton() : SimulationOptions{});
     return r;
 }
 
@@ -156,10 +154,7 @@ TEST(Robustness, EulerColumnBelowAndAboveCriticalLoad) {
         auto g = design::build_strand_graph(d);
         auto r = simulate(g, *d.simulation, SEC);
         ASSERT_TRUE(r.converged) << r.reason;
-        SimulationOptions plain;
-        plain.newton.naive = true;
-        plain.max_step_halvings = 0;
-        auto naive = simulate(g, *d.simulation, SEC, plain);
+        auto naive = simulate(g, *d.simulation, SEC, test::plain_newton());
         // Plain Newton is fine below the critical load and stops at the indefinite Hessian of
         // the straight column above it.
         EXPECT_EQ(naive.converged, !buckles) << naive.reason;
@@ -217,10 +212,7 @@ TEST(Robustness, FusedJointRotatedPast90Degrees) {
     auto g = design::build_strand_graph(d);
     auto r = simulate(g, *d.simulation, SEC);
     ASSERT_TRUE(r.converged) << r.reason;
-    SimulationOptions plain;
-    plain.newton.naive = true;
-    plain.max_step_halvings = 0;
-    auto naive = simulate(g, *d.simulation, SEC, plain);
+    auto naive = simulate(g, *d.simulation, SEC, test::plain_newton());
     EXPECT_FALSE(naive.converged); // stops at an indefinite Hessian early in the turn
     EXPECT_EQ(r.model, "3d");
     const auto& net = *r.network;

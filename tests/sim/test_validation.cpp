@@ -194,10 +194,7 @@ SimulationResult pull(const char* type, double by, double overhang = 3, bool nai
                        fmt(-4 - overhang) + R"(, 0], "by_mm": [)" + fmt(-by) + R"(, 0]}]}})";
     auto d = design::parse_design(json, "pull.json");
     auto g = design::build_strand_graph(d);
-    SimulationOptions o;
-    o.newton.naive = naive;
-    o.max_step_halvings = naive ? 0 : 8;
-    return simulate(g, *d.simulation, SEC, o);
+    return simulate(g, *d.simulation, SEC, naive ? test::plain_newton() : SimulationOptions{});
 }
 
 // How far the crossing nodes moved along the pull (the bars' midpoints).
