@@ -15,6 +15,7 @@
 #include "sim/validate.hpp"
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
@@ -81,6 +82,7 @@ struct SimulateArgs {
     int steps = 0;
     int max_iterations = 300;
     double sliding_gap = 0;
+    double time_limit = 0;
     bool quiet = false;
 };
 
@@ -104,7 +106,23 @@ int run_simulate(const SimulateArgs& a) {
     so.file = a.design;
     so.model.sliding_gap_mm = a.sliding_gap > 0 ? a.sliding_gap : ps.process.strand_width_mm;
     so.newton.max_iterations = a.max_iterations;
+    so.time_budget_s = a.time_limit;
+    // A progress line on a terminal once the run has taken more than a second.
+    const auto start = std::chrono::steady_clock::now();
+    bool shown = false;
+    if (!a.quiet && isatty(fileno(stderr)))
+        so.progress = [&](double load, long iterations) {
+            double el =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            if (el < 1)
+                return;
+            shown = true;
+            std::fprintf(stderr, "\r  load %5.1f %%, %ld Newton iterations, %.0f s   ", 100 * load,
+                         iterations, el);
+        };
     sim::SimulationResult r = sim::simulate(g, spec, section_of(ps), so);
+    if (shown)
+        std::fprintf(stderr, "\n");
     if (!a.quiet || !r.converged)
         std::printf("%s: %s", d.name.c_str(), sim::simulation_summary(r).c_str());
     if (!r.converged) {
@@ -360,6 +378,11 @@ int main(int argc, char** argv) {
         ->add_option("--max-iterations", sa.max_iterations,
                      "Newton iterations per load step before giving up (default 300)")
         ->check(CLI::Range(1, 100000));
+    simulate_cmd
+        ->add_option("--time-limit", sa.time_limit,
+                     "Stop (exit 1, nothing written) after this many seconds (default: none; the "
+                     "number of Newton iterations over all steps is bounded anyway)")
+        ->check(CLI::Range(0.0, 1e6));
     simulate_cmd->add_flag("-q,--quiet", sa.quiet, "Print nothing on success");
 
     auto* preview_cmd = app.add_subcommand(

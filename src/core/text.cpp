@@ -62,6 +62,23 @@ std::string format_fixed(double value, int decimals) {
     return s;
 }
 
+std::string format_sci(double value, int digits) {
+    if (value == 0)
+        return "0";
+    if (!std::isfinite(value))
+        return std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf");
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "%.*e", std::clamp(digits, 1, 17) - 1, value);
+    return buf;
+}
+
+std::string format_number(double value, int decimals) {
+    double a = std::abs(value);
+    if (value == 0 || (a >= 1e-3 && a < 1e7))
+        return format_fixed(value, decimals);
+    return format_sci(value, 3);
+}
+
 std::string format_point(Vec2 p) {
     return "(" + format_fixed(p.x, 3) + ", " + format_fixed(p.y, 3) + ")";
 }

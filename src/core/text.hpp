@@ -15,6 +15,13 @@ std::string format_fixed(double value, int decimals);
 /// The same, appended to `out` (no allocation in the common case).
 void append_fixed(std::string& out, double value, int decimals);
 
+/// Scientific notation with `digits` significant digits ("1.2e-09", "3.4e+02"); "0" for 0 and
+/// "inf"/"nan" spelt out. For residuals and quantities of unknown magnitude.
+std::string format_sci(double value, int digits = 2);
+/// A number for messages: fixed with up to `decimals` decimals where that shows it well
+/// (1e-3 <= |v| < 1e7), scientific otherwise (never 309 digits).
+std::string format_number(double value, int decimals = 3);
+
 /// "(12.345, -6.7)": a position in mm for messages.
 std::string format_point(Vec2 p);
 

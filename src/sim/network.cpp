@@ -478,6 +478,28 @@ void RodNetwork::finalize() {
         for (int i = 0; i < 3; ++i)
             m_kind[m_macro0 + i] = DofKind::Macro;
 
+    // Round-off of the forces: positions of magnitude X carry an absolute error of eps X, so
+    // an edge of length l has a strain error eps X / l and a stretching force error EA eps X / l.
+    double extent = 1, shortest = 1e300;
+    for (const Node& nd : m_nodes)
+        extent = std::max({extent, std::abs(nd.rest.x), std::abs(nd.rest.y), std::abs(nd.rest.z)});
+    for (const Rod& r : m_rods)
+        for (std::size_t k = 0; k + 1 < r.v.size(); ++k) {
+            Vec3 a = vertex_position(r.v[k]), b = vertex_position(r.v[k + 1]);
+            double l = std::sqrt((b.x - a.x) * (b.x - a.x) + (b.y - a.y) * (b.y - a.y) +
+                                 (b.z - a.z) * (b.z - a.z));
+            if (l > 0)
+                shortest = std::min(shortest, l);
+        }
+    if (shortest > 1e299)
+        shortest = m_options.max_edge_mm;
+    // Bending: the turning angle carries eps X / l, the curvature eps X / l^2, the moment
+    // EI eps X / l^2 and the force at the vertex EI eps X / l^3.
+    const double ei =
+        m_section.youngs_modulus_mpa * std::max(m_section.i_in_plane(), m_section.i_out_of_plane());
+    m_roundoff =
+        2.2e-16 * extent * (m_section.ea() / shortest + ei / (shortest * shortest * shortest));
+
     // Reference frames: rest tangents, d1 = z.
     m_ref_t.assign(m_edges.size(), {1, 0, 0});
     m_ref_d1.assign(m_edges.size(), {0, 0, 1});

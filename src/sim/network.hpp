@@ -112,6 +112,7 @@ class RodNetwork final : public Objective {
     void scale(std::vector<double>& d) const override;
     double residual(const std::vector<double>& grad) const override;
     void perturb(double amplitude, unsigned seed) override;
+    double roundoff_residual() const override { return m_roundoff; }
 
   private:
     struct Stencil;
@@ -161,6 +162,7 @@ class RodNetwork final : public Objective {
     mutable std::vector<std::vector<int>> m_slots; ///< per stencil: CSC slot per local pair
     mutable bool m_pattern_dirty = true;
     bool m_allow_planar = true;
+    double m_roundoff = 0; ///< force round-off at the rest state's size and shortest edge
     mutable bool m_planar_now = false; ///< set per evaluation by planar_state()
 };
 

@@ -1,5 +1,7 @@
 #include "sim/newton.hpp"
 
+#include "core/text.hpp"
+
 #include <chrono>
 #include <cmath>
 
@@ -34,42 +36,112 @@ void sym_matvec(const SparsePattern& p, const std::vector<double>& a, const std:
 
 } // namespace
 
-// At a stationary point whose Hessian is indefinite (a symmetric state that must buckle), step
-// along the direction of most negative curvature: inverse iteration on the regularised factor
-// (H + mu D), which is positive definite and whose lowest mode is H's most negative one.
-bool NewtonSolver::escape_saddle(Objective& f, const std::vector<double>& h,
-                                 const std::vector<double>& d, unsigned seed) {
-    const std::size_t n = f.size();
-    std::vector<double> v(n), w, Hv, x, trial(n);
-    unsigned st = seed * 747796405u + 2891336453u;
-    for (std::size_t i = 0; i < n; ++i) {
-        st = st * 1664525u + 1013904223u;
-        v[i] = ((st >> 8) & 0xffff) / 32767.5 - 1.0;
+std::string WorkBudget::exhausted() const {
+    if (used >= max_iterations)
+        return "the work budget of " + std::to_string(max_iterations) +
+               " Newton iterations is spent";
+    if (max_seconds > 0 && seconds_since(start) > max_seconds)
+        return "the time budget of " + format_sci(max_seconds, 2) + " s is spent";
+    return {};
+}
+
+std::string Stability::describe() const {
+    if (stable && !neutral)
+        return "positive definite";
+    if (stable)
+        return "positive semi-definite (neutral mode, lowest eigenvalue " + format_sci(lowest, 2) +
+               " of the lumped scale)";
+    return "indefinite (lowest eigenvalue " + format_sci(lowest, 2) + " of the lumped scale)";
+}
+
+// The lowest mode of the pencil (H, D) when H itself does not factorise: the smallest shift
+// mu (a power of ten, then refined by bisection to within a factor 1.33) at which H + mu D
+// does, then inverse iteration on that factor, which converges to the eigenvalue nearest -mu:
+// the lowest. The Rayleigh quotient of the result decides.
+Stability assess_stability(SparseCholesky& chol, const SparsePattern& p,
+                           const std::vector<double>& h, const std::vector<double>& d,
+                           double neutral_eigenvalue) {
+    Stability st;
+    const std::size_t n = p.n;
+    if (chol.factorize(h, {})) {
+        st.stable = true;
+        return st;
     }
-    double rho = 0;
-    for (int it = 0; it < 40; ++it) {
+    std::vector<double> shift(n);
+    auto factor_at = [&](double mu) {
+        for (std::size_t i = 0; i < n; ++i)
+            shift[i] = mu * d[i];
+        return chol.factorize(h, shift);
+    };
+    double hi = 1e-16;
+    while (!factor_at(hi)) {
+        hi *= 10;
+        if (hi > 1e8) {
+            st.lowest = -1e8;
+            return st;
+        }
+    }
+    double lo = hi / 10;
+    for (int k = 0; k < 3 && hi > 1e-16; ++k) {
+        double mid = std::sqrt(lo * hi);
+        (factor_at(mid) ? hi : lo) = mid;
+    }
+    factor_at(hi); // the factor inverse iteration uses
+    std::vector<double> v(n), w, Hv;
+    unsigned seed = 2891336453u;
+    for (std::size_t i = 0; i < n; ++i) {
+        seed = seed * 1664525u + 1013904223u;
+        v[i] = ((seed >> 8) & 0xffff) / 32767.5 - 1.0;
+    }
+    double rho = 0, prev = 1e300;
+    for (int it = 0; it < 60; ++it) {
         for (std::size_t i = 0; i < n; ++i)
             v[i] *= d[i];
-        m_chol.solve(v, w);
+        chol.solve(v, w);
         double nd = 0;
         for (std::size_t i = 0; i < n; ++i)
             nd += w[i] * w[i] * d[i];
         nd = std::sqrt(nd);
-        if (!(nd > 0))
-            return false;
+        if (!(nd > 0) || !std::isfinite(nd))
+            break;
         for (std::size_t i = 0; i < n; ++i)
             v[i] = w[i] / nd;
-        sym_matvec(m_pattern, h, v, Hv);
-        double num = 0;
+        sym_matvec(p, h, v, Hv);
+        rho = 0;
         for (std::size_t i = 0; i < n; ++i)
-            num += v[i] * Hv[i];
-        rho = num; // v^T D v = 1
+            rho += v[i] * Hv[i]; // v^T D v = 1
+        if (it > 4 && std::abs(rho - prev) <= 1e-6 * std::abs(rho) + 1e-18)
+            break;
+        prev = rho;
     }
-    if (!(rho < 0))
+    st.lowest = rho;
+    st.mode = std::move(v);
+    st.neutral = rho >= -neutral_eigenvalue;
+    st.stable = st.neutral;
+    return st;
+}
+
+Stability assess_stability(Objective& f, double neutral_eigenvalue) {
+    std::vector<double> g, h, d;
+    f.derivatives(g, h);
+    f.scale(d);
+    SparseCholesky chol;
+    chol.analyze(f.pattern());
+    return assess_stability(chol, f.pattern(), h, d, neutral_eigenvalue);
+}
+
+// At a stationary point whose Hessian is indefinite (a symmetric state that must buckle), step
+// along the direction of most negative curvature, as far as the energy decreases.
+bool NewtonSolver::escape_saddle(Objective& f, const std::vector<double>& v) {
+    const std::size_t n = f.size();
+    if (v.size() != n)
         return false;
     double vmax = 0;
     for (double e : v)
         vmax = std::max(vmax, std::abs(e));
+    if (!(vmax > 0))
+        return false;
+    std::vector<double> x, trial(n);
     f.get(x);
     double e0 = f.value();
     for (double sign : {1.0, -1.0})
@@ -77,7 +149,7 @@ bool NewtonSolver::escape_saddle(Objective& f, const std::vector<double>& h,
             for (std::size_t i = 0; i < n; ++i)
                 trial[i] = x[i] + sign * alpha * v[i];
             double e = f.value_at(trial);
-            if (std::isfinite(e) && e < e0 - 1e-14 * std::abs(e0)) {
+            if (std::isfinite(e) && e < e0 - 1e-15 * std::abs(e0)) {
                 f.set(trial);
                 f.accept();
                 return true;
@@ -109,12 +181,43 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         rep.residual_history.push_back(rep.residual);
         rep.energy = f.value();
         rep.iterations = it;
+        // No tolerance below what round-off lets the residual reach at this state.
+        rep.tolerance = std::max(o.force_tolerance_n, 16 * f.roundoff_residual());
         if (!std::isfinite(rep.residual) || !finite(h)) {
             rep.reason = "the energy is not finite (a strand collapsed to zero length or "
                          "folded back on itself)";
             return rep;
         }
+        if (o.budget) {
+            std::string spent = o.budget->exhausted();
+            if (!spent.empty()) {
+                rep.reason = spent + " (residual " + format_sci(rep.residual, 2) + " N)";
+                return rep;
+            }
+            ++o.budget->used;
+        }
         f.scale(d);
+        if (rep.residual <= rep.tolerance && (o.require_positive_definite && !o.naive)) {
+            // A minimum only where the Hessian is positive definite up to neutral modes.
+            Stability st = assess_stability(m_chol, m_pattern, h, d, o.neutral_eigenvalue);
+            if (st.stable) {
+                rep.converged = true;
+                rep.stability = st.describe();
+                rep.reason = "residual below tolerance at a " + st.describe() + " Hessian";
+                return rep;
+            }
+            // A stationary point that is not a minimum: a symmetric state that must buckle.
+            if (rep.perturbations >= o.max_perturbations) {
+                rep.reason = "stationary but unstable (" + st.describe() + ") after " +
+                             std::to_string(rep.perturbations) + " negative-curvature steps";
+                return rep;
+            }
+            ++rep.perturbations;
+            if (!escape_saddle(f, st.mode))
+                f.perturb(o.perturbation, static_cast<unsigned>(rep.perturbations));
+            mu = 0;
+            continue;
+        }
         // Factorise, regularising when the Hessian is not positive definite.
         bool pd_at_zero = false;
         bool ok = false;
@@ -124,10 +227,10 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
                 for (std::size_t i = 0; i < n; ++i)
                     shift[i] = mu * d[i];
             auto tf = Clock::now();
-            ok = m_chol.factorize(h, shift);
+            ok = m_chol.factorize(h, mu > 0 ? shift : std::vector<double>{});
             rep.factor_s += seconds_since(tf);
             if (ok) {
-                pd_at_zero = mu <= o.mu_min; // neutral (zero) modes are not instabilities
+                pd_at_zero = mu == 0;
                 break;
             }
             if (o.naive) {
@@ -140,27 +243,15 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
                 return rep;
             }
         }
-        if (rep.residual <= o.force_tolerance_n) {
-            if (pd_at_zero || !o.require_positive_definite) {
-                rep.converged = true;
-                rep.reason = "residual below tolerance at a positive-definite Hessian";
-                return rep;
-            }
-            // A stationary point that is not a minimum: a symmetric state that must buckle.
-            if (rep.perturbations >= o.max_perturbations) {
-                rep.reason = "stationary but unstable (indefinite Hessian) after " +
-                             std::to_string(rep.perturbations) + " negative-curvature steps";
-                return rep;
-            }
-            ++rep.perturbations;
-            if (!escape_saddle(f, h, d, static_cast<unsigned>(rep.perturbations)))
-                f.perturb(o.perturbation, static_cast<unsigned>(rep.perturbations));
-            mu = 0;
-            continue;
+        if (rep.residual <= rep.tolerance) { // plain Newton or no definiteness required
+            rep.converged = true;
+            rep.reason = "residual below tolerance";
+            return rep;
         }
         if (it >= o.max_iterations) {
             rep.reason = "no convergence in " + std::to_string(o.max_iterations) +
-                         " Newton iterations (residual " + std::to_string(rep.residual) + " N)";
+                         " Newton iterations (residual " + format_sci(rep.residual, 2) +
+                         " N, tolerance " + format_sci(rep.tolerance, 2) + " N)";
             return rep;
         }
         if (mu > 0)

@@ -6,10 +6,23 @@
 #include "sim/cholmod_solver.hpp"
 #include "sim/objective.hpp"
 
+#include <chrono>
 #include <string>
 #include <vector>
 
 namespace pdw::sim {
+
+/// A bound on the total work of one run (all load steps, all directions of a sweep): Newton
+/// iterations over every solve that shares it, and an optional wall-clock limit. Every solve
+/// that is handed one stops with a report when it is spent.
+struct WorkBudget {
+    long max_iterations = 20000;
+    double max_seconds = 0; ///< 0: no wall-clock limit
+    long used = 0;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    /// Non-empty when the budget is spent: what ran out, for the report.
+    std::string exhausted() const;
+};
 
 struct NewtonOptions {
     int max_iterations = 300;
@@ -21,7 +34,31 @@ struct NewtonOptions {
     int max_perturbations = 20; ///< saddles left along negative curvature (else perturbed)
     double perturbation = 1e-6; ///< mm
     bool naive = false;         ///< plain Newton (full steps, no regularisation): for comparisons
+    /// Smallest eigenvalue of the pencil (H, D) (D the lumped scale) still taken for a neutral
+    /// mode rather than an instability. Physical negative eigenvalues just past a buckling load
+    /// are ~1e-12 at 2000 edges per strand; round-off in the Rayleigh quotient is ~1e-16.
+    double neutral_eigenvalue = 1e-14;
+    WorkBudget* budget = nullptr; ///< shared across solves of one run; none: max_iterations only
 };
+
+/// Where a symmetric Hessian stands: positive definite, positive semi-definite with neutral
+/// modes (rigid motions, free mechanisms), or indefinite (unstable), with its lowest mode.
+struct Stability {
+    bool stable = false;
+    bool neutral = false;         ///< stable only up to modes with eigenvalue ~ 0
+    double lowest = 0;            ///< smallest eigenvalue of (H, D) when not definite
+    std::vector<double> mode;     ///< its eigenvector (D-normalised), when computed
+    std::string describe() const; ///< "positive definite", "indefinite (lowest -3e-12)" ...
+};
+
+/// Stability of the Hessian h (values on pattern p) relative to the per-DoF scale d: tries the
+/// unshifted factorisation first; when that fails, finds the lowest mode by inverse iteration
+/// with the smallest shift that factorises. Uses `chol`, which must be analysed for p.
+Stability assess_stability(SparseCholesky& chol, const SparsePattern& p,
+                           const std::vector<double>& h, const std::vector<double>& d,
+                           double neutral_eigenvalue = 1e-14);
+/// The same on an objective's current state, with a factorisation of its own.
+Stability assess_stability(Objective& f, double neutral_eigenvalue = 1e-14);
 
 struct NewtonReport {
     bool converged = false;
@@ -32,6 +69,8 @@ struct NewtonReport {
     std::vector<double> residual_history;
     int regularized_steps = 0; ///< iterations that needed mu > 0
     int perturbations = 0;
+    double tolerance = 0;  ///< the residual tolerance used (the requested one or round-off's)
+    std::string stability; ///< at the returned state, when converged
     double assembly_s = 0, factor_s = 0, solve_s = 0;
 };
 
@@ -42,8 +81,7 @@ class NewtonSolver {
     const std::string& ordering() const { return m_chol.ordering(); }
 
   private:
-    bool escape_saddle(Objective& f, const std::vector<double>& h, const std::vector<double>& d,
-                       unsigned seed);
+    bool escape_saddle(Objective& f, const std::vector<double>& mode);
     SparseCholesky m_chol;
     SparsePattern m_pattern;
 };

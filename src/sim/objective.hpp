@@ -34,6 +34,9 @@ class Objective {
     virtual double residual(const std::vector<double>& grad) const = 0;
     /// Breaks a symmetry: a seeded small perturbation of the current x (out of plane first).
     virtual void perturb(double amplitude, unsigned seed) = 0;
+    /// The residual (N) that round-off alone produces at this state: the floor below which no
+    /// tolerance can be met (0 when unknown).
+    virtual double roundoff_residual() const { return 0; }
 };
 
 } // namespace pdw::sim

@@ -232,14 +232,19 @@ struct Checkpoint {
 // success). The state after each converged step goes to `checkpoints` when given.
 RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
                      const SimulationOptions& o, NewtonSolver& solver,
-                     std::vector<StepReport>& reports, std::vector<Checkpoint>* checkpoints) {
+                     std::vector<StepReport>& reports, std::vector<Checkpoint>* checkpoints,
+                     WorkBudget& budget, int& total_halvings) {
     double lam = lam0, dlam = 1.0 / steps;
+    const double min_step = 1.0 / (steps * std::ldexp(1.0, o.max_step_halvings));
     int halvings = 0;
+    NewtonOptions no = o.newton;
+    no.budget = &budget;
     // Secant predictor: the free DoFs extrapolated from the last two converged steps (joint
     // increments are zero after every step and stay so).
     std::vector<double> prev_q;
     double prev_lam = -1;
     bool predict = true;
+    auto percent = [](double f) { return format_number(100 * f, 2) + " %"; };
     while (lam < 1 - 1e-12) {
         double next = std::min(1.0, lam + dlam);
         auto snap = net.snapshot();
@@ -263,8 +268,10 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
         }
         StepReport rep;
         rep.load_factor = next;
-        rep.newton = solver.solve(net, o.newton);
+        rep.newton = solver.solve(net, no);
         reports.push_back(rep);
+        if (o.progress)
+            o.progress(rep.newton.converged ? next : lam, budget.used);
         if (rep.newton.converged) {
             prev_q = snap.q;
             prev_lam = lam;
@@ -277,35 +284,36 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
             continue;
         }
         net.restore(snap);
+        std::string stop = "stopped at " + percent(lam) + " of the load; the step to " +
+                           percent(next) + " failed: " + rep.newton.reason;
+        if (!budget.exhausted().empty())
+            return {false, stop, lam};
         if (predicted) { // the same step again from the last state before halving it
             predict = false;
             continue;
         }
-        if (++halvings > o.max_step_halvings)
+        if (++halvings > o.max_step_halvings || dlam / 2 < min_step * 0.999)
             return {false,
-                    "load step to " + format_fixed(100 * next, 1) +
-                        " % of the load: " + rep.newton.reason,
+                    stop + " (after halving the step " + std::to_string(halvings - 1) + " times)",
+                    lam};
+        if (++total_halvings > o.max_total_halvings)
+            return {false,
+                    stop + " (" + std::to_string(o.max_total_halvings) +
+                        " step halvings over the run: the load path keeps failing)",
                     lam};
         dlam /= 2;
     }
     return {true, "", 1.0};
 }
 
-// Stability out of plane of a planar equilibrium: the 3D Hessian must be positive definite (up
-// to a round-off shift). Leaves the planar free set in place.
-bool stable_out_of_plane(RodNetwork& net, const std::vector<char>& planar_free,
-                         const std::vector<char>& full_free) {
+// Stability out of plane of a planar equilibrium: the 3D Hessian must be positive definite up
+// to neutral modes (the same test Newton converges by). Leaves the planar free set in place.
+Stability stable_out_of_plane(RodNetwork& net, const std::vector<char>& planar_free,
+                              const std::vector<char>& full_free, double neutral) {
     net.set_free(full_free);
-    std::vector<double> g, h, d;
-    net.derivatives(g, h);
-    net.scale(d);
-    for (auto& v : d)
-        v *= 1e-10;
-    SparseCholesky chol;
-    chol.analyze(net.pattern());
-    bool ok = chol.factorize(h, d);
+    Stability st = assess_stability(net, neutral);
     net.set_free(planar_free);
-    return ok;
+    return st;
 }
 
 } // namespace
@@ -318,9 +326,17 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
     SimulationResult res;
     auto net = build_patch_model(graph, section, o.model);
     Scene sc = make_scene(*net, spec, o.file);
+    // Relative to the forces in play (the loads, else a strain of 1e-9); round-off sets the
+    // floor inside Newton.
     double ea = section.ea();
     o.newton.force_tolerance_n =
-        std::max(1e-12 * ea, std::min(1e-9 * ea, sc.load_scale > 0 ? 1e-7 * sc.load_scale : 1e9));
+        std::min(1e-9 * ea, sc.load_scale > 0 ? 1e-7 * sc.load_scale : 1e9);
+    WorkBudget budget;
+    budget.max_iterations = o.max_total_iterations > 0 ? o.max_total_iterations
+                                                       : 10L * std::max(1, spec.steps) *
+                                                             std::max(1, o.newton.max_iterations);
+    budget.max_seconds = o.time_budget_s;
+    int total_halvings = 0;
 
     bool planar = spec.model == design::SimModel::Planar ||
                   (spec.model == design::SimModel::Auto && sc.in_plane);
@@ -339,9 +355,10 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
     std::vector<Checkpoint> checkpoints;
     const bool auto_planar = planar && spec.model == design::SimModel::Auto;
     RunOutcome out = run_steps(*net, sc, spec.steps, 0.0, o, solver, res.steps,
-                               auto_planar ? &checkpoints : nullptr);
+                               auto_planar ? &checkpoints : nullptr, budget, total_halvings);
     if (auto_planar && out.ok) {
-        if (stable_out_of_plane(*net, planar_free, full_free)) {
+        const double neutral = o.newton.neutral_eigenvalue;
+        if (stable_out_of_plane(*net, planar_free, full_free, neutral).stable) {
             res.model_reason += "; the planar equilibrium is stable out of plane";
         } else {
             // The last stable planar step (bisection over the steps), then 3D from there with
@@ -350,7 +367,7 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
             while (hi - lo > 1) {
                 int mid = (lo + hi) / 2;
                 net->restore(checkpoints[mid].state);
-                (stable_out_of_plane(*net, planar_free, full_free) ? lo : hi) = mid;
+                (stable_out_of_plane(*net, planar_free, full_free, neutral).stable ? lo : hi) = mid;
             }
             double from = 0;
             if (lo >= 0) {
@@ -368,12 +385,19 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
             net->set_free(full_free);
             Box2 b = net->graph().bounds();
             net->perturb(1e-6 * std::max(1.0, b.x_max - b.x_min), 1);
-            out = run_steps(*net, sc, spec.steps, from, o, solver, res.steps, nullptr);
+            out = run_steps(*net, sc, spec.steps, from, o, solver, res.steps, nullptr, budget,
+                            total_halvings);
         }
     }
     res.model = planar ? "planar" : "3d";
     res.converged = out.ok;
     res.reason = out.ok ? "converged" : out.reason;
+    res.load_reached = out.load;
+    res.iterations = budget.used;
+    if (!res.steps.empty()) {
+        res.tolerance_n = res.steps.back().newton.tolerance;
+        res.stability = res.steps.back().newton.stability;
+    }
     res.ordering = solver.ordering();
     res.dofs = net->dof_count();
     res.free_dofs = net->size();

@@ -7,6 +7,7 @@
 #include "sim/model.hpp"
 #include "sim/newton.hpp"
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,8 +17,14 @@ namespace pdw::sim {
 struct SimulationOptions {
     ModelOptions model;
     NewtonOptions newton;
-    std::string file; ///< design file, for messages
-    int max_step_halvings = 8;
+    std::string file;              ///< design file, for messages
+    int max_step_halvings = 8;     ///< in a row, on one load step
+    int max_total_halvings = 40;   ///< over the whole run
+    long max_total_iterations = 0; ///< Newton iterations over all steps (0: 10 x steps x max)
+    double time_budget_s = 0;      ///< wall clock for the whole run (0: none)
+    /// Called after every load step attempt with (load factor reached, Newton iterations so
+    /// far); for a progress line.
+    std::function<void(double, long)> progress;
 };
 
 struct StepReport {
@@ -41,6 +48,10 @@ struct SimulationResult {
     std::string reason;
     std::string model; ///< "planar" or "3d"
     std::string model_reason;
+    double load_reached = 0; ///< load factor of the last converged step (1 when converged)
+    long iterations = 0;     ///< Newton iterations over all steps
+    double tolerance_n = 0;  ///< residual tolerance of the last step
+    std::string stability;   ///< of the final state's Hessian
     std::size_t dofs = 0, free_dofs = 0;
     std::size_t nodes = 0, edges = 0, joints = 0, slides = 0;
     std::vector<StepReport> steps;

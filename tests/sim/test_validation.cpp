@@ -128,10 +128,15 @@ TEST(Validation, RingAtRest) {
     EXPECT_EQ(r.steps.at(0).newton.iterations, 0);
 }
 
-// Ring under diametral loads P: the loaded diameter shortens by 0.148678 PR^3/EI, the other
-// grows by 0.136620 PR^3/EI (inextensible theory; stretching adds ~EI/(EA R^2) = 2e-4): 1 %.
-TEST(Validation, RingDiametralLoad) {
+// Ring under diametral loads P at `edges` edges: the loaded diameter's shortening and the other
+// diameter's growth, in units of P R^3 / EI, and the Newton report.
+struct RingResult {
+    double shorten = 0, grow = 0;
+    NewtonReport rep;
+};
+RingResult ring_diametral(int edges) {
     const double R = 10, P = 1e-3;
+    const double h = 2 * PI * R / edges * 1.0001;
     auto d =
         design::parse_design(ring_json(R"("forces": [{"at_mm": [0, 10], "force_N": [0, -0.001]},
                                {"at_mm": [0, -10], "force_N": [0, 0.001]}],
@@ -142,7 +147,7 @@ TEST(Validation, RingDiametralLoad) {
     // so the test frees their x again below through a custom mask.
     auto g = design::build_strand_graph(d);
     ModelOptions mo;
-    mo.max_edge_mm = 0.4909;
+    mo.max_edge_mm = h;
     auto net = build_patch_model(g, SEC, mo);
     auto nearest = [&](double x, double y) {
         int best = -1;
@@ -167,14 +172,36 @@ TEST(Validation, RingDiametralLoad) {
     net->set_free(free);
     net->loads()[3 * top + 1] = -P;
     net->loads()[3 * bottom + 1] = P;
-    auto rep = solve_equilibrium(*net);
-    ASSERT_TRUE(rep.converged) << rep.reason;
+    NewtonOptions no;
+    no.force_tolerance_n = 1e-7 * P;
+    RingResult out;
+    out.rep = solve_equilibrium(*net, no);
     const auto& q = net->state();
-    double shorten = (2 * R) - (q[3 * top + 1] - q[3 * bottom + 1]);
-    double grow = (q[3 * right] - q[3 * left]) - 2 * R;
     double unit = P * R * R * R / EI;
-    EXPECT_NEAR(shorten / unit, 0.148678, 0.01 * 0.148678);
-    EXPECT_NEAR(grow / unit, 0.136620, 0.01 * 0.136620);
+    out.shorten = ((2 * R) - (q[3 * top + 1] - q[3 * bottom + 1])) / unit;
+    out.grow = ((q[3 * right] - q[3 * left]) - 2 * R) / unit;
+    return out;
+}
+
+// Ring under diametral loads P: the loaded diameter shortens by (pi/4 - 2/pi) = 0.148778
+// PR^3/EI, the other grows by (2/pi - 1/2) = 0.136620 PR^3/EI (inextensible theory). With
+// stretching (Roark, thin ring, K1 = K2 = 1 - alpha, alpha = I / (A R^2) = 1.6e-4, no shear):
+// (1 - alpha) pi/4 - 2 (1 - alpha)^2 / pi and 2 (1 - alpha)^2 / pi - (1 - alpha) / 2. Measured
+// within 0.2 % of those at 128 and 2048 edges (the rest shape is a C^2 spline through the
+// circle, not the circle); refinement from 128 to 2048 edges changes them by < 0.05 %, and the
+// 2048-edge ring converges (an absolute tolerance of old sat below round-off there).
+TEST(Validation, RingDiametralLoad) {
+    const double alpha = SEC.i_in_plane() / (SEC.area() * 100);
+    const double shorten = (1 - alpha) * PI / 4 - 2 * (1 - alpha) * (1 - alpha) / PI;
+    const double grow = 2 * (1 - alpha) * (1 - alpha) / PI - (1 - alpha) / 2;
+    RingResult coarse = ring_diametral(128), fine = ring_diametral(2048);
+    for (const RingResult* r : {&coarse, &fine}) {
+        ASSERT_TRUE(r->rep.converged) << r->rep.reason;
+        EXPECT_NEAR(r->shorten, shorten, 2e-3 * shorten);
+        EXPECT_NEAR(r->grow, grow, 2e-3 * grow);
+    }
+    EXPECT_NEAR(coarse.shorten, fine.shorten, 5e-4 * shorten);
+    EXPECT_NEAR(coarse.grow, fine.grow, 5e-4 * grow);
 }
 
 // One horizontal strand through three vertical bars (held at their ends), pulled at its left

@@ -1,0 +1,182 @@
+// The solver's promises: it always stops, it calls a state converged only where the Hessian is
+// positive definite (up to neutral modes), and its tolerance never sits below round-off.
+#include "sim/cholmod_solver.hpp"
+#include "sim/network.hpp"
+#include "sim/newton.hpp"
+#include "sim/simulate.hpp"
+#include "sim_fixtures.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <gtest/gtest.h>
+
+namespace pdw::sim {
+namespace {
+
+const Section SEC{};
+const double EI = SEC.youngs_modulus_mpa * SEC.i_in_plane();
+
+// Complete elliptic integral of the first kind K(m = p^2), by the arithmetic-geometric mean.
+double elliptic_k(double p) {
+    double a = 1, b = std::sqrt(1 - p * p);
+    for (int i = 0; i < 30; ++i) {
+        double an = (a + b) / 2;
+        b = std::sqrt(a * b);
+        a = an;
+    }
+    return PI / (2 * a);
+}
+
+// Tip deflection of the clamped-free elastica at P = factor * P_cr: P / P_cr = (2 K(p) / pi)^2
+// and the lateral tip deflection is 2 p L / K(p).
+double elastica_tip(double factor, double L) {
+    double lo = 0, hi = 0.999;
+    for (int i = 0; i < 100; ++i) {
+        double mid = (lo + hi) / 2;
+        double f = std::pow(2 * elliptic_k(mid) / PI, 2);
+        (f < factor ? lo : hi) = mid;
+    }
+    return 2 * lo * L / elliptic_k(lo);
+}
+
+// A clamped-free column of N edges (the clamp edge centred on the support), pushed axially.
+SimulationResult column(int N, double factor, const char* model, int steps = 5) {
+    const double L = 20, h = L / N;
+    const double pcr = PI * PI * EI / (4 * L * L);
+    char buf[1024];
+    std::snprintf(buf, sizeof buf, R"({"pdwcam": 1, "patterns": [{"type": "curve", "id": "col",
+      "interpolation": "polyline", "points": [[%.17g, 0], [20, 0]]}],
+      "simulation": {"max_edge_mm": %.17g, "steps": %d, "model": "%s",
+        "fix": [{"region": {"min_mm": [-1, -1], "max_mm": [%.17g, 1]}}],
+        "axial_forces": [{"strand": "col", "end": "end", "force_N": %.17g, "guided": false}]}})",
+                  -h / 2, h * 1.000001, steps, model, 0.51 * h, -factor * pcr);
+    auto d = design::parse_design(buf, "column.json");
+    auto g = design::build_strand_graph(d);
+    return simulate(g, *d.simulation, SEC);
+}
+
+double lateral_tip(const SimulationResult& r) {
+    Vec3 tip = r.network->vertex_position(r.network->rods()[0].v.back());
+    return std::hypot(tip.y, tip.z);
+}
+
+// Just past the critical load the negative eigenvalue of the straight column is tiny against
+// the lumped scale (~1e-12 at 2000 edges): a shift of 1e-10 D hid it and the straight column
+// came back as converged. Every resolution must buckle, and to the elastica's deflection
+// (within 2 %, 10 % at 20 edges: the discretisation and the clamp edge).
+TEST(SolverHonesty, EulerColumnsBuckleAtEveryResolution) {
+    for (int N : {20, 100, 500, 2000})
+        for (double factor : {1.01, 1.05, 1.2}) {
+            auto r = column(N, factor, "3d");
+            ASSERT_TRUE(r.converged) << N << " edges, " << factor << " P_cr: " << r.reason;
+            double exact = elastica_tip(factor, 20);
+            // At 20 edges the discrete critical load is 0.3 % off, a large part of 1 %.
+            const double tol = N == 20 ? 0.1 : 0.02;
+            EXPECT_NEAR(lateral_tip(r), exact, tol * exact)
+                << N << " edges at " << factor << " P_cr (straight column returned?)";
+            EXPECT_EQ(r.stability.rfind("positive", 0), 0u) << r.stability;
+        }
+}
+
+// The planar path's out-of-plane check uses the same test: in plane the column buckles in its
+// plane, and that state is stable out of plane (a neutral rotation of the buckling plane).
+TEST(SolverHonesty, PlanarColumnBucklesAndIsStableOutOfPlane) {
+    for (int N : {353, 705}) {
+        auto r = column(N, 1.01, "auto");
+        ASSERT_TRUE(r.converged) << r.reason;
+        EXPECT_EQ(r.model, "planar") << r.model_reason;
+        double exact = elastica_tip(1.01, 20);
+        EXPECT_NEAR(lateral_tip(r), exact, 0.02 * exact) << N;
+    }
+}
+
+// A matrix with one tiny negative eigenvalue (-1e-12 of its scale) is indefinite; the same with
+// an exact zero mode is semi-definite (neutral), and a definite one is definite.
+TEST(SolverHonesty, StabilityTellsTinyNegativeFromNeutral) {
+    // Tridiagonal chain [2 -1; -1 2 ...] plus a rank-one change of the last diagonal entry.
+    const int n = 50;
+    SparsePattern p;
+    p.n = n;
+    p.col_start.push_back(0);
+    for (int c = 0; c < n; ++c) {
+        if (c > 0)
+            p.row.push_back(c - 1);
+        p.row.push_back(c);
+        p.col_start.push_back(static_cast<int>(p.row.size()));
+    }
+    auto matrix = [&](double lowest) {
+        // A = Q diag Q^T is awkward in sparse form; use the path Laplacian with free ends (one
+        // zero mode: the constant vector) plus lowest * I / n shifted so the smallest
+        // eigenvalue is exactly `lowest`.
+        std::vector<double> v;
+        for (int c = 0; c < n; ++c) {
+            if (c > 0)
+                v.push_back(-1);
+            double deg = (c == 0 || c == n - 1) ? 1 : 2;
+            v.push_back(deg + lowest);
+        }
+        return v;
+    };
+    std::vector<double> d(n, 1.0);
+    SparseCholesky chol;
+    chol.analyze(p);
+    Stability definite = assess_stability(chol, p, matrix(1e-3), d);
+    EXPECT_TRUE(definite.stable);
+    EXPECT_FALSE(definite.neutral);
+    Stability neutral = assess_stability(chol, p, matrix(0), d);
+    EXPECT_TRUE(neutral.stable) << neutral.describe();
+    EXPECT_TRUE(neutral.neutral);
+    EXPECT_LT(std::abs(neutral.lowest), 1e-14);
+    for (double neg : {-1e-12, -1e-10, -1e-4}) {
+        Stability st = assess_stability(chol, p, matrix(neg), d);
+        EXPECT_FALSE(st.stable) << neg;
+        EXPECT_NEAR(st.lowest, neg, 1e-3 * std::abs(neg) + 1e-15) << st.describe();
+    }
+}
+
+// It always stops: a strand pinned at a single node and pushed along its axis (the straight
+// state is a maximum along the free rotation) ends with a report, in bounded work, also with a
+// small iteration limit and one step.
+TEST(SolverHonesty, PinnedStrandPushedAxiallyStops) {
+    const char* json = R"({"pdwcam": 1, "patterns": [{"type": "curve", "id": "s",
+      "interpolation": "polyline", "points": [[0, 0], [20, 0]]}],
+      "simulation": {"fix": [{"at_mm": [0, 0]}],
+        "axial_forces": [{"strand": "s", "end": "end", "force_N": -0.001, "guided": false}]}})";
+    auto d = design::parse_design(json, "pin.json");
+    auto g = design::build_strand_graph(d);
+    for (int iters : {20, 300}) {
+        SimulationOptions o;
+        o.newton.max_iterations = iters;
+        o.max_total_iterations = 4000;
+        auto r = simulate(g, *d.simulation, SEC, o);
+        EXPECT_LE(r.iterations, 4000 + 1);
+        if (!r.converged) {
+            EXPECT_FALSE(r.reason.empty());
+        }
+    }
+    // The budget is honoured to the iteration and named in the reason.
+    SimulationOptions o;
+    o.max_total_iterations = 50;
+    auto r = simulate(g, *d.simulation, SEC, o);
+    EXPECT_FALSE(r.converged);
+    EXPECT_LE(r.iterations, 50);
+    EXPECT_NE(r.reason.find("budget"), std::string::npos) << r.reason;
+}
+
+// A wall-clock budget stops a run that would otherwise go on.
+TEST(SolverHonesty, TimeBudgetStopsTheRun) {
+    SimulationOptions o;
+    o.time_budget_s = 1e-9;
+    const char* json = R"({"pdwcam": 1, "patterns": [{"type": "curve", "id": "s",
+      "interpolation": "polyline", "points": [[0, 0], [20, 0]]}],
+      "simulation": {"fix": [{"at_mm": [0, 0]}], "steps": 3,
+        "forces": [{"at_mm": [20, 0], "force_N": [0, 0.001]}]}})";
+    auto d = design::parse_design(json, "beam.json");
+    auto g = design::build_strand_graph(d);
+    auto r = simulate(g, *d.simulation, SEC, o);
+    EXPECT_FALSE(r.converged);
+    EXPECT_NE(r.reason.find("time budget"), std::string::npos) << r.reason;
+}
+
+} // namespace
+} // namespace pdw::sim
