@@ -141,9 +141,10 @@ int run_simulate(const SimulateArgs& a) {
 }
 
 struct PreviewArgs {
-    std::string design, json, svg;
+    std::string design, json, svg, model = "auto";
     double strain = 0;
     double sliding_gap = 0;
+    double time_limit = 0;
     int directions = 200;
     int tiles = 1;
     bool quiet = false;
@@ -156,6 +157,10 @@ int run_preview(const PreviewArgs& a) {
     ho.strain = a.strain;
     ho.directions = a.directions;
     ho.tiles = a.tiles;
+    ho.model_kind = a.model == "planar" ? design::SimModel::Planar
+                    : a.model == "3d"   ? design::SimModel::Full3D
+                                        : design::SimModel::Auto;
+    ho.time_budget_s = a.time_limit;
     ho.model.sliding_gap_mm = a.sliding_gap > 0 ? a.sliding_gap : ps.process.strand_width_mm;
     bool bar = a.strain != 0 && !a.quiet && isatty(fileno(stderr));
     if (bar)
@@ -407,6 +412,16 @@ int main(int argc, char** argv) {
                      "Closest a channel comes to a fused crossing, channel, corner or strand end "
                      "on its slider, mm (default: the strand width)")
         ->check(CLI::Range(0.01, 20.0));
+    preview_cmd
+        ->add_option("--model", pa.model,
+                     "Finite strain: auto (default: planar, checked in 3D on the cell and on 2 x 2 "
+                     "and 4 x 4 cells, 3D where unstable), planar, or 3d")
+        ->check(CLI::IsMember({"auto", "planar", "3d"}));
+    preview_cmd
+        ->add_option("--time-limit", pa.time_limit,
+                     "Stop after this many seconds (exit 1, nothing written; the Newton "
+                     "iterations over the sweep are bounded anyway)")
+        ->check(CLI::Range(0.0, 1e6));
     preview_cmd->add_option("--json", pa.json, "Write the unit cell and samples as JSON");
     preview_cmd->add_option("--svg", pa.svg,
                             "Write polar plots of E and nu (default <design>.preview.svg when "

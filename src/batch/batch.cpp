@@ -94,10 +94,11 @@ StiffnessSummary preview_variant(const Sweep& s, const Variant& v, const gcode::
     out.e_max_theta_deg = h.theta_of_e_max();
     out.nu_min = 1e300;
     out.nu_max = -1e300;
-    for (const auto& smp : h.samples) {
-        out.nu_min = std::min(out.nu_min, smp.nu);
-        out.nu_max = std::max(out.nu_max, smp.nu);
-    }
+    for (const auto& smp : h.samples)
+        if (smp.converged) {
+            out.nu_min = std::min(out.nu_min, smp.nu);
+            out.nu_max = std::max(out.nu_max, smp.nu);
+        }
     out.mechanism = !h.mechanisms_deg.empty();
     return out;
 }

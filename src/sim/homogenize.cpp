@@ -5,6 +5,7 @@
 #include "design/strand_graph.hpp"
 #include "sim/build.hpp"
 #include "sim/cholmod_solver.hpp"
+#include "sim/homogenize_detail.hpp"
 #include "sim/network.hpp"
 
 #include <algorithm>
@@ -26,27 +27,37 @@ std::string UnitCell::description() const {
            format_fixed(norm(a2), 2) + " mm";
 }
 
+int HomogenizationResult::converged_count() const {
+    int n = 0;
+    for (const auto& smp : samples)
+        n += smp.converged ? 1 : 0;
+    return n;
+}
+namespace {
+const DirectionSample* extreme(const std::vector<DirectionSample>& samples, bool largest) {
+    const DirectionSample* best = nullptr;
+    for (const auto& smp : samples)
+        if (smp.converged && (!best || (largest ? smp.e_n_per_mm > best->e_n_per_mm
+                                                : smp.e_n_per_mm < best->e_n_per_mm)))
+            best = &smp;
+    return best;
+}
+} // namespace
 double HomogenizationResult::e_min() const {
-    double m = 1e300;
-    for (const auto& s : samples)
-        m = std::min(m, s.e_n_per_mm);
-    return m;
+    const auto* m = extreme(samples, false);
+    return m ? m->e_n_per_mm : 0;
 }
 double HomogenizationResult::e_max() const {
-    double m = -1e300;
-    for (const auto& s : samples)
-        m = std::max(m, s.e_n_per_mm);
-    return m;
+    const auto* m = extreme(samples, true);
+    return m ? m->e_n_per_mm : 0;
 }
 double HomogenizationResult::theta_of_e_min() const {
-    auto it = std::min_element(samples.begin(), samples.end(),
-                               [](auto& a, auto& b) { return a.e_n_per_mm < b.e_n_per_mm; });
-    return it == samples.end() ? 0 : it->theta_deg;
+    const auto* m = extreme(samples, false);
+    return m ? m->theta_deg : 0;
 }
 double HomogenizationResult::theta_of_e_max() const {
-    auto it = std::max_element(samples.begin(), samples.end(),
-                               [](auto& a, auto& b) { return a.e_n_per_mm < b.e_n_per_mm; });
-    return it == samples.end() ? 0 : it->theta_deg;
+    const auto* m = extreme(samples, true);
+    return m ? m->theta_deg : 0;
 }
 
 namespace {
@@ -294,22 +305,10 @@ PeriodicModel build_periodic_model(const design::Design& d, const UnitCell& cell
 
 namespace {
 
-// Macro strain in the fixed basis (exx, eyy, exy) from (e, a, b) in the basis (d, n) of theta.
-void basis_map(double theta, double T[3][3]) {
-    double c = std::cos(theta), s = std::sin(theta);
-    // exx = e c^2 + a s^2 - 2 b s c; eyy = e s^2 + a c^2 + 2 b s c;
-    // exy = (e - a) s c + b (c^2 - s^2)
-    double m[3][3] = {
-        {c * c, s * s, -2 * s * c}, {s * s, c * c, 2 * s * c}, {s * c, -s * c, c * c - s * s}};
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j)
-            T[i][j] = m[i][j];
-}
-
 // E and nu from the condensed 3x3 cell stiffness C (energy per cell, fixed basis).
 DirectionSample sample_from_tangent(const double C[3][3], double theta, double area) {
     double T[3][3];
-    basis_map(theta, T);
+    detail::basis_map(theta, T);
     double M[3][3] = {};
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j)
@@ -335,55 +334,6 @@ DirectionSample sample_from_tangent(const double C[3][3], double theta, double a
     return s;
 }
 
-// The in-plane macro displacement gradient H = h0 d d^T + h1 n n^T + h2 (d n^T + n d^T).
-std::array<double, 4> macro_matrix(double theta, const double* h) {
-    double c = std::cos(theta), s = std::sin(theta);
-    double d[2] = {c, s}, n[2] = {-s, c};
-    std::array<double, 4> H{};
-    for (int i = 0; i < 2; ++i)
-        for (int j = 0; j < 2; ++j)
-            H[2 * i + j] =
-                h[0] * d[i] * d[j] + h[1] * n[i] * n[j] + h[2] * (d[i] * n[j] + n[i] * d[j]);
-    return H;
-}
-
-// Sets the macro DoFs (in the basis of theta) and moves every node affinely with the change of
-// H about the pinned node, so no edge next to a periodic image is suddenly stretched.
-void set_macro(RodNetwork& net, double theta_old, double theta, const double* h_new) {
-    auto& q = net.state();
-    int m0 = net.dof_macro();
-    auto Ho = macro_matrix(theta_old, &q[m0]);
-    auto Hn = macro_matrix(theta, h_new);
-    double x0 = q[0], y0 = q[1];
-    for (std::size_t i = 0; i < net.nodes().size(); ++i) {
-        double dx = q[3 * i] - x0, dy = q[3 * i + 1] - y0;
-        // Map back through (I + Ho)^-1, then forward with (I + Hn).
-        double a = 1 + Ho[0], b = Ho[1], c = Ho[2], d = 1 + Ho[3], det = a * d - b * c;
-        double rx = (d * dx - b * dy) / det, ry = (-c * dx + a * dy) / det;
-        q[3 * i] = x0 + (1 + Hn[0]) * rx + Hn[1] * ry;
-        q[3 * i + 1] = y0 + Hn[2] * rx + (1 + Hn[3]) * ry;
-    }
-    net.set_macro_direction(theta);
-    for (int k = 0; k < 3; ++k)
-        q[m0 + k] = h_new[k];
-}
-
-std::vector<char> cell_free_mask(const RodNetwork& net, bool planar, bool macro_free_all) {
-    std::vector<char> free(net.dof_count(), 1);
-    // Pin the first node against rigid translation.
-    for (int c = 0; c < 3; ++c)
-        free[c] = 0;
-    for (std::size_t i = 0; i < free.size(); ++i) {
-        DofKind k = net.kind(i);
-        if (planar && (k == DofKind::Z || k == DofKind::Twist || k == DofKind::JointX ||
-                       k == DofKind::JointY))
-            free[i] = 0;
-    }
-    if (!macro_free_all)
-        free[net.dof_macro()] = 0; // the applied strain e along d
-    return free;
-}
-
 } // namespace
 
 HomogenizationResult homogenize(const design::Design& d, const Section& section,
@@ -400,6 +350,7 @@ HomogenizationResult homogenize(const design::Design& d, const Section& section,
     res.strain = o.strain;
     ModelOptions mo = o.model;
     mo.max_edge_mm = o.max_edge_mm;
+    mo.min_edges_per_link = std::max(mo.min_edges_per_link, o.min_edges_per_link);
     PeriodicModel pm = build_periodic_model(d, *cell, section, mo, o.tiles);
     RodNetwork& net = *pm.network;
     const double area = net.cell().area();
@@ -407,17 +358,33 @@ HomogenizationResult homogenize(const design::Design& d, const Section& section,
     res.dofs = net.dof_count();
     res.model_reason = "in-plane macro strain";
     std::vector<double> thetas;
-    if (o.thetas_deg.empty())
+    const bool extra = o.thetas_deg.empty() && o.lattice_directions;
+    if (o.thetas_deg.empty()) {
         for (int k = 0, nd = std::max(1, o.directions); k < nd; ++k)
             thetas.push_back(PI * k / nd);
-    else
+        // The strand and lattice directions of the cell: where a sliding weave's only stiffness
+        // lies (a grid rotated by 30 degrees is stiff along 30 and 120 degrees only).
+        if (extra) {
+            for (Vec2 a : {cell->a1, cell->a2, cell->a1 + cell->a2, cell->a1 - cell->a2}) {
+                double t = std::atan2(a.y, a.x);
+                t = t - PI * std::floor(t / PI);
+                if (t >= PI - 1e-12)
+                    t = 0;
+                thetas.push_back(t);
+            }
+            std::sort(thetas.begin(), thetas.end());
+            thetas.erase(std::unique(thetas.begin(), thetas.end(),
+                                     [](double x, double y) { return std::abs(x - y) < 1e-9; }),
+                         thetas.end());
+        }
+    } else {
         for (double t : o.thetas_deg)
             thetas.push_back(t * PI / 180);
-    const int nd = static_cast<int>(thetas.size());
+    }
 
     if (o.strain == 0) {
         // Tangent: condense the rest-state Hessian onto the three macro DoFs.
-        net.set_free(cell_free_mask(net, true, true));
+        net.set_free(detail::cell_free_mask(net, true, true));
         res.free_dofs = net.size();
         std::vector<double> g, h;
         net.derivatives(g, h);
@@ -472,107 +439,61 @@ HomogenizationResult homogenize(const design::Design& d, const Section& section,
         }
         for (double theta : thetas)
             res.samples.push_back(sample_from_tangent(C, theta, area));
-    } else {
-        // Finite strain: Newton per direction, warm-started from the neighbouring direction.
-        net.set_free(cell_free_mask(net, true, false));
-        res.free_dofs = net.size();
-        NewtonSolver solver;
-        NewtonOptions no = o.newton;
-        no.force_tolerance_n = 1e-9 * section.ea();
-        auto rest = net.snapshot();
-        int steps = o.strain_steps > 0
-                        ? o.strain_steps
-                        : std::max(1, static_cast<int>(std::ceil(std::abs(o.strain) / 0.02)));
-        // From rest to the target strain along theta: one step from the affine guess, else in
-        // load steps of at most 2 % strain.
-        auto load_path = [&](double theta) {
-            NewtonReport last;
-            int iters = 0;
-            for (int attempt = 0; attempt < 2; ++attempt) {
-                int nsteps = attempt == 0 ? 1 : steps;
-                net.restore(rest);
-                net.set_macro_direction(theta);
-                iters = 0;
-                for (int k = 1; k <= nsteps; ++k) {
-                    const double* q = &net.state()[net.dof_macro()];
-                    double h[3] = {o.strain * k / nsteps, q[1], q[2]};
-                    set_macro(net, theta, theta, h);
-                    last = solver.solve(net, no);
-                    iters += last.iterations;
-                    if (!last.converged)
-                        break;
+        res.model_reason = "small strain: the flat rest state is stable and its in-plane and "
+                           "out-of-plane responses decouple, so the planar tangent is exact";
+        if (extra) {
+            // The true maxima: golden-section search between the neighbours of every sampled
+            // local maximum (the tangent costs nothing per direction).
+            const std::size_t ns = res.samples.size();
+            std::vector<DirectionSample> refined;
+            for (std::size_t k = 0; k < ns && ns >= 3; ++k) {
+                const auto& prev = res.samples[(k + ns - 1) % ns];
+                const auto& next = res.samples[(k + 1) % ns];
+                const auto& here = res.samples[k];
+                if (here.e_n_per_mm < prev.e_n_per_mm || here.e_n_per_mm < next.e_n_per_mm)
+                    continue;
+                double lo = prev.theta_deg * PI / 180, hi = next.theta_deg * PI / 180;
+                if (k == 0)
+                    lo -= PI;
+                if (k == ns - 1)
+                    hi += PI;
+                const double gr = (std::sqrt(5.0) - 1) / 2;
+                double x1 = hi - gr * (hi - lo), x2 = lo + gr * (hi - lo);
+                auto e_at = [&](double t) { return sample_from_tangent(C, t, area).e_n_per_mm; };
+                double f1 = e_at(x1), f2 = e_at(x2);
+                for (int it = 0; it < 60 && hi - lo > 1e-10; ++it) {
+                    if (f1 > f2) {
+                        hi = x2;
+                        x2 = x1;
+                        f2 = f1;
+                        x1 = hi - gr * (hi - lo);
+                        f1 = e_at(x1);
+                    } else {
+                        lo = x1;
+                        x1 = x2;
+                        f1 = f2;
+                        x2 = lo + gr * (hi - lo);
+                        f2 = e_at(x2);
+                    }
                 }
-                if (last.converged || nsteps == steps)
-                    break;
+                double t = (lo + hi) / 2;
+                t -= PI * std::floor(t / PI);
+                DirectionSample best = sample_from_tangent(C, t, area);
+                if (best.e_n_per_mm > here.e_n_per_mm * (1 + 1e-9))
+                    refined.push_back(best);
             }
-            last.iterations = iters;
-            return last;
-        };
-        double prev_theta = 0;
-        bool have_prev = false;
-        for (int k = 0; k < nd; ++k) {
-            double theta = thetas[k];
-            NewtonReport rep;
-            if (have_prev) {
-                // Re-express the macro strain in the new basis, then solve at the target.
-                auto& q = net.state();
-                int m0 = net.dof_macro();
-                double Tp[3][3], Tn[3][3];
-                basis_map(prev_theta, Tp);
-                basis_map(theta, Tn);
-                double fixed[3] = {0, 0, 0};
-                for (int i = 0; i < 3; ++i)
-                    for (int j = 0; j < 3; ++j)
-                        fixed[i] += Tp[i][j] * q[m0 + j];
-                // Solve Tn h = fixed for h (3x3, Cramer).
-                auto det3 = [](double M[3][3]) {
-                    return M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) -
-                           M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
-                           M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]);
-                };
-                double dt = det3(Tn), hnew[3];
-                for (int c = 0; c < 3; ++c) {
-                    double M[3][3];
-                    for (int i = 0; i < 3; ++i)
-                        for (int j = 0; j < 3; ++j)
-                            M[i][j] = j == c ? fixed[i] : Tn[i][j];
-                    hnew[c] = det3(M) / dt;
-                }
-                hnew[0] = o.strain;
-                set_macro(net, prev_theta, theta, hnew);
-                auto snap = net.snapshot();
-                rep = solver.solve(net, no);
-                if (!rep.converged) {
-                    net.restore(snap);
-                    rep = load_path(theta);
-                }
-            } else {
-                rep = load_path(theta);
-            }
-            DirectionSample s;
-            s.theta_deg = theta * 180 / PI;
-            s.converged = rep.converged;
-            s.iterations = rep.iterations;
-            if (rep.converged) {
-                s.e_n_per_mm = net.partial_derivative(net.dof_macro()) / (o.strain * area);
-                s.nu = -net.state()[net.dof_macro() + 1] / o.strain;
-                prev_theta = theta;
-                have_prev = true;
-            } else {
-                res.converged = false;
-                res.reason =
-                    "no equilibrium at " + format_fixed(s.theta_deg, 1) + " deg: " + rep.reason;
-                have_prev = false;
-            }
-            res.samples.push_back(s);
-            if (o.progress)
-                o.progress(k + 1, nd);
+            for (const auto& r : refined)
+                res.samples.push_back(r);
+            std::sort(res.samples.begin(), res.samples.end(),
+                      [](const auto& a, const auto& b) { return a.theta_deg < b.theta_deg; });
         }
+    } else {
+        detail::finite_strain(d, *cell, section, mo, pm, thetas, o, res);
     }
     double emax = res.e_max();
-    for (const auto& s : res.samples)
-        if (s.converged && s.e_n_per_mm < 1e-3 * emax)
-            res.mechanisms_deg.push_back(s.theta_deg);
+    for (const auto& smp : res.samples)
+        if (smp.converged && smp.e_n_per_mm < 1e-3 * emax)
+            res.mechanisms_deg.push_back(smp.theta_deg);
     res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;
 }

@@ -31,15 +31,29 @@ std::optional<UnitCell> find_unit_cell(const design::Design& design, std::string
 
 struct HomogenizationOptions {
     ModelOptions model;
-    /// Discretisation of the cell (overrides model.max_edge_mm): 0.25 mm keeps the bending-
-    /// dominated moduli within ~1 % (see tests/sim/test_homogenize.cpp).
+    /// Discretisation of the cell (overrides model.max_edge_mm), with at least
+    /// `min_edges_per_link` edges between crossings whatever the pitch: the error of the
+    /// bending-dominated moduli is ~200 % / n^2 for n edges per link (0.8 % at 16).
     double max_edge_mm = 0.25;
+    int min_edges_per_link = 16;
     NewtonOptions newton;
     int directions = 200;           ///< samples over [0, 180) degrees
     std::vector<double> thetas_deg; ///< explicit directions instead (benchmarks, spot checks)
-    double strain = 0;              ///< 0: small strain (the tangent); else the applied strain
-    int tiles = 1;                  ///< cells per side in the periodic domain (1 = the unit cell)
-    int strain_steps = 0;           ///< load steps to the finite strain (0: automatic)
+    /// Also sample the cell's strand and lattice directions and refine around the maxima, so a
+    /// peak of E (a sliding grid along its strands) is never missed (not with thetas_deg).
+    bool lattice_directions = true;
+    double strain = 0;             ///< 0: small strain (the tangent); else the applied strain
+    int tiles = 1;                 ///< cells per side in the periodic domain (1 = the unit cell)
+    int strain_steps = 0;          ///< load steps to the finite strain (0: automatic)
+    double max_strain_step = 0.02; ///< automatic steps: at most this strain per step
+    /// Finite strain: planar (in-plane only), 3d (the 3D model of the largest stability
+    /// supercell throughout), or auto: planar, then the 3D Hessian of the cell and of supercells
+    /// of 2 x 2 and stability_tiles x stability_tiles cells at the planar equilibrium, and 3D
+    /// from the last stable load step where one of them is indefinite.
+    design::SimModel model_kind = design::SimModel::Auto;
+    int stability_tiles = 4;
+    long max_iterations_per_direction = 2000; ///< Newton iterations, all load steps of one
+    double time_budget_s = 0;                 ///< wall clock for the sweep (0: none)
     /// Called with (directions done, total) during finite-strain runs.
     std::function<void(int, int)> progress;
 };
@@ -50,6 +64,14 @@ struct DirectionSample {
     double nu = 0;         ///< -nT eps n / dT eps d
     bool converged = true;
     int iterations = 0;
+    // Finite strain, loaded from rest along this direction:
+    int load_steps = 0;                 ///< load steps taken (attempts included)
+    bool limits_engaged = false;        ///< a sliding limit carries load at the end
+    std::string model = "planar";       ///< "planar" or "3d"
+    int mode_cells = 0;                 ///< 3d: the supercell (cells per side) whose mode buckled
+    double buckled_at_strain = 0;       ///< 3d: the last stable planar strain
+    double e_planar = 0, nu_planar = 0; ///< 3d: the planar (unstable) equilibrium's values
+    std::string reason;                 ///< why it did not converge
 };
 
 struct HomogenizationResult {
@@ -65,6 +87,9 @@ struct HomogenizationResult {
     /// Directions (deg) of zero-stiffness mechanisms (E below 1e-3 of the largest), if any.
     std::vector<double> mechanisms_deg;
     double seconds = 0;
+    long iterations = 0; ///< Newton iterations over the sweep
+    int converged_count() const;
+    // Over the converged samples only (0 when none converged).
     double e_min() const;
     double e_max() const;
     double theta_of_e_min() const;

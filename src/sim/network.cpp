@@ -853,6 +853,8 @@ void RodNetwork::update_frames() {
 // ---- free DoFs and the sparse pattern ----
 
 void RodNetwork::set_free(const std::vector<char>& free) {
+    if (free == m_free && !m_free_index.empty())
+        return; // same free set: keep the pattern
     m_free = free;
     m_free_index.clear();
     m_full_to_free.assign(m_q.size(), -1);

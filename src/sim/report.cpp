@@ -269,10 +269,12 @@ std::string homogenization_json(const HomogenizationResult& r, const std::string
     j["converged"] = r.converged;
     if (!r.converged)
         j["reason"] = r.reason;
-    j["E_min_N_per_mm"] = r.e_min();
-    j["E_min_theta_deg"] = r.theta_of_e_min();
-    j["E_max_N_per_mm"] = r.e_max();
-    j["E_max_theta_deg"] = r.theta_of_e_max();
+    const bool any = r.converged_count() > 0;
+    j["E_min_N_per_mm"] = any ? ojson(r.e_min()) : ojson(nullptr);
+    j["E_min_theta_deg"] = any ? ojson(r.theta_of_e_min()) : ojson(nullptr);
+    j["E_max_N_per_mm"] = any ? ojson(r.e_max()) : ojson(nullptr);
+    j["E_max_theta_deg"] = any ? ojson(r.theta_of_e_max()) : ojson(nullptr);
+    j["newton_iterations"] = r.iterations;
     j["mechanism_directions_deg"] = r.mechanisms_deg;
     ojson samples = ojson::array();
     for (const auto& s : r.samples) {
@@ -282,6 +284,17 @@ std::string homogenization_json(const HomogenizationResult& r, const std::string
         if (r.strain != 0) {
             o["converged"] = s.converged;
             o["newton_iterations"] = s.iterations;
+            o["load_steps"] = s.load_steps;
+            o["sliding_limits_engaged"] = s.limits_engaged;
+            o["model"] = s.model;
+            if (s.model == "3d") {
+                o["buckled_mode_cells"] = s.mode_cells;
+                o["last_stable_planar_strain"] = s.buckled_at_strain;
+                o["planar_E_N_per_mm"] = s.e_planar;
+                o["planar_nu"] = s.nu_planar;
+            }
+            if (!s.converged)
+                o["reason"] = s.reason;
         }
         samples.push_back(o);
     }
@@ -375,32 +388,52 @@ std::string homogenization_summary(const HomogenizationResult& r) {
     std::string out;
     out += "unit cell: " + r.cell.description() + " (" + std::to_string(r.free_dofs) +
            " free DoFs, " + r.model + " model: " + r.model_reason + ")\n";
+    const int ok = r.converged_count(), n = static_cast<int>(r.samples.size());
     out += "strain: " +
            (r.strain == 0 ? std::string("small (tangent)")
-                          : format_fixed(100 * r.strain, 1) + " % (finite)") +
-           ", " + std::to_string(r.samples.size()) + " directions in " +
-           format_fixed(r.seconds, 3) + " s\n";
+                          : format_number(100 * r.strain, 2) + " % (finite, each direction "
+                                                               "loaded from rest)") +
+           ", " + std::to_string(n) + " directions in " + format_number(r.seconds, 3) + " s";
+    if (r.strain != 0)
+        out += ", " + std::to_string(r.iterations) + " Newton iterations";
+    out += "\n";
+    if (ok == 0) {
+        out += "  no direction converged: no stiffness to report\n";
+        if (!r.reason.empty())
+            out += "  " + r.reason + "\n";
+        return out;
+    }
     double nu_min = 1e300, nu_max = -1e300;
-    for (const auto& s : r.samples)
-        if (s.converged) {
-            nu_min = std::min(nu_min, s.nu);
-            nu_max = std::max(nu_max, s.nu);
+    int in_3d = 0, limits = 0;
+    for (const auto& smp : r.samples)
+        if (smp.converged) {
+            nu_min = std::min(nu_min, smp.nu);
+            nu_max = std::max(nu_max, smp.nu);
+            in_3d += smp.model == "3d" ? 1 : 0;
+            limits += smp.limits_engaged ? 1 : 0;
         }
-    out += "  E min " + format_fixed(r.e_min(), 4) + " N/mm at " +
-           format_fixed(r.theta_of_e_min(), 1) + " deg, max " + format_fixed(r.e_max(), 4) +
+    out += "  E min " + format_number(r.e_min(), 4) + " N/mm at " +
+           format_fixed(r.theta_of_e_min(), 1) + " deg, max " + format_number(r.e_max(), 4) +
            " N/mm at " + format_fixed(r.theta_of_e_max(), 1) + " deg";
-    if (r.mechanisms_deg.empty())
-        out += ", anisotropy " + format_fixed(r.e_max() / r.e_min(), 2) + "\n";
+    if (r.mechanisms_deg.empty() && r.e_min() > 0)
+        out += ", anisotropy " + format_number(r.e_max() / r.e_min(), 2) + "\n";
     else
         out += "\n";
-    out += "  nu from " + format_fixed(nu_min, 3) + " to " + format_fixed(nu_max, 3) + "\n";
+    out += "  nu from " + format_number(nu_min, 3) + " to " + format_number(nu_max, 3) + "\n";
     if (!r.mechanisms_deg.empty())
         out += "  zero-stiffness mechanism: E < 0.1 % of the maximum at " +
                std::to_string(r.mechanisms_deg.size()) + " directions, from " +
                format_fixed(r.mechanisms_deg.front(), 1) + " to " +
                format_fixed(r.mechanisms_deg.back(), 1) + " deg\n";
+    if (in_3d > 0)
+        out += "  " + std::to_string(in_3d) +
+               " directions buckle out of plane and were solved in 3D (planar values in the "
+               "JSON)\n";
+    if (limits > 0)
+        out += "  sliding limits carry load in " + std::to_string(limits) + " directions\n";
     if (!r.converged)
-        out += "  not converged: " + r.reason + "\n";
+        out += "  not converged in " + std::to_string(n - ok) + " of " + std::to_string(n) +
+               " directions (left out above): " + r.reason + "\n";
     return out;
 }
 

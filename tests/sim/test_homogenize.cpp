@@ -28,12 +28,13 @@ const std::string FUSED = R"({"default": "fused"})";
 const std::string SLIDING = R"({"default": "sliding", "slider": "vertical"})";
 
 HomogenizationResult run(const design::Design& d, int directions = 8, double strain = 0,
-                         int tiles = 1, double h = 0.25) {
+                         int tiles = 1, double h = 0.25, int min_edges_per_link = 2) {
     HomogenizationOptions o;
     o.directions = directions;
     o.strain = strain;
     o.tiles = tiles;
     o.max_edge_mm = h;
+    o.min_edges_per_link = min_edges_per_link;
     return homogenize(d, SEC, o);
 }
 double at(const HomogenizationResult& r, double theta) {
@@ -234,6 +235,108 @@ TEST(Homogenize, SquaresType2StiffensWhenTheSlidingLimitsEngage) {
     auto tangent = run(d, 4);
     EXPECT_LT(e10, 1e-3 * at(tangent, 90));
     EXPECT_GT(e30, 50 * e10) << "E(0) " << e10 << " at 10 %, " << e30 << " at 30 %";
+}
+
+} // namespace
+} // namespace pdw::sim
+
+namespace pdw::sim {
+namespace {
+
+HomogenizationResult at_strain(const design::Design& d, double strain,
+                               const std::vector<double>& thetas,
+                               design::SimModel model = design::SimModel::Auto) {
+    HomogenizationOptions o;
+    o.strain = strain;
+    o.thetas_deg = thetas;
+    o.min_edges_per_link = 2;
+    o.max_edge_mm = 0.5;
+    o.model_kind = model;
+    return homogenize(d, SEC, o);
+}
+
+// Same answer whatever the sweep: every direction is loaded from rest, so a direction's E and
+// nu do not depend on which directions were solved before it (a warm start from the
+// neighbour gave the fused grid at -10 % E(135) = 36.85 with nu = -14.2 instead of E(45)).
+TEST(Homogenize, SweepEqualsEachDirectionFromRest) {
+    struct Case {
+        const char* example;
+        double strain;
+    };
+    for (Case c : {Case{"grid-fused-20x20.json", -0.1}, Case{"grid-fused-20x20.json", 0.1},
+                   Case{"fig4-cell-two-fused-diagonal.json", 0.1},
+                   Case{"fig4-cell-one-fused.json", -0.05}}) {
+        auto d = example(c.example);
+        const std::vector<double> thetas = {0, 30, 45, 85.5, 135};
+        auto sweep = at_strain(d, c.strain, thetas);
+        ASSERT_EQ(sweep.samples.size(), thetas.size());
+        for (std::size_t k = 0; k < thetas.size(); ++k) {
+            auto alone = at_strain(d, c.strain, {thetas[k]});
+            const auto& a = sweep.samples[k];
+            const auto& b = alone.samples.at(0);
+            ASSERT_EQ(a.converged, b.converged) << c.example << " " << thetas[k];
+            if (!a.converged)
+                continue;
+            EXPECT_NEAR(a.e_n_per_mm, b.e_n_per_mm, 1e-7 * std::max(1.0, b.e_n_per_mm))
+                << c.example << " at " << c.strain << ", " << thetas[k] << " deg";
+            EXPECT_NEAR(a.nu, b.nu, 1e-6) << c.example << " " << thetas[k];
+        }
+        // The fused grid is symmetric about 90 degrees: E(135) = E(45) from rest.
+        if (std::string(c.example) == "grid-fused-20x20.json") {
+            EXPECT_NEAR(at(sweep, 135), at(sweep, 45), 1e-6 * at(sweep, 45));
+        }
+    }
+}
+
+// Compressed along its strands the fused grid's planar equilibrium is unstable out of plane
+// (the struts buckle): the 3D check finds it and the 3D state is far softer than the planar
+// one; in tension along the diagonal the planar state is stable and stays planar.
+TEST(Homogenize, CompressionBucklesOutOfPlaneTensionStaysPlanar) {
+    auto d = example("grid-fused-20x20.json");
+    auto c = at_strain(d, -0.05, {0});
+    ASSERT_TRUE(c.converged) << c.reason;
+    const auto& s = c.samples.at(0);
+    EXPECT_EQ(s.model, "3d");
+    EXPECT_GE(s.mode_cells, 1);
+    EXPECT_LT(s.e_n_per_mm, 0.75 * s.e_planar) << s.e_n_per_mm << " vs planar " << s.e_planar;
+    auto planar = at_strain(d, -0.05, {0}, design::SimModel::Planar);
+    EXPECT_NEAR(planar.samples.at(0).e_n_per_mm, s.e_planar, 1e-6 * s.e_planar);
+    auto t = at_strain(d, 0.1, {45});
+    ASSERT_TRUE(t.converged) << t.reason;
+    EXPECT_EQ(t.samples.at(0).model, "planar") << t.model_reason;
+}
+
+// Sampling cannot miss a peak: a sliding grid rotated by 30 degrees is stiff only along its
+// strands (EA / pitch at 30 and 120 degrees), which 200 fixed directions at 0.9 degree steps
+// do not contain.
+TEST(Homogenize, RotatedSlidingGridPeaksAreSampled) {
+    auto d = design_of(R"({"pdwcam": 1, "patterns": [{"type": "grid", "id": "g", "rows": 4,
+      "columns": 4, "pitch_mm": 4, "rotation_deg": 30,
+      "connections": {"default": "sliding", "slider": "vertical"}}]})");
+    HomogenizationOptions o;
+    auto r = homogenize(d, SEC, o);
+    ASSERT_TRUE(r.converged) << r.reason;
+    EXPECT_NEAR(r.e_max(), SEC.ea() / 4, 0.01 * SEC.ea() / 4);
+    EXPECT_NEAR(std::fmod(r.theta_of_e_max(), 90.0), 30.0, 1e-6);
+    o.lattice_directions = false;
+    auto fixed = homogenize(d, SEC, o);
+    EXPECT_LT(fixed.e_max(), 0.5 * r.e_max()); // what the fixed sampling reported
+}
+
+// The promised accuracy at every pitch: at least 16 edges per link, so the fused grid's 45-degree
+// modulus is within 1 % of beam theory at 3 mm as at 4 mm pitch (absolute 0.25 mm edges gave
+// 1.35 % at 3 mm).
+TEST(Homogenize, ResolutionPerLinkHoldsAtEveryPitch) {
+    for (double pitch : {2.0, 3.0, 4.0, 8.0}) {
+        auto d = design_of(grid_json(FUSED, 4, pitch));
+        HomogenizationOptions o;
+        o.thetas_deg = {45};
+        auto r = homogenize(d, SEC, o);
+        const double EA = SEC.ea(), EI = SEC.youngs_modulus_mpa * SEC.i_in_plane();
+        const double k = 12 * EI / (EA * pitch * pitch);
+        const double e45 = 2 * (EA / pitch) * k / (1 + k);
+        EXPECT_NEAR(r.samples.at(0).e_n_per_mm, e45, 0.01 * e45) << "pitch " << pitch;
+    }
 }
 
 } // namespace

@@ -1,0 +1,342 @@
+// Finite-strain homogenisation: each direction loaded monotonically from the rest state (the
+// paper's protocol), the planar equilibrium tested against out-of-plane modes of the cell and of
+// supercells, and 3D from the last stable load step where it is unstable.
+#include "core/text.hpp"
+#include "sim/cholmod_solver.hpp"
+#include "sim/homogenize_detail.hpp"
+#include "sim/supercell.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+
+namespace pdw::sim::detail {
+
+namespace {
+
+struct Checkpoint {
+    double strain = 0;
+    RodNetwork::Snapshot state;
+};
+
+struct Path {
+    bool ok = false;
+    std::string reason;
+    int steps = 0, iterations = 0;
+};
+
+// det(I + H) of the macro deformation (the cell is inverted when it is not positive).
+double det_f(const RodNetwork& net) {
+    const double* h = &net.state()[net.dof_macro()];
+    return (1 + h[0]) * (1 + h[1]) - h[2] * h[2];
+}
+
+std::string percent(double e) {
+    return format_number(100 * e, 2) + " %";
+}
+
+// From the current state at macro strain `from` to `to` along theta: steps of at most
+// max_step (or `fixed_steps` equal steps), each predicted by the affine map of the strain
+// change, halved on failure (6 times in a row at most), growing back after a success. An
+// inverted cell is a failure, never a sample.
+Path load_path(RodNetwork& net, NewtonSolver& solver, const NewtonOptions& no, double theta,
+               double from, double to, double max_step, int fixed_steps,
+               std::vector<Checkpoint>* checkpoints) {
+    Path p;
+    const double span = to - from;
+    const int n = fixed_steps > 0
+                      ? fixed_steps
+                      : std::max(1, static_cast<int>(std::ceil(std::abs(span) / max_step - 1e-9)));
+    const double full = span / n;
+    double step = full, e = from;
+    int in_row = 0;
+    const int m0 = net.dof_macro();
+    for (;;) {
+        const double remaining = to - e;
+        if (std::abs(remaining) <= 1e-12 * std::max(1.0, std::abs(to)))
+            break;
+        const double next = std::abs(remaining) <= std::abs(step) * (1 + 1e-9) ? to : e + step;
+        auto snap = net.snapshot();
+        double h[3] = {next, net.state()[m0 + 1], net.state()[m0 + 2]};
+        set_macro(net, theta, theta, h);
+        NewtonReport r = solver.solve(net, no);
+        ++p.steps;
+        p.iterations += r.iterations;
+        const double det = det_f(net);
+        if (r.converged && det > 0) {
+            e = next;
+            in_row = 0;
+            step = std::abs(2 * step) < std::abs(full) ? 2 * step : full;
+            if (checkpoints)
+                checkpoints->push_back({e, net.snapshot()});
+            continue;
+        }
+        net.restore(snap);
+        const std::string why =
+            r.converged ? "the cell turns inside out (det F = " + format_sci(det, 3) + ")"
+                        : r.reason;
+        const bool spent = no.budget && !no.budget->exhausted().empty();
+        if (spent || ++in_row > 6) {
+            p.reason = "loaded from rest to " + percent(e) + " strain; the step to " +
+                       percent(next) + " failed: " + why;
+            return p;
+        }
+        step /= 2;
+    }
+    p.ok = true;
+    return p;
+}
+
+// The unit cell and, built when first needed, its supercells, each with its own solver.
+class Models {
+  public:
+    Models(const design::Design& d, const UnitCell& cell, const Section& section,
+           const ModelOptions& mo, PeriodicModel& unit, int unit_tiles)
+        : m_design(d), m_cell(cell), m_section(section), m_mo(mo), m_unit_tiles(unit_tiles) {
+        Entry e;
+        e.net = unit.network.get();
+        e.rest = e.net->snapshot();
+        e.planar = cell_free_mask(*e.net, true, false);
+        e.full = cell_free_mask(*e.net, false, false);
+        e.solver = std::make_unique<NewtonSolver>();
+        m_entries[1] = std::move(e);
+    }
+    RodNetwork& net(int tiles) { return *entry(tiles).net; }
+    NewtonSolver& solver(int tiles) { return *entry(tiles).solver; }
+    /// Back to rest, loaded along theta, with the planar or the 3D free set.
+    void reset(int tiles, double theta, bool planar) {
+        Entry& e = entry(tiles);
+        e.net->restore(e.rest);
+        e.net->set_macro_direction(theta);
+        e.net->set_free(planar ? e.planar : e.full);
+    }
+    void set_planar(int tiles, bool planar) {
+        Entry& e = entry(tiles);
+        e.net->set_free(planar ? e.planar : e.full);
+    }
+    /// Stability out of plane of the unit cell's current planar state, repeated over a
+    /// supercell of `tiles` x `tiles` cells (1: the cell itself). Leaves the unit planar.
+    Stability out_of_plane(int tiles, double theta, double neutral) {
+        Entry& e = entry(tiles);
+        if (tiles == 1) {
+            set_planar(1, false);
+        } else {
+            map_to_supercell(net(1), *e.net, m_unit_tiles * m_cell.a1, m_unit_tiles * m_cell.a2,
+                             theta);
+            e.net->set_free(e.full);
+        }
+        // The symbolic analysis of the 3D pattern is kept across directions.
+        if (!e.chol) {
+            e.chol = std::make_unique<SparseCholesky>();
+            e.chol->analyze(e.net->pattern());
+        }
+        std::vector<double> g, h, d;
+        e.net->derivatives(g, h);
+        e.net->scale(d);
+        Stability st = assess_stability(*e.chol, e.net->pattern(), h, d, neutral);
+        if (tiles == 1)
+            set_planar(1, true);
+        return st;
+    }
+    /// Copies the unit cell's current state onto the supercell (tiles > 1).
+    void map_from_unit(int tiles, double theta) {
+        map_to_supercell(net(1), net(tiles), m_unit_tiles * m_cell.a1, m_unit_tiles * m_cell.a2,
+                         theta);
+    }
+
+  private:
+    struct Entry {
+        RodNetwork* net = nullptr;
+        std::unique_ptr<PeriodicModel> owned;
+        RodNetwork::Snapshot rest;
+        std::vector<char> planar, full;
+        std::unique_ptr<NewtonSolver> solver;
+        std::unique_ptr<SparseCholesky> chol; ///< analysed for the 3D free set
+    };
+    Entry& entry(int tiles) {
+        auto it = m_entries.find(tiles);
+        if (it != m_entries.end())
+            return it->second;
+        Entry e;
+        e.owned = std::make_unique<PeriodicModel>(
+            build_periodic_model(m_design, m_cell, m_section, m_mo, tiles * m_unit_tiles));
+        e.net = e.owned->network.get();
+        e.rest = e.net->snapshot();
+        e.planar = cell_free_mask(*e.net, true, false);
+        e.full = cell_free_mask(*e.net, false, false);
+        e.solver = std::make_unique<NewtonSolver>();
+        return m_entries[tiles] = std::move(e);
+    }
+    const design::Design& m_design;
+    const UnitCell& m_cell;
+    const Section& m_section;
+    ModelOptions m_mo;
+    int m_unit_tiles;
+    std::map<int, Entry> m_entries;
+};
+
+void take_values(const RodNetwork& net, double strain, DirectionSample& s) {
+    s.e_n_per_mm = net.partial_derivative(net.dof_macro()) / (strain * net.cell().area());
+    s.nu = -net.state()[net.dof_macro() + 1] / strain;
+    s.limits_engaged =
+        net.energy_by_term(net.state())[static_cast<int>(Term::SlideLimit)] > 0 || s.limits_engaged;
+}
+
+} // namespace
+
+void finite_strain(const design::Design& d, const UnitCell& cell, const Section& section,
+                   const ModelOptions& mo, PeriodicModel& unit, const std::vector<double>& thetas,
+                   const HomogenizationOptions& o, HomogenizationResult& res) {
+    Models models(d, cell, section, mo, unit, std::max(1, o.tiles));
+    const int nd = static_cast<int>(thetas.size());
+    // Work is bounded per direction (so one hard direction cannot starve the others) and, by
+    // the time budget, over the sweep.
+    const auto start = std::chrono::steady_clock::now();
+    WorkBudget budget;
+    NewtonOptions no = o.newton;
+    no.force_tolerance_n = 1e-9 * section.ea();
+    no.budget = &budget;
+    long used = 0;
+    const double size = std::sqrt(unit.network->cell().area());
+    const double neutral = no.neutral_eigenvalue;
+    // The cell, then the largest supercell (whose modes include those of every divisor); the
+    // 2 x 2 supercell only to tell the wavelength of a mode the largest one found.
+    std::vector<int> check_tiles = {1};
+    if (o.stability_tiles >= 2)
+        check_tiles.push_back(o.stability_tiles);
+    const int largest = check_tiles.back();
+    int in_3d = 0;
+    models.reset(1, 0, true);
+    res.free_dofs = models.net(1).size();
+
+    for (int k = 0; k < nd; ++k) {
+        const double theta = thetas[k];
+        DirectionSample smp;
+        smp.theta_deg = theta * 180 / PI;
+        smp.converged = false;
+        budget = WorkBudget{};
+        budget.max_iterations = o.max_iterations_per_direction;
+        if (o.time_budget_s > 0)
+            budget.max_seconds =
+                std::max(1e-9, o.time_budget_s - std::chrono::duration<double>(
+                                                     std::chrono::steady_clock::now() - start)
+                                                     .count());
+        auto fail = [&](const std::string& why) {
+            smp.reason = why;
+            if (res.converged) {
+                res.converged = false;
+                res.reason = "no equilibrium at " + format_fixed(smp.theta_deg, 1) + " deg: " + why;
+            }
+        };
+        if (o.model_kind == design::SimModel::Full3D) {
+            models.reset(largest, theta, false);
+            models.net(largest).perturb(1e-6 * size, 1);
+            Path p = load_path(models.net(largest), models.solver(largest), no, theta, 0, o.strain,
+                               o.max_strain_step, o.strain_steps, nullptr);
+            smp.load_steps = p.steps;
+            smp.iterations = p.iterations;
+            smp.model = "3d";
+            smp.mode_cells = largest;
+            if (p.ok) {
+                take_values(models.net(largest), o.strain, smp);
+                smp.converged = true;
+                ++in_3d;
+            } else {
+                fail(p.reason);
+            }
+        } else {
+            const bool check = o.model_kind == design::SimModel::Auto;
+            std::vector<Checkpoint> cps;
+            models.reset(1, theta, true);
+            Path p = load_path(models.net(1), models.solver(1), no, theta, 0, o.strain,
+                               o.max_strain_step, o.strain_steps, check ? &cps : nullptr);
+            smp.load_steps = p.steps;
+            smp.iterations = p.iterations;
+            if (!p.ok) {
+                fail(p.reason);
+            } else {
+                take_values(models.net(1), o.strain, smp);
+                smp.converged = true;
+                int bad = 0;
+                if (check)
+                    for (int t : check_tiles)
+                        if (!models.out_of_plane(t, theta, neutral).stable) {
+                            bad = t;
+                            break;
+                        }
+                if (bad > 2 && bad % 2 == 0 && !models.out_of_plane(2, theta, neutral).stable)
+                    bad = 2;
+                if (bad) {
+                    // The last stable planar load step (bisection), then 3D from there on the
+                    // smallest supercell that buckles, with the symmetry broken out of plane.
+                    int lo = -1, hi = static_cast<int>(cps.size()) - 1;
+                    while (hi - lo > 1) {
+                        int mid = (lo + hi) / 2;
+                        models.net(1).restore(cps[mid].state);
+                        (models.out_of_plane(bad, theta, neutral).stable ? lo : hi) = mid;
+                    }
+                    double from = 0;
+                    if (lo >= 0) {
+                        models.net(1).restore(cps[lo].state);
+                        from = cps[lo].strain;
+                    } else {
+                        models.reset(1, theta, true);
+                    }
+                    smp.e_planar = smp.e_n_per_mm;
+                    smp.nu_planar = smp.nu;
+                    if (bad == 1)
+                        models.set_planar(1, false);
+                    else
+                        models.map_from_unit(bad, theta);
+                    RodNetwork& m = models.net(bad);
+                    if (bad > 1)
+                        models.set_planar(bad, false);
+                    m.perturb(1e-6 * size, 1);
+                    Path p3 = load_path(m, models.solver(bad), no, theta, from, o.strain,
+                                        o.max_strain_step, 0, nullptr);
+                    smp.load_steps += p3.steps;
+                    smp.iterations += p3.iterations;
+                    smp.model = "3d";
+                    smp.mode_cells = bad;
+                    smp.buckled_at_strain = from;
+                    ++in_3d;
+                    if (p3.ok) {
+                        take_values(m, o.strain, smp);
+                    } else {
+                        smp.converged = false;
+                        fail("unstable out of plane (" + std::to_string(bad) + " x " +
+                             std::to_string(bad) + " cells) and the 3D model " + p3.reason);
+                    }
+                    models.set_planar(1, true);
+                }
+            }
+        }
+        used += budget.used;
+        res.samples.push_back(smp);
+        if (o.progress)
+            o.progress(k + 1, nd);
+    }
+    res.iterations = used;
+    const std::string n3 = std::to_string(in_3d) + " of " + std::to_string(nd);
+    if (o.model_kind == design::SimModel::Full3D) {
+        res.model = "3d";
+        res.model_reason = "requested: the 3D model of " + std::to_string(largest) + " x " +
+                           std::to_string(largest) + " cells, from a perturbed rest state";
+    } else if (o.model_kind == design::SimModel::Planar) {
+        res.model = "planar";
+        res.model_reason = "requested (no out-of-plane check)";
+    } else {
+        res.model = in_3d == 0 ? "planar" : in_3d == nd ? "3d" : "planar and 3d";
+        res.model_reason =
+            "each direction loaded from rest in the plane; the 3D Hessian of the cell and of " +
+            std::to_string(largest) + " x " + std::to_string(largest) +
+            " cells checked at the planar equilibrium: " +
+            (in_3d == 0 ? std::string("stable in every direction")
+                        : "unstable in " + n3 +
+                              " directions, solved in 3D from the last stable load step");
+    }
+}
+
+} // namespace pdw::sim::detail
