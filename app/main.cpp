@@ -27,7 +27,31 @@ namespace {
 using namespace pdw;
 
 std::string default_output(const std::string& design_path, const std::string& ext) {
+    if (design_path == "-")
+        return "-"; // a design from standard input: its output to standard output
     return std::filesystem::path(design_path).stem().string() + ext;
+}
+
+// Every option given on the command line with an empty value ("-o ''") is an error, never a
+// silent default; an output option set to "-" sends the data to standard output and every
+// message to standard error.
+void check_option_values(const CLI::App& app) {
+    for (const CLI::App* sub : app.get_subcommands()) // the one given, if any
+        check_option_values(*sub);
+    for (const CLI::Option* opt : app.get_options()) {
+        if (opt->count() == 0 || opt->get_type_size() == 0)
+            continue;
+        for (const auto& v : opt->results()) {
+            if (v.empty())
+                throw pdw::IoError("option " + opt->get_name() +
+                                   " has an empty value (give a file name, or - for standard "
+                                   "output)");
+            const std::string name = opt->get_name();
+            if (v == "-" && (name == "-o,--output" || name == "--json" || name == "--svg" ||
+                             name == "--vtp" || name == "--output" || name == "-o"))
+                pdw::reserve_stdout_for_data();
+        }
+    }
 }
 
 // The printed strand as the simulator's rod cross-section: one strand graph, one set of process
@@ -487,6 +511,10 @@ int main(int argc, char** argv) {
     }
 
     try {
+        pdw::install_cleanup_on_signals();
+        check_option_values(app);
+        if (design_path == "-" && out.empty())
+            pdw::reserve_stdout_for_data();
         if (*compile)
             return run_compile(c_design, c_out, quiet, !no_validate);
         if (*show)

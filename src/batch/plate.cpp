@@ -66,7 +66,11 @@ class Stitcher {
             bool first = !m_named[object];
             m_named[object] = true;
             m_em.command("; printing object " + name + " id:" + std::to_string(object) + " copy 0");
-            m_em.command("M486 S" + std::to_string(object) + (first ? " A\"" + name + "\"" : ""));
+            std::string quoted = name; // M486 A"…": no quote may end the label early
+            for (char& c : quoted)
+                if (c == '"')
+                    c = '\'';
+            m_em.command("M486 S" + std::to_string(object) + (first ? " A\"" + quoted + "\"" : ""));
             m_object = object;
             m_object_name = name;
         }

@@ -4,7 +4,8 @@
 
 namespace pdw {
 
-std::string xml_escape(const std::string& s) {
+std::string xml_escape(const std::string& raw) {
+    const std::string s = single_line(raw); // XML 1.0 forbids most control characters
     std::string out;
     out.reserve(s.size());
     for (char c : s) {

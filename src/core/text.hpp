@@ -22,6 +22,11 @@ std::string format_sci(double value, int digits = 2);
 /// (1e-3 <= |v| < 1e7), scientific otherwise (never 309 digits).
 std::string format_number(double value, int decimals = 3);
 
+/// User text made safe for one line of a text output (a G-code comment, a label): control
+/// characters (newline, CR, NUL, tab, DEL, and U+2028/U+2029) are written as visible escapes
+/// ("\n", "\x00"), so no user text can start a new line or end a comment.
+std::string single_line(std::string_view text);
+
 /// "(12.345, -6.7)": a position in mm for messages.
 std::string format_point(Vec2 p);
 

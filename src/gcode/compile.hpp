@@ -21,7 +21,8 @@ struct CompileResult {
     WriteResult gcode;
 };
 
-/// Compiles a parsed design. Throws InputError on designs that cannot be printed.
-CompileResult compile_design(const design::Design& design);
+/// Compiles a parsed design. Throws InputError on designs that cannot be printed, and
+/// std::logic_error (an internal error) when `self_lint` and the G-code fails pdwcam's own lint.
+CompileResult compile_design(const design::Design& design, bool self_lint = true);
 
 } // namespace pdw::gcode

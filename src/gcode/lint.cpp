@@ -1,6 +1,7 @@
 // The linter: machine state, rules, deposit model and statistics over a streaming reader.
 #include "gcode/lint.hpp"
 
+#include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/text.hpp"
 #include "gcode/estimate.hpp"
@@ -12,7 +13,9 @@
 #include <climits>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <unordered_map>
 
 namespace pdw::gcode {
@@ -940,11 +943,26 @@ LintReport lint_stream(std::istream& in, const LintOptions& options) {
     return r;
 }
 
+namespace {
+LintReport refuse_empty(LintReport r, const std::string& path) {
+    if (r.stats.bytes == 0)
+        throw InputError(path == "-" ? "standard input" : path, "",
+                         "is empty: there is no G-code to check");
+    return r;
+}
+} // namespace
+
 LintReport lint_file(const std::string& path, const LintOptions& options) {
+    if (path == "-")
+        return refuse_empty(lint_stream(std::cin, options), path);
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec))
+        throw IoError("cannot read " + path + ": is a directory (give a G-code file)");
     std::ifstream in(path, std::ios::binary);
     if (!in)
         throw IoError("cannot read " + path + ": " + std::strerror(errno));
-    return lint_stream(in, options);
+    note_input(path);
+    return refuse_empty(lint_stream(in, options), path);
 }
 
 } // namespace pdw::gcode

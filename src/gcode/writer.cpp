@@ -9,6 +9,15 @@ namespace pdw::gcode {
 
 namespace {
 
+// Bytes that must never appear inside a line of G-code.
+const std::string CONTROL = [] {
+    std::string c;
+    for (int i = 0; i < 0x20; ++i)
+        c += static_cast<char>(i);
+    c += '\x7f';
+    return c;
+}();
+
 class Emitter {
   public:
     explicit Emitter(Vec3 start)
@@ -16,8 +25,14 @@ class Emitter {
           m_z(format_fixed(start.z, 3)) {}
     std::string out;
 
+    /// One line of output: whatever text reaches it (design and strand names, preset names and
+    /// G-code, labels), it stays one line.
     void line(const std::string& s) {
-        out += s;
+        if (s.find_first_of(CONTROL) == std::string::npos &&
+            s.find("\xE2\x80") == std::string::npos)
+            out += s;
+        else
+            out += single_line(s);
         out += '\n';
     }
 
@@ -67,9 +82,10 @@ Progress progress(double done_s, double total_s) {
     return {pct, std::lround(std::max(0.0, total_s - done_s) / 60.0)};
 }
 
-std::string m73(Progress p) {
-    return "M73 P" + std::to_string(p.pct) + " R" + std::to_string(p.minutes) + "\nM73 Q" +
-           std::to_string(p.pct) + " S" + std::to_string(p.minutes);
+// Progress for both modes (normal P/R, silent Q/S): two lines.
+void write_m73(Emitter& g, Progress p) {
+    g.line("M73 P" + std::to_string(p.pct) + " R" + std::to_string(p.minutes));
+    g.line("M73 Q" + std::to_string(p.pct) + " S" + std::to_string(p.minutes));
 }
 
 } // namespace
@@ -120,7 +136,7 @@ WriteResult write_gcode(const Toolpath& tp, const PresetSet& ps, const JobInfo& 
     g.line("; filament used [mm] = " + format_fixed(res.filament_mm, 2));
     g.line("; filament used [cm3] = " + format_fixed(res.filament_cm3, 3));
     g.line("; filament used [g] = " + format_fixed(res.filament_g, 3));
-    g.line(m73(progress(0, est.total_s)));
+    write_m73(g, progress(0, est.total_s));
     for (const auto& l : pr.start_gcode)
         g.line(expand_template(l, vars, pr.name + " start_gcode"));
     g.line("; --- pdwcam toolpath ---");
@@ -149,13 +165,13 @@ WriteResult write_gcode(const Toolpath& tp, const PresetSet& ps, const JobInfo& 
         done += est.move_s[i];
         Progress now = progress(done, est.total_s);
         if ((now.pct > last_pct || now.minutes < last_min) && now.pct < 100) {
-            g.line(m73(now));
+            write_m73(g, now);
             last_pct = now.pct;
             last_min = now.minutes;
         }
     }
     g.line("; --- end of toolpath ---");
-    g.line(m73(progress(est.total_s, est.total_s)));
+    write_m73(g, progress(est.total_s, est.total_s));
     for (const auto& l : pr.end_gcode)
         g.line(expand_template(l, vars, pr.name + " end_gcode"));
     res.text = std::move(g.out);

@@ -102,6 +102,8 @@ ref="$src/../shared/reference-gcode/SlidingGrid.gcode"
 if [ -f "$ref" ]; then
     run "$bin" lint "$ref"
     check "lint of the authors' sliding grid finds the nozzle collisions" grep -q "E016" <<<"$out"
+elif [ "${CI:-}" = "true" ]; then
+    check "CI: the authors' reference G-code must be beside the checkout ($ref)" false
 else
     echo "skip: $ref not found beside the checkout"
 fi
@@ -193,6 +195,73 @@ cmp -s "$tmp/v.gcode" "$tmp/v2.gcode"; check "main job: validation does not chan
 printf '{"pdwcam": 1, "patterns": [{"type": "grid", "id": "g", "rows": 3, "columns": 3, "pitch_mm": 4, "overhang_mm": 4}, {"type": "curve", "id": "loose", "interpolation": "polyline", "points": [[20, 20], [30, 20]]}]}' > "$tmp/loose.json"
 run "$bin" "$tmp/loose.json" -o "$tmp/loose.gcode"
 check "main job: warns about a strand nothing holds ($out)" grep -q "not connected to the rest" <<<"$out"
+
+# Output safety: never destroy what the user has.
+cp "$src/examples/grid-fused-20x20.json" "$tmp/same.json"
+cp "$tmp/same.json" "$tmp/same.orig"
+ln -sf same.json "$tmp/same-link.json"
+for o in "$tmp/same.json" "$tmp/./same.json" "$tmp/same-link.json"; do
+    run "$bin" "$tmp/same.json" -o "$o"
+    check "-o the input itself ($o): exit 2 ($rc)" test "$rc" -eq 2
+    check "-o the input itself: says so" grep -q "output would overwrite the input" <<<"$out"
+done
+run "$bin" simulate "$src/examples/diagonal-pull-sliding-8x8.json" --json "$src/examples/diagonal-pull-sliding-8x8.json"
+check "simulate --json over its design: exit 2" test "$rc" -eq 2
+run "$bin" preview "$tmp/same.json" --svg "$tmp/same.json"
+check "preview --svg over its design: exit 2" test "$rc" -eq 2
+cmp -s "$tmp/same.json" "$tmp/same.orig"; check "the design is untouched" test $? -eq 0
+run "$bin" "$tmp/same.json" -o ""
+check "-o '': exit 2, not a default" test "$rc" -eq 2
+check "-o '': says the value is empty" grep -q "empty value" <<<"$out"
+"$bin" "$tmp/same.json" -o - > "$tmp/stdout.gcode" 2> "$tmp/stderr.txt"; rc=$?
+"$bin" "$tmp/same.json" -o "$tmp/same.gcode" -q
+check "-o -: exit 0" test "$rc" -eq 0
+check "-o -: the G-code on standard output" cmp -s "$tmp/stdout.gcode" "$tmp/same.gcode"
+check "-o -: the summary on standard error" grep -q "predicted stiffness" "$tmp/stderr.txt"
+"$bin" - -q < "$tmp/same.json" > "$tmp/stdin.gcode"; rc=$?
+check "design from standard input: exit 0" test "$rc" -eq 0
+check "design from standard input: G-code on standard output" grep -q "^G28" "$tmp/stdin.gcode"
+run "$bin" lint - < "$tmp/a.gcode"
+check "lint - reads standard input ($out)" test "$rc" -eq 0
+ln -sf real.gcode "$tmp/via-link.gcode"
+run "$bin" "$tmp/same.json" -o "$tmp/via-link.gcode" -q
+check "-o a symlink: the link stays" test -L "$tmp/via-link.gcode"
+check "-o a symlink: its target is written" test -s "$tmp/real.gcode"
+run "$bin" "$tmp/same.json" -o /dev/null -q
+check "-o /dev/null: exit 0" test "$rc" -eq 0
+check "-o /dev/null: still a character device" test -c /dev/null
+run "$bin" lint "$tmp"
+check "lint of a directory: exit 2 ($rc)" test "$rc" -eq 2
+: > "$tmp/empty.gcode"
+run "$bin" lint "$tmp/empty.gcode"
+check "lint of an empty file: exit 2 ($rc)" test "$rc" -eq 2
+
+# G-code contains only what we mean: user text cannot start a new line.
+python3 - "$tmp/same.json" "$tmp/inject.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+d["name"] = "x\nG28\nM104 S290\r\u0000\u2028;"
+json.dump(d, open(sys.argv[2], "w"))
+PY
+run "$bin" "$tmp/inject.json" -o "$tmp/inject.gcode" -q
+check "injected name: exit 0" test "$rc" -eq 0
+check "injected name: no M104 S290" bash -c "! grep -q '^M104 S290' '$tmp/inject.gcode'"
+check "injected name: one G28, the start G-code's" test "$(grep -c '^G28' "$tmp/inject.gcode")" -eq 1
+check "injected name: the commands are those of a plain name" bash -c "diff <(grep -v '^;' '$tmp/inject.gcode') <(grep -v '^;' '$tmp/a.gcode') >/dev/null"
+
+# Process values outside the printer's limits are refused where the design is read.
+limit() { # name, process block, expected fragment
+    printf '{"pdwcam": 1, "process": %s, %s}' "$2" "$grid" > "$tmp/$1.json"
+    run "$bin" "$tmp/$1.json" -o "$tmp/$1.gcode"
+    check "$1: exit 2 ($rc: $out)" test "$rc" -eq 2
+    check "$1: names the JSON path and the limit ($out)" grep -qF -- "$3" <<<"$out"
+    check "$1: nothing written" test ! -e "$tmp/$1.gcode"
+}
+limit cold_nozzle '{"inherits": "pdw-paper", "nozzle_temp_c": 100}' '/process/nozzle_temp_c: nozzle temperature 100 C is outside'
+limit hot_nozzle '{"inherits": "pdw-paper", "nozzle_temp_c": 320}' '175 to 305 C'
+limit hot_bed '{"inherits": "pdw-paper", "bed_temp_c": 150}' '/process/bed_temp_c: bed temperature 150 C'
+limit fast_travel '{"inherits": "pdw-paper", "travel_feed_mm_per_min": 20000}' '/process/travel_feed_mm_per_min: 20000 mm/min is outside'
+limit fast_z '{"inherits": "pdw-paper", "z_feed_mm_per_min": 2000}' 'Z feed limit (0 to 720 mm/min'
 
 echo "$passes passed, $fails failed"
 test "$fails" -eq 0

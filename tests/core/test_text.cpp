@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstdio>
 #include <gtest/gtest.h>
+#include <random>
+#include <string>
 
 using namespace pdw;
 
@@ -50,4 +52,35 @@ TEST(FormatFixed, AgreesWithPrintfAwayFromTies) {
     EXPECT_EQ(format_fixed(0.0005, 3), "0.001");
     EXPECT_EQ(format_fixed(-2.5, 0), "-3");
     EXPECT_EQ(format_fixed(1e20, 2), "100000000000000000000");
+}
+
+// single_line: whatever the input bytes, the output has no control character and no Unicode
+// line separator, so it cannot start a new line of G-code, SVG, CSV or a log; printable text
+// is unchanged (property over seeded random strings).
+TEST(Text, SingleLineNeverLetsALineBreakThrough) {
+    std::mt19937 rng(12345);
+    for (int trial = 0; trial < 2000; ++trial) {
+        std::string s;
+        const int n = static_cast<int>(rng() % 40);
+        for (int i = 0; i < n; ++i) {
+            switch (rng() % 4) {
+            case 0:
+                s += static_cast<char>(rng() % 0x20); // control
+                break;
+            case 1:
+                s += "\xE2\x80"; // start of U+2028 / U+2029 (or another U+20xx)
+                s += static_cast<char>(0xA0 + rng() % 16);
+                break;
+            default:
+                s += static_cast<char>(0x20 + rng() % 0x5F); // printable ASCII
+            }
+        }
+        const std::string out = pdw::single_line(s);
+        for (unsigned char c : out)
+            ASSERT_TRUE(c >= 0x20 && c != 0x7F) << "control byte " << int(c) << " in " << out;
+        ASSERT_EQ(out.find("\xE2\x80\xA8"), std::string::npos);
+        ASSERT_EQ(out.find("\xE2\x80\xA9"), std::string::npos);
+    }
+    EXPECT_EQ(pdw::single_line("plain name; 20 x 20"), "plain name; 20 x 20");
+    EXPECT_EQ(pdw::single_line("x\nG28"), "x\\nG28");
 }

@@ -7,6 +7,9 @@
 
 #include <cstdlib>
 #include <gtest/gtest.h>
+#include <iterator>
+#include <random>
+#include <string>
 
 using namespace pdw;
 
@@ -33,5 +36,48 @@ TEST(Golden, SameInputGivesByteIdenticalOutput) {
     for (const auto& f : test::example_files()) {
         auto d = design::load_design(f);
         EXPECT_EQ(gcode::compile_design(d).gcode.text, gcode::compile_design(d).gcode.text) << f;
+    }
+}
+
+// User text cannot inject G-code: for random design names (control characters, newlines,
+// separators, semicolons), every line that is not a comment is the same as with a plain name.
+TEST(Golden, DesignNamesCannotInjectCommands) {
+    const std::string path = std::string(PDWCAM_SOURCE_DIR) + "/tests/golden/small-grid.json";
+    auto commands = [](const std::string& text) {
+        std::string out;
+        std::size_t start = 0;
+        while (start < text.size()) {
+            std::size_t end = text.find('\n', start);
+            if (end == std::string::npos)
+                end = text.size();
+            if (text[start] != ';')
+                out.append(text, start, end - start + 1);
+            start = end + 1;
+        }
+        return out;
+    };
+    design::Design base = design::load_design(path);
+    const std::string expected = commands(gcode::compile_design(base).gcode.text);
+    std::mt19937 rng(99);
+    const std::string pieces[] = {"\n",
+                                  "\r",
+                                  std::string(1, '\0'),
+                                  "\t",
+                                  "\xE2\x80\xA8",
+                                  ";",
+                                  "G28",
+                                  "M104 S290",
+                                  " ",
+                                  "(",
+                                  ")",
+                                  "\x7f",
+                                  "name"};
+    for (int trial = 0; trial < 40; ++trial) {
+        design::Design d = base;
+        d.name.clear();
+        for (int k = 0; k < 8; ++k)
+            d.name += pieces[rng() % std::size(pieces)];
+        const std::string text = gcode::compile_design(d).gcode.text;
+        ASSERT_EQ(commands(text), expected) << "name " << testing::PrintToString(d.name);
     }
 }

@@ -4,6 +4,7 @@
 #include "gcode/lint.hpp"
 #include "support/gcode_model.hpp"
 
+#include <cstdlib>
 #include <filesystem>
 #include <gtest/gtest.h>
 #include <random>
@@ -264,8 +265,13 @@ std::string reference(const std::string& name) {
 } // namespace
 
 TEST(LintReference, FilesReadWithoutReaderErrorsAndFindingsArePinned) {
-    if (!std::filesystem::exists(reference("SlidingGrid.gcode")))
+    if (!std::filesystem::exists(reference("SlidingGrid.gcode"))) {
+        // Under CI the authors' files must be there: a missing input fails, never skips.
+        const char* ci = std::getenv("CI");
+        ASSERT_FALSE(ci && std::string(ci) == "true")
+            << reference("SlidingGrid.gcode") << " is missing under CI";
         GTEST_SKIP() << "../shared/reference-gcode not found beside the checkout";
+    }
     // Checked by hand, see docs/lint.md.
     struct Expect {
         const char* file;
