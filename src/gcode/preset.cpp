@@ -237,7 +237,8 @@ Process parse_process(const Source& src) {
     p.channel_feed_mm_per_min = o.positive("channel_feed_mm_per_min", 300);
     p.travel_feed_mm_per_min = o.positive("travel_feed_mm_per_min", 3000);
     p.z_feed_mm_per_min = o.positive("z_feed_mm_per_min", 720);
-    p.lift_gap_mm = o.non_negative("lift_gap_mm", 0.1);
+    p.lift_gap_mm = o.non_negative("lift_gap_mm", 0.3);
+    p.max_lifted_span_mm = o.non_negative("max_lifted_span_mm", 100);
     p.lift_ramp_mm = o.positive("lift_ramp_mm", 1.0);
     p.lift_margin_mm = o.non_negative("lift_margin_mm", 0.1);
     p.fused_lift_mm = o.non_negative("fused_lift_mm", 0.0);
@@ -246,7 +247,9 @@ Process parse_process(const Source& src) {
     p.channel_half_base_mm = o.positive("channel_half_base_mm", 1.2);
     p.channel_extension = o.in_range("channel_extension", 0.2, 0.0, 2.0);
     p.channel_max_growth = o.in_range("channel_max_growth", 3.0, 1.0, 20.0);
-    p.channel_clearance_mm = o.non_negative("channel_clearance_mm", 0.0);
+    p.channel_clearance_mm = o.non_negative("channel_clearance_mm", 0.15);
+    p.channel_max_height_mm =
+        o.positive("channel_max_height_mm", std::max(2 * p.channel_height_mm, 4 * p.strand_width_mm));
     p.travel_clearance_mm = o.positive("travel_clearance_mm", 0.4);
     p.retract_length_mm = o.in_range("retract_length_mm", 0.8, 0.0, 10.0);
     p.retract_feed_mm_per_min = o.positive("retract_feed_mm_per_min", 2100);
@@ -255,12 +258,17 @@ Process parse_process(const Source& src) {
     p.nozzle_temp_c = o.in_range("nozzle_temp_c", -1, 1, 500);
     p.bed_temp_c = o.in_range("bed_temp_c", -1, 0, 200);
     o.finish();
-    if (p.lift_gap_mm + p.strand_height_mm + p.channel_clearance_mm >= p.channel_height_mm)
-        throw InputError(src.file, src.pointer + "/channel_height_mm",
-                         "the channel (" + format_fixed(p.channel_height_mm, 3) +
-                             " mm clear height) cannot enclose a lifted strand of height " +
+    if (p.lift_gap_mm + p.strand_height_mm + p.channel_clearance_mm >= p.channel_max_height_mm)
+        throw InputError(src.file, src.pointer + "/channel_max_height_mm",
+                         "no channel up to " + format_fixed(p.channel_max_height_mm, 3) +
+                             " mm clear height can enclose a lifted strand of height " +
                              format_fixed(p.strand_height_mm, 3) + " mm with a lift gap of " +
-                             format_fixed(p.lift_gap_mm, 3) + " mm");
+                             format_fixed(p.lift_gap_mm, 3) + " mm and a clearance of " +
+                             format_fixed(p.channel_clearance_mm, 3) + " mm");
+    if (p.channel_max_height_mm < p.channel_height_mm)
+        throw InputError(src.file, src.pointer + "/channel_max_height_mm",
+                         "is below channel_height_mm (" + format_fixed(p.channel_height_mm, 3) +
+                             " mm)");
     return p;
 }
 

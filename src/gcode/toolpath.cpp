@@ -91,6 +91,8 @@ class Planner {
         place_on_bed();
         build_zones();
         build_runs();
+        record_lifts();
+        keep_sliders_lifted();
         emit();
         return std::move(m_out);
     }
@@ -108,7 +110,9 @@ class Planner {
 
     std::vector<std::vector<Zone>> m_zones; // per strand
     std::vector<ChannelPlan> m_channels;
-    std::vector<double> m_first_half; // channel first half per (sliding) crossing
+    std::vector<double> m_first_half;     // channel first half per (sliding) crossing
+    std::vector<double> m_channel_height; // channel clear height per (sliding) crossing
+    int m_fan = -1;                       // part fan now (percent; -1: not set yet)
     std::vector<Run> m_runs;
     Toolpath m_out;
 
@@ -150,23 +154,70 @@ class Planner {
         return c.slider == side ? Occ::Over : Occ::Under;
     }
 
-    double channel_first_half(const Crossing& c) const {
-        // The channel's underside, a straight line from the apex (channel height above the
-        // bottom strand) down to the landing, must clear the lifted strand's top over the
-        // whole length where the lifted strand overlaps the channel.
-        double H = m_proc.channel_height_mm, g = m_proc.lift_gap_mm,
-               cl = m_proc.channel_clearance_mm;
-        double overlap = footprint_half(m_w, c.angle_deg);
-        double a_min = (H + m_h) * overlap / (H - g - m_h - cl);
-        double a1 = std::max(m_proc.channel_half_base_mm, a_min);
-        if (a1 > m_proc.channel_max_growth * m_proc.channel_half_base_mm)
+    /// The channel's first half and clear height at crossing c. Its underside, a straight
+    /// line from the apex (clear height H above the bottom strand) down to the feet, must clear
+    /// the lifted strand's top by channel_clearance_mm over the whole length where the slider
+    /// overlaps the channel: a_min(H) = (H + h) s / (H - gap - h - clearance). The paper's
+    /// height (channel_height_mm) and half base stay where they fit; else the height grows (up
+    /// to channel_max_height_mm) before the base does (up to channel_max_growth x the half base),
+    /// so the channel's footprint stays small.
+    struct ChannelShape {
+        double a1 = 0, height = 0;
+    };
+    ChannelShape channel_shape(const Crossing& c) const {
+        // The legs are straight chords of the (possibly curved) bottom strand: the slider
+        // crosses each chord at an angle of its own, smaller than the tangents' where the
+        // strands curve. Two passes: the shape at the tangent angle, then at the smaller of
+        // the chord angles of that shape's legs.
+        ChannelShape sh = channel_shape_at(c, c.angle_deg);
+        for (int pass = 0; pass < 2; ++pass) {
+            const int bottom = 1 - c.slider;
+            const Strand& bs = m_graph.strands[c.strand[bottom]];
+            const Vec2 t = m_graph.strands[c.strand[c.slider]].tangent_at(c.s[c.slider]);
+            double angle = c.angle_deg;
+            for (double reach : {sh.a1, sh.a1 * (1 + m_proc.channel_extension)})
+                for (int dir : {-1, 1}) {
+                    Vec2 chord = bs.point_at(c.s[bottom] + dir * reach) - c.pos;
+                    double l = norm(chord);
+                    if (!(l > 0))
+                        continue;
+                    double cs = std::min(1.0, std::abs(dot(chord, t)) / l);
+                    angle = std::min(angle, std::acos(cs) * 180.0 / PI);
+                }
+            if (angle >= c.angle_deg - 1e-9)
+                break;
+            sh = channel_shape_at(c, angle);
+        }
+        return sh;
+    }
+    ChannelShape channel_shape_at(const Crossing& c, double angle_deg) const {
+        const double g = m_proc.lift_gap_mm, cl = m_proc.channel_clearance_mm;
+        const double s = footprint_half(m_w, angle_deg);
+        const double need = g + m_h + cl; // H must exceed this
+        auto a_min = [&](double H) { return (H + m_h) * s / (H - need); };
+        // Height for a given first half a > s: H = (a (g + h + cl) + h s) / (a - s).
+        auto height_for = [&](double a) { return (a * need + m_h * s) / (a - s); };
+        const double base = m_proc.channel_half_base_mm;
+        const double a_cap = m_proc.channel_max_growth * base;
+        const double H0 = m_proc.channel_height_mm, Hmax = m_proc.channel_max_height_mm;
+        ChannelShape sh;
+        if (H0 > need && a_min(H0) <= base) {
+            sh = {base, H0};
+        } else if (base > s && height_for(base) <= Hmax) {
+            sh = {base, std::max(H0, height_for(base))};
+        } else if (Hmax > need && a_min(Hmax) <= a_cap) {
+            sh = {std::max(base, a_min(Hmax)), Hmax};
+        } else {
             fail("crossing " + std::to_string(c.id) + " at " + format_point(c.pos) + " (" +
                  m_graph.strands[c.strand[0]].id + " x " + m_graph.strands[c.strand[1]].id +
-                 ") crosses at " + format_fixed(c.angle_deg, 1) +
-                 " degrees, too shallow for a channel: its first half would need " + mm(a1) +
-                 " (at most " + mm(m_proc.channel_max_growth * m_proc.channel_half_base_mm) +
-                 "); make it fused or cross more steeply");
-        return a1;
+                 ") crosses at " + format_fixed(angle_deg, 1) +
+                 " degrees (against the channel's legs), too shallow for a channel: even " +
+                 mm(Hmax) +
+                 " high (channel_max_height_mm) its first half would need " +
+                 mm(Hmax > need ? a_min(Hmax) : 1e9) + " (at most " + mm(a_cap) +
+                 ") to clear the slider by " + mm(cl) + "; make it fused or cross more steeply");
+        }
+        return sh;
     }
 
     void build_zones() {
@@ -203,9 +254,13 @@ class Planner {
             }
         }
         m_first_half.assign(m_graph.crossings.size(), 0.0);
+        m_channel_height.assign(m_graph.crossings.size(), 0.0);
         for (std::size_t ci = 0; ci < m_graph.crossings.size(); ++ci)
-            if (m_graph.crossings[ci].type == ConnectionType::Sliding)
-                m_first_half[ci] = channel_first_half(m_graph.crossings[ci]);
+            if (m_graph.crossings[ci].type == ConnectionType::Sliding) {
+                ChannelShape sh = channel_shape(m_graph.crossings[ci]);
+                m_first_half[ci] = sh.a1;
+                m_channel_height[ci] = sh.height;
+            }
         // Channels: the extended half goes to the side with more room.
         for (std::size_t si = 0; si < m_graph.strands.size(); ++si)
             for (std::size_t k = 0; k < m_graph.along[si].size(); ++k) {
@@ -490,10 +545,21 @@ class Planner {
         return z;
     }
 
+    void set_fan(double percent) {
+        int p = static_cast<int>(std::lround(percent));
+        if (p == m_fan)
+            return;
+        m_em.command(fan_command(percent));
+        m_fan = p;
+    }
+
     void extrude_to(Vec3 to, double feed, Role role) {
         Vec3 from = m_em.pos();
         double len = std::hypot(std::hypot(to.x - from.x, to.y - from.y), to.z - from.z);
         bool in_air = std::max(to.z, from.z) > m_h + 1e-6;
+        // The part fan cools what bridges in the air (lifted stretches, channels) and stays at
+        // the base setting on the bed and at fused crossings, where the strand must weld.
+        set_fan(in_air || role == Role::Channel ? m_proc.bridge_fan_percent : m_proc.fan_percent);
         double e = len * strand_area_mm2(m_w, m_h, in_air) / m_ef_area;
         m_em.extrude(to, e, feed, role);
         m_out.filament_mm += e;
@@ -561,15 +627,12 @@ class Planner {
         m_out.moves.reserve(points + 20 * m_graph.crossings.size() + 8 * m_runs.size());
         std::vector<char> printed(2 * m_graph.crossings.size(), 0);
         if (m_proc.fan_percent > 0)
-            m_em.command(fan_command(m_proc.fan_percent));
+            set_fan(m_proc.fan_percent);
         for (int phase : {1, 2}) {
             std::vector<std::size_t> todo;
             for (std::size_t i = 0; i < m_runs.size(); ++i)
                 if (m_runs[i].phase == phase)
                     todo.push_back(i);
-            // Lifted strands and channels bridge in the air: cool them.
-            if (phase == 2 && !todo.empty() && m_proc.bridge_fan_percent != m_proc.fan_percent)
-                m_em.command(fan_command(m_proc.bridge_fan_percent));
             std::vector<char> done(todo.size(), 0);
             for (std::size_t count = 0; count < todo.size(); ++count) {
                 // Greedy: the run whose nearer end is closest to the nozzle.
@@ -612,7 +675,6 @@ class Planner {
                 mark_printed(r, printed);
             }
         }
-        record_lifts();
         emit_channels();
         // Leave the nozzle retracted and clear of the part for the end G-code.
         m_em.park(pr.limit_z.max);
@@ -625,6 +687,33 @@ class Planner {
             for (double shift : {0.0, st.length})
                 if (s + shift >= r.s0 && s + shift <= r.s1)
                     printed[2 * ci + side] = 1;
+        }
+    }
+
+    /// A slider stays lifted from one sliding crossing to the next (its plateaus joined) when
+    /// nothing lies between them on its strand (no fused crossing, no channel it carries, no
+    /// cut, which only falls between a lift and a channel) and the span is at most
+    /// max_lifted_span_mm: it never drops to the bed between two crossings, where its bumps
+    /// would catch on the next bottom strand. Runs after the cuts are placed.
+    void keep_sliders_lifted() {
+        for (auto& zs : m_zones) {
+            std::sort(zs.begin(), zs.end(),
+                      [](const Zone& a, const Zone& b) { return a.lo < b.lo; });
+            std::vector<Zone> out;
+            for (const Zone& z : zs) {
+                if (!out.empty() && out.back().kind == Occ::Over && z.kind == Occ::Over &&
+                    z.plateau_lo - out.back().plateau_hi <= m_proc.max_lifted_span_mm) {
+                    Zone& a = out.back();
+                    a.plateau_hi = std::max(a.plateau_hi, z.plateau_hi);
+                    a.hi = std::max(a.hi, z.hi);
+                    a.what = "the lifted stretch over crossings " +
+                             std::to_string(m_graph.crossings[a.crossing].id) + " to " +
+                             std::to_string(m_graph.crossings[z.crossing].id);
+                    continue;
+                }
+                out.push_back(z);
+            }
+            zs = std::move(out);
         }
     }
 
@@ -645,11 +734,7 @@ class Planner {
     void emit_channels() {
         if (m_channels.empty())
             return;
-        bool fan_on = false;
-        for (const Run& r : m_runs)
-            fan_on = fan_on || r.phase == 2;
-        if (!fan_on && m_proc.bridge_fan_percent != m_proc.fan_percent)
-            m_em.command(fan_command(m_proc.bridge_fan_percent));
+        set_fan(m_proc.bridge_fan_percent);
         // Serpentine order in bands across the bed.
         constexpr double BAND = 5.0;
         std::vector<std::size_t> order(m_channels.size());
@@ -668,9 +753,9 @@ class Planner {
                 return even ? where[a].x < where[b].x : where[a].x > where[b].x;
             return a < b;
         });
-        double apex_z = m_h + m_proc.channel_height_mm + m_h;
         for (std::size_t i : order) {
             const ChannelPlan& ch = m_channels[i];
+            const double apex_z = m_h + m_channel_height[ch.crossing] + m_h;
             const Crossing& c = m_graph.crossings[ch.crossing];
             const Strand& st = m_graph.strands[c.strand[1 - c.slider]];
             Vec2 p0 = to_bed(st.point_at(ch.s - ch.dir * ch.a1));
@@ -683,7 +768,8 @@ class Planner {
             extrude_to(apex, m_proc.channel_feed_mm_per_min, Role::Channel);
             extrude_to(end, m_proc.channel_feed_mm_per_min, Role::Channel);
             m_out.paths.back().end = m_out.moves.size();
-            m_out.channels.push_back({c.id, start, apex, end, ch.a1, ch.a2});
+            m_out.channels.push_back(
+                {c.id, start, apex, end, ch.a1, ch.a2, m_channel_height[ch.crossing]});
         }
     }
 };

@@ -38,6 +38,7 @@ struct ChannelGeometry {
     int crossing_id = 0;
     Vec3 start, apex, end; ///< nozzle positions, bed coordinates
     double first_half_mm = 0, second_half_mm = 0;
+    double height_mm = 0; ///< clear height above the bottom strand's top at the apex
 };
 
 struct LiftGeometry {

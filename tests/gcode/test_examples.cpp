@@ -182,9 +182,41 @@ TEST_P(Example, ChannelsHaveTheSpecifiedGeometry) {
         // bottom strand's top; both feet land on the bottom strand.
         EXPECT_NEAR(up.z0, pr.strand_height_mm, COORD_EPS);
         EXPECT_NEAR(down.z, pr.strand_height_mm, COORD_EPS);
-        EXPECT_NEAR(up.z - pr.strand_height_mm, pr.channel_height_mm + pr.strand_height_mm,
-                    COORD_EPS);
+        // The clear height is the paper's 2 w where that clears the slider, grown (never past
+        // channel_max_height_mm) where it does not.
+        const double H = up.z - 2 * pr.strand_height_mm;
+        EXPECT_GE(H, pr.channel_height_mm - COORD_EPS) << "line " << up.line;
+        EXPECT_LE(H, pr.channel_max_height_mm + COORD_EPS) << "line " << up.line;
         EXPECT_NEAR(pr.channel_height_mm, 2 * pr.strand_width_mm, 1e-12);
+        // The underside of both legs clears the slider's top by channel_clearance_mm over the
+        // whole stretch where the slider overlaps the channel (independently of the planner:
+        // the slider's height and direction are read from the G-code).
+        {
+            const double w = pr.strand_width_mm, h = pr.strand_height_mm;
+            double top_z = -1, tx = 0, ty = 0;
+            for (const auto& m : mv) {
+                double t;
+                if (!extrudes(m) || m.type != "Top strand" ||
+                    seg_dist(up.x, up.y, m.x0, m.y0, m.x, m.y, &t) > 1e-3)
+                    continue;
+                top_z = m.z0 + t * (m.z - m.z0);
+                tx = m.x - m.x0;
+                ty = m.y - m.y0;
+            }
+            ASSERT_GT(top_z, 0) << "no slider over the channel at line " << up.line;
+            const double lx = up.x - up.x0, ly = up.y - up.y0;
+            const double cos_t = std::abs(tx * lx + ty * ly) / (std::hypot(tx, ty) * std::hypot(lx, ly));
+            const double sin_t = std::sqrt(std::max(0.0, 1 - cos_t * cos_t));
+            const double over = 0.5 * w * (1 + cos_t) / sin_t;
+            for (const ParsedMove* leg : {&up, &down}) {
+                const double len = std::hypot(leg->x - leg->x0, leg->y - leg->y0);
+                const double apex_z = std::max(leg->z0, leg->z), foot_z = std::min(leg->z0, leg->z);
+                // Lowest underside over the overlap: at distance `over` from the apex.
+                const double z_noz = apex_z - (apex_z - foot_z) * std::min(1.0, over / len);
+                EXPECT_GE(z_noz - h - top_z, pr.channel_clearance_mm - COORD_EPS)
+                    << "channel at line " << up.line << " over a slider at z " << top_z;
+            }
+        }
         // Centred: the apex is over a sliding crossing.
         double best = 1e9;
         for (auto [x, y] : sliding)

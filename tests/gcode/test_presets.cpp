@@ -59,8 +59,9 @@ TEST(Presets, ProcessOverridesInheritThePaperValues) {
               }).find("did you mean \"strand_width_mm\""),
               std::string::npos);
     EXPECT_NE(error_of([] {
-                  PresetLibrary::process(R"({"channel_height_mm": 0.5})", "d.json", "/process", "");
-              }).find("cannot enclose"),
+                  PresetLibrary::process(R"({"channel_max_height_mm": 0.8})", "d.json", "/process",
+                                         "");
+              }).find("can enclose a lifted strand"),
               std::string::npos);
 }
 

@@ -36,13 +36,18 @@ TEST(Toolpath, SlidingGridHasOneChannelAndOneLiftPerCrossing) {
         "pitch_mm": 4, "connections": {"default": "sliding", "slider": "vertical"}}])");
     ASSERT_EQ(r.toolpath.channels.size(), 12u);
     ASSERT_EQ(r.toolpath.lifts.size(), 12u);
+    // At 90 degrees the slider overlaps the channel over s = w/2 either side. The paper's 1.0 mm
+    // clear height leaves the default 0.15 mm under a slider lifted 0.3 mm only with a longer
+    // base, so the height grows instead: H = (a (gap + h + clearance) + h s) / (a - s).
+    const double a = 1.2, s = 0.25, H = (a * (0.3 + 0.5 + 0.15) + 0.5 * s) / (a - s);
     for (const auto& ch : r.toolpath.channels) {
         EXPECT_NEAR(ch.first_half_mm, 1.2, 1e-12);
         EXPECT_NEAR(ch.second_half_mm, 1.44, 1e-12);
-        EXPECT_NEAR(ch.apex.z - 0.5, 1.0 + 0.5, 1e-12); // clear height 2w + the channel strand
+        EXPECT_NEAR(ch.height_mm, H, 1e-12);
+        EXPECT_NEAR(ch.apex.z - 0.5, H + 0.5, 1e-12); // clear height + the channel strand
     }
     for (const auto& l : r.toolpath.lifts)
-        EXPECT_NEAR(l.nozzle_z_mm, 0.5 + 0.1 + 0.5, 1e-12);
+        EXPECT_NEAR(l.nozzle_z_mm, 0.5 + 0.3 + 0.5, 1e-12);
     // Rows (bottom) printed whole before columns (lifted); every strand in one run.
     EXPECT_EQ(r.toolpath.runs, 7);
 }
@@ -98,7 +103,60 @@ TEST(Toolpath, PaperCirclesAtTenPercentCannotAllSlide) {
     std::string e =
         error_of(R"("patterns": [{"type": "circles", "rows": 2, "columns": 2, "radius_mm": 8,
         "overlap": 0.1, "connections": {"default": "sliding", "slider": "first"}}])");
-    EXPECT_NE(e.find("too close along strand"), std::string::npos) << e;
+    EXPECT_TRUE(e.find("too close along strand") != std::string::npos ||
+                e.find("too shallow for a channel") != std::string::npos)
+        << e;
+}
+
+// Sliders stay lifted: a column sliding over four rows leaves the bed once and comes down once,
+// never between two sliding crossings; a fused crossing in between brings it down there.
+TEST(Toolpath, SlidersStayLiftedBetweenSlidingCrossings) {
+    auto drops_between_lifts = [](const Toolpath& tp) {
+        int drops = 0;
+        for (const auto& path : tp.paths) {
+            if (path.role != Role::TopStrand)
+                continue;
+            // Moves of this path: count returns to the bed strictly between the first and last
+            // lifted move.
+            std::size_t first = path.end, last = path.move;
+            for (std::size_t k = path.move; k < path.end; ++k)
+                if (tp.moves[k].kind == Move::Kind::Linear && tp.moves[k].to.z > 0.5 + 1e-9) {
+                    first = std::min(first, k);
+                    last = k;
+                }
+            for (std::size_t k = first + 1; k < last; ++k)
+                if (tp.moves[k].kind == Move::Kind::Linear && tp.moves[k].to.z < 0.5 + 1e-9)
+                    ++drops;
+        }
+        return drops;
+    };
+    CompileResult all = compile_json(R"("patterns": [{"type": "grid", "rows": 4, "columns": 2,
+        "pitch_mm": 4, "connections": {"default": "sliding", "slider": "vertical"}}])");
+    EXPECT_EQ(drops_between_lifts(all.toolpath), 0);
+    CompileResult mixed = compile_json(R"("patterns": [{"type": "grid", "id": "g", "rows": 4,
+        "columns": 1, "pitch_mm": 6, "connections": {"default": "sliding", "slider": "vertical"}}],
+        "overrides": [{"crossing": 2, "type": "fused"}])");
+    EXPECT_GE(drops_between_lifts(mixed.toolpath), 1);
+    // A span limit brings a slider down between crossings farther apart than it.
+    CompileResult limited = compile_json(R"("process": {"max_lifted_span_mm": 2},
+        "patterns": [{"type": "grid", "rows": 4, "columns": 2, "pitch_mm": 4,
+        "connections": {"default": "sliding", "slider": "vertical"}}])");
+    EXPECT_GE(drops_between_lifts(limited.toolpath), 2);
+}
+
+// Non-default process values reach the geometry (a hard-coded 20 % extension or gap fails here).
+TEST(Toolpath, ChannelExtensionAndLiftGapFollowTheProcess) {
+    CompileResult r = compile_json(R"("process": {"channel_extension": 0.5, "lift_gap_mm": 0.4,
+        "channel_half_base_mm": 1.5},
+        "patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 6,
+        "connections": {"default": "sliding", "slider": "vertical"}}])");
+    ASSERT_FALSE(r.toolpath.channels.empty());
+    for (const auto& ch : r.toolpath.channels) {
+        EXPECT_NEAR(ch.first_half_mm, 1.5, 1e-12);
+        EXPECT_NEAR(ch.second_half_mm, 1.5 * 1.5, 1e-12);
+    }
+    for (const auto& l : r.toolpath.lifts)
+        EXPECT_NEAR(l.nozzle_z_mm, 0.5 + 0.4 + 0.5, 1e-12);
 }
 
 TEST(Toolpath, MixedStrandsAreSplitIntoRunsAtJoints) {
