@@ -248,8 +248,8 @@ Process parse_process(const Source& src) {
     p.channel_extension = o.in_range("channel_extension", 0.2, 0.0, 2.0);
     p.channel_max_growth = o.in_range("channel_max_growth", 3.0, 1.0, 20.0);
     p.channel_clearance_mm = o.non_negative("channel_clearance_mm", 0.15);
-    p.channel_max_height_mm =
-        o.positive("channel_max_height_mm", std::max(2 * p.channel_height_mm, 4 * p.strand_width_mm));
+    p.channel_max_height_mm = o.positive("channel_max_height_mm",
+                                         std::max(2 * p.channel_height_mm, 4 * p.strand_width_mm));
     p.travel_clearance_mm = o.positive("travel_clearance_mm", 0.4);
     p.retract_length_mm = o.in_range("retract_length_mm", 0.8, 0.0, 10.0);
     p.retract_feed_mm_per_min = o.positive("retract_feed_mm_per_min", 2100);

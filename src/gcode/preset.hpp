@@ -50,19 +50,19 @@ struct Process {
     double strand_width_mm = 0.5, strand_height_mm = 0.5;
     double strand_feed_mm_per_min = 600, channel_feed_mm_per_min = 300;
     double travel_feed_mm_per_min = 3000, z_feed_mm_per_min = 720;
-    double lift_gap_mm = 0.3;          ///< gap between a bottom strand's top and the lifted strand
-    double max_lifted_span_mm = 100;   ///< a slider stays lifted between sliding crossings up to
-                                       ///< this span, else it comes down between them
-    double lift_ramp_mm = 1.0;         ///< horizontal length of each lift ramp
-    double lift_margin_mm = 0.1;       ///< extra horizontal clearance before a ramp starts down
-    double fused_lift_mm = 0.0;        ///< nozzle raise when laying a strand onto another (fused)
-    double channel_height_mm = 1.0;    ///< clear opening above the bottom strand at the apex
-    double channel_half_base_mm = 1.2; ///< first half of the channel base (minimum)
-    double channel_extension = 0.2;    ///< second half = first half * (1 + extension)
-    double channel_max_growth = 3.0;   ///< the first half may grow to this x half base
+    double lift_gap_mm = 0.3;           ///< gap between a bottom strand's top and the lifted strand
+    double max_lifted_span_mm = 100;    ///< a slider stays lifted between sliding crossings up to
+                                        ///< this span, else it comes down between them
+    double lift_ramp_mm = 1.0;          ///< horizontal length of each lift ramp
+    double lift_margin_mm = 0.1;        ///< extra horizontal clearance before a ramp starts down
+    double fused_lift_mm = 0.0;         ///< nozzle raise when laying a strand onto another (fused)
+    double channel_height_mm = 1.0;     ///< clear opening above the bottom strand at the apex
+    double channel_half_base_mm = 1.2;  ///< first half of the channel base (minimum)
+    double channel_extension = 0.2;     ///< second half = first half * (1 + extension)
+    double channel_max_growth = 3.0;    ///< the first half may grow to this x half base
     double channel_clearance_mm = 0.15; ///< clearance of the channel's underside over the slider
     double channel_max_height_mm = 2.0; ///< the clear height may grow to this to keep clearance
-    double travel_clearance_mm = 0.4;  ///< travel height above everything printed so far
+    double travel_clearance_mm = 0.4;   ///< travel height above everything printed so far
     double retract_length_mm = 0.8, retract_feed_mm_per_min = 2100;
     double fan_percent = 0, bridge_fan_percent = 100;
     /// Overrides of the material's temperatures (negative: use the material's).

@@ -212,8 +212,7 @@ class Planner {
                  m_graph.strands[c.strand[0]].id + " x " + m_graph.strands[c.strand[1]].id +
                  ") crosses at " + format_fixed(angle_deg, 1) +
                  " degrees (against the channel's legs), too shallow for a channel: even " +
-                 mm(Hmax) +
-                 " high (channel_max_height_mm) its first half would need " +
+                 mm(Hmax) + " high (channel_max_height_mm) its first half would need " +
                  mm(Hmax > need ? a_min(Hmax) : 1e9) + " (at most " + mm(a_cap) +
                  ") to clear the slider by " + mm(cl) + "; make it fused or cross more steeply");
         }

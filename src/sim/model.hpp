@@ -29,7 +29,8 @@ struct Section {
 struct ModelOptions {
     double max_edge_mm = 1.0;    ///< discretisation: longest rod edge
     int min_edges_per_link = 2;  ///< edges between consecutive crossings (or a crossing and an end)
-    double fillet_mm = 0.5;      ///< rest-shape corner rounding of polyline strands
+    double fillet_mm = 0;        ///< rest-shape corner rounding of polyline strands (0: the
+                                 ///< strand width, as printed)
     double sliding_gap_mm = 0.5; ///< closest a channel comes to a fixed crossing / strand end
     double sliding_regularizer_n_per_mm = 1e-4; ///< friction-like spring on each sliding coordinate
     int threads = 0; ///< assembly threads (0: up to 4, as the machine has cores)

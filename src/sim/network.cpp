@@ -76,7 +76,7 @@ RodNetwork::RodNetwork(const design::StrandGraph& graph, const Section& section,
     : m_graph(graph), m_section(section), m_options(options) {
     m_curves.reserve(graph.strands.size());
     for (const auto& s : graph.strands)
-        m_curves.emplace_back(s, options.fillet_mm);
+        m_curves.emplace_back(s, options.fillet_mm > 0 ? options.fillet_mm : section.width_mm);
 }
 
 RodNetwork::~RodNetwork() = default;

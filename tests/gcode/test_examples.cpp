@@ -205,7 +205,8 @@ TEST_P(Example, ChannelsHaveTheSpecifiedGeometry) {
             }
             ASSERT_GT(top_z, 0) << "no slider over the channel at line " << up.line;
             const double lx = up.x - up.x0, ly = up.y - up.y0;
-            const double cos_t = std::abs(tx * lx + ty * ly) / (std::hypot(tx, ty) * std::hypot(lx, ly));
+            const double cos_t =
+                std::abs(tx * lx + ty * ly) / (std::hypot(tx, ty) * std::hypot(lx, ly));
             const double sin_t = std::sqrt(std::max(0.0, 1 - cos_t * cos_t));
             const double over = 0.5 * w * (1 + cos_t) / sin_t;
             for (const ParsedMove* leg : {&up, &down}) {

@@ -180,3 +180,30 @@ TEST(SolverHonesty, TimeBudgetStopsTheRun) {
 
 } // namespace
 } // namespace pdw::sim
+
+namespace pdw::sim {
+namespace {
+
+// The rest shape's corner rounding scales with the strand width, as printed (it was 0.5 mm
+// whatever the width): the closest approach of the rest curve to a right-angle polyline corner
+// is proportional to the width (the fillet's tangent points at r from the corner, the spline
+// through them r / (2 sqrt 2) from it).
+TEST(SolverHonesty, CornerFilletFollowsTheStrandWidth) {
+    auto g = test::graph_of(R"({"pdwcam": 1, "patterns": [{"type": "curve", "id": "l",
+      "interpolation": "polyline", "points": [[0, 0], [10, 0], [10, 10]]}]})");
+    for (double w : {0.4, 0.5, 1.0}) {
+        Section sec;
+        sec.width_mm = w;
+        sec.height_mm = w;
+        auto net = build_patch_model(g, sec);
+        double best = 1e9;
+        for (int k = 0; k <= 20000; ++k) {
+            Vec3 p = net->rest_point(0, 20.0 * k / 20000);
+            best = std::min(best, std::hypot(p.x - 10, p.y));
+        }
+        EXPECT_NEAR(best / w, 1 / (2 * std::sqrt(2.0)), 0.01) << "strand width " << w;
+    }
+}
+
+} // namespace
+} // namespace pdw::sim
