@@ -143,7 +143,7 @@ struct SimulationSpec {
     std::vector<AxialForceSpec> axial_forces;
     int steps = 10;
     SimModel model = SimModel::Auto;
-    double max_edge_mm = 1.0;
+    double max_edge_mm = 0; ///< 0: chosen from the geometry (see sim::auto_edge_length)
     std::string json_path = "/simulation";
 };
 

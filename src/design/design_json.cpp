@@ -311,7 +311,8 @@ SimulationSpec parse_simulation(JsonObject o) {
     sim.steps = o.integer("steps", 10, 1, 10000);
     std::string m = o.one_of("model", {"auto", "planar", "3d"}, "auto");
     sim.model = m == "planar" ? SimModel::Planar : m == "3d" ? SimModel::Full3D : SimModel::Auto;
-    sim.max_edge_mm = o.in_range("max_edge_mm", 1.0, 0.01, 100.0);
+    // Absent: chosen from the geometry by the simulator (0 here).
+    sim.max_edge_mm = o.has("max_edge_mm") ? o.in_range("max_edge_mm", 1.0, 0.001, 100.0) : 0.0;
     o.finish();
     return sim;
 }

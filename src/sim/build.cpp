@@ -50,6 +50,52 @@ void add_rod_from_anchors(RodNetwork& net, int strand, const std::vector<Anchor>
     net.add_rod(std::move(rod));
 }
 
+namespace {
+
+// Arc lengths where strand `strand` crosses the boundary of a held region, each with a second
+// point a thousandth of an edge inside the region (see ModelOptions::hold_regions).
+std::vector<double> clamp_breaks(const RodNetwork& net, int strand, double length, bool closed) {
+    const ModelOptions& o = net.options();
+    std::vector<double> out;
+    if (o.hold_regions.empty() || !(length > 0))
+        return out;
+    const double step = std::min(0.05, o.max_edge_mm / 8);
+    const int n = std::max(8, static_cast<int>(std::ceil(length / step)));
+    const double inset = o.max_edge_mm * 1e-3;
+    for (const ModelOptions::HoldRegion& hr : o.hold_regions) {
+        if (!hr.strands.empty() &&
+            std::find(hr.strands.begin(), hr.strands.end(), strand) == hr.strands.end())
+            continue;
+        const Box2& b = hr.box;
+        auto inside = [&](double s) {
+            Vec3 p = net.rest_point(strand, s);
+            return b.contains({p.x, p.y}, -1e-9);
+        };
+        bool prev = inside(0);
+        for (int k = 1; k <= n; ++k) {
+            double s1 = length * k / n;
+            bool now = inside(s1);
+            if (now != prev) {
+                double lo = length * (k - 1) / n, hi = s1; // inside(lo) == prev
+                for (int it = 0; it < 60; ++it) {
+                    double mid = (lo + hi) / 2;
+                    (inside(mid) == prev ? lo : hi) = mid;
+                }
+                // The boundary point on the inside, and the inset point further in.
+                double sb = prev ? lo : hi;
+                double si = prev ? sb - inset : sb + inset;
+                out.push_back(sb);
+                if (closed || (si > 0 && si < length))
+                    out.push_back(closed ? std::fmod(si + length, length) : si);
+            }
+            prev = now;
+        }
+    }
+    return out;
+}
+
+} // namespace
+
 std::unique_ptr<RodNetwork> build_patch_model(const design::StrandGraph& graph,
                                               const Section& section, const ModelOptions& options) {
     auto net = std::make_unique<RodNetwork>(graph, section, options);
@@ -100,6 +146,21 @@ std::unique_ptr<RodNetwork> build_patch_model(const design::StrandGraph& graph,
             a.slide = (X[c].type == design::ConnectionType::Sliding && X[c].slider == side)
                           ? slide_of[c]
                           : -1;
+            anchors.push_back(a);
+        }
+        for (double bs : clamp_breaks(*net, strand, st.length, st.closed)) {
+            bool near = !st.closed && (bs < 1e-9 || bs > st.length - 1e-9);
+            for (const Anchor& a : anchors)
+                near = near || std::abs(a.s - bs) < 1e-6;
+            if (near)
+                continue;
+            Node nd;
+            nd.strand = strand;
+            nd.s = bs;
+            nd.rest = net->rest_point(strand, bs);
+            Anchor a;
+            a.node = net->add_node(nd);
+            a.s = bs;
             anchors.push_back(a);
         }
         std::sort(anchors.begin() + (st.closed ? 0 : 1), anchors.end(),

@@ -34,6 +34,15 @@ struct ModelOptions {
     double sliding_gap_mm = 0.5; ///< closest a channel comes to a fixed crossing / strand end
     double sliding_regularizer_n_per_mm = 1e-4; ///< friction-like spring on each sliding coordinate
     int threads = 0; ///< assembly threads (0: up to 4, as the machine has cores)
+    /// Held regions (design coordinates) and the strands they hold (empty: all): where such a
+    /// strand leaves one, the patch gets a node on the boundary and one a thousandth of an edge
+    /// inside, so the held edge ends exactly at the boundary and the clamp acts there
+    /// (second-order exact, wherever the boundary falls).
+    struct HoldRegion {
+        Box2 box;
+        std::vector<int> strands;
+    };
+    std::vector<HoldRegion> hold_regions;
 };
 
 /// Polyline corners sharper than this cannot pass through a channel (a sliding limit).

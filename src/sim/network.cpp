@@ -478,27 +478,7 @@ void RodNetwork::finalize() {
         for (int i = 0; i < 3; ++i)
             m_kind[m_macro0 + i] = DofKind::Macro;
 
-    // Round-off of the forces: positions of magnitude X carry an absolute error of eps X, so
-    // an edge of length l has a strain error eps X / l and a stretching force error EA eps X / l.
-    double extent = 1, shortest = 1e300;
-    for (const Node& nd : m_nodes)
-        extent = std::max({extent, std::abs(nd.rest.x), std::abs(nd.rest.y), std::abs(nd.rest.z)});
-    for (const Rod& r : m_rods)
-        for (std::size_t k = 0; k + 1 < r.v.size(); ++k) {
-            Vec3 a = vertex_position(r.v[k]), b = vertex_position(r.v[k + 1]);
-            double l = std::sqrt((b.x - a.x) * (b.x - a.x) + (b.y - a.y) * (b.y - a.y) +
-                                 (b.z - a.z) * (b.z - a.z));
-            if (l > 0)
-                shortest = std::min(shortest, l);
-        }
-    if (shortest > 1e299)
-        shortest = m_options.max_edge_mm;
-    // Bending: the turning angle carries eps X / l, the curvature eps X / l^2, the moment
-    // EI eps X / l^2 and the force at the vertex EI eps X / l^3.
-    const double ei =
-        m_section.youngs_modulus_mpa * std::max(m_section.i_in_plane(), m_section.i_out_of_plane());
-    m_roundoff =
-        2.2e-16 * extent * (m_section.ea() / shortest + ei / (shortest * shortest * shortest));
+    m_roundoff = -1; // computed with the free set (update_roundoff)
 
     // Reference frames: rest tangents, d1 = z.
     m_ref_t.assign(m_edges.size(), {1, 0, 0});
@@ -852,6 +832,41 @@ void RodNetwork::update_frames() {
 
 // ---- free DoFs and the sparse pattern ----
 
+// Round-off of the forces: positions of magnitude X carry an absolute error of eps X, so an
+// edge of length l has a strain error eps X / l and a stretching force error EA eps X / l.
+// Bending: the turning angle carries eps X / l, the curvature eps X / l^2, the moment
+// EI eps X / l^2 and the force at the vertex EI eps X / l^3. Over the edges that move (an edge
+// whose nodes are both held, such as a clamp's short inner edge, adds nothing).
+void RodNetwork::update_roundoff() {
+    double extent = 1, shortest = 1e300;
+    for (const Node& nd : m_nodes)
+        extent = std::max({extent, std::abs(nd.rest.x), std::abs(nd.rest.y), std::abs(nd.rest.z)});
+    auto moves = [&](int node) {
+        if (m_free.empty())
+            return true;
+        for (int c = 0; c < 3; ++c)
+            if (m_free[3 * node + c])
+                return true;
+        return false;
+    };
+    for (const Rod& r : m_rods)
+        for (std::size_t k = 0; k + 1 < r.v.size(); ++k) {
+            if (!moves(r.v[k].node) && !moves(r.v[k + 1].node))
+                continue;
+            Vec3 a = vertex_position(r.v[k]), b = vertex_position(r.v[k + 1]);
+            double l = std::sqrt((b.x - a.x) * (b.x - a.x) + (b.y - a.y) * (b.y - a.y) +
+                                 (b.z - a.z) * (b.z - a.z));
+            if (l > 0)
+                shortest = std::min(shortest, l);
+        }
+    if (shortest > 1e299)
+        shortest = m_options.max_edge_mm;
+    const double ei =
+        m_section.youngs_modulus_mpa * std::max(m_section.i_in_plane(), m_section.i_out_of_plane());
+    m_roundoff =
+        2.2e-16 * extent * (m_section.ea() / shortest + ei / (shortest * shortest * shortest));
+}
+
 void RodNetwork::set_free(const std::vector<char>& free) {
     if (free == m_free && !m_free_index.empty())
         return; // same free set: keep the pattern
@@ -864,6 +879,7 @@ void RodNetwork::set_free(const std::vector<char>& free) {
             m_free_index.push_back(static_cast<int>(i));
         }
     m_pattern_dirty = true;
+    update_roundoff();
 }
 
 const SparsePattern& RodNetwork::pattern() const {

@@ -133,6 +133,7 @@ class RodNetwork final : public Objective {
                                const std::array<int, 20>& seeded, Sink& sink) const;
     void gather(Stencil& st) const;
     void build_pattern() const;
+    void update_roundoff();
     double evaluate(const std::vector<double>& q, unsigned mask,
                     std::array<double, TERM_COUNT>* by_term) const;
 

@@ -173,6 +173,11 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         rep.reason = "no free DoFs";
         return rep;
     }
+    int floor_steps = 0;
+    double last_step = 1e300, x_scale = 1;
+    f.get(x);
+    for (double v : x)
+        x_scale = std::max(x_scale, std::abs(v));
     for (int it = 0;; ++it) {
         auto t0 = Clock::now();
         f.derivatives(g, h);
@@ -183,6 +188,14 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         rep.iterations = it;
         // No tolerance below what round-off lets the residual reach at this state.
         rep.tolerance = std::max(o.force_tolerance_n, 16 * f.roundoff_residual());
+        // Below the requested tolerance: done. Between it and the round-off floor: keep
+        // refining (each step also corrects the solve's own error in the soft modes, which the
+        // residual hardly shows) until the step is at round-off or five steps were taken.
+        bool done = rep.residual <= o.force_tolerance_n;
+        if (!done && rep.residual <= rep.tolerance) {
+            done = floor_steps >= 5 || (floor_steps > 0 && last_step <= 1e-12 * x_scale);
+            ++floor_steps;
+        }
         if (!std::isfinite(rep.residual) || !finite(h)) {
             rep.reason = "the energy is not finite (a strand collapsed to zero length or "
                          "folded back on itself)";
@@ -197,7 +210,7 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
             ++o.budget->used;
         }
         f.scale(d);
-        if (rep.residual <= rep.tolerance && (o.require_positive_definite && !o.naive)) {
+        if (done && (o.require_positive_definite && !o.naive)) {
             // A minimum only where the Hessian is positive definite up to neutral modes.
             Stability st = assess_stability(m_chol, m_pattern, h, d, o.neutral_eigenvalue);
             if (st.stable) {
@@ -243,7 +256,7 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
                 return rep;
             }
         }
-        if (rep.residual <= rep.tolerance) { // plain Newton or no definiteness required
+        if (done) { // plain Newton or no definiteness required
             rep.converged = true;
             rep.reason = "residual below tolerance";
             return rep;
@@ -298,6 +311,9 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
             rep.reason = "the line search found no decrease";
             return rep;
         }
+        last_step = 0;
+        for (std::size_t i = 0; i < n; ++i)
+            last_step = std::max(last_step, std::abs(trial[i] - x[i]));
         f.set(trial);
         f.accept();
         mu = pd_at_zero ? 0 : mu / 10;

@@ -227,7 +227,11 @@ std::string simulation_summary(const SimulationResult& r) {
     out += "  " + std::to_string(r.free_dofs) + " free DoFs of " + std::to_string(r.dofs) + ": " +
            std::to_string(r.nodes) + " nodes, " + std::to_string(r.edges) + " edges, " +
            std::to_string(r.joints) + " fused joints, " + std::to_string(r.slides) +
-           " sliding coordinates\n";
+           " sliding coordinates; edges up to " + format_number(r.max_edge_mm, 3) + " mm" +
+           (r.max_edge_auto ? " (chosen from the links between crossings; set "
+                              "\"max_edge_mm\" to refine)"
+                            : "") +
+           "\n";
     out +=
         "  " + std::to_string(r.steps.size()) + " load steps, " + std::to_string(iters) +
         " Newton iterations (" + std::to_string(regularized) + " regularised), residual " +

@@ -16,6 +16,39 @@ SimulationResult::~SimulationResult() = default;
 SimulationResult::SimulationResult(SimulationResult&&) noexcept = default;
 SimulationResult& SimulationResult::operator=(SimulationResult&&) noexcept = default;
 
+double auto_edge_length(const design::StrandGraph& graph) {
+    // Links between consecutive crossings (and from a crossing to an end) carry the bending;
+    // 8 edges on the shortest typical link keep bending-dominated errors near 3 % (the error
+    // falls as 1/n^2); a strand that crosses nothing is one beam, resolved by 40 edges. Never
+    // coarser than 1 mm, never finer than 0.05 mm.
+    std::vector<double> links;
+    double free_beam = 1e300;
+    for (std::size_t si = 0; si < graph.strands.size(); ++si) {
+        const auto& st = graph.strands[si];
+        std::vector<double> s;
+        for (auto [c, side] : graph.along[si])
+            s.push_back(graph.crossings[c].s[side]);
+        std::sort(s.begin(), s.end());
+        if (s.empty()) {
+            free_beam = std::min(free_beam, st.length / 40);
+            continue;
+        }
+        for (std::size_t k = 0; k + 1 < s.size(); ++k)
+            if (s[k + 1] - s[k] > 1e-9)
+                links.push_back(s[k + 1] - s[k]);
+        if (st.closed && s.size() > 1)
+            links.push_back(s.front() + st.length - s.back());
+    }
+    double h = 1.0;
+    if (!links.empty()) {
+        // The 10th percentile: the short links that matter, not a stray near-tangent pair.
+        std::sort(links.begin(), links.end());
+        h = std::min(h, links[links.size() / 10] / 8);
+    }
+    h = std::min(h, free_beam);
+    return std::clamp(h, 0.05, 1.0);
+}
+
 Section section_from(double e, double nu, double w, double h) {
     Section s;
     s.youngs_modulus_mpa = e;
@@ -322,7 +355,28 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
                           const Section& section, const SimulationOptions& options) {
     auto t0 = std::chrono::steady_clock::now();
     SimulationOptions o = options;
-    o.model.max_edge_mm = spec.max_edge_mm;
+    o.model.max_edge_mm = spec.max_edge_mm > 0 ? spec.max_edge_mm : auto_edge_length(graph);
+    // Clamps act exactly at the boundaries of held regions, on the strands they hold.
+    auto hold = [&](const design::NodeSelector& sel) {
+        if (!sel.region)
+            return;
+        ModelOptions::HoldRegion hr;
+        hr.box = *sel.region;
+        for (std::size_t i = 0; i < graph.strands.size() && !sel.strands.empty(); ++i) {
+            const std::string& id = graph.strands[i].id;
+            for (const auto& want : sel.strands)
+                if (id == want || id.substr(0, id.find('.')) == want)
+                    hr.strands.push_back(static_cast<int>(i));
+        }
+        if (!sel.strands.empty() && hr.strands.empty())
+            return; // an unknown strand: reported by the selector itself
+        o.model.hold_regions.push_back(hr);
+    };
+    for (const auto& f : spec.fix)
+        if (f.rotations)
+            hold(f.where);
+    for (const auto& dsp : spec.displace)
+        hold(dsp.where);
     SimulationResult res;
     auto net = build_patch_model(graph, section, o.model);
     Scene sc = make_scene(*net, spec, o.file);
@@ -390,6 +444,8 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
         }
     }
     res.model = planar ? "planar" : "3d";
+    res.max_edge_mm = o.model.max_edge_mm;
+    res.max_edge_auto = !(spec.max_edge_mm > 0);
     res.converged = out.ok;
     res.reason = out.ok ? "converged" : out.reason;
     res.load_reached = out.load;

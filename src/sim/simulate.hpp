@@ -54,6 +54,8 @@ struct SimulationResult {
     std::string stability;   ///< of the final state's Hessian
     std::size_t dofs = 0, free_dofs = 0;
     std::size_t nodes = 0, edges = 0, joints = 0, slides = 0;
+    double max_edge_mm = 0;    ///< the discretisation used
+    bool max_edge_auto = true; ///< chosen from the geometry (the design gave none)
     std::vector<StepReport> steps;
     std::array<double, TERM_COUNT> energy{};
     std::vector<SlideResult> sliding;
@@ -72,6 +74,10 @@ struct SimulationResult {
 /// that select nothing or name unknown strands; non-convergence is reported in the result.
 SimulationResult simulate(const design::StrandGraph& graph, const design::SimulationSpec& spec,
                           const Section& section, const SimulationOptions& options = {});
+
+/// The default longest edge (mm) for a patch when the design gives none: 8 edges on the short
+/// links between crossings, 40 on a strand that crosses nothing, within [0.05, 1] mm.
+double auto_edge_length(const design::StrandGraph& graph);
 
 /// Section from the design's material and process (printed strand width and height).
 Section section_from(double youngs_modulus_mpa, double poisson, double width_mm, double height_mm);

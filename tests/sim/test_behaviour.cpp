@@ -138,7 +138,7 @@ std::string column_json(double force, const char* model) {
     std::snprintf(buf, sizeof buf, R"({"pdwcam": 1, "patterns": [{"type": "curve", "id": "col",
       "interpolation": "polyline", "points": [[-0.25, 0], [20, 0]]}],
       "simulation": {"max_edge_mm": 0.5, "steps": 5, "model": "%s",
-        "fix": [{"region": {"min_mm": [-1, -1], "max_mm": [0.26, 1]}}],
+        "fix": [{"region": {"min_mm": [-1, -1], "max_mm": [0, 1]}}],
         "axial_forces": [{"strand": "col", "end": "end", "force_N": %.17g, "guided": false}]}})",
                   model, force);
     return buf;

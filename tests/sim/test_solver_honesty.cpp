@@ -39,7 +39,7 @@ double elastica_tip(double factor, double L) {
     return 2 * lo * L / elliptic_k(lo);
 }
 
-// A clamped-free column of N edges (the clamp edge centred on the support), pushed axially.
+// A clamped-free column of N edges, held up to the support (x = 0), pushed axially.
 SimulationResult column(int N, double factor, const char* model, int steps = 5) {
     const double L = 20, h = L / N;
     const double pcr = PI * PI * EI / (4 * L * L);
@@ -47,9 +47,9 @@ SimulationResult column(int N, double factor, const char* model, int steps = 5) 
     std::snprintf(buf, sizeof buf, R"({"pdwcam": 1, "patterns": [{"type": "curve", "id": "col",
       "interpolation": "polyline", "points": [[%.17g, 0], [20, 0]]}],
       "simulation": {"max_edge_mm": %.17g, "steps": %d, "model": "%s",
-        "fix": [{"region": {"min_mm": [-1, -1], "max_mm": [%.17g, 1]}}],
+        "fix": [{"region": {"min_mm": [-1, -1], "max_mm": [0, 1]}}],
         "axial_forces": [{"strand": "col", "end": "end", "force_N": %.17g, "guided": false}]}})",
-                  -h / 2, h * 1.000001, steps, model, 0.51 * h, -factor * pcr);
+                  -h / 2, h * 1.000001, steps, model, -factor * pcr);
     auto d = design::parse_design(buf, "column.json");
     auto g = design::build_strand_graph(d);
     return simulate(g, *d.simulation, SEC);
@@ -203,6 +203,48 @@ TEST(SolverHonesty, CornerFilletFollowsTheStrandWidth) {
         }
         EXPECT_NEAR(best / w, 1 / (2 * std::sqrt(2.0)), 0.01) << "strand width " << w;
     }
+}
+
+} // namespace
+} // namespace pdw::sim
+
+namespace pdw::sim {
+namespace {
+
+// The default discretisation comes from the geometry (8 edges on a typical link between
+// crossings, 40 on a strand that crosses nothing) and the summary says what was chosen.
+TEST(SolverHonesty, DefaultResolutionFollowsTheGeometry) {
+    auto grid = test::graph_of(test::mixed_grid_json(4, 4));
+    EXPECT_NEAR(auto_edge_length(grid), 0.5, 1e-12);
+    auto fine = test::graph_of(test::mixed_grid_json(4, 2));
+    EXPECT_NEAR(auto_edge_length(fine), 0.25, 1e-12);
+    auto lone = test::graph_of(R"({"pdwcam": 1, "patterns": [{"type": "curve", "id": "c",
+      "interpolation": "polyline", "points": [[0, 0], [20, 0]]}]})");
+    EXPECT_NEAR(auto_edge_length(lone), 0.5, 1e-12);
+}
+
+// Refinement converges: a 20 mm cantilever at 2000 and 4000 edges (tolerances that scale with
+// round-off, not an absolute one below it) agrees to 1e-6 and with PL^3/3EI to 1e-5.
+TEST(SolverHonesty, RefinementConvergesAt4000Edges) {
+    const double L = 20, P = 1e-4;
+    auto tip_at = [&](int N) {
+        char buf[1024];
+        std::snprintf(buf, sizeof buf, R"({"pdwcam": 1, "patterns": [{"type": "curve", "id": "b",
+          "interpolation": "polyline", "points": [[-0.5, 0], [20, 0]]}],
+          "simulation": {"max_edge_mm": %.17g, "steps": 1, "model": "planar",
+            "fix": [{"region": {"min_mm": [-1, -1], "max_mm": [0, 1]}}],
+            "forces": [{"at_mm": [20, 0], "force_N": [0, %.17g]}]}})",
+                      L / N * 1.000001, P);
+        auto d = design::parse_design(buf, "fine.json");
+        auto g = design::build_strand_graph(d);
+        auto r = simulate(g, *d.simulation, SEC);
+        EXPECT_TRUE(r.converged) << N << " edges: " << r.reason;
+        return r.network->vertex_position(r.network->rods()[0].v.back()).y;
+    };
+    const double exact = P * L * L * L / (3 * EI);
+    const double t2 = tip_at(2000), t4 = tip_at(4000);
+    EXPECT_NEAR(t4, t2, 1e-6 * exact);
+    EXPECT_NEAR(t4, exact, 1e-5 * exact);
 }
 
 } // namespace

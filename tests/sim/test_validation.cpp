@@ -21,10 +21,9 @@ std::string fmt(double v) {
     return b;
 }
 
-// A straight strand of N + 1/2 edges from (-h/2, 0) to (L, 0), clamped at its first edge,
-// whose midpoint is the support (x = 0); tip force (fx, fy). With the clamp centred on the
-// support the tip deflection converges at second order (a clamp edge starting at the support
-// would make the beam effectively L + h/2 long: first order).
+// A straight strand from (-h/2, 0) to (L, 0), held in the region x <= 0: the clamp acts at the
+// region's boundary, the support (x = 0), exactly (ModelOptions::hold_regions); tip force
+// (fx, fy).
 SimulationResult cantilever(double L, int N, double fx, double fy, int steps) {
     double h = L / (N + 0.5);
     std::string json = R"({"pdwcam": 1, "patterns": [{"type": "curve", "id": "beam",
@@ -33,8 +32,7 @@ SimulationResult cantilever(double L, int N, double fx, double fy, int steps) {
       "simulation": {"max_edge_mm": )" +
                        fmt(h * 1.000001) + R"(, "steps": )" + std::to_string(steps) + R"(,
         "fix": [{"region": {"min_mm": [)" +
-                       fmt(-h) + R"(, -1], "max_mm": [)" + fmt(0.51 * h) +
-                       R"(, 1]}}],
+                       fmt(-h) + R"(, -1], "max_mm": [0, 1]}}],
         "forces": [{"at_mm": [)" +
                        fmt(L) + R"(, 0], "force_N": [)" + fmt(fx) + ", " + fmt(fy) + R"(]}]}})";
     design::Design d = design::parse_design(json, "beam.json");
@@ -81,7 +79,7 @@ TEST(Validation, AxialStretch) {
     const double L = 20, F = 5;
     auto r = cantilever(L, 40, F, 0, 1);
     ASSERT_TRUE(r.converged) << r.reason;
-    double free_length = L - 0.5 * L / 40.5; // from the far vertex of the clamped edge
+    double free_length = L; // from the held region's boundary, the support
     EXPECT_NEAR(tip(r).x - L, F * free_length / EA, 1e-6 * F * L / EA);
     EXPECT_NEAR(r.reactions.at(0).force_n.x, -F, 1e-6 * F);
 }
@@ -292,6 +290,44 @@ TEST(Validation, SelectorThatSelectsNothingIsAnInputError) {
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("/simulation/fix/0/region"), std::string::npos)
             << e.what();
+    }
+}
+
+} // namespace
+} // namespace pdw::sim
+
+namespace pdw::sim {
+namespace {
+
+// An exact clamp: the held region's boundary at the support x = 0, wherever the edges fall (a
+// strand from x = -1.3 mm, edges of L / N). The patch gets a node on the boundary and the held
+// edge ends there, so the tip deflection PL^3/3EI converges at second order from the boundary
+// (a held region used to clamp at the middle of its last held edge: 7.6 % at 1 mm edges).
+TEST(Validation, HeldRegionClampsExactlyAtItsBoundary) {
+    const double L = 20, P = 1e-4;
+    const double exact = P * L * L * L / (3 * EI);
+    double prev = 1e9;
+    for (int N : {10, 20, 40}) {
+        const double h = L / N;
+        char buf[1024];
+        std::snprintf(buf, sizeof buf, R"({"pdwcam": 1, "patterns": [{"type": "curve", "id": "b",
+          "interpolation": "polyline", "points": [[-1.3, 0], [20, 0]]}],
+          "simulation": {"max_edge_mm": %.17g, "steps": 1,
+            "fix": [{"region": {"min_mm": [-2, -1], "max_mm": [0, 1]}}],
+            "forces": [{"at_mm": [20, 0], "force_N": [0, %.17g]}]}})",
+                      h, P);
+        auto d = design::parse_design(buf, "clamp.json");
+        auto g = design::build_strand_graph(d);
+        auto r = simulate(g, *d.simulation, SEC);
+        ASSERT_TRUE(r.converged) << r.reason;
+        const auto& rod = r.network->rods()[0];
+        double tip = r.network->vertex_position(rod.v.back()).y;
+        double err = std::abs(tip - exact) / exact;
+        EXPECT_LT(err, prev / 3) << N << " edges: " << err;
+        if (N == 20) {
+            EXPECT_LT(err, 0.01) << "1 mm edges: " << tip << " vs " << exact;
+        }
+        prev = err;
     }
 }
 
