@@ -203,9 +203,18 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
     const double neutral = no.neutral_eigenvalue;
     // The cell, then the largest supercell (whose modes include those of every divisor); the
     // 2 x 2 supercell only to tell the wavelength of a mode the largest one found.
+    // stability_tiles = 0 (the default): a supercell spanning at least 4 lattice units of a grid
+    // per side (4 x 4 cells of a 1 x 1 grid cell, 2 x 2 of a 2 x 2 one), and 2 x 2 cells of
+    // squares and circles, whose cells are already large (a 4 x 4 squares supercell in 3D costs
+    // ~16 cells' assembly per direction).
+    int tiles = o.stability_tiles;
+    if (tiles <= 0) {
+        const int span = std::max(cell.columns, cell.rows) * std::max(1, o.tiles);
+        tiles = cell.kind == "grid" ? std::max(2, (4 + span - 1) / span) : 2;
+    }
     std::vector<int> check_tiles = {1};
-    if (o.stability_tiles >= 2)
-        check_tiles.push_back(o.stability_tiles);
+    if (tiles >= 2)
+        check_tiles.push_back(tiles);
     const int largest = check_tiles.back();
     int in_3d = 0;
     models.reset(1, 0, true);
@@ -332,7 +341,7 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         res.model_reason =
             "each direction loaded from rest in the plane; the 3D Hessian of the cell and of " +
             std::to_string(largest) + " x " + std::to_string(largest) +
-            " cells checked at the planar equilibrium: " +
+            " cells checked at its planar equilibrium: " +
             (in_3d == 0 ? std::string("stable in every direction")
                         : "unstable in " + n3 +
                               " directions, solved in 3D from the last stable load step");

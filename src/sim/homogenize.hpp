@@ -47,11 +47,12 @@ struct HomogenizationOptions {
     int strain_steps = 0;          ///< load steps to the finite strain (0: automatic)
     double max_strain_step = 0.02; ///< automatic steps: at most this strain per step
     /// Finite strain: planar (in-plane only), 3d (the 3D model of the largest stability
-    /// supercell throughout), or auto: planar, then the 3D Hessian of the cell and of supercells
-    /// of 2 x 2 and stability_tiles x stability_tiles cells at the planar equilibrium, and 3D
-    /// from the last stable load step where one of them is indefinite.
+    /// supercell throughout), or auto: planar, then the 3D Hessian of the cell and of a
+    /// supercell of stability_tiles x stability_tiles cells at the planar equilibrium, and 3D
+    /// from the last stable load step where one of them is indefinite (0: at least 4 lattice
+    /// units of a grid per side, 2 x 2 cells of squares and circles).
     design::SimModel model_kind = design::SimModel::Auto;
-    int stability_tiles = 4;
+    int stability_tiles = 0;
     long max_iterations_per_direction = 2000; ///< Newton iterations, all load steps of one
     double time_budget_s = 0;                 ///< wall clock for the sweep (0: none)
     /// Called with (directions done, total) during finite-strain runs.
