@@ -3,14 +3,88 @@
 #include "core/text.hpp"
 
 #include <cmath>
+#include <set>
+#include <vector>
 
 namespace pdw {
 
 using nlohmann::json;
 
+namespace {
+
+// JSON pointer escaping of one key ("~" -> "~0", "/" -> "~1").
+std::string pointer_token(const std::string& key) {
+    std::string out;
+    for (char c : key)
+        out += c == '~' ? std::string("~0") : c == '/' ? std::string("~1") : std::string(1, c);
+    return out;
+}
+
+// Follows the parse to know each value's JSON pointer, and refuses a key given twice in one
+// object (nlohmann keeps the last silently).
+class DuplicateKeyCheck {
+  public:
+    explicit DuplicateKeyCheck(const std::string& file) : m_file(file) {}
+    bool operator()(int depth, json::parse_event_t event, json& parsed) {
+        (void)depth;
+        switch (event) {
+        case json::parse_event_t::object_start:
+        case json::parse_event_t::array_start:
+            enter_value();
+            m_frames.push_back({event == json::parse_event_t::array_start, -1, {}, {}});
+            break;
+        case json::parse_event_t::object_end:
+        case json::parse_event_t::array_end:
+            m_frames.pop_back();
+            break;
+        case json::parse_event_t::key: {
+            Frame& f = m_frames.back();
+            std::string key = parsed.get<std::string>();
+            if (!f.keys.insert(key).second)
+                throw InputError(m_file, pointer() + "/" + pointer_token(key),
+                                 "duplicate key \"" + key +
+                                     "\" (given twice in this object; only one may stay)");
+            f.key = key;
+            break;
+        }
+        case json::parse_event_t::value:
+            enter_value();
+            break;
+        }
+        return true;
+    }
+
+  private:
+    struct Frame {
+        bool array = false;
+        long index = -1;
+        std::set<std::string> keys;
+        std::string key;
+    };
+    void enter_value() {
+        if (!m_frames.empty() && m_frames.back().array)
+            ++m_frames.back().index;
+    }
+    std::string pointer() const {
+        std::string p;
+        for (std::size_t i = 0; i + 1 < m_frames.size(); ++i) {
+            const Frame& f = m_frames[i];
+            p += "/" + (f.array ? std::to_string(f.index) : pointer_token(f.key));
+        }
+        return p;
+    }
+    const std::string& m_file;
+    std::vector<Frame> m_frames;
+};
+
+} // namespace
+
 json parse_json_text(const std::string& text, const std::string& file) {
     try {
-        return json::parse(text);
+        DuplicateKeyCheck check(file);
+        return json::parse(text, [&check](int depth, json::parse_event_t event, json& parsed) {
+            return check(depth, event, parsed);
+        });
     } catch (const json::parse_error& e) {
         // Turn the byte offset into line:column.
         std::size_t offset = std::min<std::size_t>(e.byte, text.size());

@@ -60,6 +60,7 @@ bad too_big '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 8
 bad too_close '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 2, "connections": {"default": "sliding"}}]}' 'too close along strand'
 bad bad_process "{\"pdwcam\": 1, \"process\": {\"strand_feed\": 600}, $grid}" 'did you mean "strand_feed_mm_per_min"'
 bad not_object '[1, 2]' 'expected an object'
+bad duplicate_key '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 4, "pitch_mm": 5}]}' '/patterns/0/pitch_mm: duplicate key "pitch_mm"'
 bad empty '' 'invalid JSON'
 printf '\x00\xff\xfe binary junk' > "$tmp/junk.json"
 run "$bin" "$tmp/junk.json" -o "$tmp/junk.gcode"; check "binary junk: exit 2" test "$rc" -eq 2
