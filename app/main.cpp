@@ -429,8 +429,9 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(1, 3600));
     preview_cmd
         ->add_option("--tiles", pa.tiles,
-                     "Cells per side of the periodic domain (default 1: the unit cell)")
-        ->check(CLI::Range(1, 64));
+                     "Cells per side of the periodic domain (default 1: the unit cell; at most "
+                     "16, 256 cells)")
+        ->check(CLI::Range(1, 16));
     preview_cmd
         ->add_option("--sliding-gap", pa.sliding_gap,
                      "Closest a channel comes to a fused crossing, channel, corner or strand end "

@@ -252,7 +252,64 @@ void assign_connections(const Design& d, StrandGraph& g) {
     }
 }
 
+namespace {
+
+// Refuses, before anything is generated, patterns whose features are smaller than the strand
+// (neighbouring strands would print on top of each other) or whose size no printer bed holds,
+// so an absurd design fails in milliseconds instead of after seconds of generation.
+void check_scale(const Design& design, const GraphOptions& options) {
+    const double w = options.merge_distance_mm;
+    constexpr double MAX_CROSSINGS = 1e6;      // a 1000 x 1000 grid; a 250 mm bed holds ~500 x 500
+    constexpr std::size_t MAX_POINTS = 200000; // per curve
+    auto fail = [&](const Pattern& p, const std::string& key, const std::string& what) {
+        throw InputError(design.file, p.json_path + (key.empty() ? "" : "/" + key), what);
+    };
+    auto mm = [](double v) { return format_fixed(v, 3) + " mm"; };
+    for (const Pattern& p : design.patterns) {
+        if (const auto* g = std::get_if<GridPattern>(&p.shape)) {
+            for (auto [key, pitch] :
+                 {std::pair{"pitch_mm", std::min(g->pitch_x_mm, g->pitch_y_mm)}})
+                if (pitch < w)
+                    fail(p, key,
+                         "pitch " + mm(pitch) + " is less than the strand width " + mm(w) +
+                             ": neighbouring strands would print on top of each other");
+            if (static_cast<double>(g->rows) * g->columns > MAX_CROSSINGS)
+                fail(p, "",
+                     std::to_string(g->rows) + " x " + std::to_string(g->columns) +
+                         " strands make more than 1000000 crossings; no printer bed holds "
+                         "that many at a printable pitch");
+        } else if (const auto* q = std::get_if<SquaresPattern>(&p.shape)) {
+            if (q->side_mm < 2 * w)
+                fail(p, "side_mm",
+                     "side " + mm(q->side_mm) + " is less than twice the strand width " + mm(w) +
+                         ": a square's sides would print on top of each other");
+            if (static_cast<double>(q->rows) * q->columns * 8 > MAX_CROSSINGS)
+                fail(p, "",
+                     "too many squares (" + std::to_string(q->rows) + " x " +
+                         std::to_string(q->columns) + ") for any printer bed");
+        } else if (const auto* c = std::get_if<CirclesPattern>(&p.shape)) {
+            if (c->radius_mm < w)
+                fail(p, "radius_mm",
+                     "radius " + mm(c->radius_mm) + " is less than the strand width " + mm(w) +
+                         ": the circle would print as a blob");
+            if (static_cast<double>(c->rows) * c->columns * 4 > MAX_CROSSINGS)
+                fail(p, "",
+                     "too many circles (" + std::to_string(c->rows) + " x " +
+                         std::to_string(c->columns) + ") for any printer bed");
+        } else if (const auto* v = std::get_if<CurvePattern>(&p.shape)) {
+            if (v->points.size() > MAX_POINTS)
+                fail(p, "points",
+                     std::to_string(v->points.size()) + " points: at most " +
+                         std::to_string(MAX_POINTS) +
+                         " per curve (thin the polyline; pdwcam's splines need far fewer)");
+        }
+    }
+}
+
+} // namespace
+
 StrandGraph build_strand_graph(const Design& design, const GraphOptions& options) {
+    check_scale(design, options);
     StrandGraph g;
     g.strands = generate_strands(design);
     g.crossings = find_crossings(g.strands, design.file, options);

@@ -379,7 +379,19 @@ Design parse_design(const std::string& json_text, const std::string& file) {
 }
 
 Design load_design(const std::string& path) {
-    return parse_design(read_file(path), path);
+    // A design is a description, not data: anything past 32 MB is refused before it is parsed
+    // (a 2.4-million-point curve took seconds and hundreds of MB only to be read).
+    constexpr std::uintmax_t MAX_BYTES = 32u << 20;
+    std::error_code ec;
+    if (path != "-" && std::filesystem::is_regular_file(path, ec) &&
+        std::filesystem::file_size(path, ec) > MAX_BYTES)
+        throw InputError(path, "",
+                         "is " + std::to_string(std::filesystem::file_size(path, ec) >> 20) +
+                             " MB; a design file may be at most 32 MB (thin the curves' points)");
+    std::string text = read_file(path);
+    if (text.size() > MAX_BYTES)
+        throw InputError(path, "", "is larger than 32 MB; a design file may be at most 32 MB");
+    return parse_design(text, path);
 }
 
 } // namespace pdw::design

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <variant>
 
 namespace pdw::sim {
 
@@ -115,10 +116,41 @@ ValidationReport validate_design(const design::Design& design, const design::Str
     check_connectivity(graph, rep.warnings);
     check_sliding_travel(graph, sliding_gap_mm, rep.warnings);
     std::string why;
-    if (find_unit_cell(design, &why)) {
+    auto cell = find_unit_cell(design, &why);
+    // The check costs no more than a bounded amount over the compile: a periodic cell larger
+    // than the pattern itself says nothing about it, and one of more than 16 x 16 lattice units
+    // is left to `pdwcam preview`.
+    if (cell) {
+        int pc = 0, pr = 0;
+        const auto& shape = design.patterns[cell->pattern].shape;
+        if (const auto* g = std::get_if<design::GridPattern>(&shape)) {
+            pc = g->columns;
+            pr = g->rows;
+        } else if (const auto* q = std::get_if<design::SquaresPattern>(&shape)) {
+            pc = q->columns;
+            pr = q->rows;
+        } else if (const auto* c = std::get_if<design::CirclesPattern>(&shape)) {
+            pc = c->columns;
+            pr = c->rows;
+        }
+        const std::string size = std::to_string(cell->columns) + " x " + std::to_string(cell->rows);
+        if (cell->columns > pc || cell->rows > pr) {
+            why = "the connection assignment repeats every " + size +
+                  " lattice units, more than the pattern has (" + std::to_string(pc) + " x " +
+                  std::to_string(pr) + "): it is not a periodic material";
+            cell.reset();
+        } else if (cell->columns * cell->rows > 256) {
+            why = "the periodic cell (" + size +
+                  " lattice units) is too large for the quick check (skipped; `pdwcam preview` "
+                  "computes it)";
+            cell.reset();
+        }
+    }
+    if (cell) {
         HomogenizationOptions o;
-        o.directions = 36;   // every 5 degrees: enough to find mechanisms
-        o.max_edge_mm = 0.5; // ~3 % on bending-dominated moduli; `pdwcam preview` refines
+        o.directions = 36;        // every 5 degrees: enough to find mechanisms
+        o.max_edge_mm = 0.5;      // with 8 edges per link: ~3 % on bending-dominated moduli at any
+        o.min_edges_per_link = 8; // pitch (200 % / n^2); `pdwcam preview` refines
         o.model.sliding_gap_mm = sliding_gap_mm;
         try {
             HomogenizationResult h = homogenize(design, section, o);
@@ -142,7 +174,9 @@ ValidationReport validate_design(const design::Design& design, const design::Str
             rep.stiffness = std::string("no stiffness prediction: ") + e.what();
         }
     } else {
-        rep.stiffness = "no stiffness prediction: " + why + " (use `pdwcam simulate`)";
+        rep.stiffness =
+            "no stiffness prediction: " + why +
+            (why.find("preview") == std::string::npos ? " (use `pdwcam simulate`)" : "");
     }
     rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return rep;

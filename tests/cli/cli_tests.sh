@@ -60,6 +60,8 @@ bad too_big '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 8
 bad too_close '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 2, "connections": {"default": "sliding"}}]}' 'too close along strand'
 bad bad_process "{\"pdwcam\": 1, \"process\": {\"strand_feed\": 600}, $grid}" 'did you mean "strand_feed_mm_per_min"'
 bad not_object '[1, 2]' 'expected an object'
+bad tiny_pitch '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 2000, "columns": 2000, "pitch_mm": 0.1}]}' '/patterns/0/pitch_mm: pitch 0.1 mm is less than the strand width'
+bad tiny_circles '{"pdwcam": 1, "patterns": [{"type": "circles", "rows": 500, "columns": 500, "radius_mm": 0.2}]}' '/patterns/0/radius_mm: radius 0.2 mm is less than the strand width'
 bad duplicate_key '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 4, "pitch_mm": 5}]}' '/patterns/0/pitch_mm: duplicate key "pitch_mm"'
 bad empty '' 'invalid JSON'
 printf '\x00\xff\xfe binary junk' > "$tmp/junk.json"
@@ -196,6 +198,18 @@ cmp -s "$tmp/v.gcode" "$tmp/v2.gcode"; check "main job: validation does not chan
 printf '{"pdwcam": 1, "patterns": [{"type": "grid", "id": "g", "rows": 3, "columns": 3, "pitch_mm": 4, "overhang_mm": 4}, {"type": "curve", "id": "loose", "interpolation": "polyline", "points": [[20, 20], [30, 20]]}]}' > "$tmp/loose.json"
 run "$bin" "$tmp/loose.json" -o "$tmp/loose.gcode"
 check "main job: warns about a strand nothing holds ($out)" grep -q "not connected to the rest" <<<"$out"
+
+# Work is bounded: a connection cell larger than the pattern is no periodic material (the check
+# skips it and says so); a design file past 32 MB is refused before it is parsed.
+python3 -c "import json, random; random.seed(1); print(json.dumps({'pdwcam': 1, 'patterns': [{'type': 'grid', 'rows': 3, 'columns': 3, 'pitch_mm': 4, 'connections': {'slider': 'vertical', 'cell': {'types': [[random.choice('FS') for _ in range(200)] for _ in range(200)]}}}]}))" > "$tmp/bigcell.json"
+run "$bin" "$tmp/bigcell.json" -o "$tmp/bigcell.gcode"
+check "a 200 x 200 cell on a 3 x 3 grid compiles ($rc)" test "$rc" -eq 0
+check "a 200 x 200 cell: the check says it skipped" grep -q "more than the pattern has" <<<"$out"
+python3 -c "import sys; sys.stdout.write('{\"pdwcam\": 1, \"x\": \"' + 'a' * (33 << 20) + '\"}')" > "$tmp/huge.json"
+run "$bin" "$tmp/huge.json" -o "$tmp/huge.gcode"
+check "a 33 MB design: exit 2 ($rc)" test "$rc" -eq 2
+check "a 33 MB design: says the limit" grep -q "at most 32 MB" <<<"$out"
+rm -f "$tmp/huge.json"
 
 # Output safety: never destroy what the user has.
 cp "$src/examples/grid-fused-20x20.json" "$tmp/same.json"
