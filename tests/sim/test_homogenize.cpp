@@ -2,6 +2,7 @@
 #include "core/error.hpp"
 #include "sim/homogenize.hpp"
 #include "sim/network.hpp"
+#include "sim/report.hpp"
 #include "sim_fixtures.hpp"
 
 #include <algorithm>
@@ -337,6 +338,32 @@ TEST(Homogenize, ResolutionPerLinkHoldsAtEveryPitch) {
         const double e45 = 2 * (EA / pitch) * k / (1 + k);
         EXPECT_NEAR(r.samples.at(0).e_n_per_mm, e45, 0.01 * e45) << "pitch " << pitch;
     }
+}
+
+} // namespace
+} // namespace pdw::sim
+
+namespace pdw::sim {
+namespace {
+
+// An inverted cell is a failed direction, never a sample: the sliding grid compressed by 50 %
+// along its strands collapses (det F -> 0) and the direction fails with that reason; when no
+// direction converged the summary prints no figures.
+TEST(Homogenize, InvertedCellIsAFailedDirectionAndNoFiguresWithoutResults) {
+    auto d = example("grid-sliding-20x20.json");
+    HomogenizationOptions o;
+    o.strain = -0.5;
+    o.thetas_deg = {0};
+    auto r = homogenize(d, SEC, o);
+    ASSERT_EQ(r.samples.size(), 1u);
+    EXPECT_FALSE(r.samples[0].converged);
+    EXPECT_FALSE(r.converged);
+    EXPECT_NE(r.samples[0].reason.find("inside out"), std::string::npos) << r.samples[0].reason;
+    const std::string summary = homogenization_summary(r);
+    EXPECT_NE(summary.find("no direction converged"), std::string::npos) << summary;
+    EXPECT_EQ(summary.find("E min"), std::string::npos) << summary;
+    EXPECT_EQ(summary.find("nan"), std::string::npos) << summary;
+    EXPECT_EQ(summary.find("1e+300"), std::string::npos) << summary;
 }
 
 } // namespace
