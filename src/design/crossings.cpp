@@ -90,6 +90,102 @@ double acute_angle_deg(Vec2 u, Vec2 v) {
     return std::acos(std::clamp(c, 0.0, 1.0)) * 180.0 / PI;
 }
 
+// Two strands closer than the strand width anywhere but at a crossing would print one bead on
+// top of the other (or fuse where the design says nothing): parallel strands, a strand ending
+// next to another, a strand passing by a circle, a hairpin or a curve running alongside
+// itself. Box intersection on boxes grown by the width finds the candidate segment pairs; a
+// pair that crosses, or whose closest points lie in the footprint of a crossing of the same
+// two strands, is fine.
+void check_clearance(const std::vector<Strand>& strands, const std::vector<Seg>& segs,
+                     const std::vector<Crossing>& crossings, const std::string& file,
+                     const GraphOptions& options) {
+    const double w = options.merge_distance_mm;
+    if (!(w > 0))
+        return;
+    std::vector<Box> boxes;
+    boxes.reserve(segs.size());
+    for (std::size_t i = 0; i < segs.size(); ++i) {
+        const Segment& sg = segs[i].seg;
+        double lo[2] = {std::min(sg.source().x(), sg.target().x()) - w / 2,
+                        std::min(sg.source().y(), sg.target().y()) - w / 2};
+        double hi[2] = {std::max(sg.source().x(), sg.target().x()) + w / 2,
+                        std::max(sg.source().y(), sg.target().y()) + w / 2};
+        boxes.emplace_back(lo, hi, i);
+    }
+    std::map<std::pair<int, int>, std::vector<int>> by_pair;
+    for (std::size_t i = 0; i < crossings.size(); ++i)
+        by_pair[{crossings[i].strand[0], crossings[i].strand[1]}].push_back(static_cast<int>(i));
+    auto report = [&](const Box& ba, const Box& bb) {
+        const Seg& A0 = segs[ba.info()];
+        const Seg& B0 = segs[bb.info()];
+        const Seg& A = A0.strand <= B0.strand ? A0 : B0;
+        const Seg& B = A0.strand <= B0.strand ? B0 : A0;
+        const Strand& sa = strands[A.strand];
+        const Strand& sb = strands[B.strand];
+        Vec2 a0 = to_vec(A.seg.source()), a1 = to_vec(A.seg.target());
+        Vec2 b0 = to_vec(B.seg.source()), b1 = to_vec(B.seg.target());
+        if (CGAL::do_intersect(A.seg, B.seg))
+            return; // a crossing (or an overlap, refused above)
+        // Each endpoint against the other segment: the places where the two may come close.
+        auto closest = [](Vec2 p, Vec2 q0, Vec2 q1) {
+            Vec2 d = q1 - q0;
+            double l2 = dot(d, d);
+            double t = l2 > 0 ? std::clamp(dot(p - q0, d) / l2, 0.0, 1.0) : 0.0;
+            return q0 + t * d;
+        };
+        struct Near {
+            Vec2 pa, pb;
+        };
+        const Near cand[4] = {{a0, closest(a0, b0, b1)},
+                              {a1, closest(a1, b0, b1)},
+                              {closest(b0, a0, a1), b0},
+                              {closest(b1, a0, a1), b1}};
+        double dist = 1e300;
+        Vec2 pa, pb;
+        for (const Near& nc : cand) {
+            const double d = norm(nc.pa - nc.pb);
+            if (d >= w * (1 - 1e-9))
+                continue;
+            if (A.strand == B.strand) {
+                // Points of one strand within two widths of arc length are its own neighbourhood.
+                double ta = sa.s[A.k] + norm(nc.pa - a0), tb = sa.s[B.k] + norm(nc.pb - b0);
+                double gap = std::abs(ta - tb);
+                if (sa.closed)
+                    gap = std::min(gap, sa.length - gap);
+                if (gap < 2 * w)
+                    continue;
+            }
+            bool at_crossing = false;
+            auto it = by_pair.find({A.strand, B.strand});
+            if (it != by_pair.end())
+                for (int ci : it->second) {
+                    const Crossing& c = crossings[ci];
+                    double sin_t = std::sin(c.angle_deg * PI / 180.0);
+                    double reach = w / std::max(sin_t, 1e-3) + w;
+                    at_crossing =
+                        at_crossing || (norm(nc.pa - c.pos) < reach && norm(nc.pb - c.pos) < reach);
+                }
+            if (!at_crossing && d < dist) {
+                dist = d;
+                pa = nc.pa;
+                pb = nc.pb;
+            }
+        }
+        if (dist >= 1e299)
+            return;
+        throw InputError(
+            file, "",
+            (A.strand == B.strand ? "strand " + sa.id + " runs alongside itself"
+                                  : "strands " + sa.id + " and " + sb.id + " pass") +
+                " " + format_fixed(dist, 3) + " mm apart at " + format_point(0.5 * (pa + pb)) +
+                " (design coordinates) without crossing there, closer than the strand width " +
+                format_fixed(w, 3) +
+                " mm: the beads would print on top of each other or fuse where the design says "
+                "nothing; move them apart or let them cross");
+    };
+    CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), report);
+}
+
 } // namespace
 
 std::vector<Crossing> find_crossings(const std::vector<Strand>& strands, const std::string& file,
@@ -272,6 +368,8 @@ std::vector<Crossing> find_crossings(const std::vector<Strand>& strands, const s
                 }
             }
     }
+
+    check_clearance(strands, segs, out, file, options);
 
     // Stable numbering by position: bottom row first, left to right.
     auto q = [](double v) { return std::llround(v * 1e6); };

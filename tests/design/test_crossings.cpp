@@ -2,6 +2,7 @@
 #include "design/strand_graph.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <gtest/gtest.h>
 
 using namespace pdw;
@@ -133,4 +134,52 @@ TEST(Crossings, NearlyTangentCirclesAreRejected) {
     std::string e = error_of(
         R"([{"type": "circles", "rows": 1, "columns": 2, "radius_mm": 8, "overlap": 0.0001}])");
     EXPECT_TRUE(e.find("tangential") != std::string::npos) << e;
+}
+
+// Two strands closer than the strand width anywhere but at a crossing are refused, naming both
+// strands, the position and the distance: each class once, with the nearest acceptable case.
+TEST(Crossings, StrandsCloserThanTheWidthWithoutCrossingAreRejected) {
+    auto line = [](const char* id, double x0, double y0, double x1, double y1) {
+        char buf[256];
+        std::snprintf(
+            buf, sizeof buf,
+            R"({"type": "curve", "id": "%s", "interpolation": "polyline", "points": [[%.12g, %.12g], [%.12g, %.12g]]})",
+            id, x0, y0, x1, y1);
+        return std::string(buf);
+    };
+    struct Case {
+        const char* what;
+        std::string json;
+        const char* fragment;
+    };
+    const Case refused[] = {
+        {"parallel 0.3 mm", "[" + line("a", 0, 0, 20, 0) + ", " + line("b", 0, 0.3, 20, 0.3) + "]",
+         "strands a and b pass 0.3 mm apart"},
+        {"collinear 1e-9 mm",
+         "[" + line("a", 0, 0, 20, 0) + ", " + line("b", 0, 1e-9, 20, 1e-9) + "]",
+         "strands a and b pass 0 mm apart"},
+        {"ending 0.01 mm short",
+         "[" + line("a", 0, 0, 20, 0) + ", " + line("b", 10, 0.26, 10, 10) + "]", "0.26 mm apart"},
+        {"passing a circle",
+         R"([{"type": "circles", "id": "c", "rows": 1, "columns": 1, "radius_mm": 5},)" +
+             line("b", -10, 5.3, 10, 5.3) + "]",
+         "and b pass"},
+        {"a hairpin narrower than the width",
+         R"([{"type": "curve", "id": "h", "interpolation": "polyline", "points": [[0, 0], [20, 0], [20, 0.3], [0, 0.3]]}])",
+         "strand h runs alongside itself 0.3 mm apart"},
+    };
+    for (const Case& c : refused) {
+        std::string e = error_of(c.json);
+        EXPECT_NE(e.find(c.fragment), std::string::npos) << c.what << ": " << e;
+        EXPECT_NE(e.find("(design coordinates)"), std::string::npos) << c.what << ": " << e;
+    }
+    // Accepted: 0.6 mm apart; a curve crossing itself at an angle; a plain grid.
+    EXPECT_EQ(error_of("[" + line("a", 0, 0, 20, 0) + ", " + line("b", 0, 0.6, 20, 0.6) + "]"),
+              "(no error)");
+    EXPECT_EQ(
+        error_of(
+            R"([{"type": "curve", "id": "x", "interpolation": "polyline", "points": [[0, 0], [20, 20], [20, 0], [0, 20]]}])"),
+        "(no error)");
+    EXPECT_EQ(error_of(R"([{"type": "grid", "id": "g", "rows": 5, "columns": 5, "pitch_mm": 1}])"),
+              "(no error)");
 }
