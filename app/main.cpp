@@ -101,6 +101,27 @@ void write_outputs(const std::vector<std::pair<std::string, std::function<std::s
                 std::printf("  wrote %s\n", f.first.c_str());
 }
 
+// `preview` and `simulate` predict designs the fabrication planner refuses (the paper's sliding
+// circles at r = 8 mm, 10 % overlap, say), so they can be compared; they say so.
+void warn_if_unprintable(const design::Design& d, const std::string& path, bool quiet) {
+    if (quiet)
+        return;
+    try {
+        (void)gcode::compile_design(d, false);
+    } catch (const pdw::InputError& e) {
+        std::string why = e.what();
+        const std::string prefix = path + ": ";
+        if (why.rfind(prefix, 0) == 0)
+            why = why.substr(prefix.size());
+        std::fprintf(stderr,
+                     "pdwcam: warning: %s: predicted, but the G-code for it would be refused: "
+                     "%s\n",
+                     path.c_str(), why.c_str());
+    } catch (const std::exception&) {
+        // Not the place to report compile problems of other kinds.
+    }
+}
+
 struct SimulateArgs {
     std::string design, json, svg, vtp, model;
     int steps = 0;
@@ -147,6 +168,7 @@ int run_simulate(const SimulateArgs& a) {
     sim::SimulationResult r = sim::simulate(g, spec, section_of(ps), so);
     if (shown)
         std::fprintf(stderr, "\n");
+    warn_if_unprintable(d, a.design, a.quiet);
     if (!a.quiet || !r.converged)
         std::printf("%s: %s", d.name.c_str(), sim::simulation_summary(r).c_str());
     if (!r.converged) {
@@ -196,6 +218,7 @@ int run_preview(const PreviewArgs& a) {
                 std::fprintf(stderr, "\n");
         };
     sim::HomogenizationResult r = sim::homogenize(d, section_of(ps), ho);
+    warn_if_unprintable(d, a.design, a.quiet);
     if (!a.quiet || !r.converged)
         std::printf("%s: %s", d.name.c_str(), sim::homogenization_summary(r).c_str());
     if (!r.converged) {

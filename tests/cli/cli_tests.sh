@@ -185,6 +185,11 @@ run "$bin" preview "$src/examples/squares-type1.json" --strain 0.05 --directions
 check "preview --strain: exit 0 ($rc: $out)" test "$rc" -eq 0
 check "preview --strain: JSON strain" grep -q '"strain": 0.05' "$tmp/p5.json"
 
+printf '{"pdwcam": 1, "patterns": [{"type": "circles", "id": "c", "rows": 4, "columns": 4, "radius_mm": 8, "overlap": 0.1, "connections": {"default": "sliding", "slider": "first"}}]}' > "$tmp/circ8.json"
+run "$bin" preview "$tmp/circ8.json" --json "$tmp/circ8.out.json"
+check "preview of a design the planner refuses: exit 0 ($rc)" test "$rc" -eq 0
+check "preview of a design the planner refuses: warns" grep -q "the G-code for it would be refused" <<<"$out"
+
 # The main job validates by simulation
 run "$bin" "$src/examples/grid-sliding-20x20.json" -o "$tmp/v.gcode"
 check "main job: stiffness summary" grep -q "predicted stiffness" <<<"$out"
