@@ -125,17 +125,19 @@ std::unique_ptr<RodNetwork> build_patch_model(const design::StrandGraph& graph,
         const auto& st = graph.strands[si];
         int strand = static_cast<int>(si);
         std::vector<Anchor> anchors;
-        auto end_anchor = [&](double s) {
+        // A plain node on the strand at arc length s (an end, or a clamp's boundary).
+        auto plain_anchor = [&](double s, bool is_end) {
             Node nd;
             nd.strand = strand;
             nd.s = s;
-            nd.strand_end = true;
+            nd.strand_end = is_end;
             nd.rest = net->rest_point(strand, s);
             Anchor a;
             a.node = net->add_node(nd);
             a.s = s;
             return a;
         };
+        auto end_anchor = [&](double s) { return plain_anchor(s, true); };
         if (!st.closed)
             anchors.push_back(end_anchor(0));
         for (auto [c, side] : graph.along[si]) {
@@ -152,16 +154,8 @@ std::unique_ptr<RodNetwork> build_patch_model(const design::StrandGraph& graph,
             bool near = !st.closed && (bs < 1e-9 || bs > st.length - 1e-9);
             for (const Anchor& a : anchors)
                 near = near || std::abs(a.s - bs) < 1e-6;
-            if (near)
-                continue;
-            Node nd;
-            nd.strand = strand;
-            nd.s = bs;
-            nd.rest = net->rest_point(strand, bs);
-            Anchor a;
-            a.node = net->add_node(nd);
-            a.s = bs;
-            anchors.push_back(a);
+            if (!near)
+                anchors.push_back(plain_anchor(bs, false));
         }
         std::sort(anchors.begin() + (st.closed ? 0 : 1), anchors.end(),
                   [](const Anchor& a, const Anchor& b) { return a.s < b.s; });
