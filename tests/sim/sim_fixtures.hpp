@@ -72,6 +72,13 @@ inline void check_derivatives(RodNetwork& net, unsigned mask, const char* what) 
     std::vector<double> g = net.gradient_full(q, mask);
     std::vector<double> H = net.hessian_full_dense(q, mask);
     const std::size_t n = q.size();
+    // Tolerances relative to this term's own scale (its largest gradient and Hessian entries),
+    // not to max(1, |value|), under which a small term such as the regulariser could not fail.
+    double gscale = 0, hscale = 0;
+    for (double v : g)
+        gscale = std::max(gscale, std::abs(v));
+    for (double v : H)
+        hscale = std::max(hscale, std::abs(v));
     std::mt19937 rng(7);
     int checked = 0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -85,12 +92,12 @@ inline void check_derivatives(RodNetwork& net, unsigned mask, const char* what) 
         qp[i] += h;
         qm[i] -= h;
         double fd = (net.energy_full(qp, mask) - net.energy_full(qm, mask)) / (2 * h);
-        double scale = std::max(1.0, std::abs(g[i]));
+        double scale = std::max(std::abs(g[i]), 1e-3 * gscale) + 1e-300;
         EXPECT_NEAR(g[i], fd, 2e-5 * scale) << what << ": gradient, DoF " << i;
         std::vector<double> gp = net.gradient_full(qp, mask), gm = net.gradient_full(qm, mask);
         for (std::size_t j = 0; j < n; ++j) {
             double fdh = (gp[j] - gm[j]) / (2 * h);
-            double sc = std::max(1.0, std::abs(H[j * n + i]));
+            double sc = std::max(std::abs(H[j * n + i]), 1e-3 * hscale) + 1e-300;
             ASSERT_NEAR(H[j * n + i], fdh, 2e-4 * sc)
                 << what << ": Hessian (" << j << ", " << i << ")";
         }

@@ -1,6 +1,7 @@
 // Every energy term: gradient and Hessian against central finite differences on random
 // configurations; rigid motions give zero gradient; the rest state has zero energy and force.
 #include "sim/energies.hpp"
+#include "sim/homogenize.hpp"
 #include "sim/network.hpp"
 #include "sim_fixtures.hpp"
 
@@ -51,6 +52,12 @@ TEST(Energies, FiniteDifferencesMixedGrid) {
     ASSERT_GT(net->slides().size(), 0u);
     ASSERT_GT(net->joints().size(), 0u);
     randomize(*net, 1, 1.0);
+    // Dead loads on every position, so the External term is not identically zero.
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (std::size_t i = 0; i < net->dof_count(); ++i)
+        if (net->kind(i) == DofKind::X || net->kind(i) == DofKind::Y || net->kind(i) == DofKind::Z)
+            net->loads()[i] = 0.01 * u(rng);
     check_all_terms(*net);
 }
 
@@ -126,6 +133,17 @@ TEST(Energies, PlanarKernelsEqualThe3DEnergiesInThePlane) {
     check(*build_patch_model(g2, Section{}), "circles and a bar");
     auto g3 = graph_of(SQUARES);
     check(*build_patch_model(g3, Section{}), "squares");
+    // Periodic cells with macro strain, in load directions where the shear terms of the macro
+    // map do not vanish (at 0 degrees a sign error in them goes unseen).
+    auto d = design::parse_design(test::mixed_grid_json(4), "cell.json");
+    std::string why;
+    auto cell = find_unit_cell(d, &why);
+    ASSERT_TRUE(cell) << why;
+    for (double theta : {0.0, 0.52, 1.1, 2.5}) {
+        auto pm = build_periodic_model(d, *cell, Section{}, ModelOptions{});
+        pm.network->set_macro_direction(theta);
+        check(*pm.network, ("periodic cell, theta " + std::to_string(theta)).c_str());
+    }
 }
 
 TEST(Energies, RigidMotionsGiveZeroGradient) {
