@@ -264,8 +264,38 @@ void check_scale(const Design& design, const GraphOptions& options) {
     auto fail = [&](const Pattern& p, const std::string& key, const std::string& what) {
         throw InputError(design.file, p.json_path + (key.empty() ? "" : "/" + key), what);
     };
-    auto mm = [](double v) { return format_fixed(v, 3) + " mm"; };
+    auto mm = [](double v) { return format_number(v, 3) + " mm"; };
+    // No printer bed is 2 m across: larger patterns are refused before their points exist (a
+    // 1e6 mm circle would be billions of points).
+    constexpr double MAX_EXTENT_MM = 2000;
+    auto extent = [&](const Pattern& p, const std::string& key, double size) {
+        if (!(size <= MAX_EXTENT_MM))
+            fail(p, key,
+                 "the pattern would span " + mm(size) + ", more than any printer bed (" +
+                     mm(MAX_EXTENT_MM) + ")");
+    };
     for (const Pattern& p : design.patterns) {
+        if (!(std::abs(p.offset_mm.x) <= MAX_EXTENT_MM && std::abs(p.offset_mm.y) <= MAX_EXTENT_MM))
+            fail(p, "offset_mm",
+                 "offset " + format_point(p.offset_mm) +
+                     " mm places the pattern beyond any printer bed");
+        if (const auto* g = std::get_if<GridPattern>(&p.shape)) {
+            extent(p, "pitch_mm",
+                   std::max((g->columns - 1) * g->pitch_x_mm, (g->rows - 1) * g->pitch_y_mm));
+            extent(p, "overhang_mm", 2 * g->overhang_mm);
+        } else if (const auto* q = std::get_if<SquaresPattern>(&p.shape)) {
+            extent(p, "side_mm", q->side_mm * (std::max(q->columns, q->rows) + 1));
+        } else if (const auto* c = std::get_if<CirclesPattern>(&p.shape)) {
+            extent(p, "radius_mm",
+                   c->radius_mm * (2 - c->overlap) * std::max(c->columns, c->rows) +
+                       2 * c->radius_mm);
+        } else if (const auto* v = std::get_if<CurvePattern>(&p.shape)) {
+            for (std::size_t k = 0; k < v->points.size(); ++k)
+                if (!(std::abs(v->points[k].x) <= MAX_EXTENT_MM &&
+                      std::abs(v->points[k].y) <= MAX_EXTENT_MM))
+                    fail(p, "points/" + std::to_string(k),
+                         "point " + format_point(v->points[k]) + " mm lies beyond any printer bed");
+        }
         if (const auto* g = std::get_if<GridPattern>(&p.shape)) {
             for (auto [key, pitch] :
                  {std::pair{"pitch_mm", std::min(g->pitch_x_mm, g->pitch_y_mm)}})

@@ -62,6 +62,8 @@ bad bad_process "{\"pdwcam\": 1, \"process\": {\"strand_feed\": 600}, $grid}" 'd
 bad not_object '[1, 2]' 'expected an object'
 bad tiny_pitch '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 2000, "columns": 2000, "pitch_mm": 0.1}]}' '/patterns/0/pitch_mm: pitch 0.1 mm is less than the strand width'
 bad tiny_circles '{"pdwcam": 1, "patterns": [{"type": "circles", "rows": 500, "columns": 500, "radius_mm": 0.2}]}' '/patterns/0/radius_mm: radius 0.2 mm is less than the strand width'
+bad huge_circle '{"pdwcam": 1, "patterns": [{"type": "circles", "rows": 1, "columns": 1, "radius_mm": 5000000}]}' '/patterns/0/radius_mm: the pattern would span'
+bad far_point '{"pdwcam": 1, "patterns": [{"type": "curve", "interpolation": "polyline", "points": [[0, 0], [1e9, 0]]}]}' '/patterns/0/points/1: point'
 bad duplicate_key '{"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 4, "pitch_mm": 5}]}' '/patterns/0/pitch_mm: duplicate key "pitch_mm"'
 bad empty '' 'invalid JSON'
 printf '\x00\xff\xfe binary junk' > "$tmp/junk.json"
