@@ -154,7 +154,13 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
             r.print_time_s = c.gcode.motion_time_s;
             r.filament_mm = c.gcode.filament_mm;
             r.filament_g = c.gcode.filament_g;
-            r.lint = lint_text(c.gcode.text, c.presets);
+            if (c.linted) { // the main job's own lint of this G-code (no errors by then)
+                r.lint.errors = 0;
+                r.lint.warnings = c.lint_warnings;
+                r.lint.rules = c.lint_count_by_rule;
+            } else {
+                r.lint = lint_text(c.gcode.text, c.presets);
+            }
             if (opt.preview)
                 r.stiffness = preview_variant(sweep, r.variant, c.presets);
             if (opt.variant_files) {

@@ -96,6 +96,9 @@ CompileResult compile_design(const design::Design& d, bool self_lint) {
         lo.material = r.presets.material;
         std::istringstream in(r.gcode.text);
         LintReport lr = lint_stream(in, lo);
+        r.linted = true;
+        r.lint_warnings = lr.warnings;
+        r.lint_count_by_rule = lr.count_by_rule;
         if (lr.errors > 0) {
             std::string first;
             for (const auto& diag : lr.diagnostics)

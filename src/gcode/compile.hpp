@@ -6,6 +6,10 @@
 #include "gcode/toolpath.hpp"
 #include "gcode/writer.hpp"
 
+#include <cstdint>
+#include <map>
+#include <string>
+
 namespace pdw::gcode {
 
 /// Resolves the design's printer, material and process references. Throws InputError.
@@ -19,6 +23,10 @@ struct CompileResult {
     design::StrandGraph graph;
     Toolpath toolpath;
     WriteResult gcode;
+    /// pdwcam's own lint of `gcode` (when compiled with self_lint): warnings by rule, no errors.
+    std::uint64_t lint_warnings = 0;
+    std::map<std::string, std::uint64_t> lint_count_by_rule;
+    bool linted = false;
 };
 
 /// Compiles a parsed design. Throws InputError on designs that cannot be printed, and
