@@ -71,8 +71,9 @@ int run_compile(const std::string& design_path, std::string out, bool quiet, boo
                                                        r.presets.process.strand_width_mm);
         if (!quiet)
             std::printf("%s\n", v.stiffness.c_str());
-        for (const auto& w : v.warnings)
-            std::fprintf(stderr, "pdwcam: warning: %s: %s\n", design_path.c_str(), w.c_str());
+        if (!quiet) // -q: nothing on success, warnings included
+            for (const auto& w : v.warnings)
+                std::fprintf(stderr, "pdwcam: warning: %s: %s\n", design_path.c_str(), w.c_str());
     }
     write_file_atomically(out, r.gcode.text);
     if (!quiet) {

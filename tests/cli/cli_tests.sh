@@ -205,6 +205,8 @@ cmp -s "$tmp/v.gcode" "$tmp/v2.gcode"; check "main job: validation does not chan
 printf '{"pdwcam": 1, "patterns": [{"type": "grid", "id": "g", "rows": 3, "columns": 3, "pitch_mm": 4, "overhang_mm": 4}, {"type": "curve", "id": "loose", "interpolation": "polyline", "points": [[20, 20], [30, 20]]}]}' > "$tmp/loose.json"
 run "$bin" "$tmp/loose.json" -o "$tmp/loose.gcode"
 check "main job: warns about a strand nothing holds ($out)" grep -q "not connected to the rest" <<<"$out"
+run "$bin" "$tmp/loose.json" -o "$tmp/loose.gcode" -q
+check "main job -q: silent, warnings included ($out)" test -z "$out"
 
 # Work is bounded: a connection cell larger than the pattern is no periodic material (the check
 # skips it and says so); a design file past 32 MB is refused before it is parsed.
