@@ -139,6 +139,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (int k = 0; k < 8 && r.more(); ++k)
         mutate(doc, r);
     const std::string text = doc.dump();
+    if (std::getenv("PDWCAM_FUZZ_PRINT")) // replaying a finding: show the design
+        std::fprintf(stderr, "%s\n", text.c_str());
     try {
         pdw::design::Design d = pdw::design::parse_design(text, "fuzz.json");
         (void)pdw::gcode::compile_design(d, true); // throws logic_error on lint errors
