@@ -8,7 +8,10 @@ namespace pdw {
 
 void append_fixed(std::string& out, double value, int decimals) {
     static constexpr double POW10[] = {1, 10, 100, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
-    if (!std::isfinite(value) || decimals < 0 || decimals > 9 || std::abs(value) >= 1e15) {
+    // Beyond ~9e18 after scaling, llround cannot represent the result (found by the design
+    // fuzzer: 1e14 at 9 decimals): print those through snprintf.
+    if (!std::isfinite(value) || decimals < 0 || decimals > 9 || std::abs(value) >= 1e15 ||
+        std::abs(value) * POW10[decimals] >= 9e18) {
         char buf[400];
         std::snprintf(buf, sizeof buf, "%.*f", std::clamp(decimals, 0, 9), value);
         std::string s(buf);

@@ -84,3 +84,11 @@ TEST(Text, SingleLineNeverLetsALineBreakThrough) {
     EXPECT_EQ(pdw::single_line("plain name; 20 x 20"), "plain name; 20 x 20");
     EXPECT_EQ(pdw::single_line("x\nG28"), "x\\nG28");
 }
+
+// Large values at many decimals (scaled past what llround represents) print correctly, without
+// undefined behaviour (found by the design fuzzer).
+TEST(Text, FormatFixedOfLargeValuesAtManyDecimals) {
+    EXPECT_EQ(pdw::format_fixed(1e14, 9), "100000000000000");
+    EXPECT_EQ(pdw::format_fixed(-1e14, 9), "-100000000000000");
+    EXPECT_EQ(pdw::format_fixed(-9.3e9, 9), "-9300000000");
+}
