@@ -324,11 +324,11 @@ void check_scale(const Design& design, const GraphOptions& options) {
                          ": the circle would print as a blob");
             // Sampled at ~0.25 mm (64 points at least) per circle: bound the points generated.
             const double per_circle = std::max(64.0, 2 * PI * c->radius_mm / 0.25);
-            if (static_cast<double>(c->rows) * c->columns * per_circle > 2e6)
+            if (static_cast<double>(c->rows) * c->columns * per_circle > 1e6)
                 fail(p, "",
                      std::to_string(c->rows) + " x " + std::to_string(c->columns) +
                          " circles of radius " + mm(c->radius_mm) +
-                         " make more than 2000000 strand points; print fewer or smaller circles");
+                         " make more than 1000000 strand points; print fewer or smaller circles");
             if (static_cast<double>(c->rows) * c->columns * 4 > MAX_CROSSINGS)
                 fail(p, "",
                      "too many circles (" + std::to_string(c->rows) + " x " +
