@@ -265,6 +265,13 @@ void check_scale(const Design& design, const GraphOptions& options) {
         throw InputError(design.file, p.json_path + (key.empty() ? "" : "/" + key), what);
     };
     auto mm = [](double v) { return format_number(v, 3) + " mm"; };
+    // rows x columns shapes of `per_shape` crossings each, past what any bed holds.
+    auto too_many = [&](const Pattern& p, const char* what, int rows, int columns, int per_shape) {
+        if (static_cast<double>(rows) * columns * per_shape > MAX_CROSSINGS)
+            fail(p, "",
+                 std::string("too many ") + what + " (" + std::to_string(rows) + " x " +
+                     std::to_string(columns) + ") for any printer bed");
+    };
     // No printer bed is 2 m across: larger patterns are refused before their points exist (a
     // 1e6 mm circle would be billions of points).
     constexpr double MAX_EXTENT_MM = 2000;
@@ -313,10 +320,7 @@ void check_scale(const Design& design, const GraphOptions& options) {
                 fail(p, "side_mm",
                      "side " + mm(q->side_mm) + " is less than twice the strand width " + mm(w) +
                          ": a square's sides would print on top of each other");
-            if (static_cast<double>(q->rows) * q->columns * 8 > MAX_CROSSINGS)
-                fail(p, "",
-                     "too many squares (" + std::to_string(q->rows) + " x " +
-                         std::to_string(q->columns) + ") for any printer bed");
+            too_many(p, "squares", q->rows, q->columns, 8);
         } else if (const auto* c = std::get_if<CirclesPattern>(&p.shape)) {
             if (c->radius_mm < w)
                 fail(p, "radius_mm",
@@ -329,10 +333,7 @@ void check_scale(const Design& design, const GraphOptions& options) {
                      std::to_string(c->rows) + " x " + std::to_string(c->columns) +
                          " circles of radius " + mm(c->radius_mm) +
                          " make more than 1000000 strand points; print fewer or smaller circles");
-            if (static_cast<double>(c->rows) * c->columns * 4 > MAX_CROSSINGS)
-                fail(p, "",
-                     "too many circles (" + std::to_string(c->rows) + " x " +
-                         std::to_string(c->columns) + ") for any printer bed");
+            too_many(p, "circles", c->rows, c->columns, 4);
         } else if (const auto* v = std::get_if<CurvePattern>(&p.shape)) {
             if (v->points.size() > MAX_POINTS)
                 fail(p, "points",

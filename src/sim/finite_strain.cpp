@@ -95,13 +95,7 @@ class Models {
     Models(const design::Design& d, const UnitCell& cell, const Section& section,
            const ModelOptions& mo, PeriodicModel& unit, int unit_tiles)
         : m_design(d), m_cell(cell), m_section(section), m_mo(mo), m_unit_tiles(unit_tiles) {
-        Entry e;
-        e.net = unit.network.get();
-        e.rest = e.net->snapshot();
-        e.planar = cell_free_mask(*e.net, true, false);
-        e.full = cell_free_mask(*e.net, false, false);
-        e.solver = std::make_unique<NewtonSolver>();
-        m_entries[1] = std::move(e);
+        m_entries[1] = make_entry(unit.network.get(), nullptr);
     }
     RodNetwork& net(int tiles) { return *entry(tiles).net; }
     NewtonSolver& solver(int tiles) { return *entry(tiles).solver; }
@@ -159,15 +153,21 @@ class Models {
         auto it = m_entries.find(tiles);
         if (it != m_entries.end())
             return it->second;
-        Entry e;
-        e.owned = std::make_unique<PeriodicModel>(
+        auto owned = std::make_unique<PeriodicModel>(
             build_periodic_model(m_design, m_cell, m_section, m_mo, tiles * m_unit_tiles));
-        e.net = e.owned->network.get();
-        e.rest = e.net->snapshot();
-        e.planar = cell_free_mask(*e.net, true, false);
-        e.full = cell_free_mask(*e.net, false, false);
+        RodNetwork* net = owned->network.get();
+        return m_entries[tiles] = make_entry(net, std::move(owned));
+    }
+    /// A model at rest with its planar and 3D free sets and a solver of its own.
+    static Entry make_entry(RodNetwork* net, std::unique_ptr<PeriodicModel> owned) {
+        Entry e;
+        e.net = net;
+        e.owned = std::move(owned);
+        e.rest = net->snapshot();
+        e.planar = cell_free_mask(*net, true, false);
+        e.full = cell_free_mask(*net, false, false);
         e.solver = std::make_unique<NewtonSolver>();
-        return m_entries[tiles] = std::move(e);
+        return e;
     }
     const design::Design& m_design;
     const UnitCell& m_cell;
