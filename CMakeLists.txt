@@ -41,9 +41,11 @@ function(pdwcam_target_warnings target)
 endfunction()
 
 add_subdirectory(src/core)
+add_subdirectory(src/presets)
 add_subdirectory(src/design)
 add_subdirectory(src/sim)
 add_subdirectory(src/gcode)
+add_subdirectory(src/job)
 add_subdirectory(src/batch)
 add_subdirectory(app)
 

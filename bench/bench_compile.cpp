@@ -3,6 +3,7 @@
 #include "design/design.hpp"
 #include "design/strand_graph.hpp"
 #include "gcode/compile.hpp"
+#include "job/job.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -24,30 +25,27 @@ void set_counters(benchmark::State& st, int n) {
 void BM_StrandGraph(benchmark::State& st) {
     int n = static_cast<int>(st.range(0));
     design::Design d = grid_design(n);
-    gcode::PresetSet ps = gcode::resolve_presets(d);
     for (auto _ : st)
-        benchmark::DoNotOptimize(design::build_strand_graph(d, gcode::graph_options(ps.process)));
+        benchmark::DoNotOptimize(job::strand_graph(d));
     set_counters(st, n);
 }
 
 void BM_PlanToolpath(benchmark::State& st) {
     int n = static_cast<int>(st.range(0));
     design::Design d = grid_design(n);
-    gcode::PresetSet ps = gcode::resolve_presets(d);
-    design::StrandGraph g = design::build_strand_graph(d, gcode::graph_options(ps.process));
+    design::StrandGraph g = job::strand_graph(d);
     for (auto _ : st)
-        benchmark::DoNotOptimize(gcode::plan_toolpath(d, g, ps));
+        benchmark::DoNotOptimize(gcode::plan_toolpath(d, g, d.presets));
     set_counters(st, n);
 }
 
 void BM_WriteGcode(benchmark::State& st) {
     int n = static_cast<int>(st.range(0));
     design::Design d = grid_design(n);
-    gcode::PresetSet ps = gcode::resolve_presets(d);
-    design::StrandGraph g = design::build_strand_graph(d, gcode::graph_options(ps.process));
-    gcode::Toolpath tp = gcode::plan_toolpath(d, g, ps);
+    design::StrandGraph g = job::strand_graph(d);
+    gcode::Toolpath tp = gcode::plan_toolpath(d, g, d.presets);
     for (auto _ : st)
-        benchmark::DoNotOptimize(gcode::write_gcode(tp, ps, {}));
+        benchmark::DoNotOptimize(gcode::write_gcode(tp, d.presets, {}));
     set_counters(st, n);
 }
 
@@ -55,7 +53,7 @@ void BM_CompileTotal(benchmark::State& st) {
     int n = static_cast<int>(st.range(0));
     design::Design d = grid_design(n);
     for (auto _ : st)
-        benchmark::DoNotOptimize(gcode::compile_design(d));
+        benchmark::DoNotOptimize(job::compile(d));
     set_counters(st, n);
 }
 

@@ -11,6 +11,7 @@
 #include "core/error.hpp"
 #include "design/design.hpp"
 #include "gcode/compile.hpp"
+#include "job/job.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -143,7 +144,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         std::fprintf(stderr, "%s\n", text.c_str());
     try {
         pdw::design::Design d = pdw::design::parse_design(text, "fuzz.json");
-        (void)pdw::gcode::compile_design(d, true); // throws logic_error on lint errors
+        (void)pdw::job::compile(d, true); // throws logic_error on lint errors
     } catch (const pdw::InputError& e) {
         const std::string what = e.what();
         // A refusal names where: a JSON path ("/patterns/0/..."), a line:col, or a position.

@@ -15,8 +15,8 @@ namespace {
 const LintOptions& options() {
     static const LintOptions o = [] {
         LintOptions x;
-        x.printer = PresetLibrary::printer("\"prusa-mk3s\"", "fuzz", "", "");
-        x.material = PresetLibrary::material("\"pla\"", "fuzz", "", "");
+        x.printer = presets::PresetLibrary::printer("\"prusa-mk3s\"", "fuzz", "", "");
+        x.material = presets::PresetLibrary::material("\"pla\"", "fuzz", "", "");
         x.keep_per_rule = 50;
         return x;
     }();

@@ -10,7 +10,7 @@ target_compile_definitions(pdw_test_support PUBLIC
 
 function(pdwcam_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE pdw_batch pdw_gcode pdw_design pdw_core pdw_test_support
+  target_link_libraries(${name} PRIVATE pdw_job pdw_batch pdw_gcode pdw_design pdw_core pdw_test_support
                                         GTest::gtest_main)
   pdwcam_target_warnings(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
@@ -19,7 +19,7 @@ endfunction()
 pdwcam_test(test_core core/test_text.cpp core/test_atomic_file.cpp)
 pdwcam_test(test_design design/test_design_json.cpp design/test_spline.cpp
             design/test_crossings.cpp design/test_connections.cpp)
-pdwcam_test(test_gcode gcode/test_presets.cpp gcode/test_toolpath.cpp gcode/test_examples.cpp
+pdwcam_test(test_gcode presets/test_presets.cpp gcode/test_toolpath.cpp gcode/test_examples.cpp
             gcode/test_golden.cpp gcode/test_estimate.cpp gcode/test_lint.cpp)
 
 pdwcam_test(test_batch batch/test_batch.cpp)

@@ -7,8 +7,7 @@
 #include "gcode/compile.hpp"
 #include "gcode/estimate.hpp"
 #include "gcode/lint.hpp"
-#include "sim/homogenize.hpp"
-#include "sim/simulate.hpp"
+#include "job/job.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -49,7 +48,7 @@ std::string variant_file_label(const Sweep& s, const Variant& v) {
     return s.base_file + " [variant " + v.name + "]";
 }
 
-LintSummary lint_text(const std::string& gcode, const gcode::PresetSet& ps) {
+LintSummary lint_text(const std::string& gcode, const presets::PresetSet& ps) {
     gcode::LintOptions o;
     o.printer = ps.printer;
     o.material = ps.material;
@@ -67,11 +66,11 @@ gcode::CompileResult compile_variant(const Sweep& s, const Variant& v, const Vec
     design::Design d = design::parse_design(v.design_json, variant_file_label(s, v));
     if (centre)
         d.placement.center_mm = *centre;
-    return gcode::compile_design(d);
+    return job::compile(d);
 }
 
 // Small-strain homogenisation of the variant's periodic cell (the same as `pdwcam preview`).
-StiffnessSummary preview_variant(const Sweep& s, const Variant& v, const gcode::PresetSet& ps) {
+StiffnessSummary preview_variant(const Sweep& s, const Variant& v) {
     StiffnessSummary out;
     design::Design d = design::parse_design(v.design_json, variant_file_label(s, v));
     std::string why;
@@ -79,13 +78,7 @@ StiffnessSummary preview_variant(const Sweep& s, const Variant& v, const gcode::
         out.unit_cell = "not periodic: " + why;
         return out;
     }
-    sim::HomogenizationOptions o;
-    o.model.sliding_gap_mm = ps.process.strand_width_mm;
-    sim::HomogenizationResult h =
-        sim::homogenize(d,
-                        sim::section_from(ps.material.youngs_modulus_mpa, ps.material.poisson_ratio,
-                                          ps.process.strand_width_mm, ps.process.strand_height_mm),
-                        o);
+    sim::HomogenizationResult h = job::preview(d, {});
     out.available = h.converged;
     out.unit_cell = h.converged ? h.cell.description() : h.reason;
     out.e_min = h.e_min();
@@ -140,7 +133,7 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
         throw IoError("cannot create " + opt.out_dir + ": " + ec.message());
 
     std::mutex mu;
-    std::vector<gcode::PresetSet> presets(res.variants.size());
+    std::vector<presets::PresetSet> presets(res.variants.size());
     parallel_for(res.variants.size(), opt.jobs, [&](std::size_t i) {
         VariantResult& r = res.variants[i];
         try {
@@ -162,7 +155,7 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
                 r.lint = lint_text(c.gcode.text, c.presets);
             }
             if (opt.preview)
-                r.stiffness = preview_variant(sweep, r.variant, c.presets);
+                r.stiffness = preview_variant(sweep, r.variant);
             if (opt.variant_files) {
                 r.file = r.variant.name + ".gcode";
                 write_file_atomically((fs::path(opt.out_dir) / r.file).string(), c.gcode.text);
@@ -187,7 +180,7 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
                 sizes.push_back(res.variants[i].footprint);
             }
         if (!ok.empty()) {
-            const gcode::PresetSet& ps0 = presets[ok[0]];
+            const presets::PresetSet& ps0 = presets[ok[0]];
             PlateLayout layout = pack_plates(sizes, ps0.printer, sweep.plate_spacing_mm);
             for (std::size_t u : layout.unplaceable)
                 progress("note  " + res.variants[ok[u]].variant.name +

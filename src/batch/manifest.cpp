@@ -6,6 +6,7 @@
 #include "core/text.hpp"
 
 #include <algorithm>
+#include <nlohmann/json.hpp>
 
 namespace pdw::batch {
 

@@ -11,7 +11,8 @@ using gcode::Move;
 using gcode::Role;
 using gcode::Toolpath;
 
-PlateLayout pack_plates(const std::vector<Vec2>& sizes, const gcode::Printer& pr, double spacing) {
+PlateLayout pack_plates(const std::vector<Vec2>& sizes, const presets::Printer& pr,
+                        double spacing) {
     PlateLayout out;
     double x0 = pr.bed_x.min + spacing, x1 = pr.bed_x.max - spacing;
     double y0 = pr.bed_y.min + spacing, y1 = pr.bed_y.max - spacing;
@@ -47,7 +48,7 @@ namespace {
 
 class Stitcher {
   public:
-    explicit Stitcher(const gcode::Process& p) : m_p(p) {}
+    explicit Stitcher(const presets::Process& p) : m_p(p) {}
     Toolpath out;
 
     void begin(Vec3 start) {
@@ -106,7 +107,7 @@ class Stitcher {
     }
 
   private:
-    const gcode::Process& m_p;
+    const presets::Process& m_p;
     gcode::MoveEmitter m_em{out, m_p};
     double m_fan = -1;
     int m_object = -1;
@@ -123,7 +124,7 @@ class Stitcher {
 } // namespace
 
 Toolpath stitch_plate(const std::vector<PlatePart>& parts, PlateOrder order,
-                      const gcode::Process& process) {
+                      const presets::Process& process) {
     Stitcher st(process);
     if (parts.empty())
         return st.out;

@@ -2,8 +2,8 @@
 // Plates: several parts on one bed, with object labels (M486) so a failed part can be cancelled.
 
 #include "core/geometry.hpp"
-#include "gcode/preset.hpp"
 #include "gcode/toolpath.hpp"
+#include "presets/presets.hpp"
 
 #include <string>
 #include <vector>
@@ -23,7 +23,7 @@ struct PlateLayout {
 /// Shelf packing in part order: rows from the front-left, `spacing_mm` between footprints and
 /// from the bed edges; a new plate when the next part does not fit. `sizes`: footprint
 /// width x height in mm, strand width included.
-PlateLayout pack_plates(const std::vector<Vec2>& sizes, const gcode::Printer& printer,
+PlateLayout pack_plates(const std::vector<Vec2>& sizes, const presets::Printer& printer,
                         double spacing_mm);
 
 enum class PlateOrder {
@@ -39,6 +39,6 @@ struct PlatePart {
 /// One toolpath printing all parts, with travel re-planned above everything printed so far on
 /// the plate, fans per role, and M486 object labels.
 gcode::Toolpath stitch_plate(const std::vector<PlatePart>& parts, PlateOrder order,
-                             const gcode::Process& process);
+                             const presets::Process& process);
 
 } // namespace pdw::batch

@@ -3,6 +3,7 @@
 #include "core/text.hpp"
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <vector>
 

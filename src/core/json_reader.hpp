@@ -1,11 +1,13 @@
 #pragma once
 // Reads a JSON document into plain structs with errors that name the file and JSON pointer.
-// Include only from the .cpp files that turn JSON into structs (design_json, presets).
+// Include only from the .cpp files that turn JSON into structs (design_json, presets, sweep,
+// manifest); it declares nlohmann::json without defining it (json_fwd.hpp), so those files
+// include <nlohmann/json.hpp> themselves and no other header carries it.
 
 #include "core/error.hpp"
 #include "core/geometry.hpp"
 
-#include <nlohmann/json.hpp>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <set>
 #include <string>

@@ -1,6 +1,6 @@
 add_library(pdw_design STATIC design_json.cpp generate.cpp spline.cpp connections.cpp
                               graph_svg.cpp)
-target_link_libraries(pdw_design PUBLIC pdw_core)
+target_link_libraries(pdw_design PUBLIC pdw_presets pdw_core)
 pdwcam_target_warnings(pdw_design)
 
 # CGAL stays in one translation unit of its own library (slow to compile; ccache-friendly).

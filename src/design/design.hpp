@@ -3,6 +3,7 @@
 // Coordinates are design coordinates in mm (placement on the bed happens when compiling).
 
 #include "core/geometry.hpp"
+#include "presets/presets.hpp"
 
 #include <optional>
 #include <string>
@@ -154,10 +155,11 @@ struct Design {
     ConnectionRules connections;
     std::vector<CrossingOverride> overrides;
     Placement placement;
-    /// Preset references and process overrides, kept as JSON text for src/gcode to interpret.
-    std::string printer_json = "\"prusa-mk3s\"";
-    std::string material_json = "\"pla\"";
-    std::string process_json = "{}";
+    /// The printer, material and process, resolved when the design is read (an embedded
+    /// preset's name, a preset file relative to the design, or an object with "inherits" and
+    /// overrides; the embedded defaults where the design names none) and checked against the
+    /// printer's and material's limits.
+    presets::PresetSet presets;
     std::string design_dir; ///< directory of the design file, for relative preset paths
     std::optional<SimulationSpec> simulation;
 };

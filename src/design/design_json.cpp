@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 namespace pdw::design {
 
@@ -336,15 +337,15 @@ Design parse_design(const std::string& json_text, const std::string& file) {
     std::string stem = std::filesystem::path(file).stem().string();
     d.name = o.string("name", stem.empty() ? "design" : stem);
     d.design_dir = std::filesystem::path(file).parent_path().string();
-    if (o.has("printer"))
-        d.printer_json = o.raw("printer").dump();
-    if (o.has("material"))
-        d.material_json = o.raw("material").dump();
+    // Preset references are resolved once the rest of the design is known to be well formed.
+    const std::string printer_ref = o.has("printer") ? o.raw("printer").dump() : "\"prusa-mk3s\"";
+    const std::string material_ref = o.has("material") ? o.raw("material").dump() : "\"pla\"";
+    std::string process_ref = "{}";
     if (o.has("process")) {
         const json& p = o.raw("process");
         if (!p.is_object())
             o.fail("process", "expected an object, got " + json_type_name(p));
-        d.process_json = p.dump();
+        process_ref = p.dump();
     }
     if (o.has("placement")) {
         JsonObject pl = o.object("placement");
@@ -375,6 +376,11 @@ Design parse_design(const std::string& json_text, const std::string& file) {
     if (o.has("simulation"))
         d.simulation = parse_simulation(o.object("simulation"));
     o.finish();
+    using presets::PresetLibrary;
+    d.presets.printer = PresetLibrary::printer(printer_ref, file, "/printer", d.design_dir);
+    d.presets.material = PresetLibrary::material(material_ref, file, "/material", d.design_dir);
+    d.presets.process = PresetLibrary::process(process_ref, file, "/process", d.design_dir);
+    presets::check_limits(d.presets, file);
     return d;
 }
 

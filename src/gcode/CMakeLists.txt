@@ -1,17 +1,5 @@
-file(GLOB PDWCAM_PRESET_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/presets/*.json)
-string(REPLACE ";" "|" PDWCAM_PRESET_LIST "${PDWCAM_PRESET_FILES}")
-set(PDWCAM_EMBEDDED_CPP ${CMAKE_CURRENT_BINARY_DIR}/embedded_presets.cpp)
-add_custom_command(
-  OUTPUT ${PDWCAM_EMBEDDED_CPP}
-  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${PDWCAM_EMBEDDED_CPP} -DNAMESPACE=pdw::gcode
-          "-DFILES=${PDWCAM_PRESET_LIST}" -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
-  DEPENDS ${PDWCAM_PRESET_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
-  COMMENT "Embedding presets/*.json"
-  VERBATIM)
-
-add_library(pdw_gcode STATIC preset.cpp toolpath.cpp estimate.cpp writer.cpp compile.cpp
-                             toolpath_svg.cpp reader.cpp lint.cpp lint_format.cpp
-                             ${PDWCAM_EMBEDDED_CPP})
-target_link_libraries(pdw_gcode PUBLIC pdw_design pdw_core)
+add_library(pdw_gcode STATIC toolpath.cpp estimate.cpp writer.cpp compile.cpp
+                             toolpath_svg.cpp reader.cpp lint.cpp lint_rules.cpp lint_format.cpp)
+target_link_libraries(pdw_gcode PUBLIC pdw_design pdw_presets pdw_core)
 target_include_directories(pdw_gcode PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 pdwcam_target_warnings(pdw_gcode)

@@ -1,10 +1,12 @@
 #pragma once
-// The main job in one call: design -> presets -> strand graph -> toolpath -> G-code text.
+// The fabrication half of the main job: a design (its presets resolved) and its strand graph ->
+// toolpath -> G-code text -> pdwcam's own lint of it. The front ends call it through the job
+// layer (src/job), which builds the graph with the process's options.
 
 #include "design/strand_graph.hpp"
-#include "gcode/preset.hpp"
 #include "gcode/toolpath.hpp"
 #include "gcode/writer.hpp"
+#include "presets/presets.hpp"
 
 #include <cstdint>
 #include <map>
@@ -12,14 +14,8 @@
 
 namespace pdw::gcode {
 
-/// Resolves the design's printer, material and process references. Throws InputError.
-PresetSet resolve_presets(const design::Design& design);
-
-/// Graph options that match the process (strand width as merge distance).
-design::GraphOptions graph_options(const Process& process);
-
 struct CompileResult {
-    PresetSet presets;
+    presets::PresetSet presets;
     design::StrandGraph graph;
     Toolpath toolpath;
     WriteResult gcode;
@@ -29,8 +25,10 @@ struct CompileResult {
     bool linted = false;
 };
 
-/// Compiles a parsed design. Throws InputError on designs that cannot be printed, and
-/// std::logic_error (an internal error) when `self_lint` and the G-code fails pdwcam's own lint.
-CompileResult compile_design(const design::Design& design, bool self_lint = true);
+/// Compiles a parsed design and its strand graph. Throws InputError on designs that cannot be
+/// printed, and std::logic_error (an internal error) when `self_lint` and the G-code fails
+/// pdwcam's own lint.
+CompileResult compile_design(const design::Design& design, design::StrandGraph graph,
+                             bool self_lint = true);
 
 } // namespace pdw::gcode

@@ -18,7 +18,7 @@ double trapezoid_time(double L, double vi, double vf, double vmax, double a) {
 
 } // namespace
 
-MotionLimits MotionLimits::from(const Printer& p) {
+MotionLimits MotionLimits::from(const presets::Printer& p) {
     MotionLimits l;
     l.max_feed = {p.max_feed_mm_per_s.x, p.max_feed_mm_per_s.y, p.max_feed_mm_per_s.z,
                   p.max_feed_mm_per_s.e};
@@ -132,7 +132,8 @@ void MotionPlanner::stop() {
     m_have_prev = false;
 }
 
-MotionEstimate estimate_motion(const std::vector<Move>& moves, Vec3 start, const Printer& pr) {
+MotionEstimate estimate_motion(const std::vector<Move>& moves, Vec3 start,
+                               const presets::Printer& pr) {
     MotionEstimate out;
     out.move_s.assign(moves.size(), 0.0);
     MotionPlanner planner(MotionLimits::from(pr), start,

@@ -4,8 +4,8 @@
 // blocks (Prusa firmware: 16). Streaming, constant memory: usable on files of any size.
 
 #include "core/geometry.hpp"
-#include "gcode/preset.hpp"
 #include "gcode/toolpath.hpp"
+#include "presets/presets.hpp"
 
 #include <array>
 #include <cstddef>
@@ -20,7 +20,7 @@ struct MotionLimits {
     std::array<double, 4> max_feed{}, max_accel{}, jerk{}; ///< X, Y, Z, E (mm/s, mm/s²)
     double accel_extruding = 1250, accel_travel = 1250, accel_retract = 1250;
     std::size_t lookahead = 16;
-    static MotionLimits from(const Printer& p);
+    static MotionLimits from(const presets::Printer& p);
 };
 
 /// Streaming planner: feed it moves in order; it reports each move's time once the move has
@@ -63,7 +63,8 @@ struct MotionEstimate {
 };
 
 /// Estimates the motion time of `moves` starting at rest at `start` (relative E).
-MotionEstimate estimate_motion(const std::vector<Move>& moves, Vec3 start, const Printer& printer);
+MotionEstimate estimate_motion(const std::vector<Move>& moves, Vec3 start,
+                               const presets::Printer& printer);
 
 /// "1h 2m 3s" / "12m 5s" / "42s", as PrusaSlicer writes it.
 std::string format_duration(double seconds);

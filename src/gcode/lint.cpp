@@ -4,6 +4,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/text.hpp"
+#include "gcode/deposit_model.hpp"
 #include "gcode/estimate.hpp"
 #include "gcode/reader.hpp"
 
@@ -20,267 +21,12 @@
 
 namespace pdw::gcode {
 
-const std::vector<RuleInfo>& lint_rules() {
-    static const std::vector<RuleInfo> rules = {
-        {"E001", Severity::Error, "extrusion-outside-bed",
-         "an extruding move outside the bed (with half the line width)"},
-        {"E002", Severity::Error, "outside-travel-limits",
-         "a move outside the firmware travel limits (the firmware clamps it silently)"},
-        {"E003", Severity::Error, "above-max-height", "Z above the printer's maximum height"},
-        {"E004", Severity::Error, "cold-extrusion",
-         "extrusion before the nozzle was heated and waited for, or below the cold-extrusion "
-         "limit"},
-        {"E005", Severity::Error, "temperature-too-high",
-         "a temperature above the printer's maximum"},
-        {"E006", Severity::Error, "motion-before-homing", "motion before G28"},
-        {"E007", Severity::Error, "extrusion-mode-undeclared",
-         "extrusion before M82/M83 declared the E mode"},
-        {"E008", Severity::Error, "extrusion-too-long",
-         "a single extrusion longer than the firmware accepts"},
-        {"E009", Severity::Error, "printer-check-mismatch",
-         "M862.3/M862.1 name another printer or nozzle than the preset"},
-        {"E010", Severity::Error, "changes-firmware-settings",
-         "M500, M502 or M302 change stored firmware settings"},
-        {"E011", Severity::Error, "malformed",
-         "a malformed or non-finite number, or unparsable syntax"},
-        {"E012", Severity::Error, "unexpanded-placeholder", "an unexpanded template placeholder"},
-        {"E013", Severity::Error, "unknown-command",
-         "a command the Prusa firmware does not know (or pdwcam does not check)"},
-        {"E014", Severity::Error, "checksum", "a wrong or malformed checksum"},
-        {"E015", Severity::Error, "unreadable-line", "invalid bytes or a line too long to read"},
-        {"E016", Severity::Error, "nozzle-through-deposit",
-         "the nozzle passes through material deposited earlier"},
-        {"W001", Severity::Warning, "near-cold-extrusion",
-         "print temperature within 10 C of the cold-extrusion limit"},
-        {"W002", Severity::Warning, "feed-above-maximum",
-         "feed above the machine maxima (the firmware clamps it)"},
-        {"W003", Severity::Warning, "flow-too-high",
-         "extrusion cross-section or volumetric flow above the limits"},
-        {"W004", Severity::Warning, "left-on-at-end", "heaters, fan or motors left on at the end"},
-        {"W005", Severity::Warning, "travel-over-print",
-         "travel over printed strands without retraction or lift"},
-    };
-    return rules;
-}
-
 namespace {
 
-constexpr double CONTACT_TOL = 0.02; // mm: a nozzle this close above a deposit touches it
-constexpr double Z_WINDOW = 5.0;     // mm: deposits this far below the nozzle are dropped
-constexpr double CELL = 2.0;         // mm: deposit hash cell
+using namespace lint_detail;
 
 std::string mm(double v) {
     return format_fixed(v, 3);
-}
-
-struct Deposit {
-    float ax, ay, az, bx, by, bz, half_width;
-    std::uint32_t line;
-    std::uint32_t path; ///< continuous extrusion path it belongs to
-    float path_s;       ///< path length at its end
-};
-
-/// The stretch of the current path behind the nozzle that is the strand being drawn, not
-/// material "deposited earlier" (a curved descending ramp lies within a half width of itself).
-constexpr double SELF_PATH_MM = 1.0;
-
-/// Deposited segments, indexed by Z slab and XY cell. A nozzle at height z can only hit
-/// deposits whose top is above z, so a query visits only the slabs from the move's lowest
-/// point up: on a tall print, the current layer. Slabs far below the nozzle are dropped whole
-/// (Z_WINDOW), so memory stays bounded on tall prints; weaves (a few mm tall) keep everything.
-class DepositModel {
-  public:
-    void add(const Deposit& d) {
-        int s0 = slab(std::min(d.az, d.bz)), s1 = slab(std::max(d.az, d.bz));
-        s1 = std::min(s1, s0 + MAX_SLABS_PER_DEPOSIT); // a 20 mm tall extrusion is E002/E003
-        for (int s = s0; s <= s1; ++s) {
-            Slab& sl = slab_at(s);
-            sl.deps.push_back(d); // indexed lazily, when a query first needs it
-            sl.bounds.expand(
-                {std::min(d.ax, d.bx) - d.half_width, std::min(d.ay, d.by) - d.half_width});
-            sl.bounds.expand(
-                {std::max(d.ax, d.bx) + d.half_width, std::max(d.ay, d.by) + d.half_width});
-        }
-    }
-
-    /// Calls f(deposit) for deposits near the XY segment a-b in slabs reaching above z_min
-    /// (a deposit spanning several slabs may be seen once per slab) until f returns true.
-    template <class F> void query(double ax, double ay, double bx, double by, double z_min, F&& f) {
-        int first = slab(z_min);
-        bool stop = false;
-        for (auto it = m_slabs.lower_bound(first); it != m_slabs.end() && !stop; ++it) {
-            Slab& sl = it->second; // (clang 14 cannot capture structured bindings)
-            const Box2& b = sl.bounds;
-            if (sl.deps.empty() || std::max(ax, bx) < b.x_min || std::min(ax, bx) > b.x_max ||
-                std::max(ay, by) < b.y_min || std::min(ay, by) > b.y_max)
-                continue;
-            for (; sl.indexed < sl.deps.size(); ++sl.indexed) {
-                const Deposit& d = sl.deps[sl.indexed];
-                if (std::hypot(d.bx - d.ax, d.by - d.ay) > MAX_INDEXED_MM)
-                    continue; // far beyond any bed: reported as E002, not modelled
-                std::uint32_t idx = static_cast<std::uint32_t>(sl.indexed);
-                cells(d.ax, d.ay, d.bx, d.by, d.half_width,
-                      [&](std::uint64_t k) { sl.insert(k, idx); });
-            }
-            ++sl.stamp;
-            if (sl.seen.size() < sl.deps.size())
-                sl.seen.resize(sl.deps.size(), 0);
-            cells(ax, ay, bx, by, 0.0, [&](std::uint64_t k) {
-                for (std::uint32_t e = sl.head(k); e != NONE && !stop; e = sl.next[e]) {
-                    std::uint32_t i = sl.dep[e];
-                    if (sl.seen[i] == sl.stamp)
-                        continue;
-                    sl.seen[i] = sl.stamp;
-                    stop = f(sl.deps[i]);
-                }
-            });
-        }
-    }
-
-    /// Drops the slabs whose top lies more than Z_WINDOW below z; returns deposits dropped.
-    std::uint64_t prune_below(double z) {
-        std::uint64_t dropped = 0;
-        int limit = slab(z - Z_WINDOW);
-        for (auto it = m_slabs.begin(); it != m_slabs.end();) {
-            if (it->first < limit) {
-                dropped += it->second.deps.size();
-                it = m_slabs.erase(it);
-            } else {
-                ++it;
-            }
-        }
-        return dropped;
-    }
-
-  private:
-    static constexpr double SLAB = 0.5;              // mm
-    static constexpr double MAX_INDEXED_MM = 1000.0; // longer deposits are not indexed
-    static constexpr int MAX_SLABS_PER_DEPOSIT = 40;
-    static constexpr std::uint32_t NONE = 0xffffffffu;
-    static int slab(double z) {
-        return static_cast<int>(std::floor(std::clamp(z, -1e6, 1e6) / SLAB));
-    }
-
-    /// One Z slab: its deposits and an open-addressing index from cell to a linked list of
-    /// entries (flat arrays: no allocation per cell).
-    struct Slab {
-        std::vector<Deposit> deps;
-        std::vector<std::uint64_t> keys;      // cell keys (EMPTY when free)
-        std::vector<std::uint32_t> heads;     // first entry of each cell
-        std::vector<std::uint32_t> dep, next; // entries
-        std::vector<std::uint32_t> seen;
-        std::uint32_t stamp = 0;
-        std::size_t used = 0;
-        std::size_t indexed = 0; // deposits [0, indexed) are in the cell index
-        Box2 bounds = Box2::empty();
-        static constexpr std::uint64_t EMPTY = ~0ull;
-
-        int shift = 64; // 64 - log2(table size)
-        std::size_t find(std::uint64_t k) const {
-            std::size_t mask = keys.size() - 1;
-            // Fibonacci hashing: the top bits of the product depend on every bit of the key.
-            std::size_t h = static_cast<std::size_t>((k * 0x9E3779B97F4A7C15ull) >> shift);
-            while (keys[h] != EMPTY && keys[h] != k)
-                h = (h + 1) & mask;
-            return h;
-        }
-        std::uint32_t head(std::uint64_t k) const {
-            if (keys.empty())
-                return NONE;
-            std::size_t h = find(k);
-            return keys[h] == k ? heads[h] : NONE;
-        }
-        void grow() {
-            std::vector<std::uint64_t> ok = std::move(keys);
-            std::vector<std::uint32_t> oh = std::move(heads);
-            keys.assign(ok.empty() ? 1024 : ok.size() * 2, EMPTY);
-            heads.assign(keys.size(), NONE);
-            shift = 64 - std::countr_zero(keys.size());
-            for (std::size_t i = 0; i < ok.size(); ++i)
-                if (ok[i] != EMPTY) {
-                    std::size_t h = find(ok[i]);
-                    keys[h] = ok[i];
-                    heads[h] = oh[i];
-                }
-        }
-        void insert(std::uint64_t k, std::uint32_t idx) {
-            if (2 * (used + 1) > keys.size())
-                grow();
-            std::size_t h = find(k);
-            if (keys[h] == EMPTY) {
-                keys[h] = k;
-                heads[h] = NONE;
-                ++used;
-            }
-            dep.push_back(idx);
-            next.push_back(heads[h]);
-            heads[h] = static_cast<std::uint32_t>(dep.size() - 1);
-        }
-    };
-
-    Slab& slab_at(int s) { return m_slabs[s]; }
-
-    /// Visits the cells a segment (widened by pad) may touch: its bounding box when that is
-    /// small, else the 3 x 3 neighbourhoods of points every cell along it.
-    template <class F> void cells(double ax, double ay, double bx, double by, double pad, F&& f) {
-        auto key = [](long i, long j) {
-            return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) |
-                   static_cast<std::uint32_t>(j);
-        };
-        long i0 = static_cast<long>(std::floor((std::min(ax, bx) - pad) / CELL));
-        long i1 = static_cast<long>(std::floor((std::max(ax, bx) + pad) / CELL));
-        long j0 = static_cast<long>(std::floor((std::min(ay, by) - pad) / CELL));
-        long j1 = static_cast<long>(std::floor((std::max(ay, by) + pad) / CELL));
-        long n = (i1 - i0 + 1) * (j1 - j0 + 1);
-        if (n <= 48) {
-            for (long i = i0; i <= i1; ++i)
-                for (long j = j0; j <= j1; ++j)
-                    f(key(i, j));
-            return;
-        }
-        double L = std::hypot(bx - ax, by - ay);
-        if (!(L < MAX_INDEXED_MM))
-            return;
-        int steps = static_cast<int>(std::ceil(L / CELL)) + 1;
-        long pi = LONG_MIN, pj = LONG_MIN;
-        for (int k = 0; k <= steps; ++k) {
-            double t = static_cast<double>(k) / steps;
-            long ci = static_cast<long>(std::floor((ax + t * (bx - ax)) / CELL));
-            long cj = static_cast<long>(std::floor((ay + t * (by - ay)) / CELL));
-            if (ci == pi && cj == pj)
-                continue;
-            pi = ci;
-            pj = cj;
-            for (long di = -1; di <= 1; ++di)
-                for (long dj = -1; dj <= 1; ++dj)
-                    f(key(ci + di, cj + dj));
-        }
-    }
-
-    std::map<int, Slab> m_slabs;
-};
-
-/// Closest approach of XY segments p(s) = a + s (b - a) and q(t) = c + t (d - c), s, t in [0, 1].
-void closest(double ax, double ay, double bx, double by, double cx, double cy, double dx, double dy,
-             double& s, double& t, double& dist) {
-    double ux = bx - ax, uy = by - ay, vx = dx - cx, vy = dy - cy, wx = ax - cx, wy = ay - cy;
-    double a = ux * ux + uy * uy, b = ux * vx + uy * vy, c = vx * vx + vy * vy;
-    double d = ux * wx + uy * wy, e = vx * wx + vy * wy;
-    double den = a * c - b * b;
-    s = 0;
-    t = 0;
-    if (a < 1e-18 && c < 1e-18) {
-    } else if (a < 1e-18) {
-        t = std::clamp(e / c, 0.0, 1.0);
-    } else if (c < 1e-18) {
-        s = std::clamp(-d / a, 0.0, 1.0);
-    } else {
-        s = den > 1e-18 ? std::clamp((b * e - c * d) / den, 0.0, 1.0) : 0.0;
-        t = std::clamp((b * s + e) / c, 0.0, 1.0);
-        s = std::clamp((b * t - d) / a, 0.0, 1.0);
-    }
-    double px = ax + s * ux - (cx + t * vx), py = ay + s * uy - (cy + t * vy);
-    dist = std::hypot(px, py);
 }
 
 bool known_command(char letter, int code) {
@@ -315,12 +61,13 @@ class Linter {
         }
         if (g.letter == 0) {
             if (g.present)
-                report("E011", "parameters without a command");
+                report(Rule::Malformed, "parameters without a command");
             return;
         }
         if (!known_command(g.letter, g.code)) {
-            report("E013", std::string("unknown command ") + g.letter + std::to_string(g.code) +
-                               (g.subcode >= 0 ? "." + std::to_string(g.subcode) : ""));
+            report(Rule::UnknownCommand,
+                   std::string("unknown command ") + g.letter + std::to_string(g.code) +
+                       (g.subcode >= 0 ? "." + std::to_string(g.subcode) : ""));
             return;
         }
         if (g.letter == 'G')
@@ -349,7 +96,7 @@ class Linter {
             std::string list;
             for (std::size_t i = 0; i < on.size(); ++i)
                 list += (i == 0 ? "" : i + 1 == on.size() ? " and " : ", ") + on[i];
-            report_at(lines, "W004", "left on at the end: " + list);
+            report_at(lines, Rule::LeftOnAtEnd, "left on at the end: " + list);
         }
         LintStats& s = m_rep.stats;
         s.motion_time_s = m_time_offset + m_planner.total_s();
@@ -365,7 +112,7 @@ class Linter {
 
   private:
     const LintOptions& m_opt;
-    const Printer& m_pr;
+    const presets::Printer& m_pr;
     MotionLimits m_limits;
     MotionPlanner m_planner;
     double m_af;
@@ -411,20 +158,22 @@ class Linter {
             m_role_stats[tag].time_s += s;
     }
 
-    void report_at(std::uint64_t line, const std::string& rule, const std::string& msg) {
+    void report_at(std::uint64_t line, Rule r, const std::string& msg) {
+        const RuleInfo& info = rule_info(r);
+        const std::string rule = info.id;
         if (m_opt.ignore.count(rule))
             return;
         auto [it, fresh] = m_last_line.try_emplace(rule, line);
         if (!fresh && it->second == line)
             return; // one finding per rule and line (an arc's chords, a move's deposits)
         it->second = line;
-        bool warn = rule[0] == 'W';
+        bool warn = info.severity == Severity::Warning;
         (warn ? m_rep.warnings : m_rep.errors)++;
         if (m_rep.count_by_rule[rule]++ < m_opt.keep_per_rule)
             m_rep.diagnostics.push_back(
                 {line, rule, warn ? Severity::Warning : Severity::Error, msg});
     }
-    void report(const std::string& rule, const std::string& msg) { report_at(m_line, rule, msg); }
+    void report(Rule rule, const std::string& msg) { report_at(m_line, rule, msg); }
 
     // ---- G commands ----
     void gcmd(const GcodeLine& g) {
@@ -445,7 +194,8 @@ class Linter {
             break;
         }
         case 20:
-            report("E013", "G20 (inches) is not supported: pdwcam checks millimetre files");
+            report(Rule::UnknownCommand,
+                   "G20 (inches) is not supported: pdwcam checks millimetre files");
             break;
         case 28:
             m_planner.stop();
@@ -500,7 +250,7 @@ class Linter {
         if (g.has('R')) {
             double r = g.get('R'), dx = x1 - x0, dy = y1 - y0, d = std::hypot(dx, dy);
             if (d < 1e-9 || std::abs(r) < d / 2 - 1e-9) {
-                report("E011", "arc radius R" + mm(r) + " cannot reach the end point");
+                report(Rule::Malformed, "arc radius R" + mm(r) + " cannot reach the end point");
                 return;
             }
             double h =
@@ -557,13 +307,14 @@ class Linter {
         }
         if (g.has('F')) {
             if (!(g.get('F') > 0))
-                report("E011", "feed F" + mm(g.get('F')) + " is not positive");
+                report(Rule::Malformed, "feed F" + mm(g.get('F')) + " is not positive");
             else
                 m_feed = g.get('F');
         }
         bool moves_axes = g.has('X') || g.has('Y') || g.has('Z');
         if (moves_axes && !m_homed && !m_reported_homing) {
-            report("E006", "motion before homing (G28): the printer does not know where it is");
+            report(Rule::MotionBeforeHoming,
+                   "motion before homing (G28): the printer does not know where it is");
             m_reported_homing = true;
         }
         segment(tx, ty, tz, de, m_feed);
@@ -582,24 +333,25 @@ class Linter {
             m_motors_on = true;
         }
         if (de != 0 && !m_e_declared && !m_reported_emode) {
-            report("E007", "extrusion before M82 or M83 declared the extrusion mode");
+            report(Rule::ExtrusionModeUndeclared,
+                   "extrusion before M82 or M83 declared the extrusion mode");
             m_reported_emode = true;
         }
         if (std::abs(de) > m_pr.max_extrusion_length_mm)
-            report("E008", "a single extrusion of " + mm(std::abs(de)) +
-                               " mm exceeds the firmware's " + mm(m_pr.max_extrusion_length_mm) +
-                               " mm (it is refused)");
+            report(Rule::ExtrusionTooLong,
+                   "a single extrusion of " + mm(std::abs(de)) + " mm exceeds the firmware's " +
+                       mm(m_pr.max_extrusion_length_mm) + " mm (it is refused)");
         if (L > 1e-9) {
             if (!m_pr.limit_x.contains(mx) || !m_pr.limit_y.contains(my) ||
                 !m_pr.limit_z.contains(mz))
-                report("E002", "move to X" + mm(mx) + " Y" + mm(my) + " Z" + mm(mz) +
-                                   " is outside the travel limits (X " + mm(m_pr.limit_x.min) +
-                                   ".." + mm(m_pr.limit_x.max) + ", Y " + mm(m_pr.limit_y.min) +
-                                   ".." + mm(m_pr.limit_y.max) + ", Z " + mm(m_pr.limit_z.min) +
-                                   ".." + mm(m_pr.limit_z.max) +
-                                   "): the firmware clamps it silently");
+                report(Rule::OutsideTravelLimits,
+                       "move to X" + mm(mx) + " Y" + mm(my) + " Z" + mm(mz) +
+                           " is outside the travel limits (X " + mm(m_pr.limit_x.min) + ".." +
+                           mm(m_pr.limit_x.max) + ", Y " + mm(m_pr.limit_y.min) + ".." +
+                           mm(m_pr.limit_y.max) + ", Z " + mm(m_pr.limit_z.min) + ".." +
+                           mm(m_pr.limit_z.max) + "): the firmware clamps it silently");
             if (mz > m_pr.max_height_mm + 1e-9)
-                report("E003",
+                report(Rule::AboveMaxHeight,
                        "Z" + mm(mz) + " is above the maximum height " + mm(m_pr.max_height_mm));
         }
         double fe = feed * m_feed_mult;
@@ -612,9 +364,10 @@ class Linter {
                 if (axes[a] > 1e-12)
                     clamp = std::min(clamp, maxf[a] * L / axes[a]);
             if (clamp < v - 1e-6)
-                report("W002", "feed F" + format_fixed(fe, 0) + " exceeds the machine maximum (" +
-                                   format_fixed(clamp * 60, 0) +
-                                   " mm/min for this move): the firmware clamps it");
+                report(Rule::FeedAboveMaximum,
+                       "feed F" + format_fixed(fe, 0) + " exceeds the machine maximum (" +
+                           format_fixed(clamp * 60, 0) +
+                           " mm/min for this move): the firmware clamps it");
             st.naive_time_s += L / clamp;
         } else if (std::abs(de) > 1e-12 && v > 0) {
             st.naive_time_s += std::abs(de) / std::min(v, m_limits.max_feed[3]);
@@ -623,13 +376,14 @@ class Linter {
         if (de > 0) {
             if (!m_nozzle_waited || m_nozzle_target < m_pr.min_extrusion_temp_c) {
                 if (!m_reported_cold) {
-                    report("E004", m_nozzle_target < m_pr.min_extrusion_temp_c
-                                       ? "extrusion with the nozzle target at " +
-                                             format_fixed(m_nozzle_target, 0) +
-                                             " C, below the cold-extrusion limit " +
-                                             format_fixed(m_pr.min_extrusion_temp_c, 0) +
-                                             " C (the firmware refuses it)"
-                                       : "extrusion before the nozzle was waited for (M109)");
+                    report(Rule::ColdExtrusion,
+                           m_nozzle_target < m_pr.min_extrusion_temp_c
+                               ? "extrusion with the nozzle target at " +
+                                     format_fixed(m_nozzle_target, 0) +
+                                     " C, below the cold-extrusion limit " +
+                                     format_fixed(m_pr.min_extrusion_temp_c, 0) +
+                                     " C (the firmware refuses it)"
+                               : "extrusion before the nozzle was waited for (M109)");
                     m_reported_cold = true;
                 }
             }
@@ -655,20 +409,23 @@ class Linter {
             bool in_purge = m_pr.purge_x.contains(mx0) && m_pr.purge_x.contains(mx) &&
                             m_pr.purge_y.contains(my0) && m_pr.purge_y.contains(my);
             if (!in_bed && !in_purge)
-                report("E001", "extrusion at X" + mm(mx) + " Y" + mm(my) + " (line width " +
-                                   mm(width) + ") is outside the bed (X " + mm(m_pr.bed_x.min) +
-                                   ".." + mm(m_pr.bed_x.max) + ", Y " + mm(m_pr.bed_y.min) + ".." +
-                                   mm(m_pr.bed_y.max) + ")");
+                report(Rule::ExtrusionOutsideBed,
+                       "extrusion at X" + mm(mx) + " Y" + mm(my) + " (line width " + mm(width) +
+                           ") is outside the bed (X " + mm(m_pr.bed_x.min) + ".." +
+                           mm(m_pr.bed_x.max) + ", Y " + mm(m_pr.bed_y.min) + ".." +
+                           mm(m_pr.bed_y.max) + ")");
             double max_area = 3 * m_pr.nozzle_diameter_mm * m_pr.nozzle_diameter_mm;
             double flow = area * v;           // mm³/s at the commanded feed
             if (area > max_area && !in_purge) // the intro line is a deliberate thick purge
-                report("W003", "extrusion cross-section " + mm(area) + " mm^2 is above " +
-                                   mm(max_area) + " mm^2 (3 x nozzle diameter squared)");
+                report(Rule::FlowTooHigh, "extrusion cross-section " + mm(area) +
+                                              " mm^2 is above " + mm(max_area) +
+                                              " mm^2 (3 x nozzle diameter squared)");
             else if (flow > m_opt.material.max_volumetric_flow_mm3_per_s)
-                report("W003", "volumetric flow " + format_fixed(flow, 1) +
-                                   " mm^3/s is above the material's " +
-                                   format_fixed(m_opt.material.max_volumetric_flow_mm3_per_s, 1) +
-                                   " mm^3/s");
+                report(Rule::FlowTooHigh,
+                       "volumetric flow " + format_fixed(flow, 1) +
+                           " mm^3/s is above the material's " +
+                           format_fixed(m_opt.material.max_volumetric_flow_mm3_per_s, 1) +
+                           " mm^3/s");
             st.extrusion_bbox.expand({mx0, my0});
             st.extrusion_bbox.expand({mx, my});
         } else if (L > 1e-9) {
@@ -751,17 +508,17 @@ class Linter {
             if (shares_end)
                 return false;
             if (tip < top - CONTACT_TOL) {
-                report("E016", std::string(extruding ? "extrusion" : "travel") + " at X" +
-                                   mm(ax + s * (bx - ax)) + " Y" + mm(ay + s * (by - ay)) +
-                                   " passes through material printed at line " +
-                                   std::to_string(d.line) + ": nozzle at Z" + mm(tip) +
-                                   ", deposit top Z" + mm(top));
+                report(Rule::NozzleThroughDeposit,
+                       std::string(extruding ? "extrusion" : "travel") + " at X" +
+                           mm(ax + s * (bx - ax)) + " Y" + mm(ay + s * (by - ay)) +
+                           " passes through material printed at line " + std::to_string(d.line) +
+                           ": nozzle at Z" + mm(tip) + ", deposit top Z" + mm(top));
                 return true; // one finding per move
             } else if (!extruding && !reported_touch && m_retracted <= 0 &&
                        tip < top + CONTACT_TOL && std::abs(bx - ax) + std::abs(by - ay) > 1e-9) {
-                report("W005", "travel over the strand printed at line " + std::to_string(d.line) +
-                                   " without retraction or lift (nozzle at its top, Z" + mm(tip) +
-                                   ")");
+                report(Rule::TravelOverPrint,
+                       "travel over the strand printed at line " + std::to_string(d.line) +
+                           " without retraction or lift (nozzle at its top, Z" + mm(tip) + ")");
                 reported_touch = true;
             }
             return false;
@@ -838,13 +595,15 @@ class Linter {
                 m_flow_mult = g.get('S') / 100.0;
             break;
         case 302:
-            report("E010", "M302 allows cold extrusion: it changes a firmware safety setting");
+            report(Rule::ChangesFirmwareSettings,
+                   "M302 allows cold extrusion: it changes a firmware safety setting");
             break;
         case 500:
-            report("E010", "M500 stores settings in the printer's EEPROM");
+            report(Rule::ChangesFirmwareSettings, "M500 stores settings in the printer's EEPROM");
             break;
         case 502:
-            report("E010", "M502 resets the printer's settings to factory defaults");
+            report(Rule::ChangesFirmwareSettings,
+                   "M502 resets the printer's settings to factory defaults");
             break;
         case 862:
             printer_check(g);
@@ -868,17 +627,18 @@ class Linter {
     void nozzle(const GcodeLine& g) {
         double t = g.has('S') ? g.get('S') : g.has('R') ? g.get('R') : m_nozzle_target;
         if (t > m_pr.max_nozzle_temp_c)
-            report("E005", "nozzle temperature " + format_fixed(t, 0) +
-                               " C is above the printer's maximum " +
-                               format_fixed(m_pr.max_nozzle_temp_c, 0) + " C");
+            report(Rule::TemperatureTooHigh, "nozzle temperature " + format_fixed(t, 0) +
+                                                 " C is above the printer's maximum " +
+                                                 format_fixed(m_pr.max_nozzle_temp_c, 0) + " C");
         if (t >= m_pr.min_extrusion_temp_c && t < m_pr.min_extrusion_temp_c + 10 &&
             m_warned_temps.insert(std::lround(t)).second)
-            report("W001", "nozzle at " + format_fixed(t, 0) +
-                               " C is within 10 C of the cold-extrusion limit (" +
-                               format_fixed(m_pr.min_extrusion_temp_c, 0) +
-                               " C); it prints (the PDW paper uses 180 C for PLA) but a "
-                               "low-reading thermistor "
-                               "or a draft can stop extrusion");
+            report(Rule::NearColdExtrusion,
+                   "nozzle at " + format_fixed(t, 0) +
+                       " C is within 10 C of the cold-extrusion limit (" +
+                       format_fixed(m_pr.min_extrusion_temp_c, 0) +
+                       " C); it prints (the PDW paper uses 180 C for PLA) but a "
+                       "low-reading thermistor "
+                       "or a draft can stop extrusion");
         m_nozzle_target = t;
         if (g.code == 109) {
             m_planner.stop();
@@ -895,9 +655,9 @@ class Linter {
     void bed(const GcodeLine& g) {
         double t = g.has('S') ? g.get('S') : g.has('R') ? g.get('R') : m_bed_target;
         if (t > m_pr.max_bed_temp_c)
-            report("E005", "bed temperature " + format_fixed(t, 0) +
-                               " C is above the printer's maximum " +
-                               format_fixed(m_pr.max_bed_temp_c, 0) + " C");
+            report(Rule::TemperatureTooHigh, "bed temperature " + format_fixed(t, 0) +
+                                                 " C is above the printer's maximum " +
+                                                 format_fixed(m_pr.max_bed_temp_c, 0) + " C");
         m_bed_target = t;
         if (g.code == 190) {
             m_planner.stop();
@@ -910,14 +670,14 @@ class Linter {
         if (g.subcode == 3 && !m_pr.model.empty()) {
             std::string model(g.string_arg);
             if (!model.empty() && model != m_pr.model)
-                report("E009", "M862.3 expects printer \"" + model + "\" but the preset is " +
-                                   m_pr.name + " (\"" + m_pr.model +
-                                   "\"): the printer will refuse or warn");
+                report(Rule::PrinterCheckMismatch,
+                       "M862.3 expects printer \"" + model + "\" but the preset is " + m_pr.name +
+                           " (\"" + m_pr.model + "\"): the printer will refuse or warn");
         } else if (g.subcode == 1 && g.has('P')) {
             if (std::abs(g.get('P') - m_pr.nozzle_diameter_mm) > 1e-3)
-                report("E009", "M862.1 expects a " + mm(g.get('P')) +
-                                   " mm nozzle but the preset has " + mm(m_pr.nozzle_diameter_mm) +
-                                   " mm");
+                report(Rule::PrinterCheckMismatch, "M862.1 expects a " + mm(g.get('P')) +
+                                                       " mm nozzle but the preset has " +
+                                                       mm(m_pr.nozzle_diameter_mm) + " mm");
         }
     }
 };

@@ -3,7 +3,8 @@
 // of any size with memory bounded by the deposit model's window (see docs/lint.md).
 
 #include "core/geometry.hpp"
-#include "gcode/preset.hpp"
+#include "gcode/lint_rules.hpp"
+#include "presets/presets.hpp"
 
 #include <cstdint>
 #include <istream>
@@ -14,23 +15,12 @@
 
 namespace pdw::gcode {
 
-enum class Severity { Error, Warning };
-
 struct Diagnostic {
     std::uint64_t line = 0;
     std::string rule; ///< stable id, e.g. "E002"
     Severity severity = Severity::Error;
     std::string message;
 };
-
-/// Rule ids, their severities and one-line descriptions (for --help and docs).
-struct RuleInfo {
-    const char* id;
-    Severity severity;
-    const char* name;
-    const char* description;
-};
-const std::vector<RuleInfo>& lint_rules();
 
 struct RoleStats {
     double time_s = 0, filament_mm = 0;
@@ -51,8 +41,8 @@ struct LintStats {
 };
 
 struct LintOptions {
-    Printer printer;
-    Material material;
+    presets::Printer printer;
+    presets::Material material;
     std::set<std::string> ignore; ///< rule ids not to report
     /// Diagnostics kept per rule (the rest are counted); bounds memory on pathological files.
     std::size_t keep_per_rule = 1000;

@@ -3,8 +3,8 @@
 // everything printed so far, travel, lower; unretract before the next extrusion. Shared by the
 // planner and the plate stitcher.
 
-#include "gcode/preset.hpp"
 #include "gcode/toolpath.hpp"
+#include "presets/presets.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,7 +14,7 @@ namespace pdw::gcode {
 
 class MoveEmitter {
   public:
-    MoveEmitter(Toolpath& out, const Process& process) : m_out(out), m_p(process) {}
+    MoveEmitter(Toolpath& out, const presets::Process& process) : m_out(out), m_p(process) {}
 
     void start_at(Vec3 p) { m_pos = p; }
     Vec3 pos() const { return m_pos; }
@@ -78,7 +78,7 @@ class MoveEmitter {
 
   private:
     Toolpath& m_out;
-    const Process& m_p;
+    const presets::Process& m_p;
     Vec3 m_pos;
     double m_top = 0;
     bool m_retracted = false;

@@ -54,7 +54,7 @@ GcodeReader::GcodeReader(LineFn on_line, IssueFn on_issue)
     m_buf.reserve(1024);
 }
 
-void GcodeReader::issue(const std::string& rule, const std::string& message) {
+void GcodeReader::issue(Rule rule, const std::string& message) {
     m_on_issue({m_line, rule, message});
 }
 
@@ -88,8 +88,9 @@ void GcodeReader::feed(const char* data, std::size_t size) {
             break;
         ++m_line;
         if (m_overlong) {
-            issue("E015", "line is " + std::to_string(m_overlong_bytes) + " bytes long (at most " +
-                              std::to_string(MAX_LINE) + " are read); the line was skipped");
+            issue(Rule::UnreadableLine, "line is " + std::to_string(m_overlong_bytes) +
+                                            " bytes long (at most " + std::to_string(MAX_LINE) +
+                                            " are read); the line was skipped");
             m_overlong = false;
         } else {
             parse(m_buf);
@@ -102,8 +103,9 @@ void GcodeReader::feed(const char* data, std::size_t size) {
 void GcodeReader::finish() {
     if (m_overlong) {
         ++m_line;
-        issue("E015", "line is " + std::to_string(m_overlong_bytes) + " bytes long (at most " +
-                          std::to_string(MAX_LINE) + " are read); the line was skipped");
+        issue(Rule::UnreadableLine, "line is " + std::to_string(m_overlong_bytes) +
+                                        " bytes long (at most " + std::to_string(MAX_LINE) +
+                                        " are read); the line was skipped");
         m_overlong = false;
     } else if (!m_buf.empty()) {
         ++m_line;
@@ -134,8 +136,9 @@ void GcodeReader::parse(std::string_view line) {
     for (const char* q = p; q < code_end; ++q) {
         unsigned char c = static_cast<unsigned char>(*q);
         if ((c < 32 && c != '\t' && c != '\r') || c >= 127) {
-            issue("E015", "invalid byte 0x" + std::string(1, "0123456789abcdef"[c >> 4]) +
-                              std::string(1, "0123456789abcdef"[c & 15]) + " in a command");
+            issue(Rule::UnreadableLine,
+                  "invalid byte 0x" + std::string(1, "0123456789abcdef"[c >> 4]) +
+                      std::string(1, "0123456789abcdef"[c & 15]) + " in a command");
             return;
         }
     }
@@ -148,13 +151,13 @@ void GcodeReader::parse(std::string_view line) {
             double want;
             const char* after = parse_number(q + 1, code_end, want);
             if (!after || want != std::floor(want) || want < 0 || want > 255) {
-                issue("E014", "malformed checksum");
+                issue(Rule::Checksum, "malformed checksum");
                 return;
             }
             if (static_cast<unsigned>(want) != x) {
-                issue("E014", "checksum mismatch (line says " +
-                                  std::to_string(static_cast<unsigned>(want)) +
-                                  ", the bytes give " + std::to_string(x) + ")");
+                issue(Rule::Checksum, "checksum mismatch (line says " +
+                                          std::to_string(static_cast<unsigned>(want)) +
+                                          ", the bytes give " + std::to_string(x) + ")");
                 return;
             }
             code_end = q;
@@ -167,7 +170,7 @@ void GcodeReader::parse(std::string_view line) {
         double n;
         const char* after = parse_number(p + 1, code_end, n);
         if (!after) {
-            issue("E011", "malformed line number");
+            issue(Rule::Malformed, "malformed line number");
             return;
         }
         p = after;
@@ -186,7 +189,7 @@ void GcodeReader::parse(std::string_view line) {
             const char* close = static_cast<const char*>(
                 std::memchr(p, ')', static_cast<std::size_t>(code_end - p)));
             if (!close) {
-                issue("E011", "unterminated ( comment");
+                issue(Rule::Malformed, "unterminated ( comment");
                 return;
             }
             if (g.comment.empty())
@@ -198,7 +201,7 @@ void GcodeReader::parse(std::string_view line) {
             const char* close = static_cast<const char*>(
                 std::memchr(p + 1, '"', static_cast<std::size_t>(code_end - p - 1)));
             if (!close) {
-                issue("E011", "unterminated string");
+                issue(Rule::Malformed, "unterminated string");
                 return;
             }
             g.string_arg = std::string_view(p + 1, static_cast<std::size_t>(close - p - 1));
@@ -206,15 +209,16 @@ void GcodeReader::parse(std::string_view line) {
             continue;
         }
         if (c == '{' || c == '[') {
-            issue("E012", std::string("unexpanded template placeholder \"") +
-                              std::string(p, static_cast<std::size_t>(
-                                                 std::min<std::ptrdiff_t>(code_end - p, 40))) +
-                              "\" (a slicer variable that was never filled in)");
+            issue(Rule::UnexpandedPlaceholder,
+                  std::string("unexpanded template placeholder \"") +
+                      std::string(
+                          p, static_cast<std::size_t>(std::min<std::ptrdiff_t>(code_end - p, 40))) +
+                      "\" (a slicer variable that was never filled in)");
             return;
         }
         char up = (c >= 'a' && c <= 'z') ? static_cast<char>(c - 32) : c;
         if (up < 'A' || up > 'Z') {
-            issue("E011", std::string("unexpected character '") + c + "'");
+            issue(Rule::Malformed, std::string("unexpected character '") + c + "'");
             return;
         }
         ++p;
@@ -222,7 +226,7 @@ void GcodeReader::parse(std::string_view line) {
             double v;
             const char* after = parse_number(p, code_end, v);
             if (!after || v < 0) {
-                issue("E011", std::string("malformed command number after '") + up + "'");
+                issue(Rule::Malformed, std::string("malformed command number after '") + up + "'");
                 return;
             }
             g.letter = up;
@@ -245,10 +249,11 @@ void GcodeReader::parse(std::string_view line) {
         }
         // A parameter word: letter followed by an optional number (G28 W, M84 with no value).
         if (p < code_end && (*p == '{' || *p == '[')) {
-            issue("E012", std::string("unexpanded template placeholder \"") +
-                              std::string(p - 1, static_cast<std::size_t>(std::min<std::ptrdiff_t>(
-                                                     code_end - p + 1, 40))) +
-                              "\" (a slicer variable that was never filled in)");
+            issue(Rule::UnexpandedPlaceholder,
+                  std::string("unexpanded template placeholder \"") +
+                      std::string(p - 1, static_cast<std::size_t>(
+                                             std::min<std::ptrdiff_t>(code_end - p + 1, 40))) +
+                      "\" (a slicer variable that was never filled in)");
             return;
         }
         double v = 0;
@@ -261,15 +266,15 @@ void GcodeReader::parse(std::string_view line) {
                 bool nonfinite = tok.find("nan") != std::string::npos ||
                                  tok.find("NaN") != std::string::npos ||
                                  tok.find("inf") != std::string::npos;
-                issue("E011", std::string(nonfinite ? "non-finite" : "malformed") +
-                                  " number in \"" + tok + "\"");
+                issue(Rule::Malformed, std::string(nonfinite ? "non-finite" : "malformed") +
+                                           " number in \"" + tok + "\"");
                 return;
             }
             v = 0;
             after = p;
         }
         if (!std::isfinite(v)) {
-            issue("E011", "non-finite number");
+            issue(Rule::Malformed, "non-finite number");
             return;
         }
         g.value[up - 'A'] = v;

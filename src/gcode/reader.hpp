@@ -3,6 +3,8 @@
 // any size; it calls back once per line with the parsed words. Constant memory: a line longer
 // than MAX_LINE bytes is reported and skipped, not stored. Never throws on any input bytes.
 
+#include "gcode/lint_rules.hpp"
+
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -35,7 +37,7 @@ struct GcodeLine {
 /// A problem the reader found in a line (malformed number, checksum, bytes, length).
 struct ReadIssue {
     std::uint64_t line = 0;
-    std::string rule; ///< lint rule id, e.g. "E011"
+    Rule rule = Rule::Malformed;
     std::string message;
 };
 
@@ -55,7 +57,7 @@ class GcodeReader {
 
   private:
     void parse(std::string_view line);
-    void issue(const std::string& rule, const std::string& message);
+    void issue(Rule rule, const std::string& message);
 
     LineFn m_on_line;
     IssueFn m_on_issue;

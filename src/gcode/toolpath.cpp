@@ -82,7 +82,7 @@ double footprint_half(double w, double angle_deg) {
 
 class Planner {
   public:
-    Planner(const design::Design& d, const StrandGraph& g, const PresetSet& p)
+    Planner(const design::Design& d, const StrandGraph& g, const presets::PresetSet& p)
         : m_design(d), m_graph(g), m_pre(p), m_proc(p.process), m_w(p.process.strand_width_mm),
           m_h(p.process.strand_height_mm),
           m_ef_area(PI * p.printer.filament_diameter_mm * p.printer.filament_diameter_mm / 4) {}
@@ -100,8 +100,8 @@ class Planner {
   private:
     const design::Design& m_design;
     const StrandGraph& m_graph;
-    const PresetSet& m_pre;
-    const Process& m_proc;
+    const presets::PresetSet& m_pre;
+    const presets::Process& m_proc;
     double m_w, m_h, m_ef_area;
 
     // Placement: bed = m_target + R (p - m_centre).
@@ -126,7 +126,7 @@ class Planner {
     Vec2 to_bed(Vec2 p) const { return m_target + rotated(p - m_centre, m_rot); }
 
     void place_on_bed() {
-        const Printer& pr = m_pre.printer;
+        const presets::Printer& pr = m_pre.printer;
         Box2 b = m_graph.bounds();
         m_centre = {(b.x_min + b.x_max) / 2, (b.y_min + b.y_max) / 2};
         m_target = m_design.placement.center_mm.value_or(
@@ -615,7 +615,7 @@ class Planner {
     }
 
     void emit() {
-        const Printer& pr = m_pre.printer;
+        const presets::Printer& pr = m_pre.printer;
         m_out.extrusion_bounds = Box2::empty();
         m_out.start_position = pr.position_after_start;
         m_em.start_at(m_out.start_position);
@@ -776,7 +776,7 @@ class Planner {
 } // namespace
 
 Toolpath plan_toolpath(const design::Design& design, const StrandGraph& graph,
-                       const PresetSet& presets) {
+                       const presets::PresetSet& presets) {
     Planner p(design, graph, presets);
     return p.plan();
 }

@@ -4,7 +4,7 @@
 
 #include "core/geometry.hpp"
 #include "design/strand_graph.hpp"
-#include "gcode/preset.hpp"
+#include "presets/presets.hpp"
 
 #include <cstdint>
 #include <string>
@@ -72,6 +72,6 @@ double filament_per_mm(double area_mm2, double filament_diameter_mm);
 /// positions in design coordinates) when crossings are too close, angles too shallow for a
 /// channel or the design does not fit the printer's bed.
 Toolpath plan_toolpath(const design::Design& design, const design::StrandGraph& graph,
-                       const PresetSet& presets);
+                       const presets::PresetSet& presets);
 
 } // namespace pdw::gcode

@@ -6,7 +6,8 @@
 
 namespace pdw::gcode {
 
-std::string render_toolpath_svg(const Toolpath& tp, const Printer& pr, const std::string& title) {
+std::string render_toolpath_svg(const Toolpath& tp, const presets::Printer& pr,
+                                const std::string& title) {
     Box2 b = tp.extrusion_bounds;
     if (b.x_min > b.x_max)
         b = {pr.bed_x.min, pr.bed_y.min, pr.bed_x.max, pr.bed_y.max};

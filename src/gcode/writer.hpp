@@ -1,8 +1,8 @@
 #pragma once
 // G-code text from a planned toolpath: header, start/end G-code, ;TYPE: roles, M73 progress.
 
-#include "gcode/preset.hpp"
 #include "gcode/toolpath.hpp"
+#include "presets/presets.hpp"
 
 #include <string>
 
@@ -20,6 +20,6 @@ struct WriteResult {
     double filament_mm = 0, filament_g = 0, filament_cm3 = 0;
 };
 
-WriteResult write_gcode(const Toolpath& tp, const PresetSet& presets, const JobInfo& job);
+WriteResult write_gcode(const Toolpath& tp, const presets::PresetSet& presets, const JobInfo& job);
 
 } // namespace pdw::gcode

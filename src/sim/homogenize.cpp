@@ -172,7 +172,8 @@ PeriodicModel build_periodic_model(const design::Design& d, const UnitCell& cell
     PeriodicModel pm;
     pm.cell = cell;
     design::Design patch = patch_design(d, cell, tiles);
-    pm.graph = std::make_unique<design::StrandGraph>(design::build_strand_graph(patch));
+    pm.graph =
+        std::make_unique<design::StrandGraph>(design::build_strand_graph(patch, options.graph));
     const design::StrandGraph& g = *pm.graph;
     auto net = std::make_unique<RodNetwork>(g, section, options);
     const auto& X = g.crossings;

@@ -33,6 +33,9 @@ struct ModelOptions {
                                  ///< strand width, as printed)
     double sliding_gap_mm = 0.5; ///< closest a channel comes to a fixed crossing / strand end
     double sliding_regularizer_n_per_mm = 1e-4; ///< friction-like spring on each sliding coordinate
+    /// How the strand graph of a generated patch (homogenisation cells, supercells) is built:
+    /// the crossing merge distance is the strand width, as for the G-code.
+    design::GraphOptions graph;
     int threads = 0; ///< assembly threads (0: up to 4, as the machine has cores)
     /// Held regions (design coordinates) and the strands they hold (empty: all): where such a
     /// strand leaves one, the patch gets a node on the boundary and one a thousandth of an edge

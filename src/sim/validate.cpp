@@ -110,11 +110,11 @@ void check_sliding_travel(const design::StrandGraph& g, double gap,
 } // namespace
 
 ValidationReport validate_design(const design::Design& design, const design::StrandGraph& graph,
-                                 const Section& section, double sliding_gap_mm) {
+                                 const Section& section, const ModelOptions& model) {
     auto t0 = std::chrono::steady_clock::now();
     ValidationReport rep;
     check_connectivity(graph, rep.warnings);
-    check_sliding_travel(graph, sliding_gap_mm, rep.warnings);
+    check_sliding_travel(graph, model.sliding_gap_mm, rep.warnings);
     std::string why;
     auto cell = find_unit_cell(design, &why);
     // The check costs no more than a bounded amount over the compile: a periodic cell larger
@@ -151,7 +151,7 @@ ValidationReport validate_design(const design::Design& design, const design::Str
         o.directions = 36;        // every 5 degrees: enough to find mechanisms
         o.max_edge_mm = 0.5;      // with 8 edges per link: ~3 % on bending-dominated moduli at any
         o.min_edges_per_link = 8; // pitch (200 % / n^2); `pdwcam preview` refines
-        o.model.sliding_gap_mm = sliding_gap_mm;
+        o.model = model;
         try {
             HomogenizationResult h = homogenize(design, section, o);
             rep.stiffness = "predicted stiffness (small strain, " + h.cell.description() +

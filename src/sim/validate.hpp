@@ -18,8 +18,9 @@ struct ValidationReport {
     double seconds = 0;
 };
 
-/// `sliding_gap_mm`: closest a channel comes to a fixed feature (the strand width).
+/// `model`: the process-derived model options (sliding gap, fillet, graph options; see
+/// job::model_options); the check chooses its own discretisation.
 ValidationReport validate_design(const design::Design& design, const design::StrandGraph& graph,
-                                 const Section& section, double sliding_gap_mm);
+                                 const Section& section, const ModelOptions& model);
 
 } // namespace pdw::sim

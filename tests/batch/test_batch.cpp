@@ -37,8 +37,8 @@ BatchResult run(const Sweep& s, const fs::path& dir, bool plates, int shard = 0,
 
 gcode::LintReport lint(const std::string& text) {
     gcode::LintOptions o;
-    o.printer = gcode::PresetLibrary::printer("\"prusa-mk3s\"", "t", "", "");
-    o.material = gcode::PresetLibrary::material("\"pla\"", "t", "", "");
+    o.printer = presets::PresetLibrary::printer("\"prusa-mk3s\"", "t", "", "");
+    o.material = presets::PresetLibrary::material("\"pla\"", "t", "", "");
     std::istringstream in(text);
     return gcode::lint_stream(in, o);
 }

@@ -6,8 +6,8 @@ using namespace pdw;
 using namespace pdw::gcode;
 
 namespace {
-Printer mk3s() {
-    return PresetLibrary::printer("\"prusa-mk3s\"", "t", "", "");
+presets::Printer mk3s() {
+    return presets::PresetLibrary::printer("\"prusa-mk3s\"", "t", "", "");
 }
 Move line_to(double x, double y, double z, double e, double f) {
     Move m;
@@ -19,7 +19,7 @@ Move line_to(double x, double y, double z, double e, double f) {
 } // namespace
 
 TEST(Estimate, SingleMoveMatchesTheTrapezoid) {
-    Printer p = mk3s();
+    presets::Printer p = mk3s();
     // 100 mm along X at 50 mm/s, extruding: acceleration min(1250, X max 1000) = 1000 mm/s²,
     // start and end at the X jerk (8 mm/s); E component small enough not to limit.
     std::vector<Move> moves = {line_to(100, 0, 0.5, 1.0, 3000)};
@@ -30,7 +30,7 @@ TEST(Estimate, SingleMoveMatchesTheTrapezoid) {
 }
 
 TEST(Estimate, NeverBelowLengthOverFeedAndClampsToMachineMaxima) {
-    Printer p = mk3s();
+    presets::Printer p = mk3s();
     std::vector<Move> moves = {line_to(10, 0, 0.5, 0, 6000), line_to(10, 10, 0.5, 0, 6000),
                                line_to(0, 0, 0.5, 0, 60000), line_to(0, 0, 20, 0, 6000)};
     MotionEstimate est = estimate_motion(moves, {0, 0, 0.5}, p);

@@ -1,5 +1,6 @@
 // Property tests over the G-code of every example, read back from the text pdwcam wrote.
 #include "gcode/compile.hpp"
+#include "job/job.hpp"
 #include "support/gcode_model.hpp"
 
 #include <cmath>
@@ -25,7 +26,7 @@ const Compiled& compiled(const std::string& path) {
     auto it = cache.find(path);
     if (it == cache.end()) {
         Compiled c;
-        c.result = compile_design(design::load_design(path));
+        c.result = job::compile(design::load_design(path));
         c.g = test::parse_gcode(c.result.gcode.text);
         it = cache.emplace(path, std::move(c)).first;
     }
@@ -47,7 +48,7 @@ double seg_dist(double px, double py, double ax, double ay, double bx, double by
 class Example : public ::testing::TestWithParam<std::string> {
   protected:
     const Compiled& c() const { return compiled(GetParam()); }
-    const PresetSet& ps() const { return c().result.presets; }
+    const presets::PresetSet& ps() const { return c().result.presets; }
 };
 
 std::string name_of(const ::testing::TestParamInfo<std::string>& info) {
@@ -61,7 +62,7 @@ std::string name_of(const ::testing::TestParamInfo<std::string>& info) {
 } // namespace
 
 TEST_P(Example, EveryExtrusionIsOnTheBedOrInThePurgeArea) {
-    const Printer& p = ps().printer;
+    const presets::Printer& p = ps().printer;
     double hw = ps().process.strand_width_mm / 2;
     for (const auto& m : c().g.moves) {
         if (!extrudes(m))
@@ -76,7 +77,7 @@ TEST_P(Example, EveryExtrusionIsOnTheBedOrInThePurgeArea) {
 }
 
 TEST_P(Example, EveryMoveIsInsideTheFirmwareTravelLimits) {
-    const Printer& p = ps().printer;
+    const presets::Printer& p = ps().printer;
     ASSERT_FALSE(c().g.moves.empty());
     for (const auto& m : c().g.moves) {
         EXPECT_TRUE(p.limit_x.contains(m.x) && p.limit_y.contains(m.y) && p.limit_z.contains(m.z))
@@ -144,7 +145,7 @@ TEST_P(Example, NozzleNeverEntersMaterialDepositedEarlier) {
 }
 
 TEST_P(Example, LiftedStrandsClearTheBottomStrandAtSlidingCrossings) {
-    const Process& pr = ps().process;
+    const presets::Process& pr = ps().process;
     double need = pr.strand_height_mm + pr.lift_gap_mm + pr.strand_height_mm;
     for (const auto& l : c().result.toolpath.lifts) {
         int passes = 0;
@@ -164,7 +165,7 @@ TEST_P(Example, LiftedStrandsClearTheBottomStrandAtSlidingCrossings) {
 }
 
 TEST_P(Example, ChannelsHaveTheSpecifiedGeometry) {
-    const Process& pr = ps().process;
+    const presets::Process& pr = ps().process;
     const auto& mv = c().g.moves;
     std::vector<const ParsedMove*> legs;
     for (const auto& m : mv)
@@ -232,7 +233,7 @@ TEST_P(Example, ChannelsHaveTheSpecifiedGeometry) {
 }
 
 TEST_P(Example, FeedRatesFollowTheRole) {
-    const Process& pr = ps().process;
+    const presets::Process& pr = ps().process;
     for (const auto& m : c().g.moves) {
         if (!m.in_body)
             continue;
@@ -247,7 +248,7 @@ TEST_P(Example, FeedRatesFollowTheRole) {
 }
 
 TEST_P(Example, ExtrusionPerMillimetreIsTheCrossSectionFormula) {
-    const Process& pr = ps().process;
+    const presets::Process& pr = ps().process;
     double af = PI * ps().printer.filament_diameter_mm * ps().printer.filament_diameter_mm / 4;
     double w = pr.strand_width_mm, h = pr.strand_height_mm;
     double bed = ((std::max(w, h) - std::min(w, h)) * std::min(w, h) +

@@ -3,6 +3,7 @@
 // then review the diff of tests/golden/small-grid.gcode before committing.
 #include "core/atomic_file.hpp"
 #include "gcode/compile.hpp"
+#include "job/job.hpp"
 #include "support/gcode_model.hpp"
 
 #include <cstdlib>
@@ -16,7 +17,7 @@ using namespace pdw;
 TEST(Golden, SmallGridMatchesTheGoldenFileByteForByte) {
     std::string design = std::string(PDWCAM_SOURCE_DIR) + "/tests/golden/small-grid.json";
     std::string golden = std::string(PDWCAM_SOURCE_DIR) + "/tests/golden/small-grid.gcode";
-    std::string text = gcode::compile_design(design::load_design(design)).gcode.text;
+    std::string text = job::compile(design::load_design(design)).gcode.text;
     if (const char* up = std::getenv("PDWCAM_UPDATE_GOLDEN"); up && std::string(up) == "1") {
         write_file_atomically(golden, text);
         GTEST_SKIP() << "golden file rewritten: " << golden;
@@ -35,7 +36,7 @@ TEST(Golden, SmallGridMatchesTheGoldenFileByteForByte) {
 TEST(Golden, SameInputGivesByteIdenticalOutput) {
     for (const auto& f : test::example_files()) {
         auto d = design::load_design(f);
-        EXPECT_EQ(gcode::compile_design(d).gcode.text, gcode::compile_design(d).gcode.text) << f;
+        EXPECT_EQ(job::compile(d).gcode.text, job::compile(d).gcode.text) << f;
     }
 }
 
@@ -57,7 +58,7 @@ TEST(Golden, DesignNamesCannotInjectCommands) {
         return out;
     };
     design::Design base = design::load_design(path);
-    const std::string expected = commands(gcode::compile_design(base).gcode.text);
+    const std::string expected = commands(job::compile(base).gcode.text);
     std::mt19937 rng(99);
     const std::string pieces[] = {"\n",
                                   "\r",
@@ -77,7 +78,7 @@ TEST(Golden, DesignNamesCannotInjectCommands) {
         d.name.clear();
         for (int k = 0; k < 8; ++k)
             d.name += pieces[rng() % std::size(pieces)];
-        const std::string text = gcode::compile_design(d).gcode.text;
+        const std::string text = job::compile(d).gcode.text;
         ASSERT_EQ(commands(text), expected) << "name " << testing::PrintToString(d.name);
     }
 }

@@ -2,6 +2,7 @@
 // output; robustness on junk input.
 #include "gcode/compile.hpp"
 #include "gcode/lint.hpp"
+#include "job/job.hpp"
 #include "support/gcode_model.hpp"
 
 #include <cstdlib>
@@ -17,8 +18,8 @@ namespace {
 
 LintOptions mk3s() {
     LintOptions o;
-    o.printer = PresetLibrary::printer("\"prusa-mk3s\"", "t", "", "");
-    o.material = PresetLibrary::material("\"pla\"", "t", "", "");
+    o.printer = presets::PresetLibrary::printer("\"prusa-mk3s\"", "t", "", "");
+    o.material = presets::PresetLibrary::material("\"pla\"", "t", "", "");
     return o;
 }
 
@@ -36,39 +37,39 @@ std::uint64_t count(const LintReport& r, const std::string& rule) {
 const std::string START = "M83\nM104 S215\nM140 S60\nM190 S60\nM109 S215\nG28 W\nG1 Z0.2 F720\n";
 const std::string END = "M104 S0\nM140 S0\nM107\nM84\n";
 
-std::string job(const std::string& body) {
+std::string framed(const std::string& body) {
     return START + body + END;
 }
 
 } // namespace
 
 TEST(LintRules, CleanJobHasNoFindings) {
-    LintReport r = lint_text(job("G1 X10 Y10 F3000\nG1 X20 Y10 E0.4 F1200\n"));
+    LintReport r = lint_text(framed("G1 X10 Y10 F3000\nG1 X20 Y10 E0.4 F1200\n"));
     EXPECT_EQ(r.errors, 0u);
     EXPECT_EQ(r.warnings, 0u);
 }
 
 TEST(LintRules, E001_ExtrusionOutsideTheBed) {
-    EXPECT_EQ(count(lint_text(job("G1 X240 Y10 F3000\nG1 X249 Y10 E0.4\n")), "E001"), 0u);
-    EXPECT_EQ(count(lint_text(job("G1 X240 Y10 F3000\nG1 X252 Y10 E0.4\n")), "E001"), 1u);
+    EXPECT_EQ(count(lint_text(framed("G1 X240 Y10 F3000\nG1 X249 Y10 E0.4\n")), "E001"), 0u);
+    EXPECT_EQ(count(lint_text(framed("G1 X240 Y10 F3000\nG1 X252 Y10 E0.4\n")), "E001"), 1u);
     // Half the line width counts: a strand centred 0.1 mm inside the edge sticks out.
-    EXPECT_EQ(count(lint_text(job("G1 X240 Y10 F3000\nG1 X249.9 Y10 E0.4\n")), "E001"), 1u);
+    EXPECT_EQ(count(lint_text(framed("G1 X240 Y10 F3000\nG1 X249.9 Y10 E0.4\n")), "E001"), 1u);
     // The purge area in front of the bed is allowed.
-    EXPECT_EQ(count(lint_text(job("G1 X0 Y-3 F3000\nG1 X60 Y-3 E9 F1000\n")), "E001"), 0u);
+    EXPECT_EQ(count(lint_text(framed("G1 X0 Y-3 F3000\nG1 X60 Y-3 E9 F1000\n")), "E001"), 0u);
 }
 
 TEST(LintRules, E002_OutsideTheFirmwareTravelLimits) {
-    EXPECT_EQ(count(lint_text(job("G1 X254 Y-3.9 F3000\n")), "E002"), 0u);
-    EXPECT_EQ(count(lint_text(job("G1 X256 F3000\n")), "E002"), 1u);
-    EXPECT_EQ(count(lint_text(job("G1 Y-36.8 F3000\n")), "E002"), 1u);
-    EXPECT_EQ(count(lint_text(job("G1 Z0.1 F720\n")), "E002"), 1u);
+    EXPECT_EQ(count(lint_text(framed("G1 X254 Y-3.9 F3000\n")), "E002"), 0u);
+    EXPECT_EQ(count(lint_text(framed("G1 X256 F3000\n")), "E002"), 1u);
+    EXPECT_EQ(count(lint_text(framed("G1 Y-36.8 F3000\n")), "E002"), 1u);
+    EXPECT_EQ(count(lint_text(framed("G1 Z0.1 F720\n")), "E002"), 1u);
 }
 
 TEST(LintRules, E003_AboveTheMaximumHeight) {
     LintOptions o = mk3s();
     o.printer.max_height_mm = 180;
-    EXPECT_EQ(count(lint_text(job("G1 Z179 F720\n"), o), "E003"), 0u);
-    EXPECT_EQ(count(lint_text(job("G1 Z185 F720\n"), o), "E003"), 1u);
+    EXPECT_EQ(count(lint_text(framed("G1 Z179 F720\n"), o), "E003"), 0u);
+    EXPECT_EQ(count(lint_text(framed("G1 Z185 F720\n"), o), "E003"), 1u);
 }
 
 TEST(LintRules, E004_ColdExtrusion) {
@@ -80,55 +81,55 @@ TEST(LintRules, E004_ColdExtrusion) {
 }
 
 TEST(LintRules, E005_TemperatureAboveTheMaxima) {
-    EXPECT_EQ(count(lint_text(job("M104 S300\n")), "E005"), 0u);
-    EXPECT_EQ(count(lint_text(job("M104 S310\n")), "E005"), 1u);
-    EXPECT_EQ(count(lint_text(job("M140 S130\n")), "E005"), 1u);
+    EXPECT_EQ(count(lint_text(framed("M104 S300\n")), "E005"), 0u);
+    EXPECT_EQ(count(lint_text(framed("M104 S310\n")), "E005"), 1u);
+    EXPECT_EQ(count(lint_text(framed("M140 S130\n")), "E005"), 1u);
 }
 
 TEST(LintRules, E006_MotionBeforeHoming) {
-    EXPECT_EQ(count(lint_text(job("G1 X10 F3000\n")), "E006"), 0u);
+    EXPECT_EQ(count(lint_text(framed("G1 X10 F3000\n")), "E006"), 0u);
     EXPECT_EQ(count(lint_text("M83\nG1 X10 F3000\nG28\n" + END), "E006"), 1u);
 }
 
 TEST(LintRules, E007_ExtrusionBeforeTheExtrusionMode) {
-    EXPECT_EQ(count(lint_text(job("G1 X20 E1 F600\n")), "E007"), 0u);
+    EXPECT_EQ(count(lint_text(framed("G1 X20 E1 F600\n")), "E007"), 0u);
     EXPECT_EQ(count(lint_text("M109 S215\nG28\nG1 X20 E1 F600\nM83\n" + END), "E007"), 1u);
 }
 
 TEST(LintRules, E008_ExtrusionTooLong) {
-    EXPECT_EQ(count(lint_text(job("G1 E150 F300\n")), "E008"), 0u);
-    EXPECT_EQ(count(lint_text(job("G1 E250 F300\n")), "E008"), 1u);
+    EXPECT_EQ(count(lint_text(framed("G1 E150 F300\n")), "E008"), 0u);
+    EXPECT_EQ(count(lint_text(framed("G1 E250 F300\n")), "E008"), 1u);
 }
 
 TEST(LintRules, E009_PrinterCheckMismatch) {
-    EXPECT_EQ(count(lint_text(job("M862.3 P \"MK3S\"\nM862.1 P0.4\n")), "E009"), 0u);
-    EXPECT_EQ(count(lint_text(job("M862.3 P \"MK4\"\n")), "E009"), 1u);
-    EXPECT_EQ(count(lint_text(job("M862.1 P0.6\n")), "E009"), 1u);
+    EXPECT_EQ(count(lint_text(framed("M862.3 P \"MK3S\"\nM862.1 P0.4\n")), "E009"), 0u);
+    EXPECT_EQ(count(lint_text(framed("M862.3 P \"MK4\"\n")), "E009"), 1u);
+    EXPECT_EQ(count(lint_text(framed("M862.1 P0.6\n")), "E009"), 1u);
 }
 
 TEST(LintRules, E010_CommandsThatChangeFirmwareSettings) {
-    EXPECT_EQ(count(lint_text(job("M115 U3.13.2\n")), "E010"), 0u);
-    EXPECT_EQ(count(lint_text(job("M500\nM502\nM302 P1\n")), "E010"), 3u);
+    EXPECT_EQ(count(lint_text(framed("M115 U3.13.2\n")), "E010"), 0u);
+    EXPECT_EQ(count(lint_text(framed("M500\nM502\nM302 P1\n")), "E010"), 3u);
 }
 
 TEST(LintRules, E011_MalformedAndNonFiniteNumbers) {
-    EXPECT_EQ(count(lint_text(job("G1 X10.5 Y-3 F3000\nG1X11Y-2F3000\n")), "E011"), 0u);
-    EXPECT_EQ(count(lint_text(job("G1 X1..2\n")), "E011"), 1u);
-    EXPECT_EQ(count(lint_text(job("G1 Xnan\n")), "E011"), 1u);
-    EXPECT_EQ(count(lint_text(job("G1 X10 Finf\n")), "E011"), 1u);
-    EXPECT_EQ(count(lint_text(job("G1 X10 F0\n")), "E011"), 1u);
+    EXPECT_EQ(count(lint_text(framed("G1 X10.5 Y-3 F3000\nG1X11Y-2F3000\n")), "E011"), 0u);
+    EXPECT_EQ(count(lint_text(framed("G1 X1..2\n")), "E011"), 1u);
+    EXPECT_EQ(count(lint_text(framed("G1 Xnan\n")), "E011"), 1u);
+    EXPECT_EQ(count(lint_text(framed("G1 X10 Finf\n")), "E011"), 1u);
+    EXPECT_EQ(count(lint_text(framed("G1 X10 F0\n")), "E011"), 1u);
 }
 
 TEST(LintRules, E012_UnexpandedPlaceholders) {
-    EXPECT_EQ(count(lint_text(job("M104 S215 ; {comment} is fine\n")), "E012"), 0u);
-    EXPECT_EQ(count(lint_text(job("M104 S{temperature}\n")), "E012"), 1u);
-    EXPECT_EQ(count(lint_text(job("M104 S[first_layer_temperature]\n")), "E012"), 1u);
+    EXPECT_EQ(count(lint_text(framed("M104 S215 ; {comment} is fine\n")), "E012"), 0u);
+    EXPECT_EQ(count(lint_text(framed("M104 S{temperature}\n")), "E012"), 1u);
+    EXPECT_EQ(count(lint_text(framed("M104 S[first_layer_temperature]\n")), "E012"), 1u);
 }
 
 TEST(LintRules, E013_UnknownCommands) {
-    EXPECT_EQ(count(lint_text(job("M400\nM117 Printing...\nT0\n")), "E013"), 0u);
-    EXPECT_EQ(count(lint_text(job("M999\n")), "E013"), 1u);
-    EXPECT_EQ(count(lint_text(job("G20\n")), "E013"), 1u);
+    EXPECT_EQ(count(lint_text(framed("M400\nM117 Printing...\nT0\n")), "E013"), 0u);
+    EXPECT_EQ(count(lint_text(framed("M999\n")), "E013"), 1u);
+    EXPECT_EQ(count(lint_text(framed("G20\n")), "E013"), 1u);
 }
 
 TEST(LintRules, E014_Checksums) {
@@ -138,59 +139,60 @@ TEST(LintRules, E014_Checksums) {
             x ^= static_cast<unsigned char>(c);
         return s + "*" + std::to_string((x + static_cast<unsigned>(delta)) & 255) + "\n";
     };
-    EXPECT_EQ(count(lint_text(job(with_checksum("N10 G1 X10 F3000", 0))), "E014"), 0u);
-    EXPECT_EQ(count(lint_text(job(with_checksum("N10 G1 X10 F3000", 1))), "E014"), 1u);
+    EXPECT_EQ(count(lint_text(framed(with_checksum("N10 G1 X10 F3000", 0))), "E014"), 0u);
+    EXPECT_EQ(count(lint_text(framed(with_checksum("N10 G1 X10 F3000", 1))), "E014"), 1u);
 }
 
 TEST(LintRules, E015_UnreadableLines) {
-    EXPECT_EQ(count(lint_text(job("; " + std::string(1000, 'x') + "\n")), "E015"), 0u);
-    EXPECT_EQ(count(lint_text(job("; " + std::string(1 << 20, 'x') + "\n")), "E015"), 1u);
-    EXPECT_EQ(count(lint_text(job(std::string("G1 X1\x01\n"))), "E015"), 1u);
+    EXPECT_EQ(count(lint_text(framed("; " + std::string(1000, 'x') + "\n")), "E015"), 0u);
+    EXPECT_EQ(count(lint_text(framed("; " + std::string(1 << 20, 'x') + "\n")), "E015"), 1u);
+    EXPECT_EQ(count(lint_text(framed(std::string("G1 X1\x01\n"))), "E015"), 1u);
 }
 
 TEST(LintRules, E016_NozzleThroughDeposits) {
     std::string strand = "G1 X10 Y10 Z0.5 F3000\nG1 X20 Y10 E0.8 F600\nG1 E-0.8\nG1 Z1.5\n";
     // Crossing it on top (fused contact at 0.5, or lifted at 1.1) is fine.
     EXPECT_EQ(
-        count(lint_text(job(strand + "G1 X15 Y5 F3000\nG1 Z0.5\nG1 E0.8\nG1 Y15 E0.8 F600\n")),
+        count(lint_text(framed(strand + "G1 X15 Y5 F3000\nG1 Z0.5\nG1 E0.8\nG1 Y15 E0.8 F600\n")),
               "E016"),
         0u);
-    EXPECT_EQ(count(lint_text(job(strand + "G1 X15 Y5 F3000\nG1 Z0.5\nG1 E0.8\nG1 Y9 E0.4 F600\nG1 "
-                                           "Y11 Z1.1 E0.2\nG1 Y15 Z0.5 E0.3\n")),
-                    "E016"),
-              0u);
+    EXPECT_EQ(
+        count(lint_text(framed(strand + "G1 X15 Y5 F3000\nG1 Z0.5\nG1 E0.8\nG1 Y9 E0.4 F600\nG1 "
+                                        "Y11 Z1.1 E0.2\nG1 Y15 Z0.5 E0.3\n")),
+              "E016"),
+        0u);
     // Through it, lower than its top.
     EXPECT_EQ(
-        count(lint_text(job(strand + "G1 X15 Y5 F3000\nG1 Z0.3\nG1 E0.8\nG1 Y15 E0.8 F600\n")),
+        count(lint_text(framed(strand + "G1 X15 Y5 F3000\nG1 Z0.3\nG1 E0.8\nG1 Y15 E0.8 F600\n")),
               "E016"),
         1u);
     // Travel through it.
-    EXPECT_EQ(count(lint_text(job(strand + "G1 X15 Y5 F3000\nG1 Z0.3\nG1 Y15\n")), "E016"), 1u);
+    EXPECT_EQ(count(lint_text(framed(strand + "G1 X15 Y5 F3000\nG1 Z0.3\nG1 Y15\n")), "E016"), 1u);
 }
 
 TEST(LintRules, W001_NearTheColdExtrusionLimit) {
-    EXPECT_EQ(count(lint_text(job("")), "W001"), 0u);
+    EXPECT_EQ(count(lint_text(framed("")), "W001"), 0u);
     LintReport r = lint_text("M83\nM109 S180\nG28\n" + END);
     EXPECT_EQ(count(r, "W001"), 1u);
     EXPECT_NE(r.diagnostics[0].message.find("180 C"), std::string::npos);
 }
 
 TEST(LintRules, W002_FeedAboveTheMachineMaxima) {
-    EXPECT_EQ(count(lint_text(job("G1 X100 F12000\nG1 Z5 F720\n")), "W002"), 0u);
-    EXPECT_EQ(count(lint_text(job("G1 X100 F20000\n")), "W002"), 1u);
-    EXPECT_EQ(count(lint_text(job("G1 Z5 F2000\n")), "W002"), 1u);
+    EXPECT_EQ(count(lint_text(framed("G1 X100 F12000\nG1 Z5 F720\n")), "W002"), 0u);
+    EXPECT_EQ(count(lint_text(framed("G1 X100 F20000\n")), "W002"), 1u);
+    EXPECT_EQ(count(lint_text(framed("G1 Z5 F2000\n")), "W002"), 1u);
 }
 
 TEST(LintRules, W003_CrossSectionOrFlowTooHigh) {
-    EXPECT_EQ(count(lint_text(job("G1 X10 Y10 F3000\nG1 X20 E0.5 F1200\n")), "W003"), 0u);
-    EXPECT_EQ(count(lint_text(job("G1 X10 Y10 F3000\nG1 X20 E5 F600\n")), "W003"), 1u)
+    EXPECT_EQ(count(lint_text(framed("G1 X10 Y10 F3000\nG1 X20 E0.5 F1200\n")), "W003"), 0u);
+    EXPECT_EQ(count(lint_text(framed("G1 X10 Y10 F3000\nG1 X20 E5 F600\n")), "W003"), 1u)
         << "1.2 mm^2";
     // 0.2 mm² at 100 mm/s is 20 mm³/s, above PLA's 15.
-    EXPECT_EQ(count(lint_text(job("G1 X10 Y10 F3000\nG1 X110 E8.3 F6000\n")), "W003"), 1u);
+    EXPECT_EQ(count(lint_text(framed("G1 X10 Y10 F3000\nG1 X110 E8.3 F6000\n")), "W003"), 1u);
 }
 
 TEST(LintRules, W004_LeftOnAtTheEnd) {
-    EXPECT_EQ(count(lint_text(job("G1 X10 F3000\n")), "W004"), 0u);
+    EXPECT_EQ(count(lint_text(framed("G1 X10 F3000\n")), "W004"), 0u);
     LintReport r = lint_text(START + "G1 X10 F3000\nM106 S255\n");
     ASSERT_EQ(count(r, "W004"), 1u);
     const std::string& msg = r.diagnostics.back().message;
@@ -200,23 +202,23 @@ TEST(LintRules, W004_LeftOnAtTheEnd) {
 
 TEST(LintRules, W005_TravelOverPrintWithoutRetractionOrLift) {
     std::string strand = "G1 X10 Y10 Z0.5 F3000\nG1 X20 Y10 E0.8 F600\n";
-    EXPECT_EQ(count(lint_text(job(strand + "G1 E-0.8\nG1 X15 Y5\nG1 Y15\n")), "W005"), 0u);
-    EXPECT_EQ(count(lint_text(job(strand + "G1 Z1\nG1 X15 Y5\nG1 Y15\n")), "W005"), 0u);
-    EXPECT_EQ(count(lint_text(job(strand + "G1 X15 Y5\nG1 Y15\n")), "W005"), 1u);
+    EXPECT_EQ(count(lint_text(framed(strand + "G1 E-0.8\nG1 X15 Y5\nG1 Y15\n")), "W005"), 0u);
+    EXPECT_EQ(count(lint_text(framed(strand + "G1 Z1\nG1 X15 Y5\nG1 Y15\n")), "W005"), 0u);
+    EXPECT_EQ(count(lint_text(framed(strand + "G1 X15 Y5\nG1 Y15\n")), "W005"), 1u);
 }
 
 TEST(LintRules, IgnoreAndRuleTable) {
     LintOptions o = mk3s();
     o.ignore.insert("E010");
-    EXPECT_EQ(lint_text(job("M500\n"), o).errors, 0u);
+    EXPECT_EQ(lint_text(framed("M500\n"), o).errors, 0u);
     for (const auto& r : lint_rules())
         EXPECT_EQ(r.id[0] == 'E', r.severity == Severity::Error) << r.id;
 }
 
 TEST(LintStats, FilamentTimeAndBoundingBoxes) {
     LintReport r =
-        lint_text(job("G1 X10 Y10 F3000\nG1 X110 Y10 E4 F6000\nG1 E-0.8\nG1 X10 Y20\nG1 E0.8\n"
-                      ";TYPE:Perimeter\nG1 X110 E4 F3000\n"));
+        lint_text(framed("G1 X10 Y10 F3000\nG1 X110 Y10 E4 F6000\nG1 E-0.8\nG1 X10 Y20\nG1 E0.8\n"
+                         ";TYPE:Perimeter\nG1 X110 E4 F3000\n"));
     EXPECT_NEAR(r.stats.filament_mm, 8.0, 1e-9) << "the unretract makes good the retraction";
     EXPECT_NEAR(r.stats.extrusion_bbox.x_min, 10, 1e-9);
     EXPECT_NEAR(r.stats.extrusion_bbox.x_max, 110, 1e-9);
@@ -234,14 +236,14 @@ TEST(LintStats, FilamentTimeAndBoundingBoxes) {
 
 TEST(LintStats, ArcsAreFollowed) {
     // A counter-clockwise half circle of radius 10 from (40, 30) around (30, 30).
-    LintReport r = lint_text(job("G1 X40 Y30 F3600\nG3 X20 Y30 I-10 J0 E1.5 F3600\n"));
+    LintReport r = lint_text(framed("G1 X40 Y30 F3600\nG3 X20 Y30 I-10 J0 E1.5 F3600\n"));
     EXPECT_EQ(r.errors, 0u);
     EXPECT_NEAR(r.stats.extrusion_bbox.y_max, 40, 0.01);
     EXPECT_NEAR(r.stats.extrusion_bbox.x_min, 20, 1e-6);
     // Counter-clockwise from the bottom of a circle centred at (240, 20): it bulges to X 250.
-    LintReport off = lint_text(job("G1 X240 Y10 F3600\nG3 X240 Y30 I0 J10 E1 F3600\n"));
+    LintReport off = lint_text(framed("G1 X240 Y10 F3600\nG3 X240 Y30 I0 J10 E1 F3600\n"));
     EXPECT_EQ(count(off, "E001"), 1u) << "the arc bulges past the bed edge";
-    LintReport cw = lint_text(job("G1 X240 Y10 F3600\nG2 X240 Y30 I0 J10 E1 F3600\n"));
+    LintReport cw = lint_text(framed("G1 X240 Y10 F3600\nG2 X240 Y30 I0 J10 E1 F3600\n"));
     EXPECT_EQ(count(cw, "E001"), 0u) << "clockwise it bulges towards X 230";
 }
 
@@ -252,7 +254,7 @@ TEST(LintRobustness, JunkTruncatedAndHugeInputsGiveDiagnostics) {
         c = static_cast<char>(rng());
     LintReport r = lint_text(junk);
     EXPECT_GT(r.errors, 0u);
-    LintReport t = lint_text(job("G1 X10 Y10 F3000\nG1 X20 E0.5").substr(0, START.size() + 20));
+    LintReport t = lint_text(framed("G1 X10 Y10 F3000\nG1 X20 E0.5").substr(0, START.size() + 20));
     EXPECT_GE(t.stats.lines, 7u);
     LintReport big = lint_text(std::string(1 << 20, 'G'));
     EXPECT_EQ(count(big, "E015"), 1u);
@@ -296,7 +298,7 @@ TEST(LintReference, FilesReadWithoutReaderErrorsAndFindingsArePinned) {
 
 TEST(LintOwnOutput, EveryExampleLintsCleanButForThePapersTemperature) {
     for (const auto& f : test::example_files()) {
-        CompileResult c = compile_design(design::load_design(f));
+        CompileResult c = pdw::job::compile(design::load_design(f));
         LintReport r = lint_text(c.gcode.text);
         EXPECT_EQ(r.errors, 0u) << f << "\n" << format_lint_text(r, f, 5);
         EXPECT_EQ(r.warnings, 1u) << f << "\n" << format_lint_text(r, f, 5);
@@ -312,6 +314,6 @@ TEST(LintOwnOutput, EveryExampleLintsCleanButForThePapersTemperature) {
 
 TEST(LintRobustness, HugeArcRadiusIsBounded) {
     // Found by the fuzzer: the chord count of a 4e13 mm arc overflowed an int.
-    LintReport r = lint_text(job("G1 X10 Y10 F3000\nG2 X20 Y10 I41887900000000 J0 E1\n"));
+    LintReport r = lint_text(framed("G1 X10 Y10 F3000\nG2 X20 Y10 I41887900000000 J0 E1\n"));
     EXPECT_GT(r.errors, 0u); // the arc leaves the machine
 }

@@ -1,5 +1,6 @@
 #include "core/error.hpp"
 #include "gcode/compile.hpp"
+#include "job/job.hpp"
 
 #include <cmath>
 #include <gtest/gtest.h>
@@ -10,7 +11,7 @@ using namespace pdw::gcode;
 namespace {
 
 CompileResult compile_json(const std::string& body) {
-    return compile_design(design::parse_design(R"({"pdwcam": 1, )" + body + "}", "t.json"));
+    return job::compile(design::parse_design(R"({"pdwcam": 1, )" + body + "}", "t.json"));
 }
 
 std::string error_of(const std::string& body) {

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace pdw::gcode {
+namespace pdw::presets {
 
 struct Range {
     double min = 0, max = 0;
@@ -107,4 +107,8 @@ std::string expand_template(const std::string& line,
                             const std::vector<std::pair<std::string, std::string>>& vars,
                             const std::string& preset_name);
 
-} // namespace pdw::gcode
+/// Process and material values against the printer's limits (nozzle and bed temperatures,
+/// feeds): throws InputError naming `file`, the JSON path of the value and the limit.
+void check_limits(const PresetSet& presets, const std::string& file);
+
+} // namespace pdw::presets

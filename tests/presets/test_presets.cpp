@@ -1,12 +1,12 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
-#include "gcode/preset.hpp"
+#include "presets/presets.hpp"
 
 #include <filesystem>
 #include <gtest/gtest.h>
 
 using namespace pdw;
-using namespace pdw::gcode;
+using namespace pdw::presets;
 
 namespace {
 std::string error_of(const std::function<void()>& f) {
@@ -100,11 +100,13 @@ TEST(Presets, UnknownNamesSuggestAndFilesInherit) {
 
 TEST(Presets, TemplatesExpandKnownPlaceholdersOnly) {
     std::vector<std::pair<std::string, std::string>> vars = {{"nozzle_temp_c", "180"}};
-    EXPECT_EQ(expand_template("M109 S{nozzle_temp_c}", vars, "p"), "M109 S180");
+    EXPECT_EQ(presets::expand_template("M109 S{nozzle_temp_c}", vars, "p"), "M109 S180");
     EXPECT_NE(error_of([&] {
-                  expand_template("M109 S{nozzle_temp}", vars, "p");
+                  presets::expand_template("M109 S{nozzle_temp}", vars, "p");
               }).find("did you mean {nozzle_temp_c}"),
               std::string::npos);
-    EXPECT_NE(error_of([&] { expand_template("M109 S{nozzle", vars, "p"); }).find("unterminated"),
+    EXPECT_NE(error_of([&] {
+                  presets::expand_template("M109 S{nozzle", vars, "p");
+              }).find("unterminated"),
               std::string::npos);
 }

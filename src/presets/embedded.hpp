@@ -2,7 +2,7 @@
 #include <string_view>
 #include <vector>
 
-namespace pdw::gcode {
+namespace pdw::presets {
 
 struct EmbeddedFile {
     std::string_view name;
@@ -12,4 +12,4 @@ struct EmbeddedFile {
 /// The JSON files of presets/, embedded at build time (generated source).
 const std::vector<EmbeddedFile>& embedded_preset_files();
 
-} // namespace pdw::gcode
+} // namespace pdw::presets

@@ -1,0 +1,98 @@
+// `pdwcam preview`: the periodic cell homogenised, E(theta) and nu(theta).
+#include "commands.hpp"
+#include "job/job.hpp"
+#include "sim/report.hpp"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <memory>
+#include <unistd.h>
+
+namespace pdw::app {
+
+namespace {
+
+struct PreviewArgs {
+    std::string design, json, svg, model = "auto";
+    double strain = 0;
+    double sliding_gap = 0;
+    double time_limit = 0;
+    int directions = 200;
+    int tiles = 1;
+    bool quiet = false;
+};
+
+int run_preview(const PreviewArgs& a) {
+    design::Design d = design::load_design(a.design);
+    sim::HomogenizationOptions ho;
+    ho.strain = a.strain;
+    ho.directions = a.directions;
+    ho.tiles = a.tiles;
+    ho.model_kind = model_kind(a.model);
+    ho.time_budget_s = a.time_limit;
+    bool bar = a.strain != 0 && !a.quiet && isatty(fileno(stderr));
+    if (bar)
+        ho.progress = [](int done, int total) {
+            int w = 40, f = w * done / total;
+            std::fprintf(stderr, "\r  [%s%s] %d/%d directions", std::string(f, '#').c_str(),
+                         std::string(w - f, ' ').c_str(), done, total);
+            if (done == total)
+                std::fprintf(stderr, "\n");
+        };
+    sim::HomogenizationResult r = job::preview(d, ho, a.sliding_gap);
+    warn_if_unprintable(d, a.design, a.quiet);
+    if (!a.quiet || !r.converged)
+        std::printf("%s: %s", d.name.c_str(), sim::homogenization_summary(r).c_str());
+    if (!r.converged) {
+        std::fprintf(stderr, "pdwcam: preview: %s (no files written)\n", r.reason.c_str());
+        return 1;
+    }
+    std::string svg =
+        a.svg.empty() && a.json.empty() ? default_output(a.design, ".preview.svg") : a.svg;
+    write_outputs(
+        {{a.json, [&] { return sim::homogenization_json(r, d.name); }},
+         {svg, [&] { return sim::homogenization_svg(r, d.name + " - predicted stiffness"); }}},
+        a.quiet);
+    return 0;
+}
+
+} // namespace
+
+Command add_preview(CLI::App& app) {
+    auto a = std::make_shared<PreviewArgs>();
+    CLI::App* sub = app.add_subcommand(
+        "preview", "Predict the sheet's stiffness before printing: homogenise the periodic unit "
+                   "cell, E(theta) and nu(theta) as a polar plot");
+    sub->add_option("design", a->design, "Design file (JSON) with one periodic pattern")
+        ->required();
+    sub->add_option("--strain", a->strain,
+                    "Applied uniaxial strain, e.g. 0.1 or 0.3 (default 0: small strain, the "
+                    "tangent)")
+        ->check(CLI::Range(-0.5, 1.0));
+    sub->add_option("--directions", a->directions, "Directions over [0, 180) (default 200)")
+        ->check(CLI::Range(1, 3600));
+    sub->add_option("--tiles", a->tiles,
+                    "Cells per side of the periodic domain (default 1: the unit cell; at most "
+                    "16, 256 cells)")
+        ->check(CLI::Range(1, 16));
+    sub->add_option("--sliding-gap", a->sliding_gap,
+                    "Closest a channel comes to a fused crossing, channel, corner or strand end "
+                    "on its slider, mm (default: the strand width)")
+        ->check(CLI::Range(0.01, 20.0));
+    sub->add_option("--model", a->model,
+                    "Finite strain: auto (default: planar, checked in 3D on the cell and on 2 x 2 "
+                    "and 4 x 4 cells, 3D where unstable), planar, or 3d")
+        ->check(CLI::IsMember({"auto", "planar", "3d"}));
+    sub->add_option("--time-limit", a->time_limit,
+                    "Stop after this many seconds (exit 1, nothing written; the Newton "
+                    "iterations over the sweep are bounded anyway)")
+        ->check(CLI::Range(0.0, 1e6));
+    sub->add_option("--json", a->json, "Write the unit cell and samples as JSON");
+    sub->add_option("--svg", a->svg,
+                    "Write polar plots of E and nu (default <design>.preview.svg when no other "
+                    "output is given)");
+    sub->add_flag("-q,--quiet", a->quiet, "Print nothing on success");
+    return {sub, [a] { return run_preview(*a); }};
+}
+
+} // namespace pdw::app

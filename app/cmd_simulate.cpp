@@ -1,0 +1,110 @@
+// `pdwcam simulate`: the design's simulation block solved to equilibrium.
+#include "commands.hpp"
+#include "core/error.hpp"
+#include "job/job.hpp"
+#include "sim/report.hpp"
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <unistd.h>
+
+namespace pdw::app {
+
+namespace {
+
+struct SimulateArgs {
+    std::string design, json, svg, vtp, model;
+    int steps = 0;
+    int max_iterations = 300;
+    double sliding_gap = 0;
+    double time_limit = 0;
+    bool quiet = false;
+};
+
+int run_simulate(const SimulateArgs& a) {
+    design::Design d = design::load_design(a.design);
+    if (!d.simulation)
+        throw InputError(a.design, "/simulation",
+                         "no \"simulation\" block: give boundary conditions and loads "
+                         "(\"fix\", \"displace\", \"forces\", \"axial_forces\"; see "
+                         "docs/simulation.md)");
+    design::SimulationSpec spec = *d.simulation;
+    if (!a.model.empty())
+        spec.model = model_kind(a.model);
+    if (a.steps > 0)
+        spec.steps = a.steps;
+    sim::SimulationOptions so;
+    so.file = a.design;
+    so.newton.max_iterations = a.max_iterations;
+    so.time_budget_s = a.time_limit;
+    // A progress line on a terminal once the run has taken more than a second.
+    const auto start = std::chrono::steady_clock::now();
+    bool shown = false;
+    if (!a.quiet && isatty(fileno(stderr)))
+        so.progress = [&](double load, long iterations) {
+            double el =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            if (el < 1)
+                return;
+            shown = true;
+            std::fprintf(stderr, "\r  load %5.1f %%, %ld Newton iterations, %.0f s   ", 100 * load,
+                         iterations, el);
+        };
+    const design::StrandGraph graph = job::strand_graph(d);
+    sim::SimulationResult r = job::simulate(d, graph, spec, so, a.sliding_gap);
+    if (shown)
+        std::fprintf(stderr, "\n");
+    warn_if_unprintable(d, a.design, a.quiet);
+    if (!a.quiet || !r.converged)
+        std::printf("%s: %s", d.name.c_str(), sim::simulation_summary(r).c_str());
+    if (!r.converged) {
+        std::fprintf(stderr, "pdwcam: simulation did not converge: %s (no files written)\n",
+                     r.reason.c_str());
+        return 1;
+    }
+    std::string svg = a.svg.empty() && a.json.empty() && a.vtp.empty()
+                          ? default_output(a.design, ".sim.svg")
+                          : a.svg;
+    write_outputs({{a.json, [&] { return sim::simulation_json(r, d.name); }},
+                   {svg, [&] { return sim::simulation_svg(r, d.name + " - simulation"); }},
+                   {a.vtp, [&] { return sim::simulation_vtp(r); }}},
+                  a.quiet);
+    return 0;
+}
+
+} // namespace
+
+Command add_simulate(CLI::App& app) {
+    auto a = std::make_shared<SimulateArgs>();
+    CLI::App* sub = app.add_subcommand(
+        "simulate", "Solve the design's \"simulation\" block (boundary conditions, loads) to "
+                    "equilibrium and draw the deformed weave");
+    sub->add_option("design", a->design, "Design file (JSON) with a simulation block")->required();
+    sub->add_option("--json", a->json,
+                    "Write positions, sliding, reactions, energies, iterations (JSON)");
+    sub->add_option("--svg", a->svg,
+                    "Write top and side views, rest vs deformed (default <design>.sim.svg when "
+                    "no other output is given)");
+    sub->add_option("--vtp", a->vtp, "Write VTK PolyData for ParaView");
+    sub->add_option("--model", a->model, "auto (default), planar or 3d")
+        ->check(CLI::IsMember({"auto", "planar", "3d"}));
+    sub->add_option("--steps", a->steps, "Load steps (overrides the design's)")
+        ->check(CLI::Range(1, 10000));
+    sub->add_option("--sliding-gap", a->sliding_gap,
+                    "Closest a channel comes to a fixed feature on its slider, mm (default: the "
+                    "strand width)")
+        ->check(CLI::Range(0.01, 20.0));
+    sub->add_option("--max-iterations", a->max_iterations,
+                    "Newton iterations per load step before giving up (default 300)")
+        ->check(CLI::Range(1, 100000));
+    sub->add_option("--time-limit", a->time_limit,
+                    "Stop (exit 1, nothing written) after this many seconds (default: none; the "
+                    "number of Newton iterations over all steps is bounded anyway)")
+        ->check(CLI::Range(0.0, 1e6));
+    sub->add_flag("-q,--quiet", a->quiet, "Print nothing on success");
+    return {sub, [a] { return run_simulate(*a); }};
+}
+
+} // namespace pdw::app

@@ -1,0 +1,58 @@
+#pragma once
+// The subcommands of the pdwcam command line, one file each (app/cmd_*.cpp): each registers
+// its options on the parser and returns what runs it; main.cpp dispatches and maps errors to
+// exit codes. Helpers every command shares are declared here too (app/common.cpp).
+
+#include "design/design.hpp"
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace CLI {
+class App;
+}
+
+namespace pdw::app {
+
+/// A registered subcommand and the function that runs it (returns the exit code).
+struct Command {
+    CLI::App* sub = nullptr;
+    std::function<int()> run;
+};
+
+Command add_compile(CLI::App& app);
+Command add_show(CLI::App& app);
+Command add_simulate(CLI::App& app);
+Command add_preview(CLI::App& app);
+Command add_presets(CLI::App& app);
+Command add_lint(CLI::App& app);
+Command add_batch(CLI::App& app);
+Command add_batch_merge(CLI::App& app);
+
+/// The main job (also `pdwcam compile`): compile, check by simulation first unless told not
+/// to, write the G-code atomically, say what was written.
+int run_compile(const std::string& design_path, std::string out, bool quiet, bool validate);
+
+// --- shared by the commands (app/common.cpp) ---
+
+/// `<design stem><ext>` in the working directory; "-" for a design read from standard input.
+std::string default_output(const std::string& design_path, const std::string& ext);
+
+/// Every option given with an empty value is an error (never a silent default); an output
+/// option set to "-" reserves standard output for the data.
+void check_option_values(const CLI::App& app);
+
+/// Writes each (path, content) whose path is not empty, atomically, and says so.
+void write_outputs(const std::vector<std::pair<std::string, std::function<std::string()>>>& files,
+                   bool quiet);
+
+/// `preview` and `simulate` predict designs the fabrication planner refuses, so they can be
+/// compared; this says so on standard error.
+void warn_if_unprintable(const design::Design& d, const std::string& path, bool quiet);
+
+/// "auto", "planar" or "3d" (already checked by the parser).
+design::SimModel model_kind(const std::string& name);
+
+} // namespace pdw::app

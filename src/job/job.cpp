@@ -1,0 +1,59 @@
+#include "job/job.hpp"
+
+namespace pdw::job {
+
+design::GraphOptions graph_options(const presets::PresetSet& ps) {
+    design::GraphOptions o;
+    o.merge_distance_mm = ps.process.strand_width_mm;
+    return o;
+}
+
+sim::Section section(const presets::PresetSet& ps) {
+    return sim::section_from(ps.material.youngs_modulus_mpa, ps.material.poisson_ratio,
+                             ps.process.strand_width_mm, ps.process.strand_height_mm);
+}
+
+namespace {
+
+// The process-derived part of the model options, leaving the caller's discretisation alone.
+void derive(sim::ModelOptions& o, const presets::PresetSet& ps, double sliding_gap_mm) {
+    const double w = ps.process.strand_width_mm;
+    o.sliding_gap_mm = sliding_gap_mm > 0 ? sliding_gap_mm : w;
+    o.fillet_mm = w;
+    o.graph = graph_options(ps);
+}
+
+} // namespace
+
+sim::ModelOptions model_options(const presets::PresetSet& ps, double sliding_gap_mm) {
+    sim::ModelOptions o;
+    derive(o, ps, sliding_gap_mm);
+    return o;
+}
+
+design::StrandGraph strand_graph(const design::Design& d) {
+    return design::build_strand_graph(d, graph_options(d.presets));
+}
+
+gcode::CompileResult compile(const design::Design& d, bool self_lint) {
+    return gcode::compile_design(d, strand_graph(d), self_lint);
+}
+
+sim::ValidationReport validate(const design::Design& d, const design::StrandGraph& graph) {
+    return sim::validate_design(d, graph, section(d.presets), model_options(d.presets));
+}
+
+sim::HomogenizationResult preview(const design::Design& d, sim::HomogenizationOptions o,
+                                  double sliding_gap_mm) {
+    derive(o.model, d.presets, sliding_gap_mm);
+    return sim::homogenize(d, section(d.presets), o);
+}
+
+sim::SimulationResult simulate(const design::Design& d, const design::StrandGraph& graph,
+                               const design::SimulationSpec& spec, sim::SimulationOptions o,
+                               double sliding_gap_mm) {
+    derive(o.model, d.presets, sliding_gap_mm);
+    return sim::simulate(graph, spec, section(d.presets), o);
+}
+
+} // namespace pdw::job
