@@ -1,4 +1,6 @@
-add_library(pdw_design STATIC design_json.cpp generate.cpp spline.cpp connections.cpp
+add_library(pdw_design STATIC design_json.cpp strand.cpp spline.cpp connections.cpp pattern_common.cpp
+                              pattern_grid.cpp pattern_squares.cpp pattern_circles.cpp
+                              pattern_curve.cpp
                               graph_svg.cpp)
 target_link_libraries(pdw_design PUBLIC pdw_presets pdw_core)
 pdwcam_target_warnings(pdw_design)

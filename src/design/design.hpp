@@ -93,7 +93,9 @@ struct CurvePattern {
 struct Pattern {
     std::string id;
     std::string json_path;
-    std::variant<GridPattern, SquaresPattern, CirclesPattern, CurvePattern> shape;
+    /// One alternative per pattern type; each has its own file, src/design/pattern_<type>.cpp.
+    using Shape = std::variant<GridPattern, SquaresPattern, CirclesPattern, CurvePattern>;
+    Shape shape;
     Vec2 offset_mm;
     double rotation_deg = 0;
     ConnectionRules connections;

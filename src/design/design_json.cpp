@@ -3,6 +3,7 @@
 #include "core/json_reader.hpp"
 #include "core/text.hpp"
 #include "design/design.hpp"
+#include "design/pattern_types.hpp"
 
 #include <cmath>
 #include <filesystem>
@@ -154,73 +155,16 @@ void check_id(JsonObject& o, const std::string& id) {
 Pattern parse_pattern(JsonObject o, std::size_t index) {
     Pattern p;
     p.json_path = o.pointer();
-    std::string type = o.one_of("type", {"grid", "squares", "circles", "curve"}, "");
+    std::string type = o.one_of("type", detail::pattern_type_names(), "");
     if (type.empty())
         o.raw("type"); // reports the missing key
     p.id = o.string("id", type + std::to_string(index + 1));
     check_id(o, p.id);
     p.offset_mm = o.opt_vec2("offset_mm").value_or(Vec2{});
     p.rotation_deg = o.in_range("rotation_deg", 0.0, -360.0, 360.0);
-    if (type == "grid") {
-        GridPattern g;
-        g.rows = o.integer("rows", 0, 2000);
-        g.columns = o.integer("columns", 0, 2000);
-        if (g.rows + g.columns == 0)
-            o.fail("rows", "a grid needs at least one strand (rows or columns)");
-        if (o.has("pitch_mm") && o.raw("pitch_mm").is_array()) {
-            Vec2 pitch = o.vec2("pitch_mm");
-            if (!(pitch.x > 0) || !(pitch.y > 0))
-                o.fail("pitch_mm", "both pitches must be positive");
-            g.pitch_x_mm = pitch.x;
-            g.pitch_y_mm = pitch.y;
-        } else {
-            g.pitch_x_mm = g.pitch_y_mm = o.positive("pitch_mm");
-        }
-        g.overhang_mm = o.non_negative("overhang_mm", 2.0);
-        p.shape = g;
-    } else if (type == "squares") {
-        SquaresPattern s;
-        s.rows = o.integer("rows", 1, 500);
-        s.columns = o.integer("columns", 1, 500);
-        s.side_mm = o.positive("side_mm");
-        s.overlap = o.in_range("overlap", 0.3, 0.0, 0.49);
-        s.interleaved = o.boolean("interleaved", true);
-        if (s.interleaved && !(s.overlap > 0))
-            o.fail("overlap", "interleaved squares need a positive overlap to cross");
-        p.shape = s;
-    } else if (type == "circles") {
-        CirclesPattern c;
-        c.rows = o.integer("rows", 1, 500);
-        c.columns = o.integer("columns", 1, 500);
-        c.radius_mm = o.positive("radius_mm");
-        c.overlap = o.in_range("overlap", 0.1, 0.0, 0.58);
-        p.shape = c;
-    } else {
-        CurvePattern c;
-        const json& pts = o.array("points");
-        for (std::size_t i = 0; i < pts.size(); ++i)
-            c.points.push_back(
-                json_vec2(pts[i], o.file(), o.pointer("points") + "/" + std::to_string(i)));
-        c.closed = o.boolean("closed", false);
-        std::string interp = o.one_of("interpolation", {"spline", "polyline"}, "spline");
-        c.spline = interp == "spline";
-        std::size_t need = c.closed ? 3 : 2;
-        if (c.points.size() < need)
-            o.fail("points", std::string("a") + (c.closed ? " closed" : "n open") +
-                                 " curve needs at least " + std::to_string(need) + " points");
-        for (std::size_t i = 0; i + 1 < c.points.size(); ++i)
-            if (norm(c.points[i + 1] - c.points[i]) < 1e-6)
-                throw InputError(o.file(), o.pointer("points") + "/" + std::to_string(i + 1),
-                                 "repeats the previous point");
-        if (c.closed && norm(c.points.front() - c.points.back()) < 1e-6)
-            o.fail("points", "a closed curve must not repeat its first point at the end "
-                             "(it closes by itself)");
-        std::string role = o.one_of("role", {"strand", "actuation"}, "strand");
-        c.role = role == "actuation" ? StrandRole::Actuation : StrandRole::Structural;
-        p.shape = c;
-    }
+    p.shape = detail::parse_pattern_shape(o, type);
     if (o.has("connections"))
-        p.connections = parse_rules(o.object("connections"), type == "curve");
+        p.connections = parse_rules(o.object("connections"), is_single_strand(p));
     o.finish();
     return p;
 }

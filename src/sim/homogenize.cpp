@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "core/text.hpp"
+#include "design/patterns.hpp"
 #include "design/strand_graph.hpp"
 #include "sim/build.hpp"
 #include "sim/cholmod_solver.hpp"
@@ -84,19 +85,8 @@ design::Design patch_design(const design::Design& d, const UnitCell& cell, int t
     design::Design p = d;
     p.overrides.clear();
     p.simulation.reset();
-    design::Pattern& pat = p.patterns[cell.pattern];
-    int n = 2 * tiles + 1;
-    if (auto* g = std::get_if<design::GridPattern>(&pat.shape)) {
-        g->columns = cell.columns * n;
-        g->rows = cell.rows * n;
-        g->overhang_mm = std::max(g->pitch_x_mm, g->pitch_y_mm);
-    } else if (auto* q = std::get_if<design::SquaresPattern>(&pat.shape)) {
-        q->columns = cell.columns * n + 1;
-        q->rows = cell.rows * n + 1;
-    } else if (auto* c = std::get_if<design::CirclesPattern>(&pat.shape)) {
-        c->columns = cell.columns * n + 1;
-        c->rows = cell.rows * n + 1;
-    }
+    const int n = 2 * tiles + 1;
+    design::resize_to_lattice(p.patterns[cell.pattern], cell.columns * n, cell.rows * n);
     return p;
 }
 
@@ -123,24 +113,12 @@ std::optional<UnitCell> find_unit_cell(const design::Design& d, std::string* why
     const design::Pattern& p = d.patterns[0];
     UnitCell cell;
     cell.pattern = 0;
-    double px = 0, py = 0;
-    if (auto* g = std::get_if<design::GridPattern>(&p.shape)) {
-        if (g->rows < 1 || g->columns < 1)
-            return fail("a grid with strands in one direction only has no crossings");
-        cell.kind = "grid";
-        px = g->pitch_x_mm;
-        py = g->pitch_y_mm;
-    } else if (auto* q = std::get_if<design::SquaresPattern>(&p.shape)) {
-        if (!q->interleaved)
-            return fail("squares that are not interleaved do not cross");
-        cell.kind = "squares";
-        px = py = 2 * q->side_mm * (1 - q->overlap);
-    } else if (auto* c = std::get_if<design::CirclesPattern>(&p.shape)) {
-        cell.kind = "circles";
-        px = py = c->radius_mm * (2 - c->overlap);
-    } else {
-        return fail("a curve is not a periodic pattern");
-    }
+    std::string not_lattice;
+    const auto lattice = design::pattern_lattice(p, &not_lattice);
+    if (!lattice)
+        return fail(not_lattice);
+    cell.kind = lattice->kind;
+    const double px = lattice->pitch_x_mm, py = lattice->pitch_y_mm;
     // The smallest period of the connection assignment.
     if (p.connections.cell) {
         const auto& a = *p.connections.cell;

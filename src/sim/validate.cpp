@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "core/text.hpp"
+#include "design/patterns.hpp"
 #include "sim/homogenize.hpp"
 #include "sim/report.hpp"
 
@@ -121,18 +122,8 @@ ValidationReport validate_design(const design::Design& design, const design::Str
     // than the pattern itself says nothing about it, and one of more than 16 x 16 lattice units
     // is left to `pdwcam preview`.
     if (cell) {
-        int pc = 0, pr = 0;
-        const auto& shape = design.patterns[cell->pattern].shape;
-        if (const auto* g = std::get_if<design::GridPattern>(&shape)) {
-            pc = g->columns;
-            pr = g->rows;
-        } else if (const auto* q = std::get_if<design::SquaresPattern>(&shape)) {
-            pc = q->columns;
-            pr = q->rows;
-        } else if (const auto* c = std::get_if<design::CirclesPattern>(&shape)) {
-            pc = c->columns;
-            pr = c->rows;
-        }
+        const auto lattice = design::pattern_lattice(design.patterns[cell->pattern], nullptr);
+        const int pc = lattice ? lattice->columns : 0, pr = lattice ? lattice->rows : 0;
         const std::string size = std::to_string(cell->columns) + " x " + std::to_string(cell->rows);
         if (cell->columns > pc || cell->rows > pr) {
             why = "the connection assignment repeats every " + size +
