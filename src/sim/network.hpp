@@ -123,6 +123,11 @@ class RodNetwork final : public Objective {
     template <class T, class Get>
     void rest_state(const Stencil& st, Get&& get, T& len, T& k1, T& k2, T& tw) const;
     template <class T, class Get> T planar_energy(const Stencil& st, Get&& get) const;
+    /// Adds the macro-strain displacement of a periodic image shifted by `shift` to (x, y):
+    /// the one place the macro DoFs (strain in the loading direction's frame) map to positions.
+    template <class T, class Get> void macro_shift(Vec2 shift, Get&& get, T& x, T& y) const;
+    /// Evaluates a stencil's rest quantities once (nothing slides in it) and marks it cached.
+    void cache_rest_state(Stencil& st) const;
     bool planar_state(const std::vector<double>& q) const;
     template <class Sink>
     void stencil_derivatives(const Stencil& st, const std::vector<double>& q,

@@ -1,0 +1,452 @@
+// The rod network's energy kernels (stretch, bend-twist in 3D and planar, fused joints, sliding
+// limits, regulariser, loads), their forward-mode derivatives per stencil, and the assembly of
+// the gradient and sparse Hessian over the free DoFs.
+#include "sim/energies.hpp"
+#include "sim/network.hpp"
+#include "sim/network_stencil.hpp"
+#include "sim/rest_curve.hpp"
+#include "sim/rod_math.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <new>
+#include <stdexcept>
+#include <thread>
+
+namespace pdw::sim {
+
+using namespace network_detail;
+
+template <class T, class Get>
+void RodNetwork::rest_state(const Stencil& st, Get&& get, T& len, T& k1, T& k2, T& tw) const {
+    const Rod& rod = m_rods[st.rod];
+    const V3<double> Z{0, 0, 1};
+    auto rest_point = [&](const RodVertex& v) {
+        return m_curves[rod.strand].at(material<T>(v, get, m_slide0));
+    };
+    // Rest frame (tangent, m1 = z) and rest length of rod edge k.
+    auto rest_edge = [&](int k, Frame<T>& f, T& l) {
+        V3<T> re = rest_point(rod.v[k + 1]) - rest_point(rod.v[k]);
+        l = norm(re);
+        f = {scaled(1.0 / l, re), lift<T>(Z)};
+    };
+    k1 = k2 = tw = T(0.0);
+    switch (st.term) {
+    case Term::Stretch:
+        len = norm(rest_point(rod.v[st.k + 1]) - rest_point(rod.v[st.k]));
+        break;
+    case Term::Bend: {
+        int n = static_cast<int>(rod.v.size()) - 1;
+        Frame<T> a0, b0;
+        T la, lb;
+        rest_edge(st.k == 0 ? n - 1 : st.k - 1, a0, la);
+        rest_edge(st.k, b0, lb);
+        len = 0.5 * (la + lb);
+        bend_twist_measures(a0, b0, k1, k2, tw);
+        break;
+    }
+    case Term::Joint: {
+        Frame<T> e0;
+        T le;
+        rest_edge(st.k, e0, le);
+        Frame<T> f0{lift<T>(V3<double>{st.t_rest[0], st.t_rest[1], st.t_rest[2]}), lift<T>(Z)};
+        len = 0.5 * le;
+        if (st.arriving)
+            bend_twist_measures(e0, f0, k1, k2, tw);
+        else
+            bend_twist_measures(f0, e0, k1, k2, tw);
+        break;
+    }
+    default:
+        len = T(1.0);
+        break;
+    }
+}
+
+// The planar kernels: the same energies for a planar state (z = 0, no twist, joint frames
+// turned about z, reference d1 = z), where kappa1 = 0, the twist is 0 and kappa2 = -kappa with
+// kappa = 2 (ta x tb)_z / (1 + ta . tb).
+template <class T, class Get> T RodNetwork::planar_energy(const Stencil& st, Get&& get) const {
+    const double E = m_section.youngs_modulus_mpa;
+    const double EA = m_section.ea(), EI = E * m_section.i_in_plane();
+    const Rod& rod = m_rods[st.rod];
+    struct P2 {
+        T x, y;
+    };
+    auto pos = [&](const RodVertex& v) {
+        int d = 3 * v.node;
+        P2 p{get(d) + v.shift.x, get(d + 1) + v.shift.y};
+        macro_shift(v.shift, get, p.x, p.y);
+        return p;
+    };
+    auto tangent = [&](int k, T& l) {
+        P2 a = pos(rod.v[k]), b = pos(rod.v[k + 1]);
+        T dx = b.x - a.x, dy = b.y - a.y;
+        using std::sqrt;
+        l = sqrt(dx * dx + dy * dy);
+        return P2{dx / l, dy / l};
+    };
+    auto kappa = [](const P2& a, const P2& b) { return planar_curvature(a.x, a.y, b.x, b.y); };
+    // Rest state (k20 = -kappa at rest): cached where nothing slides, else from the rest curve
+    // at the material coordinates, in 2D.
+    T len, k20;
+    if (st.cached) {
+        len = T(st.c_len);
+        k20 = T(st.c_k2);
+    } else {
+        auto rest_tangent = [&](int k, T& l) {
+            V3<T> a = m_curves[rod.strand].at(material<T>(rod.v[k], get, m_slide0));
+            V3<T> b = m_curves[rod.strand].at(material<T>(rod.v[k + 1], get, m_slide0));
+            T dx = b.x - a.x, dy = b.y - a.y;
+            using std::sqrt;
+            l = sqrt(dx * dx + dy * dy);
+            return P2{dx / l, dy / l};
+        };
+        k20 = T(0.0);
+        if (st.term == Term::Stretch) {
+            rest_tangent(st.k, len);
+        } else if (st.term == Term::Bend) {
+            int n = static_cast<int>(rod.v.size()) - 1;
+            T la, lb;
+            P2 ta = rest_tangent(st.k == 0 ? n - 1 : st.k - 1, la), tb = rest_tangent(st.k, lb);
+            len = 0.5 * (la + lb);
+            k20 = -kappa(ta, tb);
+        } else {
+            T le;
+            P2 te = rest_tangent(st.k, le);
+            P2 tr{T(st.t_rest[0]), T(st.t_rest[1])};
+            len = 0.5 * le;
+            k20 = -(st.arriving ? kappa(te, tr) : kappa(tr, te));
+        }
+    }
+    switch (st.term) {
+    case Term::Stretch: {
+        T l;
+        tangent(st.k, l);
+        return stretch_energy(l, len, EA);
+    }
+    case Term::Bend: {
+        int n = static_cast<int>(rod.v.size()) - 1;
+        T la, lb;
+        P2 ta = tangent(st.k == 0 ? n - 1 : st.k - 1, la), tb = tangent(st.k, lb);
+        return planar_bend_energy(kappa(ta, tb), -k20, len, EI);
+    }
+    case Term::Joint: {
+        T le;
+        P2 te = tangent(st.k, le);
+        const auto& R = m_joints[st.joint].rotation;
+        double rx = R[0] * st.t_rest[0] + R[1] * st.t_rest[1];
+        double ry = R[3] * st.t_rest[0] + R[4] * st.t_rest[1];
+        T phi = get(m_joint0 + 3 * st.joint + 2);
+        using std::cos;
+        using std::sin;
+        T c = cos(phi), sn = sin(phi);
+        P2 tj{c * rx - sn * ry, sn * rx + c * ry};
+        return planar_bend_energy(st.arriving ? kappa(te, tj) : kappa(tj, te), -k20, len, EI);
+    }
+    default:
+        break;
+    }
+    return T(0.0);
+}
+
+bool RodNetwork::planar_state(const std::vector<double>& q) const {
+    if (!m_allow_planar)
+        return false;
+    for (std::size_t i = 0; i < m_free_index.size(); ++i) {
+        DofKind k = m_kind[m_free_index[i]];
+        if (k == DofKind::Z || k == DofKind::Twist || k == DofKind::JointX || k == DofKind::JointY)
+            return false;
+    }
+    for (std::size_t i = 0; i < m_nodes.size(); ++i)
+        if (q[3 * i + 2] != 0)
+            return false;
+    for (std::size_t e = 0; e < m_edges.size(); ++e)
+        if (q[m_twist0 + e] != 0 || std::abs(m_ref_d1[e][2] - 1.0) > 1e-14)
+            return false;
+    for (std::size_t j = 0; j < m_joints.size(); ++j) {
+        const auto& R = m_joints[j].rotation;
+        if (q[m_joint0 + 3 * j] != 0 || q[m_joint0 + 3 * j + 1] != 0 || R[2] != 0 || R[5] != 0 ||
+            R[6] != 0 || R[7] != 0 || R[8] != 1.0)
+            return false;
+    }
+    return true;
+}
+
+template <class T, class Get> T RodNetwork::stencil_energy(const Stencil& st, Get&& get) const {
+    if (m_planar_now &&
+        (st.term == Term::Stretch || st.term == Term::Bend || st.term == Term::Joint))
+        return planar_energy<T>(st, get);
+    const double E = m_section.youngs_modulus_mpa;
+    const double EA = m_section.ea();
+    const double EI_in = E * m_section.i_in_plane(), EI_out = E * m_section.i_out_of_plane();
+    const double GJ = E / (2 * (1 + m_section.poisson)) * m_section.torsion_j();
+
+    auto pos = [&](const RodVertex& v) {
+        int d = 3 * v.node;
+        V3<T> p{get(d) + v.shift.x, get(d + 1) + v.shift.y, get(d + 2)};
+        macro_shift(v.shift, get, p.x, p.y);
+        return p;
+    };
+    const Rod* rod = st.rod >= 0 ? &m_rods[st.rod] : nullptr;
+    // Current material frame of rod edge k.
+    auto edge_frame = [&](int k) {
+        int e = rod->first_edge + k;
+        return material_frame(pos(rod->v[k]), pos(rod->v[k + 1]),
+                              V3<double>{m_ref_t[e][0], m_ref_t[e][1], m_ref_t[e][2]},
+                              V3<double>{m_ref_d1[e][0], m_ref_d1[e][1], m_ref_d1[e][2]},
+                              get(m_twist0 + e));
+    };
+    // Rest state: cached where nothing slides, else a function of the sliding coordinates.
+    T len, k10, k20, tw0;
+    if (st.term == Term::Stretch || st.term == Term::Bend || st.term == Term::Joint) {
+        if (st.cached) {
+            len = T(st.c_len);
+            k10 = T(st.c_k1);
+            k20 = T(st.c_k2);
+            tw0 = T(st.c_tw);
+        } else {
+            rest_state<T>(st, get, len, k10, k20, tw0);
+        }
+    }
+    const RodStiffness stiff{EI_out, EI_in, GJ};
+    auto bend_energy = [&](const Frame<T>& a, const Frame<T>& b) {
+        return bend_twist_energy(a, b, k10, k20, tw0, len, stiff);
+    };
+
+    switch (st.term) {
+    case Term::Stretch:
+        return stretch_energy(norm(pos(rod->v[st.k + 1]) - pos(rod->v[st.k])), len, EA);
+    case Term::Bend: {
+        int n = static_cast<int>(rod->v.size()) - 1; // edges
+        return bend_energy(edge_frame(st.k == 0 ? n - 1 : st.k - 1), edge_frame(st.k));
+    }
+    case Term::Joint: {
+        Frame<T> e = edge_frame(st.k);
+        const auto& R = m_joints[st.joint].rotation;
+        auto rot = [&](const std::array<double, 3>& v) {
+            return V3<double>{R[0] * v[0] + R[1] * v[1] + R[2] * v[2],
+                              R[3] * v[0] + R[4] * v[1] + R[5] * v[2],
+                              R[6] * v[0] + R[7] * v[1] + R[8] * v[2]};
+        };
+        int jd = m_joint0 + 3 * st.joint;
+        V3<T> w{get(jd), get(jd + 1), get(jd + 2)};
+        Frame<T> f{rotate_by(w, rot(st.t_rest)), rotate_by(w, rot({0, 0, 1}))};
+        return st.arriving ? bend_energy(e, f) : bend_energy(f, e);
+    }
+    case Term::SlideLimit: {
+        T ma = T(st.s_a), mb = T(st.s_b);
+        if (st.slide_a >= 0)
+            ma = ma + get(m_slide0 + st.slide_a);
+        if (st.slide_b >= 0)
+            mb = mb + get(m_slide0 + st.slide_b);
+        double g = std::min(m_options.sliding_gap_mm, 0.5 * (st.s_b - st.s_a));
+        return sliding_limit_energy(mb - ma, g, EA);
+    }
+    case Term::Regularizer: {
+        return sliding_regularizer_energy(get(m_slide0 + st.slide_a),
+                                          m_options.sliding_regularizer_n_per_mm);
+    }
+    case Term::External:
+    case Term::COUNT:
+        break;
+    }
+    return T(0.0);
+}
+
+void RodNetwork::cache_rest_state(Stencil& st) const {
+    auto get = [&](int d) { return m_q[d]; };
+    rest_state<double>(st, get, st.c_len, st.c_k1, st.c_k2, st.c_tw);
+    st.cached = true;
+}
+
+// ---- evaluation ----
+
+double RodNetwork::evaluate(const std::vector<double>& q, unsigned mask,
+                            std::array<double, TERM_COUNT>* by_term) const {
+    auto get = [&](int d) { return q[d]; };
+    m_planar_now = planar_state(q);
+    std::array<double, TERM_COUNT> sum{};
+    for (const auto& st : m_stencils)
+        if (mask & (1u << static_cast<int>(st.term)))
+            sum[static_cast<int>(st.term)] += stencil_energy<double>(st, get);
+    if (mask & (1u << static_cast<int>(Term::External)))
+        for (std::size_t i = 0; i < q.size(); ++i)
+            if (m_load[i] != 0)
+                sum[static_cast<int>(Term::External)] -= m_load[i] * q[i];
+    if (by_term)
+        *by_term = sum;
+    double total = 0;
+    for (double v : sum)
+        total += v;
+    return total;
+}
+
+std::array<double, TERM_COUNT> RodNetwork::energy_by_term(const std::vector<double>& q) const {
+    std::array<double, TERM_COUNT> t{};
+    evaluate(q, ~0u, &t);
+    return t;
+}
+double RodNetwork::energy_full(const std::vector<double>& q, unsigned mask) const {
+    return evaluate(q, mask, nullptr);
+}
+
+static_assert(JET_MAX == 20, "network.hpp declares the stencil arrays with 20 entries");
+
+template <int N, class Sink>
+void RodNetwork::stencil_derivatives_n(const Stencil& st, const std::vector<double>& q,
+                                       const std::array<int, JET_MAX>& local, int nseed,
+                                       const std::array<int, JET_MAX>& seeded, Sink& sink) const {
+    // Only the stencil's own DoFs are constructed (a union does not construct its members).
+    union Storage {
+        Storage() {}
+        Jet<N> j[JET_MAX];
+    } store;
+    Jet<N>* vals = store.j;
+    for (int i = 0; i < st.ndof; ++i)
+        new (&vals[i])
+            Jet<N>(local[i] >= 0 ? Jet<N>::variable(q[st.dof[i]], local[i]) : Jet<N>(q[st.dof[i]]));
+    auto get = [&](int d) -> const Jet<N>& {
+        for (int i = 0; i < st.ndof; ++i)
+            if (st.dof[i] == d)
+                return vals[i];
+        throw std::logic_error("stencil DoF not gathered");
+    };
+    Jet<N> r = stencil_energy<Jet<N>>(st, get);
+    // The lower triangle's first nseed rows are its first nseed (nseed + 1) / 2 entries.
+    sink(nseed, seeded, r.g, r.h);
+}
+
+// Evaluates one stencil's gradient and Hessian in its free DoFs (all DoFs when to_free is
+// null) with the smallest jet that holds them; sink(n, dofs, grad, lower-triangle Hessian).
+template <class Sink>
+void RodNetwork::stencil_derivatives(const Stencil& st, const std::vector<double>& q,
+                                     const std::vector<int>* to_free, Sink&& sink) const {
+    std::array<int, JET_MAX> local{}, seeded{};
+    int nseed = 0;
+    for (int i = 0; i < st.ndof; ++i) {
+        bool is_free = !to_free || (*to_free)[st.dof[i]] >= 0;
+        local[i] = is_free ? nseed : -1;
+        if (is_free)
+            seeded[nseed++] = st.dof[i];
+    }
+    if (nseed <= 4)
+        stencil_derivatives_n<4>(st, q, local, nseed, seeded, sink);
+    else if (nseed <= 8)
+        stencil_derivatives_n<8>(st, q, local, nseed, seeded, sink);
+    else if (nseed <= 12)
+        stencil_derivatives_n<12>(st, q, local, nseed, seeded, sink);
+    else if (nseed <= 16)
+        stencil_derivatives_n<16>(st, q, local, nseed, seeded, sink);
+    else
+        stencil_derivatives_n<JET_MAX>(st, q, local, nseed, seeded, sink);
+}
+
+std::vector<double> RodNetwork::gradient_full(const std::vector<double>& q, unsigned mask) {
+    m_planar_now = false; // every DoF is seeded, out-of-plane ones included
+    std::vector<double> g(q.size(), 0.0);
+    for (const auto& st : m_stencils) {
+        if (!(mask & (1u << static_cast<int>(st.term))))
+            continue;
+        stencil_derivatives(st, q, nullptr,
+                            [&](int ns, const auto& seeded, const double* sg, const double*) {
+                                for (int i = 0; i < ns; ++i)
+                                    g[seeded[i]] += sg[i];
+                            });
+    }
+    if (mask & (1u << static_cast<int>(Term::External)))
+        for (std::size_t i = 0; i < q.size(); ++i)
+            g[i] -= m_load[i];
+    return g;
+}
+
+double RodNetwork::partial_derivative(int dof) const {
+    DofKind k = m_kind[dof];
+    m_planar_now = planar_state(m_q) && k != DofKind::Z && k != DofKind::Twist &&
+                   k != DofKind::JointX && k != DofKind::JointY;
+    std::vector<int> only(m_q.size(), -1);
+    only[dof] = 0;
+    double d = 0;
+    for (const auto& st : m_stencils) {
+        bool has = false;
+        for (int i = 0; i < st.ndof && !has; ++i)
+            has = st.dof[i] == dof;
+        if (!has)
+            continue;
+        stencil_derivatives(st, m_q, &only,
+                            [&](int, const auto&, const double* sg, const double*) { d += sg[0]; });
+    }
+    return d - m_load[dof];
+}
+
+std::vector<double> RodNetwork::hessian_full_dense(const std::vector<double>& q, unsigned mask) {
+    m_planar_now = false;
+    std::size_t n = q.size();
+    std::vector<double> H(n * n, 0.0);
+    for (const auto& st : m_stencils) {
+        if (!(mask & (1u << static_cast<int>(st.term))))
+            continue;
+        stencil_derivatives(st, q, nullptr,
+                            [&](int ns, const auto& seeded, const double*, const double* sh) {
+                                for (int i = 0, k = 0; i < ns; ++i)
+                                    for (int j = 0; j <= i; ++j, ++k) {
+                                        H[seeded[i] * n + seeded[j]] += sh[k];
+                                        if (i != j)
+                                            H[seeded[j] * n + seeded[i]] += sh[k];
+                                    }
+                            });
+    }
+    return H;
+}
+
+void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hess) {
+    if (m_pattern_dirty)
+        build_pattern();
+    m_planar_now = planar_state(m_q);
+    const std::size_t ns = m_stencils.size(), nf = m_free_index.size(), nnz = m_pattern.row.size();
+    auto assemble = [&](std::size_t begin, std::size_t end, double* g, double* h) {
+        for (std::size_t s = begin; s < end; ++s) {
+            const auto& sl = m_slots[s];
+            stencil_derivatives(m_stencils[s], m_q, &m_full_to_free,
+                                [&](int n, const auto& seeded, const double* sg, const double* sh) {
+                                    for (int i = 0; i < n; ++i)
+                                        g[m_full_to_free[seeded[i]]] += sg[i];
+                                    for (int k = 0, e = n * (n + 1) / 2; k < e; ++k)
+                                        h[sl[k]] += sh[k];
+                                });
+        }
+    };
+    grad.assign(nf, 0.0);
+    hess.assign(nnz, 0.0);
+    int threads =
+        m_options.threads > 0
+            ? m_options.threads
+            : static_cast<int>(std::min(4u, std::max(1u, std::thread::hardware_concurrency())));
+    if (threads <= 1 || ns < 4000) {
+        assemble(0, ns, grad.data(), hess.data());
+    } else {
+        // Stencils split in contiguous chunks, each thread into its own buffers, then summed.
+        std::vector<std::vector<double>> g(threads - 1, std::vector<double>(nf, 0.0));
+        std::vector<std::vector<double>> h(threads - 1, std::vector<double>(nnz, 0.0));
+        std::vector<std::thread> pool;
+        for (int t = 1; t < threads; ++t)
+            pool.emplace_back([&, t] {
+                assemble(ns * t / threads, ns * (t + 1) / threads, g[t - 1].data(),
+                         h[t - 1].data());
+            });
+        assemble(0, ns / threads, grad.data(), hess.data());
+        for (auto& th : pool)
+            th.join();
+        for (int t = 0; t + 1 < threads; ++t) {
+            for (std::size_t i = 0; i < nf; ++i)
+                grad[i] += g[t][i];
+            for (std::size_t k = 0; k < nnz; ++k)
+                hess[k] += h[t][k];
+        }
+    }
+    for (std::size_t i = 0; i < nf; ++i)
+        grad[i] -= m_load[m_free_index[i]];
+}
+
+} // namespace pdw::sim

@@ -1,0 +1,341 @@
+// The rod network's DoF layout: stencils gathered from rods, joints and slides, the free-DoF
+// map, round-off scales and the sparse pattern of the Hessian.
+#include "sim/energies.hpp"
+#include "sim/network.hpp"
+#include "sim/network_stencil.hpp"
+#include "sim/rest_curve.hpp"
+#include "sim/rod_math.hpp"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <new>
+#include <stdexcept>
+#include <thread>
+
+namespace pdw::sim {
+
+using namespace network_detail;
+
+void RodNetwork::gather(Stencil& st) const {
+    st.ndof = 0;
+    auto vert = [&](const RodVertex& v) {
+        st.add(3 * v.node);
+        st.add(3 * v.node + 1);
+        st.add(3 * v.node + 2);
+        if (v.slide_a >= 0)
+            st.add(m_slide0 + v.slide_a);
+        if (v.slide_b >= 0)
+            st.add(m_slide0 + v.slide_b);
+        if (m_macro0 >= 0 && (v.shift.x != 0 || v.shift.y != 0))
+            for (int i = 0; i < 3; ++i)
+                st.add(m_macro0 + i);
+    };
+    auto edge = [&](int k) {
+        const Rod& r = m_rods[st.rod];
+        vert(r.v[k]);
+        vert(r.v[k + 1]);
+        st.add(m_twist0 + r.first_edge + k);
+    };
+    switch (st.term) {
+    case Term::Stretch: {
+        const Rod& r = m_rods[st.rod];
+        vert(r.v[st.k]);
+        vert(r.v[st.k + 1]);
+        break;
+    }
+    case Term::Bend: {
+        const Rod& r = m_rods[st.rod];
+        int n = static_cast<int>(r.v.size()) - 1;
+        edge(st.k == 0 ? n - 1 : st.k - 1);
+        edge(st.k);
+        break;
+    }
+    case Term::Joint:
+        edge(st.k);
+        for (int i = 0; i < 3; ++i)
+            st.add(m_joint0 + 3 * st.joint + i);
+        break;
+    case Term::SlideLimit:
+        if (st.slide_a >= 0)
+            st.add(m_slide0 + st.slide_a);
+        if (st.slide_b >= 0)
+            st.add(m_slide0 + st.slide_b);
+        break;
+    case Term::Regularizer:
+        st.add(m_slide0 + st.slide_a);
+        break;
+    default:
+        break;
+    }
+}
+
+void RodNetwork::finalize() {
+    int nn = static_cast<int>(m_nodes.size());
+    m_twist0 = 3 * nn;
+    m_joint0 = m_twist0 + static_cast<int>(m_edges.size());
+    m_slide0 = m_joint0 + 3 * static_cast<int>(m_joints.size());
+    int total = m_slide0 + static_cast<int>(m_slides.size());
+    m_macro0 = -1;
+    if (m_macro_enabled) {
+        m_macro0 = total;
+        total += 3;
+    }
+    m_kind.assign(total, DofKind::X);
+    m_q.assign(total, 0.0);
+    m_load.assign(total, 0.0);
+    for (int i = 0; i < nn; ++i) {
+        m_kind[3 * i] = DofKind::X;
+        m_kind[3 * i + 1] = DofKind::Y;
+        m_kind[3 * i + 2] = DofKind::Z;
+        m_q[3 * i] = m_nodes[i].rest.x;
+        m_q[3 * i + 1] = m_nodes[i].rest.y;
+        m_q[3 * i + 2] = m_nodes[i].rest.z;
+    }
+    for (int e = m_twist0; e < m_joint0; ++e)
+        m_kind[e] = DofKind::Twist;
+    for (int j = 0; j < static_cast<int>(m_joints.size()); ++j) {
+        m_kind[m_joint0 + 3 * j] = DofKind::JointX;
+        m_kind[m_joint0 + 3 * j + 1] = DofKind::JointY;
+        m_kind[m_joint0 + 3 * j + 2] = DofKind::JointZ;
+    }
+    for (int s = m_slide0; s < m_slide0 + static_cast<int>(m_slides.size()); ++s)
+        m_kind[s] = DofKind::Slide;
+    if (m_macro0 >= 0)
+        for (int i = 0; i < 3; ++i)
+            m_kind[m_macro0 + i] = DofKind::Macro;
+
+    m_roundoff = -1; // computed with the free set (update_roundoff)
+
+    // Reference frames: rest tangents, d1 = z.
+    m_ref_t.assign(m_edges.size(), {1, 0, 0});
+    m_ref_d1.assign(m_edges.size(), {0, 0, 1});
+    for (std::size_t e = 0; e < m_edges.size(); ++e) {
+        const Rod& r = m_rods[m_edges[e].rod];
+        Vec3 a = vertex_position(r.v[m_edges[e].k]), b = vertex_position(r.v[m_edges[e].k + 1]);
+        double dx = b.x - a.x, dy = b.y - a.y, dz = b.z - a.z,
+               l = std::sqrt(dx * dx + dy * dy + dz * dz);
+        m_ref_t[e] = {dx / l, dy / l, dz / l};
+    }
+
+    // Stencils.
+    m_stencils.clear();
+    for (int r = 0; r < static_cast<int>(m_rods.size()); ++r) {
+        const Rod& rod = m_rods[r];
+        int n = static_cast<int>(rod.v.size()) - 1;
+        for (int k = 0; k < n; ++k) {
+            Stencil st;
+            st.term = Term::Stretch;
+            st.rod = r;
+            st.k = k;
+            m_stencils.push_back(st);
+        }
+        const RestCurve& curve = m_curves[rod.strand];
+        for (int k = rod.closed ? 0 : 1; k < n; ++k) {
+            int joint = rod.fused_vertex[k];
+            if (joint < 0) {
+                Stencil st;
+                st.term = Term::Bend;
+                st.rod = r;
+                st.k = k;
+                m_stencils.push_back(st);
+                continue;
+            }
+            // Fused: both adjacent edges couple to the joint frame.
+            double s = rod.v[k].s, h = 1e-4;
+            V3<double> t = curve.at(s + h) - curve.at(s - h);
+            double l = norm(t);
+            Stencil arr, lea;
+            arr.term = lea.term = Term::Joint;
+            arr.rod = lea.rod = r;
+            arr.joint = lea.joint = joint;
+            arr.t_rest = lea.t_rest = {t.x / l, t.y / l, 0};
+            arr.arriving = true;
+            arr.k = k == 0 ? n - 1 : k - 1;
+            lea.k = k;
+            m_stencils.push_back(arr);
+            m_stencils.push_back(lea);
+        }
+        // Open rods fused at their first/last vertex (a crossing at a strand end) couple too.
+        if (!rod.closed)
+            for (int k : {0, n})
+                if (rod.fused_vertex[k] >= 0) {
+                    double s = rod.v[k].s, h = 1e-4;
+                    V3<double> t = curve.at(s + h) - curve.at(s - h);
+                    double l = norm(t);
+                    Stencil st;
+                    st.term = Term::Joint;
+                    st.rod = r;
+                    st.joint = rod.fused_vertex[k];
+                    st.t_rest = {t.x / l, t.y / l, 0};
+                    st.arriving = k == n;
+                    st.k = k == n ? n - 1 : 0;
+                    m_stencils.push_back(st);
+                }
+        // Sliding limits between consecutive anchors (crossings and strand ends) where one
+        // slides and the other is fixed to this strand.
+        struct Anchor {
+            double s;
+            int slide;
+        };
+        std::vector<Anchor> anchors;
+        for (int k = 0; k <= n; ++k) {
+            const RodVertex& v = rod.v[k];
+            const Node& nd = m_nodes[v.node];
+            bool anchor = v.lambda == 0 && (nd.crossing >= 0 || nd.strand_end);
+            if (anchor)
+                anchors.push_back({v.s, v.slide_b < 0 ? v.slide_a : -1});
+        }
+        // Sharp corners of a polyline strand cannot pass through a (straight) channel either.
+        const design::Strand& strand = m_graph.strands[rod.strand];
+        if (!strand.spline && !anchors.empty()) {
+            double s0 = rod.v.front().s, s1 = rod.v.back().s;
+            for (double corner : strand.sharp_corners(SHARP_CORNER_DEG)) {
+                for (double wrap : {-strand.length, 0.0, strand.length, 2 * strand.length}) {
+                    double sc = corner + wrap;
+                    if ((strand.closed || wrap == 0) && sc > s0 && sc < s1)
+                        anchors.push_back({sc, -1});
+                }
+            }
+            std::sort(anchors.begin(), anchors.end(),
+                      [](const auto& a, const auto& b) { return a.s < b.s; });
+        }
+        for (std::size_t i = 0; i + 1 < anchors.size(); ++i) {
+            // A channel cannot pass a feature fixed on the sliding strand (a fused crossing,
+            // a channel it carries, a sharp corner, its end); two sliding crossings keep their
+            // order anyway.
+            if ((anchors[i].slide < 0) == (anchors[i + 1].slide < 0))
+                continue;
+            Stencil st;
+            st.term = Term::SlideLimit;
+            st.slide_a = anchors[i].slide;
+            st.slide_b = anchors[i + 1].slide;
+            st.s_a = anchors[i].s;
+            st.s_b = anchors[i + 1].s;
+            m_stencils.push_back(st);
+        }
+    }
+    for (int s = 0; s < static_cast<int>(m_slides.size()); ++s) {
+        Stencil st;
+        st.term = Term::Regularizer;
+        st.slide_a = s;
+        m_stencils.push_back(st);
+    }
+    for (auto& st : m_stencils) {
+        gather(st);
+        // Rest quantities are constants where nothing slides: evaluate them once.
+        if (st.term == Term::Stretch || st.term == Term::Bend || st.term == Term::Joint) {
+            bool slides = false;
+            for (int i = 0; i < st.ndof; ++i)
+                slides = slides || m_kind[st.dof[i]] == DofKind::Slide;
+            if (!slides)
+                cache_rest_state(st);
+        }
+    }
+    set_free(std::vector<char>(m_q.size(), 1));
+}
+
+// ---- free DoFs and the sparse pattern ----
+
+// Round-off of the forces: positions of magnitude X carry an absolute error of eps X, so an
+// edge of length l has a strain error eps X / l and a stretching force error EA eps X / l.
+// Bending: the turning angle carries eps X / l, the curvature eps X / l^2, the moment
+// EI eps X / l^2 and the force at the vertex EI eps X / l^3. Over the edges that move (an edge
+// whose nodes are both held, such as a clamp's short inner edge, adds nothing).
+void RodNetwork::update_roundoff() {
+    double extent = 1, shortest = 1e300;
+    for (const Node& nd : m_nodes)
+        extent = std::max({extent, std::abs(nd.rest.x), std::abs(nd.rest.y), std::abs(nd.rest.z)});
+    auto moves = [&](int node) {
+        if (m_free.empty())
+            return true;
+        for (int c = 0; c < 3; ++c)
+            if (m_free[3 * node + c])
+                return true;
+        return false;
+    };
+    for (const Rod& r : m_rods)
+        for (std::size_t k = 0; k + 1 < r.v.size(); ++k) {
+            if (!moves(r.v[k].node) && !moves(r.v[k + 1].node))
+                continue;
+            Vec3 a = vertex_position(r.v[k]), b = vertex_position(r.v[k + 1]);
+            double l = std::sqrt((b.x - a.x) * (b.x - a.x) + (b.y - a.y) * (b.y - a.y) +
+                                 (b.z - a.z) * (b.z - a.z));
+            if (l > 0)
+                shortest = std::min(shortest, l);
+        }
+    if (shortest > 1e299)
+        shortest = m_options.max_edge_mm;
+    const double ei =
+        m_section.youngs_modulus_mpa * std::max(m_section.i_in_plane(), m_section.i_out_of_plane());
+    m_roundoff =
+        2.2e-16 * extent * (m_section.ea() / shortest + ei / (shortest * shortest * shortest));
+}
+
+void RodNetwork::set_free(const std::vector<char>& free) {
+    if (free == m_free && !m_free_index.empty())
+        return; // same free set: keep the pattern
+    m_free = free;
+    m_free_index.clear();
+    m_full_to_free.assign(m_q.size(), -1);
+    for (std::size_t i = 0; i < m_q.size(); ++i)
+        if (m_free[i]) {
+            m_full_to_free[i] = static_cast<int>(m_free_index.size());
+            m_free_index.push_back(static_cast<int>(i));
+        }
+    m_pattern_dirty = true;
+    update_roundoff();
+}
+
+const SparsePattern& RodNetwork::pattern() const {
+    if (m_pattern_dirty)
+        build_pattern();
+    return m_pattern;
+}
+
+void RodNetwork::build_pattern() const {
+    m_pattern_dirty = false;
+    std::size_t n = m_free_index.size();
+    std::vector<std::vector<int>> cols(n);
+    for (const auto& st : m_stencils)
+        for (int a = 0; a < st.ndof; ++a) {
+            int fa = m_full_to_free[st.dof[a]];
+            if (fa < 0)
+                continue;
+            for (int b = 0; b < st.ndof; ++b) {
+                int fb = m_full_to_free[st.dof[b]];
+                if (fb >= 0 && fb <= fa)
+                    cols[fa].push_back(fb);
+            }
+        }
+    m_pattern.n = n;
+    m_pattern.col_start.assign(n + 1, 0);
+    m_pattern.row.clear();
+    for (std::size_t c = 0; c < n; ++c) {
+        auto& v = cols[c];
+        v.push_back(static_cast<int>(c)); // always a diagonal entry
+        std::sort(v.begin(), v.end());
+        v.erase(std::unique(v.begin(), v.end()), v.end());
+        m_pattern.row.insert(m_pattern.row.end(), v.begin(), v.end());
+        m_pattern.col_start[c + 1] = static_cast<int>(m_pattern.row.size());
+    }
+    auto slot = [&](int r, int c) {
+        auto b = m_pattern.row.begin() + m_pattern.col_start[c];
+        auto e = m_pattern.row.begin() + m_pattern.col_start[c + 1];
+        return static_cast<int>(std::lower_bound(b, e, r) - m_pattern.row.begin());
+    };
+    m_slots.assign(m_stencils.size(), {});
+    for (std::size_t s = 0; s < m_stencils.size(); ++s) {
+        const auto& st = m_stencils[s];
+        std::vector<int> fr;
+        for (int a = 0; a < st.ndof; ++a)
+            if (m_full_to_free[st.dof[a]] >= 0)
+                fr.push_back(m_full_to_free[st.dof[a]]);
+        auto& sl = m_slots[s];
+        for (std::size_t i = 0; i < fr.size(); ++i)
+            for (std::size_t j = 0; j <= i; ++j)
+                sl.push_back(slot(std::min(fr[i], fr[j]), std::max(fr[i], fr[j])));
+    }
+}
+
+} // namespace pdw::sim

@@ -1,0 +1,69 @@
+#pragma once
+// Internal to the rod network's files (network*.cpp): a stencil (the DoFs one energy term
+// reads), the helpers the kernels share, and the one macro-strain map of periodic images.
+
+#include "sim/network.hpp"
+#include "sim/rod_math.hpp"
+
+#include <array>
+#include <cassert>
+#include <cmath>
+
+namespace pdw::sim {
+
+struct RodNetwork::Stencil {
+    Term term = Term::Stretch;
+    int rod = -1;
+    int k = -1;     ///< Stretch / Arm: edge index within the rod; Bend: vertex index
+    int joint = -1; ///< Arm
+    bool arriving = false;
+    std::array<double, 3> t_rest{}; ///< Arm: the strand's rest tangent at the joint (forward)
+    int slide_a = -1, slide_b = -1; ///< SlideLimit / Regularizer
+    double s_a = 0, s_b = 0;
+    std::array<int, JET_MAX> dof{};
+    int ndof = 0;
+    bool cached = false; ///< rest quantities below are valid (no sliding coordinate involved)
+    double c_len = 0, c_k1 = 0, c_k2 = 0, c_tw = 0;
+    void add(int d) {
+        for (int i = 0; i < ndof; ++i)
+            if (dof[i] == d)
+                return;
+        assert(ndof < JET_MAX);
+        dof[ndof++] = d;
+    }
+};
+
+namespace network_detail {
+
+// Material coordinate of a vertex with T-typed slides.
+template <class T, class Get> T material(const RodVertex& v, Get&& get, int slide0) {
+    T m = T(v.s);
+    if (v.slide_a >= 0)
+        m = m + (1.0 - v.lambda) * get(slide0 + v.slide_a);
+    if (v.slide_b >= 0)
+        m = m + v.lambda * get(slide0 + v.slide_b);
+    return m;
+}
+
+template <class T> V3<T> normalized(const V3<T>& a) {
+    return scaled(1.0 / norm(a), a);
+}
+
+} // namespace network_detail
+
+template <class T, class Get>
+void RodNetwork::macro_shift(Vec2 shift, Get&& get, T& x, T& y) const {
+    if (m_macro0 < 0 || (shift.x == 0 && shift.y == 0))
+        return;
+    // Macro strain (h0 along the loading direction d, h1 across it along n, h2 shear) applied
+    // to the lattice shift: the image moves by (h0 d.s + h2 n.s) d + (h1 n.s + h2 d.s) n.
+    const double c = std::cos(m_macro_theta), sn = std::sin(m_macro_theta);
+    const double sd = c * shift.x + sn * shift.y, snn = -sn * shift.x + c * shift.y;
+    T h0 = get(m_macro0), h1 = get(m_macro0 + 1), h2 = get(m_macro0 + 2);
+    T a = h0 * sd + h2 * snn;
+    T b = h1 * snn + h2 * sd;
+    x = x + a * c - b * sn;
+    y = y + a * sn + b * c;
+}
+
+} // namespace pdw::sim
