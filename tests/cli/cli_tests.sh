@@ -28,6 +28,17 @@ check "default output name" test "$rc" -eq 0 -a -s "$tmp/grid-fused-20x20.gcode"
 run "$bin" compile "$src/examples/grid-fused-20x20.json" -o "$tmp/a.gcode"
 check "compile subcommand" test "$rc" -eq 0 -a -s "$tmp/a.gcode"
 check "byte-identical reruns" cmp -s "$tmp/a.gcode" "$tmp/grid-fused-20x20.gcode"
+# Same input, same bytes, across processes: every example compiled twice in separate processes
+# with different heap contents (glibc's MALLOC_PERTURB_), working directories, locales and
+# spellings of the path (the golden test compares one process with itself).
+mkdir -p "$tmp/det1" "$tmp/det2"
+for ex in "$src"/examples/*.json; do
+    name=$(basename "$ex" .json)
+    (cd "$tmp/det1" && MALLOC_PERTURB_=165 LC_ALL=C "$bin" "$ex" -q --no-validate -o "$name.gcode")
+    (cd "$src/examples" && MALLOC_PERTURB_=90 LC_ALL=C.UTF-8 "$bin" "./$name.json" -q --no-validate \
+        -o "$tmp/det2/$name.gcode")
+    check "byte-identical across processes: $name" cmp -s "$tmp/det1/$name.gcode" "$tmp/det2/$name.gcode"
+done
 run "$bin" show "$src/examples/squares-type4.json" -o "$tmp/s.svg"
 check "show writes svg" grep -q "<svg" "$tmp/s.svg"
 run "$bin" show "$src/examples/squares-type4.json" --toolpath -o "$tmp/t.svg"

@@ -145,23 +145,41 @@ TEST_P(Example, NozzleNeverEntersMaterialDepositedEarlier) {
 }
 
 TEST_P(Example, LiftedStrandsClearTheBottomStrandAtSlidingCrossings) {
+    // Every sliding crossing of the strand graph, not the planner's list of lifts (a crossing
+    // the planner forgot would never be examined), placed on the bed by the documented rule:
+    // the bounding box's centre at placement.center_mm (default the bed's centre), rotated by
+    // placement.rotation_deg about it.
     const presets::Process& pr = ps().process;
-    double need = pr.strand_height_mm + pr.lift_gap_mm + pr.strand_height_mm;
-    for (const auto& l : c().result.toolpath.lifts) {
+    const presets::Printer& printer = ps().printer;
+    const design::Design d = design::load_design(GetParam());
+    const design::StrandGraph& graph = c().result.graph;
+    const Box2 b = graph.bounds();
+    const Vec2 centre{(b.x_min + b.x_max) / 2, (b.y_min + b.y_max) / 2};
+    const Vec2 target = d.placement.center_mm.value_or(Vec2{
+        (printer.bed_x.min + printer.bed_x.max) / 2, (printer.bed_y.min + printer.bed_y.max) / 2});
+    const double rot = d.placement.rotation_deg * PI / 180;
+    const double need = pr.strand_height_mm + pr.lift_gap_mm + pr.strand_height_mm;
+    std::size_t sliding = 0;
+    for (const auto& x : graph.crossings) {
+        if (x.type != design::ConnectionType::Sliding)
+            continue;
+        ++sliding;
+        const Vec2 at = target + rotated(x.pos - centre, rot);
         int passes = 0;
         for (const auto& m : c().g.moves) {
             if (!extrudes(m) || m.type != "Top strand")
                 continue;
             double t;
-            // Within the bottom strand's half-width of the crossing: the lifted plateau.
-            if (seg_dist(l.at.x, l.at.y, m.x0, m.y0, m.x, m.y, &t) > 1e-3)
+            if (seg_dist(at.x, at.y, m.x0, m.y0, m.x, m.y, &t) > 2 * COORD_EPS)
                 continue;
             double z = m.z0 + t * (m.z - m.z0);
-            EXPECT_GE(z, need - COORD_EPS) << "crossing " << l.crossing_id << " line " << m.line;
+            EXPECT_GE(z, need - COORD_EPS) << "crossing " << x.id << " line " << m.line;
             ++passes;
         }
-        EXPECT_GE(passes, 1) << "no lifted strand over sliding crossing " << l.crossing_id;
+        EXPECT_GE(passes, 1) << "no lifted strand over sliding crossing " << x.id << " at "
+                             << at.x << ", " << at.y;
     }
+    EXPECT_EQ(c().result.toolpath.lifts.size(), sliding);
 }
 
 TEST_P(Example, ChannelsHaveTheSpecifiedGeometry) {

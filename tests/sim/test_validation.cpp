@@ -3,6 +3,7 @@
 #include "sim/network.hpp"
 #include "sim/newton.hpp"
 #include "sim/simulate.hpp"
+#include "sim/validate.hpp"
 #include "sim_fixtures.hpp"
 
 #include <cmath>
@@ -329,6 +330,39 @@ TEST(Validation, HeldRegionClampsExactlyAtItsBoundary) {
         }
         prev = err;
     }
+}
+
+// The main job's check warns about a sliding crossing whose slider meets a fixed feature (a
+// fused crossing, a strand end) within the sliding gap on both sides: it cannot slide. One row
+// over three columns; the middle crossing slides (the row is the slider), its neighbours are
+// fused `pitch` away on either side.
+std::vector<std::string> sliding_warnings(double pitch, double gap) {
+    char buf[1024];
+    std::snprintf(buf, sizeof buf, R"({"pdwcam": 1, "patterns": [{"type": "grid", "id": "g",
+      "rows": 1, "columns": 3, "pitch_mm": %.17g, "overhang_mm": 3}],
+      "overrides": [{"at_mm": [0, 0], "type": "sliding", "slider": "g.row1"}]})",
+                  pitch);
+    auto d = design::parse_design(buf, "stuck.json");
+    auto g = design::build_strand_graph(d);
+    ModelOptions mo;
+    mo.sliding_gap_mm = gap;
+    std::vector<std::string> out;
+    for (const auto& w : validate_design(d, g, SEC, mo).warnings)
+        if (w.find("cannot slide") != std::string::npos)
+            out.push_back(w);
+    return out;
+}
+
+TEST(Validation, WarnsAboutSlidingCrossingsThatCannotSlide) {
+    // 0.55 mm to the fused neighbours on both sides, 0.5 mm gap: stuck (within 0.1 mm).
+    auto w = sliding_warnings(0.55, 0.5);
+    ASSERT_EQ(w.size(), 1u);
+    EXPECT_NE(w[0].find("1 sliding crossing cannot slide"), std::string::npos) << w[0];
+    EXPECT_NE(w[0].find("within 0.5 mm on both sides"), std::string::npos) << w[0];
+    EXPECT_NE(w[0].find(": 2"), std::string::npos) << w[0] << " (crossing 2 is the middle one)";
+    // Room on both sides, or a smaller gap: free to slide, no warning.
+    EXPECT_TRUE(sliding_warnings(2.0, 0.5).empty());
+    EXPECT_TRUE(sliding_warnings(0.55, 0.3).empty());
 }
 
 } // namespace
