@@ -43,7 +43,7 @@ struct ReadIssue {
 
 class GcodeReader {
   public:
-    static constexpr std::size_t MAX_LINE = 16 * 1024;
+    static constexpr std::size_t MAX_LINE = std::size_t{16} * 1024;
     using LineFn = std::function<void(const GcodeLine&)>;
     using IssueFn = std::function<void(const ReadIssue&)>;
 

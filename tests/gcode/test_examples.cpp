@@ -178,8 +178,45 @@ TEST_P(Example, LiftedStrandsClearTheBottomStrandAtSlidingCrossings) {
         }
         EXPECT_GE(passes, 1) << "no lifted strand over sliding crossing " << x.id << " at "
                              << at.x << ", " << at.y;
+        // The plateau: within the documented hold of the crossing (the half-length where the
+        // two beads overlap, 0.5 w (1 + cos a) / sin a, plus lift_margin_mm) the slider's
+        // nozzle stays at the lifted height. Each move's part inside that circle is an
+        // interval of its parameter; z is linear along it, so its ends bound it.
+        const double th = x.angle_deg * PI / 180;
+        const double hold =
+            0.5 * pr.strand_width_mm * (1 + std::cos(th)) / std::sin(th) + pr.lift_margin_mm;
+        const double r = hold - 2 * COORD_EPS;
+        for (const auto& m : c().g.moves) {
+            if (!extrudes(m) || m.type != "Top strand")
+                continue;
+            const double dx = m.x - m.x0, dy = m.y - m.y0, fx = m.x0 - at.x, fy = m.y0 - at.y;
+            const double A = dx * dx + dy * dy, B = 2 * (fx * dx + fy * dy),
+                         C = fx * fx + fy * fy - r * r;
+            const double disc = B * B - 4 * A * C;
+            if (A == 0 || disc < 0)
+                continue;
+            const double t0 = std::max(0.0, (-B - std::sqrt(disc)) / (2 * A));
+            const double t1 = std::min(1.0, (-B + std::sqrt(disc)) / (2 * A));
+            if (t0 > t1)
+                continue;
+            for (double t : {t0, t1})
+                EXPECT_GE(m.z0 + t * (m.z - m.z0), need - COORD_EPS)
+                    << "crossing " << x.id << ": line " << m.line << " leaves the plateau within "
+                    << hold << " mm of it";
+        }
     }
     EXPECT_EQ(c().result.toolpath.lifts.size(), sliding);
+    // Every ramp of a slider (a Top strand move between the bed and the lifted height) is
+    // lift_ramp_mm long horizontally.
+    const double bed_z = pr.strand_height_mm;
+    for (const auto& m : c().g.moves) {
+        if (extrudes(m) && m.type == "Top strand" &&
+            std::abs(std::max(m.z, m.z0) - need) < COORD_EPS &&
+            std::abs(std::min(m.z, m.z0) - bed_z) < COORD_EPS) {
+            EXPECT_NEAR(std::hypot(m.x - m.x0, m.y - m.y0), pr.lift_ramp_mm, 2 * COORD_EPS)
+                << "ramp at line " << m.line;
+        }
+    }
 }
 
 TEST_P(Example, ChannelsHaveTheSpecifiedGeometry) {
@@ -206,7 +243,6 @@ TEST_P(Example, ChannelsHaveTheSpecifiedGeometry) {
         const double H = up.z - 2 * pr.strand_height_mm;
         EXPECT_GE(H, pr.channel_height_mm - COORD_EPS) << "line " << up.line;
         EXPECT_LE(H, pr.channel_max_height_mm + COORD_EPS) << "line " << up.line;
-        EXPECT_NEAR(pr.channel_height_mm, 2 * pr.strand_width_mm, 1e-12);
         // The underside of both legs clears the slider's top by channel_clearance_mm over the
         // whole stretch where the slider overlaps the channel (independently of the planner:
         // the slider's height and direction are read from the G-code).
@@ -284,6 +320,32 @@ TEST_P(Example, ExtrusionPerMillimetreIsTheCrossSectionFormula) {
     }
 }
 
+TEST_P(Example, RetractionsZMovesAndTravelHeightFollowTheProcess) {
+    const presets::Process& pr = ps().process;
+    double top = -1e9; // the highest nozzle position extruded so far: the top of the print
+    int travels = 0;
+    for (const auto& m : c().g.moves) {
+        if (!m.in_body)
+            continue;
+        const bool xy = m.x != m.x0 || m.y != m.y0;
+        if (m.e != 0 && !xy && m.z == m.z0) { // retract or unretract
+            EXPECT_NEAR(std::abs(m.e), pr.retract_length_mm, 1e-5) << "line " << m.line;
+            EXPECT_DOUBLE_EQ(m.f, pr.retract_feed_mm_per_min) << "line " << m.line;
+        } else if (m.e == 0 && !xy && m.z != m.z0) {
+            EXPECT_DOUBLE_EQ(m.f, pr.z_feed_mm_per_min) << "Z move at line " << m.line;
+        } else if (m.e == 0 && xy && top > -1e9) {
+            ++travels;
+            EXPECT_GE(m.z, top + pr.travel_clearance_mm - COORD_EPS)
+                << "travel at line " << m.line << " over a print whose top is at " << top;
+        } else if (m.e > 0) {
+            top = std::max({top, m.z0, m.z});
+        }
+    }
+    if (c().result.graph.strands.size() > 1) {
+        EXPECT_GT(travels, 0);
+    }
+}
+
 TEST_P(Example, RetractionsAreBalanced) {
     double state = 0; // filament pulled back
     int retractions = 0;
@@ -313,8 +375,11 @@ TEST_P(Example, HeatersAreSetAndWaitedForBeforeTheFirstExtrusion) {
     EXPECT_LT(g.m109_line, g.first_extrusion_line);
     EXPECT_LT(g.m190_line, g.first_extrusion_line);
     EXPECT_GE(g.m109_temp, ps().printer.min_extrusion_temp_c);
-    EXPECT_DOUBLE_EQ(g.m109_temp, ps().material.nozzle_temp_c);
-    EXPECT_DOUBLE_EQ(g.m190_temp, ps().material.bed_temp_c);
+    // The process's temperatures where it sets them, else the material's.
+    const presets::Process& pr = ps().process;
+    EXPECT_DOUBLE_EQ(g.m109_temp,
+                     pr.nozzle_temp_c >= 0 ? pr.nozzle_temp_c : ps().material.nozzle_temp_c);
+    EXPECT_DOUBLE_EQ(g.m190_temp, pr.bed_temp_c >= 0 ? pr.bed_temp_c : ps().material.bed_temp_c);
     EXPECT_TRUE(g.relative_e);
 }
 
@@ -340,3 +405,7 @@ TEST_P(Example, HeaderAndProgressAreComplete) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllExamples, Example, ::testing::ValuesIn(test::example_files()), name_of);
+// The same properties with every process value that changes geometry, feeds or temperatures
+// away from the defaults (tests/designs/process-*.json), so a hard-coded default fails.
+INSTANTIATE_TEST_SUITE_P(NonDefaultProcess, Example,
+                         ::testing::ValuesIn(test::design_files("tests/designs")), name_of);

@@ -10,7 +10,8 @@ schema = json.load(open(f"{root}/docs/design.schema.json"))
 jsonschema.Draft202012Validator.check_schema(schema)
 v = jsonschema.Draft202012Validator(schema)
 fails = passes = 0
-for f in sorted(glob.glob(f"{root}/examples/*.json") + glob.glob(f"{root}/tests/golden/*.json")):
+for f in sorted(glob.glob(f"{root}/examples/*.json") + glob.glob(f"{root}/tests/golden/*.json")
+                + glob.glob(f"{root}/tests/designs/*.json")):
     errs = list(v.iter_errors(json.load(open(f))))
     if errs:
         print(f"FAIL {f}: {errs[0].message}")

@@ -29,6 +29,9 @@ ParsedGcode parse_gcode(const std::string& text) {
             type = raw.substr(6);
         if (raw == "; --- pdwcam toolpath ---")
             body = true;
+        if (raw == "; --- end of toolpath ---")
+            body = false; // the printer's end G-code follows
+
         std::string code = raw.substr(0, raw.find(';'));
         std::istringstream ws(code);
         std::string cmd;
@@ -92,9 +95,13 @@ std::string source_file(const std::string& relative) {
 }
 
 std::vector<std::string> example_files() {
+    return design_files("examples");
+}
+
+std::vector<std::string> design_files(const std::string& dir) {
     std::vector<std::string> out;
     for (const auto& e :
-         std::filesystem::directory_iterator(std::string(PDWCAM_SOURCE_DIR) + "/examples"))
+         std::filesystem::directory_iterator(std::string(PDWCAM_SOURCE_DIR) + "/" + dir))
         if (e.path().extension() == ".json")
             out.push_back(e.path().string());
     std::sort(out.begin(), out.end());

@@ -14,7 +14,7 @@ struct ParsedMove {
     double e = 0;                  ///< relative extrusion of this move
     double f = 0;                  ///< feed in mm/min
     std::string type;              ///< last ;TYPE: seen ("" before the first)
-    bool in_body = false;          ///< after "; --- pdwcam toolpath ---"
+    bool in_body = false;          ///< between "; --- pdwcam toolpath ---" and its end
     double length_xyz() const;
 };
 
@@ -34,5 +34,7 @@ ParsedGcode parse_gcode(const std::string& text);
 std::string source_file(const std::string& relative);
 /// All example design paths, sorted.
 std::vector<std::string> example_files();
+/// The design files (*.json) of a directory of the source tree, sorted.
+std::vector<std::string> design_files(const std::string& relative_dir);
 
 } // namespace pdw::test
