@@ -87,13 +87,35 @@ TEST_P(Example, EveryMoveIsInsideTheFirmwareTravelLimits) {
 }
 
 TEST_P(Example, NozzleNeverEntersMaterialDepositedEarlier) {
-    // Every extruding or travel move, sampled every 0.1 mm, stays at or above the nozzle height
-    // (= top) of every earlier deposit under it (centre lines within a tenth of the width).
+    // Every extruding or travel move, sampled every 0.1 mm, stays at or above the surface of
+    // every earlier deposit under it, anywhere across the bead (not only near its centre
+    // line): a stadium w x h on the bed (flat top, round edges of radius h/2), a round bead of
+    // diameter w in the air; the nozzle height of a deposit is its top.
     const auto& mv = c().g.moves;
+    const double w = ps().process.strand_width_mm, h = ps().process.strand_height_mm;
+    auto surface = [&](double top, double r) { // bead surface at offset r from its centre line
+        const bool on_bed = top <= h + COORD_EPS;
+        if (on_bed) {
+            const double flat = 0.5 * (w - h);
+            if (r <= flat)
+                return top;
+            const double e = std::min(r - flat, 0.5 * h);
+            return top - 0.5 * h + std::sqrt(0.25 * h * h - e * e);
+        }
+        const double e = std::min(r, 0.5 * w);
+        return top - 0.5 * w + std::sqrt(0.25 * w * w - e * e);
+    };
     struct Dep {
         double ax, ay, az, bx, by, bz;
         std::size_t move;
+        int path;          // continuous extrusion it belongs to
+        double path_s_end; // its arc length along that path at its end
     };
+    // The last millimetre of the path being drawn is the bead under the nozzle, not material
+    // deposited earlier (a curved ramp lies within a half width of itself).
+    constexpr double SELF_MM = 1.0;
+    int path = 0;
+    double path_s = 0;
     std::vector<Dep> deps;
     std::map<std::pair<int, int>, std::vector<int>> grid;
     const double cell = 2.0;
@@ -106,6 +128,10 @@ TEST_P(Example, NozzleNeverEntersMaterialDepositedEarlier) {
         const auto& m = mv[i];
         if (!m.in_body)
             continue;
+        if (!extrudes(m)) { // a travel or retraction ends the continuous extrusion
+            ++path;
+            path_s = 0;
+        }
         double L = std::hypot(m.x - m.x0, m.y - m.y0);
         int n = std::max(1, static_cast<int>(std::ceil(L / 0.1)));
         for (int k = 0; k <= n; ++k) {
@@ -117,23 +143,27 @@ TEST_P(Example, NozzleNeverEntersMaterialDepositedEarlier) {
                 continue;
             for (int di : it->second) {
                 const Dep& d = deps[di];
-                if (d.move + 1 == i)
-                    continue; // the segment this one continues from
+                if (d.path == path && d.path_s_end > path_s - SELF_MM)
+                    continue; // the strand being drawn
                 double u;
-                if (seg_dist(px, py, d.ax, d.ay, d.bx, d.by, &u) > 0.05)
+                const double r = seg_dist(px, py, d.ax, d.ay, d.bx, d.by, &u);
+                if (r > 0.5 * w - 0.01)
                     continue;
-                double top = d.az + u * (d.bz - d.az);
+                const double top = surface(d.az + u * (d.bz - d.az), r);
                 ++checked;
                 ASSERT_GE(pz, top - COORD_EPS)
                     << "line " << m.line << " (" << m.type << ") at " << px << ", " << py
-                    << " is at z " << pz << " below a deposit whose top is at " << top;
+                    << " is at z " << pz << " below a deposit whose top is at " << top << " (line "
+                    << mv[d.move].line << ", " << mv[d.move].type << ", " << r
+                    << " mm off its centre line)";
             }
         }
         if (extrudes(m) && L > 0) {
-            deps.push_back({m.x0, m.y0, m.z0, m.x, m.y, m.z, i});
+            path_s += m.length_xyz();
+            deps.push_back({m.x0, m.y0, m.z0, m.x, m.y, m.z, i, path, path_s});
             int idx = static_cast<int>(deps.size()) - 1;
-            auto [i0, j0] = key(std::min(m.x0, m.x) - 0.1, std::min(m.y0, m.y) - 0.1);
-            auto [i1, j1] = key(std::max(m.x0, m.x) + 0.1, std::max(m.y0, m.y) + 0.1);
+            auto [i0, j0] = key(std::min(m.x0, m.x) - w, std::min(m.y0, m.y) - w);
+            auto [i1, j1] = key(std::max(m.x0, m.x) + w, std::max(m.y0, m.y) + w);
             for (int a = i0; a <= i1; ++a)
                 for (int b = j0; b <= j1; ++b)
                     grid[{a, b}].push_back(idx);
@@ -176,8 +206,8 @@ TEST_P(Example, LiftedStrandsClearTheBottomStrandAtSlidingCrossings) {
             EXPECT_GE(z, need - COORD_EPS) << "crossing " << x.id << " line " << m.line;
             ++passes;
         }
-        EXPECT_GE(passes, 1) << "no lifted strand over sliding crossing " << x.id << " at "
-                             << at.x << ", " << at.y;
+        EXPECT_GE(passes, 1) << "no lifted strand over sliding crossing " << x.id << " at " << at.x
+                             << ", " << at.y;
         // The plateau: within the documented hold of the crossing (the half-length where the
         // two beads overlap, 0.5 w (1 + cos a) / sin a, plus lift_margin_mm) the slider's
         // nozzle stays at the lifted height. Each move's part inside that circle is an
