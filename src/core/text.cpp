@@ -77,7 +77,9 @@ std::string format_sci(double value, int digits) {
 
 std::string format_number(double value, int decimals) {
     double a = std::abs(value);
-    if (value == 0 || (a >= 1e-3 && a < 1e7))
+    // Fixed where `decimals` show at least one significant digit (0.004 at 2 decimals would
+    // print as "0"), scientific elsewhere.
+    if (value == 0 || (a >= std::max(1e-3, std::pow(10.0, -decimals)) && a < 1e7))
         return format_fixed(value, decimals);
     return format_sci(value, 3);
 }

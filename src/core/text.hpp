@@ -19,7 +19,8 @@ void append_fixed(std::string& out, double value, int decimals);
 /// "inf"/"nan" spelt out. For residuals and quantities of unknown magnitude.
 std::string format_sci(double value, int digits = 2);
 /// A number for messages: fixed with up to `decimals` decimals where that shows it well
-/// (1e-3 <= |v| < 1e7), scientific otherwise (never 309 digits).
+/// (max(1e-3, 10^-decimals) <= |v| < 1e7: never a non-zero value printed as "0"), scientific
+/// otherwise (never 309 digits).
 std::string format_number(double value, int decimals = 3);
 
 /// User text made safe for one line of a text output (a G-code comment, a label): control

@@ -39,10 +39,18 @@ int resolve_slider(const Design& d, const StrandGraph& g, const Crossing& c, con
             return ma ? 0 : 1;
         if (ma && mb)
             return 0; // both strands belong to the named pattern: the first slides
+        std::vector<std::string> known = {"horizontal", "vertical", "first", "second",
+                                          "self",       a.id,       b.id};
+        for (const Pattern& p : d.patterns)
+            known.push_back(p.id);
+        const std::string near = nearest_word(r.name, known);
         throw InputError(d.file, where,
                          "slider \"" + r.name + "\" names neither strand of crossing " +
                              std::to_string(c.id) + " at " + format_point(c.pos) + " (" + a.id +
-                             ", " + b.id + ")");
+                             ", " + b.id + ")" +
+                             (near.empty() ? "" : "; did you mean \"" + near + "\"?") +
+                             " (a slider is \"horizontal\", \"vertical\", \"first\", "
+                             "\"second\", \"self\" or a strand or pattern id)");
     }
     case SliderRule::Kind::Horizontal:
     case SliderRule::Kind::Vertical: {

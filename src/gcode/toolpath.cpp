@@ -329,6 +329,36 @@ class Planner {
         return d - occurrence_reach(along[j].first, along[j].second);
     }
 
+    /// What would help two overlapping zones on one strand, given what they are: only the
+    /// changes that shorten one of them (or the spacing).
+    std::string too_close_advice(const Zone& a, const Zone& b) const {
+        std::vector<std::string> ways{"increase the spacing"};
+        auto any = [&](Occ k) { return a.kind == k || b.kind == k; };
+        if (!(a.kind == Occ::Fused && b.kind == Occ::Fused))
+            ways.push_back("make one of them fused");
+        if (any(Occ::Over))
+            ways.push_back("shorten lift_ramp_mm or lift_margin_mm");
+        if (any(Occ::Fused) && m_proc.fused_lift_mm > 0)
+            ways.push_back("set fused_lift_mm to 0 (no ramps at fused crossings)");
+        if (any(Occ::Under)) {
+            // A channel's base grows where its height cannot keep the clearance over the
+            // slider: a taller channel has a shorter base.
+            bool grown = false;
+            for (const Zone* z : {&a, &b})
+                if (z->kind == Occ::Under &&
+                    m_first_half[z->crossing] > m_proc.channel_half_base_mm + EPS)
+                    grown = true;
+            if (grown)
+                ways.push_back("raise channel_max_height_mm (a taller channel needs a shorter "
+                               "base to clear the slider)");
+            ways.push_back("lower channel_half_base_mm or channel_extension");
+        }
+        std::string out;
+        for (std::size_t i = 0; i < ways.size(); ++i)
+            out += (i == 0 ? "" : i + 1 == ways.size() ? " or " : ", ") + ways[i];
+        return out;
+    }
+
     void validate_zones(int si) {
         const Strand& st = m_graph.strands[si];
         auto& zs = m_zones[si];
@@ -339,11 +369,19 @@ class Planner {
         auto id_of = [&](const Zone& z) { return m_graph.crossings[z.crossing].id; };
         if (!st.closed) {
             for (const Zone& z : zs)
-                if (z.lo < -EPS || z.hi > st.length + EPS)
+                if (z.lo < -EPS || z.hi > st.length + EPS) {
+                    // What it needs on the side of the end it runs past, and what is there.
+                    const Crossing& c = m_graph.crossings[z.crossing];
+                    const double at = c.strand[0] == si ? c.s[0] : c.s[1];
+                    const bool start = z.lo < -EPS;
+                    const double need = start ? at - z.lo : z.hi - at;
+                    const double have = start ? at : st.length - at;
                     fail("crossing " + std::to_string(id_of(z)) + " at " + format_point(pos_of(z)) +
-                         " is too close to the end of strand " + st.id + " for " + z.what +
-                         " (it needs " + mm(z.hi - z.lo) +
-                         " of strand); let the strand run further past it (e.g. overhang_mm)");
+                         " is too close to the " + (start ? "start" : "end") + " of strand " +
+                         st.id + " for " + z.what + ": it needs " + mm(need) +
+                         " of strand on that side, the strand has " + mm(std::max(0.0, have)) +
+                         "; let the strand run further past it (e.g. overhang_mm)");
+                }
         }
         std::size_t n = zs.size();
         for (std::size_t i = 0; i < n; ++i) {
@@ -363,9 +401,8 @@ class Planner {
                 fail("crossings " + std::to_string(id_of(a)) + " at " + format_point(pos_of(a)) +
                      " and " + std::to_string(id_of(b)) + " at " + format_point(pos_of(b)) +
                      " are too close along strand " + st.id + ": " + a.what + " and " + b.what +
-                     " overlap by " + mm(a.hi - b.lo - shift) +
-                     " (increase the spacing, make one of them fused, or shorten lift_ramp_mm / "
-                     "channel_half_base_mm)");
+                     " overlap by " + mm(a.hi - b.lo - shift) + " (" + too_close_advice(a, b) +
+                     ")");
         }
         // Lift zones of a closed strand overlapping themselves around the loop, or longer
         // than the strand, are also too close; covered by the pairwise check above.

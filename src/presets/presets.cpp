@@ -6,6 +6,7 @@
 #include "core/text.hpp"
 #include "presets/embedded.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -53,15 +54,28 @@ bool looks_like_path(const std::string& s) {
 }
 
 Source resolve(const json& spec, const std::string& kind, const std::string& file,
-               const std::string& pointer, const std::string& base_dir, int depth);
+               const std::string& pointer, const std::string& base_dir,
+               std::vector<std::string>& chain);
 
 Source resolve_name(const std::string& name, const std::string& kind, const std::string& file,
-                    const std::string& pointer, const std::string& base_dir, int depth) {
+                    const std::string& pointer, const std::string& base_dir,
+                    std::vector<std::string>& chain) {
     if (looks_like_path(name)) {
         std::filesystem::path p(name);
         if (p.is_relative() && !base_dir.empty())
             p = std::filesystem::path(base_dir) / p;
         std::string path = p.lexically_normal().string();
+        // Files inheriting from each other: name the whole chain, not "nested too deeply".
+        std::error_code ec;
+        const std::filesystem::path canon = std::filesystem::weakly_canonical(path, ec);
+        const std::string id = ec ? path : canon.string();
+        if (std::find(chain.begin(), chain.end(), id) != chain.end()) {
+            std::string cycle;
+            for (auto it = std::find(chain.begin(), chain.end(), id); it != chain.end(); ++it)
+                cycle += *it + " -> ";
+            throw InputError(file, pointer, "preset inheritance cycle: " + cycle + id);
+        }
+        chain.push_back(id);
         std::string text;
         try {
             text = read_file(path);
@@ -71,7 +85,7 @@ Source resolve_name(const std::string& name, const std::string& kind, const std:
         json doc = parse_json_text(text, path);
         if (!doc.is_object())
             throw InputError(path, "/", "a preset file must hold a JSON object");
-        return resolve(doc, kind, path, "", p.parent_path().string(), depth + 1);
+        return resolve(doc, kind, path, "", p.parent_path().string(), chain);
     }
     const json* doc = embedded(kind, name);
     if (!doc) {
@@ -85,11 +99,12 @@ Source resolve_name(const std::string& name, const std::string& kind, const std:
 }
 
 Source resolve(const json& spec, const std::string& kind, const std::string& file,
-               const std::string& pointer, const std::string& base_dir, int depth) {
-    if (depth > 8)
+               const std::string& pointer, const std::string& base_dir,
+               std::vector<std::string>& chain) {
+    if (chain.size() > 16)
         throw InputError(file, pointer, "preset inheritance is nested too deeply (a cycle?)");
     if (spec.is_string())
-        return resolve_name(spec.get<std::string>(), kind, file, pointer, base_dir, depth);
+        return resolve_name(spec.get<std::string>(), kind, file, pointer, base_dir, chain);
     if (!spec.is_object())
         throw InputError(file, pointer,
                          "expected a preset name, a .json file path or an object, got " +
@@ -104,7 +119,7 @@ Source resolve(const json& spec, const std::string& kind, const std::string& fil
     if (!parent_ref.is_string())
         throw InputError(file, pointer + "/inherits", "expected a preset name or file path");
     Source parent = resolve_name(parent_ref.get<std::string>(), kind, file, pointer + "/inherits",
-                                 base_dir, depth);
+                                 base_dir, chain);
     child.erase("inherits");
     json merged = parent.doc;
     merged.merge_patch(child);
@@ -295,12 +310,15 @@ std::string PresetLibrary::embedded_text(const std::string& name) {
 
 Printer PresetLibrary::printer(const std::string& spec_json, const std::string& file,
                                const std::string& pointer, const std::string& base_dir) {
-    return parse_printer(resolve(parse_spec(spec_json), "printer", file, pointer, base_dir, 0));
+    std::vector<std::string> chain;
+    return parse_printer(resolve(parse_spec(spec_json), "printer", file, pointer, base_dir, chain));
 }
 
 Material PresetLibrary::material(const std::string& spec_json, const std::string& file,
                                  const std::string& pointer, const std::string& base_dir) {
-    return parse_material(resolve(parse_spec(spec_json), "material", file, pointer, base_dir, 0));
+    std::vector<std::string> chain;
+    return parse_material(
+        resolve(parse_spec(spec_json), "material", file, pointer, base_dir, chain));
 }
 
 Process PresetLibrary::process(const std::string& spec_json, const std::string& file,
@@ -308,7 +326,8 @@ Process PresetLibrary::process(const std::string& spec_json, const std::string& 
     json spec = parse_spec(spec_json);
     if (spec.is_object() && !spec.contains("inherits"))
         spec["inherits"] = "pdw-paper";
-    return parse_process(resolve(spec, "process", file, pointer, base_dir, 0));
+    std::vector<std::string> chain;
+    return parse_process(resolve(spec, "process", file, pointer, base_dir, chain));
 }
 
 Printer PresetLibrary::printer_by_name_or_file(const std::string& name_or_path) {

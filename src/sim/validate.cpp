@@ -36,9 +36,13 @@ void check_connectivity(const design::StrandGraph& g, std::vector<std::string>& 
         if (size[i] > size[big])
             big = i;
     std::vector<std::string> loose;
+    std::vector<std::size_t> pieces; // roots of the other connected pieces
     for (std::size_t i = 0; i < n; ++i)
-        if (find(i) != big)
+        if (find(i) != big) {
             loose.push_back(g.strands[i].id);
+            if (std::find(pieces.begin(), pieces.end(), find(i)) == pieces.end())
+                pieces.push_back(find(i));
+        }
     if (loose.empty())
         return;
     std::string list;
@@ -46,9 +50,15 @@ void check_connectivity(const design::StrandGraph& g, std::vector<std::string>& 
         list += (i ? ", " : "") + loose[i];
     if (loose.size() > 5)
         list += " and " + std::to_string(loose.size() - 5) + " more";
+    // A piece may hold together by itself; what it lacks is a crossing with the main weave.
+    const std::string what =
+        pieces.size() == 1 && loose.size() == 1
+            ? "it prints as a separate piece"
+            : "they print as " + std::to_string(pieces.size()) + " separate piece" +
+                  (pieces.size() > 1 ? "s" : "");
     warnings.push_back(std::to_string(loose.size()) + " strand" + (loose.size() > 1 ? "s" : "") +
-                       " not connected to the rest of the weave (nothing holds " +
-                       (loose.size() > 1 ? "them" : "it") + "): " + list);
+                       " not connected to the largest piece of the weave by any crossing (" +
+                       what + "): " + list);
 }
 
 // Sliding crossings whose channel has no travel: the nearest features fixed on the sliding

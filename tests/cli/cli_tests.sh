@@ -215,7 +215,12 @@ check "main job --no-validate: no summary" bash -c "! grep -q 'predicted stiffne
 cmp -s "$tmp/v.gcode" "$tmp/v2.gcode"; check "main job: validation does not change the G-code" test $? -eq 0
 printf '{"pdwcam": 1, "patterns": [{"type": "grid", "id": "g", "rows": 3, "columns": 3, "pitch_mm": 4, "overhang_mm": 4}, {"type": "curve", "id": "loose", "interpolation": "polyline", "points": [[20, 20], [30, 20]]}]}' > "$tmp/loose.json"
 run "$bin" "$tmp/loose.json" -o "$tmp/loose.gcode"
-check "main job: warns about a strand nothing holds ($out)" grep -q "not connected to the rest" <<<"$out"
+check "main job: warns about a strand crossing nothing ($out)" grep -q "1 strand not connected to the largest piece of the weave by any crossing (it prints as a separate piece): loose" <<<"$out"
+# A second grid that holds itself together but crosses nothing of the first: one separate piece
+# of six strands, not "nothing holds them".
+printf '{"pdwcam": 1, "patterns": [{"type": "grid", "id": "g", "rows": 4, "columns": 4, "pitch_mm": 4, "overhang_mm": 4}, {"type": "grid", "id": "h", "rows": 3, "columns": 3, "pitch_mm": 4, "overhang_mm": 4, "offset_mm": [40, 0]}]}' > "$tmp/two.json"
+run "$bin" "$tmp/two.json" -o "$tmp/two.gcode"
+check "main job: a separate piece that holds itself ($out)" grep -q "6 strands not connected to the largest piece of the weave by any crossing (they print as 1 separate piece)" <<<"$out"
 run "$bin" "$tmp/loose.json" -o "$tmp/loose.gcode" -q
 check "main job -q: silent, warnings included ($out)" test -z "$out"
 

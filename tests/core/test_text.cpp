@@ -92,3 +92,14 @@ TEST(Text, FormatFixedOfLargeValuesAtManyDecimals) {
     EXPECT_EQ(pdw::format_fixed(-1e14, 9), "-100000000000000");
     EXPECT_EQ(pdw::format_fixed(-9.3e9, 9), "-9300000000");
 }
+
+TEST(Text, FormatNumberNeverPrintsANonZeroValueAsZero) {
+    EXPECT_EQ(format_number(0.4, 2), "0.4");
+    EXPECT_EQ(format_number(0.004, 2), "4.00e-03"); // not "0": "the step to 0 % failed"
+    EXPECT_EQ(format_number(0.004, 3), "0.004");
+    EXPECT_EQ(format_number(1e308, 3), "1.00e+308"); // never 309 digits
+    EXPECT_EQ(format_number(0.0, 2), "0");
+    for (double v : {3e-12, 7e-5, 0.009, 0.04, 2.5, 1e6, 3e9})
+        for (int d : {0, 1, 2, 3})
+            EXPECT_NE(format_number(v, d), "0") << v << " at " << d << " decimals";
+}

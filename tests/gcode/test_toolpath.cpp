@@ -83,7 +83,26 @@ TEST(Toolpath, CrossingsTooCloseForChannelsOrRampsAreRejected) {
     e = error_of(
         R"("patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 4, "overhang_mm": 0.5,
         "connections": {"default": "sliding"}}])");
-    EXPECT_NE(e.find("too close to the end of strand"), std::string::npos) << e;
+    EXPECT_NE(e.find("too close to the start of strand"), std::string::npos) << e;
+    // What it needs on that side, not both sides together.
+    EXPECT_NE(e.find("of strand on that side, the strand has 0.5 mm"), std::string::npos) << e;
+}
+
+TEST(Toolpath, TooCloseAdviceOnlySuggestsWhatHelps) {
+    // Two fused crossings with ramps (fused_lift_mm) too close: making one fused does not help,
+    // dropping the fused lift does.
+    std::string e = error_of(R"("process": {"fused_lift_mm": 0.2, "lift_ramp_mm": 3},
+        "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 2, "overhang_mm": 8}])");
+    EXPECT_NE(e.find("too close along strand"), std::string::npos) << e;
+    EXPECT_EQ(e.find("make one of them fused"), std::string::npos) << e;
+    EXPECT_NE(e.find("set fused_lift_mm to 0"), std::string::npos) << e;
+    // Channels whose base grew for clearance: a taller channel is the fix.
+    e = error_of(R"("process": {"channel_max_height_mm": 1.4, "channel_clearance_mm": 0.25},
+        "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 3, "overhang_mm": 8,
+        "connections": {"default": "sliding"}}])");
+    EXPECT_NE(e.find("too close along strand"), std::string::npos) << e;
+    EXPECT_NE(e.find("raise channel_max_height_mm"), std::string::npos) << e;
+    EXPECT_NE(e.find("make one of them fused"), std::string::npos) << e;
 }
 
 TEST(Toolpath, ShallowCrossingsCannotHaveChannels) {

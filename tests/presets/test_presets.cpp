@@ -95,6 +95,15 @@ TEST(Presets, UnknownNamesSuggestAndFilesInherit) {
     e = error_of(
         [] { PresetLibrary::material(R"({"kind": "printer"})", "d.json", "/material", ""); });
     EXPECT_NE(e.find("expected a material preset"), std::string::npos) << e;
+    // Files inheriting from each other: the message names the cycle.
+    write_file_atomically((dir / "a.json").string(),
+                          R"({"kind": "printer", "inherits": "b.json"})");
+    write_file_atomically((dir / "b.json").string(),
+                          R"({"kind": "printer", "inherits": "a.json"})");
+    e = error_of([&] { PresetLibrary::printer("\"a.json\"", "d.json", "/printer", dir.string()); });
+    EXPECT_NE(e.find("preset inheritance cycle: "), std::string::npos) << e;
+    EXPECT_NE(e.find("a.json -> "), std::string::npos) << e;
+    EXPECT_NE(e.find("b.json -> "), std::string::npos) << e;
     fs::remove_all(dir);
 }
 
