@@ -16,7 +16,7 @@ namespace {
 struct BatchArgs {
     std::string sweep, out, shard = "1/1", order = "sequential";
     int jobs = 1;
-    bool plates = false, plates_only = false, preview = false, quiet = false;
+    bool plates = false, plates_only = false, preview = false, quiet = false, resume = false;
 };
 
 int run_batch(const BatchArgs& a) {
@@ -33,6 +33,7 @@ int run_batch(const BatchArgs& a) {
     o.plates = a.plates || a.plates_only;
     o.preview = a.preview;
     o.variant_files = !a.plates_only;
+    o.resume = a.resume;
     o.order = a.order == "together" ? batch::PlateOrder::Together : batch::PlateOrder::Sequential;
     batch::Sweep sweep = batch::load_sweep(a.sweep);
     batch::BatchResult r = batch::run_batch(sweep, o, [&](const std::string& line) {
@@ -41,9 +42,14 @@ int run_batch(const BatchArgs& a) {
     });
     write_file_atomically(o.out_dir + "/manifest.json", batch::manifest_json(r));
     write_file_atomically(o.out_dir + "/manifest.csv", batch::manifest_csv(r));
-    std::printf("%s: %zu variants (%zu failed), %zu plates; manifest in %s/manifest.{json,csv}\n",
-                sweep.name.c_str(), r.variants.size(), r.failed(), r.plates.size(),
-                o.out_dir.c_str());
+    std::size_t resumed = 0;
+    for (const auto& v : r.variants)
+        resumed += v.resumed;
+    std::printf("%s: %zu variants (%zu failed%s), %zu plates; manifest in "
+                "%s/manifest.{json,csv}\n",
+                sweep.name.c_str(), r.variants.size(), r.failed(),
+                a.resume ? (", " + std::to_string(resumed) + " unchanged, skipped").c_str() : "",
+                r.plates.size(), o.out_dir.c_str());
     return r.failed() > 0 ? 2 : 0;
 }
 
@@ -75,6 +81,11 @@ Command add_batch(CLI::App& app) {
                     "strands, then lifted, then channels)")
         ->check(CLI::IsMember({"sequential", "together"}));
     sub->add_flag("--preview", a->preview, "Add the predicted stiffness to the manifest");
+    sub->add_flag("--resume", a->resume,
+                  "Skip variants whose G-code in the output directory is complete and unchanged "
+                  "and whose design and presets are unchanged since the manifest there was "
+                  "written (the manifest is rewritten as variants finish, so an interrupted run "
+                  "resumes where it stopped)");
     sub->add_flag("-q,--quiet", a->quiet, "Only the summary line");
     return {sub, [a] { return run_batch(*a); }};
 }

@@ -11,8 +11,11 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <filesystem>
+#include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -132,15 +135,83 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
     if (ec)
         throw IoError("cannot create " + opt.out_dir + ": " + ec.message());
 
+    // --resume: what the previous run of this sweep into this directory did.
+    const std::string manifest_path = (fs::path(opt.out_dir) / "manifest.json").string();
+    std::map<std::string, VariantResult> previous;
+    if (opt.resume && fs::exists(manifest_path)) {
+        try {
+            BatchResult prev = read_manifest(manifest_path, read_own_output(manifest_path));
+            if (prev.sweep_name == sweep.name)
+                for (auto& v : prev.variants)
+                    previous.emplace(v.variant.name, std::move(v));
+            else
+                progress("note  " + manifest_path + " is of sweep \"" + prev.sweep_name +
+                         "\": nothing resumed");
+        } catch (const Error& e) {
+            progress(std::string("note  previous manifest not used: ") + e.what());
+        }
+    }
+
     std::mutex mu;
     std::vector<presets::PresetSet> presets(res.variants.size());
+    std::vector<char> done(res.variants.size(), 0);
+    auto last_write = std::chrono::steady_clock::now();
+    // The manifest of the variants finished so far (called with `mu` held).
+    auto write_partial_manifest = [&] {
+        BatchResult part;
+        part.sweep_name = res.sweep_name;
+        part.shard = res.shard;
+        part.preview = res.preview;
+        part.parameter_names = res.parameter_names;
+        for (std::size_t k = 0; k < res.variants.size(); ++k)
+            if (done[k])
+                part.variants.push_back(res.variants[k]);
+        write_file_atomically(manifest_path, manifest_json(part));
+        write_file_atomically((fs::path(opt.out_dir) / "manifest.csv").string(),
+                              manifest_csv(part));
+    };
     parallel_for(res.variants.size(), opt.jobs, [&](std::size_t i) {
         VariantResult& r = res.variants[i];
+        bool skipped = false;
+        std::optional<design::Design> d;
         try {
             if (!r.variant.error.empty())
                 throw InputError("", "", r.variant.error);
-            gcode::CompileResult c = compile_variant(sweep, r.variant, nullptr);
-            presets[i] = c.presets;
+            d = design::parse_design(r.variant.design_json, variant_file_label(sweep, r.variant));
+            presets[i] = d->presets;
+            r.input_hash = content_hash(std::string("pdwcam " PDWCAM_VERSION "\n") +
+                                        (opt.preview ? "preview\n" : "") + r.variant.design_json +
+                                        "\n" + presets::describe(d->presets));
+            if (auto it = previous.find(r.variant.name); it != previous.end()) {
+                const VariantResult& pv = it->second;
+                const bool same = pv.ok && pv.input_hash == r.input_hash;
+                const bool intact =
+                    !opt.variant_files ||
+                    (!pv.file.empty() && !pv.output_hash.empty() &&
+                     fs::is_regular_file(fs::path(opt.out_dir) / pv.file) &&
+                     content_hash(read_own_output((fs::path(opt.out_dir) / pv.file).string())) ==
+                         pv.output_hash);
+                if (same && intact) {
+                    Variant v = std::move(r.variant);
+                    r = pv;
+                    r.variant = std::move(v);
+                    r.plate.clear();
+                    r.resumed = skipped = true;
+                }
+            }
+        } catch (const std::exception& e) {
+            r.ok = false;
+            r.error = e.what();
+        }
+        if (skipped || !r.error.empty()) {
+            std::lock_guard<std::mutex> lock(mu);
+            done[i] = 1;
+            progress(skipped ? "skip  " + r.variant.name + "  unchanged since the last run"
+                             : "FAIL  " + r.variant.name + ": " + r.error);
+            return;
+        }
+        try {
+            gcode::CompileResult c = job::compile(*d);
             const Box2& b = c.toolpath.extrusion_bounds;
             double w = c.presets.process.strand_width_mm;
             r.footprint = {b.x_max - b.x_min + w, b.y_max - b.y_min + w};
@@ -159,6 +230,7 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
             if (opt.variant_files) {
                 r.file = r.variant.name + ".gcode";
                 write_file_atomically((fs::path(opt.out_dir) / r.file).string(), c.gcode.text);
+                r.output_hash = content_hash(c.gcode.text);
             }
             r.ok = true;
         } catch (const std::exception& e) {
@@ -166,9 +238,15 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
             r.error = e.what();
         }
         std::lock_guard<std::mutex> lock(mu);
+        done[i] = 1;
         progress(r.ok ? "ok    " + r.variant.name + "  " + gcode::format_duration(r.print_time_s) +
                             ", " + format_fixed(r.filament_g, 2) + " g, lint " + r.lint.text()
                       : "FAIL  " + r.variant.name + ": " + r.error);
+        const auto now = std::chrono::steady_clock::now();
+        if (std::chrono::duration<double>(now - last_write).count() >= opt.manifest_interval_s) {
+            write_partial_manifest();
+            last_write = now;
+        }
     });
 
     if (opt.plates) {

@@ -19,6 +19,13 @@ struct BatchOptions {
     bool plates = false;                  ///< plates of several variants
     PlateOrder order = PlateOrder::Sequential;
     bool preview = false; ///< predicted stiffness (small-strain homogenisation) per variant
+    /// Skip variants whose entry in out_dir/manifest.json is ok, whose inputs (design, resolved
+    /// presets, pdwcam version, --preview) are unchanged and whose G-code file is complete and
+    /// unchanged (its content hash); their manifest entries are kept.
+    bool resume = false;
+    /// While variants finish, out_dir/manifest.{json,csv} is rewritten with the finished ones
+    /// at most this often (an interrupted run leaves a manifest of what it did; 0: after each).
+    double manifest_interval_s = 1.0;
 };
 
 /// The predicted stiffness of a variant (`--preview`).
@@ -46,6 +53,9 @@ struct VariantResult {
     LintSummary lint;
     Vec2 footprint; ///< mm, strand width included
     StiffnessSummary stiffness;
+    std::string input_hash;  ///< of the variant's design, resolved presets, version, options
+    std::string output_hash; ///< of its G-code file ("" when none was written)
+    bool resumed = false;    ///< taken from the previous manifest (--resume), not recompiled
 };
 
 struct PlateResult {
@@ -64,7 +74,8 @@ struct BatchResult {
     std::size_t failed() const;
 };
 
-/// Runs the sweep. Files go to options.out_dir (created). `progress` gets one line per variant.
+/// Runs the sweep. Files go to options.out_dir (created), the manifest of finished variants
+/// too while it runs (the caller writes the final one). `progress` gets one line per variant.
 BatchResult run_batch(const Sweep& sweep, const BatchOptions& options,
                       const std::function<void(const std::string&)>& progress);
 
@@ -74,5 +85,8 @@ std::string manifest_json(const BatchResult& r);
 /// Merges shard manifests (JSON) into one result, variants in sweep order. Throws InputError
 /// when they come from different sweeps or overlap.
 BatchResult merge_manifests(const std::vector<std::string>& manifest_files);
+/// The same over (file name, JSON text) pairs; read_manifest for one.
+BatchResult merge_manifest_texts(const std::vector<std::pair<std::string, std::string>>& texts);
+BatchResult read_manifest(const std::string& file, const std::string& text);
 
 } // namespace pdw::batch

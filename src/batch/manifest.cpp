@@ -63,7 +63,10 @@ std::string manifest_json(const BatchResult& r) {
                    {"print_time_s", v.print_time_s},
                    {"filament_mm", v.filament_mm},
                    {"filament_g", v.filament_g},
-                   {"lint", lint_json(v.lint)}};
+                   {"footprint_mm", {v.footprint.x, v.footprint.y}},
+                   {"lint", lint_json(v.lint)},
+                   {"input_hash", v.input_hash},
+                   {"output_hash", v.output_hash}};
         if (!v.ok)
             e["error"] = v.error;
         if (r.preview && v.ok) {
@@ -127,11 +130,24 @@ std::string manifest_csv(const BatchResult& r) {
     return out;
 }
 
+BatchResult read_manifest(const std::string& file, const std::string& text) {
+    return merge_manifest_texts({{file, text}});
+}
+
 BatchResult merge_manifests(const std::vector<std::string>& files) {
+    std::vector<std::pair<std::string, std::string>> texts;
+    for (const auto& f : files)
+        texts.emplace_back(f, read_file(f));
+    BatchResult out = merge_manifest_texts(texts);
+    out.shard = "merged";
+    return out;
+}
+
+BatchResult merge_manifest_texts(const std::vector<std::pair<std::string, std::string>>& texts) {
     BatchResult out;
     bool first = true;
-    for (const auto& f : files) {
-        nlohmann::json j = parse_json_text(read_file(f), f);
+    for (const auto& [f, text] : texts) {
+        nlohmann::json j = parse_json_text(text, f);
         if (!j.is_object() || !j.contains("variants") || !j.contains("sweep"))
             throw InputError(f, "", "not a pdwcam batch manifest (manifest.json)");
         std::string sweep = j["sweep"].get<std::string>();
@@ -158,6 +174,12 @@ BatchResult merge_manifests(const std::vector<std::string>& files) {
             v.print_time_s = e.value("print_time_s", 0.0);
             v.filament_mm = e.value("filament_mm", 0.0);
             v.filament_g = e.value("filament_g", 0.0);
+            if (e.contains("footprint_mm") && e["footprint_mm"].is_array() &&
+                e["footprint_mm"].size() == 2)
+                v.footprint = {e["footprint_mm"][0].get<double>(),
+                               e["footprint_mm"][1].get<double>()};
+            v.input_hash = e.value("input_hash", "");
+            v.output_hash = e.value("output_hash", "");
             if (e.contains("lint"))
                 v.lint = lint_from(e["lint"]);
             if (e.contains("stiffness")) {
@@ -195,7 +217,8 @@ BatchResult merge_manifests(const std::vector<std::string>& files) {
               [](const VariantResult& a, const VariantResult& b) {
                   return a.variant.index < b.variant.index;
               });
-    out.shard = "merged";
+    if (texts.size() == 1)
+        out.shard = "";
     return out;
 }
 

@@ -185,7 +185,9 @@ void write_file_atomically(const std::string& path, std::string_view content) {
     release_temp(slot);
 }
 
-std::string read_file(const std::string& path) {
+namespace {
+
+std::string read_whole(const std::string& path) {
     if (path.empty())
         throw IoError("an input path is empty");
     if (path == "-") {
@@ -199,10 +201,22 @@ std::string read_file(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in)
         throw IoError("cannot read " + path + ": " + std::strerror(errno));
-    note_input(path);
     std::ostringstream ss;
     ss << in.rdbuf();
     return ss.str();
+}
+
+} // namespace
+
+std::string read_file(const std::string& path) {
+    std::string text = read_whole(path);
+    if (path != "-")
+        note_input(path);
+    return text;
+}
+
+std::string read_own_output(const std::string& path) {
+    return read_whole(path);
 }
 
 void reserve_stdout_for_data() {

@@ -19,6 +19,10 @@ void write_file_atomically(const std::string& path, std::string_view content);
 /// run can overwrite it. Throws IoError naming the path on failure (missing, a directory).
 std::string read_file(const std::string& path);
 
+/// Reads a file this run may replace, an output of an earlier run it checks or updates (the
+/// manifest and G-code of `batch --resume`): not remembered as an input.
+std::string read_own_output(const std::string& path);
+
 /// Remembers `path` as an input of this run (for inputs read by other means).
 void note_input(const std::string& path);
 

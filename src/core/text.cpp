@@ -161,4 +161,15 @@ std::string nearest_word(std::string_view word, const std::vector<std::string>& 
     return best_d <= limit ? best : std::string();
 }
 
+std::string content_hash(std::string_view data) {
+    std::uint64_t h = 1469598103934665603ull;
+    for (unsigned char c : data) {
+        h ^= c;
+        h *= 1099511628211ull;
+    }
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+    return buf;
+}
+
 } // namespace pdw

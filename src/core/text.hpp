@@ -37,4 +37,8 @@ std::size_t edit_distance(std::string_view a, std::string_view b);
 /// The candidate nearest to `word`, or "" when nothing is reasonably close.
 std::string nearest_word(std::string_view word, const std::vector<std::string>& candidates);
 
+/// FNV-1a, 64 bits, as 16 hex digits: a fingerprint of content (not cryptographic), for
+/// "unchanged" checks such as `batch --resume`.
+std::string content_hash(std::string_view data);
+
 } // namespace pdw

@@ -7,6 +7,7 @@
 #include "presets/embedded.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -414,6 +415,96 @@ void check_limits(const PresetSet& ps, const std::string& file) {
                  format_number(f.value, 1) + " mm/min is outside " + pr.name + "'s " + f.axis +
                      " feed limit (0 to " + format_number(f.limit, 0) +
                      " mm/min; the firmware would clamp it silently)");
+}
+
+std::string describe(const PresetSet& ps) {
+    std::string out;
+    auto num = [&](const char* key, double v) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "%.17g", v);
+        out += std::string(key) + "=" + buf + "\n";
+    };
+    auto text = [&](const char* key, const std::string& v) {
+        out += std::string(key) + "=" + single_line(v) + "\n";
+    };
+    auto range = [&](const char* key, const Range& r) {
+        num(key, r.min);
+        num(key, r.max);
+    };
+    auto axes = [&](const char* key, const Axes4& a) {
+        for (double v : {a.x, a.y, a.z, a.e})
+            num(key, v);
+    };
+    const Printer& pr = ps.printer;
+    text("printer", pr.name);
+    text("printer.model", pr.model);
+    num("nozzle_diameter_mm", pr.nozzle_diameter_mm);
+    num("filament_diameter_mm", pr.filament_diameter_mm);
+    range("bed_x", pr.bed_x);
+    range("bed_y", pr.bed_y);
+    range("purge_x", pr.purge_x);
+    range("purge_y", pr.purge_y);
+    num("max_height_mm", pr.max_height_mm);
+    range("limit_x", pr.limit_x);
+    range("limit_y", pr.limit_y);
+    range("limit_z", pr.limit_z);
+    axes("max_feed", pr.max_feed_mm_per_s);
+    axes("max_accel", pr.max_accel_mm_per_s2);
+    axes("jerk", pr.jerk_mm_per_s);
+    num("accel_extruding", pr.accel_extruding);
+    num("accel_retract", pr.accel_retract);
+    num("accel_travel", pr.accel_travel);
+    num("min_extrusion_temp_c", pr.min_extrusion_temp_c);
+    num("max_nozzle_temp_c", pr.max_nozzle_temp_c);
+    num("max_bed_temp_c", pr.max_bed_temp_c);
+    num("max_extrusion_length_mm", pr.max_extrusion_length_mm);
+    num("position_after_start", pr.position_after_start.x);
+    num("position_after_start", pr.position_after_start.y);
+    num("position_after_start", pr.position_after_start.z);
+    num("park_clearance_mm", pr.park_clearance_mm);
+    num("homing_s", pr.homing_s);
+    num("mesh_leveling_s", pr.mesh_leveling_s);
+    num("nozzle_heating_c_per_s", pr.nozzle_heating_c_per_s);
+    num("bed_heating_c_per_s", pr.bed_heating_c_per_s);
+    for (const auto& l : pr.start_gcode)
+        text("start_gcode", l);
+    for (const auto& l : pr.end_gcode)
+        text("end_gcode", l);
+    const Material& m = ps.material;
+    text("material", m.name);
+    num("material.nozzle_temp_c", m.nozzle_temp_c);
+    num("material.bed_temp_c", m.bed_temp_c);
+    num("density_g_per_cm3", m.density_g_per_cm3);
+    num("max_volumetric_flow_mm3_per_s", m.max_volumetric_flow_mm3_per_s);
+    num("youngs_modulus_mpa", m.youngs_modulus_mpa);
+    num("poisson_ratio", m.poisson_ratio);
+    const Process& pc = ps.process;
+    text("process", pc.name);
+    num("strand_width_mm", pc.strand_width_mm);
+    num("strand_height_mm", pc.strand_height_mm);
+    num("strand_feed_mm_per_min", pc.strand_feed_mm_per_min);
+    num("channel_feed_mm_per_min", pc.channel_feed_mm_per_min);
+    num("travel_feed_mm_per_min", pc.travel_feed_mm_per_min);
+    num("z_feed_mm_per_min", pc.z_feed_mm_per_min);
+    num("lift_gap_mm", pc.lift_gap_mm);
+    num("max_lifted_span_mm", pc.max_lifted_span_mm);
+    num("lift_ramp_mm", pc.lift_ramp_mm);
+    num("lift_margin_mm", pc.lift_margin_mm);
+    num("fused_lift_mm", pc.fused_lift_mm);
+    num("channel_height_mm", pc.channel_height_mm);
+    num("channel_half_base_mm", pc.channel_half_base_mm);
+    num("channel_extension", pc.channel_extension);
+    num("channel_max_growth", pc.channel_max_growth);
+    num("channel_clearance_mm", pc.channel_clearance_mm);
+    num("channel_max_height_mm", pc.channel_max_height_mm);
+    num("travel_clearance_mm", pc.travel_clearance_mm);
+    num("retract_length_mm", pc.retract_length_mm);
+    num("retract_feed_mm_per_min", pc.retract_feed_mm_per_min);
+    num("fan_percent", pc.fan_percent);
+    num("bridge_fan_percent", pc.bridge_fan_percent);
+    num("process.nozzle_temp_c", pc.nozzle_temp_c);
+    num("process.bed_temp_c", pc.bed_temp_c);
+    return out;
 }
 
 } // namespace pdw::presets

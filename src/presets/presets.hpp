@@ -111,4 +111,9 @@ std::string expand_template(const std::string& line,
 /// feeds): throws InputError naming `file`, the JSON path of the value and the limit.
 void check_limits(const PresetSet& presets, const std::string& file);
 
+/// Every value of the three presets as canonical text (one "key=value" per line), so two
+/// preset sets that would compile differently never describe alike; for fingerprints (`batch
+/// --resume`). A new preset field belongs here too.
+std::string describe(const PresetSet& presets);
+
 } // namespace pdw::presets

@@ -261,3 +261,59 @@ TEST(Batch, PreviewAddsTheStiffnessAndSurvivesAMerge) {
     for (const fs::path& d : {dir, s1, s2})
         fs::remove_all(d);
 }
+
+// The manifest is written as variants finish (an interrupted run leaves one); --resume skips
+// the variants whose inputs and G-code are unchanged and redoes the others.
+TEST(Batch, ManifestAsVariantsFinishAndResume) {
+    Sweep s = load_sweep(std::string(PDWCAM_SOURCE_DIR) + "/examples/sweeps/pitch-and-width.json");
+    fs::path dir = fresh_dir("resume");
+    BatchOptions o;
+    o.out_dir = dir.string();
+    o.jobs = 1;
+    o.manifest_interval_s = 0;     // after every variant
+    std::vector<std::size_t> seen; // variants in the manifest when each progress line comes
+    BatchResult first = run_batch(s, o, [&](const std::string&) {
+        const fs::path m = dir / "manifest.json";
+        seen.push_back(fs::exists(m)
+                           ? read_manifest(m.string(), read_own_output(m.string())).variants.size()
+                           : 0);
+    });
+    ASSERT_EQ(first.variants.size(), 6u);
+    ASSERT_EQ(seen.size(), 6u);
+    for (std::size_t k = 0; k < seen.size(); ++k)
+        EXPECT_EQ(seen[k], k) << "the manifest holds the variants finished before line " << k;
+    write_file_atomically((dir / "manifest.json").string(), manifest_json(first));
+
+    // Unchanged: everything skipped, the manifest entries kept.
+    o.resume = true;
+    BatchResult again = run_batch(s, o, [](const std::string&) {});
+    for (std::size_t k = 0; k < again.variants.size(); ++k) {
+        EXPECT_TRUE(again.variants[k].resumed) << again.variants[k].variant.name;
+        EXPECT_EQ(again.variants[k].output_hash, first.variants[k].output_hash);
+        EXPECT_DOUBLE_EQ(again.variants[k].print_time_s, first.variants[k].print_time_s);
+        EXPECT_DOUBLE_EQ(again.variants[k].footprint.x, first.variants[k].footprint.x);
+    }
+    // Inputs that differ from the manifest's (as after editing the design or a preset file)
+    // and a truncated G-code file: those two are redone, the rest skipped.
+    again.variants[1].input_hash = "0000000000000000";
+    write_file_atomically((dir / "manifest.json").string(), manifest_json(again));
+    const std::string f0 = (dir / first.variants[0].file).string();
+    const std::string text = read_own_output(f0);
+    write_file_atomically(f0, text.substr(0, text.size() / 2));
+    BatchResult third = run_batch(s, o, [](const std::string&) {});
+    EXPECT_FALSE(third.variants[0].resumed);
+    EXPECT_FALSE(third.variants[1].resumed);
+    EXPECT_EQ(read_own_output(f0), text) << "the truncated file was rewritten whole";
+    for (std::size_t k = 2; k < third.variants.size(); ++k)
+        EXPECT_TRUE(third.variants[k].resumed) << third.variants[k].variant.name;
+    // Another sweep's manifest: nothing resumed, said so.
+    std::vector<std::string> lines;
+    Sweep other = s;
+    other.name = "other";
+    BatchResult fourth = run_batch(other, o, [&](const std::string& l) { lines.push_back(l); });
+    for (const auto& v : fourth.variants)
+        EXPECT_FALSE(v.resumed);
+    ASSERT_FALSE(lines.empty());
+    EXPECT_NE(lines[0].find("nothing resumed"), std::string::npos) << lines[0];
+    fs::remove_all(dir);
+}
