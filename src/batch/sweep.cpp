@@ -44,7 +44,7 @@ std::string default_name(const std::string& pointer) {
 /// All assignments of `codes` to a rows x columns cell, as arrays of rows (top row first).
 std::vector<json> all_cells(int columns, int rows, const std::vector<std::string>& codes) {
     std::vector<json> out;
-    std::size_t n = static_cast<std::size_t>(columns * rows);
+    std::size_t n = static_cast<std::size_t>(columns) * static_cast<std::size_t>(rows);
     std::size_t total = 1;
     for (std::size_t i = 0; i < n; ++i)
         total *= codes.size();
@@ -59,7 +59,8 @@ std::vector<json> all_cells(int columns, int rows, const std::vector<std::string
         for (int j = 0; j < rows; ++j) {
             json row = json::array();
             for (int i = 0; i < columns; ++i)
-                row.push_back(flat[static_cast<std::size_t>(j * columns + i)]);
+                row.push_back(flat[static_cast<std::size_t>(j) * static_cast<std::size_t>(columns) +
+                                   static_cast<std::size_t>(i)]);
             cell.push_back(row);
         }
         out.push_back(cell);

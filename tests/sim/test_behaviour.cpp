@@ -177,7 +177,7 @@ TEST(Robustness, FusedJointRotatedPast90Degrees) {
     double Rm[3][3];
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) {
-            double K = (i == j ? 0 : 0);
+            double K = 0;
             if (i == 0 && j == 1)
                 K = -n[2];
             if (i == 0 && j == 2)
