@@ -304,7 +304,9 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
                 pr.print_time_s = w.motion_time_s;
                 pr.filament_mm = w.filament_mm;
                 pr.filament_g = w.filament_g;
-                pr.lint = lint_text(w.text, placed[0].presets);
+                pr.lint.errors = w.lint.errors; // the writer's lint of the plate
+                pr.lint.warnings = w.lint.warnings;
+                pr.lint.rules = w.lint.count_by_rule;
                 write_file_atomically((fs::path(opt.out_dir) / pr.file).string(), w.text);
                 for (const auto& s : slots)
                     res.variants[ok[s.part]].plate = pr.file;

@@ -25,13 +25,9 @@ CompileResult compile_design(const design::Design& d, design::StrandGraph graph,
         (c.type == design::ConnectionType::Fused ? job.fused : job.sliding)++;
     r.gcode = write_gcode(r.toolpath, r.presets, job);
     if (self_lint) {
-        // Our own output must pass our own linter: any error is a bug of ours (exit 3), never
-        // a file on disk.
-        LintOptions lo;
-        lo.printer = r.presets.printer;
-        lo.material = r.presets.material;
-        std::istringstream in(r.gcode.text);
-        LintReport lr = lint_stream(in, lo);
+        // Our own output must pass our own linter (the writer linted it for its header
+        // figures): any error is a bug of ours (exit 3), never a file on disk.
+        const LintReport& lr = r.gcode.lint;
         r.linted = true;
         r.lint_warnings = lr.warnings;
         r.lint_count_by_rule = lr.count_by_rule;

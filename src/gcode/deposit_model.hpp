@@ -206,8 +206,8 @@ class DepositModel {
 };
 
 /// Closest approach of XY segments p(s) = a + s (b - a) and q(t) = c + t (d - c), s, t in [0, 1].
-inline void closest(double ax, double ay, double bx, double by, double cx, double cy, double dx, double dy,
-             double& s, double& t, double& dist) {
+inline void closest(double ax, double ay, double bx, double by, double cx, double cy, double dx,
+                    double dy, double& s, double& t, double& dist) {
     double ux = bx - ax, uy = by - ay, vx = dx - cx, vy = dy - cy, wx = ax - cx, wy = ay - cy;
     double a = ux * ux + uy * uy, b = ux * vx + uy * vy, c = vx * vx + vy * vy;
     double d = ux * wx + uy * wy, e = vx * wx + vy * wy;

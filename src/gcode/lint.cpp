@@ -7,6 +7,7 @@
 #include "gcode/deposit_model.hpp"
 #include "gcode/estimate.hpp"
 #include "gcode/reader.hpp"
+#include "gcode/toolpath.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -53,8 +54,12 @@ class Linter {
 
     void line(const GcodeLine& g) {
         m_line = g.number;
-        if (g.comment.rfind("TYPE:", 0) == 0) {
-            std::string role(g.comment.substr(5));
+        // Roles: a slicer's ";TYPE:", refined by pdwcam's own name of the role where a
+        // "; pdwcam role: NAME" line follows it (pdwcam writes PrusaSlicer's names as TYPE).
+        const bool type = g.comment.rfind("TYPE:", 0) == 0;
+        const bool ours = g.comment.rfind(ROLE_COMMENT, 0) == 0;
+        if (type || ours) {
+            std::string role(g.comment.substr(type ? 5 : std::string_view(ROLE_COMMENT).size()));
             while (!role.empty() && (role.back() == '\r' || role.back() == ' '))
                 role.pop_back();
             m_role = role_index(role);

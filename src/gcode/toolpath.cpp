@@ -31,6 +31,23 @@ const char* role_type_name(Role r) {
     return "";
 }
 
+const char* role_viewer_name(Role r) {
+    // PrusaSlicer's own extrusion roles, so its G-code viewer shows a legend and per-role
+    // times instead of one "Unknown" role: the bottom strand is the outline on the bed, the
+    // lifted strand a bridge, the channel an overhang.
+    switch (r) {
+    case Role::BottomStrand:
+        return "External perimeter";
+    case Role::TopStrand:
+        return "Bridge infill";
+    case Role::Channel:
+        return "Overhang perimeter";
+    case Role::Travel:
+        return "Custom";
+    }
+    return "";
+}
+
 double strand_area_mm2(double width_mm, double height_mm, bool in_air) {
     if (in_air)
         return PI * width_mm * width_mm / 4.0;

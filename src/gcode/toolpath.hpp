@@ -13,8 +13,14 @@
 namespace pdw::gcode {
 
 enum class Role { BottomStrand, TopStrand, Channel, Travel };
-/// The `;TYPE:` name of a role.
+/// pdwcam's name of a role ("Bottom strand", "Top strand", "Channel"), written as
+/// "; pdwcam role: NAME" after each `;TYPE:` and used by `pdwcam lint` for its statistics.
 const char* role_type_name(Role r);
+/// The `;TYPE:` name of a role: PrusaSlicer's extrusion role it resembles, so slicer G-code
+/// viewers colour and time it ("External perimeter", "Bridge infill", "Overhang perimeter").
+const char* role_viewer_name(Role r);
+/// The comment that names pdwcam's role of the moves after a `;TYPE:` line.
+constexpr const char* ROLE_COMMENT = " pdwcam role: ";
 
 struct Move {
     enum class Kind { Linear, Command };

@@ -1,6 +1,7 @@
 #pragma once
 // G-code text from a planned toolpath: header, start/end G-code, ;TYPE: roles, M73 progress.
 
+#include "gcode/lint.hpp"
 #include "gcode/toolpath.hpp"
 #include "presets/presets.hpp"
 
@@ -16,8 +17,11 @@ struct JobInfo {
 
 struct WriteResult {
     std::string text;
+    /// The whole file as `pdwcam lint` counts it (intro line and parking included; heating,
+    /// homing and levelling not): the header's figures and the manifest's.
     double motion_time_s = 0;
     double filament_mm = 0, filament_g = 0, filament_cm3 = 0;
+    LintReport lint; ///< pdwcam's lint of `text` (line numbers of the whole file)
 };
 
 WriteResult write_gcode(const Toolpath& tp, const presets::PresetSet& presets, const JobInfo& job);

@@ -421,7 +421,12 @@ TEST_P(Example, HeaderAndProgressAreComplete) {
     EXPECT_NE(text.find("; estimated printing time (normal mode) = "), std::string::npos);
     EXPECT_NE(text.find("; filament used [mm] = "), std::string::npos);
     EXPECT_NE(text.find("; filament used [g] = "), std::string::npos);
-    EXPECT_NE(text.find(";TYPE:Bottom strand"), std::string::npos);
+    // PrusaSlicer's role names for viewers, ours in the comment after them, bead size tags.
+    EXPECT_NE(text.find(";TYPE:External perimeter\n; pdwcam role: Bottom strand\n;WIDTH:"),
+              std::string::npos);
+    EXPECT_NE(text.find("\n;HEIGHT:"), std::string::npos);
+    EXPECT_NE(text.find("\nM201 X"), std::string::npos);
+    EXPECT_NE(text.find("\nM203 X"), std::string::npos);
     int last = -1;
     for (const auto& l : lines)
         if (l.rfind("M73 P", 0) == 0) {
@@ -430,8 +435,11 @@ TEST_P(Example, HeaderAndProgressAreComplete) {
             last = p;
         }
     EXPECT_EQ(last, 100);
-    EXPECT_EQ(text.find("nan"), std::string::npos);
-    EXPECT_EQ(text.find("inf"), std::string::npos);
+    for (const auto& l : lines) { // no non-finite number in any command (comments aside)
+        const std::string code = l.substr(0, l.find(';'));
+        EXPECT_EQ(code.find("nan"), std::string::npos) << l;
+        EXPECT_EQ(code.find("inf"), std::string::npos) << l;
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(AllExamples, Example, ::testing::ValuesIn(test::example_files()), name_of);

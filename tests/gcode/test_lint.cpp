@@ -1,5 +1,6 @@
 // Every lint rule with a snippet that passes and one that fails; the reference files; our own
 // output; robustness on junk input.
+#include "core/text.hpp"
 #include "gcode/compile.hpp"
 #include "gcode/lint.hpp"
 #include "job/job.hpp"
@@ -303,12 +304,18 @@ TEST(LintOwnOutput, EveryExampleLintsCleanButForThePapersTemperature) {
         EXPECT_EQ(r.errors, 0u) << f << "\n" << format_lint_text(r, f, 5);
         EXPECT_EQ(r.warnings, 1u) << f << "\n" << format_lint_text(r, f, 5);
         EXPECT_EQ(count(r, "W001"), 1u) << f;
-        // Lint's statistics agree with the compiler's: filament, plus the MK3S start G-code's
-        // intro line (E9 + E12.5).
-        // E is written with 5 decimals: rounding adds up to 5e-6 mm per move.
-        EXPECT_NEAR(r.stats.filament_mm, c.gcode.filament_mm + 21.5,
+        // One time and filament figure: the header's (and the manifest's) are lint's of the
+        // whole file; the weave's own filament is the planner's plus nothing, the file's adds
+        // the MK3S start G-code's intro line (E9 + E12.5). E is written with 5 decimals:
+        // rounding adds up to 5e-6 mm per move.
+        EXPECT_DOUBLE_EQ(r.stats.filament_mm, c.gcode.filament_mm) << f;
+        EXPECT_DOUBLE_EQ(r.stats.motion_time_s, c.gcode.motion_time_s) << f;
+        EXPECT_NEAR(c.gcode.filament_mm, c.toolpath.filament_mm + 21.5,
                     1e-3 + 5e-6 * static_cast<double>(r.stats.moves))
             << f;
+        const std::string header = "; estimated motion time = " +
+                                   format_fixed(r.stats.motion_time_s, 1) + " s (";
+        EXPECT_NE(c.gcode.text.find(header), std::string::npos) << f << ": " << header;
     }
 }
 

@@ -4,13 +4,18 @@
 ; strand width 0.5 mm, height 0.5 mm; feeds: strands 600, channels 300, travel 3000 mm/min
 ; 6 strands printed in 6 runs; 9 crossings: 1 fused, 8 sliding (8 channels)
 ; nozzle 180 C, bed 60 C
-; estimated printing time (normal mode) = 28s
-; estimated motion time = 28.2 s (heating, homing and mesh levelling not included)
-; filament used [mm] = 10.97
-; filament used [cm3] = 0.026
-; filament used [g] = 0.033
-M73 P0 R0
-M73 Q0 S0
+; estimated printing time (normal mode) = 40s
+; estimated motion time = 40.3 s (every move of this file, intro line and parking included, as `pdwcam lint` counts it; heating, homing and mesh levelling not included)
+; of which the weave = 28.2 s, 10.97 mm of filament
+; filament used [mm] = 32.47
+; filament used [cm3] = 0.078
+; filament used [g] = 0.097
+M73 P0 R1
+M73 Q0 S1
+M201 X1000 Y1000 Z200 E5000 ; sets maximum accelerations, mm/sec^2
+M203 X200 Y200 Z12 E120 ; sets maximum feedrates, mm / sec
+M204 P1250 R1250 T1250 ; sets acceleration (P, T) and retract acceleration (R), mm/sec^2
+M205 X8 Y8 Z0.4 E4.5 ; sets the jerk limits, mm/sec
 M862.3 P "MK3S" ; printer model check
 M862.1 P0.4 ; nozzle diameter check
 M115 U3.13.2 ; tell printer latest fw version
@@ -31,12 +36,18 @@ G92 E0
 M221 S100 ; flow 100 %
 G21 ; set units to millimeters
 ; --- pdwcam toolpath ---
+;LAYER_CHANGE
+;Z:0.5
+;HEIGHT:0.5
 G1 E-0.8 F2100
 G1 Z0.5 F720
 G1 X117 Y100 F3000
 M73 P7 R0
 M73 Q7 S0
-;TYPE:Bottom strand
+;TYPE:External perimeter
+; pdwcam role: Bottom strand
+;WIDTH:0.5
+;HEIGHT:0.5
 ; strand g.row1
 M107
 G1 E0.8 F2100
@@ -77,7 +88,10 @@ G1 X130 Y113 F3000
 M73 P29 R0
 M73 Q29 S0
 G1 Z0.5 F720
-;TYPE:Top strand
+;TYPE:Bridge infill
+; pdwcam role: Top strand
+;WIDTH:0.5
+;HEIGHT:0.5
 ; strand g.col3
 G1 E0.8 F2100
 G1 Y111.35 E0.13469 F600
@@ -156,7 +170,10 @@ M73 P53 R0
 M73 Q53 S0
 G1 X118.8 Y100 F3000
 G1 Z0.5 F720
-;TYPE:Channel
+;TYPE:Overhang perimeter
+; pdwcam role: Channel
+;WIDTH:0.5
+;HEIGHT:0.5
 ; channel 1
 G1 E0.8 F2100
 M73 P54 R0

@@ -27,6 +27,8 @@ ParsedGcode parse_gcode(const std::string& text) {
         g.lines.push_back(raw);
         if (raw.rfind(";TYPE:", 0) == 0)
             type = raw.substr(6);
+        if (raw.rfind("; pdwcam role: ", 0) == 0) // pdwcam's name of the role after ;TYPE:
+            type = raw.substr(15);
         if (raw == "; --- pdwcam toolpath ---")
             body = true;
         if (raw == "; --- end of toolpath ---")
