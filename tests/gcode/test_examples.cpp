@@ -350,6 +350,42 @@ TEST_P(Example, ExtrusionPerMillimetreIsTheCrossSectionFormula) {
     }
 }
 
+TEST_P(Example, PartFanOnlyOverWhatBridges) {
+    // The fan (M106 S = percent of 255, M107 off) is at bridge_fan_percent while a strand is in
+    // the air (a lifted stretch: either end above the bed-level height) or a channel is drawn,
+    // and at fan_percent on the bed (bottom strands, on-bed stretches of lifted strands, fused
+    // crossings on the bed).
+    const presets::Process& pr = ps().process;
+    const auto& lines = c().g.lines;
+    std::vector<double> fan_at(lines.size() + 2, 0); // fan duty (0..255) before line n
+    double fan = 0;
+    for (std::size_t n = 0; n < lines.size(); ++n) {
+        fan_at[n + 1] = fan;
+        const std::string& l = lines[n];
+        if (l.rfind("M107", 0) == 0)
+            fan = 0;
+        else if (l.rfind("M106", 0) == 0) {
+            const auto sp = l.find('S');
+            fan = sp == std::string::npos ? 255 : std::atof(l.c_str() + sp + 1);
+        }
+    }
+    auto duty = [](double percent) { return std::round(percent / 100.0 * 255.0); };
+    const double bed_z = pr.strand_height_mm;
+    int checked = 0;
+    for (const auto& m : c().g.moves) {
+        if (!m.in_body || !extrudes(m) || m.line <= 0)
+            continue;
+        const bool in_air = std::max(m.z0, m.z) > bed_z + COORD_EPS;
+        const double want =
+            in_air || m.type == "Channel" ? duty(pr.bridge_fan_percent) : duty(pr.fan_percent);
+        EXPECT_DOUBLE_EQ(fan_at[static_cast<std::size_t>(m.line)], want)
+            << "line " << m.line << " (" << m.type << (in_air ? ", in the air" : ", on the bed")
+            << ")";
+        ++checked;
+    }
+    EXPECT_GT(checked, 0);
+}
+
 TEST_P(Example, RetractionsZMovesAndTravelHeightFollowTheProcess) {
     const presets::Process& pr = ps().process;
     double top = -1e9; // the highest nozzle position extruded so far: the top of the print
