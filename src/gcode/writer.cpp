@@ -134,12 +134,15 @@ WriteResult write_gcode(const Toolpath& tp, const presets::PresetSet& ps, const 
     g.out.reserve(tp.moves.size() * 40 + 4096); // one allocation: no copying or page faults
     // The machine limits the estimate assumed, as PrusaSlicer writes them: the firmware plans
     // with these whatever its EEPROM holds, so the time in the header is the time it takes.
+    // No M203 (feed limits): every feed of the file is within the printer's (checked when the
+    // design is read), so it would change nothing on the printer, and PrusaSlicer's viewer,
+    // without a slicer config block to tell it the firmware, reads M203 in mm/min and
+    // estimated 5 h 14 min for a 17 min print (the 20 x 20 sliding grid).
     auto axes = [](const presets::Axes4& a, int decimals) {
         return "X" + format_fixed(a.x, decimals) + " Y" + format_fixed(a.y, decimals) + " Z" +
                format_fixed(a.z, decimals) + " E" + format_fixed(a.e, decimals);
     };
     g.line("M201 " + axes(pr.max_accel_mm_per_s2, 0) + " ; sets maximum accelerations, mm/sec^2");
-    g.line("M203 " + axes(pr.max_feed_mm_per_s, 0) + " ; sets maximum feedrates, mm / sec");
     g.line("M204 P" + format_fixed(pr.accel_extruding, 0) + " R" +
            format_fixed(pr.accel_retract, 0) + " T" + format_fixed(pr.accel_travel, 0) +
            " ; sets acceleration (P, T) and retract acceleration (R), mm/sec^2");

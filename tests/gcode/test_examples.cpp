@@ -462,7 +462,9 @@ TEST_P(Example, HeaderAndProgressAreComplete) {
               std::string::npos);
     EXPECT_NE(text.find("\n;HEIGHT:"), std::string::npos);
     EXPECT_NE(text.find("\nM201 X"), std::string::npos);
-    EXPECT_NE(text.find("\nM203 X"), std::string::npos);
+    EXPECT_NE(text.find("\nM204 P"), std::string::npos);
+    EXPECT_NE(text.find("\nM205 X"), std::string::npos);
+    EXPECT_EQ(text.find("\nM203"), std::string::npos); // the viewer misreads it (mm/min)
     int last = -1;
     for (const auto& l : lines)
         if (l.rfind("M73 P", 0) == 0) {

@@ -13,7 +13,6 @@
 M73 P0 R1
 M73 Q0 S1
 M201 X1000 Y1000 Z200 E5000 ; sets maximum accelerations, mm/sec^2
-M203 X200 Y200 Z12 E120 ; sets maximum feedrates, mm / sec
 M204 P1250 R1250 T1250 ; sets acceleration (P, T) and retract acceleration (R), mm/sec^2
 M205 X8 Y8 Z0.4 E4.5 ; sets the jerk limits, mm/sec
 M862.3 P "MK3S" ; printer model check
