@@ -17,6 +17,8 @@ def analyse(path):
         line = raw.split(";")[0].strip()
         if raw.startswith(";TYPE:"):
             role = raw[6:].strip()
+        if raw.startswith("; pdwcam role: "):  # pdwcam's name after the viewer's ;TYPE:
+            role = raw[15:].strip()
         if not line:
             continue
         words = line.split()

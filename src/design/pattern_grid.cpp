@@ -30,7 +30,7 @@ GridPattern parse_shape(JsonObject& o, std::type_identity<GridPattern>) {
     } else {
         g.pitch_x_mm = g.pitch_y_mm = o.positive("pitch_mm");
     }
-    g.overhang_mm = o.non_negative("overhang_mm", 2.0);
+    g.overhang_mm = o.non_negative("overhang_mm", 5.0);
     return g;
 }
 

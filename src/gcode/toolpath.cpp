@@ -399,6 +399,26 @@ class Planner {
                          " of strand on that side, the strand has " + mm(std::max(0.0, have)) +
                          "; let the strand run further past it (e.g. overhang_mm)");
                 }
+            // Anchors: an open strand lies on the bed for anchor_mm at each end before it
+            // climbs (a lift-over, a fused lift) or carries a channel's foot, so it holds to
+            // the bed first and the channel is not built on a loose end.
+            const double anchor = m_proc.anchor_mm;
+            for (const Zone& z : zs) {
+                const bool climbs = z.kind != Occ::Fused || z.z > 0;
+                if (!climbs || (z.lo >= anchor - EPS && z.hi <= st.length - anchor + EPS))
+                    continue;
+                const Crossing& c = m_graph.crossings[z.crossing];
+                const double at = c.strand[0] == si ? c.s[0] : c.s[1];
+                const bool start = z.lo < anchor - EPS;
+                const double on_bed = std::max(0.0, start ? z.lo : st.length - z.hi);
+                const double need = (start ? at - z.lo : z.hi - at) + anchor;
+                const double have = start ? at : st.length - at;
+                fail("strand " + st.id + " lies on the bed for only " + mm(on_bed) + " at its " +
+                     (start ? "start" : "end") + " before " + z.what + " at " +
+                     format_point(pos_of(z)) + "; it needs anchor_mm = " + mm(anchor) +
+                     " there to hold to the bed: let it run " + mm(need - have) +
+                     " further past the crossing (overhang_mm), or lower anchor_mm");
+            }
         }
         std::size_t n = zs.size();
         for (std::size_t i = 0; i < n; ++i) {

@@ -31,7 +31,7 @@ TEST(DesignJson, ParsesAGridWithDefaults) {
     EXPECT_EQ(g.columns, 4);
     EXPECT_DOUBLE_EQ(g.pitch_x_mm, 4);
     EXPECT_DOUBLE_EQ(g.pitch_y_mm, 4);
-    EXPECT_DOUBLE_EQ(g.overhang_mm, 2);
+    EXPECT_DOUBLE_EQ(g.overhang_mm, 5);
     EXPECT_EQ(d.patterns[0].id, "grid1");
     EXPECT_EQ(d.design_dir, "dir");
 }

@@ -350,6 +350,63 @@ TEST_P(Example, ExtrusionPerMillimetreIsTheCrossSectionFormula) {
     }
 }
 
+TEST_P(Example, OpenStrandsLieOnTheBedForTheAnchorAtBothEnds) {
+    // Every printed path of an open strand (designs without closed strands: no joints) runs
+    // anchor_mm on the bed from each end before it climbs, and no channel foot stands within
+    // anchor_mm of a strand's end.
+    for (const auto& st : c().result.graph.strands)
+        if (st.closed)
+            GTEST_SKIP() << "closed strands are printed in pieces joined mid-strand";
+    const presets::Process& pr = ps().process;
+    const double bed_z = pr.strand_height_mm, anchor = pr.anchor_mm;
+    struct Path {
+        std::vector<const ParsedMove*> moves;
+    };
+    std::vector<Path> paths;
+    const ParsedMove* prev = nullptr;
+    for (const auto& m : c().g.moves) {
+        const bool strand = extrudes(m) && (m.type == "Top strand" || m.type == "Bottom strand");
+        if (strand && !(prev && prev + 1 == &m && prev->type == m.type))
+            paths.push_back({});
+        if (strand)
+            paths.back().moves.push_back(&m);
+        prev = strand ? &m : nullptr;
+    }
+    std::vector<std::pair<double, double>> ends;
+    for (const Path& p : paths) {
+        ends.push_back({p.moves.front()->x0, p.moves.front()->y0});
+        ends.push_back({p.moves.back()->x, p.moves.back()->y});
+        // Walk in from each end to the first point above the bed.
+        for (int dir : {+1, -1}) {
+            double run = 0;
+            const int n = static_cast<int>(p.moves.size());
+            for (int k = dir > 0 ? 0 : n - 1; k >= 0 && k < n; k += dir) {
+                const ParsedMove& m = *p.moves[static_cast<std::size_t>(k)];
+                if (std::max(m.z0, m.z) > bed_z + COORD_EPS)
+                    break;
+                run += std::hypot(m.x - m.x0, m.y - m.y0);
+            }
+            double total = 0;
+            for (const ParsedMove* m : p.moves)
+                total += std::hypot(m->x - m->x0, m->y - m->y0);
+            if (run < total - COORD_EPS) { // it climbs somewhere
+                EXPECT_GE(run, anchor - 2 * COORD_EPS)
+                    << "path at line " << p.moves.front()->line << " climbs after " << run
+                    << " mm from its " << (dir > 0 ? "start" : "end");
+            }
+        }
+    }
+    for (const auto& m : c().g.moves)
+        if (extrudes(m) && m.type == "Channel")
+            for (auto [x, y] : ends)
+                for (auto [fx, fy] : {std::pair{m.x0, m.y0}, std::pair{m.x, m.y}})
+                    if (std::abs(std::min(m.z0, m.z) - bed_z) < COORD_EPS &&
+                        (fx == m.x0 ? m.z0 : m.z) < bed_z + COORD_EPS) {
+                        EXPECT_GE(std::hypot(fx - x, fy - y), anchor - 2 * COORD_EPS)
+                            << "channel foot at line " << m.line << " next to a strand end";
+                    }
+}
+
 TEST_P(Example, PartFanOnlyOverWhatBridges) {
     // The fan (M106 S = percent of 255, M107 off) is at bridge_fan_percent while a strand is in
     // the air (a lifted stretch: either end above the bed-level height) or a channel is drawn,

@@ -80,12 +80,38 @@ TEST(Toolpath, CrossingsTooCloseForChannelsOrRampsAreRejected) {
         "connections": {"default": "sliding"}}])");
     EXPECT_NE(e.find("too close along strand"), std::string::npos) << e;
     EXPECT_NE(e.find("overlap by"), std::string::npos) << e;
-    e = error_of(
-        R"("patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 4, "overhang_mm": 0.5,
-        "connections": {"default": "sliding"}}])");
+    // Without anchors, a fused crossing's ramps (fused_lift_mm) still need strand past it.
+    e = error_of(R"("process": {"anchor_mm": 0, "fused_lift_mm": 0.2},
+        "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 4, "overhang_mm": 0.5}])");
     EXPECT_NE(e.find("too close to the start of strand"), std::string::npos) << e;
     // What it needs on that side, not both sides together.
     EXPECT_NE(e.find("of strand on that side, the strand has 0.5 mm"), std::string::npos) << e;
+}
+
+TEST(Toolpath, StrandsLieOnTheBedForTheAnchorBeforeTheyClimb) {
+    // A sliding grid whose strands end 2 mm past the outer crossings: the channel or lift-over
+    // there leaves less than anchor_mm (3 mm) of strand on the bed.
+    const std::string grid = R"("patterns": [{"type": "grid", "rows": 3, "columns": 3,
+        "pitch_mm": 6, "overhang_mm": %s, "connections": {"default": "sliding"}}])";
+    auto with = [&](const char* overhang, const char* process) {
+        char buf[512];
+        std::snprintf(buf, sizeof buf, grid.c_str(), overhang);
+        return std::string(process) + buf;
+    };
+    std::string e = error_of(with("2", ""));
+    EXPECT_NE(e.find("lies on the bed for only"), std::string::npos) << e;
+    EXPECT_NE(e.find("it needs anchor_mm = 3 mm there"), std::string::npos) << e;
+    EXPECT_NE(e.find("further past the crossing (overhang_mm)"), std::string::npos) << e;
+    // The advice is enough: the overhang it asks for compiles.
+    const auto more = e.find("let it run ");
+    ASSERT_NE(more, std::string::npos);
+    const double extra = std::atof(e.c_str() + more + 11);
+    const std::string fixed = std::to_string(2 + extra + 1e-3);
+    EXPECT_NO_THROW(compile_json(with(fixed.c_str(), ""))) << fixed;
+    EXPECT_NO_THROW(compile_json(with("2", R"("process": {"anchor_mm": 0.5}, )")));
+    // A longer anchor asks for more.
+    e = error_of(with(fixed.c_str(), R"("process": {"anchor_mm": 5}, )"));
+    EXPECT_NE(e.find("it needs anchor_mm = 5 mm there"), std::string::npos) << e;
 }
 
 TEST(Toolpath, TooCloseAdviceOnlySuggestsWhatHelps) {
@@ -168,7 +194,7 @@ TEST(Toolpath, SlidersStayLiftedBetweenSlidingCrossings) {
 TEST(Toolpath, ChannelExtensionAndLiftGapFollowTheProcess) {
     CompileResult r = compile_json(R"("process": {"channel_extension": 0.5, "lift_gap_mm": 0.4,
         "channel_half_base_mm": 1.5},
-        "patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 6,
+        "patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 6, "overhang_mm": 6,
         "connections": {"default": "sliding", "slider": "vertical"}}])");
     ASSERT_FALSE(r.toolpath.channels.empty());
     for (const auto& ch : r.toolpath.channels) {
