@@ -44,7 +44,8 @@ CirclesPattern parse_shape(JsonObject& o, std::type_identity<CirclesPattern>) {
 }
 
 void check_scale(const Pattern& p, const CirclesPattern& c, const ScaleCheck& check) {
-    check.extent(p, "radius_mm", pitch_of(c) * std::max(c.columns, c.rows) + 2 * c.radius_mm);
+    // The span along the longer side, exactly: centres (n - 1) pitches apart, plus a diameter.
+    check.extent(p, "radius_mm", pitch_of(c) * (std::max(c.columns, c.rows) - 1) + 2 * c.radius_mm);
     if (c.radius_mm < check.width_mm)
         check.fail(p, "radius_mm",
                    "radius " + ScaleCheck::mm(c.radius_mm) + " is less than the strand width " +

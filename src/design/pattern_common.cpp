@@ -45,6 +45,15 @@ void ScaleCheck::extent(const Pattern& p, const std::string& key, double size) c
         fail(p, key,
              "the pattern would span " + mm(size) + ", more than any printer bed (" +
                  mm(MAX_EXTENT_MM) + ")");
+    // Longer than the bed's diagonal: it cannot fit however it is placed, so it is refused
+    // before thousands of strands are generated and crossed (the planner's exact check of the
+    // placed design comes later).
+    const presets::Printer& pr = design.presets.printer;
+    const double diagonal = std::hypot(pr.bed_x.max - pr.bed_x.min, pr.bed_y.max - pr.bed_y.min);
+    if (diagonal > 0 && size > diagonal + 1e-9)
+        fail(p, key,
+             "the pattern would span " + mm(size) + ", more than the diagonal of " + pr.name +
+                 "'s bed (" + mm(diagonal) + "): it cannot fit however it is placed");
 }
 
 void ScaleCheck::too_many(const Pattern& p, const char* what, int rows, int columns,

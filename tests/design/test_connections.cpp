@@ -125,3 +125,26 @@ TEST(Connections, SquaresCellLocalIndicesFollowCornersAndEdges) {
     }
     EXPECT_EQ(fused, 2);
 }
+
+// A pattern longer than the bed's diagonal cannot fit however it is placed: refused before its
+// strands are generated (5 x 115 circles took 0.4 s, 3 s under ASan, to be refused by the
+// planner); one that fits diagonally is not.
+TEST(Connections, PatternsLongerThanTheBedDiagonalAreRefusedEarly) {
+    auto compile_err = [](const std::string& json) {
+        try {
+            auto d = design::parse_design(json, "long.json");
+            (void)design::build_strand_graph(d);
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("(no error)");
+    };
+    std::string e = compile_err(R"({"pdwcam": 1, "patterns": [{"type": "circles", "rows": 5,
+        "columns": 115, "radius_mm": 8, "overlap": 0.1}]})");
+    EXPECT_NE(e.find("more than the diagonal of prusa-mk3s's bed"), std::string::npos) << e;
+    EXPECT_NE(e.find("/patterns/0/radius_mm"), std::string::npos) << e;
+    // 21 circles of r = 8 at 10 % overlap span 320 mm: under the 326.5 mm diagonal.
+    e = compile_err(R"({"pdwcam": 1, "patterns": [{"type": "circles", "rows": 1,
+        "columns": 21, "radius_mm": 8, "overlap": 0.1}]})");
+    EXPECT_EQ(e, "(no error)");
+}
