@@ -110,6 +110,7 @@ class Planner {
         build_runs();
         record_lifts();
         keep_sliders_lifted();
+        add_laps();
         emit();
         return std::move(m_out);
     }
@@ -663,8 +664,8 @@ class Planner {
                   [](const Zone* a, const Zone* b) { return a->lo < b->lo; });
         std::vector<double> ss = {r.s0, r.s1};
         for (std::size_t k = 0; k < st.points.size(); ++k)
-            for (double shift : {0.0, st.length, 2 * st.length})
-                if (st.s[k] + shift > r.s0 && st.s[k] + shift < r.s1)
+            for (double shift : {-st.length, 0.0, st.length, 2 * st.length})
+                if ((st.closed || shift == 0.0) && st.s[k] + shift > r.s0 && st.s[k] + shift < r.s1)
                     ss.push_back(st.s[k] + shift);
         for (const Zone* z : active)
             for (double b : {z->lo, z->plateau_lo, z->plateau_hi, z->hi})
@@ -678,7 +679,10 @@ class Planner {
         std::vector<Vec3> pts;
         for (double s : ss) {
             Vec2 p = to_bed(st.point_at(s));
-            double z = profile_z(st, st.closed ? std::fmod(s, st.length) : s, az);
+            double sm = st.closed ? std::fmod(s, st.length) : s;
+            if (sm < 0)
+                sm += st.length; // a lap reaching back before the loop's start
+            double z = profile_z(st, sm, az);
             pts.push_back({p.x, p.y, z});
         }
         return pts;
@@ -760,6 +764,46 @@ class Planner {
             for (double shift : {0.0, st.length})
                 if (s + shift >= r.s0 && s + shift <= r.s1)
                     printed[2 * ci + side] = 1;
+        }
+    }
+
+    /// Cut strands are joined with a lap, not butted against a cold end: where a strand is
+    /// printed in pieces, the piece printed later (the one that lifts over a crossing, phase 2)
+    /// runs on over the end of the earlier one by joint_overlap_mm, laid onto it at the bed
+    /// height like a fused crossing, within the free strand around the cut (it stops half a
+    /// strand width short of the nearest crossing's zone; at least w / 2 long, as cuts lie a
+    /// width from every zone).
+    void add_laps() {
+        const double want = m_proc.joint_overlap_mm;
+        if (want <= 0)
+            return;
+        for (Run& r : m_runs) {
+            if (r.phase != 2)
+                continue;
+            const Strand& st = m_graph.strands[r.strand];
+            const bool whole = st.closed && std::abs(r.s1 - r.s0 - st.length) < EPS;
+            if (whole || (!st.closed && r.s0 <= EPS && r.s1 >= st.length - EPS))
+                continue; // printed in one piece
+            // Room from a cut at arc length c to half a width short of the nearest zone in
+            // direction dir (the cut lies at least a width from every zone: >= w / 2).
+            auto room = [&](double c, int dir) {
+                double best = st.closed ? st.length : (dir > 0 ? st.length - c : c);
+                for (const Zone& z : m_zones[r.strand])
+                    for (double shift : {-st.length, 0.0, st.length, 2 * st.length}) {
+                        if (!st.closed && shift != 0.0)
+                            continue;
+                        const double d = dir > 0 ? z.lo + shift - c : c - (z.hi + shift);
+                        if (d > -EPS)
+                            best = std::min(best, d);
+                    }
+                return std::max(0.0, best - m_w / 2);
+            };
+            const bool cut_at_start = st.closed || r.s0 > EPS;
+            const bool cut_at_end = st.closed || r.s1 < st.length - EPS;
+            if (cut_at_start)
+                r.s0 -= std::min(want, room(r.s0, -1));
+            if (cut_at_end)
+                r.s1 += std::min(want, room(r.s1, +1));
         }
     }
 

@@ -56,6 +56,8 @@ struct Process {
     double lift_ramp_mm = 1.0;          ///< horizontal length of each lift ramp
     double lift_margin_mm = 0.1;        ///< extra horizontal clearance before a ramp starts down
     double anchor_mm = 3.0; ///< on-bed strand at each open end before its first lift or channel
+    double joint_overlap_mm = 1.0; ///< where a strand is printed in pieces, the later one laps
+                                   ///< over the earlier one's end by this much
     double fused_lift_mm = 0.0;         ///< nozzle raise when laying a strand onto another (fused)
     double channel_height_mm = 1.0;     ///< clear opening above the bottom strand at the apex
     double channel_half_base_mm = 1.2;  ///< first half of the channel base (minimum)

@@ -407,6 +407,70 @@ TEST_P(Example, OpenStrandsLieOnTheBedForTheAnchorAtBothEnds) {
                     }
 }
 
+TEST_P(Example, CutStrandsAreJoinedWithALap) {
+    // Where a strand is printed in pieces (a lifted piece meets a bottom piece), the lifted
+    // piece's end lies on the bottom piece, joint_overlap_mm past the bottom piece's end where
+    // the free strand around the cut allows, never less than half a strand width: the pieces
+    // overlap instead of meeting end to end.
+    const presets::Process& pr = ps().process;
+    const double w = pr.strand_width_mm;
+    struct Path {
+        std::vector<const ParsedMove*> moves;
+        std::string type;
+    };
+    std::vector<Path> paths;
+    const ParsedMove* prev = nullptr;
+    for (const auto& m : c().g.moves) {
+        const bool strand = extrudes(m) && (m.type == "Top strand" || m.type == "Bottom strand");
+        if (strand && !(prev && prev + 1 == &m && prev->type == m.type))
+            paths.push_back({{}, m.type});
+        if (strand)
+            paths.back().moves.push_back(&m);
+        prev = strand ? &m : nullptr;
+    }
+    auto on_path = [&](const Path& q, double x, double y) {
+        double best = 1e9;
+        for (const ParsedMove* m : q.moves)
+            best = std::min(best, seg_dist(x, y, m->x0, m->y0, m->x, m->y, nullptr));
+        return best;
+    };
+    int joints = 0;
+    for (const Path& top : paths) {
+        if (top.type != "Top strand")
+            continue;
+        for (const ParsedMove* e : {top.moves.front(), top.moves.back()}) {
+            const double x = e == top.moves.front() ? e->x0 : e->x;
+            const double y = e == top.moves.front() ? e->y0 : e->y;
+            for (const Path& bottom : paths) {
+                if (bottom.type != "Bottom strand")
+                    continue;
+                for (const ParsedMove* b : {bottom.moves.front(), bottom.moves.back()}) {
+                    const double bx = b == bottom.moves.front() ? b->x0 : b->x;
+                    const double by = b == bottom.moves.front() ? b->y0 : b->y;
+                    const double d = std::hypot(x - bx, y - by);
+                    if (d > pr.joint_overlap_mm + w)
+                        continue; // not this joint
+                    if (on_path(bottom, x, y) > 2 * COORD_EPS)
+                        continue; // a bottom strand's end near a lifted strand's end elsewhere
+                    ++joints;
+                    // Along a straight or gently curved side the chord is the lap's length.
+                    EXPECT_GE(d, std::min(pr.joint_overlap_mm, w / 2) - 2 * COORD_EPS)
+                        << "the lifted piece ending at line " << e->line << " laps only " << d
+                        << " mm over the piece ending at line " << b->line;
+                }
+            }
+        }
+    }
+    // Squares and circles with sliding crossings have joints; every one is checked above.
+    bool cut = false;
+    for (const auto& st : c().result.graph.strands)
+        cut = cut || st.closed;
+    if (cut && !c().result.toolpath.lifts.empty() &&
+        c().result.toolpath.runs > static_cast<int>(c().result.graph.strands.size())) {
+        EXPECT_GT(joints, 0);
+    }
+}
+
 TEST_P(Example, PartFanOnlyOverWhatBridges) {
     // The fan (M106 S = percent of 255, M107 off) is at bridge_fan_percent while a strand is in
     // the air (a lifted stretch: either end above the bed-level height) or a channel is drawn,
