@@ -50,14 +50,15 @@ struct Process {
     double strand_width_mm = 0.5, strand_height_mm = 0.5;
     double strand_feed_mm_per_min = 600, channel_feed_mm_per_min = 300;
     double travel_feed_mm_per_min = 3000, z_feed_mm_per_min = 720;
-    double lift_gap_mm = 0.3;           ///< gap between a bottom strand's top and the lifted strand
-    double max_lifted_span_mm = 100;    ///< a slider stays lifted between sliding crossings up to
-                                        ///< this span, else it comes down between them
-    double lift_ramp_mm = 1.0;          ///< horizontal length of each lift ramp
-    double lift_margin_mm = 0.1;        ///< extra horizontal clearance before a ramp starts down
-    double anchor_mm = 3.0; ///< on-bed strand at each open end before its first lift or channel
-    double joint_overlap_mm = 1.0; ///< where a strand is printed in pieces, the later one laps
-                                   ///< over the earlier one's end by this much
+    double lift_gap_mm = 0.3;        ///< gap between a bottom strand's top and the lifted strand
+    double max_lifted_span_mm = 100; ///< a slider stays lifted between sliding crossings up to
+                                     ///< this span, else it comes down between them
+    double lift_ramp_mm = 1.0;       ///< horizontal length of each lift ramp
+    double lift_margin_mm = 0.1;     ///< extra horizontal clearance before a ramp starts down
+    /// On-bed strand at each open end before its first lift or channel foot.
+    double anchor_mm = 3.0;
+    /// Where a strand is printed in pieces, the later one laps over the earlier one's end.
+    double joint_overlap_mm = 1.0;
     double fused_lift_mm = 0.0;         ///< nozzle raise when laying a strand onto another (fused)
     double channel_height_mm = 1.0;     ///< clear opening above the bottom strand at the apex
     double channel_half_base_mm = 1.2;  ///< first half of the channel base (minimum)

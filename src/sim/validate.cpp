@@ -51,14 +51,13 @@ void check_connectivity(const design::StrandGraph& g, std::vector<std::string>& 
     if (loose.size() > 5)
         list += " and " + std::to_string(loose.size() - 5) + " more";
     // A piece may hold together by itself; what it lacks is a crossing with the main weave.
-    const std::string what =
-        pieces.size() == 1 && loose.size() == 1
-            ? "it prints as a separate piece"
-            : "they print as " + std::to_string(pieces.size()) + " separate piece" +
-                  (pieces.size() > 1 ? "s" : "");
+    const std::string what = pieces.size() == 1 && loose.size() == 1
+                                 ? "it prints as a separate piece"
+                                 : "they print as " + std::to_string(pieces.size()) +
+                                       " separate piece" + (pieces.size() > 1 ? "s" : "");
     warnings.push_back(std::to_string(loose.size()) + " strand" + (loose.size() > 1 ? "s" : "") +
-                       " not connected to the largest piece of the weave by any crossing (" +
-                       what + "): " + list);
+                       " not connected to the largest piece of the weave by any crossing (" + what +
+                       "): " + list);
 }
 
 // Sliding crossings whose channel has no travel: the nearest features fixed on the sliding

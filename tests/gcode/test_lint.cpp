@@ -313,8 +313,8 @@ TEST(LintOwnOutput, EveryExampleLintsCleanButForThePapersTemperature) {
         EXPECT_NEAR(c.gcode.filament_mm, c.toolpath.filament_mm + 21.5,
                     1e-3 + 5e-6 * static_cast<double>(r.stats.moves))
             << f;
-        const std::string header = "; estimated motion time = " +
-                                   format_fixed(r.stats.motion_time_s, 1) + " s (";
+        const std::string header =
+            "; estimated motion time = " + format_fixed(r.stats.motion_time_s, 1) + " s (";
         EXPECT_NE(c.gcode.text.find(header), std::string::npos) << f << ": " << header;
     }
 }
