@@ -16,7 +16,6 @@
 #include <map>
 #include <mutex>
 #include <optional>
-#include <sstream>
 #include <thread>
 
 namespace pdw::batch {
@@ -51,12 +50,7 @@ std::string variant_file_label(const Sweep& s, const Variant& v) {
     return s.base_file + " [variant " + v.name + "]";
 }
 
-LintSummary lint_text(const std::string& gcode, const presets::PresetSet& ps) {
-    gcode::LintOptions o;
-    o.printer = ps.printer;
-    o.material = ps.material;
-    std::istringstream in(gcode);
-    gcode::LintReport r = gcode::lint_stream(in, o);
+LintSummary summary_of(const gcode::LintReport& r) {
     LintSummary s;
     s.errors = r.errors;
     s.warnings = r.warnings;
@@ -218,13 +212,8 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
             r.print_time_s = c.gcode.motion_time_s;
             r.filament_mm = c.gcode.filament_mm;
             r.filament_g = c.gcode.filament_g;
-            if (c.linted) { // the main job's own lint of this G-code (no errors by then)
-                r.lint.errors = 0;
-                r.lint.warnings = c.lint_warnings;
-                r.lint.rules = c.lint_count_by_rule;
-            } else {
-                r.lint = lint_text(c.gcode.text, c.presets);
-            }
+            // The main job's own lint of this G-code (no errors by then: it would have thrown).
+            r.lint = summary_of(c.gcode.lint);
             if (opt.preview)
                 r.stiffness = preview_variant(sweep, r.variant);
             if (opt.variant_files) {
@@ -304,9 +293,7 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
                 pr.print_time_s = w.motion_time_s;
                 pr.filament_mm = w.filament_mm;
                 pr.filament_g = w.filament_g;
-                pr.lint.errors = w.lint.errors; // the writer's lint of the plate
-                pr.lint.warnings = w.lint.warnings;
-                pr.lint.rules = w.lint.count_by_rule;
+                pr.lint = summary_of(w.lint); // the writer's lint of the plate
                 write_file_atomically((fs::path(opt.out_dir) / pr.file).string(), w.text);
                 for (const auto& s : slots)
                     res.variants[ok[s.part]].plate = pr.file;

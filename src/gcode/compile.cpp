@@ -28,9 +28,6 @@ CompileResult compile_design(const design::Design& d, design::StrandGraph graph,
         // Our own output must pass our own linter (the writer linted it for its header
         // figures): any error is a bug of ours (exit 3), never a file on disk.
         const LintReport& lr = r.gcode.lint;
-        r.linted = true;
-        r.lint_warnings = lr.warnings;
-        r.lint_count_by_rule = lr.count_by_rule;
         if (lr.errors > 0) {
             std::string first;
             for (const auto& diag : lr.diagnostics)

@@ -18,11 +18,7 @@ struct CompileResult {
     presets::PresetSet presets;
     design::StrandGraph graph;
     Toolpath toolpath;
-    WriteResult gcode;
-    /// pdwcam's own lint of `gcode` (when compiled with self_lint): warnings by rule, no errors.
-    std::uint64_t lint_warnings = 0;
-    std::map<std::string, std::uint64_t> lint_count_by_rule;
-    bool linted = false;
+    WriteResult gcode; ///< with pdwcam's own lint of it (gcode.lint)
 };
 
 /// Compiles a parsed design and its strand graph. Throws InputError on designs that cannot be
