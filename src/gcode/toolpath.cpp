@@ -291,7 +291,17 @@ class Planner {
                 ch.a1 = m_first_half[ci];
                 ch.a2 = ch.a1 * (1 + m_proc.channel_extension);
                 int strand = static_cast<int>(si);
-                ch.dir = room(strand, k, +1) >= room(strand, k, -1) ? 1 : -1;
+                switch (m_proc.channel_long_side) {
+                case presets::ChannelSide::Forward:
+                    ch.dir = 1;
+                    break;
+                case presets::ChannelSide::Backward:
+                    ch.dir = -1;
+                    break;
+                case presets::ChannelSide::MoreRoom:
+                    ch.dir = room(strand, k, +1) >= room(strand, k, -1) ? 1 : -1;
+                    break;
+                }
                 add_channel(strand, ch);
             }
         std::sort(
@@ -370,6 +380,8 @@ class Planner {
                 ways.push_back("raise channel_max_height_mm (a taller channel needs a shorter "
                                "base to clear the slider)");
             ways.push_back("lower channel_half_base_mm or channel_extension");
+            if (m_proc.channel_long_side != presets::ChannelSide::MoreRoom)
+                ways.push_back("let channel_long_side be \"more_room\"");
         }
         std::string out;
         for (std::size_t i = 0; i < ways.size(); ++i)

@@ -260,6 +260,11 @@ Process parse_process(const Source& src) {
     p.lift_margin_mm = o.non_negative("lift_margin_mm", 0.1);
     p.anchor_mm = o.in_range("anchor_mm", 3.0, 0.0, 100.0);
     p.joint_overlap_mm = o.in_range("joint_overlap_mm", 1.0, 0.0, 20.0);
+    const std::string side =
+        o.one_of("channel_long_side", {"more_room", "forward", "backward"}, "more_room");
+    p.channel_long_side = side == "forward"    ? ChannelSide::Forward
+                          : side == "backward" ? ChannelSide::Backward
+                                               : ChannelSide::MoreRoom;
     p.fused_lift_mm = o.non_negative("fused_lift_mm", 0.0);
     double per_width = o.positive("channel_height_per_width", 2.0);
     p.channel_height_mm = o.positive("channel_height_mm", per_width * p.strand_width_mm);
@@ -494,6 +499,7 @@ std::string describe(const PresetSet& ps) {
     num("lift_margin_mm", pc.lift_margin_mm);
     num("anchor_mm", pc.anchor_mm);
     num("joint_overlap_mm", pc.joint_overlap_mm);
+    num("channel_long_side", static_cast<double>(pc.channel_long_side));
     num("fused_lift_mm", pc.fused_lift_mm);
     num("channel_height_mm", pc.channel_height_mm);
     num("channel_half_base_mm", pc.channel_half_base_mm);

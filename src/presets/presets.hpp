@@ -45,6 +45,13 @@ struct Material {
     double youngs_modulus_mpa = 3500, poisson_ratio = 0.4;
 };
 
+/// Which way the long half of a channel (the extension) points along its bottom strand.
+enum class ChannelSide {
+    MoreRoom, ///< towards more free strand before the next crossing's zone (default)
+    Forward,  ///< the bottom strand's own direction (rows +x, columns +y, loops anticlockwise)
+    Backward  ///< against it
+};
+
 struct Process {
     std::string name, description;
     double strand_width_mm = 0.5, strand_height_mm = 0.5;
@@ -66,7 +73,8 @@ struct Process {
     double channel_max_growth = 3.0;    ///< the first half may grow to this x half base
     double channel_clearance_mm = 0.15; ///< clearance of the channel's underside over the slider
     double channel_max_height_mm = 2.0; ///< the clear height may grow to this to keep clearance
-    double travel_clearance_mm = 0.4;   ///< travel height above everything printed so far
+    ChannelSide channel_long_side = ChannelSide::MoreRoom;
+    double travel_clearance_mm = 0.4; ///< travel height above everything printed so far
     double retract_length_mm = 0.8, retract_feed_mm_per_min = 2100;
     double fan_percent = 0, bridge_fan_percent = 100;
     /// Overrides of the material's temperatures (negative: use the material's).

@@ -221,3 +221,39 @@ TEST(Toolpath, FusedLiftRaisesTheLaterStrandOnly) {
         R"("patterns": [{"type": "grid", "rows": 1, "columns": 1, "pitch_mm": 4, "overhang_mm": 5}])");
     EXPECT_NEAR(r.toolpath.max_z_mm, 0.5, 1e-12);
 }
+
+// The channel's long half follows the process's rule: fixed along the bottom strand's own
+// direction (rows run +x here: the rows are the bottom strands), against it, or towards the
+// more free strand. Read from the channel geometry: the long foot is the one farther from the
+// apex.
+TEST(Toolpath, ChannelLongSideFollowsTheRule) {
+    auto long_side_x = [](const char* rule) {
+        CompileResult r = compile_json(std::string(R"("process": {"channel_long_side": ")") + rule +
+                                       R"("}, "patterns": [{"type": "grid", "rows": 3,
+            "columns": 3, "pitch_mm": 8, "overhang_mm": 8,
+            "connections": {"default": "sliding", "slider": "vertical"}}])");
+        std::vector<double> signs;
+        for (const auto& ch : r.toolpath.channels) {
+            const double ds = std::hypot(ch.start.x - ch.apex.x, ch.start.y - ch.apex.y);
+            const double de = std::hypot(ch.end.x - ch.apex.x, ch.end.y - ch.apex.y);
+            EXPECT_NE(ds, de);
+            const Vec3& foot = ds > de ? ch.start : ch.end;
+            signs.push_back(foot.x > ch.apex.x ? 1.0 : -1.0);
+        }
+        return signs;
+    };
+    for (double s : long_side_x("forward"))
+        EXPECT_EQ(s, 1.0);
+    for (double s : long_side_x("backward"))
+        EXPECT_EQ(s, -1.0);
+    // More room: on a row of three crossings the outer channels point outwards (towards the
+    // overhang, 8 mm of free strand against the neighbour's zone within 8 mm).
+    const auto more = long_side_x("more_room");
+    ASSERT_EQ(more.size(), 9u);
+    EXPECT_NE(std::count(more.begin(), more.end(), 1.0), 0);
+    EXPECT_NE(std::count(more.begin(), more.end(), -1.0), 0);
+    EXPECT_NE(error_of(R"("process": {"channel_long_side": "left"}, "patterns": [{"type": "grid",
+        "rows": 2, "columns": 2, "pitch_mm": 8}])")
+                  .find("channel_long_side"),
+              std::string::npos);
+}
