@@ -45,6 +45,26 @@ double seg_dist(double px, double py, double ax, double ay, double bx, double by
     return std::hypot(px - (ax + t * dx), py - (ay + t * dy));
 }
 
+/// A continuous extrusion of one strand role: consecutive extruding moves of "Top strand" or
+/// "Bottom strand" with nothing in between.
+struct StrandPath {
+    std::vector<const ParsedMove*> moves;
+    std::string type;
+};
+std::vector<StrandPath> strand_paths(const std::vector<ParsedMove>& moves) {
+    std::vector<StrandPath> paths;
+    const ParsedMove* prev = nullptr;
+    for (const auto& m : moves) {
+        const bool strand = extrudes(m) && (m.type == "Top strand" || m.type == "Bottom strand");
+        if (strand && !(prev && prev + 1 == &m && prev->type == m.type))
+            paths.push_back({{}, m.type});
+        if (strand)
+            paths.back().moves.push_back(&m);
+        prev = strand ? &m : nullptr;
+    }
+    return paths;
+}
+
 class Example : public ::testing::TestWithParam<std::string> {
   protected:
     const Compiled& c() const { return compiled(GetParam()); }
@@ -359,21 +379,9 @@ TEST_P(Example, OpenStrandsLieOnTheBedForTheAnchorAtBothEnds) {
             GTEST_SKIP() << "closed strands are printed in pieces joined mid-strand";
     const presets::Process& pr = ps().process;
     const double bed_z = pr.strand_height_mm, anchor = pr.anchor_mm;
-    struct Path {
-        std::vector<const ParsedMove*> moves;
-    };
-    std::vector<Path> paths;
-    const ParsedMove* prev = nullptr;
-    for (const auto& m : c().g.moves) {
-        const bool strand = extrudes(m) && (m.type == "Top strand" || m.type == "Bottom strand");
-        if (strand && !(prev && prev + 1 == &m && prev->type == m.type))
-            paths.push_back({});
-        if (strand)
-            paths.back().moves.push_back(&m);
-        prev = strand ? &m : nullptr;
-    }
+    const std::vector<StrandPath> paths = strand_paths(c().g.moves);
     std::vector<std::pair<double, double>> ends;
-    for (const Path& p : paths) {
+    for (const StrandPath& p : paths) {
         ends.push_back({p.moves.front()->x0, p.moves.front()->y0});
         ends.push_back({p.moves.back()->x, p.moves.back()->y});
         // Walk in from each end to the first point above the bed.
@@ -414,34 +422,21 @@ TEST_P(Example, CutStrandsAreJoinedWithALap) {
     // overlap instead of meeting end to end.
     const presets::Process& pr = ps().process;
     const double w = pr.strand_width_mm;
-    struct Path {
-        std::vector<const ParsedMove*> moves;
-        std::string type;
-    };
-    std::vector<Path> paths;
-    const ParsedMove* prev = nullptr;
-    for (const auto& m : c().g.moves) {
-        const bool strand = extrudes(m) && (m.type == "Top strand" || m.type == "Bottom strand");
-        if (strand && !(prev && prev + 1 == &m && prev->type == m.type))
-            paths.push_back({{}, m.type});
-        if (strand)
-            paths.back().moves.push_back(&m);
-        prev = strand ? &m : nullptr;
-    }
-    auto on_path = [&](const Path& q, double x, double y) {
+    const std::vector<StrandPath> paths = strand_paths(c().g.moves);
+    auto on_path = [&](const StrandPath& q, double x, double y) {
         double best = 1e9;
         for (const ParsedMove* m : q.moves)
             best = std::min(best, seg_dist(x, y, m->x0, m->y0, m->x, m->y, nullptr));
         return best;
     };
     int joints = 0;
-    for (const Path& top : paths) {
+    for (const StrandPath& top : paths) {
         if (top.type != "Top strand")
             continue;
         for (const ParsedMove* e : {top.moves.front(), top.moves.back()}) {
             const double x = e == top.moves.front() ? e->x0 : e->x;
             const double y = e == top.moves.front() ? e->y0 : e->y;
-            for (const Path& bottom : paths) {
+            for (const StrandPath& bottom : paths) {
                 if (bottom.type != "Bottom strand")
                     continue;
                 for (const ParsedMove* b : {bottom.moves.front(), bottom.moves.back()}) {
