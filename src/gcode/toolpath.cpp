@@ -357,6 +357,20 @@ class Planner {
         return d - occurrence_reach(along[j].first, along[j].second);
     }
 
+    /// A zone near an end of open strand st (index si): at which end (the start where it
+    /// comes within `margin` of it), how much strand it needs past its crossing on that side
+    /// (its reach plus `margin`), and how much the strand has there.
+    struct EndRoom {
+        bool start;
+        double need, have;
+    };
+    EndRoom end_room(const Strand& st, int si, const Zone& z, double margin) const {
+        const Crossing& c = m_graph.crossings[z.crossing];
+        const double at = c.strand[0] == si ? c.s[0] : c.s[1];
+        const bool start = z.lo < margin - EPS;
+        return {start, (start ? at - z.lo : z.hi - at) + margin, start ? at : st.length - at};
+    }
+
     /// What would help two overlapping zones on one strand, given what they are: only the
     /// changes that shorten one of them (or the spacing).
     std::string too_close_advice(const Zone& a, const Zone& b) const {
@@ -400,12 +414,7 @@ class Planner {
         if (!st.closed) {
             for (const Zone& z : zs)
                 if (z.lo < -EPS || z.hi > st.length + EPS) {
-                    // What it needs on the side of the end it runs past, and what is there.
-                    const Crossing& c = m_graph.crossings[z.crossing];
-                    const double at = c.strand[0] == si ? c.s[0] : c.s[1];
-                    const bool start = z.lo < -EPS;
-                    const double need = start ? at - z.lo : z.hi - at;
-                    const double have = start ? at : st.length - at;
+                    const auto [start, need, have] = end_room(st, si, z, 0.0);
                     fail("crossing " + std::to_string(id_of(z)) + " at " + format_point(pos_of(z)) +
                          " is too close to the " + (start ? "start" : "end") + " of strand " +
                          st.id + " for " + z.what + ": it needs " + mm(need) +
@@ -420,12 +429,8 @@ class Planner {
                 const bool climbs = z.kind != Occ::Fused || z.z > 0;
                 if (!climbs || (z.lo >= anchor - EPS && z.hi <= st.length - anchor + EPS))
                     continue;
-                const Crossing& c = m_graph.crossings[z.crossing];
-                const double at = c.strand[0] == si ? c.s[0] : c.s[1];
-                const bool start = z.lo < anchor - EPS;
+                const auto [start, need, have] = end_room(st, si, z, anchor);
                 const double on_bed = std::max(0.0, start ? z.lo : st.length - z.hi);
-                const double need = (start ? at - z.lo : z.hi - at) + anchor;
-                const double have = start ? at : st.length - at;
                 fail("strand " + st.id + " lies on the bed for only " + mm(on_bed) + " at its " +
                      (start ? "start" : "end") + " before " + z.what + " at " +
                      format_point(pos_of(z)) + "; it needs anchor_mm = " + mm(anchor) +
