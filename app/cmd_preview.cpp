@@ -13,7 +13,7 @@ namespace pdw::app {
 namespace {
 
 struct PreviewArgs {
-    std::string design, json, svg, model = "auto";
+    std::string design, json, svg, model = "auto", cell_bc = "uniaxial-stress";
     double strain = 0;
     double sliding_gap = 0;
     double time_limit = 0;
@@ -29,6 +29,7 @@ int run_preview(const PreviewArgs& a) {
     ho.directions = a.directions;
     ho.tiles = a.tiles;
     ho.model_kind = model_kind(a.model);
+    sim::parse_macro_kinematics(a.cell_bc, ho.model.macro); // checked by the option
     ho.time_budget_s = a.time_limit;
     bool bar = a.strain != 0 && !a.quiet && isatty(fileno(stderr));
     if (bar)
@@ -83,6 +84,13 @@ Command add_preview(CLI::App& app) {
                     "Finite strain: auto (default: planar, checked in 3D on the cell and on 2 x 2 "
                     "and 4 x 4 cells, 3D where unstable), planar, or 3d")
         ->check(CLI::IsMember({"auto", "planar", "3d"}));
+    sub->add_option("--cell-bc", a->cell_bc,
+                    "Finite strain: how the periodic cell may deform besides the applied strain: "
+                    "uniaxial-stress (default: lateral contraction and shear free, no shear "
+                    "stress), long-strip (the load axis stays on its line, as between the grips "
+                    "of a long strip) or authors (every periodic pair's stretch along the load "
+                    "prescribed, as the paper's code: lines across the load cannot turn)")
+        ->check(CLI::IsMember({"uniaxial-stress", "long-strip", "authors"}));
     sub->add_option("--time-limit", a->time_limit,
                     "Stop after this many seconds (exit 1, nothing written; the Newton "
                     "iterations over the sweep are bounded anyway)")

@@ -180,6 +180,7 @@ class Models {
 void take_values(const RodNetwork& net, double strain, DirectionSample& s) {
     s.e_n_per_mm = net.partial_derivative(net.dof_macro()) / (strain * net.cell().area());
     s.nu = -net.state()[net.dof_macro() + 1] / strain;
+    s.shear = net.state()[net.dof_macro() + 2] / strain;
     s.limits_engaged =
         net.energy_by_term(net.state())[static_cast<int>(Term::SlideLimit)] > 0 || s.limits_engaged;
 }

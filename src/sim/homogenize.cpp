@@ -330,6 +330,11 @@ HomogenizationResult homogenize(const design::Design& d, const Section& section,
     ModelOptions mo = o.model;
     mo.max_edge_mm = o.max_edge_mm;
     mo.min_edges_per_link = std::max(mo.min_edges_per_link, o.min_edges_per_link);
+    // At small strain the macro kinematics give the same material (the energy depends on the
+    // symmetric part of G only); the tangent's condensation is written for the symmetric one.
+    if (o.strain == 0)
+        mo.macro = ModelOptions::MacroKinematics::UniaxialStress;
+    res.kinematics = mo.macro;
     PeriodicModel pm = build_periodic_model(d, *cell, section, mo, o.tiles);
     RodNetwork& net = *pm.network;
     const double area = net.cell().area();

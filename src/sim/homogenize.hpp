@@ -63,6 +63,7 @@ struct DirectionSample {
     double theta_deg = 0;
     double e_n_per_mm = 0; ///< dT sigma d / dT eps d, force per unit width
     double nu = 0;         ///< -nT eps n / dT eps d
+    double shear = 0;      ///< finite strain: the macro shear DoF h2 over the applied strain
     bool converged = true;
     int iterations = 0;
     // Finite strain, loaded from rest along this direction:
@@ -78,6 +79,8 @@ struct DirectionSample {
 struct HomogenizationResult {
     UnitCell cell;
     double strain = 0;
+    /// Finite strain: the cell's macro kinematics (ModelOptions::MacroKinematics).
+    ModelOptions::MacroKinematics kinematics = ModelOptions::MacroKinematics::UniaxialStress;
     std::string model = "planar";
     std::string model_reason;
     std::size_t dofs = 0, free_dofs = 0;

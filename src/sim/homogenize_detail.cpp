@@ -15,15 +15,18 @@ void basis_map(double theta, double T[3][3]) {
             T[i][j] = m[i][j];
 }
 
-// H = h0 d d^T + h1 n n^T + h2 (d n^T + n d^T).
-std::array<double, 4> macro_matrix(double theta, const double* h) {
+// H = h0 d d^T + h1 n n^T + h2 (d n^T + n d^T) (uniaxial stress), without n d^T (long strip)
+// or without d n^T (the authors').
+std::array<double, 4> macro_matrix(double theta, const double* h, ModelOptions::MacroKinematics k) {
+    using K = ModelOptions::MacroKinematics;
+    const double dn = k == K::Authors ? 0 : 1, nd = k == K::LongStrip ? 0 : 1;
     double c = std::cos(theta), s = std::sin(theta);
     double d[2] = {c, s}, n[2] = {-s, c};
     std::array<double, 4> H{};
     for (int i = 0; i < 2; ++i)
         for (int j = 0; j < 2; ++j)
-            H[2 * i + j] =
-                h[0] * d[i] * d[j] + h[1] * n[i] * n[j] + h[2] * (d[i] * n[j] + n[i] * d[j]);
+            H[2 * i + j] = h[0] * d[i] * d[j] + h[1] * n[i] * n[j] +
+                           h[2] * (dn * d[i] * n[j] + nd * n[i] * d[j]);
     return H;
 }
 
@@ -32,8 +35,8 @@ std::array<double, 4> macro_matrix(double theta, const double* h) {
 void set_macro(RodNetwork& net, double theta_old, double theta, const double* h_new) {
     auto& q = net.state();
     int m0 = net.dof_macro();
-    auto Ho = macro_matrix(theta_old, &q[m0]);
-    auto Hn = macro_matrix(theta, h_new);
+    auto Ho = macro_matrix(theta_old, &q[m0], net.options().macro);
+    auto Hn = macro_matrix(theta, h_new, net.options().macro);
     double x0 = q[0], y0 = q[1];
     for (std::size_t i = 0; i < net.nodes().size(); ++i) {
         double dx = q[3 * i] - x0, dy = q[3 * i + 1] - y0;

@@ -13,7 +13,7 @@ namespace pdw::sim::detail {
 /// Macro strain in the fixed basis (exx, eyy, exy) from (e, a, b) in the basis (d, n) of theta.
 void basis_map(double theta, double T[3][3]);
 /// The in-plane macro displacement gradient H (row-major 2 x 2) from the macro DoFs h.
-std::array<double, 4> macro_matrix(double theta, const double* h);
+std::array<double, 4> macro_matrix(double theta, const double* h, ModelOptions::MacroKinematics k);
 /// Sets the macro DoFs (basis of theta) and moves every node affinely with the change of H.
 void set_macro(RodNetwork& net, double theta_old, double theta, const double* h_new);
 /// Free DoFs of a cell: all but the pinned first node, the out-of-plane ones when planar, and

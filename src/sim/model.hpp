@@ -33,6 +33,22 @@ struct ModelOptions {
                                  ///< strand width, as printed)
     double sliding_gap_mm = 0.5; ///< closest a channel comes to a fixed crossing / strand end
     double sliding_regularizer_n_per_mm = 1e-4; ///< friction-like spring on each sliding coordinate
+    /// Scale on the fused-joint coupling energy (1: each edge at a joint bends against the joint
+    /// frame over its half edge, a clamp). A diagnostic for comparing with other formulations
+    /// (docs/simulation.md: the authors' joint); not a design or CLI value.
+    double joint_coupling = 1;
+    /// Periodic cells at finite strain: which macro displacement gradients G the cell may take
+    /// for a strain h0 along d (n across it; h1, h2 free). They are the same material at small
+    /// strain and differ where the cell can turn against the load (docs/simulation.md):
+    /// - UniaxialStress (the default): G = h0 d d^T + h1 n n^T + h2 (d n^T + n d^T), symmetric:
+    ///   no shear stress and no turning moment on the cell.
+    /// - LongStrip: G = h0 d d^T + h1 n n^T + h2 d n^T, i.e. G d = h0 d: the load axis stays on
+    ///   its line, as between the grips of a long strip.
+    /// - Authors: G = h0 d d^T + h1 n n^T + h2 n d^T, i.e. d^T G = h0 d^T: every periodic pair's
+    ///   projection on d prescribed, as the authors' code does; lines across the load cannot
+    ///   turn.
+    enum class MacroKinematics { UniaxialStress, LongStrip, Authors };
+    MacroKinematics macro = MacroKinematics::UniaxialStress;
     /// How the strand graph of a generated patch (homogenisation cells, supercells) is built:
     /// the crossing merge distance is the strand width, as for the G-code.
     design::GraphOptions graph;
@@ -108,6 +124,11 @@ class RodNetwork;
 std::unique_ptr<RodNetwork> build_patch_model(const design::StrandGraph& graph,
                                               const Section& section,
                                               const ModelOptions& options = {});
+
+/// "uniaxial-stress", "long-strip", "authors" (the CLI's and the JSON's names).
+const char* to_string(ModelOptions::MacroKinematics k);
+/// The kinematics of a name above; false when there is none.
+bool parse_macro_kinematics(const std::string& name, ModelOptions::MacroKinematics& k);
 
 /// Energy term selection (for tests and reports).
 enum class Term { Stretch, Bend, Joint, SlideLimit, Regularizer, External, COUNT };

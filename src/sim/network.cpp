@@ -19,6 +19,28 @@ namespace pdw::sim {
 
 using namespace network_detail;
 
+const char* to_string(ModelOptions::MacroKinematics k) {
+    switch (k) {
+    case ModelOptions::MacroKinematics::UniaxialStress:
+        return "uniaxial-stress";
+    case ModelOptions::MacroKinematics::LongStrip:
+        return "long-strip";
+    case ModelOptions::MacroKinematics::Authors:
+        return "authors";
+    }
+    return "?";
+}
+
+bool parse_macro_kinematics(const std::string& name, ModelOptions::MacroKinematics& k) {
+    using K = ModelOptions::MacroKinematics;
+    for (K c : {K::UniaxialStress, K::LongStrip, K::Authors})
+        if (name == to_string(c)) {
+            k = c;
+            return true;
+        }
+    return false;
+}
+
 const char* to_string(Term t) {
     switch (t) {
     case Term::Stretch:

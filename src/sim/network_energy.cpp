@@ -143,7 +143,8 @@ template <class T, class Get> T RodNetwork::planar_energy(const Stencil& st, Get
         using std::sin;
         T c = cos(phi), sn = sin(phi);
         P2 tj{c * rx - sn * ry, sn * rx + c * ry};
-        return planar_bend_energy(st.arriving ? kappa(te, tj) : kappa(tj, te), -k20, len, EI);
+        return planar_bend_energy(st.arriving ? kappa(te, tj) : kappa(tj, te), -k20, len,
+                                  m_options.joint_coupling * EI);
     }
     default:
         break;
@@ -233,7 +234,7 @@ template <class T, class Get> T RodNetwork::stencil_energy(const Stencil& st, Ge
         int jd = m_joint0 + 3 * st.joint;
         V3<T> w{get(jd), get(jd + 1), get(jd + 2)};
         Frame<T> f{rotate_by(w, rot(st.t_rest)), rotate_by(w, rot({0, 0, 1}))};
-        return st.arriving ? bend_energy(e, f) : bend_energy(f, e);
+        return m_options.joint_coupling * (st.arriving ? bend_energy(e, f) : bend_energy(f, e));
     }
     case Term::SlideLimit: {
         T ma = T(st.s_a), mb = T(st.s_b);

@@ -56,12 +56,18 @@ void RodNetwork::macro_shift(Vec2 shift, Get&& get, T& x, T& y) const {
     if (m_macro0 < 0 || (shift.x == 0 && shift.y == 0))
         return;
     // Macro strain (h0 along the loading direction d, h1 across it along n, h2 shear) applied
-    // to the lattice shift: the image moves by (h0 d.s + h2 n.s) d + (h1 n.s + h2 d.s) n.
+    // to the lattice shift: the image moves by (h0 d.s + h2 n.s) d + (h1 n.s + h2 d.s) n; the
+    // long strip drops the shear's n part, the authors' kinematics its d part
+    // (ModelOptions::MacroKinematics).
     const double c = std::cos(m_macro_theta), sn = std::sin(m_macro_theta);
     const double sd = c * shift.x + sn * shift.y, snn = -sn * shift.x + c * shift.y;
     T h0 = get(m_macro0), h1 = get(m_macro0 + 1), h2 = get(m_macro0 + 2);
-    T a = h0 * sd + h2 * snn;
-    T b = h1 * snn + h2 * sd;
+    using K = ModelOptions::MacroKinematics;
+    T a = h0 * sd, b = h1 * snn;
+    if (m_options.macro != K::Authors)
+        a = a + h2 * snn;
+    if (m_options.macro != K::LongStrip)
+        b = b + h2 * sd;
     x = x + a * c - b * sn;
     y = y + a * sn + b * c;
 }

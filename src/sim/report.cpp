@@ -268,6 +268,8 @@ std::string homogenization_json(const HomogenizationResult& r, const std::string
                       {"area_mm2", r.cell_area_mm2}};
     j["strain"] = r.strain;
     j["strain_kind"] = r.strain == 0 ? "small (tangent)" : "finite";
+    if (r.strain != 0)
+        j["cell_bc"] = to_string(r.kinematics);
     j["model"] = {
         {"kind", r.model}, {"why", r.model_reason}, {"dofs", r.dofs}, {"free_dofs", r.free_dofs}};
     j["converged"] = r.converged;
@@ -287,6 +289,8 @@ std::string homogenization_json(const HomogenizationResult& r, const std::string
                    {"nu", s.converged ? ojson(s.nu) : ojson(nullptr)}};
         if (r.strain != 0) {
             o["converged"] = s.converged;
+            if (s.converged)
+                o["shear_over_strain"] = s.shear;
             o["newton_iterations"] = s.iterations;
             o["load_steps"] = s.load_steps;
             o["sliding_limits_engaged"] = s.limits_engaged;
@@ -395,8 +399,9 @@ std::string homogenization_summary(const HomogenizationResult& r) {
     const int ok = r.converged_count(), n = static_cast<int>(r.samples.size());
     out += "strain: " +
            (r.strain == 0 ? std::string("small (tangent)")
-                          : format_number(100 * r.strain, 2) + " % (finite, each direction "
-                                                               "loaded from rest)") +
+                          : format_number(100 * r.strain, 2) +
+                                " % (finite, each direction loaded from rest; cell boundary: " +
+                                to_string(r.kinematics) + ")") +
            ", " + std::to_string(n) + " directions in " + format_number(r.seconds, 3) + " s";
     if (r.strain != 0)
         out += ", " + std::to_string(r.iterations) + " Newton iterations";

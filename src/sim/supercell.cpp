@@ -45,7 +45,7 @@ void map_to_supercell(const RodNetwork& unit, RodNetwork& super, Vec2 a1, Vec2 a
     }
     const auto& qu = unit.state();
     const int m0u = unit.dof_macro(), m0s = super.dof_macro();
-    auto H = detail::macro_matrix(theta, &qu[m0u]);
+    auto H = detail::macro_matrix(theta, &qu[m0u], unit.options().macro);
     RodNetwork::Snapshot snap = super.snapshot();
     auto& qs = snap.q;
     std::vector<int> unit_of(sn.size(), -1);
