@@ -77,8 +77,9 @@ Command add_preview(CLI::App& app) {
                     "16, 256 cells)")
         ->check(CLI::Range(1, 16));
     sub->add_option("--sliding-gap", a->sliding_gap,
-                    "Closest a channel comes to a fused crossing, channel, corner or strand end "
-                    "on its slider, mm (default: the strand width)")
+                    "One uniform closest distance of a channel to a fused crossing, channel, "
+                    "corner or strand end on its slider, mm (default: where the printed parts "
+                    "meet, from the toolpath's channel shapes)")
         ->check(CLI::Range(0.01, 20.0));
     sub->add_option("--model", a->model,
                     "Finite strain: auto (default: planar, checked in 3D on the cell and on 2 x 2 "

@@ -93,8 +93,9 @@ Command add_simulate(CLI::App& app) {
     sub->add_option("--steps", a->steps, "Load steps (overrides the design's)")
         ->check(CLI::Range(1, 10000));
     sub->add_option("--sliding-gap", a->sliding_gap,
-                    "Closest a channel comes to a fixed feature on its slider, mm (default: the "
-                    "strand width)")
+                    "One uniform closest distance of a channel to a fused crossing, channel, "
+                    "corner or strand end on its slider, mm (default: where the printed parts "
+                    "meet, from the toolpath's channel shapes)")
         ->check(CLI::Range(0.01, 20.0));
     sub->add_option("--max-iterations", a->max_iterations,
                     "Newton iterations per load step before giving up (default 300)")

@@ -20,7 +20,7 @@ pdwcam_test(test_core core/test_text.cpp core/test_atomic_file.cpp)
 pdwcam_test(test_design design/test_design_json.cpp design/test_spline.cpp
             design/test_crossings.cpp design/test_connections.cpp)
 pdwcam_test(test_gcode presets/test_presets.cpp gcode/test_toolpath.cpp gcode/test_examples.cpp
-            gcode/test_golden.cpp gcode/test_estimate.cpp gcode/test_lint.cpp)
+            gcode/test_golden.cpp gcode/test_estimate.cpp gcode/test_lint.cpp gcode/test_limits.cpp)
 
 pdwcam_test(test_batch batch/test_batch.cpp)
 

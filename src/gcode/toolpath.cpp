@@ -104,6 +104,26 @@ class Planner {
           m_h(p.process.strand_height_mm),
           m_ef_area(PI * p.printer.filament_diameter_mm * p.printer.filament_diameter_mm / 4) {}
 
+    /// Channel shapes and orientation only (no refusals), for feature_reach.
+    std::vector<FeatureReach> reach() {
+        m_lenient = true;
+        plan_zones();
+        std::vector<FeatureReach> out(m_graph.crossings.size());
+        for (std::size_t ci = 0; ci < m_graph.crossings.size(); ++ci) {
+            const Crossing& c = m_graph.crossings[ci];
+            const double fp = footprint_half(m_w, c.angle_deg);
+            out[ci].back = {fp, fp};
+            out[ci].fwd = {fp, fp};
+        }
+        for (const ChannelPlan& ch : m_channels) {
+            const Crossing& c = m_graph.crossings[ch.crossing];
+            const int bottom = 1 - c.slider;
+            out[ch.crossing].back[bottom] = (ch.dir > 0 ? ch.a1 : ch.a2) + m_w / 2;
+            out[ch.crossing].fwd[bottom] = (ch.dir > 0 ? ch.a2 : ch.a1) + m_w / 2;
+        }
+        return out;
+    }
+
     Toolpath plan() {
         place_on_bed();
         build_zones();
@@ -121,6 +141,7 @@ class Planner {
     const presets::PresetSet& m_pre;
     const presets::Process& m_proc;
     double m_w, m_h, m_ef_area;
+    bool m_lenient = false; // feature_reach: a channel that cannot be printed gets the half base
 
     // Placement: bed = m_target + R (p - m_centre).
     Vec2 m_centre, m_target;
@@ -238,6 +259,13 @@ class Planner {
     }
 
     void build_zones() {
+        plan_zones();
+        for (std::size_t si = 0; si < m_graph.strands.size(); ++si)
+            validate_zones(static_cast<int>(si));
+    }
+
+    /// Lift, weld and channel zones of every strand, channel shapes and their long sides.
+    void plan_zones() {
         m_zones.assign(m_graph.strands.size(), {});
         for (std::size_t si = 0; si < m_graph.strands.size(); ++si) {
             for (auto [ci, side] : m_graph.along[si]) {
@@ -274,7 +302,13 @@ class Planner {
         m_channel_height.assign(m_graph.crossings.size(), 0.0);
         for (std::size_t ci = 0; ci < m_graph.crossings.size(); ++ci)
             if (m_graph.crossings[ci].type == ConnectionType::Sliding) {
-                ChannelShape sh = channel_shape(m_graph.crossings[ci]);
+                ChannelShape sh{m_proc.channel_half_base_mm, m_proc.channel_height_mm};
+                try {
+                    sh = channel_shape(m_graph.crossings[ci]);
+                } catch (const InputError&) {
+                    if (!m_lenient)
+                        throw;
+                }
                 m_first_half[ci] = sh.a1;
                 m_channel_height[ci] = sh.height;
             }
@@ -307,8 +341,6 @@ class Planner {
         std::sort(
             m_channels.begin(), m_channels.end(),
             [](const ChannelPlan& a, const ChannelPlan& b) { return a.crossing < b.crossing; });
-        for (std::size_t si = 0; si < m_graph.strands.size(); ++si)
-            validate_zones(static_cast<int>(si));
     }
 
     /// Records a channel and the stretch of its bottom strand it occupies.
@@ -909,6 +941,14 @@ class Planner {
 };
 
 } // namespace
+
+std::vector<FeatureReach> feature_reach(const StrandGraph& graph,
+                                        const presets::PresetSet& presets) {
+    design::Design d; // the planner's zones need no design beyond its presets
+    d.presets = presets;
+    Planner p(d, graph, presets);
+    return p.reach();
+}
 
 Toolpath plan_toolpath(const design::Design& design, const StrandGraph& graph,
                        const presets::PresetSet& presets) {

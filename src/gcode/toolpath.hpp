@@ -6,6 +6,7 @@
 #include "design/strand_graph.hpp"
 #include "presets/presets.hpp"
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -73,6 +74,19 @@ struct Toolpath {
 double strand_area_mm2(double width_mm, double height_mm, bool in_air);
 /// Filament length per mm of path for a cross-section `area_mm2`.
 double filament_per_mm(double area_mm2, double filament_diameter_mm);
+
+/// How far the printed features of a crossing reach along its two strands from the crossing
+/// (mm), per side (the crossing's strand[side]): a channel's feet plus half a bead along its
+/// bottom strand (the long half where the toolpath puts it), the channel's or the weld's
+/// footprint along the other strand.
+struct FeatureReach {
+    std::array<double, 2> back{}, fwd{}; ///< towards decreasing / increasing arc length
+};
+/// The reach of every crossing of `graph` as plan_toolpath prints it (same channel shapes and
+/// orientation); a crossing that could not be printed (too shallow for a channel) gets the
+/// preset's half base. For the simulator's sliding limits, so they come from the toolpath.
+std::vector<FeatureReach> feature_reach(const design::StrandGraph& graph,
+                                        const presets::PresetSet& presets);
 
 /// Plans the whole print. Throws InputError (naming the design file, crossing ids and
 /// positions in design coordinates) when crossings are too close, angles too shallow for a

@@ -19,6 +19,16 @@ namespace {
 void derive(sim::ModelOptions& o, const presets::PresetSet& ps, double sliding_gap_mm) {
     const double w = ps.process.strand_width_mm;
     o.sliding_gap_mm = sliding_gap_mm > 0 ? sliding_gap_mm : w;
+    // The sliding limits where the printed channel meets what is fixed on its slider, from the
+    // toolpath's own channel shapes (one source of truth); a given gap replaces them.
+    o.feature_reach = nullptr;
+    if (!(sliding_gap_mm > 0))
+        o.feature_reach = [ps](const design::StrandGraph& g) {
+            std::vector<sim::CrossingReach> out;
+            for (const gcode::FeatureReach& r : gcode::feature_reach(g, ps))
+                out.push_back({r.back, r.fwd});
+            return out;
+        };
     o.fillet_mm = w;
     o.graph = graph_options(ps);
 }

@@ -7,6 +7,7 @@
 #include "design/strand_graph.hpp"
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,12 +27,23 @@ struct Section {
     double ea() const { return youngs_modulus_mpa * area(); } ///< N
 };
 
+/// How far the printed features of a crossing reach along each of its two strands, from the
+/// crossing (mm), per side (the crossing's strand[side]): a channel's feet along the strand that
+/// carries it, the channel's or the weld's width along the other.
+struct CrossingReach {
+    std::array<double, 2> back{}, fwd{}; ///< towards decreasing / increasing arc length
+};
+
 struct ModelOptions {
     double max_edge_mm = 1.0;    ///< discretisation: longest rod edge
     int min_edges_per_link = 2;  ///< edges between consecutive crossings (or a crossing and an end)
     double fillet_mm = 0;        ///< rest-shape corner rounding of polyline strands (0: the
                                  ///< strand width, as printed)
     double sliding_gap_mm = 0.5; ///< closest a channel comes to a fixed crossing / strand end
+    /// The printed features' reach on a strand graph (job::model_options derives it from the
+    /// toolpath, so the limits are where the printed channel meets what is fixed on its
+    /// slider: limit_gap). Empty: every sliding limit keeps sliding_gap_mm.
+    std::function<std::vector<CrossingReach>(const design::StrandGraph&)> feature_reach;
     double sliding_regularizer_n_per_mm = 1e-4; ///< friction-like spring on each sliding coordinate
     /// Scale on the fused-joint coupling energy (1: each edge at a joint bends against the joint
     /// frame over its half edge, a clamp). A diagnostic for comparing with other formulations
@@ -66,6 +78,18 @@ struct ModelOptions {
 
 /// Polyline corners sharper than this cannot pass through a channel (a sliding limit).
 constexpr double SHARP_CORNER_DEG = 30;
+
+/// What a sliding limit keeps a channel from passing on its slider.
+enum class LimitFeature { Crossing, StrandEnd, Corner };
+/// The gap a sliding limit keeps (material distance along the slider, mm) between the channel
+/// of sliding crossing `slide` and a feature fixed on its slider (`fixed`, `fixed_side`: the
+/// crossing and the slider's side there, for LimitFeature::Crossing), lying towards increasing
+/// arc length when `forward`: the channel's reach plus the feature's (a weld's, or a carried
+/// channel's feet; half the strand width for a corner; nothing for the strand's end), or
+/// `options.sliding_gap_mm` without `reach`.
+double limit_gap(const ModelOptions& options, const std::vector<CrossingReach>* reach,
+                 const design::StrandGraph& graph, double strand_width_mm, int slide, bool forward,
+                 LimitFeature feature, int fixed = -1, int fixed_side = 0);
 
 /// What each DoF is (for masks, units and reports).
 enum class DofKind { X, Y, Z, Twist, JointX, JointY, JointZ, Slide, Macro };

@@ -242,8 +242,7 @@ template <class T, class Get> T RodNetwork::stencil_energy(const Stencil& st, Ge
             ma = ma + get(m_slide0 + st.slide_a);
         if (st.slide_b >= 0)
             mb = mb + get(m_slide0 + st.slide_b);
-        double g = std::min(m_options.sliding_gap_mm, 0.5 * (st.s_b - st.s_a));
-        return sliding_limit_energy(mb - ma, g, EA);
+        return sliding_limit_energy(mb - ma, st.gap, EA);
     }
     case Term::Regularizer: {
         return sliding_regularizer_energy(get(m_slide0 + st.slide_a),

@@ -17,6 +17,28 @@ namespace pdw::sim {
 
 using namespace network_detail;
 
+double limit_gap(const ModelOptions& o, const std::vector<CrossingReach>* reach,
+                 const design::StrandGraph& g, double width, int slide, bool forward,
+                 LimitFeature feature, int fixed, int fixed_side) {
+    if (!reach)
+        return o.sliding_gap_mm;
+    // The channel's reach along its slider towards the feature, the feature's back towards it.
+    const CrossingReach& rs = (*reach)[slide];
+    const int ss = g.crossings[slide].slider;
+    double gap = forward ? rs.fwd[ss] : rs.back[ss];
+    switch (feature) {
+    case LimitFeature::Crossing:
+        gap += forward ? (*reach)[fixed].back[fixed_side] : (*reach)[fixed].fwd[fixed_side];
+        break;
+    case LimitFeature::Corner:
+        gap += width / 2;
+        break;
+    case LimitFeature::StrandEnd:
+        break;
+    }
+    return gap;
+}
+
 void RodNetwork::gather(Stencil& st) const {
     st.ndof = 0;
     auto vert = [&](const RodVertex& v) {
@@ -120,6 +142,8 @@ void RodNetwork::finalize() {
 
     // Stencils.
     m_stencils.clear();
+    const std::vector<CrossingReach> reach =
+        m_options.feature_reach ? m_options.feature_reach(m_graph) : std::vector<CrossingReach>{};
     for (int r = 0; r < static_cast<int>(m_rods.size()); ++r) {
         const Rod& rod = m_rods[r];
         int n = static_cast<int>(rod.v.size()) - 1;
@@ -177,14 +201,18 @@ void RodNetwork::finalize() {
         struct Anchor {
             double s;
             int slide;
+            LimitFeature feature;
+            int crossing;
         };
         std::vector<Anchor> anchors;
         for (int k = 0; k <= n; ++k) {
             const RodVertex& v = rod.v[k];
             const Node& nd = m_nodes[v.node];
-            bool anchor = v.lambda == 0 && (nd.crossing >= 0 || nd.strand_end);
-            if (anchor)
-                anchors.push_back({v.s, v.slide_b < 0 ? v.slide_a : -1});
+            if (v.lambda != 0 || !(nd.crossing >= 0 || nd.strand_end))
+                continue;
+            anchors.push_back({v.s, v.slide_b < 0 ? v.slide_a : -1,
+                               nd.crossing >= 0 ? LimitFeature::Crossing : LimitFeature::StrandEnd,
+                               nd.crossing});
         }
         // Sharp corners of a polyline strand cannot pass through a (straight) channel either.
         const design::Strand& strand = m_graph.strands[rod.strand];
@@ -194,7 +222,7 @@ void RodNetwork::finalize() {
                 for (double wrap : {-strand.length, 0.0, strand.length, 2 * strand.length}) {
                     double sc = corner + wrap;
                     if ((strand.closed || wrap == 0) && sc > s0 && sc < s1)
-                        anchors.push_back({sc, -1});
+                        anchors.push_back({sc, -1, LimitFeature::Corner, -1});
                 }
             }
             std::sort(anchors.begin(), anchors.end(),
@@ -204,14 +232,30 @@ void RodNetwork::finalize() {
             // A channel cannot pass a feature fixed on the sliding strand (a fused crossing,
             // a channel it carries, a sharp corner, its end); two sliding crossings keep their
             // order anyway.
-            if ((anchors[i].slide < 0) == (anchors[i + 1].slide < 0))
+            const Anchor &a = anchors[i], &b = anchors[i + 1];
+            if ((a.slide < 0) == (b.slide < 0))
                 continue;
             Stencil st;
             st.term = Term::SlideLimit;
-            st.slide_a = anchors[i].slide;
-            st.slide_b = anchors[i + 1].slide;
-            st.s_a = anchors[i].s;
-            st.s_b = anchors[i + 1].s;
+            st.slide_a = a.slide;
+            st.slide_b = b.slide;
+            st.s_a = a.s;
+            st.s_b = b.s;
+            const Anchor &sliding = a.slide >= 0 ? a : b, &fixed = a.slide >= 0 ? b : a;
+            // The slider's side at the fixed crossing: the carrier of a channel there, else (a
+            // weld, the same reach both ways) the side this strand is, when it is not an image.
+            int fixed_side = 0;
+            if (fixed.feature == LimitFeature::Crossing) {
+                const auto& fc = m_graph.crossings[fixed.crossing];
+                fixed_side = fc.type == design::ConnectionType::Sliding ? 1 - fc.slider
+                             : fc.strand[1] == rod.strand               ? 1
+                                                                        : 0;
+            }
+            const double gap = limit_gap(m_options, reach.empty() ? nullptr : &reach, m_graph,
+                                         m_section.width_mm, m_slides[sliding.slide].crossing,
+                                         a.slide >= 0, fixed.feature, fixed.crossing, fixed_side);
+            // Never inside the penalty at rest.
+            st.gap = std::min(gap, 0.5 * (b.s - a.s));
             m_stencils.push_back(st);
         }
     }

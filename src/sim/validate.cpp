@@ -62,45 +62,62 @@ void check_connectivity(const design::StrandGraph& g, std::vector<std::string>& 
 
 // Sliding crossings whose channel has no travel: the nearest features fixed on the sliding
 // strand (fused crossings, channels it carries, strand ends, sharp corners) on both sides are
-// within the sliding gap.
-void check_sliding_travel(const design::StrandGraph& g, double gap,
-                          std::vector<std::string>& warnings) {
+// within the limit gap (limit_gap: the printed reach of both, or the uniform sliding gap).
+void check_sliding_travel(const design::StrandGraph& g, const ModelOptions& model,
+                          double strand_width, std::vector<std::string>& warnings) {
+    const std::vector<CrossingReach> reach =
+        model.feature_reach ? model.feature_reach(g) : std::vector<CrossingReach>{};
+    const std::vector<CrossingReach>* r = reach.empty() ? nullptr : &reach;
+    struct Feature {
+        double s;
+        bool slides;
+        LimitFeature kind;
+        int crossing, side;
+    };
     std::vector<std::string> stuck;
+    double smallest = 1e300, largest = 0;
     for (std::size_t si = 0; si < g.strands.size(); ++si) {
         const auto& st = g.strands[si];
-        std::vector<std::pair<double, bool>> features; // (s, slides here)
+        std::vector<Feature> features;
         for (auto [c, side] : g.along[si]) {
             const auto& x = g.crossings[c];
             bool slides = x.type == design::ConnectionType::Sliding && x.slider == side;
-            features.push_back({x.s[side], slides});
+            features.push_back({x.s[side], slides, LimitFeature::Crossing, c, side});
         }
         if (!st.closed) {
-            features.push_back({0, false});
-            features.push_back({st.length, false});
+            features.push_back({0, false, LimitFeature::StrandEnd, -1, 0});
+            features.push_back({st.length, false, LimitFeature::StrandEnd, -1, 0});
         }
         for (double corner : st.sharp_corners(SHARP_CORNER_DEG))
-            features.push_back({corner, false});
+            features.push_back({corner, false, LimitFeature::Corner, -1, 0});
         for (auto [c, side] : g.along[si]) {
             const auto& x = g.crossings[c];
             if (!(x.type == design::ConnectionType::Sliding && x.slider == side))
                 continue;
             double s = x.s[side], before = 1e300, after = 1e300;
-            for (auto [fs, slides] : features) {
-                if (slides)
+            for (const Feature& f : features) {
+                if (f.slides)
                     continue;
-                double d = fs - s;
+                double d = f.s - s;
+                auto room = [&](double dist, bool forward) {
+                    double gap = limit_gap(model, r, g, strand_width, c, forward, f.kind,
+                                           f.crossing, f.side);
+                    smallest = std::min(smallest, gap);
+                    largest = std::max(largest, gap);
+                    return dist - gap;
+                };
                 if (st.closed) {
                     d = std::fmod(d, st.length);
                     if (d < 0)
                         d += st.length;
-                    after = std::min(after, d);
-                    before = std::min(before, st.length - d);
+                    after = std::min(after, room(d, true));
+                    before = std::min(before, room(st.length - d, false));
                 } else if (d > 0)
-                    after = std::min(after, d);
+                    after = std::min(after, room(d, true));
                 else if (d < 0)
-                    before = std::min(before, -d);
+                    before = std::min(before, room(-d, false));
             }
-            if (before - gap < 0.1 && after - gap < 0.1)
+            if (before < 0.1 && after < 0.1)
                 stuck.push_back(std::to_string(x.id));
         }
     }
@@ -111,10 +128,14 @@ void check_sliding_travel(const design::StrandGraph& g, double gap,
         list += (i ? ", " : "") + stuck[i];
     if (stuck.size() > 8)
         list += " and " + std::to_string(stuck.size() - 8) + " more";
+    const std::string gaps = smallest >= largest - 1e-9
+                                 ? format_fixed(smallest, 2) + " mm"
+                                 : format_fixed(smallest, 2) + "-" + format_fixed(largest, 2) +
+                                       " mm, the printed channel's reach plus the feature's";
     warnings.push_back(std::to_string(stuck.size()) + " sliding crossing" +
                        (stuck.size() > 1 ? "s" : "") +
                        " cannot slide (a fused crossing, channel, corner or strand end within " +
-                       format_fixed(gap, 2) + " mm on both sides): " + list);
+                       gaps + " on both sides): " + list);
 }
 
 } // namespace
@@ -124,7 +145,7 @@ ValidationReport validate_design(const design::Design& design, const design::Str
     auto t0 = std::chrono::steady_clock::now();
     ValidationReport rep;
     check_connectivity(graph, rep.warnings);
-    check_sliding_travel(graph, model.sliding_gap_mm, rep.warnings);
+    check_sliding_travel(graph, model, section.width_mm, rep.warnings);
     std::string why;
     auto cell = find_unit_cell(design, &why);
     // The check costs no more than a bounded amount over the compile: a periodic cell larger

@@ -1,0 +1,120 @@
+// The simulator's sliding limits come from the printed channels: gcode::feature_reach is the
+// toolpath's own channel geometry, and job::model_options turns it into the limit gaps.
+#include "gcode/compile.hpp"
+#include "job/job.hpp"
+#include "sim/network.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <gtest/gtest.h>
+
+using namespace pdw;
+
+namespace {
+
+design::Design example(const std::string& name) {
+    return design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name);
+}
+
+// Every row and column alternates: it slides through one crossing's channel and carries the
+// next one's, so a slider meets a carried channel's feet after 4 mm.
+const char* CHECKER = R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 4, "columns": 4,
+    "pitch_mm": 4, "overhang_mm": 6,
+    "connections": {"cell": {"types": [["H", "V"], ["V", "H"]]}}}]})";
+
+} // namespace
+
+// The reach along a channel's bottom strand is the toolpath's first and second half (plus half
+// a bead); along the slider, the channel bead's footprint. Same numbers, not a copy of the rule.
+TEST(SlidingLimits, FeatureReachIsTheToolpathsChannelGeometry) {
+    for (const char* name : {"grid-sliding-20x20.json", "circles-sliding.json",
+                             "squares-type4.json", "fig4-cell-one-fused.json"}) {
+        design::Design d = example(name);
+        design::StrandGraph g = job::strand_graph(d);
+        gcode::CompileResult c = job::compile(d, false);
+        auto reach = gcode::feature_reach(g, d.presets);
+        ASSERT_EQ(reach.size(), g.crossings.size());
+        const double w = d.presets.process.strand_width_mm;
+        ASSERT_FALSE(c.toolpath.channels.empty()) << name;
+        for (const gcode::ChannelGeometry& ch : c.toolpath.channels) {
+            auto it = std::find_if(g.crossings.begin(), g.crossings.end(),
+                                   [&](const auto& x) { return x.id == ch.crossing_id; });
+            ASSERT_NE(it, g.crossings.end());
+            const auto& r = reach[static_cast<std::size_t>(it - g.crossings.begin())];
+            const int bottom = 1 - it->slider;
+            double lo = std::min(r.back[bottom], r.fwd[bottom]) - w / 2;
+            double hi = std::max(r.back[bottom], r.fwd[bottom]) - w / 2;
+            double first = std::min(ch.first_half_mm, ch.second_half_mm);
+            double second = std::max(ch.first_half_mm, ch.second_half_mm);
+            EXPECT_NEAR(lo, first, 1e-9) << name << " crossing " << ch.crossing_id;
+            EXPECT_NEAR(hi, second, 1e-9) << name << " crossing " << ch.crossing_id;
+            // Along the slider the channel is one bead wide: its footprint there is the
+            // overlap of two beads, w/2 at 90 degrees, longer at shallower angles.
+            EXPECT_GE(r.back[it->slider], w / 2 - 1e-12);
+            EXPECT_NEAR(r.back[it->slider], r.fwd[it->slider], 1e-12);
+        }
+    }
+}
+
+// A fixed long side moves the reach with it.
+TEST(SlidingLimits, TheLongHalfIsWhereTheToolpathPutsIt) {
+    design::Design d = design::parse_design(CHECKER, "checker.json");
+    d.presets.process.channel_long_side = presets::ChannelSide::Forward;
+    design::StrandGraph g = job::strand_graph(d);
+    auto reach = gcode::feature_reach(g, d.presets);
+    const auto& p = d.presets.process;
+    const double w = p.strand_width_mm;
+    int channels = 0;
+    for (std::size_t i = 0; i < g.crossings.size(); ++i) {
+        const int bottom = 1 - g.crossings[i].slider;
+        EXPECT_NEAR(reach[i].back[bottom], p.channel_half_base_mm + w / 2, 1e-9);
+        EXPECT_NEAR(reach[i].fwd[bottom],
+                    p.channel_half_base_mm * (1 + p.channel_extension) + w / 2, 1e-9);
+        ++channels;
+    }
+    EXPECT_EQ(channels, 16);
+}
+
+// In the simulator: a slider 1.5 mm from a channel its strand carries is inside that channel's
+// feet (1.2-1.44 mm of half base, plus the beads), so the limit pushes back; with a uniform gap
+// of the strand width (--sliding-gap 0.5) it would not. The limit is the printed one.
+TEST(SlidingLimits, TheSimulatorKeepsAChannelOffTheFeetItsSliderCarries) {
+    design::Design d = design::parse_design(CHECKER, "checker.json");
+    design::StrandGraph g = job::strand_graph(d);
+    const sim::Section sec = job::section(d.presets);
+    auto limit_energy = [&](const sim::ModelOptions& mo) {
+        auto net = sim::build_patch_model(g, sec, mo);
+        double largest = 0;
+        for (double delta : {2.5, -2.5}) {
+            for (std::size_t s = 0; s < net->slides().size(); ++s) {
+                std::vector<double> q = net->state();
+                q[static_cast<std::size_t>(net->dof_slide(static_cast<int>(s)))] = delta;
+                largest = std::max(largest,
+                                   net->energy_by_term(q)[static_cast<int>(sim::Term::SlideLimit)]);
+            }
+        }
+        return largest;
+    };
+    EXPECT_GT(limit_energy(job::model_options(d.presets)), 1e-3);
+    EXPECT_EQ(limit_energy(job::model_options(d.presets, 0.5)), 0.0);
+    // The gap itself: the channel bead's footprint plus the carried channel's half and bead.
+    sim::ModelOptions mo = job::model_options(d.presets);
+    auto reach = mo.feature_reach(g);
+    const auto& p = d.presets.process;
+    const double w = p.strand_width_mm;
+    for (std::size_t i = 0; i < g.crossings.size(); ++i) {
+        const auto& c = g.crossings[i];
+        const int strand = c.strand[c.slider];
+        // The next crossing along the slider carries a channel on this strand.
+        for (std::size_t k = 0; k + 1 < g.along[strand].size(); ++k) {
+            if (g.along[strand][k].first != static_cast<int>(i))
+                continue;
+            auto [next, side] = g.along[strand][k + 1];
+            const double gap = sim::limit_gap(mo, &reach, g, w, static_cast<int>(i), true,
+                                              sim::LimitFeature::Crossing, next, side);
+            EXPECT_GE(gap, w / 2 + p.channel_half_base_mm + w / 2 - 1e-9);
+            EXPECT_LE(gap,
+                      w / 2 + p.channel_half_base_mm * (1 + p.channel_extension) + w / 2 + 1e-9);
+        }
+    }
+}
