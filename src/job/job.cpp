@@ -15,20 +15,24 @@ sim::Section section(const presets::PresetSet& ps) {
 
 namespace {
 
+constexpr double CHANNEL_SECTION = 2;
+
 // The process-derived part of the model options, leaving the caller's discretisation alone.
 void derive(sim::ModelOptions& o, const presets::PresetSet& ps, double sliding_gap_mm) {
     const double w = ps.process.strand_width_mm;
     o.sliding_gap_mm = sliding_gap_mm > 0 ? sliding_gap_mm : w;
     // The sliding limits where the printed channel meets what is fixed on its slider, from the
     // toolpath's own channel shapes (one source of truth); a given gap replaces them.
-    o.feature_reach = nullptr;
-    if (!(sliding_gap_mm > 0))
-        o.feature_reach = [ps](const design::StrandGraph& g) {
-            std::vector<sim::CrossingReach> out;
-            for (const gcode::FeatureReach& r : gcode::feature_reach(g, ps))
-                out.push_back({r.back, r.fwd});
-            return out;
-        };
+    o.uniform_sliding_gap = sliding_gap_mm > 0;
+    // Over a channel's base its arch's bead bends with the strand it is fused to (in parallel:
+    // twice the bending stiffness; the arch's truss action out of the plane is not counted).
+    o.channel_section = CHANNEL_SECTION;
+    o.feature_reach = [ps](const design::StrandGraph& g) {
+        std::vector<sim::CrossingReach> out;
+        for (const gcode::FeatureReach& r : gcode::feature_reach(g, ps))
+            out.push_back({r.back, r.fwd});
+        return out;
+    };
     o.fillet_mm = w;
     o.graph = graph_options(ps);
 }

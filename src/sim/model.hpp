@@ -44,6 +44,13 @@ struct ModelOptions {
     /// toolpath, so the limits are where the printed channel meets what is fixed on its
     /// slider: limit_gap). Empty: every sliding limit keeps sliding_gap_mm.
     std::function<std::vector<CrossingReach>(const design::StrandGraph&)> feature_reach;
+    /// Every sliding limit keeps sliding_gap_mm even where feature_reach is given (what-ifs).
+    bool uniform_sliding_gap = false;
+    /// The stiffness bias of the channels' material: the carrier's bending and twisting
+    /// stiffness (EI, GJ) is multiplied by this over each channel's base, between its feet
+    /// (from feature_reach). The arch's bead bends with the strand it is fused to; along the
+    /// strand it adds next to nothing (an arch straightens), so EA stays. 1: no bias.
+    double channel_section = 1;
     double sliding_regularizer_n_per_mm = 1e-4; ///< friction-like spring on each sliding coordinate
     /// Scale on the fused-joint coupling energy (1: each edge at a joint bends against the joint
     /// frame over its half edge, a clamp). A diagnostic for comparing with other formulations

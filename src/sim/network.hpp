@@ -119,7 +119,9 @@ class RodNetwork final : public Objective {
     struct EdgeRef {
         int rod, k;
     };
+    /// A stencil's energy: its kernel's times the stencil's section multiplier.
     template <class T, class Get> T stencil_energy(const Stencil& st, Get&& get) const;
+    template <class T, class Get> T unit_stencil_energy(const Stencil& st, Get&& get) const;
     template <class T, class Get>
     void rest_state(const Stencil& st, Get&& get, T& len, T& k1, T& k2, T& tw) const;
     template <class T, class Get> T planar_energy(const Stencil& st, Get&& get) const;
@@ -137,6 +139,10 @@ class RodNetwork final : public Objective {
                                const std::array<int, 20>& local, int nseed,
                                const std::array<int, 20>& seeded, Sink& sink) const;
     void gather(Stencil& st) const;
+    /// Per edge of `rod`: the section multiplier (ModelOptions::channel_section over the bases
+    /// of the channels its strand carries, 1 elsewhere).
+    std::vector<double> channel_stiffness(const Rod& rod,
+                                          const std::vector<CrossingReach>& reach) const;
     void build_pattern() const;
     void update_roundoff();
     double evaluate(const std::vector<double>& q, unsigned mask,

@@ -176,6 +176,12 @@ bool RodNetwork::planar_state(const std::vector<double>& q) const {
 }
 
 template <class T, class Get> T RodNetwork::stencil_energy(const Stencil& st, Get&& get) const {
+    T e = unit_stencil_energy<T>(st, get);
+    return st.stiff == 1 ? e : st.stiff * e;
+}
+
+template <class T, class Get>
+T RodNetwork::unit_stencil_energy(const Stencil& st, Get&& get) const {
     if (m_planar_now &&
         (st.term == Term::Stretch || st.term == Term::Bend || st.term == Term::Joint))
         return planar_energy<T>(st, get);

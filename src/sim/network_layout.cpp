@@ -20,7 +20,7 @@ using namespace network_detail;
 double limit_gap(const ModelOptions& o, const std::vector<CrossingReach>* reach,
                  const design::StrandGraph& g, double width, int slide, bool forward,
                  LimitFeature feature, int fixed, int fixed_side) {
-    if (!reach)
+    if (!reach || o.uniform_sliding_gap)
         return o.sliding_gap_mm;
     // The channel's reach along its slider towards the feature, the feature's back towards it.
     const CrossingReach& rs = (*reach)[slide];
@@ -37,6 +37,36 @@ double limit_gap(const ModelOptions& o, const std::vector<CrossingReach>* reach,
         break;
     }
     return gap;
+}
+
+std::vector<double> RodNetwork::channel_stiffness(const Rod& rod,
+                                                  const std::vector<CrossingReach>& reach) const {
+    const int n = static_cast<int>(rod.v.size()) - 1;
+    std::vector<double> f(static_cast<std::size_t>(std::max(n, 0)), 1.0);
+    if (reach.empty() || m_options.channel_section == 1)
+        return f;
+    // The bases (between the feet) of the channels this strand carries, in its arc length.
+    const design::Strand& strand = m_graph.strands[rod.strand];
+    const double w = m_section.width_mm;
+    std::vector<std::pair<double, double>> bases;
+    for (auto [c, side] : m_graph.along[rod.strand]) {
+        const auto& x = m_graph.crossings[c];
+        if (x.type != design::ConnectionType::Sliding || x.slider == side)
+            continue;
+        const double s = x.s[side];
+        bases.push_back({s - reach[c].back[side] + w / 2, s + reach[c].fwd[side] - w / 2});
+    }
+    for (int k = 0; k < n; ++k) {
+        double m = 0.5 * (rod.v[k].s + rod.v[k + 1].s);
+        for (auto [lo, hi] : bases)
+            for (double wrap : {0.0, strand.length, -strand.length}) {
+                if (wrap != 0 && !strand.closed)
+                    continue;
+                if (m + wrap > lo && m + wrap < hi)
+                    f[static_cast<std::size_t>(k)] = m_options.channel_section;
+            }
+    }
+    return f;
 }
 
 void RodNetwork::gather(Stencil& st) const {
@@ -147,6 +177,7 @@ void RodNetwork::finalize() {
     for (int r = 0; r < static_cast<int>(m_rods.size()); ++r) {
         const Rod& rod = m_rods[r];
         int n = static_cast<int>(rod.v.size()) - 1;
+        const std::vector<double> stiff = channel_stiffness(rod, reach);
         for (int k = 0; k < n; ++k) {
             Stencil st;
             st.term = Term::Stretch;
@@ -162,6 +193,7 @@ void RodNetwork::finalize() {
                 st.term = Term::Bend;
                 st.rod = r;
                 st.k = k;
+                st.stiff = 0.5 * (stiff[k == 0 ? n - 1 : k - 1] + stiff[k]);
                 m_stencils.push_back(st);
                 continue;
             }
@@ -177,6 +209,8 @@ void RodNetwork::finalize() {
             arr.arriving = true;
             arr.k = k == 0 ? n - 1 : k - 1;
             lea.k = k;
+            arr.stiff = stiff[arr.k];
+            lea.stiff = stiff[lea.k];
             m_stencils.push_back(arr);
             m_stencils.push_back(lea);
         }
@@ -194,6 +228,7 @@ void RodNetwork::finalize() {
                     st.t_rest = {t.x / l, t.y / l, 0};
                     st.arriving = k == n;
                     st.k = k == n ? n - 1 : 0;
+                    st.stiff = stiff[st.k];
                     m_stencils.push_back(st);
                 }
         // Sliding limits between consecutive anchors (crossings and strand ends) where one

@@ -20,7 +20,8 @@ struct RodNetwork::Stencil {
     std::array<double, 3> t_rest{}; ///< Arm: the strand's rest tangent at the joint (forward)
     int slide_a = -1, slide_b = -1; ///< SlideLimit / Regularizer
     double s_a = 0, s_b = 0;
-    double gap = 0; ///< SlideLimit: the material distance it keeps (limit_gap)
+    double gap = 0;   ///< SlideLimit: the material distance it keeps (limit_gap)
+    double stiff = 1; ///< Bend, Joint: bending/twisting multiplier (a channel's base)
     std::array<int, JET_MAX> dof{};
     int ndof = 0;
     bool cached = false; ///< rest quantities below are valid (no sliding coordinate involved)

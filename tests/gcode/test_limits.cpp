@@ -118,3 +118,31 @@ TEST(SlidingLimits, TheSimulatorKeepsAChannelOffTheFeetItsSliderCarries) {
         }
     }
 }
+
+// The channels' stiffness bias: over a channel's base the carrier bends with the arch's bead
+// (job's default: twice the bending stiffness there). It shows where channels carry bending
+// (squares Type 3 at 45 degrees: +11 %) and nowhere along straight strands (an arch adds no
+// axial stiffness: the sliding grid keeps EA / pitch).
+TEST(SlidingLimits, ChannelsStiffenTheirCarrierInBendingOnly) {
+    // The process-derived model options with the bias set (job::preview sets the default).
+    auto e_at = [](const design::Design& d, double theta, double channel_section) {
+        sim::HomogenizationOptions o;
+        o.thetas_deg = {theta};
+        o.lattice_directions = false;
+        o.model = job::model_options(d.presets);
+        o.model.channel_section = channel_section;
+        return sim::homogenize(d, job::section(d.presets), o).samples.at(0).e_n_per_mm;
+    };
+    design::Design sq = example("squares-type3.json");
+    const double biased = e_at(sq, 45, 2), plain = e_at(sq, 45, 1);
+    EXPECT_GT(biased, 1.05 * plain) << biased << " vs " << plain;
+    EXPECT_LT(biased, 1.5 * plain);
+    design::Design grid = example("grid-sliding-20x20.json");
+    const double ea_over_pitch = job::section(grid.presets).ea() / 4;
+    EXPECT_NEAR(e_at(grid, 0, 2), ea_over_pitch, 1e-3 * ea_over_pitch);
+    // The default is the bias.
+    sim::HomogenizationOptions o;
+    o.thetas_deg = {45};
+    o.lattice_directions = false;
+    EXPECT_NEAR(job::preview(sq, o).samples.at(0).e_n_per_mm, biased, 1e-9 * biased);
+}
