@@ -53,7 +53,9 @@ struct HomogenizationOptions {
     /// units of a grid per side, 2 x 2 cells of squares and circles).
     design::SimModel model_kind = design::SimModel::Auto;
     int stability_tiles = 0;
-    long max_iterations_per_direction = 2000; ///< Newton iterations, all load steps of one
+    /// Newton iterations over all load steps of one direction, per 10 % of applied strain (at
+    /// least this many): a mechanism traversed by sliding costs ~100 iterations per load step.
+    long max_iterations_per_direction = 2000;
     double time_budget_s = 0;                 ///< wall clock for the sweep (0: none)
     /// Called with (directions done, total) during finite-strain runs.
     std::function<void(int, int)> progress;

@@ -265,10 +265,10 @@ void RodNetwork::finalize() {
         }
         for (std::size_t i = 0; i + 1 < anchors.size(); ++i) {
             // A channel cannot pass a feature fixed on the sliding strand (a fused crossing,
-            // a channel it carries, a sharp corner, its end); two sliding crossings keep their
-            // order anyway.
+            // a channel it carries, a sharp corner, its end), nor another channel it slides
+            // through (both move: the material between them must not vanish).
             const Anchor &a = anchors[i], &b = anchors[i + 1];
-            if ((a.slide < 0) == (b.slide < 0))
+            if (a.slide < 0 && b.slide < 0)
                 continue;
             Stencil st;
             st.term = Term::SlideLimit;
@@ -277,14 +277,16 @@ void RodNetwork::finalize() {
             st.s_a = a.s;
             st.s_b = b.s;
             const Anchor &sliding = a.slide >= 0 ? a : b, &fixed = a.slide >= 0 ? b : a;
-            // The slider's side at the fixed crossing: the carrier of a channel there, else (a
-            // weld, the same reach both ways) the side this strand is, when it is not an image.
+            // The slider's side at the other crossing: its own (another channel it passes),
+            // the carrier of a channel there, else (a weld, the same reach both ways) the side
+            // this strand is, when it is not an image.
             int fixed_side = 0;
             if (fixed.feature == LimitFeature::Crossing) {
                 const auto& fc = m_graph.crossings[fixed.crossing];
-                fixed_side = fc.type == design::ConnectionType::Sliding ? 1 - fc.slider
-                             : fc.strand[1] == rod.strand               ? 1
-                                                                        : 0;
+                fixed_side = fixed.slide >= 0                             ? fc.slider
+                             : fc.type == design::ConnectionType::Sliding ? 1 - fc.slider
+                             : fc.strand[1] == rod.strand                 ? 1
+                                                                          : 0;
             }
             const double gap = limit_gap(m_options, reach.empty() ? nullptr : &reach, m_graph,
                                          m_section.width_mm, m_slides[sliding.slide].crossing,

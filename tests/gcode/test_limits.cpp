@@ -146,3 +146,31 @@ TEST(SlidingLimits, ChannelsStiffenTheirCarrierInBendingOnly) {
     o.lattice_directions = false;
     EXPECT_NEAR(job::preview(sq, o).samples.at(0).e_n_per_mm, biased, 1e-9 * biased);
 }
+
+// Two channels on one slider move with their own carriers; they cannot pass or overlap each
+// other either (the slider's material between them would vanish: the squares Type 2 cell
+// pulled across its sliders reached that at 16 % strain, and Newton stalled on a collapsed
+// rod). Limit: the two channel beads' footprints, 0.5 mm at 90 degrees.
+TEST(SlidingLimits, TwoChannelsOnOneSliderKeepTheirBeadsApart) {
+    design::Design d = example("grid-sliding-20x20.json");
+    design::StrandGraph g = job::strand_graph(d);
+    auto net = sim::build_patch_model(g, job::section(d.presets), job::model_options(d.presets));
+    int pairs = 0;
+    for (std::size_t i = 0; i < net->slides().size() && pairs < 5; ++i)
+        for (std::size_t j = 0; j < net->slides().size(); ++j) {
+            const auto &a = net->slides()[i], &b = net->slides()[j];
+            if (a.rod != b.rod || !(b.s - a.s > 3.9 && b.s - a.s < 4.1))
+                continue;
+            auto limit = [&](double closer) {
+                std::vector<double> q = net->state();
+                q[static_cast<std::size_t>(net->dof_slide(static_cast<int>(i)))] = closer / 2;
+                q[static_cast<std::size_t>(net->dof_slide(static_cast<int>(j)))] = -closer / 2;
+                return net->energy_by_term(q)[static_cast<int>(sim::Term::SlideLimit)];
+            };
+            EXPECT_EQ(limit(3.4), 0.0);  // 0.6 mm apart: free
+            EXPECT_GT(limit(3.8), 1e-6); // 0.2 mm apart: inside the beads
+            ++pairs;
+            break;
+        }
+    EXPECT_EQ(pairs, 5);
+}
