@@ -1,8 +1,10 @@
 // The paper's operating point (finite strain from rest) and the authors' model explained by
 // measurement: each difference between their formulation and ours is an option of our model,
 // and adopting their values moves our numbers to theirs (docs/simulation.md).
+#include "job/job.hpp"
 #include "sim/homogenize.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <gtest/gtest.h>
 
@@ -102,6 +104,94 @@ TEST(Paper, CellBoundariesAgreeAtSmallStrain) {
         s.kinematics = k;
         EXPECT_NEAR(one(d, 1e-4, 30, s).e_n_per_mm, tangent, 5e-3 * tangent) << to_string(k);
     }
+}
+
+// ---- The paper's figures at its 10 % strain, our own unit cells, the model as `preview` runs
+// it (printed sliding limits, the channels' bias, auto planar/3D; docs/simulation.md table).
+
+HomogenizationResult paper(const std::string& name, double strain,
+                           const std::vector<double>& thetas, double h = 0.25) {
+    auto d = example(name);
+    HomogenizationOptions o;
+    o.strain = strain;
+    o.thetas_deg = thetas;
+    o.max_edge_mm = h;
+    o.min_edges_per_link = h > 0.3 ? 8 : 16;
+    auto r = job::preview(d, o);
+    EXPECT_TRUE(r.converged) << name << ": " << r.reason;
+    return r;
+}
+double e_at(const HomogenizationResult& r, double theta) {
+    for (const auto& s : r.samples)
+        if (std::abs(s.theta_deg - theta) < 1e-9)
+            return s.e_n_per_mm;
+    ADD_FAILURE() << "no sample at " << theta;
+    return 0;
+}
+
+// Fig. 4: the 45-degree stiffness of the 2 x 2 grid assignments at 10 %, ordered by how much is
+// fused (ours: sliding ~0 < one 0.64 < two on a diagonal 1.25 < two in a row or column
+// 1.64-1.67 < three 2.87 < all 4.84 N/mm).
+TEST(Paper, Fig4GridAssignmentsAt45DegreesOrderedByWhatIsFused) {
+    std::vector<double> e;
+    for (const char* n : {"grid-sliding-20x20.json", "fig4-cell-one-fused.json",
+                          "fig4-cell-two-fused-diagonal.json", "fig4-cell-two-fused-row.json",
+                          "fig4-cell-three-fused.json", "grid-fused-20x20.json"})
+        e.push_back(e_at(paper(n, 0.1, {45}), 45));
+    EXPECT_LT(e[0], 1e-3);
+    for (std::size_t i = 1; i < e.size(); ++i)
+        EXPECT_GT(e[i], 1.15 * e[i - 1]) << i;
+    const double column = e_at(paper("fig4-cell-two-fused-column.json", 0.1, {45}), 45);
+    EXPECT_GT(column, e[2]);
+    EXPECT_LT(column, e[4]);
+    // The one-fused cell buckles out of plane near its strands (15 degrees; the 3D check finds
+    // it and the buckled state carries less).
+    const auto one = paper("fig4-cell-one-fused.json", 0.1, {15});
+    const auto& b = one.samples.at(0);
+    EXPECT_EQ(b.model, "3d");
+    EXPECT_LT(b.e_n_per_mm, b.e_planar);
+}
+
+// Fig. 6 at 10 %: Type 1 (all fused) is the stiffest and quasi-isotropic; Type 3 is mirror
+// symmetric about the lattice axes (E(45) = E(135)); Type 4 breaks that symmetry.
+TEST(Paper, Fig6SquaresTypesAtTenPercent) {
+    auto t1 = paper("squares-type1.json", 0.1, {0, 22.5, 45, 67.5, 90, 112.5, 135, 157.5});
+    const double t1_min = t1.e_min(), t1_max = t1.e_max();
+    EXPECT_LT(t1_max / t1_min, 2.5);
+    auto t3 = paper("squares-type3.json", 0.1, {45, 135}, 0.5);
+    auto t4 = paper("squares-type4.json", 0.1, {45, 135}, 0.5);
+    EXPECT_NEAR(e_at(t3, 45), e_at(t3, 135), 1e-3 * e_at(t3, 45));
+    EXPECT_GT(std::abs(e_at(t4, 45) - e_at(t4, 135)), 0.03 * e_at(t4, 45));
+    EXPECT_GT(t1_min, std::max({e_at(t3, 45), e_at(t4, 45), e_at(t4, 135)}));
+}
+
+// Fig. 7: squares Type 2 across its sliders (90 degrees) at 10 % vs 30 %: a mechanism at 10 %
+// (the cell turns), finite at 30 % once two channels on one slider meet (that limit engages
+// at ~16 %); along its sliders (0 degrees) a mechanism at both (the printed limits engage at
+// ~37 %).
+TEST(Paper, Fig7SquaresType2FiniteOnceTheLimitsEngage) {
+    auto ten = paper("squares-type2.json", 0.1, {0, 90}, 0.5);
+    auto thirty = paper("squares-type2.json", 0.3, {0, 90}, 0.5);
+    EXPECT_GT(e_at(thirty, 90), 30 * e_at(ten, 90));
+    EXPECT_GT(e_at(thirty, 90), 0.1);
+    EXPECT_TRUE(thirty.samples.at(1).limits_engaged);
+    EXPECT_LT(e_at(ten, 0), 1e-3 * e_at(thirty, 90));
+    EXPECT_LT(e_at(thirty, 0), 1e-3 * e_at(thirty, 90));
+}
+
+// Fig. 8 at 10 %: fused circles orthotropic (mirror symmetric about the lattice axes, nearly
+// isotropic: max/min 1.05); sliding circles softer, anisotropic (1.7) and different along the
+// two diagonals (the slider is the left or lower circle of each lens).
+TEST(Paper, Fig8CirclesFusedOrthotropicSlidingAnisotropic) {
+    const std::vector<double> th = {0, 22.5, 45, 67.5, 90, 112.5, 135, 157.5};
+    auto fused = paper("circles-fused.json", 0.1, th);
+    auto sliding = paper("circles-sliding.json", 0.1, th);
+    for (double t : {22.5, 45.0, 67.5})
+        EXPECT_NEAR(e_at(fused, t), e_at(fused, 180 - t), 1e-3 * e_at(fused, t)) << t;
+    EXPECT_LT(fused.e_max() / fused.e_min(), 1.2);
+    EXPECT_GT(sliding.e_max() / sliding.e_min(), 1.4);
+    EXPECT_GT(std::abs(e_at(sliding, 45) - e_at(sliding, 135)), 0.05 * e_at(sliding, 45));
+    EXPECT_LT(sliding.e_max(), fused.e_min());
 }
 
 } // namespace
