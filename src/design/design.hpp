@@ -99,6 +99,9 @@ struct Pattern {
     Vec2 offset_mm;
     double rotation_deg = 0;
     ConnectionRules connections;
+    /// The long (extended) half of the channels this pattern's strands carry: the pattern's
+    /// own choice, else the process's channel_long_side.
+    std::optional<presets::ChannelSide> channel_long_side;
 };
 
 struct Placement {

@@ -325,7 +325,7 @@ class Planner {
                 ch.a1 = m_first_half[ci];
                 ch.a2 = ch.a1 * (1 + m_proc.channel_extension);
                 int strand = static_cast<int>(si);
-                switch (m_proc.channel_long_side) {
+                switch (long_side(strand)) {
                 case presets::ChannelSide::Forward:
                     ch.dir = 1;
                     break;
@@ -341,6 +341,18 @@ class Planner {
         std::sort(
             m_channels.begin(), m_channels.end(),
             [](const ChannelPlan& a, const ChannelPlan& b) { return a.crossing < b.crossing; });
+    }
+
+    /// The pattern's own choice of the long side for channels on strand si, if it made one.
+    std::optional<presets::ChannelSide> pattern_side(int si) const {
+        const int p = m_graph.strands[si].pattern;
+        if (p >= 0 && static_cast<std::size_t>(p) < m_design.patterns.size())
+            return m_design.patterns[p].channel_long_side;
+        return std::nullopt;
+    }
+    /// Where the long half of the channels on strand si goes.
+    presets::ChannelSide long_side(int si) const {
+        return pattern_side(si).value_or(m_proc.channel_long_side);
     }
 
     /// Records a channel and the stretch of its bottom strand it occupies.
@@ -405,7 +417,7 @@ class Planner {
 
     /// What would help two overlapping zones on one strand, given what they are: only the
     /// changes that shorten one of them (or the spacing).
-    std::string too_close_advice(const Zone& a, const Zone& b) const {
+    std::string too_close_advice(int si, const Zone& a, const Zone& b) const {
         std::vector<std::string> ways{"increase the spacing"};
         auto any = [&](Occ k) { return a.kind == k || b.kind == k; };
         if (!(a.kind == Occ::Fused && b.kind == Occ::Fused))
@@ -426,8 +438,10 @@ class Planner {
                 ways.push_back("raise channel_max_height_mm (a taller channel needs a shorter "
                                "base to clear the slider)");
             ways.push_back("lower channel_half_base_mm or channel_extension");
-            if (m_proc.channel_long_side != presets::ChannelSide::MoreRoom)
-                ways.push_back("let channel_long_side be \"more_room\"");
+            if (long_side(si) != presets::ChannelSide::MoreRoom)
+                ways.push_back(pattern_side(si) ? "let the pattern's channel_long_side be "
+                                                  "\"more_room\""
+                                                : "let channel_long_side be \"more_room\"");
         }
         std::string out;
         for (std::size_t i = 0; i < ways.size(); ++i)
@@ -488,7 +502,7 @@ class Planner {
                 fail("crossings " + std::to_string(id_of(a)) + " at " + format_point(pos_of(a)) +
                      " and " + std::to_string(id_of(b)) + " at " + format_point(pos_of(b)) +
                      " are too close along strand " + st.id + ": " + a.what + " and " + b.what +
-                     " overlap by " + mm(a.hi - b.lo - shift) + " (" + too_close_advice(a, b) +
+                     " overlap by " + mm(a.hi - b.lo - shift) + " (" + too_close_advice(si, a, b) +
                      ")");
         }
         // Lift zones of a closed strand overlapping themselves around the loop, or longer
@@ -942,10 +956,14 @@ class Planner {
 
 } // namespace
 
-std::vector<FeatureReach> feature_reach(const StrandGraph& graph,
-                                        const presets::PresetSet& presets) {
-    design::Design d; // the planner's zones need no design beyond its presets
+std::vector<FeatureReach>
+feature_reach(const StrandGraph& graph, const presets::PresetSet& presets,
+              const std::vector<std::optional<presets::ChannelSide>>& pattern_sides) {
+    design::Design d; // the planner's zones need no design beyond these
     d.presets = presets;
+    d.patterns.resize(pattern_sides.size());
+    for (std::size_t i = 0; i < pattern_sides.size(); ++i)
+        d.patterns[i].channel_long_side = pattern_sides[i];
     Planner p(d, graph, presets);
     return p.reach();
 }

@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -83,10 +84,12 @@ struct FeatureReach {
     std::array<double, 2> back{}, fwd{}; ///< towards decreasing / increasing arc length
 };
 /// The reach of every crossing of `graph` as plan_toolpath prints it (same channel shapes and
-/// orientation); a crossing that could not be printed (too shallow for a channel) gets the
-/// preset's half base. For the simulator's sliding limits, so they come from the toolpath.
-std::vector<FeatureReach> feature_reach(const design::StrandGraph& graph,
-                                        const presets::PresetSet& presets);
+/// orientation, `pattern_sides` the patterns' own channel_long_side by pattern index); a
+/// crossing that could not be printed (too shallow for a channel) gets the preset's half base.
+/// For the simulator's sliding limits, so they come from the toolpath.
+std::vector<FeatureReach>
+feature_reach(const design::StrandGraph& graph, const presets::PresetSet& presets,
+              const std::vector<std::optional<presets::ChannelSide>>& pattern_sides = {});
 
 /// Plans the whole print. Throws InputError (naming the design file, crossing ids and
 /// positions in design coordinates) when crossings are too close, angles too shallow for a

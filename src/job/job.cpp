@@ -18,7 +18,8 @@ namespace {
 constexpr double CHANNEL_SECTION = 2;
 
 // The process-derived part of the model options, leaving the caller's discretisation alone.
-void derive(sim::ModelOptions& o, const presets::PresetSet& ps, double sliding_gap_mm) {
+void derive(sim::ModelOptions& o, const design::Design& d, double sliding_gap_mm) {
+    const presets::PresetSet& ps = d.presets;
     const double w = ps.process.strand_width_mm;
     o.sliding_gap_mm = sliding_gap_mm > 0 ? sliding_gap_mm : w;
     // The sliding limits where the printed channel meets what is fixed on its slider, from the
@@ -27,9 +28,12 @@ void derive(sim::ModelOptions& o, const presets::PresetSet& ps, double sliding_g
     // Over a channel's base its arch's bead bends with the strand it is fused to (in parallel:
     // twice the bending stiffness; the arch's truss action out of the plane is not counted).
     o.channel_section = CHANNEL_SECTION;
-    o.feature_reach = [ps](const design::StrandGraph& g) {
+    std::vector<std::optional<presets::ChannelSide>> sides;
+    for (const design::Pattern& p : d.patterns)
+        sides.push_back(p.channel_long_side);
+    o.feature_reach = [ps, sides](const design::StrandGraph& g) {
         std::vector<sim::CrossingReach> out;
-        for (const gcode::FeatureReach& r : gcode::feature_reach(g, ps))
+        for (const gcode::FeatureReach& r : gcode::feature_reach(g, ps, sides))
             out.push_back({r.back, r.fwd});
         return out;
     };
@@ -39,9 +43,9 @@ void derive(sim::ModelOptions& o, const presets::PresetSet& ps, double sliding_g
 
 } // namespace
 
-sim::ModelOptions model_options(const presets::PresetSet& ps, double sliding_gap_mm) {
+sim::ModelOptions model_options(const design::Design& d, double sliding_gap_mm) {
     sim::ModelOptions o;
-    derive(o, ps, sliding_gap_mm);
+    derive(o, d, sliding_gap_mm);
     return o;
 }
 
@@ -54,19 +58,19 @@ gcode::CompileResult compile(const design::Design& d, bool self_lint) {
 }
 
 sim::ValidationReport validate(const design::Design& d, const design::StrandGraph& graph) {
-    return sim::validate_design(d, graph, section(d.presets), model_options(d.presets));
+    return sim::validate_design(d, graph, section(d.presets), model_options(d));
 }
 
 sim::HomogenizationResult preview(const design::Design& d, sim::HomogenizationOptions o,
                                   double sliding_gap_mm) {
-    derive(o.model, d.presets, sliding_gap_mm);
+    derive(o.model, d, sliding_gap_mm);
     return sim::homogenize(d, section(d.presets), o);
 }
 
 sim::SimulationResult simulate(const design::Design& d, const design::StrandGraph& graph,
                                const design::SimulationSpec& spec, sim::SimulationOptions o,
                                double sliding_gap_mm) {
-    derive(o.model, d.presets, sliding_gap_mm);
+    derive(o.model, d, sliding_gap_mm);
     return sim::simulate(graph, spec, section(d.presets), o);
 }
 

@@ -23,10 +23,12 @@ design::GraphOptions graph_options(const presets::PresetSet& presets);
 /// The printed strand as the simulator's rod cross-section (an ellipse, width x height).
 sim::Section section(const presets::PresetSet& presets);
 
-/// Model options derived from the process: the closest a channel comes to a fixed feature on
-/// its slider (`sliding_gap_mm` > 0 overrides the strand width), the rest-shape fillet of
-/// polyline corners (the strand width, as printed) and the graph options of generated patches.
-sim::ModelOptions model_options(const presets::PresetSet& presets, double sliding_gap_mm = 0);
+/// Model options derived from the design's process and patterns: the sliding limits where the
+/// printed channels meet what is fixed on their sliders (the toolpath's channel shapes and long
+/// sides; `sliding_gap_mm` > 0: one uniform gap instead), the channels' stiffness bias, the
+/// rest-shape fillet of polyline corners (the strand width, as printed) and the graph options
+/// of generated patches.
+sim::ModelOptions model_options(const design::Design& design, double sliding_gap_mm = 0);
 
 /// The design's strand graph, with the process's options.
 design::StrandGraph strand_graph(const design::Design& design);

@@ -227,9 +227,9 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         smp.theta_deg = theta * 180 / PI;
         smp.converged = false;
         budget = WorkBudget{};
-        budget.max_iterations = static_cast<long>(
-            static_cast<double>(o.max_iterations_per_direction) *
-            std::max(1.0, std::abs(o.strain) / 0.1));
+        budget.max_iterations =
+            static_cast<long>(static_cast<double>(o.max_iterations_per_direction) *
+                              std::max(1.0, std::abs(o.strain) / 0.1));
         if (o.time_budget_s > 0)
             budget.max_seconds =
                 std::max(1e-9, o.time_budget_s - std::chrono::duration<double>(

@@ -56,7 +56,7 @@ struct HomogenizationOptions {
     /// Newton iterations over all load steps of one direction, per 10 % of applied strain (at
     /// least this many): a mechanism traversed by sliding costs ~100 iterations per load step.
     long max_iterations_per_direction = 2000;
-    double time_budget_s = 0;                 ///< wall clock for the sweep (0: none)
+    double time_budget_s = 0; ///< wall clock for the sweep (0: none)
     /// Called with (directions done, total) during finite-strain runs.
     std::function<void(int, int)> progress;
 };

@@ -1,5 +1,6 @@
 // The simulator's sliding limits come from the printed channels: gcode::feature_reach is the
 // toolpath's own channel geometry, and job::model_options turns it into the limit gaps.
+#include "core/error.hpp"
 #include "gcode/compile.hpp"
 #include "job/job.hpp"
 #include "sim/network.hpp"
@@ -95,10 +96,10 @@ TEST(SlidingLimits, TheSimulatorKeepsAChannelOffTheFeetItsSliderCarries) {
         }
         return largest;
     };
-    EXPECT_GT(limit_energy(job::model_options(d.presets)), 1e-3);
-    EXPECT_EQ(limit_energy(job::model_options(d.presets, 0.5)), 0.0);
+    EXPECT_GT(limit_energy(job::model_options(d)), 1e-3);
+    EXPECT_EQ(limit_energy(job::model_options(d, 0.5)), 0.0);
     // The gap itself: the channel bead's footprint plus the carried channel's half and bead.
-    sim::ModelOptions mo = job::model_options(d.presets);
+    sim::ModelOptions mo = job::model_options(d);
     auto reach = mo.feature_reach(g);
     const auto& p = d.presets.process;
     const double w = p.strand_width_mm;
@@ -129,7 +130,7 @@ TEST(SlidingLimits, ChannelsStiffenTheirCarrierInBendingOnly) {
         sim::HomogenizationOptions o;
         o.thetas_deg = {theta};
         o.lattice_directions = false;
-        o.model = job::model_options(d.presets);
+        o.model = job::model_options(d);
         o.model.channel_section = channel_section;
         return sim::homogenize(d, job::section(d.presets), o).samples.at(0).e_n_per_mm;
     };
@@ -154,7 +155,7 @@ TEST(SlidingLimits, ChannelsStiffenTheirCarrierInBendingOnly) {
 TEST(SlidingLimits, TwoChannelsOnOneSliderKeepTheirBeadsApart) {
     design::Design d = example("grid-sliding-20x20.json");
     design::StrandGraph g = job::strand_graph(d);
-    auto net = sim::build_patch_model(g, job::section(d.presets), job::model_options(d.presets));
+    auto net = sim::build_patch_model(g, job::section(d.presets), job::model_options(d));
     int pairs = 0;
     for (std::size_t i = 0; i < net->slides().size() && pairs < 5; ++i)
         for (std::size_t j = 0; j < net->slides().size(); ++j) {
@@ -173,4 +174,54 @@ TEST(SlidingLimits, TwoChannelsOnOneSliderKeepTheirBeadsApart) {
             break;
         }
     EXPECT_EQ(pairs, 5);
+}
+
+// A pattern chooses its channels' long side; the toolpath and the simulator's limits follow it.
+TEST(SlidingLimits, APatternsChannelLongSideIsUsedByToolpathAndSimulator) {
+    std::string json = CHECKER;
+    json.replace(json.find("\"pitch_mm\""), 0, "\"channel_long_side\": \"backward\", ");
+    design::Design d = design::parse_design(json, "checker.json");
+    ASSERT_EQ(d.presets.process.channel_long_side, presets::ChannelSide::MoreRoom);
+    design::StrandGraph g = job::strand_graph(d);
+    auto reach = job::model_options(d).feature_reach(g);
+    const auto& p = d.presets.process;
+    const double w = p.strand_width_mm, a1 = p.channel_half_base_mm;
+    for (std::size_t i = 0; i < g.crossings.size(); ++i) {
+        const int bottom = 1 - g.crossings[i].slider;
+        EXPECT_NEAR(reach[i].fwd[bottom], a1 + w / 2, 1e-9);
+        EXPECT_NEAR(reach[i].back[bottom], a1 * (1 + p.channel_extension) + w / 2, 1e-9);
+    }
+    // The G-code's channels follow the pattern too: a printable sliding grid whose pattern
+    // fixes the long side; the simulator's reach (through the job) is the toolpath's.
+    design::Design grid = example("grid-sliding-20x20.json");
+    grid.patterns.at(0).channel_long_side = presets::ChannelSide::Backward;
+    design::StrandGraph gg = job::strand_graph(grid);
+    auto gr = job::model_options(grid).feature_reach(gg);
+    gcode::CompileResult c = job::compile(grid, false);
+    ASSERT_EQ(c.toolpath.channels.size(), gg.crossings.size());
+    for (std::size_t i = 0; i < gg.crossings.size(); ++i) {
+        const int bottom = 1 - gg.crossings[i].slider;
+        EXPECT_GT(gr[i].back[bottom], gr[i].fwd[bottom]) << i;
+    }
+    // In the G-code: the foot farther from the apex lies against the bottom strand's direction
+    // (the design is translated onto the bed, not turned).
+    for (const gcode::ChannelGeometry& ch : c.toolpath.channels) {
+        auto it = std::find_if(gg.crossings.begin(), gg.crossings.end(),
+                               [&](const auto& x) { return x.id == ch.crossing_id; });
+        ASSERT_NE(it, gg.crossings.end());
+        const int bottom = 1 - it->slider;
+        const Vec2 t = gg.strands[it->strand[bottom]].tangent_at(it->s[bottom]);
+        const Vec2 apex{ch.apex.x, ch.apex.y}, a{ch.start.x, ch.start.y}, b{ch.end.x, ch.end.y};
+        const Vec2 far = norm(a - apex) > norm(b - apex) ? a : b;
+        EXPECT_LT(dot(far - apex, t), 0) << "crossing " << ch.crossing_id;
+    }
+    try {
+        std::string bad = CHECKER;
+        bad.replace(bad.find("\"pitch_mm\""), 0, "\"channel_long_side\": \"left\", ");
+        design::parse_design(bad, "bad.json");
+        ADD_FAILURE() << "accepted channel_long_side \"left\"";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("/patterns/0/channel_long_side"), std::string::npos)
+            << e.what();
+    }
 }
