@@ -293,8 +293,9 @@ Design parse_design(const std::string& json_text, const std::string& file) {
     std::string process_ref = "{}";
     if (o.has("process")) {
         const json& p = o.raw("process");
-        if (!p.is_object())
-            o.fail("process", "expected an object, got " + json_type_name(p));
+        if (!p.is_object() && !p.is_string())
+            o.fail("process",
+                   "expected a preset name, a preset file or an object, got " + json_type_name(p));
         process_ref = p.dump();
     }
     if (o.has("placement")) {

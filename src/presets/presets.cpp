@@ -96,7 +96,12 @@ Source resolve_name(const std::string& name, const std::string& kind, const std:
                              (near.empty() ? "" : "; did you mean \"" + near + "\"?") +
                              " (`pdwcam presets` lists them; a file path must end in .json)");
     }
-    return {*doc, "<embedded " + kind + " preset " + name + ">", ""};
+    // An embedded preset may inherit another one (pdw-authors from pdw-paper).
+    const std::string id = "<embedded " + kind + " preset " + name + ">";
+    if (std::find(chain.begin(), chain.end(), id) != chain.end())
+        throw InputError(file, pointer, "preset inheritance cycle through " + id);
+    chain.push_back(id);
+    return resolve(*doc, kind, id, "", "", chain);
 }
 
 Source resolve(const json& spec, const std::string& kind, const std::string& file,

@@ -46,6 +46,23 @@ TEST(Presets, EmbeddedPresetsAreListedAndParse) {
     EXPECT_DOUBLE_EQ(pr.channel_feed_mm_per_min, 300);
 }
 
+// An embedded preset can inherit another: pdw-authors is pdw-paper with the authors' 12 mm
+// anchors and 0.5 mm of air under lifted sliders; a design names it like any other preset.
+TEST(Presets, TheAuthorsProcessInheritsThePaperOne) {
+    Process a = PresetLibrary::process("\"pdw-authors\"", "d.json", "/process", "");
+    Process paper = PresetLibrary::process("{}", "d.json", "/process", "");
+    EXPECT_EQ(a.name, "pdw-authors");
+    EXPECT_DOUBLE_EQ(a.anchor_mm, 12);
+    EXPECT_DOUBLE_EQ(a.lift_gap_mm, 0.5);
+    EXPECT_NE(a.anchor_mm, paper.anchor_mm);
+    EXPECT_DOUBLE_EQ(a.strand_width_mm, paper.strand_width_mm);
+    EXPECT_DOUBLE_EQ(a.channel_feed_mm_per_min, paper.channel_feed_mm_per_min);
+    Process over = PresetLibrary::process(R"({"inherits": "pdw-authors", "anchor_mm": 8})",
+                                          "d.json", "/process", "");
+    EXPECT_DOUBLE_EQ(over.anchor_mm, 8);
+    EXPECT_DOUBLE_EQ(over.lift_gap_mm, 0.5);
+}
+
 TEST(Presets, ProcessOverridesInheritThePaperValues) {
     Process pr = PresetLibrary::process(
         R"({"strand_width_mm": 0.6, "channel_feed_mm_per_min": 200})", "d.json", "/process", "");
