@@ -5,6 +5,6 @@ target_compile_definitions(bench_compile PRIVATE PDWCAM_SOURCE_DIR="${PROJECT_SO
 pdwcam_target_warnings(bench_compile)
 
 add_executable(bench_sim bench_sim.cpp)
-target_link_libraries(bench_sim PRIVATE pdw_sim pdw_design pdw_core)
+target_link_libraries(bench_sim PRIVATE pdw_job pdw_sim pdw_design pdw_core)
 target_compile_definitions(bench_sim PRIVATE PDWCAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 pdwcam_target_warnings(bench_sim)

@@ -1,9 +1,11 @@
 // Simulator benchmarks (a timed run, not ctest): Newton on a 20 x 20 grid patch split into
 // assembly, factorisation and solve; homogenisation of the authors' periodic 20 x 20 grid at
 // 10 % strain (0 and 45 degrees, fused and sliding); all 200 small-strain directions for the
-// grid, squares and circle cells. Usage: bench_sim [section ...] (default: all).
+// grid, squares and circle cells and 10 % strain from rest (as `pdwcam preview` runs them).
+// Usage: bench_sim [section ...] (default: all).
 #include "design/design.hpp"
 #include "design/strand_graph.hpp"
+#include "job/job.hpp"
 #include "sim/homogenize.hpp"
 #include "sim/network.hpp"
 #include "sim/simulate.hpp"
@@ -59,31 +61,36 @@ void patch_newton() {
 
 void authors_comparison() {
     std::printf("\nperiodic 20 x 20 grid (tiles of the 4 mm cell), 10 %% strain, one direction "
-                "(authors: sliding 46 s at 0 deg, 175 s at 45 deg; fused 2.8 s / 2.0 s):\n");
+                "(authors: sliding 46 s at 0 deg, 175 s at 45 deg; fused 2.8 s / 2.0 s); planar, "
+                "and with the 3D check (a 2 x 2 supercell of the 20 x 20 domain):\n");
     for (const char* conn :
          {R"({"default": "fused"})", R"({"default": "sliding", "slider": "vertical"})"})
-        for (double theta : {0.0, 45.0}) {
-            auto d = design::parse_design(grid20(conn, ""), "bench.json");
-            sim::HomogenizationOptions o;
-            o.strain = 0.1;
-            o.tiles = 20;
-            o.max_edge_mm = 1.0; // the authors' resolution: 4 edges per 4 mm link
-            o.thetas_deg = {theta};
-            double t0 = now_s();
-            auto r = sim::homogenize(d, sim::Section{}, o);
-            double t = now_s() - t0;
-            bool fused = std::strstr(conn, "fused") != nullptr;
-            double ref = fused ? (theta == 0 ? 2.8 : 2.0) : (theta == 0 ? 46 : 175);
-            std::printf("  %-8s %4.0f deg: %6zu free DoFs, %4d Newton iterations, E = %8.3f N/mm, "
-                        "%6.2f s  (authors %6.1f s: %5.0fx)%s\n",
-                        fused ? "fused" : "sliding", theta, r.free_dofs, r.samples[0].iterations,
-                        r.samples[0].e_n_per_mm, t, ref, ref / t,
-                        r.converged ? "" : "  NOT CONVERGED");
-        }
+        for (double theta : {0.0, 45.0})
+            for (auto kind : {design::SimModel::Planar, design::SimModel::Auto}) {
+                auto d = design::parse_design(grid20(conn, ""), "bench.json");
+                sim::HomogenizationOptions o;
+                o.strain = 0.1;
+                o.tiles = 20;
+                o.max_edge_mm = 1.0; // the authors' resolution: 4 edges per 4 mm link
+                o.thetas_deg = {theta};
+                o.model_kind = kind;
+                double t0 = now_s();
+                auto r = sim::homogenize(d, sim::Section{}, o);
+                double t = now_s() - t0;
+                bool fused = std::strstr(conn, "fused") != nullptr;
+                double ref = fused ? (theta == 0 ? 2.8 : 2.0) : (theta == 0 ? 46 : 175);
+                std::printf("  %-8s %4.0f deg %-7s %6zu free DoFs, %4d Newton iterations, E = "
+                            "%8.3f N/mm, %6.2f s  (authors %6.1f s: %5.0fx)%s\n",
+                            fused ? "fused" : "sliding", theta,
+                            kind == design::SimModel::Planar ? "planar" : "auto", r.free_dofs,
+                            r.samples[0].iterations, r.samples[0].e_n_per_mm, t, ref, ref / t,
+                            r.converged ? "" : "  NOT CONVERGED");
+            }
 }
 
 void preview_cells() {
-    std::printf("\nall 200 directions, small strain (pdwcam preview defaults), one core:\n");
+    std::printf("\nall 200 directions, small strain (job::preview, as `pdwcam preview`), one "
+                "core:\n");
     for (const char* name :
          {"grid-fused-20x20", "grid-sliding-20x20", "fig4-cell-one-fused", "squares-type1",
           "squares-type3", "circles-fused", "circles-sliding"}) {
@@ -93,28 +100,45 @@ void preview_cells() {
         sim::HomogenizationResult r;
         for (int rep = 0; rep < 5; ++rep) {
             double t0 = now_s();
-            r = sim::homogenize(d, sim::Section{});
+            r = job::preview(d, sim::HomogenizationOptions{});
             best = std::min(best, now_s() - t0);
         }
         std::printf("  %-22s %-34s %6zu free DoFs %8.1f ms (%6.3f ms per direction)\n", name,
                     r.cell.description().c_str(), r.free_dofs, 1e3 * best,
                     1e3 * best / static_cast<double>(r.samples.size()));
     }
-    std::printf("\nfinite strain 10 %%, 200 directions (warm-started from the neighbour):\n");
-    for (const char* name :
-         {"grid-fused-20x20", "grid-sliding-20x20", "squares-type1", "circles-fused"}) {
+    std::printf("\nfinite strain 10 %%, each direction loaded from rest with the 3D checks "
+                "(job::preview, as `pdwcam preview --strain 0.1`); the slow sliding cells at 24 "
+                "directions, scaled to 200:\n");
+    struct Case {
+        const char* name;
+        int directions;
+    };
+    for (Case c :
+         {Case{"grid-fused-20x20", 200}, Case{"grid-sliding-20x20", 200},
+          Case{"fig4-cell-one-fused", 200}, Case{"squares-type1", 200}, Case{"circles-fused", 200},
+          Case{"circles-sliding", 200}, Case{"squares-type4", 24}, Case{"squares-type3", 24},
+          Case{"squares-type2", 24}}) {
         auto d =
-            design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name + ".json");
+            design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + c.name + ".json");
         sim::HomogenizationOptions o;
         o.strain = 0.1;
+        o.directions = c.directions;
+        o.lattice_directions = false;
         double t0 = now_s();
-        auto r = sim::homogenize(d, sim::Section{}, o);
+        auto r = job::preview(d, o);
         double t = now_s() - t0;
-        int iters = 0;
-        for (const auto& s : r.samples)
+        long iters = 0;
+        int in_3d = 0;
+        for (const auto& s : r.samples) {
             iters += s.iterations;
-        std::printf("  %-22s %8.2f s (%6.1f ms per direction, %5.1f Newton iterations each)%s\n",
-                    name, t, 1e3 * t / 200, iters / 200.0, r.converged ? "" : "  NOT CONVERGED");
+            in_3d += s.model == "3d" ? 1 : 0;
+        }
+        const double n = static_cast<double>(r.samples.size());
+        std::printf("  %-22s %3d dirs %8.2f s (200: %7.1f s; %6.1f ms and %6.1f Newton "
+                    "iterations per direction, %d in 3D)%s\n",
+                    c.name, c.directions, t, 200 * t / n, 1e3 * t / n,
+                    static_cast<double>(iters) / n, in_3d, r.converged ? "" : "  NOT CONVERGED");
     }
 }
 

@@ -4,6 +4,7 @@
 #include "design/design.hpp"
 #include "design/strand_graph.hpp"
 #include "sim/build.hpp"
+#include "sim/homogenize.hpp"
 #include "sim/network.hpp"
 #include "sim/simulate.hpp"
 
@@ -22,6 +23,15 @@ inline SimulationOptions plain_newton() {
     o.newton.naive = true;
     o.max_step_halvings = 0;
     return o;
+}
+
+/// E (N/mm) of the sample at theta (degrees); a test failure when there is none.
+inline double at(const HomogenizationResult& r, double theta) {
+    for (const auto& s : r.samples)
+        if (std::abs(s.theta_deg - theta) < 1e-9)
+            return s.e_n_per_mm;
+    ADD_FAILURE() << "no sample at " << theta;
+    return 0;
 }
 
 inline design::StrandGraph graph_of(const std::string& json) {

@@ -38,13 +38,7 @@ HomogenizationResult run(const design::Design& d, int directions = 8, double str
     o.min_edges_per_link = min_edges_per_link;
     return homogenize(d, SEC, o);
 }
-double at(const HomogenizationResult& r, double theta) {
-    for (const auto& s : r.samples)
-        if (std::abs(s.theta_deg - theta) < 1e-9)
-            return s.e_n_per_mm;
-    ADD_FAILURE() << "no sample at " << theta;
-    return 0;
-}
+using test::at;
 
 // A grid of 0.5 mm PLA strands at 4 mm pitch: along the strands E = EA / pitch = 171.8 N/mm
 // within 0.5 %, fused and sliding alike (the paper: connections do not matter along strands).

@@ -3,6 +3,7 @@
 // and adopting their values moves our numbers to theirs (docs/simulation.md).
 #include "job/job.hpp"
 #include "sim/homogenize.hpp"
+#include "sim_fixtures.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -121,13 +122,7 @@ HomogenizationResult paper(const std::string& name, double strain,
     EXPECT_TRUE(r.converged) << name << ": " << r.reason;
     return r;
 }
-double e_at(const HomogenizationResult& r, double theta) {
-    for (const auto& s : r.samples)
-        if (std::abs(s.theta_deg - theta) < 1e-9)
-            return s.e_n_per_mm;
-    ADD_FAILURE() << "no sample at " << theta;
-    return 0;
-}
+using test::at;
 
 // Fig. 4: the 45-degree stiffness of the 2 x 2 grid assignments at 10 %, ordered by how much is
 // fused (ours: sliding ~0 < one 0.64 < two on a diagonal 1.25 < two in a row or column
@@ -137,11 +132,11 @@ TEST(Paper, Fig4GridAssignmentsAt45DegreesOrderedByWhatIsFused) {
     for (const char* n : {"grid-sliding-20x20.json", "fig4-cell-one-fused.json",
                           "fig4-cell-two-fused-diagonal.json", "fig4-cell-two-fused-row.json",
                           "fig4-cell-three-fused.json", "grid-fused-20x20.json"})
-        e.push_back(e_at(paper(n, 0.1, {45}), 45));
+        e.push_back(at(paper(n, 0.1, {45}), 45));
     EXPECT_LT(e[0], 1e-3);
     for (std::size_t i = 1; i < e.size(); ++i)
         EXPECT_GT(e[i], 1.15 * e[i - 1]) << i;
-    const double column = e_at(paper("fig4-cell-two-fused-column.json", 0.1, {45}), 45);
+    const double column = at(paper("fig4-cell-two-fused-column.json", 0.1, {45}), 45);
     EXPECT_GT(column, e[2]);
     EXPECT_LT(column, e[4]);
     // The one-fused cell buckles out of plane near its strands (15 degrees; the 3D check finds
@@ -160,9 +155,9 @@ TEST(Paper, Fig6SquaresTypesAtTenPercent) {
     EXPECT_LT(t1_max / t1_min, 2.5);
     auto t3 = paper("squares-type3.json", 0.1, {45, 135}, 0.5);
     auto t4 = paper("squares-type4.json", 0.1, {45, 135}, 0.5);
-    EXPECT_NEAR(e_at(t3, 45), e_at(t3, 135), 1e-3 * e_at(t3, 45));
-    EXPECT_GT(std::abs(e_at(t4, 45) - e_at(t4, 135)), 0.03 * e_at(t4, 45));
-    EXPECT_GT(t1_min, std::max({e_at(t3, 45), e_at(t4, 45), e_at(t4, 135)}));
+    EXPECT_NEAR(at(t3, 45), at(t3, 135), 1e-3 * at(t3, 45));
+    EXPECT_GT(std::abs(at(t4, 45) - at(t4, 135)), 0.03 * at(t4, 45));
+    EXPECT_GT(t1_min, std::max({at(t3, 45), at(t4, 45), at(t4, 135)}));
 }
 
 // Fig. 7: squares Type 2 across its sliders (90 degrees) at 10 % vs 30 %: a mechanism at 10 %
@@ -172,11 +167,11 @@ TEST(Paper, Fig6SquaresTypesAtTenPercent) {
 TEST(Paper, Fig7SquaresType2FiniteOnceTheLimitsEngage) {
     auto ten = paper("squares-type2.json", 0.1, {0, 90}, 0.5);
     auto thirty = paper("squares-type2.json", 0.3, {0, 90}, 0.5);
-    EXPECT_GT(e_at(thirty, 90), 30 * e_at(ten, 90));
-    EXPECT_GT(e_at(thirty, 90), 0.1);
+    EXPECT_GT(at(thirty, 90), 30 * at(ten, 90));
+    EXPECT_GT(at(thirty, 90), 0.1);
     EXPECT_TRUE(thirty.samples.at(1).limits_engaged);
-    EXPECT_LT(e_at(ten, 0), 1e-3 * e_at(thirty, 90));
-    EXPECT_LT(e_at(thirty, 0), 1e-3 * e_at(thirty, 90));
+    EXPECT_LT(at(ten, 0), 1e-3 * at(thirty, 90));
+    EXPECT_LT(at(thirty, 0), 1e-3 * at(thirty, 90));
 }
 
 // Fig. 8 at 10 %: fused circles orthotropic (mirror symmetric about the lattice axes, nearly
@@ -187,10 +182,10 @@ TEST(Paper, Fig8CirclesFusedOrthotropicSlidingAnisotropic) {
     auto fused = paper("circles-fused.json", 0.1, th);
     auto sliding = paper("circles-sliding.json", 0.1, th);
     for (double t : {22.5, 45.0, 67.5})
-        EXPECT_NEAR(e_at(fused, t), e_at(fused, 180 - t), 1e-3 * e_at(fused, t)) << t;
+        EXPECT_NEAR(at(fused, t), at(fused, 180 - t), 1e-3 * at(fused, t)) << t;
     EXPECT_LT(fused.e_max() / fused.e_min(), 1.2);
     EXPECT_GT(sliding.e_max() / sliding.e_min(), 1.4);
-    EXPECT_GT(std::abs(e_at(sliding, 45) - e_at(sliding, 135)), 0.05 * e_at(sliding, 45));
+    EXPECT_GT(std::abs(at(sliding, 45) - at(sliding, 135)), 0.05 * at(sliding, 45));
     EXPECT_LT(sliding.e_max(), fused.e_min());
 }
 
