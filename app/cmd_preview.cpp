@@ -19,6 +19,7 @@ struct PreviewArgs {
     double time_limit = 0;
     int directions = 200;
     int tiles = 1;
+    int stability_cells = 0;
     bool quiet = false;
 };
 
@@ -29,6 +30,7 @@ int run_preview(const PreviewArgs& a) {
     ho.directions = a.directions;
     ho.tiles = a.tiles;
     ho.model_kind = model_kind(a.model);
+    ho.stability_tiles = a.stability_cells;
     sim::parse_macro_kinematics(a.cell_bc, ho.model.macro); // checked by the option
     ho.time_budget_s = a.time_limit;
     bool bar = a.strain != 0 && !a.quiet && isatty(fileno(stderr));
@@ -85,6 +87,12 @@ Command add_preview(CLI::App& app) {
                     "Finite strain: auto (default: planar, checked in 3D on the cell and on 2 x 2 "
                     "and 4 x 4 cells, 3D where unstable), planar, or 3d")
         ->check(CLI::IsMember({"auto", "planar", "3d"}));
+    sub->add_option("--stability-cells", a->stability_cells,
+                    "Finite strain, auto: the supercell (N x N cells) whose 3D Hessian is "
+                    "checked besides the cell's (default 0: at least 4 lattice units of a grid "
+                    "per side, 2 x 2 cells of squares and circles; larger finds longer buckling "
+                    "modes at ~N^2 the cost of the check)")
+        ->check(CLI::Range(0, 8));
     sub->add_option("--cell-bc", a->cell_bc,
                     "Finite strain: how the periodic cell may deform besides the applied strain: "
                     "uniaxial-stress (default: lateral contraction and shear free, no shear "

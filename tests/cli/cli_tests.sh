@@ -197,6 +197,13 @@ check "preview of a non-periodic design: says why" grep -q "not periodic" <<<"$o
 run "$bin" preview "$src/examples/squares-type1.json" --strain 0.05 --directions 4 --json "$tmp/p5.json" -q
 check "preview --strain: exit 0 ($rc: $out)" test "$rc" -eq 0
 check "preview --strain: JSON strain" grep -q '"strain": 0.05' "$tmp/p5.json"
+check "preview --strain: JSON cell boundary" grep -q '"cell_bc": "uniaxial-stress"' "$tmp/p5.json"
+run "$bin" preview "$src/examples/squares-type1.json" --strain 0.05 --directions 1 --stability-cells 3 --cell-bc authors --json "$tmp/p6.json" -q
+check "preview --stability-cells --cell-bc: exit 0 ($rc: $out)" test "$rc" -eq 0
+check "preview --stability-cells: the supercell checked" grep -q "3 x 3 cells checked" "$tmp/p6.json"
+check "preview --cell-bc: in the JSON" grep -q '"cell_bc": "authors"' "$tmp/p6.json"
+run "$bin" preview "$src/examples/squares-type1.json" --strain 0.05 --cell-bc free
+check "preview --cell-bc with an unknown value: exit 2 ($rc)" test "$rc" -eq 2
 
 printf '{"pdwcam": 1, "patterns": [{"type": "circles", "id": "c", "rows": 4, "columns": 4, "radius_mm": 8, "overlap": 0.1, "connections": {"default": "sliding", "slider": "first"}}]}' > "$tmp/circ8.json"
 run "$bin" preview "$tmp/circ8.json" --json "$tmp/circ8.out.json"
