@@ -162,12 +162,9 @@ Pattern parse_pattern(JsonObject o, std::size_t index) {
     check_id(o, p.id);
     p.offset_mm = o.opt_vec2("offset_mm").value_or(Vec2{});
     p.rotation_deg = o.in_range("rotation_deg", 0.0, -360.0, 360.0);
-    if (o.has("channel_long_side")) {
-        std::string side = o.one_of("channel_long_side", {"more_room", "forward", "backward"}, "");
-        p.channel_long_side = side == "forward"    ? presets::ChannelSide::Forward
-                              : side == "backward" ? presets::ChannelSide::Backward
-                                                   : presets::ChannelSide::MoreRoom;
-    }
+    if (o.has("channel_long_side"))
+        p.channel_long_side =
+            presets::read_channel_side(o, "channel_long_side", presets::ChannelSide::MoreRoom);
     p.shape = detail::parse_pattern_shape(o, type);
     if (o.has("connections"))
         p.connections = parse_rules(o.object("connections"), is_single_strand(p));

@@ -134,6 +134,19 @@ Source resolve(const json& spec, const std::string& kind, const std::string& fil
     return {merged, file, pointer};
 }
 
+} // namespace
+
+ChannelSide read_channel_side(JsonObject& o, const std::string& key, ChannelSide fallback) {
+    if (!o.has(key))
+        return fallback;
+    const std::string side = o.one_of(key, {"more_room", "forward", "backward"}, "");
+    return side == "forward"    ? ChannelSide::Forward
+           : side == "backward" ? ChannelSide::Backward
+                                : ChannelSide::MoreRoom;
+}
+
+namespace {
+
 Range read_range(JsonObject& o, const std::string& key) {
     const json& v = o.raw(key);
     Vec2 r = json_vec2(v, o.file(), o.pointer(key));
@@ -265,11 +278,7 @@ Process parse_process(const Source& src) {
     p.lift_margin_mm = o.non_negative("lift_margin_mm", 0.1);
     p.anchor_mm = o.in_range("anchor_mm", 3.0, 0.0, 100.0);
     p.joint_overlap_mm = o.in_range("joint_overlap_mm", 1.0, 0.0, 20.0);
-    const std::string side =
-        o.one_of("channel_long_side", {"more_room", "forward", "backward"}, "more_room");
-    p.channel_long_side = side == "forward"    ? ChannelSide::Forward
-                          : side == "backward" ? ChannelSide::Backward
-                                               : ChannelSide::MoreRoom;
+    p.channel_long_side = read_channel_side(o, "channel_long_side", ChannelSide::MoreRoom);
     p.fused_lift_mm = o.non_negative("fused_lift_mm", 0.0);
     double per_width = o.positive("channel_height_per_width", 2.0);
     p.channel_height_mm = o.positive("channel_height_mm", per_width * p.strand_width_mm);

@@ -6,6 +6,10 @@
 #include <string>
 #include <vector>
 
+namespace pdw {
+class JsonObject; // core/json_reader.hpp
+}
+
 namespace pdw::presets {
 
 struct Range {
@@ -51,6 +55,11 @@ enum class ChannelSide {
     Forward,  ///< the bottom strand's own direction (rows +x, columns +y, loops anticlockwise)
     Backward  ///< against it
 };
+
+/// A channel side from a JSON object's key ("more_room", "forward" or "backward"; `fallback`
+/// where the key is absent; a clear error naming the key otherwise), for the process and for
+/// a pattern's own choice alike.
+ChannelSide read_channel_side(JsonObject& o, const std::string& key, ChannelSide fallback);
 
 struct Process {
     std::string name, description;
