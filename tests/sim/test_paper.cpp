@@ -58,7 +58,7 @@ TEST(Paper, AuthorsFusedGridAt45DegreesIsTheirJointAndTheirMesh) {
     EXPECT_NEAR(t.nu, 1.1, 0.05);
     EXPECT_GT(one(d, 0.1, 45, mesh_only).e_n_per_mm, 2.5 * 1.44);
     EXPECT_GT(one(d, 0.1, 45, joint_only).e_n_per_mm, 1.8 * 1.44);
-    // Their joint softens with the mesh: at 0.5 mm edges it is twice as stiff as at 1 mm.
+    // Their joint stiffens as the edges shrink: 2.22 N/mm at 0.5 mm edges against 1.42 at 1 mm.
     const double half_mm = one(d, 0.1, 45, {0.5, 8, 0.25}).e_n_per_mm;
     EXPECT_GT(half_mm, 1.3 * t.e_n_per_mm);
     EXPECT_LT(half_mm, o.e_n_per_mm);
