@@ -4,6 +4,7 @@
 #include "gcode/compile.hpp"
 #include "job/job.hpp"
 #include "sim/network.hpp"
+#include "support/examples.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,10 +13,6 @@
 using namespace pdw;
 
 namespace {
-
-design::Design example(const std::string& name) {
-    return design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name);
-}
 
 // Every row and column alternates: it slides through one crossing's channel and carries the
 // next one's, so a slider meets a carried channel's feet after 4 mm.
@@ -30,7 +27,7 @@ const char* CHECKER = R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 4, 
 TEST(SlidingLimits, FeatureReachIsTheToolpathsChannelGeometry) {
     for (const char* name : {"grid-sliding-20x20.json", "circles-sliding.json",
                              "squares-type4.json", "fig4-cell-one-fused.json"}) {
-        design::Design d = example(name);
+        design::Design d = test::load_example(name);
         design::StrandGraph g = job::strand_graph(d);
         gcode::CompileResult c = job::compile(d, false);
         auto reach = gcode::feature_reach(g, d.presets);
@@ -134,11 +131,11 @@ TEST(SlidingLimits, ChannelsStiffenTheirCarrierInBendingOnly) {
         o.model.channel_section = channel_section;
         return sim::homogenize(d, job::section(d.presets), o).samples.at(0).e_n_per_mm;
     };
-    design::Design sq = example("squares-type3.json");
+    design::Design sq = test::load_example("squares-type3.json");
     const double biased = e_at(sq, 45, 2), plain = e_at(sq, 45, 1);
     EXPECT_GT(biased, 1.05 * plain) << biased << " vs " << plain;
     EXPECT_LT(biased, 1.5 * plain);
-    design::Design grid = example("grid-sliding-20x20.json");
+    design::Design grid = test::load_example("grid-sliding-20x20.json");
     const double ea_over_pitch = job::section(grid.presets).ea() / 4;
     EXPECT_NEAR(e_at(grid, 0, 2), ea_over_pitch, 1e-3 * ea_over_pitch);
     // The default is the bias.
@@ -153,7 +150,7 @@ TEST(SlidingLimits, ChannelsStiffenTheirCarrierInBendingOnly) {
 // pulled across its sliders reached that at 16 % strain, and Newton stalled on a collapsed
 // rod). Limit: the two channel beads' footprints, 0.5 mm at 90 degrees.
 TEST(SlidingLimits, TwoChannelsOnOneSliderKeepTheirBeadsApart) {
-    design::Design d = example("grid-sliding-20x20.json");
+    design::Design d = test::load_example("grid-sliding-20x20.json");
     design::StrandGraph g = job::strand_graph(d);
     auto net = sim::build_patch_model(g, job::section(d.presets), job::model_options(d));
     int pairs = 0;
@@ -193,7 +190,7 @@ TEST(SlidingLimits, APatternsChannelLongSideIsUsedByToolpathAndSimulator) {
     }
     // The G-code's channels follow the pattern too: a printable sliding grid whose pattern
     // fixes the long side; the simulator's reach (through the job) is the toolpath's.
-    design::Design grid = example("grid-sliding-20x20.json");
+    design::Design grid = test::load_example("grid-sliding-20x20.json");
     grid.patterns.at(0).channel_long_side = presets::ChannelSide::Backward;
     design::StrandGraph gg = job::strand_graph(grid);
     auto gr = job::model_options(grid).feature_reach(gg);

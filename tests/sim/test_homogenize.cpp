@@ -4,6 +4,7 @@
 #include "sim/network.hpp"
 #include "sim/report.hpp"
 #include "sim_fixtures.hpp"
+#include "support/examples.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -16,9 +17,6 @@ const Section SEC{};
 
 design::Design design_of(const std::string& json) {
     return design::parse_design(json, "cell.json");
-}
-design::Design example(const std::string& name) {
-    return design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name);
 }
 std::string grid_json(const std::string& connections, int n = 4, double pitch = 4) {
     return R"({"pdwcam": 1, "patterns": [{"type": "grid", "id": "g", "rows": )" +
@@ -83,7 +81,7 @@ TEST(Homogenize, GridAt45DegreesMechanismAndBeamTheory) {
 // The same material from a 1 x 1, 2 x 2 and 4 x 4 tiling of the cell (1e-6 relative).
 TEST(Homogenize, TilingsGiveTheSameMaterial) {
     for (const char* name : {"fig4-cell-two-fused-diagonal.json", "squares-type3.json"}) {
-        auto d = example(name);
+        auto d = pdw::test::load_example(name);
         auto one = run(d, 6, 0, 1, 0.5);
         for (int tiles : {2, 4}) {
             if (tiles == 4 && std::string(name) == "squares-type3.json")
@@ -111,10 +109,10 @@ TEST(Homogenize, SmallestCellOfTheAssignment) {
     ASSERT_TRUE(c2);
     EXPECT_EQ(c2->columns, 2);
     EXPECT_EQ(c2->rows, 1);
-    EXPECT_FALSE(find_unit_cell(example("actuation.json"), &why));
+    EXPECT_FALSE(find_unit_cell(pdw::test::load_example("actuation.json"), &why));
     EXPECT_NE(why.find("3 patterns"), std::string::npos) << why;
     try {
-        run(example("actuation.json"));
+        run(pdw::test::load_example("actuation.json"));
         FAIL();
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("not periodic"), std::string::npos) << e.what();
@@ -126,7 +124,7 @@ TEST(Homogenize, SmallestCellOfTheAssignment) {
 TEST(Homogenize, PeriodicModelsAtRestAndDerivatives) {
     for (const char* name :
          {"fig4-cell-two-fused-diagonal.json", "squares-type4.json", "circles-sliding.json"}) {
-        auto d = example(name);
+        auto d = pdw::test::load_example(name);
         std::string why;
         auto cell = find_unit_cell(d, &why);
         ASSERT_TRUE(cell) << why;
@@ -168,10 +166,10 @@ bool symmetric_about_diagonal(const HomogenizationResult& r, double tol) {
 
 // The paper's qualitative results (Figs. 6 and 8) as numbers, at small strain.
 TEST(Homogenize, SquaresAndCirclesQualitativeResults) {
-    auto t1 = run(example("squares-type1.json"), 40);
-    auto t2 = run(example("squares-type2.json"), 40);
-    auto t3 = run(example("squares-type3.json"), 40);
-    auto t4 = run(example("squares-type4.json"), 40);
+    auto t1 = run(pdw::test::load_example("squares-type1.json"), 40);
+    auto t2 = run(pdw::test::load_example("squares-type2.json"), 40);
+    auto t3 = run(pdw::test::load_example("squares-type3.json"), 40);
+    auto t4 = run(pdw::test::load_example("squares-type4.json"), 40);
     // Type 1 (all fused): the stiffest, and quasi-isotropic (max/min below 2.5).
     EXPECT_LT(t1.e_max() / t1.e_min(), 2.5);
     EXPECT_GT(t1.e_min(), t3.e_max());
@@ -185,8 +183,8 @@ TEST(Homogenize, SquaresAndCirclesQualitativeResults) {
     // Type 4 (Type 3 with one corner fused): the symmetry is broken.
     EXPECT_FALSE(symmetric_about_axes(t4, 1e-3));
 
-    auto cf = run(example("circles-fused.json"), 40);
-    auto cs = run(example("circles-sliding.json"), 40);
+    auto cf = run(pdw::test::load_example("circles-fused.json"), 40);
+    auto cs = run(pdw::test::load_example("circles-sliding.json"), 40);
     // All fused: orthotropic. All sliding: softer and asymmetric about the diagonal (the
     // channels are asymmetric).
     EXPECT_TRUE(symmetric_about_axes(cf, 1e-6));
@@ -216,7 +214,7 @@ TEST(Homogenize, FiniteStrainMatchesTangentAndGridAxial) {
 // have 3.1 mm of travel per crossing, ~37 % strain per cell; with the limit at the channel's
 // half base (1.2 mm) they run out at ~29 %, so at 30 % E(0) is finite (> 50x its 10 % value).
 TEST(Homogenize, SquaresType2StiffensWhenTheSlidingLimitsEngage) {
-    auto d = example("squares-type2.json");
+    auto d = pdw::test::load_example("squares-type2.json");
     auto at_strain = [&](double strain) {
         HomogenizationOptions o;
         o.strain = strain;
@@ -261,7 +259,7 @@ TEST(Homogenize, SweepEqualsEachDirectionFromRest) {
     for (Case c : {Case{"grid-fused-20x20.json", -0.1}, Case{"grid-fused-20x20.json", 0.1},
                    Case{"fig4-cell-two-fused-diagonal.json", 0.1},
                    Case{"fig4-cell-one-fused.json", -0.05}}) {
-        auto d = example(c.example);
+        auto d = pdw::test::load_example(c.example);
         const std::vector<double> thetas = {0, 30, 45, 85.5, 135};
         auto sweep = at_strain(d, c.strain, thetas);
         ASSERT_EQ(sweep.samples.size(), thetas.size());
@@ -287,7 +285,7 @@ TEST(Homogenize, SweepEqualsEachDirectionFromRest) {
 // (the struts buckle): the 3D check finds it and the 3D state is far softer than the planar
 // one; in tension along the diagonal the planar state is stable and stays planar.
 TEST(Homogenize, CompressionBucklesOutOfPlaneTensionStaysPlanar) {
-    auto d = example("grid-fused-20x20.json");
+    auto d = pdw::test::load_example("grid-fused-20x20.json");
     auto c = at_strain(d, -0.05, {0});
     ASSERT_TRUE(c.converged) << c.reason;
     const auto& s = c.samples.at(0);
@@ -344,7 +342,7 @@ namespace {
 // along its strands collapses (det F -> 0) and the direction fails with that reason; when no
 // direction converged the summary prints no figures.
 TEST(Homogenize, InvertedCellIsAFailedDirectionAndNoFiguresWithoutResults) {
-    auto d = example("grid-sliding-20x20.json");
+    auto d = pdw::test::load_example("grid-sliding-20x20.json");
     HomogenizationOptions o;
     o.strain = -0.5;
     o.thetas_deg = {0};

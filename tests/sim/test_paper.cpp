@@ -4,6 +4,7 @@
 #include "job/job.hpp"
 #include "sim/homogenize.hpp"
 #include "sim_fixtures.hpp"
+#include "support/examples.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,10 +14,6 @@ namespace pdw::sim {
 namespace {
 
 using K = ModelOptions::MacroKinematics;
-
-design::Design example(const std::string& name) {
-    return design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name);
-}
 
 struct Setting {
     double max_edge_mm = 0.25;
@@ -47,7 +44,7 @@ DirectionSample one(const design::Design& d, double strain, double theta, const 
 // alone does not. Their joint is a spring of stiffness ~ EI / (2 l) for edge length l, so their
 // answer depends on the mesh (it tends to ours as the edges shrink).
 TEST(Paper, AuthorsFusedGridAt45DegreesIsTheirJointAndTheirMesh) {
-    auto d = example("grid-fused-20x20.json");
+    auto d = pdw::test::load_example("grid-fused-20x20.json");
     const Setting ours;
     const Setting theirs{1.0, 4, 0.25};
     const Setting mesh_only{1.0, 4, 1};
@@ -74,7 +71,7 @@ TEST(Paper, AuthorsFusedGridAt45DegreesIsTheirJointAndTheirMesh) {
 // pair's stretch along the load prescribed) keeps lines across the load from turning, which
 // blocks that mechanism: finite, as in the paper.
 TEST(Paper, SquaresType2VerticalIsFiniteOnlyWhereTheCellCannotTurn) {
-    auto d = example("squares-type2.json");
+    auto d = pdw::test::load_example("squares-type2.json");
     const double strain = 0.02;
     Setting s;
     auto free_cell = one(d, strain, 90, s);
@@ -95,7 +92,7 @@ TEST(Paper, SquaresType2VerticalIsFiniteOnlyWhereTheCellCannotTurn) {
 // strain of 1e-4 every one equals the small-strain tangent (squares Type 3 at 30 degrees, where
 // the cell's response has a shear part).
 TEST(Paper, CellBoundariesAgreeAtSmallStrain) {
-    auto d = example("squares-type3.json");
+    auto d = pdw::test::load_example("squares-type3.json");
     HomogenizationOptions o;
     o.thetas_deg = {30};
     o.max_edge_mm = 0.25;
@@ -112,7 +109,7 @@ TEST(Paper, CellBoundariesAgreeAtSmallStrain) {
 
 HomogenizationResult paper(const std::string& name, double strain,
                            const std::vector<double>& thetas, double h = 0.25) {
-    auto d = example(name);
+    auto d = pdw::test::load_example(name);
     HomogenizationOptions o;
     o.strain = strain;
     o.thetas_deg = thetas;
