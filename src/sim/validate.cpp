@@ -90,7 +90,8 @@ void check_sliding_travel(const design::StrandGraph& g, const ModelOptions& mode
         }
         for (double corner : st.sharp_corners(SHARP_CORNER_DEG))
             features.push_back({corner, false, LimitFeature::Corner, -1, 0});
-        for (auto [c, side] : g.along[si]) {
+        for (auto [ci, side] : g.along[si]) {
+            const int c = ci; // a plain variable: clang 14 lambdas cannot capture bindings
             const auto& x = g.crossings[c];
             if (!(x.type == design::ConnectionType::Sliding && x.slider == side))
                 continue;
