@@ -48,16 +48,18 @@ class DepositModel {
         }
     }
 
-    /// Calls f(deposit) for deposits near the XY segment a-b in slabs reaching above z_min
-    /// (a deposit spanning several slabs may be seen once per slab) until f returns true.
-    template <class F> void query(double ax, double ay, double bx, double by, double z_min, F&& f) {
+    /// Calls f(deposit) for deposits within `pad` of the XY segment a-b in slabs reaching above
+    /// z_min (a deposit spanning several slabs may be seen once per slab) until f returns true.
+    template <class F>
+    void query(double ax, double ay, double bx, double by, double z_min, double pad, F&& f) {
         int first = slab(z_min);
         bool stop = false;
         for (auto it = m_slabs.lower_bound(first); it != m_slabs.end() && !stop; ++it) {
             Slab& sl = it->second; // (clang 14 cannot capture structured bindings)
             const Box2& b = sl.bounds;
-            if (sl.deps.empty() || std::max(ax, bx) < b.x_min || std::min(ax, bx) > b.x_max ||
-                std::max(ay, by) < b.y_min || std::min(ay, by) > b.y_max)
+            if (sl.deps.empty() || std::max(ax, bx) + pad < b.x_min ||
+                std::min(ax, bx) - pad > b.x_max || std::max(ay, by) + pad < b.y_min ||
+                std::min(ay, by) - pad > b.y_max)
                 continue;
             for (; sl.indexed < sl.deps.size(); ++sl.indexed) {
                 const Deposit& d = sl.deps[sl.indexed];
@@ -70,7 +72,7 @@ class DepositModel {
             ++sl.stamp;
             if (sl.seen.size() < sl.deps.size())
                 sl.seen.resize(sl.deps.size(), 0);
-            cells(ax, ay, bx, by, 0.0, [&](std::uint64_t k) {
+            cells(ax, ay, bx, by, pad, [&](std::uint64_t k) {
                 for (std::uint32_t e = sl.head(k); e != NONE && !stop; e = sl.next[e]) {
                     std::uint32_t i = sl.dep[e];
                     if (sl.seen[i] == sl.stamp)
@@ -166,7 +168,8 @@ class DepositModel {
     Slab& slab_at(int s) { return m_slabs[s]; }
 
     /// Visits the cells a segment (widened by pad) may touch: its bounding box when that is
-    /// small, else the 3 x 3 neighbourhoods of points every cell along it.
+    /// small, else the neighbourhoods (3 x 3 cells, wider for a pad over a cell) of points
+    /// every cell along it.
     template <class F> void cells(double ax, double ay, double bx, double by, double pad, F&& f) {
         auto key = [](long i, long j) {
             return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) |
@@ -187,6 +190,7 @@ class DepositModel {
         if (!(L < MAX_INDEXED_MM))
             return;
         int steps = static_cast<int>(std::ceil(L / CELL)) + 1;
+        const long k_pad = std::max(1L, static_cast<long>(std::ceil(std::min(pad, 100.0) / CELL)));
         long pi = LONG_MIN, pj = LONG_MIN;
         for (int k = 0; k <= steps; ++k) {
             double t = static_cast<double>(k) / steps;
@@ -196,8 +200,8 @@ class DepositModel {
                 continue;
             pi = ci;
             pj = cj;
-            for (long di = -1; di <= 1; ++di)
-                for (long dj = -1; dj <= 1; ++dj)
+            for (long di = -k_pad; di <= k_pad; ++di)
+                for (long dj = -k_pad; dj <= k_pad; ++dj)
                     f(key(ci + di, cj + dj));
         }
     }

@@ -6,6 +6,7 @@
 #include "core/text.hpp"
 #include "gcode/deposit_model.hpp"
 #include "gcode/estimate.hpp"
+#include "gcode/nozzle_body.hpp"
 #include "gcode/reader.hpp"
 #include "gcode/toolpath.hpp"
 
@@ -46,7 +47,8 @@ bool known_command(char letter, int code) {
 class Linter {
   public:
     explicit Linter(const LintOptions& o)
-        : m_opt(o), m_pr(o.printer), m_limits(MotionLimits::from(o.printer)),
+        : m_opt(o), m_pr(o.printer), m_body(NozzleBody::of(o.printer)),
+          m_limits(MotionLimits::from(o.printer)),
           m_planner(m_limits, {0, 0, 0}, [this](std::size_t tag, double s) { on_time(tag, s); }),
           m_af(PI * o.printer.filament_diameter_mm * o.printer.filament_diameter_mm / 4) {
         m_roles.push_back("");
@@ -118,6 +120,7 @@ class Linter {
   private:
     const LintOptions& m_opt;
     const presets::Printer& m_pr;
+    NozzleBody m_body;
     MotionLimits m_limits;
     MotionPlanner m_planner;
     double m_af;
@@ -142,6 +145,10 @@ class Linter {
     double m_max_top = -1e300; // highest deposit top so far
     std::uint32_t m_path = 0;
     double m_path_s = 0;
+    /// The path just extruded while the nozzle has not left it sideways: lifting off a strand's
+    /// end is not a contact with the strand it has just drawn.
+    static constexpr std::uint32_t NO_PATH = 0xffffffffu;
+    std::uint32_t m_body_self_path = NO_PATH;
 
     std::vector<std::string> m_roles;
     std::vector<RoleStats> m_role_stats = std::vector<RoleStats>(1);
@@ -452,6 +459,10 @@ class Linter {
                       m_pr.limit_z.contains(mz0, 1.0) && m_pr.limit_z.contains(mz, 1.0);
         if (L > 1e-9 && inside)
             check_deposits(mx0, my0, mz0, mx, my, mz, extruding);
+        if (extruding)
+            m_body_self_path = m_path;
+        else if (xy)
+            m_body_self_path = NO_PATH;
         if (extruding && inside) {
             double area = de * m_flow_mult * m_af / L;
             // Modelled width: a round strand of the same cross-section, at most 2 mm (absurd
@@ -479,7 +490,8 @@ class Linter {
     }
 
     /// The nozzle tip must stay at or above every deposit it passes over; a travel that only
-    /// touches printed strands without retraction is a warning.
+    /// touches printed strands without retraction is a warning, and so is the nozzle's body
+    /// (tip and cone, from the printer) touching a deposit beside it (W006).
     void check_deposits(double ax, double ay, double az, double bx, double by, double bz,
                         bool extruding) {
         if (std::abs(bx - ax) + std::abs(by - ay) < 1e-9 && bz >= az)
@@ -491,9 +503,13 @@ class Linter {
         bool may_graze = !extruding && m_retracted <= 0 && tip_min < m_max_top + CONTACT_TOL;
         if (!may_pass_through && !may_graze)
             return;
-        bool reported_touch = false;
+        // The body reaches out to the cone's radius at the highest deposit's top.
+        const double pad = may_pass_through
+                               ? std::min(50.0, m_body.r_tip + (m_max_top - tip_min) * m_body.tan_a)
+                               : 0.0;
+        bool reported_touch = false, reported_body = false;
         std::uint64_t my_line = m_line;
-        m_deposits.query(ax, ay, bx, by, std::min(az, bz) - CONTACT_TOL, [&](const Deposit& d) {
+        m_deposits.query(ax, ay, bx, by, tip_min - CONTACT_TOL, pad, [&](const Deposit& d) {
             if (d.line == static_cast<std::uint32_t>(my_line))
                 return false;
             if (std::max(d.az, d.bz) < tip_min - CONTACT_TOL)
@@ -503,31 +519,61 @@ class Linter {
                 return false;
             double s, t, dist;
             closest(ax, ay, bx, by, d.ax, d.ay, d.bx, d.by, s, t, dist);
-            if (dist > d.half_width)
-                return false;
             double tip = az + s * (bz - az);
             double top = d.az + t * (d.bz - d.az);
-            // A move that merely continues from the deposit's end point shares that point.
-            bool shares_end =
-                (std::abs(ax - d.bx) < 1e-4 && std::abs(ay - d.by) < 1e-4 && s < 1e-9);
-            if (shares_end)
-                return false;
-            if (tip < top - CONTACT_TOL) {
-                report(Rule::NozzleThroughDeposit,
-                       std::string(extruding ? "extrusion" : "travel") + " at X" +
-                           mm(ax + s * (bx - ax)) + " Y" + mm(ay + s * (by - ay)) +
-                           " passes through material printed at line " + std::to_string(d.line) +
-                           ": nozzle at Z" + mm(tip) + ", deposit top Z" + mm(top));
-                return true; // one finding per move
-            } else if (!extruding && !reported_touch && m_retracted <= 0 &&
-                       tip < top + CONTACT_TOL && std::abs(bx - ax) + std::abs(by - ay) > 1e-9) {
-                report(Rule::TravelOverPrint,
-                       "travel over the strand printed at line " + std::to_string(d.line) +
-                           " without retraction or lift (nozzle at its top, Z" + mm(tip) + ")");
-                reported_touch = true;
+            if (dist <= d.half_width) {
+                // A move that merely continues from the deposit's end point shares that point.
+                bool shares_end =
+                    (std::abs(ax - d.bx) < 1e-4 && std::abs(ay - d.by) < 1e-4 && s < 1e-9);
+                if (shares_end)
+                    return false;
+                if (tip < top - CONTACT_TOL) {
+                    report(Rule::NozzleThroughDeposit,
+                           std::string(extruding ? "extrusion" : "travel") + " at X" +
+                               mm(ax + s * (bx - ax)) + " Y" + mm(ay + s * (by - ay)) +
+                               " passes through material printed at line " +
+                               std::to_string(d.line) + ": nozzle at Z" + mm(tip) +
+                               ", deposit top Z" + mm(top));
+                    return true; // one finding per move
+                } else if (!extruding && !reported_touch && m_retracted <= 0 &&
+                           tip < top + CONTACT_TOL &&
+                           std::abs(bx - ax) + std::abs(by - ay) > 1e-9) {
+                    report(Rule::TravelOverPrint,
+                           "travel over the strand printed at line " + std::to_string(d.line) +
+                               " without retraction or lift (nozzle at its top, Z" + mm(tip) + ")");
+                    reported_touch = true;
+                }
             }
+            if (!reported_body && d.path != m_path && d.path != m_body_self_path)
+                reported_body = check_body(ax, ay, az, bx, by, bz, s, d);
             return false;
         });
+    }
+
+    /// The nozzle's body against one deposit (a round bead of its half width below its top),
+    /// at the move's two ends and at its closest approach; reports W006 at the first contact.
+    bool check_body(double ax, double ay, double az, double bx, double by, double bz, double s_near,
+                    const Deposit& d) {
+        for (double s : {s_near, 0.0, 1.0}) {
+            double px = ax + s * (bx - ax), py = ay + s * (by - ay), pz = az + s * (bz - az);
+            double t, u, r;
+            closest(px, py, px, py, d.ax, d.ay, d.bx, d.by, u, t, r);
+            double top = d.az + t * (d.bz - d.az);
+            if (top < pz + CONTACT_TOL)
+                continue;
+            double gap = m_body.distance(r, top - d.half_width - pz) - d.half_width;
+            if (gap < -CONTACT_TOL) {
+                report(Rule::NozzleBodyContact,
+                       "the nozzle's body at X" + mm(px) + " Y" + mm(py) + " Z" + mm(pz) +
+                           " touches material printed at line " + std::to_string(d.line) +
+                           " (top Z" + mm(top) + ", " + mm(r) + " mm from the nozzle's axis; " +
+                           mm(-gap) + " mm deep; tip " + mm(2 * m_body.r_tip) +
+                           " mm across, cone " + format_number(m_pr.nozzle_cone_half_angle_deg, 1) +
+                           " degrees)");
+                return true;
+            }
+        }
+        return false;
     }
 
     // ---- M commands ----

@@ -48,6 +48,8 @@ const std::vector<RuleInfo>& lint_rules() {
          "heaters, fan or motors left on at the end"},
         {Rule::TravelOverPrint, "W005", Severity::Warning, "travel-over-print",
          "travel over printed strands without retraction or lift"},
+        {Rule::NozzleBodyContact, "W006", Severity::Warning, "nozzle-body-contact",
+         "the nozzle's body (tip and cone) touches material deposited earlier"},
     };
     return rules;
 }

@@ -32,6 +32,7 @@ enum class Rule {
     FlowTooHigh,             ///< W003
     LeftOnAtEnd,             ///< W004
     TravelOverPrint,         ///< W005
+    NozzleBodyContact,       ///< W006
 };
 
 struct RuleInfo {

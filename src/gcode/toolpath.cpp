@@ -4,6 +4,7 @@
 #include "core/error.hpp"
 #include "core/text.hpp"
 #include "gcode/move_emitter.hpp"
+#include "gcode/nozzle_body.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -150,6 +151,7 @@ class Planner {
     std::vector<std::vector<Zone>> m_zones; // per strand
     std::vector<ChannelPlan> m_channels;
     std::vector<double> m_first_half;     // channel first half per (sliding) crossing
+    std::vector<int> m_channel_dir;       // its long half's direction once chosen (0: not yet)
     std::vector<double> m_channel_height; // channel clear height per (sliding) crossing
     int m_fan = -1;                       // part fan now (percent; -1: not set yet)
     std::vector<Run> m_runs;
@@ -208,7 +210,8 @@ class Planner {
         // crosses each chord at an angle of its own, smaller than the tangents' where the
         // strands curve. Two passes: the shape at the tangent angle, then at the smaller of
         // the chord angles of that shape's legs.
-        ChannelShape sh = channel_shape_at(c, c.angle_deg);
+        double angle_used = c.angle_deg;
+        ChannelShape sh = channel_shape_at(c, angle_used, body_floor(angle_used));
         for (int pass = 0; pass < 2; ++pass) {
             const int bottom = 1 - c.slider;
             const Strand& bs = m_graph.strands[c.strand[bottom]];
@@ -225,19 +228,112 @@ class Planner {
                 }
             if (angle >= c.angle_deg - 1e-9)
                 break;
-            sh = channel_shape_at(c, angle);
+            angle_used = angle;
+            sh = channel_shape_at(c, angle_used, body_floor(angle_used));
+        }
+        // The floor assumed a straight slider; a curved one may bend towards a foot.
+        if (m_proc.channel_clear_nozzle_body) {
+            const double cap = m_proc.channel_max_growth * m_proc.channel_half_base_mm;
+            double a = sh.a1;
+            while (!feet_clear_body(c, a) && a + 0.02 <= cap)
+                a += 0.02;
+            if (a > sh.a1)
+                sh = channel_shape_at(c, angle_used, a);
         }
         return sh;
     }
-    ChannelShape channel_shape_at(const Crossing& c, double angle_deg) const {
+
+    /// The smallest horizontal distance from a channel's foot to its slider's centre line at
+    /// which the nozzle's body, landing on the foot at h, clears the lifted slider: its round
+    /// bead's centre lies gap + h - w/2 above the tip.
+    double body_clear_distance() const {
+        if (m_body_clear < 0) // the same for every crossing: computed once
+            m_body_clear = NozzleBody::of(m_pre.printer)
+                               .clear_radius(m_proc.lift_gap_mm + m_h - m_w / 2, m_w / 2,
+                                             NOZZLE_BODY_MARGIN_MM);
+        return m_body_clear;
+    }
+    mutable double m_body_clear = -1;
+    /// The first half that keeps a channel's feet that far from a straight slider crossing at
+    /// angle_deg (0 where the process does not ask for it).
+    double body_floor(double angle_deg) const {
+        if (!m_proc.channel_clear_nozzle_body)
+            return 0.0;
+        return body_clear_distance() / std::sin(angle_deg * PI / 180.0);
+    }
+    /// Whether all four possible feet (either half on either side) of a channel of first half
+    /// a at crossing c lie that far from the slider's own polyline.
+    bool feet_clear_body(const Crossing& c, double a) const {
+        const int bottom = 1 - c.slider;
+        const Strand& bs = m_graph.strands[c.strand[bottom]];
+        const Strand& sl = m_graph.strands[c.strand[c.slider]];
+        const double need = body_clear_distance() - 1e-9;
+        const double window = 2 * a * (1 + m_proc.channel_extension) + 2 * m_w;
+        for (double reach : {a, a * (1 + m_proc.channel_extension)})
+            for (int dir : {-1, 1}) {
+                Vec2 foot = bs.point_at(c.s[bottom] + dir * reach);
+                if (distance_to_strand(sl, c.s[c.slider], window, foot) < need)
+                    return false;
+            }
+        return true;
+    }
+    /// Distance from p to the part of strand st within `window` of arc length s0.
+    static double distance_to_strand(const Strand& st, double s0, double window, Vec2 p) {
+        double best = 1e300;
+        const std::size_t n = st.segment_count();
+        if (n == 0)
+            return norm(p - st.point_at(s0));
+        auto seg_dist = [&](std::size_t i) {
+            Vec2 a = st.points[i], b = st.points[(i + 1) % st.points.size()];
+            Vec2 d = b - a;
+            double l2 = dot(d, d);
+            double t = l2 > 0 ? std::clamp(dot(p - a, d) / l2, 0.0, 1.0) : 0.0;
+            best = std::min(best, norm(p - (a + t * d)));
+        };
+        if (st.closed && 2 * window >= st.length) {
+            for (std::size_t i = 0; i < n; ++i)
+                seg_dist(i);
+            return best;
+        }
+        // Segments whose arc range meets [s0 - window, s0 + window] (wrapping if closed).
+        auto segment_at = [&](double arc) {
+            if (st.closed)
+                arc = std::fmod(std::fmod(arc, st.length) + st.length, st.length);
+            arc = std::clamp(arc, 0.0, st.length);
+            auto it = std::upper_bound(st.s.begin(), st.s.end(), arc);
+            std::size_t i =
+                it == st.s.begin() ? 0 : static_cast<std::size_t>(it - st.s.begin()) - 1;
+            return std::min(i, n - 1);
+        };
+        std::size_t i = segment_at(s0 - window), last = segment_at(s0 + window);
+        for (std::size_t k = 0; k <= n; ++k) {
+            seg_dist(i);
+            if (i == last)
+                break;
+            i = (i + 1) % n;
+        }
+        return best;
+    }
+
+    ChannelShape channel_shape_at(const Crossing& c, double angle_deg, double a_floor) const {
         const double g = m_proc.lift_gap_mm, cl = m_proc.channel_clearance_mm;
         const double s = footprint_half(m_w, angle_deg);
         const double need = g + m_h + cl; // H must exceed this
         auto a_min = [&](double H) { return (H + m_h) * s / (H - need); };
         // Height for a given first half a > s: H = (a (g + h + cl) + h s) / (a - s).
         auto height_for = [&](double a) { return (a * need + m_h * s) / (a - s); };
-        const double base = m_proc.channel_half_base_mm;
-        const double a_cap = m_proc.channel_max_growth * base;
+        // The nozzle lands on each foot at h: its body (tip and cone) must clear the lifted
+        // slider beside it (a_floor, from body_floor), so the base starts there.
+        const double base = std::max(m_proc.channel_half_base_mm, a_floor);
+        const double a_cap = m_proc.channel_max_growth * m_proc.channel_half_base_mm;
+        if (a_floor > a_cap + EPS)
+            fail("crossing " + std::to_string(c.id) + " at " + format_point(c.pos) + " (" +
+                 m_graph.strands[c.strand[0]].id + " x " + m_graph.strands[c.strand[1]].id +
+                 ") crosses at " + format_fixed(angle_deg, 1) +
+                 " degrees, too shallow for a channel: the nozzle's body, landing on its feet, "
+                 "would touch the slider unless its first half were " +
+                 mm(a_floor) + " (at most " + mm(a_cap) +
+                 ", channel_max_growth); make it fused or cross more steeply");
         const double H0 = m_proc.channel_height_mm, Hmax = m_proc.channel_max_height_mm;
         ChannelShape sh;
         if (H0 > need && a_min(H0) <= base) {
@@ -299,6 +395,7 @@ class Planner {
             }
         }
         m_first_half.assign(m_graph.crossings.size(), 0.0);
+        m_channel_dir.assign(m_graph.crossings.size(), 0);
         m_channel_height.assign(m_graph.crossings.size(), 0.0);
         for (std::size_t ci = 0; ci < m_graph.crossings.size(); ++ci)
             if (m_graph.crossings[ci].type == ConnectionType::Sliding) {
@@ -333,9 +430,11 @@ class Planner {
                     ch.dir = -1;
                     break;
                 case presets::ChannelSide::MoreRoom:
-                    ch.dir = room(strand, k, +1) >= room(strand, k, -1) ? 1 : -1;
+                    // Forward on a tie (a uniform grid): every gap then holds one long half.
+                    ch.dir = room(strand, k, +1) >= room(strand, k, -1) - EPS ? 1 : -1;
                     break;
                 }
+                m_channel_dir[ci] = ch.dir;
                 add_channel(strand, ch);
             }
         std::sort(
@@ -368,8 +467,9 @@ class Planner {
         m_zones[si].push_back(z);
     }
 
-    /// How far the zone of occurrence (ci, side) reaches along its strand, either way.
-    double occurrence_reach(int ci, int side) const {
+    /// How far the zone of occurrence (ci, side) reaches along its strand towards a crossing
+    /// in direction `towards` (+1: forward along the strand) from it.
+    double occurrence_reach(int ci, int side, int towards) const {
         const Crossing& c = m_graph.crossings[ci];
         double fp = footprint_half(m_w, c.angle_deg);
         switch (occ_kind(c, side)) {
@@ -377,8 +477,10 @@ class Planner {
             return fp + m_proc.lift_margin_mm + m_proc.lift_ramp_mm;
         case Occ::Fused:
             return fp + (m_proc.fused_lift_mm > 0 ? m_proc.lift_ramp_mm : 0.0);
-        case Occ::Under:
-            return m_first_half[ci] + m_w / 2; // its shorter half, at least
+        case Occ::Under: // its shorter half until its long side is chosen
+            return m_first_half[ci] *
+                       (m_channel_dir[ci] == towards ? 1 + m_proc.channel_extension : 1.0) +
+                   m_w / 2;
         }
         return 0;
     }
@@ -391,14 +493,14 @@ class Planner {
         double s = m_graph.crossings[along[k].first].s[along[k].second];
         std::size_t n = along.size();
         bool has_next = st.closed ? n > 1 : (dir > 0 ? k + 1 < n : k > 0);
-        if (!has_next)
-            return st.closed ? st.length : (dir > 0 ? st.length - s : s);
+        if (!has_next) // an open end keeps its anchor on the bed
+            return st.closed ? st.length : (dir > 0 ? st.length - s : s) - m_proc.anchor_mm;
         std::size_t j = dir > 0 ? (k + 1) % n : (k + n - 1) % n;
         double t = m_graph.crossings[along[j].first].s[along[j].second];
         double d = dir > 0 ? t - s : s - t;
         if (st.closed && d <= 0)
             d += st.length;
-        return d - occurrence_reach(along[j].first, along[j].second);
+        return d - occurrence_reach(along[j].first, along[j].second, -dir);
     }
 
     /// A zone near an end of open strand st (index si): at which end (the start where it
@@ -429,14 +531,23 @@ class Planner {
         if (any(Occ::Under)) {
             // A channel's base grows where its height cannot keep the clearance over the
             // slider: a taller channel has a shorter base.
-            bool grown = false;
+            // Its feet also keep the nozzle's body off the slider: a lower slider lets them
+            // come closer.
+            bool grown = false, body = false;
             for (const Zone* z : {&a, &b})
-                if (z->kind == Occ::Under &&
-                    m_first_half[z->crossing] > m_proc.channel_half_base_mm + EPS)
-                    grown = true;
+                if (z->kind == Occ::Under) {
+                    const double floor = body_floor(m_graph.crossings[z->crossing].angle_deg) - EPS;
+                    const double a1 = m_first_half[z->crossing];
+                    grown |= a1 > std::max(m_proc.channel_half_base_mm, floor) + EPS;
+                    body |= m_proc.channel_clear_nozzle_body && a1 >= floor &&
+                            floor > m_proc.channel_half_base_mm;
+                }
             if (grown)
                 ways.push_back("raise channel_max_height_mm (a taller channel needs a shorter "
                                "base to clear the slider)");
+            if (body)
+                ways.push_back("lower lift_gap_mm (the nozzle's body, landing on a channel's "
+                               "foot, then clears the slider nearer to it)");
             ways.push_back("lower channel_half_base_mm or channel_extension");
             if (long_side(si) != presets::ChannelSide::MoreRoom)
                 ways.push_back(pattern_side(si) ? "let the pattern's channel_long_side be "

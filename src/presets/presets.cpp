@@ -193,6 +193,13 @@ Printer parse_printer(const Source& src) {
     read_common(o, p.name, p.description);
     p.model = o.string("model", "");
     p.nozzle_diameter_mm = o.positive("nozzle_diameter_mm");
+    p.nozzle_tip_diameter_mm = o.positive("nozzle_tip_diameter_mm", 1.0);
+    p.nozzle_cone_half_angle_deg = o.in_range("nozzle_cone_half_angle_deg", 37, 0, 85);
+    if (p.nozzle_tip_diameter_mm < p.nozzle_diameter_mm)
+        o.fail("nozzle_tip_diameter_mm", "the nozzle's tip (" +
+                                             format_number(p.nozzle_tip_diameter_mm, 3) +
+                                             " mm) cannot be narrower than its orifice (" +
+                                             format_number(p.nozzle_diameter_mm, 3) + " mm)");
     p.filament_diameter_mm = o.positive("filament_diameter_mm");
     read_box(o, "bed_mm", p.bed_x, p.bed_y);
     if (o.has("purge_area_mm"))
@@ -288,6 +295,7 @@ Process parse_process(const Source& src) {
     p.channel_clearance_mm = o.non_negative("channel_clearance_mm", 0.15);
     p.channel_max_height_mm = o.positive("channel_max_height_mm",
                                          std::max(2 * p.channel_height_mm, 4 * p.strand_width_mm));
+    p.channel_clear_nozzle_body = o.boolean("channel_clear_nozzle_body", true);
     p.travel_clearance_mm = o.positive("travel_clearance_mm", 0.4);
     p.retract_length_mm = o.in_range("retract_length_mm", 0.8, 0.0, 10.0);
     p.retract_feed_mm_per_min = o.positive("retract_feed_mm_per_min", 2100);
@@ -460,6 +468,8 @@ std::string describe(const PresetSet& ps) {
     text("printer", pr.name);
     text("printer.model", pr.model);
     num("nozzle_diameter_mm", pr.nozzle_diameter_mm);
+    num("nozzle_tip_diameter_mm", pr.nozzle_tip_diameter_mm);
+    num("nozzle_cone_half_angle_deg", pr.nozzle_cone_half_angle_deg);
     num("filament_diameter_mm", pr.filament_diameter_mm);
     range("bed_x", pr.bed_x);
     range("bed_y", pr.bed_y);
@@ -521,6 +531,7 @@ std::string describe(const PresetSet& ps) {
     num("channel_max_growth", pc.channel_max_growth);
     num("channel_clearance_mm", pc.channel_clearance_mm);
     num("channel_max_height_mm", pc.channel_max_height_mm);
+    num("channel_clear_nozzle_body", pc.channel_clear_nozzle_body ? 1 : 0);
     num("travel_clearance_mm", pc.travel_clearance_mm);
     num("retract_length_mm", pc.retract_length_mm);
     num("retract_feed_mm_per_min", pc.retract_feed_mm_per_min);

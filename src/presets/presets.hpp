@@ -24,6 +24,10 @@ struct Axes4 {
 struct Printer {
     std::string name, description, model;
     double nozzle_diameter_mm = 0.4;
+    /// The nozzle's body as the lint and the channel planner see it: a flat tip of this
+    /// diameter, widening above it as a cone of this half-angle from the vertical (an E3D V6
+    /// brass nozzle: 1 mm tip widening to 4 mm over 2 mm, 37 degrees).
+    double nozzle_tip_diameter_mm = 1.0, nozzle_cone_half_angle_deg = 37;
     double filament_diameter_mm = 1.75;
     Range bed_x, bed_y;     ///< printable bed area
     Range purge_x, purge_y; ///< area where the start G-code may extrude (intro line)
@@ -82,6 +86,9 @@ struct Process {
     double channel_max_growth = 3.0;    ///< the first half may grow to this x half base
     double channel_clearance_mm = 0.15; ///< clearance of the channel's underside over the slider
     double channel_max_height_mm = 2.0; ///< the clear height may grow to this to keep clearance
+    /// A channel's feet lie far enough from its slider that the nozzle's body (the printer's
+    /// tip and cone) clears the slider where it lands on them (the first half grows).
+    bool channel_clear_nozzle_body = true;
     ChannelSide channel_long_side = ChannelSide::MoreRoom;
     double travel_clearance_mm = 0.4; ///< travel height above everything printed so far
     double retract_length_mm = 0.8, retract_feed_mm_per_min = 2100;

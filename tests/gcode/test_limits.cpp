@@ -20,6 +20,24 @@ const char* CHECKER = R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 4, 
     "pitch_mm": 4, "overhang_mm": 6,
     "connections": {"cell": {"types": [["H", "V"], ["V", "H"]]}}}]})";
 
+/// The first half of channels at 90 degrees with d's presets, as the toolpath prints them (on
+/// a printable sliding grid): the process's half base, or more where the nozzle's body needs
+/// it.
+double grid_first_half(const design::Design& d) {
+    design::Design grid = design::parse_design(
+        R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 6,
+        "overhang_mm": 8, "connections": {"default": "sliding"}}]})",
+        "grid.json");
+    grid.presets = d.presets;
+    gcode::CompileResult c = job::compile(grid, false);
+    EXPECT_FALSE(c.toolpath.channels.empty());
+    double a1 = c.toolpath.channels.at(0).first_half_mm;
+    for (const auto& ch : c.toolpath.channels)
+        EXPECT_NEAR(std::min(ch.first_half_mm, ch.second_half_mm), a1, 1e-12);
+    EXPECT_GE(a1, d.presets.process.channel_half_base_mm);
+    return a1;
+}
+
 } // namespace
 
 // The reach along a channel's bottom strand is the toolpath's first and second half (plus half
@@ -61,20 +79,19 @@ TEST(SlidingLimits, TheLongHalfIsWhereTheToolpathPutsIt) {
     design::StrandGraph g = job::strand_graph(d);
     auto reach = gcode::feature_reach(g, d.presets);
     const auto& p = d.presets.process;
-    const double w = p.strand_width_mm;
+    const double w = p.strand_width_mm, a1 = grid_first_half(d);
     int channels = 0;
     for (std::size_t i = 0; i < g.crossings.size(); ++i) {
         const int bottom = 1 - g.crossings[i].slider;
-        EXPECT_NEAR(reach[i].back[bottom], p.channel_half_base_mm + w / 2, 1e-9);
-        EXPECT_NEAR(reach[i].fwd[bottom],
-                    p.channel_half_base_mm * (1 + p.channel_extension) + w / 2, 1e-9);
+        EXPECT_NEAR(reach[i].back[bottom], a1 + w / 2, 1e-9);
+        EXPECT_NEAR(reach[i].fwd[bottom], a1 * (1 + p.channel_extension) + w / 2, 1e-9);
         ++channels;
     }
     EXPECT_EQ(channels, 16);
 }
 
 // In the simulator: a slider 1.5 mm from a channel its strand carries is inside that channel's
-// feet (1.2-1.44 mm of half base, plus the beads), so the limit pushes back; with a uniform gap
+// feet (1.29-1.55 mm of half base, plus the beads), so the limit pushes back; with a uniform gap
 // of the strand width (--sliding-gap 0.5) it would not. The limit is the printed one.
 TEST(SlidingLimits, TheSimulatorKeepsAChannelOffTheFeetItsSliderCarries) {
     design::Design d = design::parse_design(CHECKER, "checker.json");
@@ -99,7 +116,7 @@ TEST(SlidingLimits, TheSimulatorKeepsAChannelOffTheFeetItsSliderCarries) {
     sim::ModelOptions mo = job::model_options(d);
     auto reach = mo.feature_reach(g);
     const auto& p = d.presets.process;
-    const double w = p.strand_width_mm;
+    const double w = p.strand_width_mm, a1 = grid_first_half(d);
     for (std::size_t i = 0; i < g.crossings.size(); ++i) {
         const auto& c = g.crossings[i];
         const int strand = c.strand[c.slider];
@@ -110,9 +127,8 @@ TEST(SlidingLimits, TheSimulatorKeepsAChannelOffTheFeetItsSliderCarries) {
             auto [next, side] = g.along[strand][k + 1];
             const double gap = sim::limit_gap(mo, &reach, g, w, static_cast<int>(i), true,
                                               sim::LimitFeature::Crossing, next, side);
-            EXPECT_GE(gap, w / 2 + p.channel_half_base_mm + w / 2 - 1e-9);
-            EXPECT_LE(gap,
-                      w / 2 + p.channel_half_base_mm * (1 + p.channel_extension) + w / 2 + 1e-9);
+            EXPECT_GE(gap, w / 2 + a1 + w / 2 - 1e-9);
+            EXPECT_LE(gap, w / 2 + a1 * (1 + p.channel_extension) + w / 2 + 1e-9);
         }
     }
 }
@@ -182,7 +198,7 @@ TEST(SlidingLimits, APatternsChannelLongSideIsUsedByToolpathAndSimulator) {
     design::StrandGraph g = job::strand_graph(d);
     auto reach = job::model_options(d).feature_reach(g);
     const auto& p = d.presets.process;
-    const double w = p.strand_width_mm, a1 = p.channel_half_base_mm;
+    const double w = p.strand_width_mm, a1 = grid_first_half(d);
     for (std::size_t i = 0; i < g.crossings.size(); ++i) {
         const int bottom = 1 - g.crossings[i].slider;
         EXPECT_NEAR(reach[i].fwd[bottom], a1 + w / 2, 1e-9);

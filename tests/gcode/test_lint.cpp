@@ -3,6 +3,7 @@
 #include "core/text.hpp"
 #include "gcode/compile.hpp"
 #include "gcode/lint.hpp"
+#include "gcode/nozzle_body.hpp"
 #include "job/job.hpp"
 #include "support/gcode_model.hpp"
 
@@ -208,6 +209,61 @@ TEST(LintRules, W005_TravelOverPrintWithoutRetractionOrLift) {
     EXPECT_EQ(count(lint_text(framed(strand + "G1 X15 Y5\nG1 Y15\n")), "W005"), 1u);
 }
 
+TEST(LintRules, W006_TheNozzlesBodyLandingBesideARaisedStrand) {
+    // A strand in the air at nozzle Z 1.3 along X = 20 (round bead of 0.5 mm: its centre 0.55
+    // mm above a tip at Z 0.5), then the nozzle lands at Z 0.5 d mm beside it. The MK3S's body
+    // (1 mm tip, 37 degree cone) clears the bead while the bead's centre is w/2 from the cone:
+    // (d - 0.5 - 0.55 tan 37) cos 37 >= 0.25 - 0.02 (the contact tolerance): d >= 1.2025 mm.
+    const std::string raised = "G1 X20 Y0 Z1.3 F3000\nG1 Y20 E1.63 F600\nG1 E-0.8 F2100\n";
+    auto landing = [&](double d) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "G1 Z2 F720\nG1 X%.4f Y10 F3000\nG1 Z0.5 F720\n", 20 + d);
+        return lint_text(framed(raised + buf));
+    };
+    for (double d : {0.6, 1.0, 1.18})
+        EXPECT_EQ(count(landing(d), "W006"), 1u) << d;
+    for (double d : {1.23, 1.5, 3.0})
+        EXPECT_EQ(count(landing(d), "W006"), 0u) << d;
+    EXPECT_EQ(count(landing(1.0), "E016"), 0u); // the tip itself is clear
+    const LintReport r = landing(1.0);
+    ASSERT_EQ(count(r, "W006"), 1u);
+    EXPECT_NE(r.diagnostics.back().message.find("touches material printed at line"),
+              std::string::npos);
+    // A more slender nozzle (a 0.6 mm tip, 20 degrees) lands there without touching.
+    LintOptions o = mk3s();
+    o.printer.nozzle_tip_diameter_mm = 0.6;
+    o.printer.nozzle_cone_half_angle_deg = 20;
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "G1 Z2 F720\nG1 X21 Y10 F3000\nG1 Z0.5 F720\n");
+    EXPECT_EQ(count(lint_text(framed(raised + buf), o), "W006"), 0u);
+    // Printing next to it at Z 0.5, along it, is the same contact all the way.
+    EXPECT_EQ(count(lint_text(framed(raised + "G1 Z2 F720\nG1 X21 Y2 F3000\nG1 Z0.5 F720\n"
+                                              "G1 E0.8 F2100\nG1 Y18 E0.66 F600\n")),
+                    "W006"),
+              2u); // the landing and the extrusion, one finding each
+    // Below or level with the nozzle, nothing is touched: a strand on the bed beside another.
+    EXPECT_EQ(count(lint_text(framed("G1 X20 Y0 Z0.5 F3000\nG1 Y20 E0.8 F600\nG1 E-0.8\n"
+                                     "G1 Z2\nG1 X20.6 Y0 F3000\nG1 Z0.5 F720\nG1 E0.8\n"
+                                     "G1 Y20 E0.8 F600\n")),
+                    "W006"),
+              0u);
+}
+
+TEST(NozzleBody, DistanceToTheTipAndTheCone) {
+    const NozzleBody b{0.5, std::tan(37 * PI / 180)};
+    const double c = std::cos(37 * PI / 180);
+    EXPECT_EQ(b.distance(0.3, 0.0), 0.0);                            // on the tip
+    EXPECT_EQ(b.distance(0.9, 1.0), 0.0);                            // inside the cone
+    EXPECT_NEAR(b.distance(0.2, -0.3), 0.3, 1e-12);                  // under the tip
+    EXPECT_NEAR(b.distance(0.9, -0.6), std::hypot(0.4, 0.6), 1e-12); // below the tip's edge
+    EXPECT_NEAR(b.distance(2.0, 1.0), (2.0 - 0.5 - std::tan(37 * PI / 180)) * c, 1e-12);
+    // clear_radius inverts it: at that radius the bead keeps exactly the clearance.
+    const double r = b.clear_radius(0.55, 0.25, 0.05);
+    EXPECT_NEAR(b.distance(r, 0.55), 0.30, 1e-9);
+    EXPECT_NEAR(r, 0.5 + 0.55 * std::tan(37 * PI / 180) + 0.30 / c, 1e-9);
+    EXPECT_EQ(b.clear_radius(-0.5, 0.25, 0.05), 0.0); // wholly below the tip
+}
+
 TEST(LintRules, IgnoreAndRuleTable) {
     LintOptions o = mk3s();
     o.ignore.insert("E010");
@@ -281,7 +337,11 @@ TEST(LintReference, FilesReadWithoutReaderErrorsAndFindingsArePinned) {
         std::map<std::string, std::uint64_t> counts;
     };
     std::vector<Expect> expected = {
-        {"SlidingGrid.gcode", {{"W001", 1}, {"E007", 1}, {"E016", 3}, {"W002", 421}}},
+        // W006: landing on the first foot of each of its 400 channels, 1.2 mm beside the slider
+        // lifted to Z 1.5, the nozzle's body (MK3S: 1 mm tip, 37 degree cone) reaches 0.11 mm
+        // into it (the landing and the leg from there: two findings a channel).
+        {"SlidingGrid.gcode",
+         {{"W001", 1}, {"E007", 1}, {"E016", 3}, {"W002", 421}, {"W006", 800}}},
         {"FusedGrid.gcode", {{"W001", 1}, {"E007", 1}, {"W002", 1}}},
         {"Type1.gcode", {{"W001", 1}, {"E007", 1}, {"W002", 1}}},
         {"CircleFused.gcode", {{"W001", 1}, {"E007", 1}, {"W002", 2}}},
@@ -302,7 +362,15 @@ TEST(LintOwnOutput, EveryExampleLintsCleanButForThePapersTemperature) {
         CompileResult c = pdw::job::compile(design::load_design(f));
         LintReport r = lint_text(c.gcode.text);
         EXPECT_EQ(r.errors, 0u) << f << "\n" << format_lint_text(r, f, 5);
-        EXPECT_EQ(r.warnings, 1u) << f << "\n" << format_lint_text(r, f, 5);
+        // A process that lets the nozzle's body touch sliders (pdw-authors: their channels)
+        // is told so, at each channel's first foot (its landing and the leg from there); every
+        // other example has no such contact.
+        const design::Design d = design::load_design(f);
+        const std::uint64_t body = d.presets.process.channel_clear_nozzle_body
+                                       ? 0u
+                                       : static_cast<std::uint64_t>(2 * c.toolpath.channels.size());
+        EXPECT_EQ(count(r, "W006"), body) << f << "\n" << format_lint_text(r, f, 5);
+        EXPECT_EQ(r.warnings, 1u + body) << f << "\n" << format_lint_text(r, f, 5);
         EXPECT_EQ(count(r, "W001"), 1u) << f;
         // One time and filament figure: the header's (and the manifest's) are lint's of the
         // whole file; the weave's own filament is the planner's plus nothing, the file's adds

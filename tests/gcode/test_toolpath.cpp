@@ -37,15 +37,22 @@ TEST(Toolpath, SlidingGridHasOneChannelAndOneLiftPerCrossing) {
         "pitch_mm": 4, "connections": {"default": "sliding", "slider": "vertical"}}])");
     ASSERT_EQ(r.toolpath.channels.size(), 12u);
     ASSERT_EQ(r.toolpath.lifts.size(), 12u);
+    // The feet keep the nozzle's body (MK3S: 1 mm tip, 37 degree cone) off the slider, whose
+    // round bead's centre lies dz = gap + h - w/2 above the tip landing on a foot: its
+    // distance from the cone's surface, (p - r_tip - dz tan a) cos a, must be w/2 + 0.05 mm,
+    // so the first half is p at 90 degrees (over the paper's 1.2 mm).
+    const double alpha = 37 * PI / 180, dz = 0.3 + 0.5 - 0.25;
+    const double a = 0.5 + dz * std::tan(alpha) + (0.25 + 0.05) / std::cos(alpha);
+    ASSERT_GT(a, 1.2);
     // At 90 degrees the slider overlaps the channel over s = w/2 either side. The paper's 1.0 mm
     // clear height leaves the default 0.15 mm under a slider lifted 0.3 mm only with a longer
     // base, so the height grows instead: H = (a (gap + h + clearance) + h s) / (a - s).
-    const double a = 1.2, s = 0.25, H = (a * (0.3 + 0.5 + 0.15) + 0.5 * s) / (a - s);
+    const double s = 0.25, H = (a * (0.3 + 0.5 + 0.15) + 0.5 * s) / (a - s);
     for (const auto& ch : r.toolpath.channels) {
-        EXPECT_NEAR(ch.first_half_mm, 1.2, 1e-12);
-        EXPECT_NEAR(ch.second_half_mm, 1.44, 1e-12);
-        EXPECT_NEAR(ch.height_mm, H, 1e-12);
-        EXPECT_NEAR(ch.apex.z - 0.5, H + 0.5, 1e-12); // clear height + the channel strand
+        EXPECT_NEAR(ch.first_half_mm, a, 1e-9);
+        EXPECT_NEAR(ch.second_half_mm, 1.2 * a, 1e-9);
+        EXPECT_NEAR(ch.height_mm, H, 1e-9);
+        EXPECT_NEAR(ch.apex.z - 0.5, H + 0.5, 1e-9); // clear height + the channel strand
     }
     for (const auto& l : r.toolpath.lifts)
         EXPECT_NEAR(l.nozzle_z_mm, 0.5 + 0.3 + 0.5, 1e-12);
@@ -108,7 +115,7 @@ TEST(Toolpath, StrandsLieOnTheBedForTheAnchorBeforeTheyClimb) {
     const double extra = std::atof(e.c_str() + more + 11);
     const std::string fixed = std::to_string(2 + extra + 1e-3);
     EXPECT_NO_THROW(compile_json(with(fixed.c_str(), ""))) << fixed;
-    EXPECT_NO_THROW(compile_json(with("2", R"("process": {"anchor_mm": 0.5}, )")));
+    EXPECT_NO_THROW(compile_json(with("2", R"("process": {"anchor_mm": 0.3}, )")));
     // A longer anchor asks for more.
     e = error_of(with(fixed.c_str(), R"("process": {"anchor_mm": 5}, )"));
     EXPECT_NE(e.find("it needs anchor_mm = 5 mm there"), std::string::npos) << e;
