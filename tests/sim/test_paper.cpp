@@ -172,7 +172,7 @@ TEST(Paper, Fig7SquaresType2FiniteOnceTheLimitsEngage) {
 }
 
 // Fig. 8 at 10 %: fused circles orthotropic (mirror symmetric about the lattice axes, nearly
-// isotropic: max/min 1.05); sliding circles softer, anisotropic (1.7) and different along the
+// isotropic: max/min 1.05); sliding circles softer, anisotropic (1.8) and different along the
 // two diagonals (the slider is the left or lower circle of each lens).
 TEST(Paper, Fig8CirclesFusedOrthotropicSlidingAnisotropic) {
     const std::vector<double> th = {0, 22.5, 45, 67.5, 90, 112.5, 135, 157.5};
