@@ -103,7 +103,8 @@ class Planner {
     Planner(const design::Design& d, const StrandGraph& g, const presets::PresetSet& p)
         : m_design(d), m_graph(g), m_pre(p), m_proc(p.process), m_w(p.process.strand_width_mm),
           m_h(p.process.strand_height_mm),
-          m_ef_area(PI * p.printer.filament_diameter_mm * p.printer.filament_diameter_mm / 4) {}
+          m_ef_area(PI * p.printer.filament_diameter_mm * p.printer.filament_diameter_mm / 4),
+          m_bed(p.process.bed_nozzle_z()) {}
 
     /// Channel shapes and orientation only (no refusals), for feature_reach.
     std::vector<FeatureReach> reach() {
@@ -142,6 +143,7 @@ class Planner {
     const presets::PresetSet& m_pre;
     const presets::Process& m_proc;
     double m_w, m_h, m_ef_area;
+    double m_bed;           ///< nozzle height of strands on the bed (h less the first-layer squish)
     bool m_lenient = false; // feature_reach: a channel that cannot be printed gets the half base
 
     // Placement: bed = m_target + R (p - m_centre).
@@ -377,7 +379,7 @@ class Planner {
                     z.plateau_hi = s + hold;
                     z.lo = z.plateau_lo - m_proc.lift_ramp_mm;
                     z.hi = z.plateau_hi + m_proc.lift_ramp_mm;
-                    z.z = m_h + m_proc.lift_gap_mm + m_h;
+                    z.z = m_bed + m_proc.lift_gap_mm + m_h;
                     z.what = "the lift-over of crossing " + std::to_string(c.id);
                 } else if (z.kind == Occ::Fused) {
                     double hold = fp;
@@ -386,7 +388,7 @@ class Planner {
                     double ramp = m_proc.fused_lift_mm > 0 ? m_proc.lift_ramp_mm : 0.0;
                     z.lo = z.plateau_lo - ramp;
                     z.hi = z.plateau_hi + ramp;
-                    z.z = m_proc.fused_lift_mm > 0 ? m_h + m_proc.fused_lift_mm : -1;
+                    z.z = m_proc.fused_lift_mm > 0 ? m_bed + m_proc.fused_lift_mm : -1;
                     z.what = "fused crossing " + std::to_string(c.id);
                 } else {
                     continue; // channels below, once their direction is known
@@ -769,7 +771,7 @@ class Planner {
     /// Nozzle height at arc length s (in [0, L) for closed strands): the highest lift profile
     /// of the zones around s, else the strand height.
     double profile_z(const Strand& st, double s, const ActiveZones& az) const {
-        double z = m_h;
+        double z = m_bed;
         for (double shift : {0.0, st.length, -st.length}) {
             if (!st.closed && shift != 0.0)
                 continue;
@@ -784,9 +786,9 @@ class Planner {
                 if (t >= zn->plateau_lo && t <= zn->plateau_hi)
                     zz = zn->z;
                 else if (t < zn->plateau_lo)
-                    zz = m_h + (zn->z - m_h) * (t - zn->lo) / (zn->plateau_lo - zn->lo);
+                    zz = m_bed + (zn->z - m_bed) * (t - zn->lo) / (zn->plateau_lo - zn->lo);
                 else
-                    zz = m_h + (zn->z - m_h) * (zn->hi - t) / (zn->hi - zn->plateau_hi);
+                    zz = m_bed + (zn->z - m_bed) * (zn->hi - t) / (zn->hi - zn->plateau_hi);
                 z = std::max(z, zz);
             }
         }
@@ -804,7 +806,7 @@ class Planner {
     void extrude_to(Vec3 to, double feed, Role role) {
         Vec3 from = m_em.pos();
         double len = std::hypot(std::hypot(to.x - from.x, to.y - from.y), to.z - from.z);
-        bool in_air = std::max(to.z, from.z) > m_h + 1e-6;
+        bool in_air = std::max(to.z, from.z) > m_bed + 1e-6;
         // The part fan cools what bridges in the air (lifted stretches, channels) and stays at
         // the base setting on the bed and at fused crossings, where the strand must weld.
         set_fan(in_air || role == Role::Channel ? m_proc.bridge_fan_percent : m_proc.fan_percent);
@@ -1017,7 +1019,7 @@ class Planner {
                     l.at = to_bed(m_graph.crossings[z.crossing].pos);
                     l.hold_half_mm = (z.plateau_hi - z.plateau_lo) / 2;
                     l.nozzle_z_mm = z.z;
-                    l.bottom_top_z_mm = m_h;
+                    l.bottom_top_z_mm = m_bed;
                     m_out.lifts.push_back(l);
                 }
     }
@@ -1046,13 +1048,13 @@ class Planner {
         });
         for (std::size_t i : order) {
             const ChannelPlan& ch = m_channels[i];
-            const double apex_z = m_h + m_channel_height[ch.crossing] + m_h;
+            const double apex_z = m_bed + m_channel_height[ch.crossing] + m_h;
             const Crossing& c = m_graph.crossings[ch.crossing];
             const Strand& st = m_graph.strands[c.strand[1 - c.slider]];
             Vec2 p0 = to_bed(st.point_at(ch.s - ch.dir * ch.a1));
             Vec2 p2 = to_bed(st.point_at(ch.s + ch.dir * ch.a2));
             Vec2 pa = to_bed(c.pos);
-            Vec3 start{p0.x, p0.y, m_h}, apex{pa.x, pa.y, apex_z}, end{p2.x, p2.y, m_h};
+            Vec3 start{p0.x, p0.y, m_bed}, apex{pa.x, pa.y, apex_z}, end{p2.x, p2.y, m_bed};
             m_em.travel_to(start);
             m_out.paths.push_back(
                 {m_out.moves.size(), Role::Channel, "channel " + std::to_string(c.id)});

@@ -151,8 +151,8 @@ WriteResult write_gcode(const Toolpath& tp, const presets::PresetSet& ps, const 
         g.line(presets::expand_template(l, vars, pr.name + " start_gcode"));
     g.line("; --- pdwcam toolpath ---");
     g.line(";LAYER_CHANGE");
-    g.line(";Z:" + format_fixed(pc.strand_height_mm, XYZ_DECIMALS));
-    g.line(";HEIGHT:" + format_fixed(pc.strand_height_mm, XYZ_DECIMALS));
+    g.line(";Z:" + format_fixed(pc.bed_nozzle_z(), XYZ_DECIMALS));
+    g.line(";HEIGHT:" + format_fixed(pc.bed_nozzle_z(), XYZ_DECIMALS));
 
     std::size_t next_path = 0;
     Role current = Role::Travel;
@@ -169,7 +169,7 @@ WriteResult write_gcode(const Toolpath& tp, const presets::PresetSet& ps, const 
                 // Bead size for viewers (PrusaSlicer draws from these; without them it guesses
                 // a layer height from Z steps and draws the channels as blades).
                 g.line(";WIDTH:" + format_fixed(pc.strand_width_mm, XYZ_DECIMALS));
-                g.line(";HEIGHT:" + format_fixed(pc.strand_height_mm, XYZ_DECIMALS));
+                g.line(";HEIGHT:" + format_fixed(pc.bed_nozzle_z(), XYZ_DECIMALS));
                 current = p.role;
                 typed = true;
             }

@@ -283,6 +283,12 @@ Process parse_process(const Source& src) {
     p.max_lifted_span_mm = o.non_negative("max_lifted_span_mm", 100);
     p.lift_ramp_mm = o.positive("lift_ramp_mm", 1.0);
     p.lift_margin_mm = o.non_negative("lift_margin_mm", 0.1);
+    p.first_layer_squish_mm = o.non_negative("first_layer_squish_mm", 0.0);
+    if (p.first_layer_squish_mm > 0.5 * p.strand_height_mm)
+        o.fail("first_layer_squish_mm", "a squish of " + format_number(p.first_layer_squish_mm, 3) +
+                                            " mm is more than half the strand height (" +
+                                            format_number(p.strand_height_mm, 3) +
+                                            " mm): the bead would be pressed flat");
     p.anchor_mm = o.in_range("anchor_mm", 3.0, 0.0, 100.0);
     p.joint_overlap_mm = o.in_range("joint_overlap_mm", 1.0, 0.0, 20.0);
     p.channel_long_side = read_channel_side(o, "channel_long_side", ChannelSide::MoreRoom);
@@ -524,6 +530,7 @@ std::string describe(const PresetSet& ps) {
     num("anchor_mm", pc.anchor_mm);
     num("joint_overlap_mm", pc.joint_overlap_mm);
     num("channel_long_side", static_cast<double>(pc.channel_long_side));
+    num("first_layer_squish_mm", pc.first_layer_squish_mm);
     num("fused_lift_mm", pc.fused_lift_mm);
     num("channel_height_mm", pc.channel_height_mm);
     num("channel_half_base_mm", pc.channel_half_base_mm);

@@ -68,6 +68,12 @@ ChannelSide read_channel_side(JsonObject& o, const std::string& key, ChannelSide
 struct Process {
     std::string name, description;
     double strand_width_mm = 0.5, strand_height_mm = 0.5;
+    /// The nozzle runs this much lower than the strand height on the bed (the bead, the same
+    /// cross-section, is pressed wider onto it for adhesion); everything laid on a bottom
+    /// strand is measured from its top, that nozzle height.
+    double first_layer_squish_mm = 0.0;
+    /// The nozzle height of a strand on the bed: the top of a bottom strand.
+    double bed_nozzle_z() const { return strand_height_mm - first_layer_squish_mm; }
     double strand_feed_mm_per_min = 600, channel_feed_mm_per_min = 300;
     double travel_feed_mm_per_min = 3000, z_feed_mm_per_min = 720;
     double lift_gap_mm = 0.3;        ///< gap between a bottom strand's top and the lifted strand

@@ -208,7 +208,9 @@ TEST_P(Example, LiftedStrandsClearTheBottomStrandAtSlidingCrossings) {
     const Vec2 target = d.placement.center_mm.value_or(Vec2{
         (printer.bed_x.min + printer.bed_x.max) / 2, (printer.bed_y.min + printer.bed_y.max) / 2});
     const double rot = d.placement.rotation_deg * PI / 180;
-    const double need = pr.strand_height_mm + pr.lift_gap_mm + pr.strand_height_mm;
+    // A bottom strand's top is the nozzle height on the bed: h less the first-layer squish.
+    const double bed_top = pr.strand_height_mm - pr.first_layer_squish_mm;
+    const double need = bed_top + pr.lift_gap_mm + pr.strand_height_mm;
     std::size_t sliding = 0;
     for (const auto& x : graph.crossings) {
         if (x.type != design::ConnectionType::Sliding)
@@ -258,7 +260,7 @@ TEST_P(Example, LiftedStrandsClearTheBottomStrandAtSlidingCrossings) {
     EXPECT_EQ(c().result.toolpath.lifts.size(), sliding);
     // Every ramp of a slider (a Top strand move between the bed and the lifted height) is
     // lift_ramp_mm long horizontally.
-    const double bed_z = pr.strand_height_mm;
+    const double bed_z = bed_top;
     for (const auto& m : c().g.moves) {
         if (extrudes(m) && m.type == "Top strand" &&
             std::abs(std::max(m.z, m.z0) - need) < COORD_EPS &&
@@ -285,12 +287,14 @@ TEST_P(Example, ChannelsHaveTheSpecifiedGeometry) {
         const ParsedMove& down = *legs[i + 1];
         ASSERT_EQ(&up + 1, &down) << "the two legs of a channel are consecutive moves";
         // Height: the apex stands channel_height (2 x width) plus the channel strand above the
-        // bottom strand's top; both feet land on the bottom strand.
-        EXPECT_NEAR(up.z0, pr.strand_height_mm, COORD_EPS);
-        EXPECT_NEAR(down.z, pr.strand_height_mm, COORD_EPS);
+        // bottom strand's top (the nozzle height on the bed: h less the first-layer squish);
+        // both feet land on the bottom strand.
+        const double bed_top = pr.strand_height_mm - pr.first_layer_squish_mm;
+        EXPECT_NEAR(up.z0, bed_top, COORD_EPS);
+        EXPECT_NEAR(down.z, bed_top, COORD_EPS);
         // The clear height is the paper's 2 w where that clears the slider, grown (never past
         // channel_max_height_mm) where it does not.
-        const double H = up.z - 2 * pr.strand_height_mm;
+        const double H = up.z - bed_top - pr.strand_height_mm;
         EXPECT_GE(H, pr.channel_height_mm - COORD_EPS) << "line " << up.line;
         EXPECT_LE(H, pr.channel_max_height_mm + COORD_EPS) << "line " << up.line;
         // The underside of both legs clears the slider's top by channel_clearance_mm over the
@@ -362,7 +366,7 @@ TEST_P(Example, ExtrusionPerMillimetreIsTheCrossSectionFormula) {
     for (const auto& m : c().g.moves) {
         if (!m.in_body || !extrudes(m))
             continue;
-        bool in_air = std::max(m.z0, m.z) > h + 1e-6;
+        bool in_air = std::max(m.z0, m.z) > h - pr.first_layer_squish_mm + 1e-6;
         double k = in_air ? air : bed;
         double L = m.length_xyz();
         // Tolerance: E is written with 5 decimals, coordinates with 3 (length error <= 2e-3).
@@ -378,7 +382,7 @@ TEST_P(Example, OpenStrandsLieOnTheBedForTheAnchorAtBothEnds) {
         if (st.closed)
             GTEST_SKIP() << "closed strands are printed in pieces joined mid-strand";
     const presets::Process& pr = ps().process;
-    const double bed_z = pr.strand_height_mm, anchor = pr.anchor_mm;
+    const double bed_z = pr.strand_height_mm - pr.first_layer_squish_mm, anchor = pr.anchor_mm;
     const std::vector<StrandPath> paths = strand_paths(c().g.moves);
     std::vector<std::pair<double, double>> ends;
     for (const StrandPath& p : paths) {
@@ -486,7 +490,7 @@ TEST_P(Example, PartFanOnlyOverWhatBridges) {
         }
     }
     auto duty = [](double percent) { return std::round(percent / 100.0 * 255.0); };
-    const double bed_z = pr.strand_height_mm;
+    const double bed_z = pr.strand_height_mm - pr.first_layer_squish_mm;
     int checked = 0;
     for (const auto& m : c().g.moves) {
         if (!m.in_body || !extrudes(m) || m.line <= 0)
