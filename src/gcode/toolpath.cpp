@@ -104,7 +104,9 @@ class Planner {
         : m_design(d), m_graph(g), m_pre(p), m_proc(p.process), m_w(p.process.strand_width_mm),
           m_h(p.process.strand_height_mm),
           m_ef_area(PI * p.printer.filament_diameter_mm * p.printer.filament_diameter_mm / 4),
-          m_bed(p.process.bed_nozzle_z()) {}
+          m_bed(p.process.bed_nozzle_z()),
+          m_body_clear(NozzleBody::of(p.printer).clear_radius(p.process.lift_gap_mm + m_h - m_w / 2,
+                                                              m_w / 2, NOZZLE_BODY_MARGIN_MM)) {}
 
     /// Channel shapes and orientation only (no refusals), for feature_reach.
     std::vector<FeatureReach> reach() {
@@ -144,6 +146,7 @@ class Planner {
     const presets::Process& m_proc;
     double m_w, m_h, m_ef_area;
     double m_bed;           ///< nozzle height of strands on the bed (h less the first-layer squish)
+    double m_body_clear;    ///< body_clear_distance(): the same for every crossing
     bool m_lenient = false; // feature_reach: a channel that cannot be printed gets the half base
 
     // Placement: bed = m_target + R (p - m_centre).
@@ -248,14 +251,7 @@ class Planner {
     /// The smallest horizontal distance from a channel's foot to its slider's centre line at
     /// which the nozzle's body, landing on the foot at h, clears the lifted slider: its round
     /// bead's centre lies gap + h - w/2 above the tip.
-    double body_clear_distance() const {
-        if (m_body_clear < 0) // the same for every crossing: computed once
-            m_body_clear = NozzleBody::of(m_pre.printer)
-                               .clear_radius(m_proc.lift_gap_mm + m_h - m_w / 2, m_w / 2,
-                                             NOZZLE_BODY_MARGIN_MM);
-        return m_body_clear;
-    }
-    mutable double m_body_clear = -1;
+    double body_clear_distance() const { return m_body_clear; }
     /// The first half that keeps a channel's feet that far from a straight slider crossing at
     /// angle_deg (0 where the process does not ask for it).
     double body_floor(double angle_deg) const {
