@@ -35,7 +35,14 @@ inline Vec2 rotated(Vec2 a, double angle_rad) {
 struct Vec3 {
     double x = 0, y = 0, z = 0;
     friend bool operator==(Vec3 a, Vec3 b) = default;
+    friend Vec3 operator+(Vec3 a, Vec3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+    friend Vec3 operator-(Vec3 a, Vec3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+    friend Vec3 operator*(double s, Vec3 a) { return {s * a.x, s * a.y, s * a.z}; }
 };
+
+inline double norm(Vec3 a) {
+    return std::sqrt(a.x * a.x + a.y * a.y + a.z * a.z);
+}
 
 /// Axis-aligned 2D box.
 struct Box2 {

@@ -108,6 +108,63 @@ class Planner {
           m_body_clear(NozzleBody::of(p.printer).clear_radius(p.process.lift_gap_mm + m_h - m_w / 2,
                                                               m_w / 2, NOZZLE_BODY_MARGIN_MM)) {}
 
+    /// The points a channel's nozzle passes from its rising leg into its falling one. A sharp
+    /// apex reverses the Z velocity at once (at the channel feed and the legs' slope, ~8 mm/s
+    /// against the MK3S's Z jerk of 0.4 mm/s), so the firmware all but stops there. Rounded,
+    /// as a quadratic Bezier from a point on each leg with the sharp apex as control point,
+    /// in as few segments as keep every junction's change of Z velocity within twice the
+    /// printer's Z jerk (the firmware keeps at least half the feed through the turn). The
+    /// rounding stays within the slider's overlap with the channel (`overlap_half` along the
+    /// bottom strand), where the straight legs stand higher than at the overlap's edge, so the
+    /// clearance over the slider holds (the curve is never lower than its two ends).
+    std::vector<Vec3> rounded_apex(const Vec3& start, const Vec3& apex, const Vec3& end,
+                                   Vec2 slider_dir) const {
+        // The overlap along each leg, at that leg's own angle to the slider (the legs are
+        // chords: on a curved bottom strand their angles differ from the crossing's).
+        auto reach = [&](const Vec3& foot) {
+            const Vec2 leg{foot.x - apex.x, foot.y - apex.y};
+            const double l = norm(leg);
+            if (!(l > 0))
+                return 0.0;
+            const double cs =
+                std::min(1.0, std::abs(dot(leg, slider_dir)) / (l * norm(slider_dir)));
+            return footprint_half(m_w, std::acos(cs) * 180.0 / PI) / l;
+        };
+        const double f = std::min({0.5, reach(start), reach(end)});
+        const Vec3 p_in = apex + f * (start - apex), p_out = apex + f * (end - apex);
+        const double v = m_proc.channel_feed_mm_per_min / 60.0;
+        const double jerk = m_pre.printer.jerk_mm_per_s.z;
+        auto vz = [&](const Vec3& a, const Vec3& b) {
+            const double l = norm(b - a);
+            return l > 0 ? v * (b.z - a.z) / l : 0.0;
+        };
+        // Checked as written: coordinates rounded to the G-code's decimals (on 0.03 mm segments
+        // the rounding alone moves a Z velocity by ~0.1 mm/s).
+        const double q = std::pow(10.0, XYZ_DECIMALS);
+        auto written = [&](const Vec3& p) {
+            return Vec3{std::round(p.x * q) / q, std::round(p.y * q) / q, std::round(p.z * q) / q};
+        };
+        const Vec3 from = written(start), to = written(end);
+        std::vector<Vec3> pts;
+        for (int n = 1; n <= MAX_APEX_SEGMENTS; ++n) {
+            pts.assign(1, written(p_in));
+            for (int k = 1; k <= n; ++k) {
+                const double t = static_cast<double>(k) / n;
+                pts.push_back(
+                    written((1 - t) * (1 - t) * p_in + 2 * t * (1 - t) * apex + t * t * p_out));
+            }
+            double worst = std::abs(vz(pts[0], pts[1]) - vz(from, pts[0]));
+            for (std::size_t i = 1; i + 1 < pts.size(); ++i)
+                worst = std::max(worst, std::abs(vz(pts[i], pts[i + 1]) - vz(pts[i - 1], pts[i])));
+            worst =
+                std::max(worst, std::abs(vz(pts.back(), to) - vz(pts[pts.size() - 2], pts.back())));
+            if (worst <= 2 * jerk)
+                break;
+        }
+        return pts;
+    }
+    static constexpr int MAX_APEX_SEGMENTS = 24;
+
     /// Channel shapes and orientation only (no refusals), for feature_reach.
     std::vector<FeatureReach> reach() {
         m_lenient = true;
@@ -1054,7 +1111,11 @@ class Planner {
             m_em.travel_to(start);
             m_out.paths.push_back(
                 {m_out.moves.size(), Role::Channel, "channel " + std::to_string(c.id)});
-            extrude_to(apex, m_proc.channel_feed_mm_per_min, Role::Channel);
+            const Strand& slider = m_graph.strands[c.strand[c.slider]];
+            const Vec2 t0 = slider.tangent_at(c.s[c.slider]);
+            const Vec2 slider_dir = to_bed(c.pos + t0) - to_bed(c.pos);
+            for (const Vec3& p : rounded_apex(start, apex, end, slider_dir))
+                extrude_to(p, m_proc.channel_feed_mm_per_min, Role::Channel);
             extrude_to(end, m_proc.channel_feed_mm_per_min, Role::Channel);
             m_out.paths.back().end = m_out.moves.size();
             m_out.channels.push_back(

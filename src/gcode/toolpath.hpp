@@ -14,6 +14,10 @@
 
 namespace pdw::gcode {
 
+/// Decimals of the coordinates the writer prints (0.001 mm); the planner checks what it must
+/// on coordinates rounded so.
+constexpr int XYZ_DECIMALS = 3;
+
 enum class Role { BottomStrand, TopStrand, Channel, Travel };
 /// pdwcam's name of a role ("Bottom strand", "Top strand", "Channel"), written as
 /// "; pdwcam role: NAME" after each `;TYPE:` and used by `pdwcam lint` for its statistics.

@@ -16,7 +16,6 @@ namespace {
 // 10 nm of filament (sums of 10⁵ moves stay well under a strand's volume error), feeds to
 // 0.1 mm/min; temperatures in whole degrees; header figures as the slicer's (time 0.1 s,
 // filament 0.01 mm and 1 mm³).
-constexpr int XYZ_DECIMALS = 3;
 constexpr int E_DECIMALS = 5;
 constexpr int FEED_DECIMALS = 1;
 constexpr int TEMP_DECIMALS = 0;

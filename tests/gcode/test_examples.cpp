@@ -274,18 +274,60 @@ TEST_P(Example, LiftedStrandsClearTheBottomStrandAtSlidingCrossings) {
 TEST_P(Example, ChannelsHaveTheSpecifiedGeometry) {
     const presets::Process& pr = ps().process;
     const auto& mv = c().g.moves;
-    std::vector<const ParsedMove*> legs;
-    for (const auto& m : mv)
-        if (extrudes(m) && m.type == "Channel")
-            legs.push_back(&m);
-    ASSERT_EQ(legs.size(), 2 * c().result.toolpath.channels.size());
+    // Each channel: consecutive Channel extrusions, a straight rising leg, the rounded apex
+    // turn, a straight falling leg.
+    std::vector<std::vector<const ParsedMove*>> paths;
+    for (std::size_t i = 0; i < mv.size(); ++i) {
+        if (!(extrudes(mv[i]) && mv[i].type == "Channel"))
+            continue;
+        if (paths.empty() || i == 0 || paths.back().back() != &mv[i - 1])
+            paths.emplace_back();
+        paths.back().push_back(&mv[i]);
+    }
+    ASSERT_EQ(paths.size(), c().result.toolpath.channels.size());
     std::vector<std::pair<double, double>> sliding;
     for (const auto& l : c().result.toolpath.lifts)
         sliding.push_back({l.at.x, l.at.y});
-    for (std::size_t i = 0; i + 1 < legs.size(); i += 2) {
-        const ParsedMove& up = *legs[i];
-        const ParsedMove& down = *legs[i + 1];
-        ASSERT_EQ(&up + 1, &down) << "the two legs of a channel are consecutive moves";
+    const double v = pr.channel_feed_mm_per_min / 60.0, jerk = ps().printer.jerk_mm_per_s.z;
+    for (const auto& path : paths) {
+        ASSERT_GE(path.size(), 2u);
+        const ParsedMove& rise = *path.front();
+        const ParsedMove& fall = *path.back();
+        // The sharp apex the legs aim at: where the two legs' lines meet (least squares over
+        // a rise + (r1 - r0) l = fall_end + (f0 - f1) m; coordinates carry 3 decimals).
+        const double ux = rise.x - rise.x0, uy = rise.y - rise.y0, uz = rise.z - rise.z0;
+        const double wx = fall.x0 - fall.x, wy = fall.y0 - fall.y, wz = fall.z0 - fall.z;
+        const double dx = fall.x - rise.x0, dy = fall.y - rise.y0, dz = fall.z - rise.z0;
+        const double a = ux * ux + uy * uy + uz * uz, b = -(ux * wx + uy * wy + uz * wz),
+                     cc = wx * wx + wy * wy + wz * wz;
+        const double r1 = ux * dx + uy * dy + uz * dz, r2 = -(wx * dx + wy * dy + wz * dz);
+        const double det = a * cc - b * b;
+        ASSERT_GT(det, 0) << "parallel legs at line " << rise.line;
+        const double lam = (r1 * cc - b * r2) / det, mu = (a * r2 - b * r1) / det;
+        const double axp = rise.x0 + lam * ux, ayp = rise.y0 + lam * uy, azp = rise.z0 + lam * uz;
+        EXPECT_NEAR(std::hypot(axp - (fall.x + mu * wx), ayp - (fall.y + mu * wy)), 0,
+                    2 * COORD_EPS)
+            << "the legs of the channel at line " << rise.line << " do not meet";
+        EXPECT_GE(lam, 1.0 - 1e-9) << "line " << rise.line;
+        ParsedMove up = rise, down = fall;
+        up.x = down.x0 = axp;
+        up.y = down.y0 = ayp;
+        up.z = down.z0 = azp;
+        // The turn: never above the sharp apex, never below its own ends, and the Z velocity
+        // changes at each junction by at most twice the printer's Z jerk (no dead stop).
+        const double lo = std::min(rise.z, fall.z0);
+        for (std::size_t k = 1; k + 1 < path.size(); ++k) {
+            EXPECT_LE(path[k]->z, azp + COORD_EPS) << "line " << path[k]->line;
+            EXPECT_GE(path[k]->z, lo - COORD_EPS) << "line " << path[k]->line;
+        }
+        for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+            auto vz = [&](const ParsedMove& m) { return v * (m.z - m.z0) / m.length_xyz(); };
+            EXPECT_LE(std::abs(vz(*path[k + 1]) - vz(*path[k])), 2 * jerk + 1e-3)
+                << "junction at line " << path[k]->line;
+        }
+        if (path.size() == 2) {
+            EXPECT_NEAR(lam, 1.0, 1e-9); // a sharp apex
+        }
         // Height: the apex stands channel_height (2 x width) plus the channel strand above the
         // bottom strand's top (the nozzle height on the bed: h less the first-layer squish);
         // both feet land on the bottom strand.
@@ -318,6 +360,19 @@ TEST_P(Example, ChannelsHaveTheSpecifiedGeometry) {
                 std::abs(tx * lx + ty * ly) / (std::hypot(tx, ty) * std::hypot(lx, ly));
             const double sin_t = std::sqrt(std::max(0.0, 1 - cos_t * cos_t));
             const double over = 0.5 * w * (1 + cos_t) / sin_t;
+            // The turn lies within the overlap (along each leg, at that leg's angle to the
+            // slider), where the straight legs stand higher than at its edges: the clearance
+            // found there holds for it.
+            auto overlap_along = [&](const ParsedMove& leg) {
+                const double gx = leg.x - leg.x0, gy = leg.y - leg.y0;
+                const double cg =
+                    std::abs(tx * gx + ty * gy) / (std::hypot(tx, ty) * std::hypot(gx, gy));
+                return 0.5 * w * (1 + cg) / std::sqrt(std::max(0.0, 1 - cg * cg));
+            };
+            EXPECT_LE(std::hypot(rise.x - axp, rise.y - ayp), overlap_along(up) + COORD_EPS)
+                << "line " << rise.line;
+            EXPECT_LE(std::hypot(fall.x0 - axp, fall.y0 - ayp), overlap_along(down) + COORD_EPS)
+                << "line " << fall.line;
             for (const ParsedMove* leg : {&up, &down}) {
                 const double len = std::hypot(leg->x - leg->x0, leg->y - leg->y0);
                 const double apex_z = std::max(leg->z0, leg->z), foot_z = std::min(leg->z0, leg->z);
