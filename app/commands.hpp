@@ -50,6 +50,8 @@ void write_outputs(const std::vector<std::pair<std::string, std::function<std::s
 
 /// `preview` and `simulate` predict designs the fabrication planner refuses, so they can be
 /// compared; this says so on standard error.
+/// Also says where its sliders would be printed with bumps the simulation does not have (a
+/// slider brought down to the bed between two of its sliding crossings).
 void warn_if_unprintable(const design::Design& d, const std::string& path, bool quiet);
 
 /// "auto", "planar" or "3d" (already checked by the parser).

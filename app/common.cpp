@@ -2,9 +2,11 @@
 #include "commands.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "gcode/compile.hpp"
 #include "job/job.hpp"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
@@ -49,7 +51,22 @@ void warn_if_unprintable(const design::Design& d, const std::string& path, bool 
     if (quiet)
         return;
     try {
-        (void)job::compile(d, false);
+        const gcode::CompileResult c = job::compile(d, false);
+        const auto& drops = c.toolpath.slider_drops;
+        if (!drops.empty()) {
+            std::string where;
+            for (std::size_t i = 0; i < std::min<std::size_t>(3, drops.size()); ++i)
+                where += (i ? "; " : "") + drops[i].strand + " between crossings " +
+                         std::to_string(drops[i].crossing_a) + " and " +
+                         std::to_string(drops[i].crossing_b) + ": " + drops[i].reason;
+            if (drops.size() > 3)
+                where += "; and " + std::to_string(drops.size() - 3) + " more";
+            std::fprintf(stderr,
+                         "pdwcam: warning: %s: %zu place%s where a slider comes down to the bed "
+                         "between two of its sliding crossings (%s): it is printed with a bump "
+                         "there, which can catch when it slides, and simulated straight\n",
+                         path.c_str(), drops.size(), drops.size() == 1 ? "" : "s", where.c_str());
+        }
     } catch (const InputError& e) {
         std::string why = e.what();
         const std::string prefix = path + ": ";

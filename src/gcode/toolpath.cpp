@@ -1041,12 +1041,18 @@ class Planner {
     /// cut, which only falls between a lift and a channel) and the span is at most
     /// max_lifted_span_mm: it never drops to the bed between two crossings, where its bumps
     /// would catch on the next bottom strand. Runs after the cuts are placed.
+    /// Where it cannot (something between, or too long a span), the drop is recorded in
+    /// Toolpath::slider_drops.
     void keep_sliders_lifted() {
-        for (auto& zs : m_zones) {
+        for (std::size_t si = 0; si < m_zones.size(); ++si) {
+            auto& zs = m_zones[si];
             std::sort(zs.begin(), zs.end(),
                       [](const Zone& a, const Zone& b) { return a.lo < b.lo; });
             std::vector<Zone> out;
+            std::size_t last_over = out.max_size(); // index in out of the last lift-over
+            int last_over_crossing = -1;            // its last crossing (joined stretches)
             for (const Zone& z : zs) {
+                const int id = m_graph.crossings[z.crossing].id;
                 if (!out.empty() && out.back().kind == Occ::Over && z.kind == Occ::Over &&
                     z.plateau_lo - out.back().plateau_hi <= m_proc.max_lifted_span_mm) {
                     Zone& a = out.back();
@@ -1054,13 +1060,36 @@ class Planner {
                     a.hi = std::max(a.hi, z.hi);
                     a.what = "the lifted stretch over crossings " +
                              std::to_string(m_graph.crossings[a.crossing].id) + " to " +
-                             std::to_string(m_graph.crossings[z.crossing].id);
+                             std::to_string(id);
+                    last_over_crossing = id;
                     continue;
                 }
+                if (z.kind == Occ::Over && last_over < out.size()) {
+                    std::string reason;
+                    if (out.back().kind == Occ::Over)
+                        reason = "its crossings " + mm(z.plateau_lo - out.back().plateau_hi) +
+                                 " apart are farther than max_lifted_span_mm (" +
+                                 mm(m_proc.max_lifted_span_mm) + ")";
+                    else
+                        for (std::size_t k = out.size(); k-- > last_over + 1;)
+                            reason = zone_between_reason(out[k]); // the first after the lift
+                    m_out.slider_drops.push_back(
+                        {m_graph.strands[si].id, last_over_crossing, id, reason});
+                }
                 out.push_back(z);
+                if (z.kind == Occ::Over) {
+                    last_over = out.size() - 1;
+                    last_over_crossing = id;
+                }
             }
             zs = std::move(out);
         }
+    }
+    /// What a zone between two lift-overs of one slider is, as the reason it comes down there.
+    std::string zone_between_reason(const Zone& z) const {
+        const std::string id = std::to_string(m_graph.crossings[z.crossing].id);
+        return z.kind == Occ::Fused ? "fused crossing " + id + " lies between (it welds there)"
+                                    : "it carries the channel of crossing " + id + " between";
     }
 
     void record_lifts() {

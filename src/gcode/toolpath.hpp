@@ -61,6 +61,14 @@ struct LiftGeometry {
     double bottom_top_z_mm = 0; ///< top of the bottom strand
 };
 
+/// Where a slider comes down to the bed between two of its own sliding crossings: printed with a
+/// bump there (which can catch on a bottom strand when it slides), simulated straight.
+struct SliderDrop {
+    std::string strand;                 ///< strand id
+    int crossing_a = 0, crossing_b = 0; ///< the sliding crossings either side (ids)
+    std::string reason; ///< what brings it down: "fused crossing 12 lies between", ...
+};
+
 struct Toolpath {
     Vec3 start_position; ///< nozzle position after the start G-code
     std::vector<Move> moves;
@@ -68,6 +76,7 @@ struct Toolpath {
     std::vector<PathStart> paths;
     std::vector<ChannelGeometry> channels;
     std::vector<LiftGeometry> lifts;
+    std::vector<SliderDrop> slider_drops;
     double filament_mm = 0; ///< total extruded filament (retractions excluded)
     double max_z_mm = 0;    ///< highest nozzle position while extruding
     int runs = 0;           ///< strand pieces printed in one go

@@ -209,6 +209,12 @@ printf '{"pdwcam": 1, "patterns": [{"type": "circles", "id": "c", "rows": 4, "co
 run "$bin" preview "$tmp/circ8.json" --json "$tmp/circ8.out.json"
 check "preview of a design the planner refuses: exit 0 ($rc)" test "$rc" -eq 0
 check "preview of a design the planner refuses: warns" grep -q "the G-code for it would be refused" <<<"$out"
+run "$bin" preview "$src/examples/fig4-cell-one-fused.json" --directions 2
+check "preview says where sliders are printed with bumps it does not simulate" \
+    grep -q "slider comes down to the bed between two of its sliding crossings" <<<"$out"
+run "$bin" preview "$src/examples/grid-sliding-20x20.json" --directions 2
+check "preview of sliders lifted throughout: no bump warning" \
+    test "$(grep -c 'comes down to the bed' <<<"$out")" -eq 0
 
 # The main job validates by simulation
 run "$bin" "$src/examples/grid-sliding-20x20.json" -o "$tmp/v.gcode"

@@ -264,3 +264,24 @@ TEST(Toolpath, ChannelLongSideFollowsTheRule) {
                   .find("channel_long_side"),
               std::string::npos);
 }
+
+TEST(Toolpath, SlidersThatComeDownBetweenTheirSlidingCrossingsAreRecorded) {
+    // All sliding, columns slide: each column stays lifted over every row, nothing recorded.
+    const char* sliding = R"("patterns": [{"type": "grid", "rows": 4, "columns": 3,
+        "pitch_mm": 4, "connections": {"default": "sliding", "slider": "vertical"}}])";
+    EXPECT_TRUE(compile_json(sliding).toolpath.slider_drops.empty());
+    // A fused crossing in the middle of a column: the column comes down to weld there, between
+    // its sliding crossings above and below.
+    CompileResult r = compile_json(R"("patterns": [{"type": "grid", "rows": 3, "columns": 1,
+        "pitch_mm": 4, "connections": {"default": "sliding", "slider": "vertical"}}],
+        "overrides": [{"crossing": 2, "type": "fused"}])");
+    ASSERT_EQ(r.toolpath.slider_drops.size(), 1u);
+    const auto& d = r.toolpath.slider_drops[0];
+    EXPECT_NE(d.reason.find("fused crossing"), std::string::npos) << d.reason;
+    EXPECT_NE(d.crossing_a, d.crossing_b);
+    // Crossings farther apart than max_lifted_span_mm: the slider comes down between each two.
+    r = compile_json(R"("process": {"max_lifted_span_mm": 3}, )" + std::string(sliding));
+    EXPECT_EQ(r.toolpath.slider_drops.size(), 3u * 3u); // 3 columns, 3 gaps between 4 rows
+    for (const auto& x : r.toolpath.slider_drops)
+        EXPECT_NE(x.reason.find("farther than max_lifted_span_mm"), std::string::npos) << x.reason;
+}
