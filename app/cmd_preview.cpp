@@ -14,6 +14,7 @@ namespace {
 
 struct PreviewArgs {
     std::string design, json, svg, model = "auto", cell_bc = "uniaxial-stress";
+    std::string slider_bumps = "slide";
     double strain = 0;
     double sliding_gap = 0;
     double time_limit = 0;
@@ -32,6 +33,7 @@ int run_preview(const PreviewArgs& a) {
     ho.model_kind = model_kind(a.model);
     ho.stability_tiles = a.stability_cells;
     sim::parse_macro_kinematics(a.cell_bc, ho.model.macro); // checked by the option
+    ho.model.bump_limits = a.slider_bumps == "catch";
     ho.time_budget_s = a.time_limit;
     bool bar = a.strain != 0 && !a.quiet && isatty(fileno(stderr));
     if (bar)
@@ -100,6 +102,11 @@ Command add_preview(CLI::App& app) {
                     "of a long strip) or authors (every periodic pair's stretch along the load "
                     "prescribed, as the paper's code: lines across the load cannot turn)")
         ->check(CLI::IsMember({"uniaxial-stress", "long-strip", "authors"}));
+    sub->add_option("--slider-bumps", a->slider_bumps,
+                    "Where a slider is printed coming down to the bed between its sliding "
+                    "crossings: slide (default: it slides on as if straight; preview warns) or "
+                    "catch (its ramp stops the channel once it reaches the bottom strand)")
+        ->check(CLI::IsMember({"slide", "catch"}));
     sub->add_option("--time-limit", a->time_limit,
                     "Stop after this many seconds (exit 1, nothing written; the Newton "
                     "iterations over the sweep are bounded anyway)")

@@ -182,6 +182,9 @@ class Planner {
             out[ch.crossing].back[bottom] = (ch.dir > 0 ? ch.a1 : ch.a2) + m_w / 2;
             out[ch.crossing].fwd[bottom] = (ch.dir > 0 ? ch.a2 : ch.a1) + m_w / 2;
         }
+        keep_sliders_lifted();
+        for (const auto& [ci, dir, room] : m_slide_room)
+            out[ci].slide_room[dir > 0 ? 1 : 0] = room;
         return out;
     }
 
@@ -212,8 +215,13 @@ class Planner {
 
     std::vector<std::vector<Zone>> m_zones; // per strand
     std::vector<ChannelPlan> m_channels;
-    std::vector<double> m_first_half;     // channel first half per (sliding) crossing
-    std::vector<int> m_channel_dir;       // its long half's direction once chosen (0: not yet)
+    std::vector<double> m_first_half; // channel first half per (sliding) crossing
+    std::vector<int> m_channel_dir;   // its long half's direction once chosen (0: not yet)
+    struct SlideRoom {
+        int crossing, dir; ///< towards increasing (+1) or decreasing arc length on the slider
+        double room;
+    };
+    std::vector<SlideRoom> m_slide_room;  // FeatureReach::slide_room of the slider drops
     std::vector<double> m_channel_height; // channel clear height per (sliding) crossing
     int m_fan = -1;                       // part fan now (percent; -1: not set yet)
     std::vector<Run> m_runs;
@@ -1051,6 +1059,7 @@ class Planner {
             std::vector<Zone> out;
             std::size_t last_over = out.max_size(); // index in out of the last lift-over
             int last_over_crossing = -1;            // its last crossing (joined stretches)
+            int last_over_index = -1;               // that crossing's index
             for (const Zone& z : zs) {
                 const int id = m_graph.crossings[z.crossing].id;
                 if (!out.empty() && out.back().kind == Occ::Over && z.kind == Occ::Over &&
@@ -1062,6 +1071,7 @@ class Planner {
                              std::to_string(m_graph.crossings[a.crossing].id) + " to " +
                              std::to_string(id);
                     last_over_crossing = id;
+                    last_over_index = z.crossing;
                     continue;
                 }
                 if (z.kind == Occ::Over && last_over < out.size()) {
@@ -1075,11 +1085,26 @@ class Planner {
                             reason = zone_between_reason(out[k]); // the first after the lift
                     m_out.slider_drops.push_back(
                         {m_graph.strands[si].id, last_over_crossing, id, reason});
+                    // The crossings either side of the drop may slide only until the ramp's
+                    // underside, below the bottom strand's top once the ramp has come down
+                    // lift_ramp x gap / (gap + h), reaches the bottom strand's footprint.
+                    const double catch_at =
+                        m_proc.lift_ramp_mm * m_proc.lift_gap_mm / (m_proc.lift_gap_mm + m_h);
+                    auto room = [&](int ci, double plateau_edge, int dir) {
+                        const Crossing& x = m_graph.crossings[ci];
+                        const double s = x.s[x.slider];
+                        const double fp = footprint_half(m_w, x.angle_deg);
+                        m_slide_room.push_back(
+                            {ci, dir, std::max(0.0, dir * (plateau_edge - s) - fp + catch_at)});
+                    };
+                    room(last_over_index, out[last_over].plateau_hi, +1);
+                    room(z.crossing, z.plateau_lo, -1);
                 }
                 out.push_back(z);
                 if (z.kind == Occ::Over) {
                     last_over = out.size() - 1;
                     last_over_crossing = id;
+                    last_over_index = z.crossing;
                 }
             }
             zs = std::move(out);

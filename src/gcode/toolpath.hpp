@@ -95,6 +95,12 @@ double filament_per_mm(double area_mm2, double filament_diameter_mm);
 /// footprint along the other strand.
 struct FeatureReach {
     std::array<double, 2> back{}, fwd{}; ///< towards decreasing / increasing arc length
+    /// At a sliding crossing whose slider comes down to the bed before the next crossing on it
+    /// (a drop, Toolpath::slider_drops): how far the slider's material may move through the
+    /// channel towards that drop (index 0: towards decreasing arc length on the slider, so the
+    /// slide DoF decreases; 1: increasing) before its ramp's underside, below the bottom
+    /// strand's top, reaches the bottom strand and catches. Unbounded where it stays lifted.
+    std::array<double, 2> slide_room{1e300, 1e300};
 };
 /// The reach of every crossing of `graph` as plan_toolpath prints it (same channel shapes and
 /// orientation, `pattern_sides` the patterns' own channel_long_side by pattern index); a

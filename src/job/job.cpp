@@ -34,7 +34,7 @@ void derive(sim::ModelOptions& o, const design::Design& d, double sliding_gap_mm
     o.feature_reach = [ps, sides](const design::StrandGraph& g) {
         std::vector<sim::CrossingReach> out;
         for (const gcode::FeatureReach& r : gcode::feature_reach(g, ps, sides))
-            out.push_back({r.back, r.fwd});
+            out.push_back({r.back, r.fwd, r.slide_room});
         return out;
     };
     o.fillet_mm = w;

@@ -32,9 +32,17 @@ struct Section {
 /// carries it, the channel's or the weld's width along the other.
 struct CrossingReach {
     std::array<double, 2> back{}, fwd{}; ///< towards decreasing / increasing arc length
+    /// How far a sliding crossing's slide may go each way (decreasing, increasing) before a
+    /// bump its slider is printed with catches (gcode::FeatureReach::slide_room).
+    std::array<double, 2> slide_room{1e300, 1e300};
 };
 
 struct ModelOptions {
+    /// Whether the bumps a slider is printed with where it comes down between its crossings
+    /// (CrossingReach::slide_room) stop its channels: a hard limit once its ramp reaches the
+    /// bottom strand. Off by default: on, squares Type 2 is no longer soft along its sliders
+    /// at 10 %, against the paper's measurement (docs/simulation.md).
+    bool bump_limits = false;
     double max_edge_mm = 1.0;    ///< discretisation: longest rod edge
     int min_edges_per_link = 2;  ///< edges between consecutive crossings (or a crossing and an end)
     double fillet_mm = 0;        ///< rest-shape corner rounding of polyline strands (0: the

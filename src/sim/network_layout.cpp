@@ -293,6 +293,16 @@ void RodNetwork::finalize() {
                                          a.slide >= 0, fixed.feature, fixed.crossing, fixed_side);
             // Never inside the penalty at rest.
             st.gap = std::min(gap, 0.5 * (b.s - a.s));
+            // Where the slider is printed coming down to the bed between the two (a weld or a
+            // channel it carries there), its ramp catches on the bottom strand sooner: the
+            // channel may slide only the printed room towards it.
+            if (m_options.bump_limits && !reach.empty() && !m_options.uniform_sliding_gap &&
+                fixed.slide < 0) {
+                const double room =
+                    reach[m_slides[sliding.slide].crossing].slide_room[a.slide >= 0 ? 1 : 0];
+                if (room < b.s - a.s)
+                    st.gap = std::max(st.gap, b.s - a.s - room);
+            }
             m_stencils.push_back(st);
         }
     }

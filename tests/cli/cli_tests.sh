@@ -200,6 +200,10 @@ check "preview --strain: JSON strain" grep -q '"strain": 0.05' "$tmp/p5.json"
 check "preview --strain: JSON cell boundary" grep -q '"cell_bc": "uniaxial-stress"' "$tmp/p5.json"
 run "$bin" preview "$src/examples/squares-type1.json" --strain 0.05 --directions 1 --stability-cells 3 --cell-bc authors --json "$tmp/p6.json" -q
 check "preview --stability-cells --cell-bc: exit 0 ($rc: $out)" test "$rc" -eq 0
+run "$bin" preview "$src/examples/fig4-cell-one-fused.json" --directions 2 --slider-bumps catch -q
+check "preview --slider-bumps catch: exit 0 ($rc: $out)" test "$rc" -eq 0
+run "$bin" preview "$src/examples/fig4-cell-one-fused.json" --slider-bumps stick
+check "preview --slider-bumps with an unknown value: exit 2 ($rc)" test "$rc" -eq 2
 check "preview --stability-cells: the supercell checked" grep -q "3 x 3 cells checked" "$tmp/p6.json"
 check "preview --cell-bc: in the JSON" grep -q '"cell_bc": "authors"' "$tmp/p6.json"
 run "$bin" preview "$src/examples/squares-type1.json" --strain 0.05 --cell-bc free

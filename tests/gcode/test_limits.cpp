@@ -238,3 +238,58 @@ TEST(SlidingLimits, APatternsChannelLongSideIsUsedByToolpathAndSimulator) {
             << e.what();
     }
 }
+
+// A column that slides through the channels of rows 1 and 3 and is welded to row 2 comes down
+// to the bed for the weld: its ramps catch on rows 1 and 3 once they slide past the plateau
+// (the lift margin) and the part of the ramp whose underside is above the bottom strand's top
+// (lift_ramp x gap / (gap + h)). With bump_limits the simulator's limit is that printed room,
+// not the weld's (off by default: docs/simulation.md).
+TEST(SlidingLimits, ABumpTheSliderIsPrintedWithLimitsItsSlide) {
+    design::Design d = design::parse_design(
+        R"({"pdwcam": 1, "patterns": [{"type": "grid", "id": "g", "rows": 3, "columns": 1,
+        "pitch_mm": 4, "overhang_mm": 6, "connections": {"default": "sliding",
+        "slider": "vertical"}}], "overrides": [{"crossing": 2, "type": "fused"}]})",
+        "bump.json");
+    design::StrandGraph g = job::strand_graph(d);
+    const auto& p = d.presets.process;
+    const double room =
+        p.lift_margin_mm + p.lift_ramp_mm * p.lift_gap_mm / (p.lift_gap_mm + p.strand_height_mm);
+    auto reach = gcode::feature_reach(g, d.presets);
+    int bounded = 0;
+    for (std::size_t i = 0; i < g.crossings.size(); ++i) {
+        const auto& r = reach[i].slide_room;
+        if (g.crossings[i].type != design::ConnectionType::Sliding)
+            continue;
+        // The weld lies above or below along the column: bounded that way only.
+        const bool below = r[1] < 1e299;
+        EXPECT_NEAR(below ? r[1] : r[0], room, 1e-9) << "crossing " << g.crossings[i].id;
+        EXPECT_GT(below ? r[0] : r[1], 1e299);
+        ++bounded;
+    }
+    EXPECT_EQ(bounded, 2);
+    // In the simulator: a slide of the room plus a little towards the weld engages the limit;
+    // a little less does not. With the weld alone (a uniform gap of the strand width) neither.
+    const sim::Section sec = job::section(d.presets);
+    auto limit_energy = [&](const sim::ModelOptions& mo, double beyond) {
+        auto net = sim::build_patch_model(g, sec, mo);
+        double largest = 0;
+        for (std::size_t s = 0; s < net->slides().size(); ++s) {
+            const int ci = net->slides()[s].crossing;
+            const double toward =
+                reach[static_cast<std::size_t>(ci)].slide_room[1] < 1e299 ? 1 : -1;
+            std::vector<double> q = net->state();
+            q[static_cast<std::size_t>(net->dof_slide(static_cast<int>(s)))] =
+                toward * (room + beyond);
+            largest =
+                std::max(largest, net->energy_by_term(q)[static_cast<int>(sim::Term::SlideLimit)]);
+        }
+        return largest;
+    };
+    sim::ModelOptions catching = job::model_options(d);
+    catching.bump_limits = true;
+    EXPECT_GT(limit_energy(catching, 0.05), 0.0);
+    EXPECT_EQ(limit_energy(catching, -0.05), 0.0);
+    // By default (and with a uniform gap of the strand width) only the weld stops it.
+    EXPECT_EQ(limit_energy(job::model_options(d), 0.05), 0.0);
+    EXPECT_EQ(limit_energy(job::model_options(d, 0.5), 0.05), 0.0);
+}
