@@ -109,14 +109,15 @@ class Planner {
                                                               m_w / 2, NOZZLE_BODY_MARGIN_MM)) {}
 
     /// The points a channel's nozzle passes from its rising leg into its falling one. A sharp
-    /// apex reverses the Z velocity at once (at the channel feed and the legs' slope, ~8 mm/s
-    /// against the MK3S's Z jerk of 0.4 mm/s), so the firmware all but stops there. Rounded,
-    /// as a quadratic Bezier from a point on each leg with the sharp apex as control point,
-    /// in as few segments as keep every junction's change of Z velocity within twice the
-    /// printer's Z jerk (the firmware keeps at least half the feed through the turn). The
-    /// rounding stays within the slider's overlap with the channel (`overlap_half` along the
-    /// bottom strand), where the straight legs stand higher than at the overlap's edge, so the
-    /// clearance over the slider holds (the curve is never lower than its two ends).
+    /// apex (the default, as the paper) reverses the Z velocity at once (at the channel feed
+    /// and the legs' slope, ~8 mm/s against the MK3S's Z jerk of 0.4 mm/s), so the firmware
+    /// all but stops there. With channel_apex_speed_fraction f > 0 the turn is rounded, as a
+    /// quadratic Bezier from a point on each leg with the sharp apex as control point, in as
+    /// few segments as keep every junction's change of Z velocity within jerk / f (the firmware
+    /// then keeps at least f of the feed through the turn). The rounding stays within the
+    /// slider's overlap with the channel along each leg, where the straight legs stand higher
+    /// than at the overlap's edge, so the clearance over the slider holds (the curve is never
+    /// lower than its two ends).
     std::vector<Vec3> rounded_apex(const Vec3& start, const Vec3& apex, const Vec3& end,
                                    Vec2 slider_dir) const {
         // The overlap along each leg, at that leg's own angle to the slider (the legs are
@@ -130,6 +131,9 @@ class Planner {
                 std::min(1.0, std::abs(dot(leg, slider_dir)) / (l * norm(slider_dir)));
             return footprint_half(m_w, std::acos(cs) * 180.0 / PI) / l;
         };
+        const double fraction = m_proc.channel_apex_speed_fraction;
+        if (fraction <= 0)
+            return {apex};
         const double f = std::min({0.5, reach(start), reach(end)});
         const Vec3 p_in = apex + f * (start - apex), p_out = apex + f * (end - apex);
         const double v = m_proc.channel_feed_mm_per_min / 60.0;
@@ -158,7 +162,7 @@ class Planner {
                 worst = std::max(worst, std::abs(vz(pts[i], pts[i + 1]) - vz(pts[i - 1], pts[i])));
             worst =
                 std::max(worst, std::abs(vz(pts.back(), to) - vz(pts[pts.size() - 2], pts.back())));
-            if (worst <= 2 * jerk)
+            if (worst * fraction <= jerk)
                 break;
         }
         return pts;

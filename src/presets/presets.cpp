@@ -302,6 +302,7 @@ Process parse_process(const Source& src) {
     p.channel_max_height_mm = o.positive("channel_max_height_mm",
                                          std::max(2 * p.channel_height_mm, 4 * p.strand_width_mm));
     p.channel_clear_nozzle_body = o.boolean("channel_clear_nozzle_body", true);
+    p.channel_apex_speed_fraction = o.in_range("channel_apex_speed_fraction", 0.0, 0.0, 0.9);
     p.travel_clearance_mm = o.positive("travel_clearance_mm", 0.4);
     p.retract_length_mm = o.in_range("retract_length_mm", 0.8, 0.0, 10.0);
     p.retract_feed_mm_per_min = o.positive("retract_feed_mm_per_min", 2100);
@@ -539,6 +540,7 @@ std::string describe(const PresetSet& ps) {
     num("channel_clearance_mm", pc.channel_clearance_mm);
     num("channel_max_height_mm", pc.channel_max_height_mm);
     num("channel_clear_nozzle_body", pc.channel_clear_nozzle_body ? 1 : 0);
+    num("channel_apex_speed_fraction", pc.channel_apex_speed_fraction);
     num("travel_clearance_mm", pc.travel_clearance_mm);
     num("retract_length_mm", pc.retract_length_mm);
     num("retract_feed_mm_per_min", pc.retract_feed_mm_per_min);

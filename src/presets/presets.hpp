@@ -96,6 +96,9 @@ struct Process {
     /// tip and cone) clears the slider where it lands on them (the first half grows).
     bool channel_clear_nozzle_body = true;
     ChannelSide channel_long_side = ChannelSide::MoreRoom;
+    /// The share of the channel feed the firmware keeps through the apex turn (0: a sharp
+    /// apex, as the paper; above 0 the turn is rounded in as many segments as that takes).
+    double channel_apex_speed_fraction = 0.0;
     double travel_clearance_mm = 0.4; ///< travel height above everything printed so far
     double retract_length_mm = 0.8, retract_feed_mm_per_min = 2100;
     double fan_percent = 0, bridge_fan_percent = 100;

@@ -313,19 +313,24 @@ TEST_P(Example, ChannelsHaveTheSpecifiedGeometry) {
         up.x = down.x0 = axp;
         up.y = down.y0 = ayp;
         up.z = down.z0 = azp;
-        // The turn: never above the sharp apex, never below its own ends, and the Z velocity
-        // changes at each junction by at most twice the printer's Z jerk (no dead stop).
+        // The turn: never above the sharp apex, never below its own ends, and with
+        // channel_apex_speed_fraction f the Z velocity changes at each junction by at most the
+        // printer's Z jerk / f (the firmware keeps f of the feed); a sharp apex without it.
         const double lo = std::min(rise.z, fall.z0);
         for (std::size_t k = 1; k + 1 < path.size(); ++k) {
             EXPECT_LE(path[k]->z, azp + COORD_EPS) << "line " << path[k]->line;
             EXPECT_GE(path[k]->z, lo - COORD_EPS) << "line " << path[k]->line;
         }
-        for (std::size_t k = 0; k + 1 < path.size(); ++k) {
-            auto vz = [&](const ParsedMove& m) { return v * (m.z - m.z0) / m.length_xyz(); };
-            EXPECT_LE(std::abs(vz(*path[k + 1]) - vz(*path[k])), 2 * jerk + 1e-3)
-                << "junction at line " << path[k]->line;
-        }
-        if (path.size() == 2) {
+        const double fraction = pr.channel_apex_speed_fraction;
+        if (fraction > 0) {
+            EXPECT_GT(path.size(), 2u) << "line " << rise.line;
+            for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+                auto vz = [&](const ParsedMove& m) { return v * (m.z - m.z0) / m.length_xyz(); };
+                EXPECT_LE(std::abs(vz(*path[k + 1]) - vz(*path[k])), jerk / fraction + 1e-3)
+                    << "junction at line " << path[k]->line;
+            }
+        } else {
+            EXPECT_EQ(path.size(), 2u) << "line " << rise.line;
             EXPECT_NEAR(lam, 1.0, 1e-9); // a sharp apex
         }
         // Height: the apex stands channel_height (2 x width) plus the channel strand above the
