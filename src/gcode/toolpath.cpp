@@ -120,6 +120,9 @@ class Planner {
     /// lower than its two ends).
     std::vector<Vec3> rounded_apex(const Vec3& start, const Vec3& apex, const Vec3& end,
                                    Vec2 slider_dir) const {
+        const double fraction = m_proc.channel_apex_speed_fraction;
+        if (fraction <= 0)
+            return {apex};
         // The overlap along each leg, at that leg's own angle to the slider (the legs are
         // chords: on a curved bottom strand their angles differ from the crossing's).
         auto reach = [&](const Vec3& foot) {
@@ -131,9 +134,6 @@ class Planner {
                 std::min(1.0, std::abs(dot(leg, slider_dir)) / (l * norm(slider_dir)));
             return footprint_half(m_w, std::acos(cs) * 180.0 / PI) / l;
         };
-        const double fraction = m_proc.channel_apex_speed_fraction;
-        if (fraction <= 0)
-            return {apex};
         const double f = std::min({0.5, reach(start), reach(end)});
         const Vec3 p_in = apex + f * (start - apex), p_out = apex + f * (end - apex);
         const double v = m_proc.channel_feed_mm_per_min / 60.0;
