@@ -3,6 +3,7 @@
 #include "core/atomic_file.hpp"
 #include "core/text.hpp"
 #include "gcode/estimate.hpp"
+#include "gcode/toolpath.hpp"
 #include "job/job.hpp"
 
 #include <CLI/CLI.hpp>
@@ -30,6 +31,9 @@ int run_compile(const std::string& design_path, std::string out, bool quiet, boo
                     out.c_str(), r.graph.strands.size(), r.graph.crossings.size(),
                     static_cast<int>(r.graph.crossings.size() - r.toolpath.channels.size()),
                     static_cast<int>(r.toolpath.channels.size()), r.toolpath.channels.size());
+        if (const std::string ch = gcode::channel_summary(r.toolpath, r.presets.process);
+            !ch.empty())
+            std::printf("  %s\n", ch.c_str());
         std::printf("  estimated motion time %s, filament %s mm (%s g), printer %s, %s\n",
                     gcode::format_duration(r.gcode.motion_time_s).c_str(),
                     format_fixed(r.gcode.filament_mm, 1).c_str(),

@@ -1196,6 +1196,38 @@ feature_reach(const StrandGraph& graph, const presets::PresetSet& presets,
     return p.reach();
 }
 
+std::string channel_summary(const Toolpath& tp, const presets::Process& pc) {
+    if (tp.channels.empty())
+        return "";
+    double h_lo = 1e300, h_hi = 0, a_lo = 1e300, a_hi = 0;
+    std::size_t taller = 0, longer = 0;
+    for (const ChannelGeometry& ch : tp.channels) {
+        const double a = std::min(ch.first_half_mm, ch.second_half_mm);
+        h_lo = std::min(h_lo, ch.height_mm);
+        h_hi = std::max(h_hi, ch.height_mm);
+        a_lo = std::min(a_lo, a);
+        a_hi = std::max(a_hi, a);
+        taller += ch.height_mm > pc.channel_height_mm + EPS;
+        longer += a > pc.channel_half_base_mm + EPS;
+    }
+    auto span = [](double lo, double hi) {
+        return hi - lo < 5e-4 ? mm(lo) : format_fixed(lo, 2) + "-" + mm(hi);
+    };
+    const std::string n = std::to_string(tp.channels.size());
+    return "channels: clear height " + span(h_lo, h_hi) + " (" +
+           (taller ? "grown from " + mm(pc.channel_height_mm) + " to clear the slider at " +
+                         std::to_string(taller) + " of " + n
+                   : "the process's " + mm(pc.channel_height_mm) + " everywhere") +
+           "), first half " + span(a_lo, a_hi) + " (" +
+           (longer ? "grown from " + mm(pc.channel_half_base_mm) + " at " + std::to_string(longer) +
+                         " of " + n +
+                         (pc.channel_clear_nozzle_body ? ", for the slider's clearance or the "
+                                                         "nozzle's body"
+                                                       : ", for the slider's clearance")
+                   : "the process's " + mm(pc.channel_half_base_mm) + " everywhere") +
+           ")";
+}
+
 Toolpath plan_toolpath(const design::Design& design, const StrandGraph& graph,
                        const presets::PresetSet& presets) {
     Planner p(design, graph, presets);

@@ -110,6 +110,11 @@ std::vector<FeatureReach>
 feature_reach(const design::StrandGraph& graph, const presets::PresetSet& presets,
               const std::vector<std::optional<presets::ChannelSide>>& pattern_sides = {});
 
+/// One line on the channels' sizes against the process's: clear height and first half, how
+/// many kept the paper's (channel_height_mm, channel_half_base_mm) and how many had to grow
+/// (for the clearance over the slider or the nozzle's body); empty without channels.
+std::string channel_summary(const Toolpath& tp, const presets::Process& process);
+
 /// Plans the whole print. Throws InputError (naming the design file, crossing ids and
 /// positions in design coordinates) when crossings are too close, angles too shallow for a
 /// channel or the design does not fit the printer's bed.

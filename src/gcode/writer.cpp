@@ -218,6 +218,8 @@ WriteResult write_gcode(const Toolpath& tp, const presets::PresetSet& ps, const 
            " runs; " + std::to_string(job.crossings) + " crossings: " + std::to_string(job.fused) +
            " fused, " + std::to_string(job.sliding) + " sliding (" +
            std::to_string(tp.channels.size()) + " channels)");
+    if (const std::string ch = channel_summary(tp, pc); !ch.empty())
+        h.line("; " + ch);
     h.line("; nozzle " + format_fixed(nozzle_c, TEMP_DECIMALS) + " C, bed " +
            format_fixed(bed_c, TEMP_DECIMALS) + " C");
     h.line("; estimated printing time (normal mode) = " + format_duration(res.motion_time_s));

@@ -223,12 +223,13 @@ check "preview of sliders lifted throughout: no bump warning" \
 # The main job validates by simulation
 run "$bin" "$src/examples/grid-sliding-20x20.json" -o "$tmp/v.gcode"
 check "main job: stiffness summary" grep -q "predicted stiffness" <<<"$out"
-check "main job: an all-sliding mechanism is expected, not a warning" bash -c "grep -q 'expected: every crossing slides' <<<'$out' && ! grep -q 'warning:' <<<'$out'"
+check "main job: an all-sliding mechanism is expected, not a warning" \
+    bash -c 'grep -q "expected: every crossing slides" <<<"$1" && ! grep -q "warning:" <<<"$1"' _ "$out"
 printf '{"pdwcam": 1, "patterns": [{"type": "squares", "id": "sq", "rows": 3, "columns": 3, "side_mm": 12, "overlap": 0.3, "connections": {"cell": {"types": [[["F", "H", "H", "H", "H", "H", "H", "H"]]]}}}]}' > "$tmp/t2f.json"
 run "$bin" "$tmp/t2f.json" -o "$tmp/t2f.gcode"
 check "main job: a mechanism in a partly fused weave is a warning ($out)" grep -q "warning: .*zero-stiffness mechanism" <<<"$out"
 run "$bin" "$src/examples/grid-sliding-20x20.json" -o "$tmp/v2.gcode" --no-validate
-check "main job --no-validate: no summary" bash -c "! grep -q 'predicted stiffness' <<<'$out'"
+check "main job --no-validate: no summary" bash -c '! grep -q "predicted stiffness" <<<"$1"' _ "$out"
 cmp -s "$tmp/v.gcode" "$tmp/v2.gcode"; check "main job: validation does not change the G-code" test $? -eq 0
 printf '{"pdwcam": 1, "patterns": [{"type": "grid", "id": "g", "rows": 3, "columns": 3, "pitch_mm": 4, "overhang_mm": 4}, {"type": "curve", "id": "loose", "interpolation": "polyline", "points": [[20, 20], [30, 20]]}]}' > "$tmp/loose.json"
 run "$bin" "$tmp/loose.json" -o "$tmp/loose.gcode"

@@ -285,3 +285,26 @@ TEST(Toolpath, SlidersThatComeDownBetweenTheirSlidingCrossingsAreRecorded) {
     for (const auto& x : r.toolpath.slider_drops)
         EXPECT_NE(x.reason.find("farther than max_lifted_span_mm"), std::string::npos) << x.reason;
 }
+
+TEST(Toolpath, TheChannelsSizesAreReportedWhereTheyGrew) {
+    const char* grid = R"("patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 6,
+        "overhang_mm": 8, "connections": {"default": "sliding"}}])";
+    CompileResult r = compile_json(grid);
+    std::string s = channel_summary(r.toolpath, r.presets.process);
+    EXPECT_NE(s.find("grown from 1 mm to clear the slider at 9 of 9"), std::string::npos) << s;
+    EXPECT_NE(s.find("first half 1.29 mm (grown from 1.2 mm at 9 of 9"), std::string::npos) << s;
+    EXPECT_NE(r.gcode.text.find("\n; " + s + "\n"), std::string::npos); // in the header
+    // Where the paper's sizes fit (a taller allowance, no body rule), they are kept and said so.
+    r = compile_json(R"("process": {"channel_height_mm": 1.4, "channel_clear_nozzle_body": false},
+        )" + std::string(grid));
+    s = channel_summary(r.toolpath, r.presets.process);
+    EXPECT_NE(s.find("clear height 1.4 mm (the process's 1.4 mm everywhere)"), std::string::npos)
+        << s;
+    EXPECT_NE(s.find("first half 1.2 mm (the process's 1.2 mm everywhere)"), std::string::npos)
+        << s;
+    EXPECT_EQ(channel_summary(compile_json(R"("patterns": [{"type": "grid", "rows": 2,
+        "columns": 2, "pitch_mm": 6, "overhang_mm": 8}])")
+                                  .toolpath,
+                              r.presets.process),
+              "");
+}

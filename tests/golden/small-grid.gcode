@@ -3,6 +3,7 @@
 ; printer: prusa-mk3s; material: pla; process: pdw-paper
 ; strand width 0.5 mm, height 0.5 mm; feeds: strands 600, channels 300, travel 3000 mm/min
 ; 6 strands printed in 6 runs; 9 crossings: 1 fused, 8 sliding (8 channels)
+; channels: clear height 1.3 mm (grown from 1 mm to clear the slider at 8 of 8), first half 1.29 mm (grown from 1.2 mm at 8 of 8, for the slider's clearance or the nozzle's body)
 ; nozzle 180 C, bed 60 C
 ; estimated printing time (normal mode) = 43s
 ; estimated motion time = 42.8 s (every move of this file, intro line and parking included, as `pdwcam lint` counts it; heating, homing and mesh levelling not included)
