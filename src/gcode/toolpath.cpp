@@ -393,11 +393,14 @@ class Planner {
         // slider beside it (a_floor, from body_floor), so the base starts there.
         const double base = std::max(m_proc.channel_half_base_mm, a_floor);
         const double a_cap = m_proc.channel_max_growth * m_proc.channel_half_base_mm;
+        // Both refusals below name the crossing, its strands and its angle the same way.
+        const std::string crossing_at =
+            "crossing " + std::to_string(c.id) + " at " + format_point(c.pos) + " (" +
+            m_graph.strands[c.strand[0]].id + " x " + m_graph.strands[c.strand[1]].id +
+            ") crosses at " + format_fixed(angle_deg, 1) + " degrees";
         if (a_floor > a_cap + EPS)
-            fail("crossing " + std::to_string(c.id) + " at " + format_point(c.pos) + " (" +
-                 m_graph.strands[c.strand[0]].id + " x " + m_graph.strands[c.strand[1]].id +
-                 ") crosses at " + format_fixed(angle_deg, 1) +
-                 " degrees, too shallow for a channel: the nozzle's body, landing on its feet, "
+            fail(crossing_at +
+                 ", too shallow for a channel: the nozzle's body, landing on its feet, "
                  "would touch the slider unless its first half were " +
                  mm(a_floor) + " (at most " + mm(a_cap) +
                  ", channel_max_growth); make it fused or cross more steeply");
@@ -410,10 +413,7 @@ class Planner {
         } else if (Hmax > need && a_min(Hmax) <= a_cap) {
             sh = {std::max(base, a_min(Hmax)), Hmax};
         } else {
-            fail("crossing " + std::to_string(c.id) + " at " + format_point(c.pos) + " (" +
-                 m_graph.strands[c.strand[0]].id + " x " + m_graph.strands[c.strand[1]].id +
-                 ") crosses at " + format_fixed(angle_deg, 1) +
-                 " degrees (against the channel's legs), too shallow for a channel: even " +
+            fail(crossing_at + " (against the channel's legs), too shallow for a channel: even " +
                  mm(Hmax) + " high (channel_max_height_mm) its first half would need " +
                  mm(Hmax > need ? a_min(Hmax) : 1e9) + " (at most " + mm(a_cap) +
                  ") to clear the slider by " + mm(cl) + "; make it fused or cross more steeply");
@@ -1062,8 +1062,7 @@ class Planner {
                       [](const Zone& a, const Zone& b) { return a.lo < b.lo; });
             std::vector<Zone> out;
             std::size_t last_over = out.max_size(); // index in out of the last lift-over
-            int last_over_crossing = -1;            // its last crossing (joined stretches)
-            int last_over_index = -1;               // that crossing's index
+            int last_over_index = -1; // its last crossing (joined stretches), an index
             for (const Zone& z : zs) {
                 const int id = m_graph.crossings[z.crossing].id;
                 if (!out.empty() && out.back().kind == Occ::Over && z.kind == Occ::Over &&
@@ -1074,7 +1073,6 @@ class Planner {
                     a.what = "the lifted stretch over crossings " +
                              std::to_string(m_graph.crossings[a.crossing].id) + " to " +
                              std::to_string(id);
-                    last_over_crossing = id;
                     last_over_index = z.crossing;
                     continue;
                 }
@@ -1087,8 +1085,9 @@ class Planner {
                     else
                         for (std::size_t k = out.size(); k-- > last_over + 1;)
                             reason = zone_between_reason(out[k]); // the first after the lift
-                    m_out.slider_drops.push_back(
-                        {m_graph.strands[si].id, last_over_crossing, id, reason});
+                    m_out.slider_drops.push_back({m_graph.strands[si].id,
+                                                  m_graph.crossings[last_over_index].id, id,
+                                                  reason});
                     // The crossings either side of the drop may slide only until the ramp's
                     // underside, below the bottom strand's top once the ramp has come down
                     // lift_ramp x gap / (gap + h), reaches the bottom strand's footprint.
@@ -1107,7 +1106,6 @@ class Planner {
                 out.push_back(z);
                 if (z.kind == Occ::Over) {
                     last_over = out.size() - 1;
-                    last_over_crossing = id;
                     last_over_index = z.crossing;
                 }
             }
