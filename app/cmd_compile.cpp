@@ -12,10 +12,11 @@
 
 namespace pdw::app {
 
-int run_compile(const std::string& design_path, std::string out, bool quiet, bool validate) {
+int run_compile(const std::string& design_path, std::string out, bool quiet, bool validate,
+                const design::PresetChoice& presets) {
     if (out.empty())
         out = default_output(design_path, ".gcode");
-    design::Design d = design::load_design(design_path);
+    design::Design d = design::load_design(design_path, presets);
     gcode::CompileResult r = job::compile(d);
     if (validate) { // the check by simulation comes before the file is written
         sim::ValidationReport v = job::validate(d, r.graph);
@@ -47,6 +48,7 @@ Command add_compile(CLI::App& app) {
     struct Args {
         std::string design, out;
         bool quiet = false, no_validate = false;
+        design::PresetChoice presets;
     };
     auto a = std::make_shared<Args>();
     CLI::App* sub = app.add_subcommand("compile", "Compile a design into G-code (the default)");
@@ -54,7 +56,9 @@ Command add_compile(CLI::App& app) {
     sub->add_option("-o,--output", a->out, "Output G-code file (default: <design>.gcode)");
     sub->add_flag("-q,--quiet", a->quiet, "Print nothing on success");
     sub->add_flag("--no-validate", a->no_validate, "Skip the check by simulation");
-    return {sub, [a] { return run_compile(a->design, a->out, a->quiet, !a->no_validate); }};
+    add_preset_options(sub, a->presets);
+    return {sub,
+            [a] { return run_compile(a->design, a->out, a->quiet, !a->no_validate, a->presets); }};
 }
 
 } // namespace pdw::app

@@ -5,16 +5,24 @@
 #include "gcode/lint.hpp"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 namespace pdw::app {
 
 namespace {
 
+constexpr const char* DEFAULT_PRINTER = "prusa-mk3s";
+constexpr const char* DEFAULT_MATERIAL = "pla";
+/// The origin of a file is read from its first bytes (pdwcam's header, the start G-code).
+constexpr std::size_t ORIGIN_HEAD_BYTES = 1 << 16;
+
 struct LintArgs {
-    std::string file, printer = "prusa-mk3s", material = "pla", json;
+    std::string file, printer, material, json;
     std::vector<std::string> ignore;
     int max_warnings = -1;
     std::size_t max_shown = 20;
@@ -29,10 +37,67 @@ int run_rules() {
     return 0;
 }
 
+/// The printer and material to check against: the options where given, else what the file
+/// says it was made for (pdwcam's header, else the M862.3 printer check), else the defaults.
+/// Says which on standard error unless quiet, so a check against the wrong printer is visible.
+void choose_presets(const LintArgs& a, const std::string& head, gcode::LintOptions& opt) {
+    const gcode::FileOrigin origin = gcode::read_file_origin(head);
+    auto embedded = [](const std::string& kind, const std::string& name) {
+        if (name.empty())
+            return false;
+        for (const auto& i : presets::PresetLibrary::list())
+            if (i.kind == kind && i.name == name)
+                return true;
+        return false;
+    };
+    std::string printer = a.printer, why;
+    if (printer.empty()) {
+        if (origin.pdwcam && embedded("printer", origin.printer)) {
+            printer = origin.printer;
+            why = "named in the file's pdwcam header";
+        } else if (std::string m = presets::PresetLibrary::printer_for_model(origin.model);
+                   !m.empty()) {
+            printer = m;
+            why = "the file's printer check M862.3 P \"" + origin.model + "\"";
+        } else {
+            printer = DEFAULT_PRINTER;
+            why = origin.model.empty()
+                      ? "the default: the file does not say which printer it is for"
+                      : "the default: no preset is made for the file's printer \"" + origin.model +
+                            "\"";
+        }
+    }
+    std::string material = a.material;
+    if (material.empty())
+        material = origin.pdwcam && embedded("material", origin.material) ? origin.material
+                                                                          : DEFAULT_MATERIAL;
+    opt.printer = presets::PresetLibrary::printer_by_name_or_file(printer);
+    opt.material = presets::PresetLibrary::material_by_name_or_file(material);
+    // A temperature its material preset chose on purpose, in a file pdwcam made with it.
+    if (origin.pdwcam && origin.material == opt.material.name &&
+        opt.material.nozzle_temp_deliberate)
+        opt.deliberate_nozzle_temp_c = opt.material.nozzle_temp_c;
+    if (!a.quiet && !why.empty())
+        std::fprintf(stderr, "pdwcam lint: checking against %s (%s; --printer to choose)\n",
+                     printer.c_str(), why.c_str());
+}
+
 int run_lint(const LintArgs& a) {
     gcode::LintOptions opt;
-    opt.printer = presets::PresetLibrary::printer_by_name_or_file(a.printer);
-    opt.material = presets::PresetLibrary::material_by_name_or_file(a.material);
+    // The head of the file tells its printer; standard input is read whole to have it.
+    std::string all, head;
+    if (a.file == "-") {
+        std::ostringstream ss;
+        ss << std::cin.rdbuf();
+        all = ss.str();
+        head = all.substr(0, ORIGIN_HEAD_BYTES);
+    } else {
+        std::ifstream in(a.file, std::ios::binary);
+        head.resize(ORIGIN_HEAD_BYTES);
+        in.read(head.data(), static_cast<std::streamsize>(head.size()));
+        head.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
+    }
+    choose_presets(a, head, opt);
     for (const auto& r : a.ignore) {
         const gcode::RuleInfo* info = gcode::find_rule(r);
         if (!info)
@@ -40,7 +105,15 @@ int run_lint(const LintArgs& a) {
                              "unknown rule \"" + r + "\" (`pdwcam lint --rules` lists them)");
         opt.ignore.insert(info->id);
     }
-    gcode::LintReport rep = gcode::lint_file(a.file, opt);
+    gcode::LintReport rep;
+    if (a.file == "-") {
+        if (all.empty())
+            throw InputError("standard input", "", "is empty: there is no G-code to check");
+        std::istringstream in(all);
+        rep = gcode::lint_stream(in, opt);
+    } else {
+        rep = gcode::lint_file(a.file, opt);
+    }
     std::string text = gcode::format_lint_text(rep, a.file, a.max_shown);
     if (!a.json.empty())
         write_file_atomically(a.json, gcode::format_lint_json(rep, a.file));
@@ -64,8 +137,12 @@ Command add_lint(CLI::App& app) {
         app.add_subcommand("lint", "Check G-code against a printer preset and print statistics");
     sub->add_option("gcode", a->file, "G-code file to check (- for standard input)");
     sub->add_option("--printer", a->printer,
-                    "Printer preset: embedded name or .json file (default prusa-mk3s)");
-    sub->add_option("--material", a->material, "Material preset for flow and mass (default pla)");
+                    "Printer preset: embedded name, .json file or PrusaSlicer .ini (default: "
+                    "the printer the file names in pdwcam's header or its M862.3 check, else "
+                    "prusa-mk3s)");
+    sub->add_option("--material", a->material,
+                    "Material preset for flow and mass: name, .json or .ini (default: the "
+                    "file's pdwcam header, else pla)");
     sub->add_option("--ignore", a->ignore, "Do not report this rule (id or name); repeatable")
         ->take_all();
     sub->add_option("--max-warnings", a->max_warnings,

@@ -22,10 +22,11 @@ struct PreviewArgs {
     int tiles = 1;
     int stability_cells = 0;
     bool quiet = false;
+    design::PresetChoice presets;
 };
 
 int run_preview(const PreviewArgs& a) {
-    design::Design d = design::load_design(a.design);
+    design::Design d = design::load_design(a.design, a.presets);
     sim::HomogenizationOptions ho;
     ho.strain = a.strain;
     ho.directions = a.directions;
@@ -116,6 +117,7 @@ Command add_preview(CLI::App& app) {
                     "Write polar plots of E and nu (default <design>.preview.svg when no other "
                     "output is given)");
     sub->add_flag("-q,--quiet", a->quiet, "Print nothing on success");
+    add_preset_options(sub, a->presets);
     return {sub, [a] { return run_preview(*a); }};
 }
 

@@ -12,10 +12,11 @@ namespace pdw::app {
 
 namespace {
 
-int run_show(const std::string& design_path, std::string out, bool toolpath) {
+int run_show(const std::string& design_path, std::string out, bool toolpath,
+             const design::PresetChoice& presets) {
     if (out.empty())
         out = default_output(design_path, toolpath ? ".toolpath.svg" : ".svg");
-    design::Design d = design::load_design(design_path);
+    design::Design d = design::load_design(design_path, presets);
     std::string svg;
     if (toolpath) {
         gcode::CompileResult r = job::compile(d);
@@ -36,6 +37,7 @@ Command add_show(CLI::App& app) {
     struct Args {
         std::string design, out;
         bool toolpath = false;
+        design::PresetChoice presets;
     };
     auto a = std::make_shared<Args>();
     CLI::App* sub = app.add_subcommand("show", "Draw the strands and numbered crossings as SVG");
@@ -44,7 +46,8 @@ Command add_show(CLI::App& app) {
     sub->add_flag("--toolpath", a->toolpath,
                   "Draw the planned toolpath instead (bottom strands, lifted strands, channels, "
                   "travel)");
-    return {sub, [a] { return run_show(a->design, a->out, a->toolpath); }};
+    add_preset_options(sub, a->presets);
+    return {sub, [a] { return run_show(a->design, a->out, a->toolpath, a->presets); }};
 }
 
 } // namespace pdw::app

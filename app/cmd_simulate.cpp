@@ -21,10 +21,11 @@ struct SimulateArgs {
     double sliding_gap = 0;
     double time_limit = 0;
     bool quiet = false;
+    design::PresetChoice presets;
 };
 
 int run_simulate(const SimulateArgs& a) {
-    design::Design d = design::load_design(a.design);
+    design::Design d = design::load_design(a.design, a.presets);
     if (!d.simulation)
         throw InputError(a.design, "/simulation",
                          "no \"simulation\" block: give boundary conditions and loads "
@@ -105,6 +106,7 @@ Command add_simulate(CLI::App& app) {
                     "number of Newton iterations over all steps is bounded anyway)")
         ->check(CLI::Range(0.0, 1e6));
     sub->add_flag("-q,--quiet", a->quiet, "Print nothing on success");
+    add_preset_options(sub, a->presets);
     return {sub, [a] { return run_simulate(*a); }};
 }
 

@@ -33,9 +33,14 @@ Command add_batch_merge(CLI::App& app);
 
 /// The main job (also `pdwcam compile`): compile, check by simulation first unless told not
 /// to, write the G-code atomically, say what was written.
-int run_compile(const std::string& design_path, std::string out, bool quiet, bool validate);
+int run_compile(const std::string& design_path, std::string out, bool quiet, bool validate,
+                const design::PresetChoice& presets = {});
 
 // --- shared by the commands (app/common.cpp) ---
+
+/// `--printer`, `--material`, `--process` on a command that reads a design: each replaces the
+/// design's own preset (an embedded name, a .json file or a PrusaSlicer .ini).
+void add_preset_options(CLI::App* sub, design::PresetChoice& choice);
 
 /// `<design stem><ext>` in the working directory; "-" for a design read from standard input.
 std::string default_output(const std::string& design_path, const std::string& ext);

@@ -87,4 +87,17 @@ design::SimModel model_kind(const std::string& name) {
                             : design::SimModel::Auto;
 }
 
+void add_preset_options(CLI::App* sub, design::PresetChoice& choice) {
+    sub->add_option("--printer", choice.printer,
+                    "Printer preset instead of the design's: embedded name (`pdwcam presets`), "
+                    ".json file or PrusaSlicer .ini")
+        ->type_name("PRESET");
+    sub->add_option("--material", choice.material,
+                    "Material preset instead of the design's: name, .json or PrusaSlicer .ini")
+        ->type_name("PRESET");
+    sub->add_option("--process", choice.process,
+                    "Process preset instead of the design's: name or .json file")
+        ->type_name("PRESET");
+}
+
 } // namespace pdw::app

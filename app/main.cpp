@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
     // The main job without a subcommand: `pdwcam design.json -o part.gcode`.
     std::string design_path, out;
     bool quiet = false, no_validate = false;
+    design::PresetChoice presets;
     app.add_option("design", design_path, "Design file (JSON) to compile")->type_name("DESIGN");
     app.add_option("-o,--output", out, "Output G-code file (default: <design>.gcode)")
         ->type_name("FILE");
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
     app.add_flag("--no-validate", no_validate,
                  "Skip the check by simulation before compiling (connectivity, sliding travel, "
                  "stiffness summary, mechanisms)");
+    app::add_preset_options(&app, presets);
 
     const app::Command commands[] = {app::add_compile(app),  app::add_show(app),
                                      app::add_simulate(app), app::add_preview(app),
@@ -59,7 +61,7 @@ int main(int argc, char** argv) {
             std::cerr << app.help() << "\nerror: no design file given\n";
             return 2;
         }
-        return app::run_compile(design_path, out, quiet, !no_validate);
+        return app::run_compile(design_path, out, quiet, !no_validate, presets);
     } catch (const Error& e) {
         std::cerr << "pdwcam: error: " << e.what() << "\n";
         return 2;

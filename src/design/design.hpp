@@ -169,10 +169,18 @@ struct Design {
     std::optional<SimulationSpec> simulation;
 };
 
+/// Presets chosen on the command line (`--printer`, `--material`, `--process`: an embedded
+/// name, a .json file or a PrusaSlicer .ini, relative to the working directory); each given
+/// one replaces the design's own.
+struct PresetChoice {
+    std::string printer, material, process;
+};
+
 /// Parses and validates a design file. Throws InputError (file, JSON pointer, what is wrong).
-Design load_design(const std::string& path);
+Design load_design(const std::string& path, const PresetChoice& choice = {});
 /// Parses design JSON text; `file` names it in messages.
-Design parse_design(const std::string& json_text, const std::string& file);
+Design parse_design(const std::string& json_text, const std::string& file,
+                    const PresetChoice& choice = {});
 
 const char* to_string(ConnectionType t);
 

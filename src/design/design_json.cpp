@@ -267,7 +267,8 @@ SimulationSpec parse_simulation(JsonObject o) {
 
 } // namespace
 
-Design parse_design(const std::string& json_text, const std::string& file) {
+Design parse_design(const std::string& json_text, const std::string& file,
+                    const PresetChoice& choice) {
     json doc = parse_json_text(json_text, file);
     JsonObject o(doc, file, "");
     Design d;
@@ -325,14 +326,23 @@ Design parse_design(const std::string& json_text, const std::string& file) {
         d.simulation = parse_simulation(o.object("simulation"));
     o.finish();
     using presets::PresetLibrary;
-    d.presets.printer = PresetLibrary::printer(printer_ref, file, "/printer", d.design_dir);
-    d.presets.material = PresetLibrary::material(material_ref, file, "/material", d.design_dir);
-    d.presets.process = PresetLibrary::process(process_ref, file, "/process", d.design_dir);
+    d.presets.printer =
+        choice.printer.empty()
+            ? PresetLibrary::printer(printer_ref, file, "/printer", d.design_dir)
+            : PresetLibrary::printer(json(choice.printer).dump(), "--printer", "", "");
+    d.presets.material =
+        choice.material.empty()
+            ? PresetLibrary::material(material_ref, file, "/material", d.design_dir)
+            : PresetLibrary::material(json(choice.material).dump(), "--material", "", "");
+    d.presets.process =
+        choice.process.empty()
+            ? PresetLibrary::process(process_ref, file, "/process", d.design_dir)
+            : PresetLibrary::process(json(choice.process).dump(), "--process", "", "");
     presets::check_limits(d.presets, file);
     return d;
 }
 
-Design load_design(const std::string& path) {
+Design load_design(const std::string& path, const PresetChoice& choice) {
     // A design is a description, not data: anything past 32 MB is refused before it is parsed
     // (a 2.4-million-point curve took seconds and hundreds of MB only to be read).
     constexpr std::uintmax_t MAX_BYTES = 32u << 20;
@@ -345,7 +355,7 @@ Design load_design(const std::string& path) {
     std::string text = read_file(path);
     if (text.size() > MAX_BYTES)
         throw InputError(path, "", "is larger than 32 MB; a design file may be at most 32 MB");
-    return parse_design(text, path);
+    return parse_design(text, path, choice);
 }
 
 } // namespace pdw::design

@@ -31,6 +31,11 @@ std::string mm(double v) {
     return format_fixed(v, 3);
 }
 
+/// M302 S below this switches cold-extrusion protection off in effect (E010).
+constexpr double MIN_SAFE_COLD_LIMIT_C = 150;
+/// W001: printing this close above the cold-extrusion limit.
+constexpr double NEAR_COLD_BAND_C = 10;
+
 bool known_command(char letter, int code) {
     if (letter == 'T')
         return code >= 0 && code <= 9;
@@ -38,9 +43,11 @@ bool known_command(char letter, int code) {
         static const int g[] = {0, 1, 2, 3, 4, 20, 21, 28, 29, 80, 90, 91, 92};
         return std::find(std::begin(g), std::end(g), code) != std::end(g);
     }
-    static const int m[] = {17,  18,  73,  75,  76,  77,  78,  82,  83,  84,  104, 105, 106, 107,
-                            109, 110, 114, 115, 117, 118, 140, 142, 155, 190, 201, 203, 204, 205,
-                            220, 221, 300, 400, 486, 500, 502, 302, 600, 601, 602, 862, 900, 907};
+    // Prusa's MK3 firmware and Buddy (MK4, CORE One, XL, MINI): what their profiles write.
+    static const int m[] = {17,  18,  73,  74,  75,  76,  77,  78,  82,  83,  84,  104, 105,
+                            106, 107, 109, 110, 114, 115, 117, 118, 140, 141, 142, 155, 190,
+                            191, 201, 203, 204, 205, 220, 221, 300, 302, 400, 486, 500, 502,
+                            555, 569, 572, 591, 593, 600, 601, 602, 702, 862, 900, 907};
     return std::find(std::begin(m), std::end(m), code) != std::end(m);
 }
 
@@ -137,6 +144,8 @@ class Linter {
     bool m_nozzle_waited = false;
     double m_fan = 0;
     bool m_motors_on = false;
+    /// The firmware's cold-extrusion limit: the printer's, until M302 S moves it.
+    double m_cold_limit = m_pr.min_extrusion_temp_c;
     double m_retracted = 0; // filament pulled back (positive)
     std::set<long> m_warned_temps;
     bool m_reported_homing = false, m_reported_emode = false, m_reported_cold = false;
@@ -222,7 +231,13 @@ class Linter {
         case 29:
         case 80:
             m_planner.stop();
-            m_rep.stats.leveling_s += m_pr.mesh_leveling_s;
+            // Probing the print area takes the time: G80, a bare G29 (MK3, MINI) or Buddy's
+            // G29 P1 over the print area. Buddy's other G29 steps (probing near the purge line
+            // with C, interpolating P3.x, activating A, nozzle cleanup P9, absorbing heat G)
+            // are short.
+            if (g.code == 80 || (!g.has('P') && !g.has('A') && !g.has('G')) ||
+                (g.has('P') && g.get('P') == 1 && !g.has('C')))
+                m_rep.stats.leveling_s += m_pr.mesh_leveling_s;
             break;
         case 90:
             m_rel_xyz = false;
@@ -385,16 +400,17 @@ class Linter {
             st.naive_time_s += std::abs(de) / std::min(v, m_limits.max_feed[3]);
         }
         bool extruding = de > 0 && xy;
+        if (extruding)
+            check_near_cold();
         if (de > 0) {
-            if (!m_nozzle_waited || m_nozzle_target < m_pr.min_extrusion_temp_c) {
+            if (!m_nozzle_waited || m_nozzle_target < m_cold_limit) {
                 if (!m_reported_cold) {
                     report(Rule::ColdExtrusion,
-                           m_nozzle_target < m_pr.min_extrusion_temp_c
+                           m_nozzle_target < m_cold_limit
                                ? "extrusion with the nozzle target at " +
                                      format_fixed(m_nozzle_target, 0) +
                                      " C, below the cold-extrusion limit " +
-                                     format_fixed(m_pr.min_extrusion_temp_c, 0) +
-                                     " C (the firmware refuses it)"
+                                     format_fixed(m_cold_limit, 0) + " C (the firmware refuses it)"
                                : "extrusion before the nozzle was waited for (M109)");
                     m_reported_cold = true;
                 }
@@ -606,7 +622,10 @@ class Linter {
             break;
         case 18:
         case 84:
-            m_motors_on = false;
+            // All motors, or X and Y (Prusa's MK4 / CORE One end with "M84 X Y E", keeping Z
+            // holding the bed); "M84 E" alone only rests the extruder.
+            if (!(g.has('X') || g.has('Y') || g.has('Z') || g.has('E')) || g.has('X') || g.has('Y'))
+                m_motors_on = false;
             break;
         case 201:
             for (int a = 0; a < 4; ++a)
@@ -646,8 +665,14 @@ class Linter {
                 m_flow_mult = g.get('S') / 100.0;
             break;
         case 302:
-            report(Rule::ChangesFirmwareSettings,
-                   "M302 allows cold extrusion: it changes a firmware safety setting");
+            // M302 S<t> moves the cold-extrusion limit (Prusa's Buddy profiles lower it to
+            // 155 C to retract at the 170 C probing temperature); S below 150, P1 or no value
+            // switch the protection off in effect.
+            if (g.has('S') && !g.has('P') && g.get('S') >= MIN_SAFE_COLD_LIMIT_C)
+                m_cold_limit = g.get('S');
+            else
+                report(Rule::ChangesFirmwareSettings,
+                       "M302 allows cold extrusion: it changes a firmware safety setting");
             break;
         case 500:
             report(Rule::ChangesFirmwareSettings, "M500 stores settings in the printer's EEPROM");
@@ -681,27 +706,39 @@ class Linter {
             report(Rule::TemperatureTooHigh, "nozzle temperature " + format_fixed(t, 0) +
                                                  " C is above the printer's maximum " +
                                                  format_fixed(m_pr.max_nozzle_temp_c, 0) + " C");
-        if (t >= m_pr.min_extrusion_temp_c && t < m_pr.min_extrusion_temp_c + 10 &&
-            m_warned_temps.insert(std::lround(t)).second)
-            report(Rule::NearColdExtrusion,
-                   "nozzle at " + format_fixed(t, 0) +
-                       " C is within 10 C of the cold-extrusion limit (" +
-                       format_fixed(m_pr.min_extrusion_temp_c, 0) +
-                       " C); it prints (the PDW paper uses 180 C for PLA) but a "
-                       "low-reading thermistor "
-                       "or a draft can stop extrusion");
         m_nozzle_target = t;
+        m_nozzle_line = m_line;
         if (g.code == 109) {
             m_planner.stop();
             m_rep.stats.heating_s += std::max(0.0, t - m_nozzle_temp) / m_pr.nozzle_heating_c_per_s;
             m_nozzle_temp = t;
-            m_nozzle_waited = t >= m_pr.min_extrusion_temp_c;
+            m_nozzle_waited = t >= m_cold_limit;
             if (m_nozzle_waited)
                 m_reported_cold = false;
-        } else if (t < m_pr.min_extrusion_temp_c) {
+        } else if (t < m_cold_limit) {
             m_nozzle_waited = false;
         }
     }
+
+    /// W001, once per temperature, at the line that set it: printing (not probing: Prusa's
+    /// profiles probe at 170 C) within 10 C of the printer's cold-extrusion limit, unless the
+    /// file's maker chose that temperature on purpose (LintOptions::deliberate_nozzle_temp_c).
+    void check_near_cold() {
+        const double t = m_nozzle_target, lo = m_pr.min_extrusion_temp_c;
+        if (t < lo || t >= lo + NEAR_COLD_BAND_C)
+            return;
+        if (m_opt.deliberate_nozzle_temp_c > 0 &&
+            std::abs(t - m_opt.deliberate_nozzle_temp_c) < 0.5)
+            return;
+        if (!m_warned_temps.insert(std::lround(t)).second)
+            return;
+        report_at(m_nozzle_line, Rule::NearColdExtrusion,
+                  "nozzle at " + format_fixed(t, 0) +
+                      " C is within 10 C of the cold-extrusion limit (" + format_fixed(lo, 0) +
+                      " C); it prints (the PDW paper uses 180 C for PLA) but a low-reading "
+                      "thermistor or a draft can stop extrusion");
+    }
+    std::uint64_t m_nozzle_line = 0; // line of the last nozzle temperature command
 
     void bed(const GcodeLine& g) {
         double t = g.has('S') ? g.get('S') : g.has('R') ? g.get('R') : m_bed_target;
@@ -762,6 +799,41 @@ LintReport refuse_empty(LintReport r, const std::string& path) {
     return r;
 }
 } // namespace
+
+FileOrigin read_file_origin(std::string_view head) {
+    FileOrigin o;
+    std::size_t pos = 0;
+    auto field = [](std::string_view line, std::string_view key) -> std::string {
+        std::size_t at = line.find(key);
+        if (at == std::string_view::npos)
+            return "";
+        std::string_view v = line.substr(at + key.size());
+        v = v.substr(0, v.find(';'));
+        while (!v.empty() && (v.back() == ' ' || v.back() == '\r'))
+            v.remove_suffix(1);
+        while (!v.empty() && v.front() == ' ')
+            v.remove_prefix(1);
+        return std::string(v);
+    };
+    while (pos < head.size()) {
+        std::size_t nl = head.find('\n', pos);
+        std::string_view line =
+            head.substr(pos, nl == std::string_view::npos ? std::string_view::npos : nl - pos);
+        pos = nl == std::string_view::npos ? head.size() : nl + 1;
+        if (line.rfind("; generated by pdwcam", 0) == 0)
+            o.pdwcam = true;
+        else if (o.pdwcam && o.printer.empty() && line.rfind("; printer: ", 0) == 0) {
+            o.printer = field(line, "; printer: ");
+            o.material = field(line, "; material: ");
+        } else if (o.model.empty() && line.rfind("M862.3", 0) == 0) {
+            std::size_t q = line.find('"');
+            std::size_t q2 = q == std::string_view::npos ? q : line.find('"', q + 1);
+            if (q2 != std::string_view::npos)
+                o.model = std::string(line.substr(q + 1, q2 - q - 1));
+        }
+    }
+    return o;
+}
 
 LintReport lint_file(const std::string& path, const LintOptions& options) {
     if (path == "-")

@@ -259,8 +259,11 @@ void GcodeReader::parse(std::string_view line) {
         double v = 0;
         const char* after = parse_number(p, code_end, v);
         if (!after) {
-            // Letter alone (flag) is fine if followed by a space or the end.
-            if (p < code_end && !is_space(*p) && *p != '"') {
+            // Letter alone (flag) is fine if followed by a space or the end, and in G28 by the
+            // next axis letter (Prusa's XL profile homes with "G28 XY").
+            const bool g28_axes = g.letter == 'G' && g.code == 28 && p < code_end &&
+                                  (*p == 'X' || *p == 'Y' || *p == 'Z' || *p == 'W');
+            if (p < code_end && !is_space(*p) && *p != '"' && !g28_axes) {
                 std::string tok(p - 1, static_cast<std::size_t>(
                                            std::min<std::ptrdiff_t>(code_end - p + 1, 24)));
                 bool nonfinite = tok.find("nan") != std::string::npos ||

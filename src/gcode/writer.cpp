@@ -24,6 +24,11 @@ constexpr int HEIGHT_DECIMALS = 1;
 constexpr int TIME_DECIMALS = 1;
 constexpr int FILAMENT_MM_DECIMALS = 2;
 constexpr int FILAMENT_MASS_DECIMALS = 3;
+/// {lift_z_mm}: this far above the print's top, the head's first move of an end G-code (Prusa's
+/// profiles lift 1-2 mm before they park).
+constexpr double LIFT_BEFORE_PARK_MM = 2.0;
+/// Prusa's MK4 / CORE One M555 area: at least this wide, starting this far in front of the print.
+constexpr double MBL_MIN_WIDTH_MM = 32.0, MBL_FRONT_MARGIN_MM = 4.0;
 
 // Bytes that must never appear inside a line of G-code.
 const std::string CONTROL = [] {
@@ -116,6 +121,22 @@ WriteResult write_gcode(const Toolpath& tp, const presets::PresetSet& ps, const 
     WriteResult res;
 
     double park_z = std::min(pr.max_height_mm, tp.max_z_mm + pr.park_clearance_mm);
+    double lift_z = std::min(pr.max_height_mm, tp.max_z_mm + LIFT_BEFORE_PARK_MM);
+    // The print's area for the firmware's mesh bed levelling (M555): the extrusions' extent
+    // (bead included) on the bed, and the area Prusa's MK4 / CORE One profiles probe, which
+    // reaches 4 mm in front of the print and is at least 32 mm wide (their M555 formula).
+    Box2 area = tp.extrusion_bounds;
+    if (area.is_empty())
+        area = {pr.bed_x.min, pr.bed_y.min, pr.bed_x.min, pr.bed_y.min};
+    const double half = pc.strand_width_mm / 2;
+    area = {std::max(pr.bed_x.min, area.x_min - half), std::max(pr.bed_y.min, area.y_min - half),
+            std::min(pr.bed_x.max, area.x_max + half), std::min(pr.bed_y.max, area.y_max + half)};
+    const double mbl_x = std::min(pr.bed_x.max, area.x_min + MBL_MIN_WIDTH_MM) - MBL_MIN_WIDTH_MM;
+    const double mbl_y = std::max(pr.bed_y.min, area.y_min) - MBL_FRONT_MARGIN_MM;
+    const double mbl_w =
+        std::min(pr.bed_x.max, std::max(area.x_min + MBL_MIN_WIDTH_MM, area.x_max)) - mbl_x;
+    const double mbl_h = area.y_max - mbl_y;
+    auto mm = [](double v) { return format_fixed(v, XYZ_DECIMALS); };
     std::vector<std::pair<std::string, std::string>> vars = {
         {"printer_model", pr.model},
         {"nozzle_diameter_mm", format_fixed(pr.nozzle_diameter_mm, DIAMETER_DECIMALS)},
@@ -124,6 +145,15 @@ WriteResult write_gcode(const Toolpath& tp, const presets::PresetSet& ps, const 
         {"bed_temp_c", format_fixed(bed_c, TEMP_DECIMALS)},
         {"park_z_mm", format_fixed(park_z, HEIGHT_DECIMALS)},
         {"max_height_mm", format_fixed(pr.max_height_mm, HEIGHT_DECIMALS)},
+        {"lift_z_mm", format_fixed(lift_z, HEIGHT_DECIMALS)},
+        {"print_min_x_mm", mm(area.x_min)},
+        {"print_min_y_mm", mm(area.y_min)},
+        {"print_size_x_mm", mm(area.x_max - area.x_min)},
+        {"print_size_y_mm", mm(area.y_max - area.y_min)},
+        {"mbl_x_mm", mm(mbl_x)},
+        {"mbl_y_mm", mm(mbl_y)},
+        {"mbl_size_x_mm", mm(mbl_w)},
+        {"mbl_size_y_mm", mm(mbl_h)},
     };
 
     // The body first (machine limits, start G-code, toolpath, end G-code), then pdwcam's lint
@@ -195,6 +225,8 @@ WriteResult write_gcode(const Toolpath& tp, const presets::PresetSet& ps, const 
     LintOptions lo;
     lo.printer = pr;
     lo.material = ps.material;
+    if (ps.material.nozzle_temp_deliberate)
+        lo.deliberate_nozzle_temp_c = ps.material.nozzle_temp_c;
     {
         std::istringstream in(g.out);
         res.lint = lint_stream(in, lo);

@@ -12,7 +12,7 @@ add_custom_command(
   COMMENT "Embedding presets/*.json"
   VERBATIM)
 
-add_library(pdw_presets STATIC presets.cpp ${PDWCAM_EMBEDDED_CPP})
+add_library(pdw_presets STATIC presets.cpp prusa_ini.cpp ${PDWCAM_EMBEDDED_CPP})
 target_link_libraries(pdw_presets PUBLIC pdw_core)
 target_include_directories(pdw_presets PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 pdwcam_target_warnings(pdw_presets)

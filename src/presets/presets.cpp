@@ -5,6 +5,7 @@
 #include "core/json_reader.hpp"
 #include "core/text.hpp"
 #include "presets/embedded.hpp"
+#include "presets/prusa_ini.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -61,6 +62,16 @@ Source resolve(const json& spec, const std::string& kind, const std::string& fil
 Source resolve_name(const std::string& name, const std::string& kind, const std::string& file,
                     const std::string& pointer, const std::string& base_dir,
                     std::vector<std::string>& chain) {
+    if (is_prusa_ini(name)) {
+        std::filesystem::path p(name);
+        if (p.is_relative() && !base_dir.empty())
+            p = std::filesystem::path(base_dir) / p;
+        const std::string spec = p.lexically_normal().string();
+        json doc = prusa_ini_preset(spec, kind, file, pointer);
+        const std::string path = spec.substr(0, spec.find('#'));
+        return resolve(doc, kind, path, "", std::filesystem::path(path).parent_path().string(),
+                       chain);
+    }
     if (looks_like_path(name)) {
         std::filesystem::path p(name);
         if (p.is_relative() && !base_dir.empty())
@@ -91,10 +102,12 @@ Source resolve_name(const std::string& name, const std::string& kind, const std:
     const json* doc = embedded(kind, name);
     if (!doc) {
         std::string near = nearest_word(name, embedded_names(kind));
-        throw InputError(file, pointer,
-                         "unknown " + kind + " preset \"" + name + "\"" +
-                             (near.empty() ? "" : "; did you mean \"" + near + "\"?") +
-                             " (`pdwcam presets` lists them; a file path must end in .json)");
+        throw InputError(
+            file, pointer,
+            "unknown " + kind + " preset \"" + name + "\"" +
+                (near.empty() ? "" : "; did you mean \"" + near + "\"?") +
+                " (`pdwcam presets` lists them; a file path must end in .json, or .ini for a "
+                "PrusaSlicer profile)");
     }
     // An embedded preset may inherit another one (pdw-authors from pdw-paper).
     const std::string id = "<embedded " + kind + " preset " + name + ">";
@@ -259,6 +272,7 @@ Material parse_material(const Source& src) {
     read_common(o, m.name, m.description);
     m.nozzle_temp_c = o.in_range("nozzle_temp_c", 0, 1, 500);
     m.bed_temp_c = o.in_range("bed_temp_c", 0, 0, 200);
+    m.nozzle_temp_deliberate = o.boolean("nozzle_temp_deliberate", false);
     m.density_g_per_cm3 = o.positive("density_g_per_cm3");
     m.max_volumetric_flow_mm3_per_s = o.positive("max_volumetric_flow_mm3_per_s", 15);
     m.youngs_modulus_mpa = o.positive("youngs_modulus_mpa", 3500);
@@ -365,6 +379,18 @@ Process PresetLibrary::process(const std::string& spec_json, const std::string& 
         spec["inherits"] = "pdw-paper";
     std::vector<std::string> chain;
     return parse_process(resolve(spec, "process", file, pointer, base_dir, chain));
+}
+
+std::string PresetLibrary::printer_for_model(const std::string& model) {
+    if (model.empty())
+        return "";
+    for (const auto& [d, text] : embedded_docs())
+        if (d.value("kind", "") == "printer") {
+            const std::string name = d.value("name", "");
+            if (printer(json(name).dump(), "<embedded>", "", "").model == model)
+                return name;
+        }
+    return "";
 }
 
 Printer PresetLibrary::printer_by_name_or_file(const std::string& name_or_path) {
@@ -512,6 +538,7 @@ std::string describe(const PresetSet& ps) {
     text("material", m.name);
     num("material.nozzle_temp_c", m.nozzle_temp_c);
     num("material.bed_temp_c", m.bed_temp_c);
+    num("nozzle_temp_deliberate", m.nozzle_temp_deliberate ? 1 : 0);
     num("density_g_per_cm3", m.density_g_per_cm3);
     num("max_volumetric_flow_mm3_per_s", m.max_volumetric_flow_mm3_per_s);
     num("youngs_modulus_mpa", m.youngs_modulus_mpa);

@@ -48,6 +48,10 @@ struct Printer {
 struct Material {
     std::string name, description;
     double nozzle_temp_c = 180, bed_temp_c = 60;
+    /// The nozzle temperature is chosen on purpose, however close to the printer's
+    /// cold-extrusion limit (the paper's PLA at 180 C): lint does not warn W001 about it in
+    /// files pdwcam made with this material.
+    bool nozzle_temp_deliberate = false;
     double density_g_per_cm3 = 1.24;
     double max_volumetric_flow_mm3_per_s = 15;
     double youngs_modulus_mpa = 3500, poisson_ratio = 0.4;
@@ -133,6 +137,9 @@ class PresetLibrary {
     /// Process: the object's keys override `inherits` (default "pdw-paper").
     static Process process(const std::string& spec_json, const std::string& file,
                            const std::string& pointer, const std::string& base_dir);
+    /// The embedded printer preset made for a printer model (the name its firmware checks,
+    /// M862.3 P "MK4S"); empty if none is.
+    static std::string printer_for_model(const std::string& model);
     /// A printer preset by name or file path (for `--printer`).
     static Printer printer_by_name_or_file(const std::string& name_or_path);
     /// A material preset by name or file path (for `--material`).

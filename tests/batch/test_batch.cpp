@@ -59,7 +59,7 @@ TEST(Batch, EveryCombinationOfATwoByTwoCellGivesADistinctFile) {
         std::string text = read_file((dir / v.file).string());
         contents.insert(text.substr(text.find("; --- pdwcam toolpath ---")));
         EXPECT_EQ(v.lint.errors, 0u) << v.file;
-        EXPECT_EQ(v.lint.warnings, 1u) << v.file << " (W001 only)";
+        EXPECT_EQ(v.lint.warnings, 0u) << v.file << " (pla's 180 C is deliberate: no W001)";
     }
     EXPECT_EQ(names.size(), 16u);
     EXPECT_EQ(contents.size(), 16u);

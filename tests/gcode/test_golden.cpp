@@ -4,6 +4,7 @@
 #include "core/atomic_file.hpp"
 #include "gcode/compile.hpp"
 #include "job/job.hpp"
+#include "presets/presets.hpp"
 #include "support/gcode_model.hpp"
 
 #include <cstdlib>
@@ -81,4 +82,35 @@ TEST(Golden, DesignNamesCannotInjectCommands) {
         const std::string text = job::compile(d).gcode.text;
         ASSERT_EQ(commands(text), expected) << "name " << testing::PrintToString(d.name);
     }
+}
+
+// Every embedded printer: a sliding design compiles for it and pdwcam's lint of the file (start
+// G-code, purge line, toolpath, end G-code) finds nothing; the file checks the printer's model
+// and nozzle, levels the bed and purges inside the purge area the preset names.
+TEST(Printers, EveryEmbeddedPrinterCompilesToAFileItsLintFindsClean) {
+    const std::string path = std::string(PDWCAM_SOURCE_DIR) + "/tests/golden/small-grid.json";
+    int printers = 0;
+    for (const auto& info : presets::PresetLibrary::list()) {
+        if (info.kind != "printer")
+            continue;
+        ++printers;
+        design::PresetChoice choice;
+        choice.printer = info.name;
+        gcode::CompileResult r = job::compile(design::load_design(path, choice));
+        EXPECT_EQ(r.gcode.lint.errors, 0u) << info.name;
+        EXPECT_EQ(r.gcode.lint.warnings, 0u) << info.name;
+        const presets::Printer& pr = r.presets.printer;
+        const std::string& g = r.gcode.text;
+        EXPECT_NE(g.find("M862.3 P \"" + pr.model + "\""), std::string::npos) << info.name;
+        EXPECT_NE(g.find("M862.1 P0.4"), std::string::npos) << info.name;
+        EXPECT_TRUE(g.find("\nG29") != std::string::npos || g.find("\nG80") != std::string::npos)
+            << info.name << ": no mesh bed levelling";
+        EXPECT_EQ(g.find('{'), std::string::npos) << info.name << ": unexpanded placeholder";
+        EXPECT_GT(r.gcode.lint.stats.leveling_s, 0) << info.name;
+        // The toolpath starts where the start G-code leaves the nozzle, inside the purge area.
+        EXPECT_TRUE(pr.purge_x.contains(pr.position_after_start.x) &&
+                    pr.purge_y.contains(pr.position_after_start.y))
+            << info.name;
+    }
+    EXPECT_GE(printers, 6) << "MK3S, MK4, MK4S, CORE One, XL, MINI";
 }
