@@ -148,6 +148,8 @@ WriteResult write_gcode(const Toolpath& tp, const presets::PresetSet& ps, const 
         {"lift_z_mm", format_fixed(lift_z, HEIGHT_DECIMALS)},
         {"print_min_x_mm", mm(area.x_min)},
         {"print_min_y_mm", mm(area.y_min)},
+        {"print_max_x_mm", mm(area.x_max)},
+        {"print_max_y_mm", mm(area.y_max)},
         {"print_size_x_mm", mm(area.x_max - area.x_min)},
         {"print_size_y_mm", mm(area.y_max - area.y_min)},
         {"mbl_x_mm", mm(mbl_x)},

@@ -252,9 +252,28 @@ std::string placeholder_key(std::string body) {
     return body;
 }
 
-/// One G-code value of the profile as pdwcam template lines.
+/// The print's extent (PrusaSlicer's first_layer_print_min/max, indexed 0 for x, 1 for y) as
+/// pdwcam's placeholders; empty for anything else.
+std::string print_extent(const std::string& body) {
+    static const std::map<std::string, std::string> m = {
+        {"first_layer_print_min[0]", "print_min_x_mm"},
+        {"first_layer_print_min[1]", "print_min_y_mm"},
+        {"first_layer_print_max[0]", "print_max_x_mm"},
+        {"first_layer_print_max[1]", "print_max_y_mm"},
+    };
+    std::string b;
+    for (char c : body)
+        if (c != ' ')
+            b += c;
+    auto it = m.find(b);
+    return it == m.end() ? "" : it->second;
+}
+
+/// One G-code value of the profile as pdwcam template lines. A placeholder naming another
+/// key of the profile itself (machine_max_acceleration_travel...) becomes its value.
 std::vector<std::string> convert_gcode(const std::string& value, const std::string& key,
-                                       const std::string& path, const std::string& embedded_hint) {
+                                       const std::string& path, const std::string& embedded_hint,
+                                       const Section& profile) {
     std::vector<std::string> lines;
     std::istringstream in(value);
     std::string line;
@@ -280,6 +299,11 @@ std::vector<std::string> convert_gcode(const std::string& value, const std::stri
             if (end == std::string::npos)
                 throw InputError(path, where, "an unterminated { in: " + line);
             std::string body = line.substr(i + 1, end - i - 1);
+            if (std::string ext = print_extent(body); !ext.empty()) {
+                out += "{" + ext + "}";
+                i = end;
+                continue;
+            }
             std::string k = placeholder_key(body);
             if (c == '[' && k.empty()) { // "[" in a comment, not a placeholder
                 out += c;
@@ -292,6 +316,13 @@ std::vector<std::string> convert_gcode(const std::string& value, const std::stri
                                      "it gives for your print" +
                                      embedded_hint);
             auto f = fillable().find(k);
+            if (f == fillable().end() && profile.count(k) && k.find("gcode") == std::string::npos &&
+                !trim(profile.at(k)).empty()) {
+                const std::string& v = profile.at(k);
+                out += trim(v.substr(0, v.find(',')));
+                i = end;
+                continue;
+            }
             if (f == fillable().end())
                 throw InputError(path, where,
                                  "uses the placeholder " + std::string(1, c) + body +
@@ -316,7 +347,9 @@ struct Reach {
     std::optional<double> x, y, z;                                           ///< last position
 };
 
-void scan_moves(const std::vector<std::string>& lines, Reach& r) {
+/// `home`: where G28 leaves the head, taken as the bed's front left corner (Prusa's printers
+/// home there or just in front of it).
+void scan_moves(const std::vector<std::string>& lines, Reach& r, std::pair<double, double> home) {
     bool relative = false, rel_e = false;
     double e = 0;
     for (const std::string& raw : lines) {
@@ -334,6 +367,11 @@ void scan_moves(const std::vector<std::string>& lines, Reach& r) {
             rel_e = true;
         else if (cmd == "M82")
             rel_e = false;
+        if (cmd == "G28") {
+            r.x = home.first;
+            r.y = home.second;
+            continue;
+        }
         if (cmd == "G92") {
             while (words >> w)
                 if (!w.empty() && (w[0] == 'E' || w[0] == 'e'))
@@ -506,20 +544,24 @@ json printer_json(const Section& s, const std::string& name, const std::string& 
         j["nozzle_cone_half_angle_deg"] = (*base)["nozzle_cone_half_angle_deg"];
     }
     std::vector<std::string> start =
-        convert_gcode(text_of(s, "start_gcode"), "start_gcode", path, hint);
-    std::vector<std::string> end = convert_gcode(text_of(s, "end_gcode"), "end_gcode", path, hint);
+        convert_gcode(text_of(s, "start_gcode"), "start_gcode", path, hint, s);
+    std::vector<std::string> end =
+        convert_gcode(text_of(s, "end_gcode"), "end_gcode", path, hint, s);
     // The firmware's travel limits are not in the profile: the bed, and wherever the profile's
     // own start and end G-code take the head (the printer reaches those, or its owner would
     // not run them).
     Reach rs, re;
-    scan_moves(start, rs);
-    scan_moves(end, re);
+    scan_moves(start, rs, {bx0, by0});
+    scan_moves(end, re, {bx0, by0});
     j["travel_limits_mm"] = {
         {"x", {std::min({bx0, rs.x_min, re.x_min}), std::max({bx1, rs.x_max, re.x_max})}},
         {"y", {std::min({by0, rs.y_min, re.y_min}), std::max({by1, rs.y_max, re.y_max})}},
         {"z", {0.0, std::max({height, rs.z_max, re.z_max})}}};
-    if (rs.px_min <= rs.px_max)
-        j["purge_area_mm"] = {{"x", {rs.px_min, rs.px_max}}, {"y", {rs.py_min, rs.py_max}}};
+    if (rs.px_min <= rs.px_max) { // the intro line's centre line, widened by its bead
+        const double w = j["nozzle_diameter_mm"].get<double>();
+        j["purge_area_mm"] = {{"x", {rs.px_min - w, rs.px_max + w}},
+                              {"y", {rs.py_min - w, rs.py_max + w}}};
+    }
     j["position_after_start_mm"] = {rs.x.value_or(0), rs.y.value_or(0), rs.z.value_or(0.2)};
     j["start_gcode"] = start;
     j["end_gcode"] = end;
