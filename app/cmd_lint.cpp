@@ -156,7 +156,7 @@ Command add_lint(CLI::App& app) {
                 if (a->list_rules)
                     return run_rules();
                 if (a->file.empty()) {
-                    std::cerr << sub->help() << "\nerror: no G-code file given\n";
+                    std::cerr << sub->help() << "\npdwcam lint: error: no G-code file given\n";
                     return 2;
                 }
                 return run_lint(*a);

@@ -36,6 +36,12 @@ Command add_batch_merge(CLI::App& app);
 int run_compile(const std::string& design_path, std::string out, bool quiet, bool validate,
                 const design::PresetChoice& presets = {});
 
+/// What every command has: `--version`, examples after its options in `--help`.
+void finish_command_line(CLI::App& app, const std::vector<Command>& commands);
+/// A message for a first argument that is neither an option, a command nor a file (a mistyped
+/// command: "unknown command \"simualte\"; did you mean \"simulate\"?"); empty otherwise.
+std::string unknown_command(const CLI::App& app, const std::string& arg);
+
 // --- shared by the commands (app/common.cpp) ---
 
 /// `--printer`, `--material`, `--process` on a command that reads a design: each replaces the

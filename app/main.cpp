@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <vector>
 
 int main(int argc, char** argv) {
     using namespace pdw;
@@ -37,16 +38,50 @@ int main(int argc, char** argv) {
                  "stiffness summary, mechanisms)");
     app::add_preset_options(&app, presets);
 
-    const app::Command commands[] = {app::add_compile(app),  app::add_show(app),
-                                     app::add_simulate(app), app::add_preview(app),
-                                     app::add_presets(app),  app::add_lint(app),
-                                     app::add_batch(app),    app::add_batch_merge(app)};
+    const std::vector<app::Command> commands = {app::add_compile(app),  app::add_show(app),
+                                                app::add_simulate(app), app::add_preview(app),
+                                                app::add_presets(app),  app::add_lint(app),
+                                                app::add_batch(app),    app::add_batch_merge(app)};
 
+    app::finish_command_line(app, commands);
+    CLI::App* help = app.add_subcommand("help", "Show the help of pdwcam or of one command");
+    std::string help_topic;
+    help->add_option("command", help_topic, "The command to explain");
+
+    // A mistyped command would otherwise be taken for a design file ("argument not expected").
+    if (argc > 1) {
+        if (std::string unknown = app::unknown_command(app, argv[1]); !unknown.empty()) {
+            std::cerr << "pdwcam: error: " << unknown << "\n";
+            return 2;
+        }
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        int rc = app.exit(e);
-        return rc == 0 ? 0 : 2;
+        if (e.get_exit_code() == 0)
+            return app.exit(e); // --help, --version
+        // Every error starts "pdwcam:" and says where to read more.
+        const CLI::App* where = &app;
+        for (const app::Command& c : commands)
+            if (c.sub->parsed())
+                where = c.sub;
+        const std::string name = where == &app ? "" : " " + where->get_name();
+        std::cerr << "pdwcam" << name << ": error: " << e.what() << "\n(`pdwcam help" << name
+                  << "` lists the options)\n";
+        return 2;
+    }
+    if (*help) {
+        if (help_topic.empty()) { // app.help() would show the help command's own
+            std::cout << app.get_formatter()->make_help(&app, "pdwcam", CLI::AppFormatMode::Normal);
+            return 0;
+        }
+        for (const app::Command& c : commands)
+            if (c.sub->get_name() == help_topic) {
+                std::cout << c.sub->help();
+                return 0;
+            }
+        std::cerr << "pdwcam: error: " << app::unknown_command(app, help_topic) << "\n";
+        return 2;
     }
 
     try {
@@ -58,7 +93,7 @@ int main(int argc, char** argv) {
         if (design_path == "-" && out.empty())
             reserve_stdout_for_data();
         if (design_path.empty()) {
-            std::cerr << app.help() << "\nerror: no design file given\n";
+            std::cerr << app.help() << "\npdwcam: error: no design file given\n";
             return 2;
         }
         return app::run_compile(design_path, out, quiet, !no_validate, presets);

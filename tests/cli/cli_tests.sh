@@ -20,6 +20,24 @@ check "presets lists PLA" grep -q "pla" <<<"$out"
 run "$bin" presets --show pla; check "presets --show prints JSON" grep -q "\"nozzle_temp_c\": 180" <<<"$out"
 run "$bin" presets --show nope; check "presets --show unknown: exit 2" test "$rc" -eq 2
 run "$bin";                   check "no design: exit 2" test "$rc" -eq 2
+check "no design: the error starts pdwcam:" grep -q "^pdwcam: error: no design file given" <<<"$out"
+run "$bin" simualte x.json;   check "mistyped command: exit 2" test "$rc" -eq 2
+check "mistyped command: did you mean" grep -q 'unknown command "simualte"; did you mean "simulate"?' <<<"$out"
+run "$bin" help;              check "help: exit 0" test "$rc" -eq 0
+check "help lists the commands" grep -q "preview" <<<"$out"
+run "$bin" help lint;         check "help lint: exit 0" test "$rc" -eq 0
+check "help lint: its options and examples" grep -q "Examples:" <<<"$out"
+check "help lint: --printer" grep -q -- "--printer" <<<"$out"
+run "$bin" help nope;         check "help of an unknown command: exit 2" test "$rc" -eq 2
+for c in compile show simulate preview presets lint batch batch-merge; do
+    run "$bin" "$c" --version; check "$c --version" grep -q "^pdwcam 0" <<<"$out"
+    run "$bin" "$c" --help;    check "$c --help has examples" grep -q "Examples:" <<<"$out"
+done
+for c in compile show simulate preview; do
+    run "$bin" "$c" --help;    check "$c takes --printer/--material/--process" grep -q -- "--process" <<<"$out"
+done
+run "$bin" lint --bogus;      check "bad option: exit 2" test "$rc" -eq 2
+check "bad option: pdwcam lint: error: ... and where to read" grep -q "^pdwcam lint: error: .*--bogus" <<<"$out"
 run "$bin" --bogus x.json;    check "unknown flag: exit 2" test "$rc" -eq 2
 
 # Compile with and without the explicit subcommand; default output name.
