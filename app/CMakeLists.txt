@@ -5,3 +5,15 @@ target_link_libraries(pdwcam PRIVATE pdw_job pdw_batch pdw_sim pdw_gcode pdw_des
                                      pdw_core CLI11::CLI11)
 pdwcam_target_warnings(pdwcam)
 set_target_properties(pdwcam PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# `cmake --install build/release --prefix PREFIX`: the binary, its manual page and shell
+# completions (bash and zsh), where distributions look for them.
+include(GNUInstallDirs)
+set(PDWCAM_MAN_DATE "December 2026")
+configure_file(${PROJECT_SOURCE_DIR}/share/man/pdwcam.1.in ${CMAKE_BINARY_DIR}/pdwcam.1 @ONLY)
+install(TARGETS pdwcam RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${CMAKE_BINARY_DIR}/pdwcam.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES ${PROJECT_SOURCE_DIR}/share/completions/pdwcam.bash
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions RENAME pdwcam)
+install(FILES ${PROJECT_SOURCE_DIR}/share/completions/_pdwcam
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/zsh/site-functions)

@@ -25,6 +25,8 @@ pdwcam_test(test_gcode presets/test_presets.cpp gcode/test_toolpath.cpp gcode/te
 pdwcam_test(test_batch batch/test_batch.cpp)
 
 # Command-line tests: exit codes, messages, output files, every example.
+add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/install_test.sh
+                              ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.sh $<TARGET_FILE:pdwcam>
                                 ${PROJECT_SOURCE_DIR})
 file(GLOB PDWCAM_EXAMPLES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/*.json)
