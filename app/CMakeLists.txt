@@ -17,3 +17,20 @@ install(FILES ${PROJECT_SOURCE_DIR}/share/completions/pdwcam.bash
         DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions RENAME pdwcam)
 install(FILES ${PROJECT_SOURCE_DIR}/share/completions/_pdwcam
         DESTINATION ${CMAKE_INSTALL_DATADIR}/zsh/site-functions)
+
+# The JSON Schemas of the design, preset and sweep files and of every --json output, embedded
+# for `pdwcam schema`.
+file(GLOB PDWCAM_SCHEMA_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/design.schema.json
+     ${PROJECT_SOURCE_DIR}/docs/schemas/*.schema.json)
+string(REPLACE ";" "|" PDWCAM_SCHEMA_LIST "${PDWCAM_SCHEMA_FILES}")
+set(PDWCAM_EMBEDDED_SCHEMAS ${CMAKE_CURRENT_BINARY_DIR}/embedded_schemas.cpp)
+add_custom_command(
+  OUTPUT ${PDWCAM_EMBEDDED_SCHEMAS}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${PDWCAM_EMBEDDED_SCHEMAS} -DNAMESPACE=pdw::app
+          -DHEADER=embedded_schemas.hpp -DFUNCTION=embedded_schema_files
+          "-DFILES=${PDWCAM_SCHEMA_LIST}" -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  DEPENDS ${PDWCAM_SCHEMA_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
+  COMMENT "Embedding the JSON Schemas"
+  VERBATIM)
+target_sources(pdwcam PRIVATE cmd_schema.cpp ${PDWCAM_EMBEDDED_SCHEMAS})
+target_include_directories(pdwcam PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

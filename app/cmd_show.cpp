@@ -1,6 +1,7 @@
 // `pdwcam show`: the strand graph (or the planned toolpath) as SVG.
 #include "commands.hpp"
 #include "core/atomic_file.hpp"
+#include "core/error.hpp"
 #include "gcode/toolpath_svg.hpp"
 #include "job/job.hpp"
 
@@ -13,7 +14,7 @@ namespace pdw::app {
 namespace {
 
 int run_show(const std::string& design_path, std::string out, bool toolpath,
-             const design::PresetChoice& presets) {
+             const std::string& json, const design::PresetChoice& presets) {
     if (out.empty())
         out = default_output(design_path, toolpath ? ".toolpath.svg" : ".svg");
     design::Design d = design::load_design(design_path, presets);
@@ -24,6 +25,8 @@ int run_show(const std::string& design_path, std::string out, bool toolpath,
     } else {
         design::StrandGraph g = job::strand_graph(d);
         svg = design::render_graph_svg(g, d.name);
+        if (!json.empty())
+            write_file_atomically(json, design::graph_json(g, d.name));
         std::printf("%s: %zu strands, %zu crossings\n", out.c_str(), g.strands.size(),
                     g.crossings.size());
     }
@@ -37,6 +40,7 @@ Command add_show(CLI::App& app) {
     struct Args {
         std::string design, out;
         bool toolpath = false;
+        std::string json;
         design::PresetChoice presets;
     };
     auto a = std::make_shared<Args>();
@@ -46,8 +50,17 @@ Command add_show(CLI::App& app) {
     sub->add_flag("--toolpath", a->toolpath,
                   "Draw the planned toolpath instead (bottom strands, lifted strands, channels, "
                   "travel)");
+    sub->add_option("--json", a->json,
+                    "Also write the strands and numbered crossings as JSON (id, position, "
+                    "strands, type, slider, rule, and the override that flips each)");
     add_preset_options(sub, a->presets);
-    return {sub, [a] { return run_show(a->design, a->out, a->toolpath, a->presets); }};
+    return {sub, [a] {
+                if (a->toolpath && !a->json.empty())
+                    throw InputError("--json", "",
+                                     "show --json writes the crossings table: use it without "
+                                     "--toolpath");
+                return run_show(a->design, a->out, a->toolpath, a->json, a->presets);
+            }};
 }
 
 } // namespace pdw::app

@@ -41,6 +41,10 @@ const std::map<std::string, std::string>& examples() {
         {"batch", "Examples:\n"
                   "  pdwcam batch examples/sweeps/fig4-cells.json -o prints/ --plates -j 2\n"
                   "  pdwcam batch sweep.json -o prints/ --shard 1/4 --resume"},
+        {"schema", "Examples:\n"
+                   "  pdwcam schema design > design.schema.json\n"
+                   "  pdwcam schema output lint -o lint.schema.json\n"
+                   "  pdwcam schema"},
         {"batch-merge", "Examples:\n"
                         "  pdwcam batch-merge prints/shard-*/manifest.json -o prints/"},
     };

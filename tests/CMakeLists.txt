@@ -41,6 +41,10 @@ endforeach()
 # python3-jsonschema, not whatever python3 is first on PATH).
 find_program(PDWCAM_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(PDWCAM_SYSTEM_PYTHON)
+  # Every --json output of every example against docs/schemas/output-*.schema.json.
+  add_test(NAME schema.outputs
+           COMMAND ${PDWCAM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/schema/validate_outputs.py
+                   $<TARGET_FILE:pdwcam> ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared/reference-gcode)
   add_test(NAME schema COMMAND ${PDWCAM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/schema/validate.py
                                ${PROJECT_SOURCE_DIR})
 endif()

@@ -2,7 +2,9 @@
 #include "batch/batch.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/json_output.hpp"
 #include "core/json_reader.hpp"
+#include "core/output.hpp"
 #include "core/text.hpp"
 
 #include <algorithm>
@@ -45,6 +47,7 @@ std::string csv_field(const std::string& raw) {
 
 std::string manifest_json(const BatchResult& r) {
     ojson j;
+    j["pdwcam_output"] = {{"kind", "batch-manifest"}, {"version", OUTPUT_VERSION}};
     j["sweep"] = r.sweep_name;
     j["shard"] = r.shard;
     j["parameters"] = r.parameter_names;
@@ -95,6 +98,7 @@ std::string manifest_json(const BatchResult& r) {
                       {"filament_g", p.filament_g},
                       {"lint", lint_json(p.lint)}});
     j["plates"] = ps;
+    scrub_negative_zero(j);
     return j.dump(2) + "\n";
 }
 

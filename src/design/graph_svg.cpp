@@ -1,9 +1,13 @@
 // `pdwcam show`: strands and numbered crossings with type and sliding direction.
+#include "core/json_output.hpp"
+#include "core/output.hpp"
 #include "core/svg.hpp"
 #include "core/text.hpp"
 #include "design/strand_graph.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
 
 namespace pdw::design {
 
@@ -49,6 +53,59 @@ std::string render_graph_svg(const StrandGraph& g, const std::string& title) {
                  std::to_string(g.crossings.size()) + " crossings (design coordinates, mm)",
              1.6, "#000000", "start");
     return svg.str();
+}
+
+} // namespace pdw::design
+
+namespace pdw::design {
+
+std::string graph_json(const StrandGraph& graph, const std::string& design_name) {
+    using ojson = nlohmann::ordered_json;
+    // Positions and angles rounded as the design is written (µm, 0.01°); no -0.
+    auto round_to = [](double v, double step) {
+        double r = std::round(v / step) * step;
+        return r == 0 ? 0.0 : r;
+    };
+    ojson j;
+    j["pdwcam_output"] = {{"kind", "crossings"}, {"version", OUTPUT_VERSION}};
+    j["design"] = design_name;
+    ojson strands = ojson::array();
+    for (const Strand& s : graph.strands)
+        strands.push_back({{"id", s.id},
+                           {"role", s.role == StrandRole::Actuation ? "actuation" : "structural"},
+                           {"closed", s.closed},
+                           {"length_mm", round_to(s.length, 1e-3)}});
+    j["strands"] = strands;
+    ojson crossings = ojson::array();
+    int fused = 0, sliding = 0;
+    for (const Crossing& c : graph.crossings) {
+        const bool is_sliding = c.type == ConnectionType::Sliding;
+        (is_sliding ? sliding : fused)++;
+        ojson row;
+        row["id"] = c.id;
+        row["at_mm"] = {round_to(c.pos.x, 1e-3), round_to(c.pos.y, 1e-3)};
+        row["angle_deg"] = round_to(c.angle_deg, 1e-2);
+        row["strands"] = {graph.strands[static_cast<std::size_t>(c.strand[0])].id,
+                          graph.strands[static_cast<std::size_t>(c.strand[1])].id};
+        row["type"] = to_string(c.type);
+        row["slider"] = is_sliding
+                            ? ojson(graph.strands[static_cast<std::size_t>(c.sliding_strand())].id)
+                            : ojson(nullptr);
+        row["rule"] = c.rule;
+        // What to write in the design to flip it (fused <-> sliding, the same slider).
+        ojson ov = {{"crossing", c.id}, {"type", is_sliding ? "fused" : "sliding"}};
+        if (!is_sliding)
+            ov["slider"] = row["strands"][0];
+        row["flip_override"] = ov;
+        crossings.push_back(row);
+    }
+    j["counts"] = {{"strands", graph.strands.size()},
+                   {"crossings", graph.crossings.size()},
+                   {"fused", fused},
+                   {"sliding", sliding}};
+    j["crossings"] = crossings;
+    scrub_negative_zero(j);
+    return j.dump(2) + "\n";
 }
 
 } // namespace pdw::design

@@ -89,4 +89,9 @@ void assign_connections(const Design& design, StrandGraph& graph);
 /// Draws strands and numbered crossings (type, sliding direction) as SVG text.
 std::string render_graph_svg(const StrandGraph& graph, const std::string& title);
 
+/// The strands and the numbered crossings as JSON (`show --json`, kind "crossings"): per
+/// crossing its id, position, angle, both strands, type, slider and the rule that decided it,
+/// and "flip_override": the entry of the design's "overrides" that turns it fused <-> sliding.
+std::string graph_json(const StrandGraph& graph, const std::string& design_name);
+
 } // namespace pdw::design

@@ -786,6 +786,8 @@ LintReport lint_stream(std::istream& in, const LintOptions& options) {
     }
     reader.finish();
     LintReport r = linter.finish(reader.lines(), reader.bytes());
+    r.printer = options.printer.name;
+    r.material = options.material.name;
     std::stable_sort(r.diagnostics.begin(), r.diagnostics.end(),
                      [](const Diagnostic& a, const Diagnostic& b) { return a.line < b.line; });
     return r;

@@ -67,6 +67,7 @@ struct LintReport {
     std::map<std::string, std::uint64_t> count_by_rule;
     std::uint64_t errors = 0, warnings = 0;
     LintStats stats;
+    std::string printer, material; ///< the presets' names it was checked against
 };
 
 /// Lints a stream. Never throws on content; I/O errors surface from the stream.

@@ -1,4 +1,5 @@
 // Lint report output: compiler-style text and JSON.
+#include "core/output.hpp"
 #include "core/text.hpp"
 #include "gcode/estimate.hpp"
 #include "gcode/lint.hpp"
@@ -8,6 +9,9 @@
 namespace pdw::gcode {
 
 namespace {
+
+/// The role of moves before any ";TYPE:" comment, in text and JSON alike.
+constexpr const char* NO_TYPE = "(no ;TYPE:)";
 
 std::string json_string(const std::string& s) {
     std::string out = "\"";
@@ -88,7 +92,7 @@ std::string format_lint_text(const LintReport& r, const std::string& file, std::
     out += "  extrusion     " + bbox_text(s.extrusion_bbox) + "\n";
     out += "  travel        " + bbox_text(s.travel_bbox) + "\n";
     for (const auto& [role, rs] : s.by_role)
-        out += "  " + (role.empty() ? std::string("(no ;TYPE:)") : role) + ": " +
+        out += "  " + (role.empty() ? std::string(NO_TYPE) : role) + ": " +
                std::to_string(rs.moves) + " moves, " + format_duration(rs.time_s) + ", " +
                format_fixed(rs.filament_mm, 1) + " mm\n";
     return out;
@@ -113,7 +117,7 @@ std::string format_lint_json(const LintReport& r, const std::string& file) {
     std::string roles = "{";
     bool first = true;
     for (const auto& [role, rs] : s.by_role) {
-        roles += (first ? "" : ", ") + json_string(role) +
+        roles += (first ? "" : ", ") + json_string(role.empty() ? NO_TYPE : role) +
                  ": {\"moves\": " + std::to_string(rs.moves) + ", \"time_s\": " + num(rs.time_s) +
                  ", \"filament_mm\": " + num(rs.filament_mm) + "}";
         first = false;
@@ -126,7 +130,10 @@ std::string format_lint_json(const LintReport& r, const std::string& file) {
         first = false;
     }
     counts += "}";
-    return "{\n  \"file\": " + json_string(file) + ",\n  \"errors\": " + list(Severity::Error) +
+    return "{\n  \"pdwcam_output\": " + output_tag_json("lint") +
+           ",\n  \"file\": " + json_string(file) + ",\n  \"printer\": " + json_string(r.printer) +
+           ",\n  \"material\": " + json_string(r.material) +
+           ",\n  \"errors\": " + list(Severity::Error) +
            ",\n  \"warnings\": " + list(Severity::Warning) + ",\n  \"counts\": " + counts +
            ",\n  \"stats\": {\n    \"print_time_s\": " + num(s.motion_time_s) +
            ",\n    \"length_over_feed_s\": " + num(s.naive_time_s) +

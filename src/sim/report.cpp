@@ -1,5 +1,7 @@
 #include "sim/report.hpp"
 
+#include "core/json_output.hpp"
+#include "core/output.hpp"
 #include "core/svg.hpp"
 #include "core/text.hpp"
 #include "sim/network.hpp"
@@ -55,7 +57,7 @@ Polylines polylines(const RodNetwork& net) {
 std::string simulation_json(const SimulationResult& r, const std::string& design_name) {
     const RodNetwork& net = *r.network;
     ojson j;
-    j["pdwcam_simulation"] = 1;
+    j["pdwcam_output"] = {{"kind", "simulation"}, {"version", OUTPUT_VERSION}};
     j["design"] = design_name;
     j["converged"] = r.converged;
     j["reason"] = r.reason;
@@ -106,6 +108,7 @@ std::string simulation_json(const SimulationResult& r, const std::string& design
         nodes.push_back(o);
     }
     j["nodes"] = nodes;
+    scrub_negative_zero(j);
     return j.dump(1) + "\n";
 }
 
@@ -258,7 +261,7 @@ std::string simulation_summary(const SimulationResult& r) {
 
 std::string homogenization_json(const HomogenizationResult& r, const std::string& design_name) {
     ojson j;
-    j["pdwcam_preview"] = 1;
+    j["pdwcam_output"] = {{"kind", "preview"}, {"version", OUTPUT_VERSION}};
     j["design"] = design_name;
     j["unit_cell"] = {{"description", r.cell.description()},
                       {"kind", r.cell.kind},
@@ -308,6 +311,7 @@ std::string homogenization_json(const HomogenizationResult& r, const std::string
     }
     j["samples"] = samples;
     j["seconds"] = r.seconds;
+    scrub_negative_zero(j);
     return j.dump(1) + "\n";
 }
 

@@ -29,13 +29,25 @@ run "$bin" help lint;         check "help lint: exit 0" test "$rc" -eq 0
 check "help lint: its options and examples" grep -q "Examples:" <<<"$out"
 check "help lint: --printer" grep -q -- "--printer" <<<"$out"
 run "$bin" help nope;         check "help of an unknown command: exit 2" test "$rc" -eq 2
-for c in compile show simulate preview presets lint batch batch-merge; do
+for c in compile show simulate preview presets lint batch batch-merge schema; do
     run "$bin" "$c" --version; check "$c --version" grep -q "^pdwcam 0" <<<"$out"
     run "$bin" "$c" --help;    check "$c --help has examples" grep -q "Examples:" <<<"$out"
 done
 for c in compile show simulate preview; do
     run "$bin" "$c" --help;    check "$c takes --printer/--material/--process" grep -q -- "--process" <<<"$out"
 done
+run "$bin" schema;            check "schema lists the schemas" grep -q "output lint" <<<"$out"
+run "$bin" schema design;     check "schema design: the design schema" grep -q '"\$id": "urn:pdwcam:schema:design:1"' <<<"$out"
+cmp -s <("$bin" schema design) "$src/docs/design.schema.json"; check "schema design: the file in docs/" test $? -eq 0
+run "$bin" schema output lint; check "schema output lint" grep -q '"const": "lint"' <<<"$out"
+run "$bin" schema output nope; check "schema output nope: exit 2" test "$rc" -eq 2
+run "$bin" schema output;     check "schema output without a kind: exit 2" test "$rc" -eq 2
+run "$bin" show "$src/examples/fig4-cell-one-fused.json" -o "$tmp/c.svg" --json "$tmp/c.json"
+check "show --json: exit 0" test "$rc" -eq 0
+check "show --json: the crossings table" grep -q '"flip_override"' "$tmp/c.json"
+check "show --json: its kind" grep -q '"kind": "crossings"' "$tmp/c.json"
+run "$bin" show "$src/examples/fig4-cell-one-fused.json" --toolpath --json "$tmp/c2.json"
+check "show --toolpath --json: exit 2" test "$rc" -eq 2
 run "$bin" lint --bogus;      check "bad option: exit 2" test "$rc" -eq 2
 check "bad option: pdwcam lint: error: ... and where to read" grep -q "^pdwcam lint: error: .*--bogus" <<<"$out"
 run "$bin" --bogus x.json;    check "unknown flag: exit 2" test "$rc" -eq 2
