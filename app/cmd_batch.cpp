@@ -14,7 +14,7 @@ namespace pdw::app {
 namespace {
 
 struct BatchArgs {
-    std::string sweep, out, shard = "1/1", order = "sequential";
+    std::string sweep, out, json, shard = "1/1", order = "sequential";
     int jobs = 1;
     bool plates = false, plates_only = false, preview = false, quiet = false, resume = false;
 };
@@ -40,8 +40,11 @@ int run_batch(const BatchArgs& a) {
         if (!a.quiet)
             std::printf("%s\n", line.c_str());
     });
-    write_file_atomically(o.out_dir + "/manifest.json", batch::manifest_json(r));
+    const std::string manifest = batch::manifest_json(r);
+    write_file_atomically(o.out_dir + "/manifest.json", manifest);
     write_file_atomically(o.out_dir + "/manifest.csv", batch::manifest_csv(r));
+    if (!a.json.empty())
+        write_file_atomically(a.json, manifest);
     std::size_t resumed = 0;
     for (const auto& v : r.variants)
         resumed += v.resumed;
@@ -53,11 +56,15 @@ int run_batch(const BatchArgs& a) {
     return r.failed() > 0 ? 2 : 0;
 }
 
-int run_merge(const std::vector<std::string>& files, const std::string& out) {
+int run_merge(const std::vector<std::string>& files, const std::string& out,
+              const std::string& json) {
     batch::BatchResult r = batch::merge_manifests(files);
     std::string dir = out.empty() ? "." : out;
     std::filesystem::create_directories(dir);
-    write_file_atomically(dir + "/manifest.json", batch::manifest_json(r));
+    const std::string manifest = batch::manifest_json(r);
+    write_file_atomically(dir + "/manifest.json", manifest);
+    if (!json.empty())
+        write_file_atomically(json, manifest);
     write_file_atomically(dir + "/manifest.csv", batch::manifest_csv(r));
     std::printf("%s: %zu variants from %zu manifests -> %s/manifest.{json,csv}\n",
                 r.sweep_name.c_str(), r.variants.size(), files.size(), dir.c_str());
@@ -72,6 +79,8 @@ Command add_batch(CLI::App& app) {
         "batch", "Compile every variant of a sweep: G-code per variant, plates, and a manifest");
     sub->add_option("sweep", a->sweep, "Sweep file (JSON)")->required();
     sub->add_option("-o,--output", a->out, "Output directory (default: prints)");
+    sub->add_option("--json", a->json,
+                    "Also write the manifest (as the directory's manifest.json) to this file");
     sub->add_option("-j,--jobs", a->jobs, "Variants compiled in parallel (default 1)");
     sub->add_option("--shard", a->shard, "Run shard i of N (i/N), e.g. $SLURM_ARRAY_TASK_ID/N");
     sub->add_flag("--plates", a->plates, "Also arrange the variants on plates (several per bed)");
@@ -93,13 +102,14 @@ Command add_batch(CLI::App& app) {
 Command add_batch_merge(CLI::App& app) {
     struct Args {
         std::vector<std::string> files;
-        std::string out;
+        std::string out, json;
     };
     auto a = std::make_shared<Args>();
     CLI::App* sub = app.add_subcommand("batch-merge", "Merge the manifests of batch shards");
     sub->add_option("manifests", a->files, "manifest.json files of the shards")->required();
     sub->add_option("-o,--output", a->out, "Directory for the merged manifest.{json,csv}");
-    return {sub, [a] { return run_merge(a->files, a->out); }};
+    sub->add_option("--json", a->json, "Also write the merged manifest to this file");
+    return {sub, [a] { return run_merge(a->files, a->out, a->json); }};
 }
 
 } // namespace pdw::app

@@ -22,7 +22,7 @@ constexpr const char* DEFAULT_MATERIAL = "pla";
 constexpr std::size_t ORIGIN_HEAD_BYTES = 1 << 16;
 
 struct LintArgs {
-    std::string file, printer, material, json;
+    std::string file, printer, material, json, out;
     std::vector<std::string> ignore;
     int max_warnings = -1;
     std::size_t max_shown = 20;
@@ -117,7 +117,9 @@ int run_lint(const LintArgs& a) {
     std::string text = gcode::format_lint_text(rep, a.file, a.max_shown);
     if (!a.json.empty())
         write_file_atomically(a.json, gcode::format_lint_json(rep, a.file));
-    if (!a.quiet || rep.errors > 0)
+    if (!a.out.empty() && a.out != "-")
+        write_file_atomically(a.out, text); // the report to a file; the terminal stays quiet
+    else if (!a.quiet || rep.errors > 0)
         std::fputs(text.c_str(), stdout);
     if (rep.errors > 0)
         return 1;
@@ -150,6 +152,8 @@ Command add_lint(CLI::App& app) {
     sub->add_option("--max-shown", a->max_shown,
                     "Messages shown per rule (default 20; --json has more)");
     sub->add_option("--json", a->json, "Also write the report as JSON to this file");
+    sub->add_option("-o,--output", a->out,
+                    "Write the text report to this file instead of standard output");
     sub->add_flag("-q,--quiet", a->quiet, "Print nothing when there are no errors");
     sub->add_flag("--rules", a->list_rules, "List the rules and exit");
     return {sub, [a, sub] {

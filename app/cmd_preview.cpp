@@ -113,7 +113,7 @@ Command add_preview(CLI::App& app) {
                     "iterations over the sweep are bounded anyway)")
         ->check(CLI::Range(0.0, 1e6));
     sub->add_option("--json", a->json, "Write the unit cell and samples as JSON");
-    sub->add_option("--svg", a->svg,
+    sub->add_option("-o,--svg", a->svg,
                     "Write polar plots of E and nu (default <design>.preview.svg when no other "
                     "output is given)");
     sub->add_flag("-q,--quiet", a->quiet, "Print nothing on success");

@@ -85,7 +85,7 @@ Command add_simulate(CLI::App& app) {
     sub->add_option("design", a->design, "Design file (JSON) with a simulation block")->required();
     sub->add_option("--json", a->json,
                     "Write positions, sliding, reactions, energies, iterations (JSON)");
-    sub->add_option("--svg", a->svg,
+    sub->add_option("-o,--svg", a->svg,
                     "Write top and side views, rest vs deformed (default <design>.sim.svg when "
                     "no other output is given)");
     sub->add_option("--vtp", a->vtp, "Write VTK PolyData for ParaView");

@@ -310,7 +310,7 @@ std::string homogenization_json(const HomogenizationResult& r, const std::string
         samples.push_back(o);
     }
     j["samples"] = samples;
-    j["seconds"] = r.seconds;
+    j["time_s"] = r.seconds;
     scrub_negative_zero(j);
     return j.dump(1) + "\n";
 }

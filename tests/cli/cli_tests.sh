@@ -48,6 +48,21 @@ check "show --json: the crossings table" grep -q '"flip_override"' "$tmp/c.json"
 check "show --json: its kind" grep -q '"kind": "crossings"' "$tmp/c.json"
 run "$bin" show "$src/examples/fig4-cell-one-fused.json" --toolpath --json "$tmp/c2.json"
 check "show --toolpath --json: exit 2" test "$rc" -eq 2
+# -o and --json on every command.
+for c in compile show simulate preview presets lint batch batch-merge schema; do
+    run "$bin" "$c" --help
+    check "$c has -o" grep -qE -- "-o,--(output|svg)" <<<"$out"
+    [[ $c == compile || $c == schema ]] && continue
+    check "$c has --json" grep -q -- "--json" <<<"$out"
+done
+"$bin" "$src/examples/grid-fused-20x20.json" -o "$tmp/lint-o.gcode" -q --no-validate
+run "$bin" lint "$tmp/lint-o.gcode" -o "$tmp/report.txt"
+check "lint -o: the report in the file" grep -q "0 errors" "$tmp/report.txt"
+check "lint -o: nothing on standard output" test -z "$(grep -v 'checking against' <<<"$out")"
+run "$bin" presets --json "$tmp/presets.json"
+check "presets --json" grep -q '"kind": "presets"' "$tmp/presets.json"
+run "$bin" presets --show pla -o "$tmp/pla.json"
+check "presets --show -o" grep -q '"nozzle_temp_c": 180' "$tmp/pla.json"
 run "$bin" lint --bogus;      check "bad option: exit 2" test "$rc" -eq 2
 check "bad option: pdwcam lint: error: ... and where to read" grep -q "^pdwcam lint: error: .*--bogus" <<<"$out"
 run "$bin" --bogus x.json;    check "unknown flag: exit 2" test "$rc" -eq 2

@@ -90,6 +90,8 @@ with tempfile.TemporaryDirectory() as tmp:
         check(f"{tmp}/batch/manifest.json", "batch-manifest")
         if run("batch-merge", f"{tmp}/batch/manifest.json", "-o", f"{tmp}/merged"):
             check(f"{tmp}/merged/manifest.json", "batch-manifest")
+    if run("presets", "--json", f"{tmp}/presets.json"):
+        check(f"{tmp}/presets.json", "presets")
     for g in sorted(glob.glob(f"{ref_dir}/*.gcode")) if ref_dir else []:
         p = f"{tmp}/{os.path.basename(g)}.lint.json"
         if run("lint", g, "-q", "--json", p):
