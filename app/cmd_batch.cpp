@@ -17,6 +17,7 @@ struct BatchArgs {
     std::string sweep, out, json, shard = "1/1", order = "sequential";
     int jobs = 1;
     bool plates = false, plates_only = false, preview = false, quiet = false, resume = false;
+    design::PresetChoice presets;
 };
 
 int run_batch(const BatchArgs& a) {
@@ -34,6 +35,7 @@ int run_batch(const BatchArgs& a) {
     o.preview = a.preview;
     o.variant_files = !a.plates_only;
     o.resume = a.resume;
+    o.presets = a.presets;
     o.order = a.order == "together" ? batch::PlateOrder::Together : batch::PlateOrder::Sequential;
     batch::Sweep sweep = batch::load_sweep(a.sweep);
     batch::BatchResult r = batch::run_batch(sweep, o, [&](const std::string& line) {
@@ -96,6 +98,7 @@ Command add_batch(CLI::App& app) {
                   "written (the manifest is rewritten as variants finish, so an interrupted run "
                   "resumes where it stopped)");
     sub->add_flag("-q,--quiet", a->quiet, "Only the summary line");
+    add_preset_options(sub, a->presets);
     return {sub, [a] { return run_batch(*a); }};
 }
 

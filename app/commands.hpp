@@ -35,7 +35,7 @@ Command add_schema(CLI::App& app);
 /// The main job (also `pdwcam compile`): compile, check by simulation first unless told not
 /// to, write the G-code atomically, say what was written.
 int run_compile(const std::string& design_path, std::string out, bool quiet, bool validate,
-                const design::PresetChoice& presets = {});
+                const design::PresetChoice& presets = {}, const std::string& json = "");
 
 /// What every command has: `--version`, examples after its options in `--help`.
 void finish_command_line(CLI::App& app, const std::vector<Command>& commands);

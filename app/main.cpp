@@ -36,6 +36,8 @@ int main(int argc, char** argv) {
     app.add_flag("--no-validate", no_validate,
                  "Skip the check by simulation before compiling (connectivity, sliding travel, "
                  "stiffness summary, mechanisms)");
+    std::string json;
+    app.add_option("--json", json, "Also write what was compiled as JSON")->type_name("FILE");
     app::add_preset_options(&app, presets);
 
     const std::vector<app::Command> commands = {
@@ -96,7 +98,7 @@ int main(int argc, char** argv) {
             std::cerr << app.help() << "\npdwcam: error: no design file given\n";
             return 2;
         }
-        return app::run_compile(design_path, out, quiet, !no_validate, presets);
+        return app::run_compile(design_path, out, quiet, !no_validate, presets, json);
     } catch (const Error& e) {
         std::cerr << "pdwcam: error: " << e.what() << "\n";
         return 2;

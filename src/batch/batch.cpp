@@ -59,17 +59,19 @@ LintSummary summary_of(const gcode::LintReport& r) {
 }
 
 /// Compiles one variant, optionally at a given bed position.
-gcode::CompileResult compile_variant(const Sweep& s, const Variant& v, const Vec2* centre) {
-    design::Design d = design::parse_design(v.design_json, variant_file_label(s, v));
+gcode::CompileResult compile_variant(const Sweep& s, const Variant& v, const Vec2* centre,
+                                     const design::PresetChoice& choice) {
+    design::Design d = design::parse_design(v.design_json, variant_file_label(s, v), choice);
     if (centre)
         d.placement.center_mm = *centre;
     return job::compile(d);
 }
 
 // Small-strain homogenisation of the variant's periodic cell (the same as `pdwcam preview`).
-StiffnessSummary preview_variant(const Sweep& s, const Variant& v) {
+StiffnessSummary preview_variant(const Sweep& s, const Variant& v,
+                                 const design::PresetChoice& choice) {
     StiffnessSummary out;
-    design::Design d = design::parse_design(v.design_json, variant_file_label(s, v));
+    design::Design d = design::parse_design(v.design_json, variant_file_label(s, v), choice);
     std::string why;
     if (!sim::find_unit_cell(d, &why)) {
         out.unit_cell = "not periodic: " + why;
@@ -171,7 +173,8 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
         try {
             if (!r.variant.error.empty())
                 throw InputError("", "", r.variant.error);
-            d = design::parse_design(r.variant.design_json, variant_file_label(sweep, r.variant));
+            d = design::parse_design(r.variant.design_json, variant_file_label(sweep, r.variant),
+                                     opt.presets);
             presets[i] = d->presets;
             r.input_hash = content_hash(std::string("pdwcam " PDWCAM_VERSION "\n") +
                                         (opt.preview ? "preview\n" : "") + r.variant.design_json +
@@ -215,7 +218,7 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
             // The main job's own lint of this G-code (no errors by then: it would have thrown).
             r.lint = summary_of(c.gcode.lint);
             if (opt.preview)
-                r.stiffness = preview_variant(sweep, r.variant);
+                r.stiffness = preview_variant(sweep, r.variant, opt.presets);
             if (opt.variant_files) {
                 r.file = r.variant.name + ".gcode";
                 write_file_atomically((fs::path(opt.out_dir) / r.file).string(), c.gcode.text);
@@ -261,7 +264,7 @@ BatchResult run_batch(const Sweep& sweep, const BatchOptions& opt,
                 bool plate_ok = true;
                 for (std::size_t k = 0; k < slots.size(); ++k) {
                     const VariantResult& vr = res.variants[ok[slots[k].part]];
-                    placed[k] = compile_variant(sweep, vr.variant, &slots[k].centre);
+                    placed[k] = compile_variant(sweep, vr.variant, &slots[k].centre, opt.presets);
                     // All parts of a plate must share the printer and process.
                     plate_ok = plate_ok && placed[k].presets.printer.name == ps0.printer.name &&
                                placed[k].presets.process.name == placed[0].presets.process.name;

@@ -26,6 +26,8 @@ struct BatchOptions {
     /// While variants finish, out_dir/manifest.{json,csv} is rewritten with the finished ones
     /// at most this often (an interrupted run leaves a manifest of what it did; 0: after each).
     double manifest_interval_s = 1.0;
+    /// --printer / --material / --process: replace every variant's own presets.
+    design::PresetChoice presets;
 };
 
 /// The predicted stiffness of a variant (`--preview`).

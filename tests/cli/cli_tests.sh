@@ -52,7 +52,7 @@ check "show --toolpath --json: exit 2" test "$rc" -eq 2
 for c in compile show simulate preview presets lint batch batch-merge schema; do
     run "$bin" "$c" --help
     check "$c has -o" grep -qE -- "-o,--(output|svg)" <<<"$out"
-    [[ $c == compile || $c == schema ]] && continue
+    [[ $c == schema ]] && continue
     check "$c has --json" grep -q -- "--json" <<<"$out"
 done
 "$bin" "$src/examples/grid-fused-20x20.json" -o "$tmp/lint-o.gcode" -q --no-validate
@@ -63,6 +63,9 @@ run "$bin" presets --json "$tmp/presets.json"
 check "presets --json" grep -q '"kind": "presets"' "$tmp/presets.json"
 run "$bin" presets --show pla -o "$tmp/pla.json"
 check "presets --show -o" grep -q '"nozzle_temp_c": 180' "$tmp/pla.json"
+run "$bin" batch "$src/examples/sweeps/fig4-all-cells.json" -o "$tmp/bxl" --plates-only --printer prusa-xl -q
+check "batch --printer: exit 0 ($out)" test "$rc" -eq 0
+check "batch --printer: plates for the XL" grep -q "; printer: prusa-xl;" "$tmp/bxl/"*plate*1*.gcode
 run "$bin" lint --bogus;      check "bad option: exit 2" test "$rc" -eq 2
 check "bad option: pdwcam lint: error: ... and where to read" grep -q "^pdwcam lint: error: .*--bogus" <<<"$out"
 run "$bin" --bogus x.json;    check "unknown flag: exit 2" test "$rc" -eq 2

@@ -72,7 +72,8 @@ with tempfile.TemporaryDirectory() as tmp:
         out = f"{tmp}/{name}"
         if run("show", ex, "-o", f"{out}.svg", "--json", f"{out}.crossings.json"):
             check(f"{out}.crossings.json", "crossings")
-        if run(ex, "-o", f"{out}.gcode", "-q", "--no-validate") and os.path.exists(f"{out}.gcode"):
+        if run(ex, "-o", f"{out}.gcode", "-q", "--no-validate", "--json", f"{out}.compile.json") and os.path.exists(f"{out}.gcode"):
+            check(f"{out}.compile.json", "compile")
             if run("lint", f"{out}.gcode", "-q", "--json", f"{out}.lint.json"):
                 check(f"{out}.lint.json", "lint")
         design = json.load(open(ex))
@@ -81,6 +82,9 @@ with tempfile.TemporaryDirectory() as tmp:
             check(f"{out}.preview.json", "preview")
         if "simulation" in design and run("simulate", ex, "-q", "--json", f"{out}.simulation.json"):
             check(f"{out}.simulation.json", "simulation")
+    p = f"{tmp}/validated.compile.json"  # with the check by simulation
+    if run(f"{root}/examples/grid-sliding-20x20.json", "-o", f"{tmp}/validated.gcode", "-q", "--json", p):
+        check(p, "compile")
     for ex in ("squares-type2", "circles-sliding"):
         p = f"{tmp}/{ex}.finite.json"
         if run("preview", f"{root}/examples/{ex}.json", "-q", "--directions", "3", "--strain", "0.1", "--json", p):
