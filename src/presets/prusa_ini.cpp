@@ -56,6 +56,19 @@ std::string unescape(std::string v) {
     return out;
 }
 
+/// The lines of `text`, without their line ends (\n or \r\n).
+std::vector<std::string> split_lines(const std::string& text) {
+    std::vector<std::string> lines;
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line)) {
+        if (!line.empty() && line.back() == '\r')
+            line.pop_back();
+        lines.push_back(std::move(line));
+    }
+    return lines;
+}
+
 IniFile read_ini(const std::string& path, const std::string& file, const std::string& pointer) {
     std::string text;
     try {
@@ -66,13 +79,9 @@ IniFile read_ini(const std::string& path, const std::string& file, const std::st
     IniFile ini;
     ini.path = path;
     Section* cur = &ini.flat;
-    std::istringstream in(text);
-    std::string line;
     int n = 0;
-    while (std::getline(in, line)) {
+    for (const std::string& line : split_lines(text)) {
         ++n;
-        if (!line.empty() && line.back() == '\r')
-            line.pop_back();
         std::string t = trim(line);
         if (t.empty() || t[0] == '#' || t[0] == ';')
             continue;
@@ -275,13 +284,9 @@ std::vector<std::string> convert_gcode(const std::string& value, const std::stri
                                        const std::string& path, const std::string& embedded_hint,
                                        const Section& profile) {
     std::vector<std::string> lines;
-    std::istringstream in(value);
-    std::string line;
     int n = 0;
-    while (std::getline(in, line)) {
+    for (const std::string& line : split_lines(value)) {
         ++n;
-        if (!line.empty() && line.back() == '\r')
-            line.pop_back();
         const std::string where = key + " line " + std::to_string(n);
         std::string out;
         for (std::size_t i = 0; i < line.size(); ++i) {
