@@ -90,8 +90,16 @@ int main(int argc, char** argv) {
         install_cleanup_on_signals();
         app::check_option_values(app);
         for (const app::Command& c : commands)
-            if (*c.sub)
+            if (*c.sub) {
+                // The main job's options before a command would be ignored silently.
+                for (const char* opt : {"-o", "--json", "--printer", "--material", "--process",
+                                        "--no-validate", "-q"})
+                    if (app.count(opt) > 0)
+                        throw InputError(opt, "",
+                                         std::string("belongs after the command: pdwcam ") +
+                                             c.sub->get_name() + " ... " + opt);
                 return c.run();
+            }
         if (design_path == "-" && out.empty())
             reserve_stdout_for_data();
         if (design_path.empty()) {

@@ -66,6 +66,9 @@ check "presets --show -o" grep -q '"nozzle_temp_c": 180' "$tmp/pla.json"
 run "$bin" batch "$src/examples/sweeps/fig4-all-cells.json" -o "$tmp/bxl" --plates-only --printer prusa-xl -q
 check "batch --printer: exit 0 ($out)" test "$rc" -eq 0
 check "batch --printer: plates for the XL" grep -q "; printer: prusa-xl;" "$tmp/bxl/"*plate*1*.gcode
+run "$bin" --printer prusa-mk4 show "$src/examples/actuation.json" -o "$tmp/early.svg"
+check "a main-job option before a command: exit 2, not ignored" test "$rc" -eq 2
+check "  ... saying where it belongs" grep -q "belongs after the command: pdwcam show" <<<"$out"
 run "$bin" lint --bogus;      check "bad option: exit 2" test "$rc" -eq 2
 check "bad option: pdwcam lint: error: ... and where to read" grep -q "^pdwcam lint: error: .*--bogus" <<<"$out"
 run "$bin" --bogus x.json;    check "unknown flag: exit 2" test "$rc" -eq 2
