@@ -4,7 +4,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "core/text.hpp"
-#include "presets/embedded.hpp"
+#include "presets/presets.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -438,26 +438,6 @@ void scan_moves(const std::vector<std::string>& lines, Reach& r, std::pair<doubl
     }
 }
 
-/// The embedded printer preset with this printer_model, for the values a PrusaSlicer profile
-/// does not hold (temperature limits, the nozzle's body).
-const json* embedded_printer_for_model(const std::string& model) {
-    static const std::vector<json> docs = [] {
-        std::vector<json> v;
-        for (const auto& f : embedded_preset_files()) {
-            json d = json::parse(f.text);
-            if (d.value("kind", "") == "printer")
-                v.push_back(std::move(d));
-        }
-        return v;
-    }();
-    if (model.empty())
-        return nullptr;
-    for (const json& d : docs)
-        if (d.value("model", "") == model)
-            return &d;
-    return nullptr;
-}
-
 json printer_json(const Section& s, const std::string& name, const std::string& path) {
     auto need = [&](const std::string& key) {
         auto v = number(s, key, path);
@@ -471,8 +451,12 @@ json printer_json(const Section& s, const std::string& name, const std::string& 
         return number(s, key, path).value_or(fallback);
     };
     const std::string model = trim(text_of(s, "printer_model"));
-    const json* base = embedded_printer_for_model(model);
-    const std::string hint = base ? " (or use the embedded preset " + base->value("name", "") +
+    // The embedded preset for the same model, for what a PrusaSlicer profile does not hold.
+    const std::string base_name = PresetLibrary::printer_for_model(model);
+    std::optional<Printer> base;
+    if (!base_name.empty())
+        base = PresetLibrary::printer_by_name_or_file(base_name);
+    const std::string hint = base ? " (or use the embedded preset " + base_name +
                                         ", made for the printer model " + model + ")"
                                   : "";
 
@@ -541,12 +525,12 @@ json printer_json(const Section& s, const std::string& name, const std::string& 
     // Not in a PrusaSlicer profile: from the embedded preset of the same model, else common
     // Prusa values (Buddy firmware's 170 C cold-extrusion limit, MK3's 175).
     const bool mk3 = model.rfind("MK3", 0) == 0 || model.rfind("MK2", 0) == 0;
-    j["min_extrusion_temp_c"] = base ? (*base)["min_extrusion_temp_c"] : json(mk3 ? 175 : 170);
-    j["max_nozzle_temp_c"] = base ? (*base)["max_nozzle_temp_c"] : json(285);
-    j["max_bed_temp_c"] = base ? (*base)["max_bed_temp_c"] : json(110);
+    j["min_extrusion_temp_c"] = base ? base->min_extrusion_temp_c : mk3 ? 175.0 : 170.0;
+    j["max_nozzle_temp_c"] = base ? base->max_nozzle_temp_c : 285.0;
+    j["max_bed_temp_c"] = base ? base->max_bed_temp_c : 110.0;
     if (base) {
-        j["nozzle_tip_diameter_mm"] = (*base)["nozzle_tip_diameter_mm"];
-        j["nozzle_cone_half_angle_deg"] = (*base)["nozzle_cone_half_angle_deg"];
+        j["nozzle_tip_diameter_mm"] = base->nozzle_tip_diameter_mm;
+        j["nozzle_cone_half_angle_deg"] = base->nozzle_cone_half_angle_deg;
     }
     std::vector<std::string> start =
         convert_gcode(text_of(s, "start_gcode"), "start_gcode", path, hint, s);

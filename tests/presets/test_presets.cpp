@@ -273,6 +273,21 @@ TEST(PrusaIni, WhatCannotBeImportedIsAClearError) {
     EXPECT_NE(e.find("or use the embedded preset prusa-mk4s"), std::string::npos) << e;
 }
 
+TEST(PrusaIni, WhatAProfileDoesNotHoldComesFromThePresetOfItsModel) {
+    std::string text = MY_PRINTER_INI;
+    text.replace(text.find("MYPRINTER"), 9, "MK4S");
+    Printer p = PresetLibrary::printer_by_name_or_file(write_ini("my-mk4s.ini", text));
+    Printer mk4s = PresetLibrary::printer_by_name_or_file("prusa-mk4s");
+    EXPECT_EQ(p.model, "MK4S");
+    EXPECT_DOUBLE_EQ(p.min_extrusion_temp_c, mk4s.min_extrusion_temp_c);
+    EXPECT_DOUBLE_EQ(p.max_nozzle_temp_c, mk4s.max_nozzle_temp_c);
+    EXPECT_DOUBLE_EQ(p.max_bed_temp_c, mk4s.max_bed_temp_c);
+    EXPECT_DOUBLE_EQ(p.nozzle_tip_diameter_mm, mk4s.nozzle_tip_diameter_mm);
+    // Without a preset for the model: Buddy's 170 C cold-extrusion limit.
+    Printer other = PresetLibrary::printer_by_name_or_file(write_ini("mine.ini", MY_PRINTER_INI));
+    EXPECT_DOUBLE_EQ(other.min_extrusion_temp_c, 170);
+}
+
 TEST(PrusaIni, AFilamentProfileBecomesAMaterialPreset) {
     const std::string path =
         write_ini("my-pla.ini", "temperature = 205\nfirst_layer_temperature = 215\n"
