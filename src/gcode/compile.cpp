@@ -5,11 +5,47 @@
 #include "gcode/lint.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
 namespace pdw::gcode {
+
+namespace {
+
+/// Lines [first, last] of the written file (1-based); empty when first > last.
+struct GcodeSpan {
+    std::uint64_t first = 1, last = 0;
+    bool contains(std::uint64_t line) const { return line >= first && line <= last; }
+};
+
+/// The lines between the first line containing `from` and the line `to` (writer.hpp's
+/// markers; `to` empty: to the end of the file).
+GcodeSpan preset_span(const std::string& text, std::string_view from, std::string_view to) {
+    GcodeSpan span;
+    std::uint64_t line = 1;
+    bool inside = false;
+    std::size_t pos = 0;
+    while (pos < text.size()) {
+        std::size_t nl = text.find('\n', pos);
+        std::string_view l(text.data() + pos, (nl == std::string::npos ? text.size() : nl) - pos);
+        if (inside && !to.empty() && l == to)
+            break;
+        if (inside)
+            span.last = line;
+        if (!inside && l.find(from) != std::string_view::npos) {
+            inside = true;
+            span.first = line + 1;
+        }
+        pos = nl == std::string::npos ? text.size() : nl + 1;
+        ++line;
+    }
+    return span;
+}
+
+} // namespace
 
 CompileResult compile_design(const design::Design& d, design::StrandGraph graph, bool self_lint) {
     CompileResult r;
@@ -29,13 +65,33 @@ CompileResult compile_design(const design::Design& d, design::StrandGraph graph,
         // figures): any error is a bug of ours (exit 3), never a file on disk.
         const LintReport& lr = r.gcode.lint;
         if (lr.errors > 0) {
-            std::string first;
-            for (const auto& diag : lr.diagnostics)
-                if (diag.severity == Severity::Error) {
+            // Errors inside the printer's own start or end G-code are the preset's: bad input
+            // (a user's preset file or PrusaSlicer profile), named as such.
+            const GcodeSpan start = preset_span(r.gcode.text, JERK_LINE_COMMENT, TOOLPATH_BEGIN);
+            const GcodeSpan end = preset_span(r.gcode.text, TOOLPATH_END, "");
+            std::string first, in_preset;
+            bool all_in_preset = true;
+            for (const auto& diag : lr.diagnostics) {
+                if (diag.severity != Severity::Error)
+                    continue;
+                const bool in_start = start.contains(diag.line), in_end = end.contains(diag.line);
+                if (first.empty())
                     first =
                         "line " + std::to_string(diag.line) + ": " + diag.rule + " " + diag.message;
-                    break;
-                }
+                if (!in_start && !in_end)
+                    all_in_preset = false;
+                else if (in_preset.empty())
+                    in_preset = std::string(in_start ? "start_gcode" : "end_gcode") + " line " +
+                                std::to_string(diag.line - (in_start ? start : end).first + 1) +
+                                " (G-code line " + std::to_string(diag.line) +
+                                ") fails pdwcam's lint: " + diag.rule + " " + diag.message;
+            }
+            if (all_in_preset)
+                throw InputError("printer preset \"" + r.presets.printer.name + "\"", "",
+                                 "its " + in_preset + " (" + std::to_string(lr.errors) +
+                                     (lr.errors == 1 ? " error" : " errors") +
+                                     " in the preset's own G-code): correct its start or end "
+                                     "G-code");
             throw std::logic_error("the G-code planned for " + d.file +
                                    " fails pdwcam's own lint (" + std::to_string(lr.errors) +
                                    " errors; " + first + ")");

@@ -177,10 +177,10 @@ WriteResult write_gcode(const Toolpath& tp, const presets::PresetSet& ps, const 
     g.line("M204 P" + format_fixed(pr.accel_extruding, 0) + " R" +
            format_fixed(pr.accel_retract, 0) + " T" + format_fixed(pr.accel_travel, 0) +
            " ; sets acceleration (P, T) and retract acceleration (R), mm/sec^2");
-    g.line("M205 " + axes(pr.jerk_mm_per_s, 2) + " ; sets the jerk limits, mm/sec");
+    g.line("M205 " + axes(pr.jerk_mm_per_s, 2) + JERK_LINE_COMMENT);
     for (const auto& l : pr.start_gcode)
         g.line(presets::expand_template(l, vars, pr.name + " start_gcode"));
-    g.line("; --- pdwcam toolpath ---");
+    g.line(TOOLPATH_BEGIN);
     g.line(";LAYER_CHANGE");
     g.line(";Z:" + format_fixed(pc.bed_nozzle_z(), XYZ_DECIMALS));
     g.line(";HEIGHT:" + format_fixed(pc.bed_nozzle_z(), XYZ_DECIMALS));
@@ -219,7 +219,7 @@ WriteResult write_gcode(const Toolpath& tp, const presets::PresetSet& ps, const 
             last_min = now.minutes;
         }
     }
-    g.line("; --- end of toolpath ---");
+    g.line(TOOLPATH_END);
     write_m73(g, progress(est.total_s, est.total_s));
     for (const auto& l : pr.end_gcode)
         g.line(presets::expand_template(l, vars, pr.name + " end_gcode"));

@@ -24,6 +24,13 @@ struct WriteResult {
     LintReport lint; ///< pdwcam's lint of `text` (line numbers of the whole file)
 };
 
+/// Marker lines of the written file: the printer's start G-code follows the machine-limit line
+/// carrying JERK_LINE_COMMENT and ends before TOOLPATH_BEGIN; its end G-code follows
+/// TOOLPATH_END.
+inline constexpr const char* JERK_LINE_COMMENT = " ; sets the jerk limits, mm/sec";
+inline constexpr const char* TOOLPATH_BEGIN = "; --- pdwcam toolpath ---";
+inline constexpr const char* TOOLPATH_END = "; --- end of toolpath ---";
+
 WriteResult write_gcode(const Toolpath& tp, const presets::PresetSet& presets, const JobInfo& job);
 
 } // namespace pdw::gcode

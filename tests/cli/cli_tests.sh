@@ -197,6 +197,10 @@ check "compile --printer my.ini: exit 0 ($out)" test "$rc" -eq 0
 check "compile --printer my.ini: its start G-code, filled" grep -q "^M104 S180 ; set extruder temp" "$tmp/ini.gcode"
 run "$bin" lint "$tmp/ini.gcode" --printer "$tmp/my-printer.ini"
 check "lint --printer my.ini: clean ($out)" grep -q "0 errors, 0 warnings" <<<"$out"
+sed 's/G80 ; mesh bed leveling/G80 ; mesh bed leveling\\nM999/' "$tmp/my-printer.ini" >"$tmp/bad-gcode.ini"
+run "$bin" "$src/examples/grid-fused-20x20.json" --printer "$tmp/bad-gcode.ini" -o "$tmp/bad.gcode" --no-validate
+check "a printer whose start G-code fails lint: exit 2 (bad input, not internal)" test "$rc" -eq 2
+check "  ... naming the preset and its line" grep -q 'printer preset "bad-gcode": its start_gcode line 11 (G-code line [0-9]*) fails pdwcam.s lint: E013 unknown command M999' <<<"$out"
 printf 'start_gcode = G28\\n{if layer_z > 0}G29{endif}\n' >>"$tmp/my-printer.ini"
 run "$bin" "$src/examples/grid-fused-20x20.json" --printer "$tmp/my-printer.ini" -o "$tmp/ini2.gcode"
 check "compile --printer with a PrusaSlicer macro: exit 2" test "$rc" -eq 2
