@@ -5,7 +5,6 @@
 // line), never an internal error or a crash.
 // Build: cmake --preset fuzz && cmake --build --preset fuzz --target fuzz_ini
 // Run:   build/fuzz/fuzz/fuzz_ini fuzz/corpus-ini -max_len=4096 -timeout=5 -rss_limit_mb=1024
-#include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "design/design.hpp"
 #include "job/job.hpp"
@@ -15,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <unistd.h>
 
@@ -32,7 +32,10 @@ std::string scratch_file() {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     using namespace pdw;
     const std::string path = scratch_file();
-    write_file_atomically(path, std::string(reinterpret_cast<const char*>(data), size));
+    { // a plain write: pdwcam's own writer refuses, rightly, to overwrite a file it has read
+        std::ofstream out(path, std::ios::binary | std::ios::trunc);
+        out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+    }
     try {
         presets::PresetLibrary::material_by_name_or_file(path);
     } catch (const InputError&) {

@@ -66,32 +66,49 @@ CompileResult compile_design(const design::Design& d, design::StrandGraph graph,
         const LintReport& lr = r.gcode.lint;
         if (lr.errors > 0) {
             // Errors inside the printer's own start or end G-code are the preset's: bad input
-            // (a user's preset file or PrusaSlicer profile), named as such.
+            // (a user's preset file or PrusaSlicer profile), named as such. So are errors in
+            // the toolpath of the kinds only a start G-code prevents (the toolpath relies on
+            // it to home, heat and wait, and set relative extrusion).
             const GcodeSpan start = preset_span(r.gcode.text, JERK_LINE_COMMENT, TOOLPATH_BEGIN);
             const GcodeSpan end = preset_span(r.gcode.text, TOOLPATH_END, "");
-            std::string first, in_preset;
-            bool all_in_preset = true;
+            std::string first, in_preset, unprepared;
+            bool ours = false; // an error neither in nor caused by the preset's G-code
             for (const auto& diag : lr.diagnostics) {
                 if (diag.severity != Severity::Error)
                     continue;
                 const bool in_start = start.contains(diag.line), in_end = end.contains(diag.line);
+                const std::string what = diag.rule + " " + diag.message;
                 if (first.empty())
-                    first =
-                        "line " + std::to_string(diag.line) + ": " + diag.rule + " " + diag.message;
-                if (!in_start && !in_end)
-                    all_in_preset = false;
-                else if (in_preset.empty())
-                    in_preset = std::string(in_start ? "start_gcode" : "end_gcode") + " line " +
-                                std::to_string(diag.line - (in_start ? start : end).first + 1) +
-                                " (G-code line " + std::to_string(diag.line) +
-                                ") fails pdwcam's lint: " + diag.rule + " " + diag.message;
+                    first = "line " + std::to_string(diag.line) + ": " + what;
+                if (in_start || in_end) {
+                    if (in_preset.empty())
+                        in_preset = std::string(in_start ? "start_gcode" : "end_gcode") + " line " +
+                                    std::to_string(diag.line - (in_start ? start : end).first + 1) +
+                                    " (G-code line " + std::to_string(diag.line) +
+                                    ") fails pdwcam's lint: " + what;
+                } else if (diag.rule == rule_info(Rule::ColdExtrusion).id ||
+                           diag.rule == rule_info(Rule::MotionBeforeHoming).id ||
+                           diag.rule == rule_info(Rule::ExtrusionModeUndeclared).id) {
+                    if (unprepared.empty())
+                        unprepared = "G-code line " + std::to_string(diag.line) + ": " + what;
+                } else {
+                    ours = true;
+                }
             }
-            if (all_in_preset)
-                throw InputError("printer preset \"" + r.presets.printer.name + "\"", "",
-                                 "its " + in_preset + " (" + std::to_string(lr.errors) +
-                                     (lr.errors == 1 ? " error" : " errors") +
-                                     " in the preset's own G-code): correct its start or end "
-                                     "G-code");
+            const std::string preset = "printer preset \"" + r.presets.printer.name + "\"";
+            const std::string count =
+                std::to_string(lr.errors) + (lr.errors == 1 ? " error" : " errors");
+            if (!in_preset.empty())
+                throw InputError(preset, "",
+                                 "its " + in_preset + " (" + count +
+                                     "): correct its start or end G-code");
+            if (!ours)
+                throw InputError(preset, "",
+                                 "its start G-code leaves the printer unprepared for the "
+                                 "toolpath (" +
+                                     unprepared + "; " + count +
+                                     "): a start G-code must home (G28), heat the nozzle and "
+                                     "wait for it (M109) and set relative extrusion (M83)");
             throw std::logic_error("the G-code planned for " + d.file +
                                    " fails pdwcam's own lint (" + std::to_string(lr.errors) +
                                    " errors; " + first + ")");

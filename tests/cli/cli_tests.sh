@@ -201,6 +201,11 @@ sed 's/G80 ; mesh bed leveling/G80 ; mesh bed leveling\\nM999/' "$tmp/my-printer
 run "$bin" "$src/examples/grid-fused-20x20.json" --printer "$tmp/bad-gcode.ini" -o "$tmp/bad.gcode" --no-validate
 check "a printer whose start G-code fails lint: exit 2 (bad input, not internal)" test "$rc" -eq 2
 check "  ... naming the preset and its line" grep -q 'printer preset "bad-gcode": its start_gcode line 11 (G-code line [0-9]*) fails pdwcam.s lint: E013 unknown command M999' <<<"$out"
+sed 's/^start_gcode = .*/start_gcode = G90\\nM83\\nG28\\nG1 Z0.2 F720/' "$tmp/my-printer.ini" >"$tmp/no-heat.ini"
+run "$bin" "$src/examples/grid-fused-20x20.json" --printer "$tmp/no-heat.ini" -o "$tmp/no-heat.gcode" --no-validate
+check "a start G-code that does not heat: exit 2 ($out)" test "$rc" -eq 2
+check "  ... saying what a start G-code must do" grep -q 'its start G-code leaves the printer unprepared for the toolpath (G-code line [0-9]*: E004 .*must home (G28), heat the nozzle' <<<"$out"
+check "  ... and no output" test ! -e "$tmp/no-heat.gcode"
 printf 'start_gcode = G28\\n{if layer_z > 0}G29{endif}\n' >>"$tmp/my-printer.ini"
 run "$bin" "$src/examples/grid-fused-20x20.json" --printer "$tmp/my-printer.ini" -o "$tmp/ini2.gcode"
 check "compile --printer with a PrusaSlicer macro: exit 2" test "$rc" -eq 2
