@@ -68,7 +68,7 @@ CompileResult compile_design(const design::Design& d, design::StrandGraph graph,
             // Errors inside the printer's own start or end G-code are the preset's: bad input
             // (a user's preset file or PrusaSlicer profile), named as such. So are errors in
             // the toolpath of the kinds only a start G-code prevents (the toolpath relies on
-            // it to home, heat and wait, and set relative extrusion).
+            // it to home, heat and wait; the writer sets the modes itself).
             const GcodeSpan start = preset_span(r.gcode.text, JERK_LINE_COMMENT, TOOLPATH_BEGIN);
             const GcodeSpan end = preset_span(r.gcode.text, TOOLPATH_END, "");
             std::string first, in_preset, unprepared;
@@ -87,8 +87,7 @@ CompileResult compile_design(const design::Design& d, design::StrandGraph graph,
                                     " (G-code line " + std::to_string(diag.line) +
                                     ") fails pdwcam's lint: " + what;
                 } else if (diag.rule == rule_info(Rule::ColdExtrusion).id ||
-                           diag.rule == rule_info(Rule::MotionBeforeHoming).id ||
-                           diag.rule == rule_info(Rule::ExtrusionModeUndeclared).id) {
+                           diag.rule == rule_info(Rule::MotionBeforeHoming).id) {
                     if (unprepared.empty())
                         unprepared = "G-code line " + std::to_string(diag.line) + ": " + what;
                 } else {
@@ -107,8 +106,8 @@ CompileResult compile_design(const design::Design& d, design::StrandGraph graph,
                                  "its start G-code leaves the printer unprepared for the "
                                  "toolpath (" +
                                      unprepared + "; " + count +
-                                     "): a start G-code must home (G28), heat the nozzle and "
-                                     "wait for it (M109) and set relative extrusion (M83)");
+                                     "): a start G-code must home (G28) and heat the nozzle "
+                                     "and wait for it (M109)");
             throw std::logic_error("the G-code planned for " + d.file +
                                    " fails pdwcam's own lint (" + std::to_string(lr.errors) +
                                    " errors; " + first + ")");

@@ -180,6 +180,11 @@ WriteResult write_gcode(const Toolpath& tp, const presets::PresetSet& ps, const 
     g.line("M205 " + axes(pr.jerk_mm_per_s, 2) + JERK_LINE_COMMENT);
     for (const auto& l : pr.start_gcode)
         g.line(presets::expand_template(l, vars, pr.name + " start_gcode"));
+    // The modes the toolpath is written in, whatever the start G-code left (as PrusaSlicer
+    // writes them after its start G-code): millimetres, absolute positions, relative E.
+    g.line("G21 ; millimetres");
+    g.line("G90 ; absolute positions (the toolpath's)");
+    g.line("M83 ; relative extrusion (the toolpath's)");
     g.line(TOOLPATH_BEGIN);
     g.line(";LAYER_CHANGE");
     g.line(";Z:" + format_fixed(pc.bed_nozzle_z(), XYZ_DECIMALS));

@@ -204,7 +204,7 @@ check "  ... naming the preset and its line" grep -q 'printer preset "bad-gcode"
 sed 's/^start_gcode = .*/start_gcode = G90\\nM83\\nG28\\nG1 Z0.2 F720/' "$tmp/my-printer.ini" >"$tmp/no-heat.ini"
 run "$bin" "$src/examples/grid-fused-20x20.json" --printer "$tmp/no-heat.ini" -o "$tmp/no-heat.gcode" --no-validate
 check "a start G-code that does not heat: exit 2 ($out)" test "$rc" -eq 2
-check "  ... saying what a start G-code must do" grep -q 'its start G-code leaves the printer unprepared for the toolpath (G-code line [0-9]*: E004 .*must home (G28), heat the nozzle' <<<"$out"
+check "  ... saying what a start G-code must do" grep -q 'its start G-code leaves the printer unprepared for the toolpath (G-code line [0-9]*: E004 .*must home (G28) and heat the nozzle' <<<"$out"
 check "  ... and no output" test ! -e "$tmp/no-heat.gcode"
 printf 'start_gcode = G28\\n{if layer_z > 0}G29{endif}\n' >>"$tmp/my-printer.ini"
 run "$bin" "$src/examples/grid-fused-20x20.json" --printer "$tmp/my-printer.ini" -o "$tmp/ini2.gcode"

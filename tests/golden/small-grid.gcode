@@ -35,6 +35,9 @@ G1 X100 E12.5 F1000 ; intro line
 G92 E0
 M221 S100 ; flow 100 %
 G21 ; set units to millimeters
+G21 ; millimetres
+G90 ; absolute positions (the toolpath's)
+M83 ; relative extrusion (the toolpath's)
 ; --- pdwcam toolpath ---
 ;LAYER_CHANGE
 ;Z:0.5
