@@ -108,9 +108,12 @@ CompileResult compile_design(const design::Design& d, design::StrandGraph graph,
                                      unprepared + "; " + count +
                                      "): a start G-code must home (G28) and heat the nozzle "
                                      "and wait for it (M109)");
+            std::string rules;
+            for (const auto& [rule, n] : lr.count_by_rule)
+                rules += (rules.empty() ? "" : ", ") + rule + " x" + std::to_string(n);
             throw std::logic_error("the G-code planned for " + d.file +
                                    " fails pdwcam's own lint (" + std::to_string(lr.errors) +
-                                   " errors; " + first + ")");
+                                   " errors: " + rules + "; " + first + ")");
         }
     }
     return r;

@@ -1229,7 +1229,22 @@ std::string channel_summary(const Toolpath& tp, const presets::Process& pc) {
 Toolpath plan_toolpath(const design::Design& design, const StrandGraph& graph,
                        const presets::PresetSet& presets) {
     Planner p(design, graph, presets);
-    return p.plan();
+    Toolpath tp = p.plan();
+    // Every move, travel included, within the printer's height (a printer preset may be as
+    // low as a user's profile says).
+    const presets::Printer& pr = presets.printer;
+    const double top = std::min(pr.max_height_mm, pr.limit_z.max);
+    double highest = 0;
+    for (const Move& m : tp.moves)
+        if (m.kind == Move::Kind::Linear)
+            highest = std::max(highest, m.to.z);
+    if (highest > top + 1e-9)
+        throw InputError(design.file, "",
+                         "the print needs the nozzle at Z " + format_fixed(highest, 2) +
+                             " mm (lifts, channels and travel above them), above what " + pr.name +
+                             " reaches (" + format_fixed(top, 2) +
+                             " mm: max_height_mm / travel limits)");
+    return tp;
 }
 
 } // namespace pdw::gcode

@@ -72,6 +72,16 @@ TEST(Toolpath, DesignIsCentredOnTheBedByDefaultAndPlacementMovesIt) {
                 1e-9);
 }
 
+TEST(Toolpath, PrintsTallerThanThePrinterReachesAreRejected) {
+    // A sliding grid lifts and travels above 2 mm; a 2 mm printer (a user's profile) cannot.
+    const std::string grid =
+        R"("patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 10, "overhang_mm": 5, "connections": {"default": "sliding", "slider": "vertical"}}])";
+    std::string e = error_of(
+        R"("printer": {"inherits": "prusa-mk3s", "name": "low", "max_height_mm": 2}, )" + grid);
+    EXPECT_NE(e.find("above what low reaches (2 mm"), std::string::npos) << e;
+    EXPECT_EQ(error_of(grid), "(no error)");
+}
+
 TEST(Toolpath, DesignsLargerThanTheBedAreRejected) {
     std::string e =
         error_of(R"("patterns": [{"type": "grid", "rows": 2, "columns": 70, "pitch_mm": 4}])");
