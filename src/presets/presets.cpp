@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 namespace pdw::presets {
 
@@ -175,9 +176,21 @@ void read_box(JsonObject& o, const std::string& key, Range& x, Range& y) {
     b.finish();
 }
 
-Axes4 read_axes(JsonObject& o, const std::string& key) {
+/// Machine limits no printer exceeds: a value past them is a typo (and would be written into
+/// the G-code's M201/M204/M205 as a number the firmware cannot read).
+constexpr double MAX_FEED_MM_PER_S = 10000, MAX_ACCEL_MM_PER_S2 = 1e6, MAX_JERK_MM_PER_S = 1e4;
+
+double bounded(JsonObject& o, const std::string& key, double max) {
+    const double v = o.positive(key);
+    if (v > max)
+        o.fail(key, format_number(v, 3) + " is beyond any printer's machine limits (at most " +
+                        format_number(max, 0) + ")");
+    return v;
+}
+
+Axes4 read_axes(JsonObject& o, const std::string& key, double max) {
     JsonObject a = o.object(key);
-    Axes4 r{a.positive("x"), a.positive("y"), a.positive("z"), a.positive("e")};
+    Axes4 r{bounded(a, "x", max), bounded(a, "y", max), bounded(a, "z", max), bounded(a, "e", max)};
     a.finish();
     return r;
 }
@@ -189,7 +202,19 @@ std::vector<std::string> read_lines(JsonObject& o, const std::string& key) {
         if (!v[i].is_string())
             throw InputError(o.file(), o.pointer(key) + "/" + std::to_string(i),
                              "expected a G-code line (string)");
-        out.push_back(v[i].get<std::string>());
+        std::string line = v[i].get<std::string>();
+        // G92 may reset E; setting X, Y or Z would shift every position of the toolpath after it.
+        std::istringstream words(line.substr(0, line.find(';')));
+        std::string cmd, w;
+        words >> cmd;
+        if (cmd == "G92" || cmd == "g92")
+            while (words >> w)
+                if (!w.empty() && std::string("XYZxyz").find(w[0]) != std::string::npos)
+                    throw InputError(o.file(), o.pointer(key) + "/" + std::to_string(i),
+                                     "\"" + line + "\" redefines the " + std::string(1, w[0]) +
+                                         " position: the toolpath after it would be shifted "
+                                         "(only G92 E is allowed in a printer's G-code)");
+        out.push_back(std::move(line));
     }
     return out;
 }
@@ -225,14 +250,14 @@ Printer parse_printer(const Source& src) {
         p.limit_z = read_range(t, "z");
         t.finish();
     }
-    p.max_feed_mm_per_s = read_axes(o, "max_feed_mm_per_s");
-    p.max_accel_mm_per_s2 = read_axes(o, "max_acceleration_mm_per_s2");
-    p.jerk_mm_per_s = read_axes(o, "jerk_mm_per_s");
+    p.max_feed_mm_per_s = read_axes(o, "max_feed_mm_per_s", MAX_FEED_MM_PER_S);
+    p.max_accel_mm_per_s2 = read_axes(o, "max_acceleration_mm_per_s2", MAX_ACCEL_MM_PER_S2);
+    p.jerk_mm_per_s = read_axes(o, "jerk_mm_per_s", MAX_JERK_MM_PER_S);
     {
         JsonObject a = o.object("acceleration_mm_per_s2");
-        p.accel_extruding = a.positive("extruding");
-        p.accel_retract = a.positive("retract");
-        p.accel_travel = a.positive("travel");
+        p.accel_extruding = bounded(a, "extruding", MAX_ACCEL_MM_PER_S2);
+        p.accel_retract = bounded(a, "retract", MAX_ACCEL_MM_PER_S2);
+        p.accel_travel = bounded(a, "travel", MAX_ACCEL_MM_PER_S2);
         a.finish();
     }
     p.min_extrusion_temp_c = o.positive("min_extrusion_temp_c");

@@ -301,3 +301,24 @@ TEST(PrusaIni, AFilamentProfileBecomesAMaterialPreset) {
     EXPECT_DOUBLE_EQ(m.max_volumetric_flow_mm3_per_s, 15) << "0 is PrusaSlicer's 'no limit'";
     EXPECT_FALSE(m.nozzle_temp_deliberate);
 }
+
+TEST(Presets, APrinterPresetCannotShiftTheCoordinatesOrHoldAbsurdLimits) {
+    auto printer = [](const std::string& over) {
+        return error_of([&] {
+            PresetLibrary::printer(R"({"inherits": "prusa-mk3s", )" + over + "}", "p.json",
+                                   "/printer", "");
+        });
+    };
+    EXPECT_NE(printer(R"("start_gcode": ["G28", "G92 X0 Y200 ; home"])")
+                  .find("/printer/start_gcode/1: \"G92 X0 Y200 ; home\" redefines the X position"),
+              std::string::npos);
+    EXPECT_EQ(printer(R"("start_gcode": ["G28", "G92 E0"])"), "(no error)");
+    EXPECT_NE(
+        printer(
+            R"("acceleration_mm_per_s2": {"extruding": 1000, "retract": 1e250, "travel": 1000})")
+            .find("retract: 1.00e+250 is beyond any printer's machine limits"),
+        std::string::npos);
+    EXPECT_NE(printer(R"("max_feed_mm_per_s": {"x": 200, "y": 200, "z": 12, "e": 1e9})")
+                  .find("max_feed_mm_per_s/e"),
+              std::string::npos);
+}
