@@ -62,7 +62,8 @@ CompileResult compile_design(const design::Design& d, design::StrandGraph graph,
     r.gcode = write_gcode(r.toolpath, r.presets, job);
     if (self_lint) {
         // Our own output must pass our own linter (the writer linted it for its header
-        // figures): any error is a bug of ours (exit 3), never a file on disk.
+        // figures): an error is the preset's (below, exit 2) or a bug of ours (exit 3), and
+        // never a file on disk.
         const LintReport& lr = r.gcode.lint;
         if (lr.errors > 0) {
             // Errors inside the printer's own start or end G-code are the preset's: bad input
