@@ -2,7 +2,7 @@
 // paper's protocol), the planar equilibrium tested against out-of-plane modes of the cell and of
 // supercells, and 3D from the last stable load step where it is unstable.
 #include "core/text.hpp"
-#include "sim/cholmod_solver.hpp"
+#include "sim/linear_solver.hpp"
 #include "sim/homogenize_detail.hpp"
 #include "sim/supercell.hpp"
 
@@ -123,7 +123,7 @@ class Models {
         }
         // The symbolic analysis of the 3D pattern is kept across directions.
         if (!e.chol) {
-            e.chol = std::make_unique<SparseCholesky>();
+            e.chol = std::make_unique<SparseSolver>();
             e.chol->analyze(e.net->pattern());
         }
         std::vector<double> g, h, d;
@@ -147,7 +147,7 @@ class Models {
         RodNetwork::Snapshot rest;
         std::vector<char> planar, full;
         std::unique_ptr<NewtonSolver> solver;
-        std::unique_ptr<SparseCholesky> chol; ///< analysed for the 3D free set
+        std::unique_ptr<SparseSolver> chol; ///< analysed for the 3D free set
     };
     Entry& entry(int tiles) {
         auto it = m_entries.find(tiles);
@@ -197,7 +197,7 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
     const auto start = std::chrono::steady_clock::now();
     WorkBudget budget;
     NewtonOptions no = o.newton;
-    no.force_tolerance_n = 1e-9 * section.ea();
+    no.force_tolerance_n = o.tolerance_scale * 1e-9 * section.ea();
     no.budget = &budget;
     long used = 0;
     const double size = std::sqrt(unit.network->cell().area());

@@ -5,7 +5,7 @@
 #include "design/patterns.hpp"
 #include "design/strand_graph.hpp"
 #include "sim/build.hpp"
-#include "sim/cholmod_solver.hpp"
+#include "sim/linear_solver.hpp"
 #include "sim/homogenize_detail.hpp"
 #include "sim/network.hpp"
 
@@ -379,23 +379,11 @@ HomogenizationResult homogenize(const design::Design& d, const Section& section,
         Q.col_start.assign(P.col_start.begin(), P.col_start.begin() + nq + 1);
         Q.row.assign(P.row.begin(), P.row.begin() + Q.col_start[nq]);
         std::vector<double> hq(h.begin(), h.begin() + Q.col_start[nq]);
-        SparseCholesky chol;
+        SparseSolver chol(o.newton.linear_solver);
         chol.analyze(Q);
         std::vector<double> shift, scale;
         net.scale(scale);
         scale.resize(nq);
-        bool ok = chol.factorize(hq, shift);
-        for (double mu = 1e-12; !ok && mu < 1e-2; mu *= 10) {
-            shift.assign(nq, 0.0);
-            for (std::size_t i = 0; i < nq; ++i)
-                shift[i] = mu * scale[i];
-            ok = chol.factorize(hq, shift);
-        }
-        if (!ok) {
-            res.converged = false;
-            res.reason = "the cell's stiffness matrix is not positive semi-definite";
-            return res;
-        }
         double K[3][3] = {};
         std::vector<std::vector<double>> B(3, std::vector<double>(nq, 0.0));
         for (int a = 0; a < 3; ++a) {
@@ -410,10 +398,27 @@ HomogenizationResult homogenize(const design::Design& d, const Section& section,
                 }
             }
         }
+        // The condensation K - B^T H^-1 B, with the smallest shift (relative to the lumped
+        // scale) at which H factorises and every solve succeeds (neutral modes: rigid motions
+        // of the cell, free mechanisms).
+        std::vector<std::vector<double>> X(3);
+        bool ok = false;
+        for (double mu = 0; !ok && mu < 1e-2; mu = mu == 0 ? 1e-12 : mu * 10) {
+            shift.assign(mu > 0 ? nq : 0, 0.0);
+            for (std::size_t i = 0; i < shift.size(); ++i)
+                shift[i] = mu * scale[i];
+            ok = chol.factorize(hq, shift);
+            for (int a = 0; a < 3 && ok; ++a)
+                ok = chol.solve(B[a], X[a]);
+        }
+        if (!ok) {
+            res.converged = false;
+            res.reason = "the cell's stiffness matrix is not positive semi-definite";
+            return res;
+        }
         double C[3][3];
         for (int a = 0; a < 3; ++a) {
-            std::vector<double> x;
-            chol.solve(B[a], x);
+            const std::vector<double>& x = X[a];
             for (int b = 0; b < 3; ++b) {
                 double dotv = 0;
                 for (std::size_t i = 0; i < nq; ++i)

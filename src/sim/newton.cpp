@@ -58,7 +58,7 @@ std::string Stability::describe() const {
 // mu (a power of ten, then refined by bisection to within a factor 1.33) at which H + mu D
 // does, then inverse iteration on that factor, which converges to the eigenvalue nearest -mu:
 // the lowest. The Rayleigh quotient of the result decides.
-Stability assess_stability(SparseCholesky& chol, const SparsePattern& p,
+Stability assess_stability(SparseSolver& chol, const SparsePattern& p,
                            const std::vector<double>& h, const std::vector<double>& d,
                            double neutral_eigenvalue) {
     Stability st;
@@ -125,7 +125,7 @@ Stability assess_stability(Objective& f, double neutral_eigenvalue) {
     std::vector<double> g, h, d;
     f.derivatives(g, h);
     f.scale(d);
-    SparseCholesky chol;
+    SparseSolver chol;
     chol.analyze(f.pattern());
     return assess_stability(chol, f.pattern(), h, d, neutral_eigenvalue);
 }
@@ -160,10 +160,24 @@ bool NewtonSolver::escape_saddle(Objective& f, const std::vector<double>& v) {
 
 NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
     NewtonReport rep;
-    if (!m_chol.analyzed() || !same_pattern(m_pattern, f.pattern())) {
+    if (!m_chol || m_chol->kind() != o.linear_solver || !same_pattern(m_pattern, f.pattern())) {
         m_pattern = f.pattern();
-        m_chol.analyze(m_pattern);
+        m_chol = std::make_unique<SparseSolver>(o.linear_solver);
+        m_chol->analyze(m_pattern);
+        m_check.reset();
     }
+    const bool line_search = o.line_search && !o.naive;
+    const bool regularize = o.regularize && !o.naive;
+    // What decides definiteness: the step's own factorisation, or a direct one beside it.
+    auto checker = [&]() -> SparseSolver& {
+        if (is_direct(m_chol->kind()))
+            return *m_chol;
+        if (!m_check) {
+            m_check = std::make_unique<SparseSolver>();
+            m_check->analyze(m_pattern);
+        }
+        return *m_check;
+    };
     const std::size_t n = f.size();
     std::vector<double> x, g, h, d, shift, dx, trial;
     double mu = 0;
@@ -212,7 +226,7 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         f.scale(d);
         if (done && (o.require_positive_definite && !o.naive)) {
             // A minimum only where the Hessian is positive definite up to neutral modes.
-            Stability st = assess_stability(m_chol, m_pattern, h, d, o.neutral_eigenvalue);
+            Stability st = assess_stability(checker(), m_pattern, h, d, o.neutral_eigenvalue);
             if (st.stable) {
                 rep.converged = true;
                 rep.stability = st.describe();
@@ -240,14 +254,16 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
                 for (std::size_t i = 0; i < n; ++i)
                     shift[i] = mu * d[i];
             auto tf = Clock::now();
-            ok = m_chol.factorize(h, mu > 0 ? shift : std::vector<double>{});
+            ok = m_chol->factorize(h, mu > 0 ? shift : std::vector<double>{});
             rep.factor_s += seconds_since(tf);
             if (ok) {
                 pd_at_zero = mu == 0;
                 break;
             }
-            if (o.naive) {
-                rep.reason = "the Hessian is not positive definite (plain Newton stops here)";
+            if (!regularize) {
+                rep.reason = std::string("the Hessian is not positive definite (") +
+                             (o.naive ? "plain Newton" : "Newton without regularisation") +
+                             " stops here)";
                 return rep;
             }
             mu = mu == 0 ? o.mu_min : mu * 10;
@@ -272,13 +288,26 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         for (auto& v : g)
             v = -v;
         auto ts = Clock::now();
-        m_chol.solve(g, dx);
+        const bool solved = m_chol->solve(g, dx);
         rep.solve_s += seconds_since(ts);
+        if (!solved) { // conjugate gradients met negative curvature: not positive definite
+            if (!regularize) {
+                rep.reason = "the Hessian is not positive definite (conjugate gradients met "
+                             "negative curvature; no regularisation)";
+                return rep;
+            }
+            mu = mu == 0 ? o.mu_min : mu * 10;
+            if (mu > o.mu_max) {
+                rep.reason = "the Hessian stays indefinite under regularisation";
+                return rep;
+            }
+            continue;
+        }
         double slope = 0;
         for (std::size_t i = 0; i < n; ++i)
             slope -= g[i] * dx[i]; // g holds -gradient
         f.get(x);
-        if (o.naive) {
+        if (!line_search) {
             for (std::size_t i = 0; i < n; ++i)
                 x[i] += dx[i];
             f.set(x);
@@ -286,6 +315,10 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
             continue;
         }
         if (!(slope < 0)) { // not a descent direction: regularise more
+            if (!regularize) {
+                rep.reason = "the Newton step is not a descent direction (no regularisation)";
+                return rep;
+            }
             mu = std::max(o.mu_min, mu * 10);
             continue;
         }
@@ -304,7 +337,7 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
             }
         }
         if (!accepted) {
-            if (mu < o.mu_max) {
+            if (regularize && mu < o.mu_max) {
                 mu = std::max(o.mu_min, mu * 10);
                 continue;
             }
@@ -320,6 +353,11 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         if (mu < o.mu_min)
             mu = 0;
     }
+}
+
+const std::string& NewtonSolver::ordering() const {
+    static const std::string none;
+    return m_chol ? m_chol->ordering() : none;
 }
 
 NewtonReport solve_equilibrium(Objective& f, const NewtonOptions& options) {

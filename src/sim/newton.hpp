@@ -3,10 +3,11 @@
 // dynamic regularisation with a lumped scale, backtracking (Armijo) line search, convergence
 // only at a positive-definite Hessian. Non-convergence is a report, not an exception.
 
-#include "sim/cholmod_solver.hpp"
+#include "sim/linear_solver.hpp"
 #include "sim/objective.hpp"
 
 #include <chrono>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,13 @@ struct NewtonOptions {
     int max_perturbations = 20; ///< saddles left along negative curvature (else perturbed)
     double perturbation = 1e-6; ///< mm
     bool naive = false;         ///< plain Newton (full steps, no regularisation): for comparisons
+    /// The strategies on top of Newton's step, each switchable for the study of where methods
+    /// fail (docs/simulation.md): backtracking line search (off: full steps), dynamic
+    /// regularisation where the Hessian is not positive definite (off: stop there), and
+    /// max_perturbations negative-curvature steps at saddles (0: stop there). naive: all off.
+    bool line_search = true;
+    bool regularize = true;
+    LinearSolverKind linear_solver = LinearSolverKind::CholmodSimplicial;
     /// Smallest eigenvalue of the pencil (H, D) (D the lumped scale) still taken for a neutral
     /// mode rather than an instability. Physical negative eigenvalues just past a buckling load
     /// are ~1e-12 at 2000 edges per strand; round-off in the Rayleigh quotient is ~1e-16.
@@ -54,7 +62,7 @@ struct Stability {
 /// Stability of the Hessian h (values on pattern p) relative to the per-DoF scale d: tries the
 /// unshifted factorisation first; when that fails, finds the lowest mode by inverse iteration
 /// with the smallest shift that factorises. Uses `chol`, which must be analysed for p.
-Stability assess_stability(SparseCholesky& chol, const SparsePattern& p,
+Stability assess_stability(SparseSolver& chol, const SparsePattern& p,
                            const std::vector<double>& h, const std::vector<double>& d,
                            double neutral_eigenvalue = 1e-14);
 /// The same on an objective's current state, with a factorisation of its own.
@@ -78,11 +86,14 @@ struct NewtonReport {
 class NewtonSolver {
   public:
     NewtonReport solve(Objective& f, const NewtonOptions& options = {});
-    const std::string& ordering() const { return m_chol.ordering(); }
+    const std::string& ordering() const;
 
   private:
     bool escape_saddle(Objective& f, const std::vector<double>& mode);
-    SparseCholesky m_chol;
+    std::unique_ptr<SparseSolver> m_chol;
+    /// A direct factorisation for the definiteness check when the steps are solved by an
+    /// iterative kind (conjugate gradients cannot prove a minimum).
+    std::unique_ptr<SparseSolver> m_check;
     SparsePattern m_pattern;
 };
 

@@ -384,7 +384,7 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
     // floor inside Newton.
     double ea = section.ea();
     o.newton.force_tolerance_n =
-        std::min(1e-9 * ea, sc.load_scale > 0 ? 1e-7 * sc.load_scale : 1e9);
+        o.tolerance_scale * std::min(1e-9 * ea, sc.load_scale > 0 ? 1e-7 * sc.load_scale : 1e9);
     WorkBudget budget;
     budget.max_iterations = o.max_total_iterations > 0 ? o.max_total_iterations
                                                        : 10L * std::max(1, spec.steps) *

@@ -22,6 +22,9 @@ struct SimulationOptions {
     int max_total_halvings = 40;   ///< over the whole run
     long max_total_iterations = 0; ///< Newton iterations over all steps (0: 10 x steps x max)
     double time_budget_s = 0;      ///< wall clock for the whole run (0: none)
+    /// Times Newton's residual tolerance (min(1e-9 EA, 1e-7 of the loads)); the speed-accuracy
+    /// study's knob.
+    double tolerance_scale = 1;
     /// Called after every load step attempt with (load factor reached, Newton iterations so
     /// far); for a progress line.
     std::function<void(double, long)> progress;

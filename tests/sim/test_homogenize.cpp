@@ -97,6 +97,27 @@ TEST(Homogenize, TilingsGiveTheSameMaterial) {
     }
 }
 
+// The tangent is the same whichever linear solver condenses it (1e-6 of the largest E).
+TEST(Homogenize, EveryLinearSolverGivesTheSameTangent) {
+    auto d = pdw::test::load_example("fig4-cell-two-fused-diagonal.json");
+    HomogenizationOptions o;
+    o.directions = 12;
+    o.max_edge_mm = 0.5;
+    o.min_edges_per_link = 4;
+    auto ref = homogenize(d, SEC, o);
+    ASSERT_TRUE(ref.converged) << ref.reason;
+    for (auto kind : {LinearSolverKind::CholmodSupernodal, LinearSolverKind::EigenLdlt,
+                      LinearSolverKind::ConjugateGradient}) {
+        o.newton.linear_solver = kind;
+        auto r = homogenize(d, SEC, o);
+        ASSERT_TRUE(r.converged) << linear_solver_name(kind) << ": " << r.reason;
+        ASSERT_EQ(r.samples.size(), ref.samples.size());
+        for (std::size_t i = 0; i < r.samples.size(); ++i)
+            EXPECT_NEAR(r.samples[i].e_n_per_mm, ref.samples[i].e_n_per_mm, 1e-6 * ref.e_max())
+                << linear_solver_name(kind) << " at " << r.samples[i].theta_deg;
+    }
+}
+
 TEST(Homogenize, SmallestCellOfTheAssignment) {
     std::string why;
     auto c1 = find_unit_cell(

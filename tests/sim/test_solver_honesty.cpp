@@ -1,6 +1,6 @@
 // The solver's promises: it always stops, it calls a state converged only where the Hessian is
 // positive definite (up to neutral modes), and its tolerance never sits below round-off.
-#include "sim/cholmod_solver.hpp"
+#include "sim/linear_solver.hpp"
 #include "sim/network.hpp"
 #include "sim/newton.hpp"
 #include "sim/simulate.hpp"
@@ -40,7 +40,8 @@ double elastica_tip(double factor, double L) {
 }
 
 // A clamped-free column of N edges, held up to the support (x = 0), pushed axially.
-SimulationResult column(int N, double factor, const char* model, int steps = 5) {
+SimulationResult column(int N, double factor, const char* model, int steps = 5,
+                        const SimulationOptions& options = {}) {
     const double L = 20, h = L / N;
     const double pcr = PI * PI * EI / (4 * L * L);
     char buf[1024];
@@ -52,7 +53,7 @@ SimulationResult column(int N, double factor, const char* model, int steps = 5) 
                   -h / 2, h * 1.000001, steps, model, -factor * pcr);
     auto d = design::parse_design(buf, "column.json");
     auto g = design::build_strand_graph(d);
-    return simulate(g, *d.simulation, SEC);
+    return simulate(g, *d.simulation, SEC, options);
 }
 
 double lateral_tip(const SimulationResult& r) {
@@ -76,6 +77,90 @@ TEST(SolverHonesty, EulerColumnsBuckleAtEveryResolution) {
                 << N << " edges at " << factor << " P_cr (straight column returned?)";
             EXPECT_EQ(r.stability.rfind("positive", 0), 0u) << r.stability;
         }
+}
+
+// Every linear solver under Newton reaches the same buckled column (the elastica's deflection,
+// and the default's to 1e-6): the direct ones decide definiteness by their own factorisation,
+// conjugate gradients by negative curvature in its steps and a direct check at the end.
+TEST(SolverHonesty, EveryLinearSolverBucklesTheColumnTheSameWay) {
+    const double exact = elastica_tip(1.2, 20);
+    double reference = 0;
+    for (auto kind : {LinearSolverKind::CholmodSimplicial, LinearSolverKind::CholmodSupernodal,
+                      LinearSolverKind::EigenLdlt, LinearSolverKind::ConjugateGradient}) {
+        SimulationOptions o;
+        o.newton.linear_solver = kind;
+        auto r = column(100, 1.2, "3d", 5, o);
+        ASSERT_TRUE(r.converged) << linear_solver_name(kind) << ": " << r.reason;
+        EXPECT_EQ(r.stability.rfind("positive", 0), 0u) << r.stability;
+        const double tip = lateral_tip(r);
+        EXPECT_NEAR(tip, exact, 0.02 * exact) << linear_solver_name(kind);
+        if (kind == LinearSolverKind::CholmodSimplicial)
+            reference = tip;
+        EXPECT_NEAR(tip, reference, 1e-6 * reference) << linear_solver_name(kind);
+    }
+}
+
+// Plain Newton and each strategy taken away on its own: the column past P_cr needs the
+// negative-curvature step (without it the straight column is a saddle it stops at), and the
+// report says so in words.
+TEST(SolverHonesty, TheColumnPastCriticalNeedsTheNegativeCurvatureStep) {
+    SimulationOptions no_escape;
+    no_escape.newton.max_perturbations = 0;
+    auto r = column(100, 1.2, "3d", 5, no_escape);
+    EXPECT_FALSE(r.converged);
+    EXPECT_NE(r.reason.find("stationary but unstable"), std::string::npos) << r.reason;
+    SimulationOptions no_reg;
+    no_reg.newton.regularize = false;
+    no_reg.max_step_halvings = 0;
+    auto q = column(100, 1.2, "3d", 5, no_reg);
+    if (!q.converged) {
+        EXPECT_NE(q.reason.find("not positive definite"), std::string::npos) << q.reason;
+    }
+}
+
+// The direct kinds refuse an indefinite matrix at the factorisation; all four solve a definite
+// one to the same answer.
+TEST(SolverHonesty, LinearSolversAgreeAndRefuseIndefinite) {
+    const int n = 40;
+    SparsePattern p;
+    p.n = n;
+    p.col_start.push_back(0);
+    for (int c = 0; c < n; ++c) {
+        if (c > 0)
+            p.row.push_back(c - 1);
+        p.row.push_back(c);
+        p.col_start.push_back(static_cast<int>(p.row.size()));
+    }
+    auto matrix = [&](double diag) {
+        std::vector<double> v;
+        for (int c = 0; c < n; ++c) {
+            if (c > 0)
+                v.push_back(-1);
+            v.push_back(diag);
+        }
+        return v;
+    };
+    std::vector<double> b(n), x, ref;
+    for (int i = 0; i < n; ++i)
+        b[i] = std::sin(0.3 * i) + 0.1 * i;
+    for (auto kind : {LinearSolverKind::CholmodSimplicial, LinearSolverKind::CholmodSupernodal,
+                      LinearSolverKind::EigenLdlt, LinearSolverKind::ConjugateGradient}) {
+        SparseSolver s(kind);
+        s.analyze(p);
+        ASSERT_TRUE(s.factorize(matrix(2.5), {})) << linear_solver_name(kind);
+        ASSERT_TRUE(s.solve(b, x)) << linear_solver_name(kind);
+        if (ref.empty())
+            ref = x;
+        for (int i = 0; i < n; ++i)
+            EXPECT_NEAR(x[i], ref[i], 1e-8 * (1 + std::abs(ref[i]))) << linear_solver_name(kind);
+        // Eigenvalues of tridiag(-1, 1.5, -1) reach 1.5 - 2 cos(pi / (n + 1)) < 0.
+        if (is_direct(kind)) {
+            EXPECT_FALSE(s.factorize(matrix(1.5), {})) << linear_solver_name(kind);
+        }
+        LinearSolverKind parsed{};
+        ASSERT_TRUE(parse_linear_solver(linear_solver_name(kind), parsed));
+        EXPECT_EQ(parsed, kind);
+    }
 }
 
 // The planar path's out-of-plane check uses the same test: in plane the column buckles in its
@@ -118,7 +203,7 @@ TEST(SolverHonesty, StabilityTellsTinyNegativeFromNeutral) {
         return v;
     };
     std::vector<double> d(n, 1.0);
-    SparseCholesky chol;
+    SparseSolver chol;
     chol.analyze(p);
     Stability definite = assess_stability(chol, p, matrix(1e-3), d);
     EXPECT_TRUE(definite.stable);

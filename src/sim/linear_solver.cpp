@@ -1,0 +1,238 @@
+#include "sim/linear_solver.hpp"
+
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SparseCholesky>
+#include <cholmod.h>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace pdw::sim {
+
+namespace {
+using EigenMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+using EigenVector = Eigen::VectorXd;
+
+struct KindName {
+    LinearSolverKind kind;
+    const char* name;
+};
+constexpr KindName KIND_NAMES[] = {
+    {LinearSolverKind::CholmodSimplicial, "cholmod"},
+    {LinearSolverKind::CholmodSupernodal, "cholmod-supernodal"},
+    {LinearSolverKind::EigenLdlt, "eigen-ldlt"},
+    {LinearSolverKind::ConjugateGradient, "cg"},
+};
+bool is_cholmod(LinearSolverKind k) {
+    return k == LinearSolverKind::CholmodSimplicial || k == LinearSolverKind::CholmodSupernodal;
+}
+} // namespace
+
+const char* linear_solver_name(LinearSolverKind kind) {
+    for (const auto& k : KIND_NAMES)
+        if (k.kind == kind)
+            return k.name;
+    return "?";
+}
+
+bool parse_linear_solver(const std::string& name, LinearSolverKind& kind) {
+    for (const auto& k : KIND_NAMES)
+        if (name == k.name) {
+            kind = k.kind;
+            return true;
+        }
+    return false;
+}
+
+bool is_direct(LinearSolverKind kind) {
+    return kind != LinearSolverKind::ConjugateGradient;
+}
+
+struct SparseSolver::Impl {
+    // CHOLMOD
+    cholmod_common c{};
+    cholmod_sparse* A = nullptr;
+    cholmod_factor* L = nullptr;
+    // Eigen (LDL^T and conjugate gradients): the matrix in the pattern's upper-triangular CSC.
+    EigenMatrix M;
+    Eigen::SimplicialLDLT<EigenMatrix, Eigen::Upper, Eigen::AMDOrdering<int>> ldlt;
+    Eigen::IncompleteCholesky<double, Eigen::Upper, Eigen::AMDOrdering<int>> ic;
+    bool eigen_analyzed = false;
+    std::size_t n = 0;
+    std::vector<int> diag; ///< slot of each diagonal entry
+    explicit Impl(LinearSolverKind kind) {
+        cholmod_start(&c);
+        c.print = 0;
+        c.error_handler = nullptr;
+        // Supernodal runs dense BLAS on the supernodes: Debian's reference BLAS unless an
+        // optimised one is installed (docs/simulation.md).
+        c.supernodal =
+            kind == LinearSolverKind::CholmodSupernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
+        c.final_ll = 1; // LL^T: fails on indefinite matrices
+        c.quick_return_if_not_posdef = 1;
+    }
+    ~Impl() {
+        clear();
+        cholmod_finish(&c);
+    }
+    void clear() {
+        if (L)
+            cholmod_free_factor(&L, &c);
+        if (A)
+            cholmod_free_sparse(&A, &c);
+        eigen_analyzed = false;
+    }
+    /// The values (plus the diagonal shift) into the matrix storage of the kind.
+    void load(double* dst, const std::vector<double>& values, const std::vector<double>& shift) {
+        std::memcpy(dst, values.data(), values.size() * sizeof(double));
+        if (!shift.empty())
+            for (std::size_t j = 0; j < n; ++j)
+                dst[diag[j]] += shift[j];
+    }
+};
+
+SparseSolver::SparseSolver(LinearSolverKind kind) : m_kind(kind), m(std::make_unique<Impl>(kind)) {}
+SparseSolver::~SparseSolver() = default;
+bool SparseSolver::analyzed() const {
+    return is_cholmod(m_kind) ? m->L != nullptr : m->eigen_analyzed;
+}
+
+void SparseSolver::analyze(const SparsePattern& p) {
+    m->clear();
+    m->n = p.n;
+    const std::size_t nnz = p.row.size();
+    m->diag.assign(p.n, -1);
+    for (std::size_t j = 0; j < p.n; ++j)
+        for (int k = p.col_start[j]; k < p.col_start[j + 1]; ++k)
+            if (p.row[k] == static_cast<int>(j))
+                m->diag[j] = k;
+    if (!is_cholmod(m_kind)) {
+        const auto n = static_cast<Eigen::Index>(p.n);
+        m->M = EigenMatrix(n, n);
+        m->M.resizeNonZeros(static_cast<Eigen::Index>(nnz));
+        std::memcpy(m->M.outerIndexPtr(), p.col_start.data(), (p.n + 1) * sizeof(int));
+        std::memcpy(m->M.innerIndexPtr(), p.row.data(), nnz * sizeof(int));
+        std::fill(m->M.valuePtr(), m->M.valuePtr() + nnz, 0.0);
+        if (m_kind == LinearSolverKind::EigenLdlt) {
+            m->ldlt.analyzePattern(m->M);
+            m_ordering = "AMD (Eigen)";
+        } else {
+            m->ic.analyzePattern(m->M);
+            m_ordering = "AMD (Eigen), incomplete Cholesky";
+        }
+        m->eigen_analyzed = true;
+        return;
+    }
+    m->A = cholmod_allocate_sparse(p.n, p.n, nnz, 1, 1, 1, CHOLMOD_REAL, &m->c);
+    if (!m->A)
+        throw std::runtime_error("CHOLMOD: out of memory allocating the Hessian");
+    auto* Ap = static_cast<int*>(m->A->p);
+    auto* Ai = static_cast<int*>(m->A->i);
+    std::memcpy(Ap, p.col_start.data(), (p.n + 1) * sizeof(int));
+    std::memcpy(Ai, p.row.data(), nnz * sizeof(int));
+    m->c.nmethods = 1;
+    // The ordering decides the cost on woven grids (AMD fills ~15x more than METIS at 1e5
+    // DoFs); METIS's own overhead only pays off on larger systems.
+    m->c.method[0].ordering = p.n >= 3000 ? CHOLMOD_METIS : CHOLMOD_AMD;
+    m_ordering = p.n >= 3000 ? "METIS" : "AMD";
+    m->c.postorder = 1;
+    m->L = cholmod_analyze(m->A, &m->c);
+    if (!m->L || m->c.status < 0)
+        throw std::runtime_error("CHOLMOD: symbolic analysis failed");
+}
+
+bool SparseSolver::factorize(const std::vector<double>& values, const std::vector<double>& shift) {
+    switch (m_kind) {
+    case LinearSolverKind::EigenLdlt: {
+        m->load(m->M.valuePtr(), values, shift);
+        m->ldlt.factorize(m->M);
+        if (m->ldlt.info() != Eigen::Success)
+            return false;
+        const EigenVector& D = m->ldlt.vectorD();
+        for (Eigen::Index i = 0; i < D.size(); ++i)
+            if (!(D[i] > 0))
+                return false;
+        return true;
+    }
+    case LinearSolverKind::ConjugateGradient:
+        m->load(m->M.valuePtr(), values, shift);
+        m->ic.factorize(m->M);
+        return m->ic.info() == Eigen::Success;
+    case LinearSolverKind::CholmodSimplicial:
+    case LinearSolverKind::CholmodSupernodal:
+        break;
+    }
+    m->load(static_cast<double*>(m->A->x), values, shift);
+    int ok = cholmod_factorize(m->A, m->L, &m->c);
+    if (!ok || m->c.status == CHOLMOD_NOT_POSDEF || m->L->minor < m->n)
+        return false;
+    if (!m->L->is_ll) { // LDL^T: check the sign of D ourselves
+        const auto* Lp = static_cast<const int*>(m->L->p);
+        const auto* Lx = static_cast<const double*>(m->L->x);
+        for (std::size_t j = 0; j < m->n; ++j)
+            if (!(Lx[Lp[j]] > 0))
+                return false;
+    }
+    return true;
+}
+
+bool SparseSolver::solve(const std::vector<double>& b, std::vector<double>& x) {
+    m_iterations = 0;
+    m_converged = true;
+    const auto n = static_cast<Eigen::Index>(m->n);
+    if (m_kind == LinearSolverKind::EigenLdlt) {
+        EigenVector X = m->ldlt.solve(Eigen::Map<const EigenVector>(b.data(), n));
+        x.assign(X.data(), X.data() + n);
+        return true;
+    }
+    if (m_kind == LinearSolverKind::ConjugateGradient) {
+        // Preconditioned conjugate gradients from zero, stopping at a relative residual of
+        // 1e-10 or at negative curvature (p^T A p <= 0: the matrix is not positive definite).
+        const auto A = m->M.selfadjointView<Eigen::Upper>();
+        Eigen::Map<const EigenVector> B(b.data(), n);
+        EigenVector X = EigenVector::Zero(n), R = B, Z = m->ic.solve(R), P = Z, AP(n);
+        const double target = 1e-10 * B.norm();
+        double rz = R.dot(Z);
+        const int max_it = static_cast<int>(std::min<Eigen::Index>(10 * n + 10, 200000));
+        bool ok = true;
+        m_converged = !(R.norm() > target);
+        for (int it = 0; it < max_it && !m_converged; ++it) {
+            AP.noalias() = A * P;
+            const double pap = P.dot(AP);
+            if (!(pap > 0)) {
+                ok = false;
+                break;
+            }
+            const double alpha = rz / pap;
+            X += alpha * P;
+            R -= alpha * AP;
+            m_iterations = it + 1;
+            if (!(R.norm() > target)) {
+                m_converged = true;
+                break;
+            }
+            Z = m->ic.solve(R);
+            const double rz_new = R.dot(Z);
+            P = Z + (rz_new / rz) * P;
+            rz = rz_new;
+        }
+        x.assign(X.data(), X.data() + n);
+        return ok;
+    }
+    cholmod_dense Bd{};
+    Bd.nrow = m->n;
+    Bd.ncol = 1;
+    Bd.nzmax = m->n;
+    Bd.d = m->n;
+    Bd.x = const_cast<double*>(b.data());
+    Bd.xtype = CHOLMOD_REAL;
+    Bd.dtype = CHOLMOD_DOUBLE;
+    cholmod_dense* X = cholmod_solve(CHOLMOD_A, m->L, &Bd, &m->c);
+    if (!X)
+        throw std::runtime_error("CHOLMOD: solve failed");
+    x.assign(static_cast<double*>(X->x), static_cast<double*>(X->x) + m->n);
+    cholmod_free_dense(&X, &m->c);
+    return true;
+}
+
+} // namespace pdw::sim

@@ -1,0 +1,64 @@
+#pragma once
+// The linear solver under Newton's method, behind a pimpl (no CHOLMOD or Eigen in here): sparse
+// Cholesky by CHOLMOD (simplicial, the default, or supernodal), Eigen's SimplicialLDLT, or
+// conjugate gradients preconditioned by an incomplete Cholesky factor. The symbolic analysis is
+// done once per pattern; the numeric work per Newton step. Every kind reports a matrix that is
+// not positive definite: the direct ones from the factorisation, conjugate gradients from the
+// negative curvature it meets while solving.
+
+#include "sim/objective.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace pdw::sim {
+
+enum class LinearSolverKind {
+    CholmodSimplicial, ///< CHOLMOD LL^T, simplicial (the default)
+    CholmodSupernodal, ///< CHOLMOD LL^T, supernodal (dense BLAS on supernodes)
+    EigenLdlt,         ///< Eigen's SimplicialLDLT with its AMD ordering
+    ConjugateGradient, ///< conjugate gradients, incomplete-Cholesky preconditioner
+};
+/// "cholmod", "cholmod-supernodal", "eigen-ldlt", "cg".
+const char* linear_solver_name(LinearSolverKind kind);
+/// False when `name` is none of linear_solver_name's.
+bool parse_linear_solver(const std::string& name, LinearSolverKind& kind);
+/// Whether a successful factorize() proves the matrix positive definite (the direct kinds).
+bool is_direct(LinearSolverKind kind);
+
+class SparseSolver {
+  public:
+    explicit SparseSolver(LinearSolverKind kind = LinearSolverKind::CholmodSimplicial);
+    ~SparseSolver();
+    SparseSolver(const SparseSolver&) = delete;
+    SparseSolver& operator=(const SparseSolver&) = delete;
+
+    LinearSolverKind kind() const { return m_kind; }
+    /// Symbolic analysis of the upper-triangular pattern (CHOLMOD: AMD below ~3000 DoFs, METIS
+    /// above; Eigen: AMD). Keeps the kind.
+    void analyze(const SparsePattern& pattern);
+    /// Numeric factorisation of A + diag(shift) (values in pattern order; shift may be empty).
+    /// False when the matrix is not positive definite (direct kinds; conjugate gradients: when
+    /// the incomplete factor breaks down even with Eigen's diagonal shift).
+    bool factorize(const std::vector<double>& values, const std::vector<double>& shift);
+    /// Solves A x = b with the last successful factorisation. False (x the last iterate) when
+    /// conjugate gradients met negative curvature: A is not positive definite.
+    bool solve(const std::vector<double>& b, std::vector<double>& x);
+    const std::string& ordering() const { return m_ordering; }
+    bool analyzed() const;
+    /// Conjugate gradients: iterations of the last solve and whether it reached its tolerance
+    /// (relative residual 1e-10 within 10 n iterations).
+    int last_iterations() const { return m_iterations; }
+    bool last_converged() const { return m_converged; }
+
+  private:
+    struct Impl;
+    LinearSolverKind m_kind;
+    std::unique_ptr<Impl> m;
+    std::string m_ordering;
+    int m_iterations = 0;
+    bool m_converged = true;
+};
+
+} // namespace pdw::sim
