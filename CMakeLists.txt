@@ -48,6 +48,7 @@ add_subdirectory(src/gcode)
 add_subdirectory(src/job)
 add_subdirectory(src/batch)
 add_subdirectory(app)
+add_subdirectory(study)
 
 if(PDWCAM_BUILD_TESTS)
   enable_testing()

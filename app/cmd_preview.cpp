@@ -23,6 +23,7 @@ struct PreviewArgs {
     int stability_cells = 0;
     bool quiet = false;
     design::PresetChoice presets;
+    sim::LinearSolverKind linear_solver = sim::LinearSolverKind::CholmodSimplicial;
 };
 
 int run_preview(const PreviewArgs& a) {
@@ -36,6 +37,7 @@ int run_preview(const PreviewArgs& a) {
     sim::parse_macro_kinematics(a.cell_bc, ho.model.macro); // checked by the option
     ho.model.bump_limits = a.slider_bumps == "catch";
     ho.time_budget_s = a.time_limit;
+    ho.newton.linear_solver = a.linear_solver;
     bool bar = a.strain != 0 && !a.quiet && isatty(fileno(stderr));
     if (bar)
         ho.progress = [](int done, int total) {
@@ -108,6 +110,7 @@ Command add_preview(CLI::App& app) {
                     "crossings: slide (default: it slides on as if straight; preview warns) or "
                     "catch (its ramp stops the channel once it reaches the bottom strand)")
         ->check(CLI::IsMember({"slide", "catch"}));
+    add_linear_solver_option(sub, a->linear_solver);
     sub->add_option("--time-limit", a->time_limit,
                     "Stop after this many seconds (exit 1, nothing written; the Newton "
                     "iterations over the sweep are bounded anyway)")

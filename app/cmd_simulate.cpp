@@ -22,6 +22,7 @@ struct SimulateArgs {
     double time_limit = 0;
     bool quiet = false;
     design::PresetChoice presets;
+    sim::LinearSolverKind linear_solver = sim::LinearSolverKind::CholmodSimplicial;
 };
 
 int run_simulate(const SimulateArgs& a) {
@@ -39,6 +40,7 @@ int run_simulate(const SimulateArgs& a) {
     sim::SimulationOptions so;
     so.file = a.design;
     so.newton.max_iterations = a.max_iterations;
+    so.newton.linear_solver = a.linear_solver;
     so.time_budget_s = a.time_limit;
     // A progress line on a terminal once the run has taken more than a second.
     const auto start = std::chrono::steady_clock::now();
@@ -101,6 +103,7 @@ Command add_simulate(CLI::App& app) {
     sub->add_option("--max-iterations", a->max_iterations,
                     "Newton iterations per load step before giving up (default 300)")
         ->check(CLI::Range(1, 100000));
+    add_linear_solver_option(sub, a->linear_solver);
     sub->add_option("--time-limit", a->time_limit,
                     "Stop (exit 1, nothing written) after this many seconds (default: none; the "
                     "number of Newton iterations over all steps is bounded anyway)")

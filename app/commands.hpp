@@ -4,6 +4,7 @@
 // exit codes. Helpers every command shares are declared here too (app/common.cpp).
 
 #include "design/design.hpp"
+#include "sim/linear_solver.hpp"
 
 #include <functional>
 #include <string>
@@ -68,5 +69,9 @@ void warn_if_unprintable(const design::Design& d, const std::string& path, bool 
 
 /// "auto", "planar" or "3d" (already checked by the parser).
 design::SimModel model_kind(const std::string& name);
+
+/// `--linear-solver` (preview, simulate): the solver under Newton's method, checked against
+/// the names sim::parse_linear_solver knows; `kind` is set when the option is given.
+void add_linear_solver_option(CLI::App* sub, sim::LinearSolverKind& kind);
 
 } // namespace pdw::app

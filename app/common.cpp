@@ -87,6 +87,18 @@ design::SimModel model_kind(const std::string& name) {
                             : design::SimModel::Auto;
 }
 
+void add_linear_solver_option(CLI::App* sub, sim::LinearSolverKind& kind) {
+    sub->add_option_function<std::string>(
+           "--linear-solver",
+           [&kind](const std::string& name) { sim::parse_linear_solver(name, kind); },
+           "The linear solver under Newton's method: cholmod (default: CHOLMOD simplicial), "
+           "cholmod-supernodal, eigen-ldlt or cg (conjugate gradients with an incomplete "
+           "Cholesky preconditioner; definiteness still checked directly); same results, "
+           "different speed (docs/speed-accuracy.md)")
+        ->check(CLI::IsMember({"cholmod", "cholmod-supernodal", "eigen-ldlt", "cg"}))
+        ->type_name("NAME");
+}
+
 void add_preset_options(CLI::App* sub, design::PresetChoice& choice) {
     sub->add_option("--printer", choice.printer,
                     "Printer preset instead of the design's: embedded name (`pdwcam presets`), "

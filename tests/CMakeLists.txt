@@ -64,3 +64,13 @@ pdwcam_sim_test(test_sim sim/test_energies.cpp sim/test_validation.cpp sim/test_
 # The paper's figures with the model as `preview` runs it (the job layer's process values).
 pdwcam_sim_test(test_paper sim/test_paper.cpp)
 target_link_libraries(test_paper PRIVATE pdw_job)
+
+# The speed-accuracy study at its tiny size (docs/speed-accuracy.md cannot rot).
+add_executable(test_study study/test_study.cpp)
+target_link_libraries(test_study PRIVATE pdw_study GTest::gtest_main)
+pdwcam_target_warnings(test_study)
+target_compile_definitions(test_study PRIVATE PDWCAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_study DISCOVERY_TIMEOUT 60 PROPERTIES LABELS physics)
+add_test(NAME study.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_test.sh
+                                $<TARGET_FILE:pdwcam-study> ${PROJECT_SOURCE_DIR})
+set_tests_properties(study.cli PROPERTIES LABELS physics)

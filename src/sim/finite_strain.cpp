@@ -2,8 +2,8 @@
 // paper's protocol), the planar equilibrium tested against out-of-plane modes of the cell and of
 // supercells, and 3D from the last stable load step where it is unstable.
 #include "core/text.hpp"
-#include "sim/linear_solver.hpp"
 #include "sim/homogenize_detail.hpp"
+#include "sim/linear_solver.hpp"
 #include "sim/supercell.hpp"
 
 #include <algorithm>
@@ -39,10 +39,10 @@ std::string percent(double e) {
 
 // From the current state at macro strain `from` to `to` along theta: steps of at most
 // max_step (or `fixed_steps` equal steps), each predicted by the affine map of the strain
-// change, halved on failure (6 times in a row at most), growing back after a success. An
-// inverted cell is a failure, never a sample.
+// change, halved on failure (max_halvings times in a row at most), growing back after a
+// success. An inverted cell is a failure, never a sample.
 Path load_path(RodNetwork& net, NewtonSolver& solver, const NewtonOptions& no, double theta,
-               double from, double to, double max_step, int fixed_steps,
+               double from, double to, double max_step, int fixed_steps, int max_halvings,
                std::vector<Checkpoint>* checkpoints) {
     Path p;
     const double span = to - from;
@@ -78,7 +78,7 @@ Path load_path(RodNetwork& net, NewtonSolver& solver, const NewtonOptions& no, d
             r.converged ? "the cell turns inside out (det F = " + format_sci(det, 3) + ")"
                         : r.reason;
         const bool spent = no.budget && !no.budget->exhausted().empty();
-        if (spent || ++in_row > 6) {
+        if (spent || ++in_row > max_halvings) {
             p.reason = "loaded from rest to " + percent(e) + " strain; the step to " +
                        percent(next) + " failed: " + why;
             return p;
@@ -112,6 +112,8 @@ class Models {
     }
     /// Stability out of plane of the unit cell's current planar state, repeated over a
     /// supercell of `tiles` x `tiles` cells (1: the cell itself). Leaves the unit planar.
+    /// The whole 3D Hessian: its out-of-plane block alone misses couplings (measured: the
+    /// Fig. 4 one-fused cell at 15 deg and 10 % buckles, and that block is definite there).
     Stability out_of_plane(int tiles, double theta, double neutral) {
         Entry& e = entry(tiles);
         if (tiles == 1) {
@@ -246,7 +248,7 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
             models.reset(largest, theta, false);
             models.net(largest).perturb(1e-6 * size, 1);
             Path p = load_path(models.net(largest), models.solver(largest), no, theta, 0, o.strain,
-                               o.max_strain_step, o.strain_steps, nullptr);
+                               o.max_strain_step, o.strain_steps, o.max_step_halvings, nullptr);
             smp.load_steps = p.steps;
             smp.iterations = p.iterations;
             smp.model = "3d";
@@ -263,7 +265,8 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
             std::vector<Checkpoint> cps;
             models.reset(1, theta, true);
             Path p = load_path(models.net(1), models.solver(1), no, theta, 0, o.strain,
-                               o.max_strain_step, o.strain_steps, check ? &cps : nullptr);
+                               o.max_strain_step, o.strain_steps, o.max_step_halvings,
+                               check ? &cps : nullptr);
             smp.load_steps = p.steps;
             smp.iterations = p.iterations;
             if (!p.ok) {
@@ -307,7 +310,7 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
                         models.set_planar(bad, false);
                     m.perturb(1e-6 * size, 1);
                     Path p3 = load_path(m, models.solver(bad), no, theta, from, o.strain,
-                                        o.max_strain_step, 0, nullptr);
+                                        o.max_strain_step, 0, o.max_step_halvings, nullptr);
                     smp.load_steps += p3.steps;
                     smp.iterations += p3.iterations;
                     smp.model = "3d";

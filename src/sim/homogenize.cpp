@@ -5,8 +5,8 @@
 #include "design/patterns.hpp"
 #include "design/strand_graph.hpp"
 #include "sim/build.hpp"
-#include "sim/linear_solver.hpp"
 #include "sim/homogenize_detail.hpp"
+#include "sim/linear_solver.hpp"
 #include "sim/network.hpp"
 
 #include <algorithm>
@@ -340,6 +340,8 @@ HomogenizationResult homogenize(const design::Design& d, const Section& section,
     const double area = net.cell().area();
     res.cell_area_mm2 = area;
     res.dofs = net.dof_count();
+    res.joints = net.joints().size();
+    res.slides = net.slides().size();
     res.model_reason = "in-plane macro strain";
     std::vector<double> thetas;
     const bool extra = o.thetas_deg.empty() && o.lattice_directions;

@@ -46,6 +46,7 @@ struct HomogenizationOptions {
     int tiles = 1;                 ///< cells per side in the periodic domain (1 = the unit cell)
     int strain_steps = 0;          ///< load steps to the finite strain (0: automatic)
     double max_strain_step = 0.02; ///< automatic steps: at most this strain per step
+    int max_step_halvings = 6;     ///< a failed load step is halved at most this often in a row
     /// Finite strain: planar (in-plane only), 3d (the 3D model of the largest stability
     /// supercell throughout), or auto: planar, then the 3D Hessian of the cell and of a
     /// supercell of stability_tiles x stability_tiles cells at the planar equilibrium, and 3D
@@ -89,6 +90,7 @@ struct HomogenizationResult {
     std::string model = "planar";
     std::string model_reason;
     std::size_t dofs = 0, free_dofs = 0;
+    std::size_t joints = 0, slides = 0; ///< the unit cell's fused joints and sliding coordinates
     double cell_area_mm2 = 0;
     std::vector<DirectionSample> samples;
     bool converged = true;

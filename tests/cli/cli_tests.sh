@@ -326,6 +326,21 @@ check "preview --stability-cells: the supercell checked" grep -q "3 x 3 cells ch
 check "preview --cell-bc: in the JSON" grep -q '"cell_bc": "authors"' "$tmp/p6.json"
 run "$bin" preview "$src/examples/squares-type1.json" --strain 0.05 --cell-bc free
 check "preview --cell-bc with an unknown value: exit 2 ($rc)" test "$rc" -eq 2
+# --linear-solver: every solver gives the same stiffness; an unknown one is refused.
+run "$bin" preview "$src/examples/fig4-cell-one-fused.json" --directions 6 --json "$tmp/ls0.json" -q
+for ls in cholmod-supernodal eigen-ldlt cg; do
+    run "$bin" preview "$src/examples/fig4-cell-one-fused.json" --directions 6 --linear-solver "$ls" --json "$tmp/ls.json" -q
+    check "preview --linear-solver $ls: exit 0 ($rc: $out)" test "$rc" -eq 0
+    check "preview --linear-solver $ls: the default's E to 1e-6" python3 -c "import json, sys
+a, b = (json.load(open(f))['samples'] for f in sys.argv[1:])
+m = max(s['E_N_per_mm'] for s in a)
+assert all(abs(x['E_N_per_mm'] - y['E_N_per_mm']) <= 1e-6 * m for x, y in zip(a, b))" "$tmp/ls0.json" "$tmp/ls.json"
+done
+run "$bin" preview "$src/examples/fig4-cell-one-fused.json" --linear-solver lu
+check "preview --linear-solver lu: exit 2 ($rc)" test "$rc" -eq 2
+check "preview --linear-solver lu: names the option" grep -q -- "--linear-solver" <<<"$out"
+run "$bin" simulate "$src/examples/diagonal-pull-sliding-8x8.json" --linear-solver eigen-ldlt --steps 2 -q --json "$tmp/sls.json"
+check "simulate --linear-solver eigen-ldlt: exit 0 ($rc: $out)" test "$rc" -eq 0
 
 printf '{"pdwcam": 1, "patterns": [{"type": "circles", "id": "c", "rows": 4, "columns": 4, "radius_mm": 8, "overlap": 0.1, "connections": {"default": "sliding", "slider": "first"}}]}' > "$tmp/circ8.json"
 run "$bin" preview "$tmp/circ8.json" --json "$tmp/circ8.out.json"

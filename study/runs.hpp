@@ -1,0 +1,50 @@
+#pragma once
+// The study's runs: one preview or simulate with chosen settings, timed, and what is compared.
+// Internal to the study library.
+
+#include "design/design.hpp"
+#include "sim/homogenize.hpp"
+#include "sim/simulate.hpp"
+
+#include <chrono>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace pdw::study {
+
+struct Outcome {
+    bool converged = false;
+    std::string reason;
+    std::vector<std::pair<double, double>> e; ///< preview: (theta deg, E N/mm), sorted
+    std::vector<Vec3> u;                      ///< simulate: displacement of every crossing
+    double value = 0;
+    long dofs = 0, iterations = 0;
+    std::string model;
+    long joints = 0, sliding = 0;
+};
+
+Outcome run_preview(const design::Design& d, const sim::HomogenizationOptions& o);
+/// `load` scales the prescribed displacements and forces of the design's simulation block.
+Outcome run_simulate(const design::Design& d, design::SimulationSpec spec,
+                     const sim::SimulationOptions& o, double load = 1);
+
+/// The median wall time of `repeats` calls of f (one call when the first takes more than
+/// `single_above_s`; more, up to 200, until they add up to 0.2 s), and the last call's
+/// outcome; `runs` says how many ran.
+double timed(int repeats, double single_above_s, const std::function<Outcome()>& f, Outcome& out,
+             int* runs = nullptr);
+
+/// Relative errors: E at the same directions (max difference over the largest reference E);
+/// E(theta) of `a` interpolated at the reference's directions (periodic over 180 deg); the
+/// crossings' displacements (max difference over the largest, the mirror image z -> -z
+/// counted as the same state: a buckled sheet may buckle either way).
+double error_same_directions(const Outcome& a, const Outcome& ref);
+double error_interpolated(const Outcome& a, const Outcome& ref);
+double error_displacement(const Outcome& a, const Outcome& ref);
+
+/// Design JSON for generated cases.
+std::string grid_json(double pitch_mm, const std::string& connection);
+
+} // namespace pdw::study
