@@ -341,10 +341,13 @@ std::vector<ModelRow> run_model_choice(const StudyOptions& so) {
         design::Design d = design::load_design(ex + name + ".json");
         sim::HomogenizationOptions ho;
         ho.strain = 0.1;
-        ho.thetas_deg = {0, 45, 90};
+        // The squares in 3D (on 2 x 2 cells throughout) take ~40 s per direction: one each.
+        const bool squares = name.rfind("squares", 0) == 0;
+        ho.thetas_deg = squares ? std::vector<double>{45} : std::vector<double>{0, 45, 90};
+        ho.time_budget_s = 120;
         ModelRow row;
         row.id = name;
-        row.title = "preview " + name + " at 10 %";
+        row.title = "preview " + name + " at 10 % (" + (squares ? "45 deg" : "0, 45, 90 deg") + ")";
         Outcome chosen, full;
         row.time_s = timed(
             1, 0, [&] { return run_preview(d, ho); }, chosen);

@@ -43,6 +43,14 @@ std::string percent(double e) {
     return g(100 * e, 2) + " %";
 }
 
+std::string verdict(double margin) {
+    if (margin <= 1 + 1e-12)
+        return "on it";
+    if (margin <= 1.1)
+        return "within 10 % (x" + g(margin, 3) + ")";
+    return "**no** (x" + g(margin, 3) + " behind)";
+}
+
 const char* const PALETTE[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd",
                                "#8c564b", "#e377c2", "#17becf", "#7f7f7f"};
 
@@ -279,16 +287,20 @@ std::string report_markdown(const std::vector<CaseResult>& cases,
       << g(total_seconds, 3)
       << " s; do not edit by hand. Every point is a whole `preview` or `simulate` computation "
          "(`job::preview`, `job::simulate`, as the CLI runs them) timed in one process, the median "
-         "of 3 runs (one run where the first takes over 5 s), against a converged reference of "
-         "the same case (finer resolution, tighter tolerance). The CSV of every point is "
-         "[points.csv]("
+         "of 3 runs (more for runs of milliseconds, one where the first takes over 5 s; at most "
+         "30 s per point), against a converged reference of the same case (finer resolution, "
+         "tighter tolerance). The CSV of every point is [points.csv]("
       << svg_dir
-      << "/points.csv). A default *within 10 % of the front* means no point is both "
-         "faster and more accurate than it by more than 10 % (time ratio and error "
-         "ratio both above 1.1); errors below 1e-9 count as equal.\n\n";
+      << "/points.csv). The default is *within 10 % of the front* when no setting is more "
+         "than 1.1x faster at no worse error, nor more than 1.1x more accurate in no more "
+         "time (errors below 1e-9 count as equal). *Among checked settings* leaves out the "
+         "`planar` model at finite strain, which skips the out-of-plane stability check the "
+         "default `auto` makes: it is fast, and right only where that check would have passed "
+         "(the buckling pull shows what it gives where it does not). What the figures mean "
+         "for the defaults is in [simulation.md](simulation.md#speed-against-accuracy).\n\n";
     o << "## The chart\n\n";
-    o << "| case | default: time | error | vs analytic | on the front? | fastest on the front "
-         "within the default's error |\n|---|---|---|---|---|---|\n";
+    o << "| case | default: time | error | vs analytic | on the front? | among checked settings "
+         "| fastest within the default's error |\n|---|---|---|---|---|---|---|\n";
     for (const auto& c : cases) {
         const Point* def = nullptr;
         for (const auto& p : c.points)
@@ -307,10 +319,8 @@ std::string report_markdown(const std::vector<CaseResult>& cases,
         o << "| [" << c.title << "](" << svg_dir << "/" << c.id << ".svg) | "
           << (def ? seconds(def->time_s) : "-") << " | " << (def ? percent(def->error) : "-")
           << " | " << (def ? percent(def->error_analytic) : "-") << " | "
-          << (c.default_margin <= 1 + 1e-12 ? std::string("on it")
-              : c.default_margin <= 1.1     ? "within 10 % (x" + g(c.default_margin, 3) + ")"
-                                            : "**no** (x" + g(c.default_margin, 3) + ")")
-          << " | " << best << " |\n";
+          << verdict(c.default_margin) << " | " << verdict(c.default_margin_checked) << " | "
+          << best << " |\n";
     }
     o << "\n";
     for (const auto& c : cases) {
@@ -335,8 +345,8 @@ std::string report_markdown(const std::vector<CaseResult>& cases,
          "3D model at the same resolution (what the model choice costs) and, for the simulate "
          "scenes, at half the edge length (model and discretisation together). The difference "
          "is the largest crossing displacement difference over the largest displacement "
-         "(simulate) or the largest E difference over the largest E (preview, at 0, 45 and "
-         "90 deg and 10 % strain). More than 1 % at the same resolution where auto chose less "
+         "(simulate) or the largest E difference over the largest E (preview at 10 % strain, at "
+         "0, 45 and 90 deg; the squares at 45 deg, ~40 s per direction in 3D). More than 1 % at the same resolution where auto chose less "
          "would be a bug.\n\n| scene | chosen | DoFs | sliding | joints | time | full 3D | "
          "vs 3D, same resolution | vs 3D, fine | note "
          "|\n|---|---|---|---|---|---|---|---|---|---|\n";

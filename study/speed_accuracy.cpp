@@ -216,7 +216,7 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
         if (!tiny) {
             for (int n : {4, 8, 32})
                 c.settings.push_back(edges_per_link(n, false));
-            c.settings.push_back(model(design::SimModel::Planar, "planar"));
+            c.settings.push_back(model(design::SimModel::Planar, "planar (no 3D check)"));
             c.settings.push_back(model(design::SimModel::Full3D, "3d"));
             append(c.settings, other_solvers());
             for (double t : {1e4, 1e2, 1e-2})
@@ -240,7 +240,7 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
         if (squares) {
             // ~1 s per direction and load path: the knobs that matter, at fewer points.
             c.settings.push_back(edges_per_link(8, false));
-            c.settings.push_back(model(design::SimModel::Planar, "planar"));
+            c.settings.push_back(model(design::SimModel::Planar, "planar (no 3D check)"));
             c.settings.push_back(solver(LinearSolverKind::EigenLdlt));
             c.settings.push_back(solver(LinearSolverKind::ConjugateGradient));
             c.settings.push_back(tolerance(1e3));
@@ -248,7 +248,7 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
         } else {
             for (int n : {4, 8, 32})
                 c.settings.push_back(edges_per_link(n, false));
-            c.settings.push_back(model(design::SimModel::Planar, "planar"));
+            c.settings.push_back(model(design::SimModel::Planar, "planar (no 3D check)"));
             c.settings.push_back(model(design::SimModel::Full3D, "3d"));
             append(c.settings, other_solvers());
             for (double t : {1e4, 1e2, 1e-2})
@@ -295,7 +295,7 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
         } else {
             for (double h : {1.0, 0.25})
                 c.settings.push_back(edge_mm(h, false));
-            c.settings.push_back(model(design::SimModel::Planar, "planar"));
+            c.settings.push_back(model(design::SimModel::Planar, "planar (no 3D check)"));
             c.settings.push_back(model(design::SimModel::Full3D, "3d"));
             append(c.settings, other_solvers());
             for (double t : {1e4, 1e2, 1e-2})
@@ -312,7 +312,7 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
 }
 
 // No point may take longer than this (a slow setting is a finding, not a hang).
-constexpr double POINT_BUDGET_S = 60;
+constexpr double POINT_BUDGET_S = 30;
 
 Config base_config(const CaseDef& c) {
     Config cf;
@@ -396,6 +396,7 @@ std::vector<CaseResult> run_speed_accuracy(const StudyOptions& so) {
             p.dofs = o.dofs;
             p.iterations = o.iterations;
             p.model = o.model;
+            p.unchecked = s.knob == "model" && s.label.rfind("planar", 0) == 0 && (c.simulate || c.strain != 0);
             p.error = o.converged ? error_of(c, o, ref) : 1;
             if (c.analytic > 0 && o.converged)
                 p.error_analytic = std::abs(o.value - c.analytic) / c.analytic;
@@ -403,17 +404,18 @@ std::vector<CaseResult> run_speed_accuracy(const StudyOptions& so) {
                 fmt(p.error) + (p.converged ? "" : " (not converged: " + o.reason + ")"));
             cr.points.push_back(std::move(p));
         }
-        for (std::size_t i = 0; i < cr.points.size(); ++i)
-            if (cr.points[i].is_default && cr.points[i].knob != "check resolution") {
+        std::vector<Point> checked;
+        std::size_t def_checked = 0;
+        for (std::size_t i = 0; i < cr.points.size(); ++i) {
+            if (cr.points[i].is_default) {
                 cr.default_margin = front_margin(cr.points, i);
-                break;
+                def_checked = checked.size();
             }
-        if (cr.default_margin == 0) // the check case: its default is the check's resolution
-            for (std::size_t i = 0; i < cr.points.size(); ++i)
-                if (cr.points[i].is_default) {
-                    cr.default_margin = front_margin(cr.points, i);
-                    break;
-                }
+            if (!cr.points[i].unchecked)
+                checked.push_back(cr.points[i]);
+        }
+        if (!checked.empty())
+            cr.default_margin_checked = front_margin(checked, def_checked);
         results.push_back(std::move(cr));
     }
     return results;

@@ -31,6 +31,9 @@ struct Point {
     double value = 0;           ///< E at the case's direction, or the largest displacement
     long dofs = 0, iterations = 0;
     std::string model; ///< the model the run used ("planar", "3d", "3d on 2 x 2 cells")
+    /// A setting that skips a check the default makes (the planar model at finite strain: no
+    /// out-of-plane stability test), so it is fast only where it happens to be right.
+    bool unchecked = false;
 };
 
 struct CaseResult {
@@ -43,6 +46,7 @@ struct CaseResult {
     double analytic_value = -1;
     std::vector<Point> points;
     double default_margin = 0; ///< front_margin of the default point (1: on the front)
+    double default_margin_checked = 0; ///< the same among the settings that are not `unchecked`
 };
 
 /// The Pareto front of (time, error): indices of the points no other point beats in both.

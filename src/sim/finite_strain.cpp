@@ -215,10 +215,7 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         const int span = std::max(cell.columns, cell.rows) * std::max(1, o.tiles);
         tiles = cell.kind == "grid" ? std::max(2, (4 + span - 1) / span) : 2;
     }
-    std::vector<int> check_tiles = {1};
-    if (tiles >= 2)
-        check_tiles.push_back(tiles);
-    const int largest = check_tiles.back();
+    const int largest = std::max(1, tiles); ///< the stability supercell (cells per side)
     int in_3d = 0;
     models.reset(1, 0, true);
     res.free_dofs = models.net(1).size();
@@ -274,15 +271,18 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
             } else {
                 take_values(models.net(1), o.strain, smp);
                 smp.converged = true;
+                // The largest supercell first: its periodic modes include every mode of the
+                // smaller ones, so a stable state costs one check; where it is unstable, the
+                // smallest supercell that buckles is the one continued in 3D.
                 int bad = 0;
-                if (check)
-                    for (int t : check_tiles)
-                        if (!models.out_of_plane(t, theta, neutral).stable) {
-                            bad = t;
-                            break;
-                        }
-                if (bad > 2 && bad % 2 == 0 && !models.out_of_plane(2, theta, neutral).stable)
-                    bad = 2;
+                if (check && !models.out_of_plane(largest, theta, neutral).stable) {
+                    bad = largest;
+                    if (largest > 1 && !models.out_of_plane(1, theta, neutral).stable)
+                        bad = 1;
+                    else if (bad > 2 && bad % 2 == 0 &&
+                             !models.out_of_plane(2, theta, neutral).stable)
+                        bad = 2;
+                }
                 if (bad) {
                     // The last stable planar load step (bisection), then 3D from there on the
                     // smallest supercell that buckles, with the symmetry broken out of plane.
