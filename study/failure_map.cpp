@@ -201,6 +201,7 @@ std::vector<FailureRow> run_failure_map(const StudyOptions& so) {
         row.id = h.id;
         row.title = h.title;
         const int rungs = static_cast<int>(ladder_names().size());
+        std::vector<Outcome> outcomes;
         for (int k = 0; k < rungs; ++k) {
             sim::SimulationOptions sopt;
             sim::HomogenizationOptions ho;
@@ -224,7 +225,15 @@ std::vector<FailureRow> run_failure_map(const StudyOptions& so) {
             log("  " + h.id + " / " + ladder_names()[static_cast<std::size_t>(k)] + ": " +
                 (o.converged ? "converged" : "failed: " + o.reason));
             row.rungs.push_back(lr);
+            outcomes.push_back(std::move(o));
         }
+        // Converged to the same state as the whole ladder (a mechanism or a buckled state
+        // may be reached on another branch when the load comes in one step)?
+        const Outcome& ours = outcomes.back();
+        for (std::size_t k = 0; k + 1 < outcomes.size(); ++k)
+            if (outcomes[k].converged && ours.converged)
+                row.rungs[k].difference = h.simulate ? error_displacement(outcomes[k], ours)
+                                                     : error_same_directions(outcomes[k], ours);
         rows.push_back(std::move(row));
     }
     // The geometry code on nearly tangent circles: crossings that merge as the overlap goes to

@@ -224,15 +224,16 @@ std::string chart_svg(const CaseResult& c) {
 
 std::string failure_csv(const std::vector<FailureRow>& rows) {
     std::ostringstream o;
-    o << "case,rung,converged,iterations,time_s,cause\n";
+    o << "case,rung,converged,iterations,time_s,difference,cause\n";
     const auto names = ladder_names();
     for (const auto& r : rows) {
         for (std::size_t k = 0; k < r.rungs.size(); ++k)
             o << csv(r.id) << ',' << csv(names[k]) << ',' << (r.rungs[k].converged ? 1 : 0) << ','
               << r.rungs[k].iterations << ',' << g(r.rungs[k].time_s, 6) << ','
+              << (r.rungs[k].difference < 0 ? "" : g(r.rungs[k].difference, 6)) << ','
               << csv(r.rungs[k].cause) << '\n';
         if (!r.note.empty())
-            o << csv(r.id) << ",geometry,,,," << csv(r.note) << '\n';
+            o << csv(r.id) << ",geometry,,,,," << csv(r.note) << '\n';
     }
     return o.str();
 }
@@ -253,8 +254,9 @@ std::string failure_table(const std::vector<FailureRow>& failures) {
     std::ostringstream o;
     o << "Each hard case under plain Newton (full steps, no "
          "regularisation, no line search) and each strategy added in turn; all but the last rung "
-         "take the whole load in one step. Cells: converged or the cause, Newton iterations, "
-         "time.\n\n| case |";
+         "take the whole load in one step. Cells: converged (and whether to pdwcam's state: the "
+         "largest difference of E or of the crossings' displacements, relative, \"same\" up to "
+         "0.1 %) or the cause, Newton iterations, time.\n\n| case |";
     const auto names = ladder_names();
     for (const auto& n : names)
         o << ' ' << n << " |";
@@ -269,9 +271,13 @@ std::string failure_table(const std::vector<FailureRow>& failures) {
             for (std::size_t k = 1; k < names.size(); ++k)
                 o << " |";
         }
-        for (const auto& l : r.rungs)
-            o << ' ' << (l.converged ? "converged" : l.cause) << ", " << l.iterations << " it, "
-              << seconds(l.time_s) << " |";
+        for (const auto& l : r.rungs) {
+            o << ' ' << (l.converged ? "converged" : l.cause);
+            if (l.converged && l.difference >= 0)
+                o << (l.difference <= 1e-3 ? " (same state" : " (**another state**")
+                  << ", " << percent(l.difference) << " off)";
+            o << ", " << l.iterations << " it, " << seconds(l.time_s) << " |";
+        }
         o << "\n";
     }
     return o.str();

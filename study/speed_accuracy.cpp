@@ -88,6 +88,10 @@ Setting tolerance(double scale) {
                 c.s.tolerance_scale = scale;
             }};
 }
+Setting load_step(double max_step) {
+    return {"load step", "steps of " + fmt(100 * max_step) + " %", false,
+            [max_step](Config& c) { c.h.max_strain_step = max_step; }};
+}
 Setting directions(int n, bool is_default) {
     return {"directions", std::to_string(n) + " directions", is_default,
             [n](Config& c) { c.h.directions = n; }};
@@ -221,6 +225,8 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
             append(c.settings, other_solvers());
             for (double t : {1e4, 1e2, 1e-2})
                 c.settings.push_back(tolerance(t));
+            for (double st : {0.05, 0.1})
+                c.settings.push_back(load_step(st));
         }
         out.push_back(std::move(c));
     }
@@ -244,6 +250,8 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
             c.settings.push_back(solver(LinearSolverKind::EigenLdlt));
             c.settings.push_back(solver(LinearSolverKind::ConjugateGradient));
             c.settings.push_back(tolerance(1e3));
+            for (double st : {0.05, 0.1})
+                c.settings.push_back(load_step(st));
             c.reference = edges_per_link(32, false);
         } else {
             for (int n : {4, 8, 32})
@@ -253,6 +261,8 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
             append(c.settings, other_solvers());
             for (double t : {1e4, 1e2, 1e-2})
                 c.settings.push_back(tolerance(t));
+            for (double st : {0.05, 0.1})
+                c.settings.push_back(load_step(st));
             c.reference = edges_per_link(48, false);
         }
         out.push_back(std::move(c));

@@ -67,6 +67,9 @@ struct LadderResult {
     long iterations = 0;
     double time_s = 0;
     std::string cause; ///< why it stopped, in a few words
+    /// Converged: how far its state is from pdwcam's (the last rung's): E or displacements,
+    /// relative as in the chart (-1: not compared).
+    double difference = -1;
 };
 struct FailureRow {
     std::string id, title;
