@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 namespace pdw::study {
 
@@ -49,6 +50,11 @@ std::string verdict(double margin) {
     if (margin <= 1.1)
         return "within 10 % (x" + g(margin, 3) + ")";
     return "**no** (x" + g(margin, 3) + " behind)";
+}
+
+std::string verdict_short(double margin) {
+    return margin <= 1 + 1e-12 ? std::string("on the front")
+                               : "x" + g(margin, 3) + " behind the front";
 }
 
 const char* const PALETTE[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd",
@@ -168,6 +174,7 @@ std::string chart_svg(const CaseResult& c) {
             colour[p.knob] = PALETTE[knobs.size() % std::size(PALETTE)];
             knobs.push_back(p.knob);
         }
+    std::vector<std::tuple<double, double, double>> labels; // x, y, width of placed labels
     for (const auto& p : c.points) {
         const double x = X(p.time_s);
         if (!p.converged) {
@@ -180,13 +187,29 @@ std::string chart_svg(const CaseResult& c) {
             continue;
         }
         const double y = Y(p.error);
-        o << "<circle cx=\"" << x << "\" cy=\"" << y << "\" r=\"4\" fill=\"" << colour[p.knob]
-          << "\"><title>"
+        o << "<g><title>"
           << xml_escape(p.knob + ": " + p.setting + ", " + seconds(p.time_s) + ", error " +
                         percent(p.error))
-          << "</title></circle>\n";
-        o << "<text x=\"" << x + 6 << "\" y=\"" << y - 5 << "\" font-size=\"9\" fill=\"#333\">"
-          << xml_escape(p.setting) << "</text>\n";
+          << "</title><circle cx=\"" << x << "\" cy=\"" << y << "\" r=\"4\" fill=\""
+          << colour[p.knob] << "\"/></g>\n";
+        // A label where it does not overwrite another (points at the same error crowd: the
+        // tables and the tooltips name them all).
+        const double w = 5.0 * static_cast<double>(p.setting.size());
+        double ly = y - 5;
+        bool free = false;
+        for (int attempt = 0; attempt < 4 && !free; ++attempt) {
+            free = true;
+            for (const auto& [lx0, ly0, lw] : labels)
+                if (std::abs(ly0 - ly) < 10 && x + 6 < lx0 + lw && lx0 < x + 6 + w)
+                    free = false;
+            if (!free)
+                ly += 11;
+        }
+        if (free) {
+            labels.emplace_back(x + 6, ly, w);
+            o << "<text x=\"" << x + 6 << "\" y=\"" << ly << "\" font-size=\"9\" fill=\"#333\">"
+              << xml_escape(p.setting) << "</text>\n";
+        }
         if (p.is_default)
             o << "<circle cx=\"" << x << "\" cy=\"" << y
               << "\" r=\"10\" fill=\"none\" stroke=\"black\" stroke-width=\"2\"/>\n";
@@ -214,9 +237,12 @@ std::string chart_svg(const CaseResult& c) {
          "stroke-width=\"2\"/><text x=\""
       << lx + 14 << "\" y=\"" << ly + 4 << "\" font-size=\"11\">did not converge</text>\n";
     ly += 26;
-    o << "<text x=\"" << lx - 8 << "\" y=\"" << ly << "\" font-size=\"11\">default: "
-      << (c.default_margin <= 1 + 1e-12 ? std::string("on the front")
-                                        : "x" + g(c.default_margin, 3) + " behind it")
+    o << "<text x=\"" << lx - 8 << "\" y=\"" << ly
+      << "\" font-size=\"11\">default: " << xml_escape(verdict_short(c.default_margin))
+      << "</text>\n";
+    o << "<text x=\"" << lx - 8 << "\" y=\"" << ly + 15
+      << "\" font-size=\"11\">among checked settings:</text>\n<text x=\"" << lx - 8 << "\" y=\""
+      << ly + 30 << "\" font-size=\"11\">" << xml_escape(verdict_short(c.default_margin_checked))
       << "</text>\n";
     o << "</svg>\n";
     return o.str();
@@ -274,8 +300,8 @@ std::string failure_table(const std::vector<FailureRow>& failures) {
         for (const auto& l : r.rungs) {
             o << ' ' << (l.converged ? "converged" : l.cause);
             if (l.converged && l.difference >= 0)
-                o << (l.difference <= 1e-3 ? " (same state" : " (**another state**")
-                  << ", " << percent(l.difference) << " off)";
+                o << (l.difference <= 1e-3 ? " (same state" : " (**another state**") << ", "
+                  << percent(l.difference) << " off)";
             o << ", " << l.iterations << " it, " << seconds(l.time_s) << " |";
         }
         o << "\n";
@@ -352,7 +378,8 @@ std::string report_markdown(const std::vector<CaseResult>& cases,
          "scenes, at half the edge length (model and discretisation together). The difference "
          "is the largest crossing displacement difference over the largest displacement "
          "(simulate) or the largest E difference over the largest E (preview at 10 % strain, at "
-         "0, 45 and 90 deg; the squares at 45 deg, ~40 s per direction in 3D). More than 1 % at the same resolution where auto chose less "
+         "0, 45 and 90 deg; the squares at 45 deg, ~40 s per direction in 3D). More than 1 % at "
+         "the same resolution where auto chose less "
          "would be a bug.\n\n| scene | chosen | DoFs | sliding | joints | time | full 3D | "
          "vs 3D, same resolution | vs 3D, fine | note "
          "|\n|---|---|---|---|---|---|---|---|---|---|\n";

@@ -139,7 +139,9 @@ double error_interpolated(const Outcome& a, const Outcome& ref) {
 }
 
 double error_displacement(const Outcome& a, const Outcome& ref) {
-    double scale = 0;
+    // Over the crossings, and the largest displacement anywhere (a scene without crossings, or
+    // whose crossings barely move: the column, the turned joint).
+    double scale = ref.value;
     for (const auto& u : ref.u)
         scale = std::max(scale, std::sqrt(u.x * u.x + u.y * u.y + u.z * u.z));
     if (a.u.size() != ref.u.size() || !(scale > 0))
@@ -154,7 +156,7 @@ double error_displacement(const Outcome& a, const Outcome& ref) {
         }
         best = std::min(best, err);
     }
-    return best / scale;
+    return std::max(best, std::abs(a.value - ref.value)) / scale;
 }
 
 std::string grid_json(double pitch_mm, const std::string& connection) {

@@ -38,8 +38,9 @@ double timed(int repeats, double single_above_s, const std::function<Outcome()>&
 
 /// Relative errors: E at the same directions (max difference over the largest reference E);
 /// E(theta) of `a` interpolated at the reference's directions (periodic over 180 deg); the
-/// crossings' displacements (max difference over the largest, the mirror image z -> -z
-/// counted as the same state: a buckled sheet may buckle either way).
+/// crossings' displacements and the largest displacement anywhere (max difference over the
+/// largest, the mirror image z -> -z counted as the same state: a buckled sheet may buckle
+/// either way).
 double error_same_directions(const Outcome& a, const Outcome& ref);
 double error_interpolated(const Outcome& a, const Outcome& ref);
 double error_displacement(const Outcome& a, const Outcome& ref);

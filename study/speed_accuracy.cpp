@@ -225,7 +225,7 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
             append(c.settings, other_solvers());
             for (double t : {1e4, 1e2, 1e-2})
                 c.settings.push_back(tolerance(t));
-            for (double st : {0.05, 0.1})
+            for (double st : {0.02, 0.1})
                 c.settings.push_back(load_step(st));
         }
         out.push_back(std::move(c));
@@ -250,7 +250,7 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
             c.settings.push_back(solver(LinearSolverKind::EigenLdlt));
             c.settings.push_back(solver(LinearSolverKind::ConjugateGradient));
             c.settings.push_back(tolerance(1e3));
-            for (double st : {0.05, 0.1})
+            for (double st : {0.02, 0.1})
                 c.settings.push_back(load_step(st));
             c.reference = edges_per_link(32, false);
         } else {
@@ -261,7 +261,7 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
             append(c.settings, other_solvers());
             for (double t : {1e4, 1e2, 1e-2})
                 c.settings.push_back(tolerance(t));
-            for (double st : {0.05, 0.1})
+            for (double st : {0.02, 0.1})
                 c.settings.push_back(load_step(st));
             c.reference = edges_per_link(48, false);
         }
@@ -406,7 +406,8 @@ std::vector<CaseResult> run_speed_accuracy(const StudyOptions& so) {
             p.dofs = o.dofs;
             p.iterations = o.iterations;
             p.model = o.model;
-            p.unchecked = s.knob == "model" && s.label.rfind("planar", 0) == 0 && (c.simulate || c.strain != 0);
+            p.unchecked = s.knob == "model" && s.label.rfind("planar", 0) == 0 &&
+                          (c.simulate || c.strain != 0);
             p.error = o.converged ? error_of(c, o, ref) : 1;
             if (c.analytic > 0 && o.converged)
                 p.error_analytic = std::abs(o.value - c.analytic) / c.analytic;

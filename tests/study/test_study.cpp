@@ -65,6 +65,11 @@ TEST(Study, ErrorsInterpolateOverHalfATurnAndTakeTheMirrorImage) {
     EXPECT_NEAR(error_displacement(u, v), 0, 1e-15);
     v.u[1].x = 0.1;
     EXPECT_NEAR(error_displacement(u, v), 0.1 / std::sqrt(5.01), 1e-12); // over |v| max
+    // No crossings (a column): the largest displacement anywhere decides.
+    Outcome c1, c2;
+    c1.value = 2.1;
+    c2.value = 2;
+    EXPECT_NEAR(error_displacement(c1, c2), 0.05, 1e-12);
 }
 
 // Every case of the study at its tiny size: converged points with finite errors a few per cent
