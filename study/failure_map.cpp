@@ -301,6 +301,15 @@ std::vector<ModelRow> run_model_choice(const StudyOptions& so) {
         sims = {"diagonal-pull-sliding-8x8"};
         cells = {"fig4-cell-one-fused"};
     }
+    // The row's note says what did not converge; a progress line; into the table.
+    auto finish = [&](ModelRow& row, const Outcome& chosen, const Outcome& full) {
+        if (!chosen.converged || !full.converged)
+            row.note += "; not converged: " + (chosen.converged ? full.reason : chosen.reason);
+        log("  " + row.id + ": " + row.chosen + ", difference " +
+            std::to_string(row.difference_same) + " (same resolution), " +
+            std::to_string(row.difference) + " (fine)");
+        rows.push_back(std::move(row));
+    };
     auto wanted = [&](const std::string& id) {
         return so.only.empty() || std::find(so.only.begin(), so.only.end(), id) != so.only.end();
     };
@@ -335,12 +344,7 @@ std::vector<ModelRow> run_model_choice(const StudyOptions& so) {
         row.difference = chosen.converged && full.converged ? error_displacement(chosen, full) : 1;
         row.note = "full: 3d at " + std::to_string(spec.max_edge_mm).substr(0, 5) +
                    " mm edges (half the chosen)";
-        if (!chosen.converged || !full.converged)
-            row.note += "; not converged: " + (chosen.converged ? full.reason : chosen.reason);
-        log("  " + name + ": " + row.chosen + ", difference " +
-            std::to_string(row.difference_same) + " (same resolution), " +
-            std::to_string(row.difference) + " (fine)");
-        rows.push_back(std::move(row));
+        finish(row, chosen, full);
     }
     // The cells at 10 % (the paper's operating point) at 0, 45 and 90 deg: auto against 3D on
     // the same resolution and stability supercell.
@@ -371,12 +375,7 @@ std::vector<ModelRow> run_model_choice(const StudyOptions& so) {
             chosen.converged && full.converged ? error_same_directions(chosen, full) : 1;
         row.difference = -1;
         row.note = "3d on the stability supercell at the same resolution (finer: see the chart)";
-        if (!chosen.converged || !full.converged)
-            row.note += "; not converged: " + (chosen.converged ? full.reason : chosen.reason);
-        log("  " + name + ": " + row.chosen + ", difference " +
-            std::to_string(row.difference_same) + " (same resolution), " +
-            std::to_string(row.difference) + " (fine)");
-        rows.push_back(std::move(row));
+        finish(row, chosen, full);
     }
     return rows;
 }

@@ -15,15 +15,6 @@ namespace pdw::study {
 
 namespace {
 
-std::string csv(const std::string& s) {
-    std::string clean = single_line(s);
-    if (clean.find_first_of(",\"") == std::string::npos)
-        return clean;
-    std::string out = "\"";
-    for (char c : clean)
-        out += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return out + "\"";
-}
 std::string g(double v, int digits = 3) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.*g", digits, v);
@@ -71,14 +62,14 @@ std::string points_csv(const std::vector<CaseResult>& cases) {
         for (std::size_t i = 0; i < c.points.size(); ++i) {
             const Point& p = c.points[i];
             const bool on = std::find(front.begin(), front.end(), i) != front.end();
-            o << csv(c.id) << ',' << csv(p.knob) << ',' << csv(p.setting) << ','
+            o << csv_field(c.id) << ',' << csv_field(p.knob) << ',' << csv_field(p.setting) << ','
               << (p.is_default ? 1 : 0) << ',' << (p.converged ? 1 : 0) << ',' << g(p.time_s, 6)
               << ',' << g(p.error, 6) << ',' << (p.error_analytic < 0 ? "" : g(p.error_analytic, 6))
-              << ',' << g(p.value, 8) << ',' << p.dofs << ',' << p.iterations << ',' << csv(p.model)
-              << ',' << (on ? 1 : 0) << ',' << csv(p.note) << '\n';
+              << ',' << g(p.value, 8) << ',' << p.dofs << ',' << p.iterations << ','
+              << csv_field(p.model) << ',' << (on ? 1 : 0) << ',' << csv_field(p.note) << '\n';
         }
-        o << csv(c.id) << ",reference," << csv(c.reference) << ",0,1," << g(c.reference_time_s, 6)
-          << ",0,"
+        o << csv_field(c.id) << ",reference," << csv_field(c.reference) << ",0,1,"
+          << g(c.reference_time_s, 6) << ",0,"
           << (c.analytic_value > 0
                   ? g(std::abs(c.reference_value - c.analytic_value) / c.analytic_value, 6)
                   : "")
@@ -254,12 +245,13 @@ std::string failure_csv(const std::vector<FailureRow>& rows) {
     const auto names = ladder_names();
     for (const auto& r : rows) {
         for (std::size_t k = 0; k < r.rungs.size(); ++k)
-            o << csv(r.id) << ',' << csv(names[k]) << ',' << (r.rungs[k].converged ? 1 : 0) << ','
-              << r.rungs[k].iterations << ',' << g(r.rungs[k].time_s, 6) << ','
+            o << csv_field(r.id) << ',' << csv_field(names[k]) << ','
+              << (r.rungs[k].converged ? 1 : 0) << ',' << r.rungs[k].iterations << ','
+              << g(r.rungs[k].time_s, 6) << ','
               << (r.rungs[k].difference < 0 ? "" : g(r.rungs[k].difference, 6)) << ','
-              << csv(r.rungs[k].cause) << '\n';
+              << csv_field(r.rungs[k].cause) << '\n';
         if (!r.note.empty())
-            o << csv(r.id) << ",geometry,,,,," << csv(r.note) << '\n';
+            o << csv_field(r.id) << ",geometry,,,,," << csv_field(r.note) << '\n';
     }
     return o.str();
 }
@@ -269,10 +261,10 @@ std::string model_csv(const std::vector<ModelRow>& rows) {
     o << "case,chosen,dofs,sliding,joints,time_s,full_time_s,difference_same_resolution,"
          "difference_fine,note\n";
     for (const auto& r : rows)
-        o << csv(r.id) << ',' << csv(r.chosen) << ',' << r.dofs << ',' << r.sliding << ','
-          << r.joints << ',' << g(r.time_s, 6) << ',' << g(r.full_time_s, 6) << ','
+        o << csv_field(r.id) << ',' << csv_field(r.chosen) << ',' << r.dofs << ',' << r.sliding
+          << ',' << r.joints << ',' << g(r.time_s, 6) << ',' << g(r.full_time_s, 6) << ','
           << g(r.difference_same, 6) << ',' << (r.difference < 0 ? "" : g(r.difference, 6)) << ','
-          << csv(r.note) << '\n';
+          << csv_field(r.note) << '\n';
     return o.str();
 }
 

@@ -123,6 +123,18 @@ void append(std::vector<Setting>& a, std::vector<Setting> b) {
         a.push_back(std::move(s));
 }
 
+/// A case with its identity, what its error measures and its design; the defaults are its
+/// first point.
+CaseDef make_case(std::string id, std::string title, std::string metric, design::Design d) {
+    CaseDef c;
+    c.id = std::move(id);
+    c.title = std::move(title);
+    c.metric = std::move(metric);
+    c.design = std::move(d);
+    c.settings = {defaults()};
+    return c;
+}
+
 std::vector<CaseDef> cases(const StudyOptions& so) {
     const std::string ex = so.source_dir + "/examples/";
     std::vector<CaseDef> out;
@@ -136,14 +148,11 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
 
     // Fused grid cell at 45 degrees, small strain: the bending-dominated modulus.
     {
-        CaseDef c;
-        c.id = "grid-fused-45-small";
-        c.title = "fused grid cell (4 mm), E(45 deg), small strain";
-        c.metric = "|E(45) - E_ref| / E_ref";
-        c.design = design::load_design(ex + "grid-fused-20x20.json");
+        CaseDef c =
+            make_case("grid-fused-45-small", "fused grid cell (4 mm), E(45 deg), small strain",
+                      "|E(45) - E_ref| / E_ref", design::load_design(ex + "grid-fused-20x20.json"));
         c.thetas = {45};
         c.analytic = beam_e45(c.design, 4);
-        c.settings = {defaults()};
         c.reference = edges_per_link(tiny ? 32 : 128, false);
         if (!tiny) {
             for (int n : {2, 4, 8, 32})
@@ -156,11 +165,10 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
     }
     // The main job's quick check on a fine fused grid (1.6 mm pitch): its resolution.
     {
-        CaseDef c;
-        c.id = "check-grid-fused-1.6";
-        c.title = "the main job's check: fused grid (1.6 mm), E(45 deg), small strain";
-        c.metric = "|E(45) - E_ref| / E_ref";
-        c.design = design::parse_design(grid_json(1.6, "fused"), "grid-fused-1.6.json");
+        CaseDef c = make_case("check-grid-fused-1.6",
+                              "the main job's check: fused grid (1.6 mm), E(45 deg), small strain",
+                              "|E(45) - E_ref| / E_ref",
+                              design::parse_design(grid_json(1.6, "fused"), "grid-fused-1.6.json"));
         c.thetas = {45};
         c.analytic = beam_e45(c.design, 1.6);
         if (tiny) {
@@ -182,14 +190,11 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
     for (const char* name : {"squares-type3", "circles-fused", "circles-sliding"}) {
         if (tiny && std::string(name) != "circles-sliding")
             continue;
-        CaseDef c;
-        c.id = std::string(name) + "-small";
-        c.title = std::string(name) + " cell, E(theta), small strain";
-        c.metric =
-            "max over theta |E - E_ref| / max E_ref (E interpolated at the reference's directions)";
-        c.design = design::load_design(ex + name + ".json");
+        CaseDef c = make_case(
+            std::string(name) + "-small", std::string(name) + " cell, E(theta), small strain",
+            "max over theta |E - E_ref| / max E_ref (E interpolated at the reference's directions)",
+            design::load_design(ex + name + ".json"));
         c.error = Error::Interpolated;
-        c.settings = {defaults()};
         c.reference = edges_per_link(tiny ? 32 : 64, false);
         if (!tiny) {
             for (int n : {2, 4, 8, 32})
@@ -202,14 +207,11 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
     }
     // At 10 %: the grid at 45 degrees, and the cells at fixed directions.
     {
-        CaseDef c;
-        c.id = "grid-fused-45-10";
-        c.title = "fused grid cell (4 mm), E(45 deg), 10 % strain";
-        c.metric = "|E(45) - E_ref| / E_ref";
-        c.design = design::load_design(ex + "grid-fused-20x20.json");
+        CaseDef c =
+            make_case("grid-fused-45-10", "fused grid cell (4 mm), E(45 deg), 10 % strain",
+                      "|E(45) - E_ref| / E_ref", design::load_design(ex + "grid-fused-20x20.json"));
         c.strain = 0.1;
         c.thetas = {45};
-        c.settings = {defaults()};
         const int nref = tiny ? 32 : 64;
         c.reference = edges_per_link(nref, false);
         c.reference.apply = [nref](Config& cf) {
@@ -269,15 +271,14 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
     }
     // The number of directions at 10 % (each one a load path from rest; free at small strain).
     if (!tiny) {
-        CaseDef c;
-        c.id = "circles-sliding-10-directions";
-        c.title = "circles-sliding cell, E(theta) sweep at 10 % strain: number of directions";
-        c.metric = "max over theta |E - E_ref| / max E_ref (E interpolated at the reference's 360 "
-                   "directions)";
-        c.design = design::load_design(ex + "circles-sliding.json");
+        CaseDef c = make_case(
+            "circles-sliding-10-directions",
+            "circles-sliding cell, E(theta) sweep at 10 % strain: number of directions",
+            "max over theta |E - E_ref| / max E_ref (E interpolated at the reference's 360 "
+            "directions)",
+            design::load_design(ex + "circles-sliding.json"));
         c.strain = 0.1;
         c.error = Error::Interpolated;
-        c.settings = {defaults()};
         for (int n : {6, 12, 24, 48})
             c.settings.push_back(directions(n, false));
         c.reference = directions(360, false);

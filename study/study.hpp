@@ -45,7 +45,7 @@ struct CaseResult {
     double reference_value = 0;
     double analytic_value = -1;
     std::vector<Point> points;
-    double default_margin = 0; ///< front_margin of the default point (1: on the front)
+    double default_margin = 0;         ///< front_margin of the default point (1: on the front)
     double default_margin_checked = 0; ///< the same among the settings that are not `unchecked`
 };
 

@@ -33,16 +33,6 @@ LintSummary lint_from(const nlohmann::json& j) {
     return l;
 }
 
-std::string csv_field(const std::string& raw) {
-    const std::string s = single_line(raw); // one record per line, whatever the names
-    if (s.find_first_of(",\"") == std::string::npos)
-        return s;
-    std::string out = "\"";
-    for (char c : s)
-        out += c == '"' ? std::string("\"\"") : std::string(1, c);
-    return out + "\"";
-}
-
 } // namespace
 
 std::string manifest_json(const BatchResult& r) {

@@ -14,8 +14,8 @@
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <map>
 #include <mutex>
-#include <set>
 #include <sstream>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -27,8 +27,13 @@ namespace {
 
 std::mutex g_inputs_mutex;
 int g_data_fd = STDOUT_FILENO; ///< where "-" writes
-std::set<std::pair<dev_t, ino_t>>& inputs() {
-    static std::set<std::pair<dev_t, ino_t>> s;
+/// The inputs by identity, each with a descriptor held open (up to MAX_HELD_INPUTS): while it is
+/// open the file system cannot give the inode to another file, so a new output that happens to
+/// get the number of an input deleted since it was read is not mistaken for that input (a
+/// batch run or the test suite reads and deletes many files in one process).
+constexpr std::size_t MAX_HELD_INPUTS = 256;
+std::map<std::pair<dev_t, ino_t>, int>& inputs() {
+    static std::map<std::pair<dev_t, ino_t>, int> s;
     return s;
 }
 
@@ -89,11 +94,23 @@ bool is_input(const struct stat& st) {
 } // namespace
 
 void note_input(const std::string& path) {
-    struct stat st {};
-    if (path == "-" || ::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode))
+    if (path == "-")
         return;
+    // Identity from the descriptor held, so the inode is the one kept open.
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    struct stat st {};
+    if (fd < 0 || ::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        if (fd >= 0)
+            ::close(fd);
+        return;
+    }
     std::lock_guard<std::mutex> lock(g_inputs_mutex);
-    inputs().insert({st.st_dev, st.st_ino});
+    auto& in = inputs();
+    const auto [it, added] = in.emplace(std::pair{st.st_dev, st.st_ino}, -1);
+    if (added && in.size() <= MAX_HELD_INPUTS)
+        it->second = fd;
+    else
+        ::close(fd);
 }
 
 void check_not_an_input(const std::string& path) {

@@ -172,4 +172,14 @@ std::string content_hash(std::string_view data) {
     return buf;
 }
 
+std::string csv_field(std::string_view text) {
+    const std::string s = single_line(text);
+    if (s.find_first_of(",\"") == std::string::npos)
+        return s;
+    std::string out = "\"";
+    for (char c : s)
+        out += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return out + "\"";
+}
+
 } // namespace pdw

@@ -28,6 +28,10 @@ std::string format_number(double value, int decimals = 3);
 /// ("\n", "\x00"), so no user text can start a new line or end a comment.
 std::string single_line(std::string_view text);
 
+/// One CSV field (RFC 4180): single_line's text, quoted (with doubled quotes) where it holds a
+/// comma or a quote, so every record stays on one line with the header's number of fields.
+std::string csv_field(std::string_view text);
+
 /// "(12.345, -6.7)": a position in mm for messages.
 std::string format_point(Vec2 p);
 

@@ -42,14 +42,14 @@ struct HomogenizationOptions {
     /// Also sample the cell's strand and lattice directions and refine around the maxima, so a
     /// peak of E (a sliding grid along its strands) is never missed (not with thetas_deg).
     bool lattice_directions = true;
-    double strain = 0;             ///< 0: small strain (the tangent); else the applied strain
-    int tiles = 1;                 ///< cells per side in the periodic domain (1 = the unit cell)
-    int strain_steps = 0;          ///< load steps to the finite strain (0: automatic)
+    double strain = 0;    ///< 0: small strain (the tangent); else the applied strain
+    int tiles = 1;        ///< cells per side in the periodic domain (1 = the unit cell)
+    int strain_steps = 0; ///< load steps to the finite strain (0: automatic)
     /// Automatic steps: at most this strain per step. 5 %: as accurate as 2 % on every case of
     /// docs/speed-accuracy.md and 1.2-1.9x faster; one 10 % step lands squares Type 3 on
     /// another branch (13 % off).
     double max_strain_step = 0.05;
-    int max_step_halvings = 6;     ///< a failed load step is halved at most this often in a row
+    int max_step_halvings = 6; ///< a failed load step is halved at most this often in a row
     /// Finite strain: planar (in-plane only), 3d (the 3D model of the largest stability
     /// supercell throughout), or auto: planar, then the 3D Hessian of the cell and of a
     /// supercell of stability_tiles x stability_tiles cells at the planar equilibrium, and 3D

@@ -58,9 +58,8 @@ std::string Stability::describe() const {
 // mu (a power of ten, then refined by bisection to within a factor 1.33) at which H + mu D
 // does, then inverse iteration on that factor, which converges to the eigenvalue nearest -mu:
 // the lowest. The Rayleigh quotient of the result decides.
-Stability assess_stability(SparseSolver& chol, const SparsePattern& p,
-                           const std::vector<double>& h, const std::vector<double>& d,
-                           double neutral_eigenvalue) {
+Stability assess_stability(SparseSolver& chol, const SparsePattern& p, const std::vector<double>& h,
+                           const std::vector<double>& d, double neutral_eigenvalue) {
     Stability st;
     const std::size_t n = p.n;
     if (chol.factorize(h, {})) {
@@ -168,6 +167,22 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
     }
     const bool line_search = o.line_search && !o.naive;
     const bool regularize = o.regularize && !o.naive;
+    std::vector<double> x, g, h, d, shift, dx, trial;
+    double mu = 0;
+    // The Hessian is not positive definite: regularise more, or say why not (`refusal` when
+    // regularisation is off). False: stop with rep.reason.
+    auto more_regularisation = [&](const std::string& refusal) {
+        if (!regularize) {
+            rep.reason = refusal;
+            return false;
+        }
+        mu = mu == 0 ? o.mu_min : mu * 10;
+        if (mu > o.mu_max) {
+            rep.reason = "the Hessian stays indefinite under regularisation";
+            return false;
+        }
+        return true;
+    };
     // What decides definiteness: the step's own factorisation, or a direct one beside it.
     auto checker = [&]() -> SparseSolver& {
         if (is_direct(m_chol->kind()))
@@ -179,8 +194,6 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         return *m_check;
     };
     const std::size_t n = f.size();
-    std::vector<double> x, g, h, d, shift, dx, trial;
-    double mu = 0;
     if (n == 0) {
         rep.converged = true;
         rep.energy = f.value();
@@ -260,17 +273,10 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
                 pd_at_zero = mu == 0;
                 break;
             }
-            if (!regularize) {
-                rep.reason = std::string("the Hessian is not positive definite (") +
-                             (o.naive ? "plain Newton" : "Newton without regularisation") +
-                             " stops here)";
+            if (!more_regularisation(std::string("the Hessian is not positive definite (") +
+                                     (o.naive ? "plain Newton" : "Newton without regularisation") +
+                                     " stops here)"))
                 return rep;
-            }
-            mu = mu == 0 ? o.mu_min : mu * 10;
-            if (mu > o.mu_max) {
-                rep.reason = "the Hessian stays indefinite under regularisation";
-                return rep;
-            }
         }
         if (done) { // plain Newton or no definiteness required
             rep.converged = true;
@@ -291,16 +297,9 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         const bool solved = m_chol->solve(g, dx);
         rep.solve_s += seconds_since(ts);
         if (!solved) { // conjugate gradients met negative curvature: not positive definite
-            if (!regularize) {
-                rep.reason = "the Hessian is not positive definite (conjugate gradients met "
-                             "negative curvature; no regularisation)";
+            if (!more_regularisation("the Hessian is not positive definite (conjugate gradients "
+                                     "met negative curvature; no regularisation)"))
                 return rep;
-            }
-            mu = mu == 0 ? o.mu_min : mu * 10;
-            if (mu > o.mu_max) {
-                rep.reason = "the Hessian stays indefinite under regularisation";
-                return rep;
-            }
             continue;
         }
         double slope = 0;

@@ -62,9 +62,8 @@ struct Stability {
 /// Stability of the Hessian h (values on pattern p) relative to the per-DoF scale d: tries the
 /// unshifted factorisation first; when that fails, finds the lowest mode by inverse iteration
 /// with the smallest shift that factorises. Uses `chol`, which must be analysed for p.
-Stability assess_stability(SparseSolver& chol, const SparsePattern& p,
-                           const std::vector<double>& h, const std::vector<double>& d,
-                           double neutral_eigenvalue = 1e-14);
+Stability assess_stability(SparseSolver& chol, const SparsePattern& p, const std::vector<double>& h,
+                           const std::vector<double>& d, double neutral_eigenvalue = 1e-14);
 /// The same on an objective's current state, with a factorisation of its own.
 Stability assess_stability(Objective& f, double neutral_eigenvalue = 1e-14);
 

@@ -58,6 +58,25 @@ TEST(AtomicFile, RefusesToOverwriteAnInput) {
 }
 
 // A symlink given as output is written through: its target is replaced, the link stays.
+// An input read and then deleted keeps its inode: a new output in its place (the file system
+// hands freed inode numbers out again, often at once) is not taken for the input. Before
+// inputs were held open, test_batch's resume test failed this way after the tests before it.
+TEST(AtomicFile, ADeletedInputsInodeIsNotMistakenForANewOutput) {
+    fs::path dir = fs::temp_directory_path() / "pdwcam_test_atomic_reuse";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    for (int k = 0; k < 20; ++k) {
+        const std::string in = (dir / ("in" + std::to_string(k))).string();
+        std::ofstream(in) << "input " << k;
+        EXPECT_EQ(read_file(in), "input " + std::to_string(k));
+        fs::remove(in);
+        const std::string out = (dir / ("out" + std::to_string(k))).string();
+        std::ofstream(out) << "old";
+        EXPECT_NO_THROW(write_file_atomically(out, "new")) << k;
+    }
+    fs::remove_all(dir);
+}
+
 TEST(AtomicFile, WritesThroughASymlink) {
     fs::path dir = fs::temp_directory_path() / "pdwcam_test_atomic_link";
     fs::remove_all(dir);

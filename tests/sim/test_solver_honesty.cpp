@@ -56,6 +56,20 @@ SimulationResult column(int N, double factor, const char* model, int steps = 5,
     return simulate(g, *d.simulation, SEC, options);
 }
 
+// The upper triangle of a tridiagonal n x n matrix.
+SparsePattern chain_pattern(int n) {
+    SparsePattern p;
+    p.n = static_cast<std::size_t>(n);
+    p.col_start.push_back(0);
+    for (int c = 0; c < n; ++c) {
+        if (c > 0)
+            p.row.push_back(c - 1);
+        p.row.push_back(c);
+        p.col_start.push_back(static_cast<int>(p.row.size()));
+    }
+    return p;
+}
+
 double lateral_tip(const SimulationResult& r) {
     Vec3 tip = r.network->vertex_position(r.network->rods()[0].v.back());
     return std::hypot(tip.y, tip.z);
@@ -122,15 +136,7 @@ TEST(SolverHonesty, TheColumnPastCriticalNeedsTheNegativeCurvatureStep) {
 // one to the same answer.
 TEST(SolverHonesty, LinearSolversAgreeAndRefuseIndefinite) {
     const int n = 40;
-    SparsePattern p;
-    p.n = n;
-    p.col_start.push_back(0);
-    for (int c = 0; c < n; ++c) {
-        if (c > 0)
-            p.row.push_back(c - 1);
-        p.row.push_back(c);
-        p.col_start.push_back(static_cast<int>(p.row.size()));
-    }
+    const SparsePattern p = chain_pattern(n);
     auto matrix = [&](double diag) {
         std::vector<double> v;
         for (int c = 0; c < n; ++c) {
@@ -180,15 +186,7 @@ TEST(SolverHonesty, PlanarColumnBucklesAndIsStableOutOfPlane) {
 TEST(SolverHonesty, StabilityTellsTinyNegativeFromNeutral) {
     // Tridiagonal chain [2 -1; -1 2 ...] plus a rank-one change of the last diagonal entry.
     const int n = 50;
-    SparsePattern p;
-    p.n = n;
-    p.col_start.push_back(0);
-    for (int c = 0; c < n; ++c) {
-        if (c > 0)
-            p.row.push_back(c - 1);
-        p.row.push_back(c);
-        p.col_start.push_back(static_cast<int>(p.row.size()));
-    }
+    const SparsePattern p = chain_pattern(n);
     auto matrix = [&](double lowest) {
         // A = Q diag Q^T is awkward in sparse form; use the path Laplacian with free ends (one
         // zero mode: the constant vector) plus lowest * I / n shifted so the smallest
