@@ -312,7 +312,9 @@ std::string report_markdown(const std::vector<CaseResult>& cases,
       << " s; do not edit by hand. Every point is a whole `preview` or `simulate` computation "
          "(`job::preview`, `job::simulate`, as the CLI runs them) timed in one process, the median "
          "of 3 runs (more for runs of milliseconds, one where the first takes over 5 s; at most "
-         "30 s per point), against a converged reference of the same case (finer resolution, "
+         "30 s per point; the settings of a case timed in turn, round by round, so load on the "
+         "shared machine falls on all of them alike), against a converged reference of the same "
+         "case (finer resolution, "
          "tighter tolerance). The CSV of every point is [points.csv]("
       << svg_dir
       << "/points.csv). The default is *within 10 % of the front* when no setting is more "

@@ -227,7 +227,7 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
             append(c.settings, other_solvers());
             for (double t : {1e4, 1e2, 1e-2})
                 c.settings.push_back(tolerance(t));
-            for (double st : {0.02, 0.1})
+            for (double st : {0.05, 0.1})
                 c.settings.push_back(load_step(st));
         }
         out.push_back(std::move(c));
@@ -252,7 +252,7 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
             c.settings.push_back(solver(LinearSolverKind::EigenLdlt));
             c.settings.push_back(solver(LinearSolverKind::ConjugateGradient));
             c.settings.push_back(tolerance(1e3));
-            for (double st : {0.02, 0.1})
+            for (double st : {0.05, 0.1})
                 c.settings.push_back(load_step(st));
             c.reference = edges_per_link(32, false);
         } else {
@@ -263,7 +263,7 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
             append(c.settings, other_solvers());
             for (double t : {1e4, 1e2, 1e-2})
                 c.settings.push_back(tolerance(t));
-            for (double st : {0.02, 0.1})
+            for (double st : {0.05, 0.1})
                 c.settings.push_back(load_step(st));
             c.reference = edges_per_link(48, false);
         }
@@ -390,19 +390,24 @@ std::vector<CaseResult> run_speed_accuracy(const StudyOptions& so) {
             results.push_back(std::move(cr));
             continue;
         }
-        for (const Setting& s : c.settings) {
-            Config cf = base_config(c);
-            s.apply(cf);
+        // Round 1 runs every setting once (its outcome and first time); the further rounds
+        // time them again in turn, so a burst of load on the shared machine, or the warm-up
+        // of the first runs, falls on every setting alike rather than on one.
+        std::vector<Config> cfgs;
+        std::vector<std::vector<double>> times(c.settings.size());
+        for (std::size_t i = 0; i < c.settings.size(); ++i) {
+            const Setting& s = c.settings[i];
+            cfgs.push_back(base_config(c));
+            s.apply(cfgs.back());
             Point p;
             p.knob = s.knob;
             p.setting = s.label;
             p.is_default = s.is_default;
             Outcome o;
-            int runs = 0;
-            p.time_s = timed(
-                so.repeats, 5.0, [&] { return run(c, cf); }, o, &runs);
+            times[i].push_back(timed(
+                1, 0, [&] { return run(c, cfgs.back()); }, o));
             p.converged = o.converged;
-            p.note = o.converged ? (runs < so.repeats ? "one run (over 5 s)" : "") : o.reason;
+            p.note = o.converged ? "" : o.reason;
             p.value = o.value;
             p.dofs = o.dofs;
             p.iterations = o.iterations;
@@ -412,9 +417,32 @@ std::vector<CaseResult> run_speed_accuracy(const StudyOptions& so) {
             p.error = o.converged ? error_of(c, o, ref) : 1;
             if (c.analytic > 0 && o.converged)
                 p.error_analytic = std::abs(o.value - c.analytic) / c.analytic;
-            log("  " + s.knob + " / " + s.label + ": " + fmt(p.time_s) + " s, error " +
-                fmt(p.error) + (p.converged ? "" : " (not converged: " + o.reason + ")"));
             cr.points.push_back(std::move(p));
+        }
+        for (int round = 1; round < so.repeats; ++round)
+            for (std::size_t i = 0; i < cfgs.size(); ++i) {
+                const double first = times[i].front();
+                if (first > 5.0)
+                    continue; // one run over 5 s is its time
+                // Runs of milliseconds: enough of them per round for 0.2 s over all rounds.
+                const int k = std::clamp(
+                    static_cast<int>(0.2 / (std::max(1, so.repeats - 1) * first)), 1, 100);
+                for (int j = 0; j < k; ++j) {
+                    Outcome o;
+                    times[i].push_back(timed(
+                        1, 0, [&] { return run(c, cfgs[i]); }, o));
+                }
+            }
+        for (std::size_t i = 0; i < cfgs.size(); ++i) {
+            Point& p = cr.points[i];
+            std::vector<double>& t = times[i];
+            std::sort(t.begin(), t.end());
+            p.time_s = t[t.size() / 2];
+            if (t.size() == 1 && so.repeats > 1 && p.converged)
+                p.note = "one run (over 5 s)";
+            log("  " + p.knob + " / " + p.setting + ": " + fmt(p.time_s) + " s (" +
+                std::to_string(t.size()) + " runs), error " + fmt(p.error) +
+                (p.converged ? "" : " (not converged: " + p.note + ")"));
         }
         std::vector<Point> checked;
         std::size_t def_checked = 0;

@@ -24,6 +24,7 @@ _pdwcam() {
         ;;
     --model) COMPREPLY=($(compgen -W "auto planar 3d" -- "$cur")); return 0 ;;
     --slider-bumps) COMPREPLY=($(compgen -W "slide catch" -- "$cur")); return 0 ;;
+    --linear-solver) COMPREPLY=($(compgen -W "cholmod cholmod-supernodal eigen-ldlt cg" -- "$cur")); return 0 ;;
     --order) COMPREPLY=($(compgen -W "sequential together" -- "$cur")); return 0 ;;
     -o | --output | --json | --svg | --vtp)
         COMPREPLY=($(compgen -f -- "$cur")); return 0 ;;

@@ -45,10 +45,11 @@ struct HomogenizationOptions {
     double strain = 0;    ///< 0: small strain (the tangent); else the applied strain
     int tiles = 1;        ///< cells per side in the periodic domain (1 = the unit cell)
     int strain_steps = 0; ///< load steps to the finite strain (0: automatic)
-    /// Automatic steps: at most this strain per step. 5 %: as accurate as 2 % on every case of
-    /// docs/speed-accuracy.md and 1.2-1.9x faster; one 10 % step lands squares Type 3 on
-    /// another branch (13 % off).
-    double max_strain_step = 0.05;
+    /// Automatic steps: at most this strain per step. 5 % is as accurate and 1.0-1.9x faster
+    /// on the cells of docs/speed-accuracy.md, but squares Type 2 at 90 deg (a second-order
+    /// mechanism) then spends its iteration budget before 10 %; one 10 % step lands squares
+    /// Type 3 on another branch (13 % off).
+    double max_strain_step = 0.02;
     int max_step_halvings = 6; ///< a failed load step is halved at most this often in a row
     /// Finite strain: planar (in-plane only), 3d (the 3D model of the largest stability
     /// supercell throughout), or auto: planar, then the 3D Hessian of the cell and of a
