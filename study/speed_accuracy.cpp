@@ -123,6 +123,22 @@ void append(std::vector<Setting>& a, std::vector<Setting> b) {
         a.push_back(std::move(s));
 }
 
+// Every knob at finite strain but the defaults: edges per link, the model, the linear solver,
+// the tolerance and the load step.
+std::vector<Setting> finite_strain_knobs() {
+    std::vector<Setting> k;
+    for (int n : {4, 8, 32})
+        k.push_back(edges_per_link(n, false));
+    k.push_back(model(design::SimModel::Planar, "planar (no 3D check)"));
+    k.push_back(model(design::SimModel::Full3D, "3d"));
+    append(k, other_solvers());
+    for (double t : {1e4, 1e2, 1e-2})
+        k.push_back(tolerance(t));
+    for (double st : {0.05, 0.1})
+        k.push_back(load_step(st));
+    return k;
+}
+
 /// A case with its identity, what its error measures and its design; the defaults are its
 /// first point.
 CaseDef make_case(std::string id, std::string title, std::string metric, design::Design d) {
@@ -220,15 +236,7 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
             cf.h.tolerance_scale = 1e-3;
         };
         if (!tiny) {
-            for (int n : {4, 8, 32})
-                c.settings.push_back(edges_per_link(n, false));
-            c.settings.push_back(model(design::SimModel::Planar, "planar (no 3D check)"));
-            c.settings.push_back(model(design::SimModel::Full3D, "3d"));
-            append(c.settings, other_solvers());
-            for (double t : {1e4, 1e2, 1e-2})
-                c.settings.push_back(tolerance(t));
-            for (double st : {0.05, 0.1})
-                c.settings.push_back(load_step(st));
+            append(c.settings, finite_strain_knobs());
         }
         out.push_back(std::move(c));
     }
@@ -256,15 +264,7 @@ std::vector<CaseDef> cases(const StudyOptions& so) {
                 c.settings.push_back(load_step(st));
             c.reference = edges_per_link(32, false);
         } else {
-            for (int n : {4, 8, 32})
-                c.settings.push_back(edges_per_link(n, false));
-            c.settings.push_back(model(design::SimModel::Planar, "planar (no 3D check)"));
-            c.settings.push_back(model(design::SimModel::Full3D, "3d"));
-            append(c.settings, other_solvers());
-            for (double t : {1e4, 1e2, 1e-2})
-                c.settings.push_back(tolerance(t));
-            for (double st : {0.05, 0.1})
-                c.settings.push_back(load_step(st));
+            append(c.settings, finite_strain_knobs());
             c.reference = edges_per_link(48, false);
         }
         out.push_back(std::move(c));
