@@ -190,12 +190,8 @@ std::vector<std::string> ladder_names() {
 
 std::vector<FailureRow> run_failure_map(const StudyOptions& so) {
     std::vector<FailureRow> rows;
-    auto log = [&](const std::string& s) {
-        if (so.log)
-            so.log(s);
-    };
     for (Hard& h : hard_cases(so)) {
-        if (!so.only.empty() && std::find(so.only.begin(), so.only.end(), h.id) == so.only.end())
+        if (!so.selected(h.id))
             continue;
         FailureRow row;
         row.id = h.id;
@@ -213,7 +209,6 @@ std::vector<FailureRow> run_failure_map(const StudyOptions& so) {
             Outcome o;
             LadderResult lr;
             lr.time_s = timed(
-                1, 0,
                 [&] {
                     return h.simulate ? run_simulate(h.design, spec, sopt)
                                       : run_preview(h.design, ho);
@@ -222,8 +217,8 @@ std::vector<FailureRow> run_failure_map(const StudyOptions& so) {
             lr.converged = o.converged;
             lr.iterations = o.iterations;
             lr.cause = o.converged ? "" : cause_of(o.reason);
-            log("  " + h.id + " / " + ladder_names()[static_cast<std::size_t>(k)] + ": " +
-                (o.converged ? "converged" : "failed: " + o.reason));
+            so.say("  " + h.id + " / " + ladder_names()[static_cast<std::size_t>(k)] + ": " +
+                   (o.converged ? "converged" : "failed: " + o.reason));
             row.rungs.push_back(lr);
             outcomes.push_back(std::move(o));
         }
@@ -238,7 +233,7 @@ std::vector<FailureRow> run_failure_map(const StudyOptions& so) {
     }
     // The geometry code on nearly tangent circles: crossings that merge as the overlap goes to
     // zero (no Newton here; what the strand graph does).
-    if (so.only.empty() || std::find(so.only.begin(), so.only.end(), "tangent") != so.only.end()) {
+    if (so.selected("tangent")) {
         FailureRow row;
         row.id = "tangent";
         row.title = "nearly tangent circles (geometry: crossing detection)";
@@ -269,7 +264,7 @@ std::vector<FailureRow> run_failure_map(const StudyOptions& so) {
                     ": " + what + " (" + std::to_string(static_cast<int>(1000 * t)) + " ms)";
         }
         row.note = note;
-        log("  tangent: " + note);
+        so.say("  tangent: " + note);
         rows.push_back(std::move(row));
     }
     return rows;
@@ -277,10 +272,6 @@ std::vector<FailureRow> run_failure_map(const StudyOptions& so) {
 
 std::vector<ModelRow> run_model_choice(const StudyOptions& so) {
     std::vector<ModelRow> rows;
-    auto log = [&](const std::string& s) {
-        if (so.log)
-            so.log(s);
-    };
     const std::string ex = so.source_dir + "/examples/";
     std::vector<std::string> sims = {"actuation", "diagonal-pull-fused-8x8",
                                      "diagonal-pull-sliding-8x8"};
@@ -305,36 +296,30 @@ std::vector<ModelRow> run_model_choice(const StudyOptions& so) {
     auto finish = [&](ModelRow& row, const Outcome& chosen, const Outcome& full) {
         if (!chosen.converged || !full.converged)
             row.note += "; not converged: " + (chosen.converged ? full.reason : chosen.reason);
-        log("  " + row.id + ": " + row.chosen + ", difference " +
-            std::to_string(row.difference_same) + " (same resolution), " +
-            std::to_string(row.difference) + " (fine)");
+        so.say("  " + row.id + ": " + row.chosen + ", difference " +
+               std::to_string(row.difference_same) + " (same resolution), " +
+               std::to_string(row.difference) + " (fine)");
         rows.push_back(std::move(row));
     };
-    auto wanted = [&](const std::string& id) {
-        return so.only.empty() || std::find(so.only.begin(), so.only.end(), id) != so.only.end();
-    };
     for (const auto& name : sims) {
-        if (!wanted(name))
+        if (!so.selected(name))
             continue;
         design::Design d = design::load_design(ex + name + ".json");
         ModelRow row;
         row.id = name;
         row.title = "simulate " + name;
         Outcome chosen, full;
-        row.time_s = timed(
-            1, 0, [&] { return run_simulate(d, *d.simulation, {}); }, chosen);
+        row.time_s = timed([&] { return run_simulate(d, *d.simulation, {}); }, chosen);
         design::SimulationSpec spec = *d.simulation;
         spec.model = design::SimModel::Full3D;
         const design::StrandGraph graph = job::strand_graph(d);
         spec.max_edge_mm =
             0.5 * (spec.max_edge_mm > 0 ? spec.max_edge_mm : sim::auto_edge_length(graph));
-        row.full_time_s = timed(
-            1, 0, [&] { return run_simulate(d, spec, {}); }, full);
+        row.full_time_s = timed([&] { return run_simulate(d, spec, {}); }, full);
         design::SimulationSpec same = *d.simulation;
         same.model = design::SimModel::Full3D;
         Outcome same_res;
-        timed(
-            1, 0, [&] { return run_simulate(d, same, {}); }, same_res);
+        timed([&] { return run_simulate(d, same, {}); }, same_res);
         row.difference_same =
             chosen.converged && same_res.converged ? error_displacement(chosen, same_res) : 1;
         row.chosen = chosen.model;
@@ -349,7 +334,7 @@ std::vector<ModelRow> run_model_choice(const StudyOptions& so) {
     // The cells at 10 % (the paper's operating point) at 0, 45 and 90 deg: auto against 3D on
     // the same resolution and stability supercell.
     for (const auto& name : cells) {
-        if (!wanted(name))
+        if (!so.selected(name))
             continue;
         design::Design d = design::load_design(ex + name + ".json");
         sim::HomogenizationOptions ho;
@@ -362,11 +347,9 @@ std::vector<ModelRow> run_model_choice(const StudyOptions& so) {
         row.id = name;
         row.title = "preview " + name + " at 10 % (" + (squares ? "45 deg" : "0, 45, 90 deg") + ")";
         Outcome chosen, full;
-        row.time_s = timed(
-            1, 0, [&] { return run_preview(d, ho); }, chosen);
+        row.time_s = timed([&] { return run_preview(d, ho); }, chosen);
         ho.model_kind = design::SimModel::Full3D;
-        row.full_time_s = timed(
-            1, 0, [&] { return run_preview(d, ho); }, full);
+        row.full_time_s = timed([&] { return run_preview(d, ho); }, full);
         row.chosen = chosen.model;
         row.dofs = chosen.dofs;
         row.sliding = chosen.sliding;

@@ -2,6 +2,7 @@
 
 #include "job/job.hpp"
 #include "sim/network.hpp"
+#include "study.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -102,24 +103,19 @@ Outcome run_simulate(const design::Design& d, design::SimulationSpec spec,
     return out;
 }
 
-double timed(int repeats, double single_above_s, const std::function<Outcome()>& f, Outcome& out,
-             int* runs) {
-    // Runs of a few milliseconds are repeated until they add up to 0.2 s (at most 200), so
-    // the median is not the timer's noise.
-    std::vector<double> t;
-    double total = 0;
-    for (int k = 0; k < std::max(1, repeats) || (total < 0.2 && k < 200); ++k) {
-        auto t0 = Clock::now();
-        out = f();
-        t.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-        total += t.back();
-        if (k == 0 && t[0] > single_above_s)
-            break;
-    }
-    if (runs)
-        *runs = static_cast<int>(t.size());
-    std::sort(t.begin(), t.end());
-    return t[t.size() / 2];
+bool StudyOptions::selected(const std::string& id) const {
+    return only.empty() || std::find(only.begin(), only.end(), id) != only.end();
+}
+
+void StudyOptions::say(const std::string& line) const {
+    if (log)
+        log(line);
+}
+
+double timed(const std::function<Outcome()>& f, Outcome& out) {
+    const auto t0 = Clock::now();
+    out = f();
+    return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
 double error_same_directions(const Outcome& a, const Outcome& ref) {

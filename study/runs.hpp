@@ -30,11 +30,9 @@ Outcome run_preview(const design::Design& d, const sim::HomogenizationOptions& o
 Outcome run_simulate(const design::Design& d, design::SimulationSpec spec,
                      const sim::SimulationOptions& o, double load = 1);
 
-/// The median wall time of `repeats` calls of f (one call when the first takes more than
-/// `single_above_s`; more, up to 200, until they add up to 0.2 s), and the last call's
-/// outcome; `runs` says how many ran.
-double timed(int repeats, double single_above_s, const std::function<Outcome()>& f, Outcome& out,
-             int* runs = nullptr);
+/// The wall time of one call of f, whose outcome lands in `out` (the chart repeats its calls
+/// itself, round by round over a case's settings).
+double timed(const std::function<Outcome()>& f, Outcome& out);
 
 /// Relative errors: E at the same directions (max difference over the largest reference E);
 /// E(theta) of `a` interpolated at the reference's directions (periodic over 180 deg); the

@@ -365,12 +365,8 @@ std::string reference_text(const CaseDef& c, const Config& cf) {
 
 std::vector<CaseResult> run_speed_accuracy(const StudyOptions& so) {
     std::vector<CaseResult> results;
-    auto log = [&](const std::string& s) {
-        if (so.log)
-            so.log(s);
-    };
     for (CaseDef& c : cases(so)) {
-        if (!so.only.empty() && std::find(so.only.begin(), so.only.end(), c.id) == so.only.end())
+        if (!so.selected(c.id))
             continue;
         CaseResult cr;
         cr.id = c.id;
@@ -380,10 +376,9 @@ std::vector<CaseResult> run_speed_accuracy(const StudyOptions& so) {
         Config rc = base_config(c);
         c.reference.apply(rc);
         cr.reference = reference_text(c, rc);
-        log(c.id + ": reference (" + cr.reference + ")");
+        so.say(c.id + ": reference (" + cr.reference + ")");
         Outcome ref;
-        cr.reference_time_s = timed(
-            1, 0, [&] { return run(c, rc); }, ref);
+        cr.reference_time_s = timed([&] { return run(c, rc); }, ref);
         cr.reference_value = ref.value;
         if (!ref.converged) {
             cr.reference += " - did not converge: " + ref.reason;
@@ -404,8 +399,7 @@ std::vector<CaseResult> run_speed_accuracy(const StudyOptions& so) {
             p.setting = s.label;
             p.is_default = s.is_default;
             Outcome o;
-            times[i].push_back(timed(
-                1, 0, [&] { return run(c, cfgs.back()); }, o));
+            times[i].push_back(timed([&] { return run(c, cfgs.back()); }, o));
             p.converged = o.converged;
             p.note = o.converged ? "" : o.reason;
             p.value = o.value;
@@ -429,8 +423,7 @@ std::vector<CaseResult> run_speed_accuracy(const StudyOptions& so) {
                     static_cast<int>(0.2 / (std::max(1, so.repeats - 1) * first)), 1, 100);
                 for (int j = 0; j < k; ++j) {
                     Outcome o;
-                    times[i].push_back(timed(
-                        1, 0, [&] { return run(c, cfgs[i]); }, o));
+                    times[i].push_back(timed([&] { return run(c, cfgs[i]); }, o));
                 }
             }
         for (std::size_t i = 0; i < cfgs.size(); ++i) {
@@ -440,9 +433,9 @@ std::vector<CaseResult> run_speed_accuracy(const StudyOptions& so) {
             p.time_s = t[t.size() / 2];
             if (t.size() == 1 && so.repeats > 1 && p.converged)
                 p.note = "one run (over 5 s)";
-            log("  " + p.knob + " / " + p.setting + ": " + fmt(p.time_s) + " s (" +
-                std::to_string(t.size()) + " runs), error " + fmt(p.error) +
-                (p.converged ? "" : " (not converged: " + p.note + ")"));
+            so.say("  " + p.knob + " / " + p.setting + ": " + fmt(p.time_s) + " s (" +
+                   std::to_string(t.size()) + " runs), error " + fmt(p.error) +
+                   (p.converged ? "" : " (not converged: " + p.note + ")"));
         }
         std::vector<Point> checked;
         std::size_t def_checked = 0;

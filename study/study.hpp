@@ -16,6 +16,10 @@ struct StudyOptions {
     int repeats = 3;                             ///< timed runs per point (the median is kept)
     std::vector<std::string> only;               ///< case ids to run (empty: all)
     std::function<void(const std::string&)> log; ///< progress lines
+    /// Whether the case `id` is to run (`only` empty, or it names the id).
+    bool selected(const std::string& id) const;
+    /// A progress line, when there is a log.
+    void say(const std::string& line) const;
 };
 
 /// One run of one setting: its median wall time and its error against the case's reference.
