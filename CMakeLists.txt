@@ -47,6 +47,7 @@ add_subdirectory(src/sim)
 add_subdirectory(src/gcode)
 add_subdirectory(src/job)
 add_subdirectory(src/batch)
+add_subdirectory(src/inverse)
 add_subdirectory(app)
 add_subdirectory(study)
 

@@ -32,6 +32,7 @@ Command add_lint(CLI::App& app);
 Command add_batch(CLI::App& app);
 Command add_batch_merge(CLI::App& app);
 Command add_schema(CLI::App& app);
+Command add_inverse(CLI::App& app);
 
 /// The main job (also `pdwcam compile`): compile, check by simulation first unless told not
 /// to, write the G-code atomically, say what was written.

@@ -45,6 +45,12 @@ const std::map<std::string, std::string>& examples() {
                    "  pdwcam schema design > design.schema.json\n"
                    "  pdwcam schema output lint -o lint.schema.json\n"
                    "  pdwcam schema"},
+        {"inverse", "Examples:\n"
+                    "  pdwcam inverse examples/inverse/stiff-x-soft-y.json -o best.json\n"
+                    "  pdwcam inverse target.json -o best.json --gcode best.gcode --top 10 "
+                    "--json ranked.json --svg polar.svg\n"
+                    "  pdwcam inverse target.json --shard 2/8 --json shard2.json\n"
+                    "  pdwcam inverse target.json --merge shard*.json -o best.json"},
         {"batch-merge", "Examples:\n"
                         "  pdwcam batch-merge prints/shard-*/manifest.json -o prints/"},
     };

@@ -40,10 +40,11 @@ int main(int argc, char** argv) {
     app.add_option("--json", json, "Also write what was compiled as JSON")->type_name("FILE");
     app::add_preset_options(&app, presets);
 
-    const std::vector<app::Command> commands = {
-        app::add_compile(app), app::add_show(app),        app::add_simulate(app),
-        app::add_preview(app), app::add_presets(app),     app::add_lint(app),
-        app::add_batch(app),   app::add_batch_merge(app), app::add_schema(app)};
+    const std::vector<app::Command> commands = {app::add_compile(app),  app::add_show(app),
+                                                app::add_simulate(app), app::add_preview(app),
+                                                app::add_presets(app),  app::add_lint(app),
+                                                app::add_batch(app),    app::add_batch_merge(app),
+                                                app::add_schema(app),   app::add_inverse(app)};
 
     app::finish_command_line(app, commands);
     CLI::App* help = app.add_subcommand("help", "Show the help of pdwcam or of one command");

@@ -74,3 +74,10 @@ gtest_discover_tests(test_study DISCOVERY_TIMEOUT 60 PROPERTIES LABELS physics)
 add_test(NAME study.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/study_test.sh
                                 $<TARGET_FILE:pdwcam-study> ${PROJECT_SOURCE_DIR})
 set_tests_properties(study.cli PROPERTIES LABELS physics)
+
+# `pdwcam inverse`: symmetry classes, class profiles, round trips, shards (physics: it
+# homogenises hundreds of cells).
+add_executable(test_inverse inverse/test_inverse.cpp)
+target_link_libraries(test_inverse PRIVATE pdw_inverse pdw_test_support GTest::gtest_main)
+pdwcam_target_warnings(test_inverse)
+gtest_discover_tests(test_inverse DISCOVERY_TIMEOUT 60 PROPERTIES LABELS physics)

@@ -68,7 +68,9 @@ std::vector<json> all_cells(int columns, int rows, const std::vector<std::string
     return out;
 }
 
-Parameter parse_parameter(JsonObject o) {
+} // namespace
+
+Parameter parse_parameter(JsonObject o, bool allow_cells) {
     Parameter p;
     p.json_path = o.pointer();
     p.pointer = o.string("path");
@@ -78,6 +80,9 @@ Parameter parse_parameter(JsonObject o) {
     for (char c : p.name)
         if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
             o.fail("name", "may contain only letters, digits, '_' and '-'");
+    if (!allow_cells && o.has("all_cell_combinations"))
+        o.fail("all_cell_combinations",
+               "not here: the cell assignment is what `pdwcam inverse` searches (its \"cell\")");
     int kinds = o.has("values") + o.has("range") + o.has("all_cell_combinations");
     if (kinds != 1)
         throw InputError(o.file(), o.pointer(),
@@ -127,6 +132,8 @@ Parameter parse_parameter(JsonObject o) {
     return p;
 }
 
+namespace {
+
 void set_pointer(json& doc, const std::string& pointer, const json& value) {
     doc[json::json_pointer(pointer)] = value;
 }
@@ -150,6 +157,46 @@ std::string sd_card_name(const std::string& wanted, std::size_t max_len) {
     return s.substr(0, max_len - 7) + tag;
 }
 
+std::string read_base(JsonObject& o, const std::string& base_dir, std::string& base_file) {
+    const json& base = o.raw("base");
+    json base_doc;
+    if (base.is_string()) {
+        std::filesystem::path p(base.get<std::string>());
+        if (p.is_relative() && !base_dir.empty())
+            p = std::filesystem::path(base_dir) / p;
+        base_file = p.lexically_normal().string();
+        try {
+            base_doc = parse_json_text(read_file(base_file), base_file);
+        } catch (const IoError& e) {
+            o.fail("base", e.what());
+        }
+    } else if (base.is_object()) {
+        base_doc = base;
+        base_file = o.file();
+    } else {
+        o.fail("base", "expected a design file path or an inline design object");
+    }
+    // Relative preset paths in the base design stay relative to the base design's folder.
+    return base_doc.dump();
+}
+
+std::string apply_values(const std::string& base_json, const std::vector<Parameter>& parameters,
+                         const std::vector<std::size_t>& pick, const std::string& sweep_file,
+                         std::string* error) {
+    json doc = json::parse(base_json);
+    for (std::size_t i = 0; i < parameters.size(); ++i) {
+        const Parameter& p = parameters[i];
+        try {
+            set_pointer(doc, p.pointer, json::parse(p.values_json[pick[i]]));
+        } catch (const json::exception&) {
+            if (error && error->empty())
+                *error = sweep_file + ": " + p.json_path + ": path \"" + p.pointer +
+                         "\" does not exist in the base design";
+        }
+    }
+    return doc.dump();
+}
+
 Sweep parse_sweep(const std::string& text, const std::string& file) {
     json doc = parse_json_text(text, file);
     JsonObject o(doc, file, "");
@@ -162,30 +209,11 @@ Sweep parse_sweep(const std::string& text, const std::string& file) {
     s.base_dir = std::filesystem::path(file).parent_path().string();
     std::string stem = std::filesystem::path(file).stem().string();
     s.name = o.string("name", stem.empty() ? "sweep" : stem);
-    const json& base = o.raw("base");
-    json base_doc;
-    if (base.is_string()) {
-        std::filesystem::path p(base.get<std::string>());
-        if (p.is_relative() && !s.base_dir.empty())
-            p = std::filesystem::path(s.base_dir) / p;
-        s.base_file = p.lexically_normal().string();
-        try {
-            base_doc = parse_json_text(read_file(s.base_file), s.base_file);
-        } catch (const IoError& e) {
-            o.fail("base", e.what());
-        }
-    } else if (base.is_object()) {
-        base_doc = base;
-        s.base_file = file;
-    } else {
-        o.fail("base", "expected a design file path or an inline design object");
-    }
-    // Relative preset paths in the base design stay relative to the base design's folder.
-    s.base_json = base_doc.dump();
+    s.base_json = read_base(o, s.base_dir, s.base_file);
     const json& params = o.array("parameters");
     for (std::size_t i = 0; i < params.size(); ++i)
         s.parameters.push_back(
-            parse_parameter(JsonObject(params[i], file, "/parameters/" + std::to_string(i))));
+            parse_parameter(JsonObject(params[i], file, "/parameters/" + std::to_string(i)), true));
     if (o.has("plates")) {
         JsonObject pl = o.object("plates");
         s.plate_spacing_mm = pl.in_range("spacing_mm", 6, 0, 100);
@@ -201,7 +229,6 @@ Sweep load_sweep(const std::string& path) {
 
 std::vector<Variant> expand(const Sweep& s) {
     std::vector<Variant> out;
-    json base = json::parse(s.base_json);
     std::size_t total = 1;
     for (const auto& p : s.parameters)
         total *= p.values_json.size();
@@ -212,7 +239,6 @@ std::vector<Variant> expand(const Sweep& s) {
     for (std::size_t k = 0; k < total; ++k) {
         Variant v;
         v.index = k;
-        json doc = base;
         std::string name = s.name;
         std::size_t rest = k;
         std::vector<std::size_t> pick(s.parameters.size());
@@ -221,16 +247,10 @@ std::vector<Variant> expand(const Sweep& s) {
             rest /= s.parameters[i].values_json.size();
         }
         for (std::size_t i = 0; i < s.parameters.size(); ++i) {
-            const Parameter& p = s.parameters[i];
-            v.labels.push_back(p.labels[pick[i]]);
-            name += "_" + p.name + v.labels.back();
-            try {
-                set_pointer(doc, p.pointer, json::parse(p.values_json[pick[i]]));
-            } catch (const json::exception&) {
-                v.error = s.file + ": " + p.json_path + ": path \"" + p.pointer +
-                          "\" does not exist in the base design";
-            }
+            v.labels.push_back(s.parameters[i].labels[pick[i]]);
+            name += "_" + s.parameters[i].name + v.labels.back();
         }
+        json doc = json::parse(apply_values(s.base_json, s.parameters, pick, s.file, &v.error));
         doc["name"] = name;
         v.name = sd_card_name(name, 46);
         v.design_json = doc.dump(2);

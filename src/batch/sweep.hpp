@@ -4,6 +4,10 @@
 #include <string>
 #include <vector>
 
+namespace pdw {
+class JsonObject;
+}
+
 namespace pdw::batch {
 
 struct Parameter {
@@ -34,6 +38,18 @@ struct Sweep {
 /// ranges and unknown keys in the sweep itself.
 Sweep load_sweep(const std::string& path);
 Sweep parse_sweep(const std::string& text, const std::string& file);
+
+/// One entry of a "parameters" list (sweeps; `pdwcam inverse` targets, which refuse
+/// `all_cell_combinations` when `allow_cells` is false: the cell is what they search).
+Parameter parse_parameter(JsonObject o, bool allow_cells);
+/// The design at the object's "base": a path relative to `base_dir` (its normalised path in
+/// `base_file`) or an inline design (`base_file` = the object's file); as compact JSON text.
+std::string read_base(JsonObject& o, const std::string& base_dir, std::string& base_file);
+/// `base_json` with parameter i set to its value pick[i]; a path that does not exist in the
+/// base sets `error` (the first such, naming `file` and the parameter) and is skipped.
+std::string apply_values(const std::string& base_json, const std::vector<Parameter>& parameters,
+                         const std::vector<std::size_t>& pick, const std::string& file,
+                         std::string* error);
 
 /// Every combination of the parameters' values, in order (the first parameter varies slowest).
 std::vector<Variant> expand(const Sweep& sweep);

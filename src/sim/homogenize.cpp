@@ -315,6 +315,16 @@ DirectionSample sample_from_tangent(const double C[3][3], double theta, double a
 
 } // namespace
 
+DirectionSample tangent_sample(const std::array<double, 9>& t, double area, double theta_deg) {
+    double C[3][3];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            C[i][j] = t[static_cast<std::size_t>(3 * i + j)];
+    DirectionSample s = sample_from_tangent(C, theta_deg * PI / 180, area);
+    s.theta_deg = theta_deg;
+    return s;
+}
+
 HomogenizationResult homogenize(const design::Design& d, const Section& section,
                                 const HomogenizationOptions& o) {
     auto t0 = std::chrono::steady_clock::now();
@@ -428,6 +438,10 @@ HomogenizationResult homogenize(const design::Design& d, const Section& section,
                 C[b][a] = K[b][a] - dotv;
             }
         }
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j)
+                res.tangent[static_cast<std::size_t>(3 * i + j)] = C[i][j];
+        res.has_tangent = true;
         for (double theta : thetas)
             res.samples.push_back(sample_from_tangent(C, theta, area));
         res.model_reason = "small strain: the flat rest state is stable and its in-plane and "

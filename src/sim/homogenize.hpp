@@ -8,6 +8,7 @@
 #include "sim/model.hpp"
 #include "sim/newton.hpp"
 
+#include <array>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -97,6 +98,10 @@ struct HomogenizationResult {
     std::size_t joints = 0, slides = 0; ///< the unit cell's fused joints and sliding coordinates
     double cell_area_mm2 = 0;
     std::vector<DirectionSample> samples;
+    /// Small strain: the condensed cell stiffness (energy per cell over the three macro DoFs,
+    /// row-major), from which tangent_sample gives E and nu in any direction.
+    std::array<double, 9> tangent{};
+    bool has_tangent = false;
     bool converged = true;
     std::string reason;
     /// Directions (deg) of zero-stiffness mechanisms (E below 1e-3 of the largest), if any.
@@ -110,6 +115,10 @@ struct HomogenizationResult {
     double theta_of_e_min() const;
     double theta_of_e_max() const;
 };
+
+/// E and nu along theta_deg from a small-strain result's `tangent` and cell area.
+DirectionSample tangent_sample(const std::array<double, 9>& tangent, double cell_area_mm2,
+                               double theta_deg);
 
 /// Homogenises the design's periodic cell. Throws InputError when the design is not periodic.
 HomogenizationResult homogenize(const design::Design& design, const Section& section,
