@@ -83,7 +83,8 @@ int run_inverse(const InverseArgs& a) {
         {out, [&] { return design; }},
         {a.gcode,
          [&] {
-             design::Design d = design::parse_design(design, t.base_file);
+             // As `pdwcam OUT -o ...` will read it (the file name is in the header).
+             design::Design d = design::parse_design(design, out);
              return job::compile(d).gcode.text;
          }},
         {a.json, [&] { return inverse::ranked_json(t, r, static_cast<std::size_t>(a.top)); }},

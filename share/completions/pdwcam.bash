@@ -6,7 +6,7 @@ _pdwcam() {
     local cur prev cmd i
     cur=${COMP_WORDS[COMP_CWORD]}
     prev=${COMP_WORDS[COMP_CWORD-1]}
-    local commands="compile show simulate preview presets lint batch batch-merge schema help"
+    local commands="compile show simulate preview presets lint batch batch-merge schema inverse help"
     cmd=""
     for ((i = 1; i < COMP_CWORD; i++)); do
         case " $commands " in
@@ -42,7 +42,7 @@ _pdwcam() {
     fi
     case "$cmd" in
     schema)
-        COMPREPLY=($(compgen -W "design preset sweep output lint preview simulation crossings batch-manifest" -- "$cur"))
+        COMPREPLY=($(compgen -W "design preset sweep inverse-target output lint preview simulation crossings batch-manifest" -- "$cur"))
         return 0
         ;;
     lint) COMPREPLY=($(compgen -f -X '!*.@(gcode|gco|g)' -- "$cur")) ;;

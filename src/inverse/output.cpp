@@ -86,8 +86,8 @@ json candidate_json(const Target& t, const Result& r, const Candidate& c, std::s
                          {"achieved", number_or_null(achieved(t, sp, c, k))},
                          {"residual", number_or_null(c.residuals[k])}});
     j["terms"] = terms;
-    j["e_min_n_per_mm"] = c.profile.e_min;
-    j["e_max_n_per_mm"] = c.profile.e_max;
+    j["e_min_N_per_mm"] = c.profile.e_min;
+    j["e_max_N_per_mm"] = c.profile.e_max;
     j["sliding_fraction"] = c.sliding_fraction;
     j["class_size"] = c.class_size;
     if (!c.refused.empty())
@@ -101,7 +101,7 @@ json candidate_json(const Target& t, const Result& r, const Candidate& c, std::s
         for (std::size_t k = 0; k < c.finite.size(); ++k)
             if (t.terms[k].kind == Term::Kind::FiniteModulus)
                 fin.push_back({{"term", t.terms[k].label()},
-                               {"e_n_per_mm", c.finite[k].e_n_per_mm},
+                               {"E_N_per_mm", c.finite[k].e_n_per_mm},
                                {"converged", c.finite[k].converged},
                                {"model", c.finite[k].model},
                                {"reason", single_line(c.finite[k].reason)}});
@@ -150,7 +150,7 @@ std::string design_json(const Target& t, const Result& r, const Candidate& c) {
 
 std::string ranked_json(const Target& t, const Result& r, std::size_t top) {
     json j;
-    j["pdwcam_inverse_result"] = RESULT_FORMAT;
+    j["pdwcam_output"] = {{"kind", "inverse"}, {"version", RESULT_FORMAT}};
     j["target"] = t.name;
     j["target_hash"] = t.text_hash;
     const Summary& s = r.summary;
@@ -190,8 +190,10 @@ Result merge_shards(const Target& t, const std::vector<std::string>& texts,
     for (std::size_t f = 0; f < texts.size(); ++f) {
         json doc = parse_json_text(texts[f], files[f]);
         JsonObject o(doc, files[f], "");
-        if (o.integer("pdwcam_inverse_result", 1, 1000) != RESULT_FORMAT)
-            o.fail("pdwcam_inverse_result", "not a result of this pdwcam version");
+        const json& tag = o.raw("pdwcam_output");
+        if (!tag.is_object() || tag.value("kind", "") != "inverse" ||
+            tag.value("version", 0) != RESULT_FORMAT)
+            o.fail("pdwcam_output", "not a `pdwcam inverse --json` result of this version");
         if (o.string("target_hash") != t.text_hash)
             o.fail("target_hash", "this shard was run on another target file (or another "
                                   "version of " +
@@ -264,7 +266,7 @@ std::string ranked_csv(const Target& t, const Result& r, std::size_t top) {
     out += ",cell,distance,met";
     for (const Term& term : t.terms)
         out += "," + csv_field(term.label()) + "," + csv_field(term.label() + " residual");
-    out += ",e_min_n_per_mm,e_max_n_per_mm,sliding_fraction,verified,channels,print_time_s,"
+    out += ",e_min_N_per_mm,e_max_N_per_mm,sliding_fraction,verified,channels,print_time_s,"
            "filament_g\n";
     auto num = [](double v) { return std::isfinite(v) ? format_sci(v, 6) : std::string(); };
     for (std::size_t i = 0; i < r.ranked.size() && i < top; ++i) {

@@ -87,6 +87,7 @@ Target parse_target(const std::string& text, const std::string& file) {
         o.fail("pdwcam_inverse",
                "target format version " + std::to_string(version) + " is not supported (1 is)");
     o.has("$schema");
+    o.has("comment");
     std::string stem = std::filesystem::path(file).stem().string();
     t.name = o.string("name", stem.empty() ? "inverse" : stem);
     if (t.name.empty())
@@ -142,7 +143,7 @@ Target parse_target(const std::string& text, const std::string& file) {
             term.kind = Term::Kind::Modulus;
             term.json_path = e.pointer();
             term.theta_deg = read_theta(e);
-            read_goal(e, term, "n_per_mm", "min_n_per_mm", "max_n_per_mm", 0.1, true);
+            read_goal(e, term, "N_per_mm", "min_N_per_mm", "max_N_per_mm", 0.1, true);
             e.finish();
             t.terms.push_back(term);
         }
@@ -194,7 +195,7 @@ Target parse_target(const std::string& text, const std::string& file) {
             term.json_path = e.pointer();
             term.strain = e.in_range("strain", 0.1, 1e-4, 0.5);
             term.theta_deg = read_theta(e);
-            read_goal(e, term, "n_per_mm", "min_n_per_mm", "max_n_per_mm", 0.1, true);
+            read_goal(e, term, "N_per_mm", "min_N_per_mm", "max_N_per_mm", 0.1, true);
             e.finish();
             t.terms.push_back(term);
         }

@@ -29,7 +29,7 @@ run "$bin" help lint;         check "help lint: exit 0" test "$rc" -eq 0
 check "help lint: its options and examples" grep -q "Examples:" <<<"$out"
 check "help lint: --printer" grep -q -- "--printer" <<<"$out"
 run "$bin" help nope;         check "help of an unknown command: exit 2" test "$rc" -eq 2
-for c in compile show simulate preview presets lint batch batch-merge schema; do
+for c in compile show simulate preview presets lint batch batch-merge schema inverse; do
     run "$bin" "$c" --version; check "$c --version" grep -q "^pdwcam 0" <<<"$out"
     run "$bin" "$c" --help;    check "$c --help has examples" grep -q "Examples:" <<<"$out"
 done
@@ -241,6 +241,38 @@ elif [ "${CI:-}" = "true" ]; then
 else
     echo "skip: $ref not found beside the checkout"
 fi
+
+# pdwcam inverse: a met target, an infeasible one (exit 1, the nearest written), a malformed one
+# (exit 2, the JSON path, nothing written), shards merged to the unsharded result.
+inv=$src/examples/inverse/pitch-and-cell.json
+run "$bin" inverse "$inv" -o "$tmp/best.json" --gcode "$tmp/best.gcode" --json "$tmp/ranked.json" --csv "$tmp/ranked.csv" --svg "$tmp/polar.svg"
+check "inverse: exit 0" test "$rc" -eq 0
+check "inverse: the summary says met" grep -q "pitch-and-cell: met by" <<<"$out"
+check "inverse: the best design compiles" "$bin" "$tmp/best.json" -o "$tmp/best2.gcode" -q
+check "inverse: --gcode is that design's G-code" cmp -s "$tmp/best.gcode" "$tmp/best2.gcode"
+check "inverse: ranked CSV" grep -q "^1,7," "$tmp/ranked.csv"
+check "inverse: polar SVG" grep -q "</svg>" "$tmp/polar.svg"
+sed 's/"N_per_mm": 100/"N_per_mm": 1000/' "$inv" > "$tmp/far.json"
+sed -i "s|\"base\": \"../|\"base\": \"$src/examples/|" "$tmp/far.json"
+run "$bin" inverse "$tmp/far.json" -o "$tmp/far.best.json"
+check "inverse: infeasible target: exit 1" test "$rc" -eq 1
+check "inverse: infeasible target: the nearest written" test -s "$tmp/far.best.json"
+check "inverse: infeasible target: says so" grep -q "NOT met" <<<"$out"
+sed 's/"states": \["F", "V"\]/"states": ["F", "Q"]/' "$tmp/far.json" > "$tmp/bad.json"
+run "$bin" inverse "$tmp/bad.json" -o "$tmp/bad.best.json"
+check "inverse: bad state: exit 2" test "$rc" -eq 2
+check "inverse: bad state: the JSON path" grep -q "/cell/states/1" <<<"$out"
+check "inverse: bad state: nothing written" test ! -e "$tmp/bad.best.json"
+run "$bin" inverse "$inv" --shard 1/2 -o "$tmp/x.json"
+check "inverse --shard without --json: exit 2" test "$rc" -eq 2
+for i in 1 2; do "$bin" inverse "$inv" -q --shard $i/2 --json "$tmp/shard$i.json"; done
+run "$bin" inverse "$inv" --merge "$tmp/shard1.json" "$tmp/shard2.json" -o "$tmp/merged.json" --json "$tmp/merged-ranked.json"
+check "inverse --merge: exit 0" test "$rc" -eq 0
+check "inverse --merge: the unsharded best design" cmp -s "$tmp/merged.json" "$tmp/best.json"
+strip() { grep -v -E '"(screen_seconds|verify_seconds|candidates_per_second|threads)"' "$1"; }
+check "inverse --merge: the unsharded ranking" cmp -s <(strip "$tmp/merged-ranked.json") <(strip "$tmp/ranked.json")
+run "$bin" inverse "$inv" --merge "$tmp/shard1.json" -o "$tmp/m2.json"
+check "inverse --merge with a shard missing: exit 2" test "$rc" -eq 2
 
 # pdwcam batch / batch-merge
 run "$bin" batch "$src/examples/sweeps/fig4-all-cells.json" -o "$tmp/batch" --plates -j 2 -q

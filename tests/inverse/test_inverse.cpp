@@ -186,7 +186,7 @@ std::string profile_objectives(const std::string& example) {
     std::string e = "[";
     for (const auto& s : r.samples)
         e += std::string(e.size() > 1 ? "," : "") + R"({"theta_deg": )" +
-             std::to_string(s.theta_deg) + R"(, "n_per_mm": )" + std::to_string(s.e_n_per_mm) +
+             std::to_string(s.theta_deg) + R"(, "N_per_mm": )" + std::to_string(s.e_n_per_mm) +
              R"(, "tolerance": 0.01})";
     return R"({"E": )" + e + "]}";
 }
@@ -234,7 +234,7 @@ TEST(InverseSearch, AnInfeasibleTargetGivesTheNearestWithTheirDistance) {
     // Along a strand E is the strand's EA / pitch whatever the crossings: 1000 N/mm is out of
     // reach of a 4 mm grid.
     Target t = target_for("fig4-cell-one-fused.json", 2, 2, R"(["F", "V"])",
-                          R"({"E": [{"theta_deg": 0, "n_per_mm": 1000}]})");
+                          R"({"E": [{"theta_deg": 0, "N_per_mm": 1000}]})");
     Options o;
     Result r = screen(t, o);
     verify(t, r, o);
@@ -254,8 +254,8 @@ std::vector<std::string> texts(const Result& r) {
 
 TEST(InverseSearch, ShardsMergeToTheUnshardedResult) {
     Target t = target_for("grid-fused-20x20.json", 2, 3, R"(["F", "H", "V"])",
-                          R"({"E": [{"theta_deg": 45, "n_per_mm": 1.5},
-                                    {"theta_deg": 90, "min_n_per_mm": 100}]})",
+                          R"({"E": [{"theta_deg": 45, "N_per_mm": 1.5},
+                                    {"theta_deg": 90, "min_N_per_mm": 100}]})",
                           R"({"verify": 4})");
     Options o;
     Result whole = screen(t, o);
@@ -283,7 +283,7 @@ TEST(InverseSearch, ShardsMergeToTheUnshardedResult) {
 
 TEST(InverseSearch, EvolutionaryIsDeterministicWhateverTheThreads) {
     Target t = target_for("grid-fused-20x20.json", 4, 4, R"(["F", "H", "V"])",
-                          R"({"E": [{"theta_deg": 45, "n_per_mm": 1.2}]})",
+                          R"({"E": [{"theta_deg": 45, "N_per_mm": 1.2}]})",
                           R"({"method": "evolutionary", "evaluations": 200, "seed": 7})");
     Options one, two;
     one.threads = 1;
@@ -306,14 +306,14 @@ TEST(InverseTarget, BadTargetsNameTheJsonPath) {
         }
     };
     const std::string base = R"("base": ")" + example_path("fig4-cell-one-fused.json") + R"(")";
-    fails_at(R"({"pdwcam_inverse": 1, )" + base + R"(, "objectives": {"E": [{"n_per_mm": 1}]}})",
+    fails_at(R"({"pdwcam_inverse": 1, )" + base + R"(, "objectives": {"E": [{"N_per_mm": 1}]}})",
              "/");
     fails_at(
         R"({"pdwcam_inverse": 1, )" + base +
-            R"(, "cell": {"columns": 2, "rows": 2, "states": ["F", "X"]}, "objectives": {"E": [{"n_per_mm": 1}]}})",
+            R"(, "cell": {"columns": 2, "rows": 2, "states": ["F", "X"]}, "objectives": {"E": [{"N_per_mm": 1}]}})",
         "/cell/states/1");
     fails_at(R"({"pdwcam_inverse": 1, )" + base +
-                 R"(, "cell": {"columns": 5, "rows": 2}, "objectives": {"E": [{"n_per_mm": 1}]}})",
+                 R"(, "cell": {"columns": 5, "rows": 2}, "objectives": {"E": [{"N_per_mm": 1}]}})",
              "/cell/columns");
     fails_at(R"({"pdwcam_inverse": 1, )" + base +
                  R"(, "cell": {"columns": 2, "rows": 2}, "objectives": {"E": [{"theta_deg": 0}]}})",
@@ -323,7 +323,7 @@ TEST(InverseTarget, BadTargetsNameTheJsonPath) {
              "/objectives");
     fails_at(
         R"({"pdwcam_inverse": 1, )" + base +
-            R"(, "cell": {"columns": 2, "rows": 2}, "objectives": {"E": [{"n_per_mm": 1, "tolerence": 0.1}]}})",
+            R"(, "cell": {"columns": 2, "rows": 2}, "objectives": {"E": [{"N_per_mm": 1, "tolerence": 0.1}]}})",
         "/objectives/E/0/tolerence");
 }
 

@@ -85,5 +85,26 @@ for validator, b in ((sv, {"pdwcam_sweep": 1, "base": "d.json", "parameters": [{
         fails += 1
     else:
         passes += 1
+# Inverse-design targets (docs/inverse.md) against their schema.
+iv = jsonschema.Draft202012Validator(json.load(open(f"{root}/docs/schemas/inverse-target.schema.json")))
+jsonschema.Draft202012Validator.check_schema(iv.schema)
+for f in sorted(glob.glob(f"{root}/examples/inverse/*.json")):
+    errs = list(iv.iter_errors(json.load(open(f))))
+    if errs:
+        print(f"FAIL {f}: {errs[0].message}")
+        fails += 1
+    else:
+        passes += 1
+base = {"pdwcam_inverse": 1, "base": "d.json", "cell": {"columns": 2, "rows": 2}}
+for b in (dict(base, objectives={}),
+          dict(base, objectives={"E": [{"theta_deg": 0}]}),
+          dict(base, objectives={"E": [{"N_per_mm": 1, "min_N_per_mm": 0.5}]}),
+          dict(base, cell={"columns": 5, "rows": 2}, objectives={"E": [{"N_per_mm": 1}]}),
+          dict(base, cell={"columns": 2, "rows": 2, "states": ["F", "X"]}, objectives={"E": [{"N_per_mm": 1}]})):
+    if iv.is_valid(b):
+        print(f"FAIL: the target schema accepts an invalid file: {json.dumps(b)}")
+        fails += 1
+    else:
+        passes += 1
 print(f"{passes} passed, {fails} failed")
 sys.exit(1 if fails else 0)

@@ -94,6 +94,13 @@ with tempfile.TemporaryDirectory() as tmp:
         check(f"{tmp}/batch/manifest.json", "batch-manifest")
         if run("batch-merge", f"{tmp}/batch/manifest.json", "-o", f"{tmp}/merged"):
             check(f"{tmp}/merged/manifest.json", "batch-manifest")
+    for t in sorted(glob.glob(f"{root}/examples/inverse/*.json")):
+        p = f"{tmp}/{os.path.basename(t)}.inverse.json"
+        if run("inverse", t, "-q", "-o", f"{tmp}/best.json", "--json", p):
+            check(p, "inverse")
+    t = f"{root}/examples/inverse/pitch-and-cell.json"
+    if run("inverse", t, "-q", "--shard", "1/2", "--json", f"{tmp}/shard1.json"):
+        check(f"{tmp}/shard1.json", "inverse")
     if run("presets", "--json", f"{tmp}/presets.json"):
         check(f"{tmp}/presets.json", "presets")
     for g in sorted(glob.glob(f"{ref_dir}/*.gcode")) if ref_dir else []:
