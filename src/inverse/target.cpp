@@ -135,32 +135,31 @@ Target parse_target(const std::string& text, const std::string& file) {
     }
 
     JsonObject ob = o.object("objectives");
-    if (ob.has("E")) {
-        const json& a = list(ob, "E");
+    // Each list entry is one term of `kind`: its direction, then what `read` takes.
+    auto terms = [&](const std::string& key, Term::Kind kind, auto read) {
+        if (!ob.has(key))
+            return;
+        const json& a = list(ob, key);
         for (std::size_t i = 0; i < a.size(); ++i) {
-            JsonObject e(a[i], file, ob.pointer("E") + "/" + std::to_string(i));
+            JsonObject e(a[i], file, ob.pointer(key) + "/" + std::to_string(i));
             Term term;
-            term.kind = Term::Kind::Modulus;
+            term.kind = kind;
             term.json_path = e.pointer();
+            if (kind == Term::Kind::FiniteModulus)
+                term.strain = e.in_range("strain", 0.1, 1e-4, 0.5);
             term.theta_deg = read_theta(e);
-            read_goal(e, term, "N_per_mm", "min_N_per_mm", "max_N_per_mm", 0.1, true);
+            read(e, term);
             e.finish();
             t.terms.push_back(term);
         }
-    }
-    if (ob.has("nu")) {
-        const json& a = list(ob, "nu");
-        for (std::size_t i = 0; i < a.size(); ++i) {
-            JsonObject e(a[i], file, ob.pointer("nu") + "/" + std::to_string(i));
-            Term term;
-            term.kind = Term::Kind::Poisson;
-            term.json_path = e.pointer();
-            term.theta_deg = read_theta(e);
-            read_goal(e, term, "value", "min", "max", 0.05, false);
-            e.finish();
-            t.terms.push_back(term);
-        }
-    }
+    };
+    auto modulus = [](JsonObject& e, Term& term) {
+        read_goal(e, term, "N_per_mm", "min_N_per_mm", "max_N_per_mm", 0.1, true);
+    };
+    terms("E", Term::Kind::Modulus, modulus);
+    terms("nu", Term::Kind::Poisson, [](JsonObject& e, Term& term) {
+        read_goal(e, term, "value", "min", "max", 0.05, false);
+    });
     if (ob.has("anisotropy")) {
         JsonObject e = ob.object("anisotropy");
         Term term;
@@ -172,34 +171,11 @@ Target parse_target(const std::string& text, const std::string& file) {
         e.finish();
         t.terms.push_back(term);
     }
-    if (ob.has("mechanisms")) {
-        const json& a = list(ob, "mechanisms");
-        for (std::size_t i = 0; i < a.size(); ++i) {
-            JsonObject e(a[i], file, ob.pointer("mechanisms") + "/" + std::to_string(i));
-            Term term;
-            term.kind = Term::Kind::Mechanism;
-            term.json_path = e.pointer();
-            term.theta_deg = read_theta(e);
-            term.mechanism = e.boolean("mechanism", true);
-            term.weight = e.in_range("weight", 1, 0, 1e6);
-            e.finish();
-            t.terms.push_back(term);
-        }
-    }
-    if (ob.has("finite_strain")) {
-        const json& a = list(ob, "finite_strain");
-        for (std::size_t i = 0; i < a.size(); ++i) {
-            JsonObject e(a[i], file, ob.pointer("finite_strain") + "/" + std::to_string(i));
-            Term term;
-            term.kind = Term::Kind::FiniteModulus;
-            term.json_path = e.pointer();
-            term.strain = e.in_range("strain", 0.1, 1e-4, 0.5);
-            term.theta_deg = read_theta(e);
-            read_goal(e, term, "N_per_mm", "min_N_per_mm", "max_N_per_mm", 0.1, true);
-            e.finish();
-            t.terms.push_back(term);
-        }
-    }
+    terms("mechanisms", Term::Kind::Mechanism, [](JsonObject& e, Term& term) {
+        term.mechanism = e.boolean("mechanism", true);
+        term.weight = e.in_range("weight", 1, 0, 1e6);
+    });
+    terms("finite_strain", Term::Kind::FiniteModulus, modulus);
     ob.finish();
     if (t.terms.empty())
         o.fail("objectives", "names no objective (E, nu, anisotropy, mechanisms, finite_strain)");
