@@ -3,6 +3,7 @@
 #include "commands.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/text.hpp"
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -24,13 +25,8 @@ int run_batch(const BatchArgs& a) {
     batch::BatchOptions o;
     o.out_dir = a.out.empty() ? "prints" : a.out;
     o.jobs = std::max(1, a.jobs);
-    int i = 0, n = 0;
-    char slash = 0;
-    if (std::sscanf(a.shard.c_str(), "%d%c%d", &i, &slash, &n) != 3 || slash != '/' || n < 1 ||
-        i < 1 || i > n)
+    if (!parse_shard(a.shard, o.shard_index, o.shard_count))
         throw InputError("--shard", "", "expected i/N with 1 <= i <= N, got \"" + a.shard + "\"");
-    o.shard_index = i - 1;
-    o.shard_count = n;
     o.plates = a.plates || a.plates_only;
     o.preview = a.preview;
     o.variant_files = !a.plates_only;

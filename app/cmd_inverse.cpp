@@ -2,6 +2,7 @@
 #include "commands.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "inverse/inverse.hpp"
 #include "job/job.hpp"
 
@@ -28,10 +29,7 @@ int run_inverse(const InverseArgs& a) {
     if (!a.quiet)
         o.say = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
     if (!a.shard.empty()) {
-        int i = 0, n = 0;
-        char slash = 0;
-        if (std::sscanf(a.shard.c_str(), "%d%c%d", &i, &slash, &n) != 3 || slash != '/' || n < 1 ||
-            i < 1 || i > n)
+        if (!parse_shard(a.shard, o.shard_index, o.shard_count))
             throw InputError("--shard", "",
                              "expected i/N with 1 <= i <= N, got \"" + a.shard + "\"");
         if (a.json.empty())
@@ -48,8 +46,6 @@ int run_inverse(const InverseArgs& a) {
                                  "come from --merge");
         if (!a.merge.empty())
             throw InputError("--shard", "", "--shard and --merge are different steps");
-        o.shard_index = i - 1;
-        o.shard_count = n;
         o.sharded = true;
         inverse::Result r = inverse::screen(t, o);
         write_outputs({{a.json, [&] { return inverse::ranked_json(t, r, r.ranked.size()); }}},

@@ -227,6 +227,15 @@ Sweep load_sweep(const std::string& path) {
     return parse_sweep(read_file(path), path);
 }
 
+std::vector<std::size_t> combination(const std::vector<Parameter>& parameters, std::size_t index) {
+    std::vector<std::size_t> pick(parameters.size());
+    for (std::size_t i = parameters.size(); i-- > 0;) {
+        pick[i] = index % parameters[i].values_json.size();
+        index /= parameters[i].values_json.size();
+    }
+    return pick;
+}
+
 std::vector<Variant> expand(const Sweep& s) {
     std::vector<Variant> out;
     std::size_t total = 1;
@@ -240,12 +249,7 @@ std::vector<Variant> expand(const Sweep& s) {
         Variant v;
         v.index = k;
         std::string name = s.name;
-        std::size_t rest = k;
-        std::vector<std::size_t> pick(s.parameters.size());
-        for (std::size_t i = s.parameters.size(); i-- > 0;) {
-            pick[i] = rest % s.parameters[i].values_json.size();
-            rest /= s.parameters[i].values_json.size();
-        }
+        const std::vector<std::size_t> pick = combination(s.parameters, k);
         for (std::size_t i = 0; i < s.parameters.size(); ++i) {
             v.labels.push_back(s.parameters[i].labels[pick[i]]);
             name += "_" + s.parameters[i].name + v.labels.back();

@@ -51,6 +51,10 @@ std::string apply_values(const std::string& base_json, const std::vector<Paramet
                          const std::vector<std::size_t>& pick, const std::string& file,
                          std::string* error);
 
+/// The value index of each parameter in combination `index` (the first parameter varies
+/// slowest): the order of expand()'s variants and of `pdwcam inverse`'s combinations.
+std::vector<std::size_t> combination(const std::vector<Parameter>& parameters, std::size_t index);
+
 /// Every combination of the parameters' values, in order (the first parameter varies slowest).
 std::vector<Variant> expand(const Sweep& sweep);
 

@@ -182,4 +182,16 @@ std::string csv_field(std::string_view text) {
     return out + "\"";
 }
 
+bool parse_shard(std::string_view text, int& index, int& count) {
+    const std::string t(text);
+    int i = 0, n = 0;
+    char slash = 0;
+    if (std::sscanf(t.c_str(), "%d%c%d", &i, &slash, &n) != 3 || slash != '/' || n < 1 || i < 1 ||
+        i > n)
+        return false;
+    index = i - 1;
+    count = n;
+    return true;
+}
+
 } // namespace pdw

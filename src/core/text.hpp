@@ -32,6 +32,10 @@ std::string single_line(std::string_view text);
 /// comma or a quote, so every record stays on one line with the header's number of fields.
 std::string csv_field(std::string_view text);
 
+/// "i/N" with 1 <= i <= N (`--shard` of batch and inverse, and the shard a result names):
+/// i - 1 and N, or false.
+bool parse_shard(std::string_view text, int& index, int& count);
+
 /// "(12.345, -6.7)": a position in mm for messages.
 std::string format_point(Vec2 p);
 

@@ -67,13 +67,9 @@ json candidate_json(const Target& t, const Result& r, const Candidate& c, std::s
     json j;
     j["rank"] = rank;
     json params = json::object();
-    for (std::size_t i = 0; i < t.parameters.size() && i < c.labels.size(); ++i) {
-        const batch::Parameter& p = t.parameters[i];
-        std::size_t k = 0;
-        while (k + 1 < p.labels.size() && p.labels[k] != c.labels[i])
-            ++k;
-        params[p.name] = json::parse(p.values_json[k]);
-    }
+    const std::vector<std::size_t> pick = batch::combination(t.parameters, c.param);
+    for (std::size_t i = 0; i < t.parameters.size(); ++i)
+        params[t.parameters[i].name] = json::parse(t.parameters[i].values_json[pick[i]]);
     j["parameters"] = params;
     j["cell"] = cell_json(sp, c.member);
     j["text"] = sp.text(c.member);
@@ -201,14 +197,13 @@ Result merge_shards(const Target& t, const std::vector<std::string>& texts,
         const json& s = o.raw("search");
         std::string shard = s.value("shard", "");
         int i = 0, n = 0;
-        char slash = 0;
-        if (std::sscanf(shard.c_str(), "%d%c%d", &i, &slash, &n) != 3 || slash != '/')
+        if (!parse_shard(shard, i, n))
             o.fail("search", "not a shard result (run with --shard i/N)");
         if (count >= 0 && n != count)
             o.fail("search", "shard " + shard + " of another split (the first file has " +
                                  std::to_string(count) + " shards)");
         count = n;
-        if (!have.insert(i).second)
+        if (!have.insert(i + 1).second) // 1-based, as the shards are named
             o.fail("search", "shard " + shard + " given twice");
         r.summary.method = s.value("method", "");
         r.summary.evaluations += s.value("evaluations", std::size_t{0});

@@ -155,6 +155,18 @@ bool better(const Target& target, const Candidate& a, const Candidate& b) {
     return a.order < b.order;
 }
 
+} // namespace
+
+std::vector<std::string> combination_labels(const Target& t, std::size_t param) {
+    const std::vector<std::size_t> pick = batch::combination(t.parameters, param);
+    std::vector<std::string> labels;
+    for (std::size_t i = 0; i < t.parameters.size(); ++i)
+        labels.push_back(t.parameters[i].labels[pick[i]]);
+    return labels;
+}
+
+namespace {
+
 struct Combo {
     std::vector<std::size_t> pick;
     std::vector<std::string> labels;
@@ -165,18 +177,8 @@ std::vector<Combo> combos_of(const Target& t) {
     for (const auto& p : t.parameters)
         total *= p.values_json.size();
     std::vector<Combo> out;
-    for (std::size_t k = 0; k < total; ++k) {
-        Combo c;
-        c.pick.resize(t.parameters.size());
-        std::size_t rest = k;
-        for (std::size_t i = t.parameters.size(); i-- > 0;) {
-            c.pick[i] = rest % t.parameters[i].values_json.size();
-            rest /= t.parameters[i].values_json.size();
-        }
-        for (std::size_t i = 0; i < t.parameters.size(); ++i)
-            c.labels.push_back(t.parameters[i].labels[c.pick[i]]);
-        out.push_back(std::move(c));
-    }
+    for (std::size_t k = 0; k < total; ++k)
+        out.push_back({batch::combination(t.parameters, k), combination_labels(t, k)});
     return out;
 }
 
@@ -279,7 +281,7 @@ std::vector<Candidate> evolve(const Target& t, const Space& sp, const design::De
                               long budget, int threads, const Options& o) {
     std::mt19937_64 rng(t.seed * 1000003ULL + param);
     const std::size_t n = sp.sites.size();
-    std::map<Assignment, std::size_t> seen;
+    std::set<Assignment> seen; // class representatives evaluated
     std::vector<Candidate> all;
     auto random_assignment = [&] {
         Assignment x(n);
@@ -294,11 +296,10 @@ std::vector<Candidate> evolve(const Target& t, const Space& sp, const design::De
             out[i] = candidate_of(t, sp, base, reps[i], param, base_order + i, labels);
         });
         for (auto& c : out) {
-            seen[sp.canonical(c.member)] = all.size();
+            seen.insert(sp.canonical(c.member));
             all.push_back(std::move(c));
         }
     };
-    const double space_size = sp.assignments();
     auto fresh = [&](Assignment x, std::set<Assignment>& batch) {
         Assignment rep = sp.canonical(x);
         if (seen.count(rep) || batch.count(rep))
@@ -374,8 +375,6 @@ std::vector<Candidate> evolve(const Target& t, const Space& sp, const design::De
         // Converged to the tolerance: enough candidates meet the target and the best has not
         // moved for 10 generations.
         if (met >= static_cast<std::size_t>(t.verify) && stale >= 10)
-            break;
-        if (static_cast<double>(seen.size()) >= space_size)
             break;
     }
     return all;
@@ -467,15 +466,6 @@ Profile homogenise(const design::Design& d) {
 void rank(const Target& t, std::vector<Candidate>& v) {
     std::sort(v.begin(), v.end(),
               [&](const Candidate& a, const Candidate& b) { return better(t, a, b); });
-}
-
-std::vector<std::string> combination_labels(const Target& t, std::size_t param) {
-    std::vector<std::string> labels(t.parameters.size());
-    for (std::size_t i = t.parameters.size(); i-- > 0;) {
-        labels[i] = t.parameters[i].labels[param % t.parameters[i].labels.size()];
-        param /= t.parameters[i].labels.size();
-    }
-    return labels;
 }
 
 Result prepare(const Target& t) {

@@ -103,3 +103,12 @@ TEST(Text, FormatNumberNeverPrintsANonZeroValueAsZero) {
         for (int d : {0, 1, 2, 3})
             EXPECT_NE(format_number(v, d), "0") << v << " at " << d << " decimals";
 }
+
+TEST(Text, ParseShard) {
+    int i = -1, n = -1;
+    EXPECT_TRUE(parse_shard("2/8", i, n));
+    EXPECT_EQ(i, 1);
+    EXPECT_EQ(n, 8);
+    for (const char* bad : {"", "0/4", "5/4", "1/0", "1-4", "x/4", "3"})
+        EXPECT_FALSE(parse_shard(bad, i, n)) << bad;
+}
