@@ -265,20 +265,15 @@ Space build_space(const design::Design& base, int columns, int rows,
     // that maps the cell's lattice onto itself, over every tau that maps site 0 onto a site.
     const Vec2 A1{lattice->pitch_x_mm * columns, 0}, A2{0, lattice->pitch_y_mm * rows};
     const double det = cross(A1, A2);
-    auto reduce = [&](Vec2 v, bool* on_lattice) {
+    auto on_lattice = [&](Vec2 v) { // v is a lattice vector of the cell
         double u = cross(v, A2) / det, w = cross(A1, v) / det;
-        if (on_lattice)
-            *on_lattice = std::abs(u - std::round(u)) < POS_TOL_MM / norm(A1) &&
-                          std::abs(w - std::round(w)) < POS_TOL_MM / norm(A2);
-        return v;
+        return std::abs(u - std::round(u)) < POS_TOL_MM / norm(A1) &&
+               std::abs(w - std::round(w)) < POS_TOL_MM / norm(A2);
     };
     std::set<std::pair<std::vector<int>, std::vector<std::uint8_t>>> seen;
     for (int point = 0; point < 8; ++point) {
         Linear Q = point_op(point);
-        bool l1 = false, l2 = false;
-        reduce(Q * A1, &l1);
-        reduce(Q * A2, &l2);
-        if (!l1 || !l2)
+        if (!on_lattice(Q * A1) || !on_lattice(Q * A2))
             continue;
         for (std::size_t t = 0; t < n; ++t) {
             Vec2 tau = sp.sites[t].pos - Q * sp.sites[0].pos;
@@ -293,9 +288,7 @@ Space build_space(const design::Design& base, int columns, int rows,
                 Vec2 t0 = Q * sp.sites[k].tangent[0], t1 = Q * sp.sites[k].tangent[1];
                 ok = false;
                 for (std::size_t m = 0; m < n && !ok; ++m) {
-                    bool same = false;
-                    reduce(img - sp.sites[m].pos, &same);
-                    if (!same || hit[m])
+                    if (hit[m] || !on_lattice(img - sp.sites[m].pos))
                         continue;
                     const Site& s = sp.sites[m];
                     if (parallel(t0, s.tangent[0]) && parallel(t1, s.tangent[1]))
