@@ -2,6 +2,8 @@
 
 #include "core/text.hpp"
 
+#include <cmath>
+
 namespace pdw {
 
 std::string xml_escape(const std::string& raw) {
@@ -70,6 +72,38 @@ void SvgWriter::text(Vec2 at, const std::string& s, double size_mm, const std::s
     m_body += "<text x=\"" + num(sx(at.x)) + "\" y=\"" + num(sy(at.y)) + "\" font-size=\"" +
               num(size_mm * m_scale) + "\" font-family=\"sans-serif\" text-anchor=\"" + anchor +
               "\" fill=\"" + fill + "\">" + xml_escape(s) + "</text>\n";
+}
+
+void SvgWriter::begin_group(const std::string& tooltip, const std::string& attributes) {
+    m_body += "<g";
+    if (!attributes.empty())
+        m_body += " " + attributes;
+    m_body += ">";
+    if (!tooltip.empty())
+        m_body += "<title>" + xml_escape(tooltip) + "</title>";
+    m_body += "\n";
+}
+
+void SvgWriter::end_group() {
+    m_body += "</g>\n";
+}
+
+void SvgWriter::scale_bar(Vec2 at, double max_length_mm, double font_mm) {
+    if (!(max_length_mm > 0))
+        return;
+    double step = std::pow(10.0, std::floor(std::log10(max_length_mm)));
+    double len = step;
+    for (double k : {5.0, 2.0, 1.0})
+        if (k * step <= max_length_mm) {
+            len = k * step;
+            break;
+        }
+    const double tick = 0.4 * font_mm, w = 0.12 * font_mm;
+    line(at, at + Vec2{len, 0}, "#000000", w);
+    line(at + Vec2{0, -tick}, at + Vec2{0, tick}, "#000000", w);
+    line(at + Vec2{len, -tick}, at + Vec2{len, tick}, "#000000", w);
+    text(at + Vec2{len / 2, tick + 0.3 * font_mm}, format_number(len, 3) + " mm", font_mm,
+         "#000000");
 }
 
 void SvgWriter::title(const std::string& s) {

@@ -19,7 +19,14 @@ class SvgWriter {
     void circle(Vec2 c, double r_mm, const std::string& fill, const std::string& stroke = "none");
     void text(Vec2 at, const std::string& s, double size_mm, const std::string& fill,
               const std::string& anchor = "middle");
+    /// Opens a group of the elements that follow, with a tooltip (<title>, shown on hover) and
+    /// extra attributes (e.g. data-crossing="12"); close it with end_group().
+    void begin_group(const std::string& tooltip, const std::string& attributes = "");
+    void end_group();
     void title(const std::string& s);
+    /// A scale bar at `at` (its left end) of a round length (1, 2 or 5 x 10^k mm) no longer than
+    /// `max_length_mm`, labelled "10 mm".
+    void scale_bar(Vec2 at, double max_length_mm, double font_mm);
     std::string str() const;
 
   private:
