@@ -18,6 +18,24 @@ using design::Crossing;
 using design::Strand;
 using design::StrandGraph;
 
+Vec2 Placement::to_bed(Vec2 p) const {
+    return target + rotated(p - centre, rotation_rad);
+}
+
+const char* role_colour(Role r) {
+    switch (r) {
+    case Role::BottomStrand:
+        return "#2060c0";
+    case Role::TopStrand:
+        return "#20a040";
+    case Role::Channel:
+        return "#e06000";
+    case Role::Travel:
+        return "#b0b0b0";
+    }
+    return "#000000";
+}
+
 const char* role_type_name(Role r) {
     switch (r) {
     case Role::BottomStrand:
@@ -213,10 +231,6 @@ class Planner {
     double m_body_clear;    ///< body_clear_distance(): the same for every crossing
     bool m_lenient = false; // feature_reach: a channel that cannot be printed gets the half base
 
-    // Placement: bed = m_target + R (p - m_centre).
-    Vec2 m_centre, m_target;
-    double m_rot = 0;
-
     std::vector<std::vector<Zone>> m_zones; // per strand
     std::vector<ChannelPlan> m_channels;
     std::vector<double> m_first_half; // channel first half per (sliding) crossing
@@ -238,15 +252,16 @@ class Planner {
         throw InputError(m_design.file, "", what);
     }
 
-    Vec2 to_bed(Vec2 p) const { return m_target + rotated(p - m_centre, m_rot); }
+    Vec2 to_bed(Vec2 p) const { return m_out.placement.to_bed(p); }
 
     void place_on_bed() {
         const presets::Printer& pr = m_pre.printer;
         Box2 b = m_graph.bounds();
-        m_centre = {(b.x_min + b.x_max) / 2, (b.y_min + b.y_max) / 2};
-        m_target = m_design.placement.center_mm.value_or(
+        Placement& pl = m_out.placement;
+        pl.centre = {(b.x_min + b.x_max) / 2, (b.y_min + b.y_max) / 2};
+        pl.target = m_design.placement.center_mm.value_or(
             Vec2{(pr.bed_x.min + pr.bed_x.max) / 2, (pr.bed_y.min + pr.bed_y.max) / 2});
-        m_rot = m_design.placement.rotation_deg * PI / 180.0;
+        pl.rotation_rad = m_design.placement.rotation_deg * PI / 180.0;
         Box2 bed = Box2::empty();
         for (const auto& s : m_graph.strands)
             for (const auto& p : s.points)

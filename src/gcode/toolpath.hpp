@@ -25,6 +25,8 @@ const char* role_type_name(Role r);
 /// The `;TYPE:` name of a role: PrusaSlicer's extrusion role it resembles, so slicer G-code
 /// viewers colour and time it ("External perimeter", "Bridge infill", "Overhang perimeter").
 const char* role_viewer_name(Role r);
+/// The colour pdwcam draws a role in (SVG, the HTML report): "#2060c0" etc.
+const char* role_colour(Role r);
 /// The comment that names pdwcam's role of the moves after a `;TYPE:` line.
 constexpr const char* ROLE_COMMENT = " pdwcam role: ";
 
@@ -69,7 +71,16 @@ struct SliderDrop {
     std::string reason; ///< what brings it down: "fused crossing 12 lies between", ...
 };
 
+/// Where the design lies on the bed: bed = target + R(rotation) (design - centre).
+struct Placement {
+    Vec2 centre;             ///< design coordinates: the centre of the strands' bounding box
+    Vec2 target;             ///< bed coordinates it is placed at
+    double rotation_rad = 0; ///< about the centre, counter-clockwise
+    Vec2 to_bed(Vec2 design_point) const;
+};
+
 struct Toolpath {
+    Placement placement;
     Vec3 start_position; ///< nozzle position after the start G-code
     std::vector<Move> moves;
     std::vector<std::string> commands; ///< raw G-code lines of Command moves, e.g. "M106 S255"

@@ -16,19 +16,7 @@ std::string render_toolpath_svg(const Toolpath& tp, const presets::Printer& pr,
     double span = std::max(view.x_max - view.x_min, view.y_max - view.y_min);
     SvgWriter svg(view, std::clamp(1200.0 / span, 4.0, 40.0));
     svg.title(title);
-    auto colour = [](Role r) {
-        switch (r) {
-        case Role::BottomStrand:
-            return "#2060c0";
-        case Role::TopStrand:
-            return "#20a040";
-        case Role::Channel:
-            return "#e06000";
-        case Role::Travel:
-            return "#b0b0b0";
-        }
-        return "#000000";
-    };
+    auto colour = [](Role r) { return role_colour(r); };
     Vec3 pos = tp.start_position;
     for (const Move& mv : tp.moves) {
         if (mv.kind != Move::Kind::Linear)

@@ -34,25 +34,37 @@ Vec3 node_pos(const RodNetwork& net, std::size_t i) {
     return {q[3 * i], q[3 * i + 1], q[3 * i + 2]};
 }
 
-// Rod polylines, rest and deformed.
-struct Polylines {
-    std::vector<std::vector<Vec3>> rest, deformed;
-};
-Polylines polylines(const RodNetwork& net) {
-    Polylines p;
-    for (const auto& rod : net.rods()) {
-        std::vector<Vec3> r, d;
-        for (const auto& v : rod.v) {
-            r.push_back(net.vertex_rest_position(rod, v));
-            d.push_back(net.vertex_position(v));
-        }
-        p.rest.push_back(std::move(r));
-        p.deformed.push_back(std::move(d));
-    }
-    return p;
-}
-
 } // namespace
+
+SimulationScene simulation_scene(const SimulationResult& r) {
+    // RodNetwork::loads() is the mutable accessor; the scene only reads it.
+    RodNetwork& net = *r.network;
+    SimulationScene sc;
+    for (const auto& rod : net.rods()) {
+        std::vector<Vec3> rest, deformed;
+        for (const auto& v : rod.v) {
+            rest.push_back(net.vertex_rest_position(rod, v));
+            deformed.push_back(net.vertex_position(v));
+        }
+        sc.rest.push_back(std::move(rest));
+        sc.deformed.push_back(std::move(deformed));
+        sc.rod_strand.push_back(rod.strand);
+    }
+    const auto& free = net.free_mask();
+    const auto& load = net.loads();
+    const bool planar = r.model == "planar";
+    for (std::size_t i = 0; i < net.nodes().size(); ++i) {
+        const std::size_t d = 3 * i;
+        const bool held = !free[d] || !free[d + 1] || (!planar && !free[d + 2]);
+        const Vec3 rest = net.nodes()[i].rest, now = node_pos(net, i);
+        if (held)
+            sc.supports.push_back({rest, now, norm(now - rest) > 1e-9});
+        const Vec3 f{load[d], load[d + 1], load[d + 2]};
+        if (norm(f) > 0)
+            sc.loads.push_back({now, f});
+    }
+    return sc;
+}
 
 std::string simulation_json(const SimulationResult& r, const std::string& design_name) {
     const RodNetwork& net = *r.network;
@@ -114,7 +126,7 @@ std::string simulation_json(const SimulationResult& r, const std::string& design
 
 std::string simulation_svg(const SimulationResult& r, const std::string& title) {
     // Top view (x, y); below it the front view (x, z); right of it the side view (z, y).
-    Polylines p = polylines(*r.network);
+    const SimulationScene p = simulation_scene(r);
     Box2 top = Box2::empty();
     double zmin = 0, zmax = 0;
     for (const auto* set : {&p.rest, &p.deformed})
@@ -158,8 +170,7 @@ std::string simulation_svg(const SimulationResult& r, const std::string& title) 
 }
 
 std::string simulation_vtp(const SimulationResult& r) {
-    const RodNetwork& net = *r.network;
-    Polylines p = polylines(net);
+    const SimulationScene p = simulation_scene(r);
     std::size_t npts = 0, nlines = p.deformed.size();
     for (const auto& l : p.deformed)
         npts += l.size();
@@ -197,8 +208,8 @@ std::string simulation_vtp(const SimulationResult& r) {
             put(v);
     s += "</DataArray>\n</PointData>\n<CellData Scalars=\"strand\">\n<DataArray type=\"Int32\" "
          "Name=\"strand\" format=\"ascii\">\n";
-    for (const auto& rod : net.rods())
-        s += std::to_string(rod.strand) + "\n";
+    for (int strand : p.rod_strand)
+        s += std::to_string(strand) + "\n";
     s += "</DataArray>\n</CellData>\n<Lines>\n<DataArray type=\"Int32\" Name=\"connectivity\" "
          "format=\"ascii\">\n";
     std::size_t k = 0;

@@ -9,6 +9,25 @@
 
 namespace pdw::sim {
 
+/// The simulated patch as pictures need it: per rod (strand piece) its rest and deformed
+/// polylines (mm), and the boundary conditions: supported nodes (a position DoF held; z in a
+/// planar model does not count) and loaded nodes with their dead load.
+struct SimulationScene {
+    std::vector<std::vector<Vec3>> rest, deformed;
+    std::vector<int> rod_strand; ///< graph strand index of each rod
+    struct Support {
+        Vec3 rest, deformed;
+        bool moved = false; ///< held at a prescribed displacement (a pull), not in place
+    };
+    std::vector<Support> supports;
+    struct Load {
+        Vec3 at;      ///< deformed position
+        Vec3 force_n; ///< N
+    };
+    std::vector<Load> loads;
+};
+SimulationScene simulation_scene(const SimulationResult& r);
+
 std::string simulation_json(const SimulationResult& r, const std::string& design_name);
 std::string simulation_svg(const SimulationResult& r, const std::string& title);
 std::string simulation_vtp(const SimulationResult& r);
