@@ -48,6 +48,7 @@ add_subdirectory(src/gcode)
 add_subdirectory(src/job)
 add_subdirectory(src/batch)
 add_subdirectory(src/inverse)
+add_subdirectory(src/report)
 add_subdirectory(app)
 add_subdirectory(study)
 

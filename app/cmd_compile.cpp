@@ -48,7 +48,8 @@ std::string compile_json(const design::Design& d, const std::string& out,
 } // namespace
 
 int run_compile(const std::string& design_path, std::string out, bool quiet, bool validate,
-                const design::PresetChoice& presets, const std::string& json) {
+                const design::PresetChoice& presets, const std::string& json,
+                const std::string& report) {
     if (out.empty())
         out = default_output(design_path, ".gcode");
     design::Design d = design::load_design(design_path, presets);
@@ -62,7 +63,16 @@ int run_compile(const std::string& design_path, std::string out, bool quiet, boo
                 std::fprintf(stderr, "pdwcam: warning: %s: %s\n", design_path.c_str(), w.c_str());
         }
     }
+    // The report is made before anything is written, so a failure leaves no file behind.
+    ReportOutcome outcome;
+    const std::string html =
+        report.empty() ? std::string() : render_report(d, r, out, ReportOptions{}, outcome);
     write_file_atomically(out, r.gcode.text);
+    if (!report.empty()) {
+        write_file_atomically(report, html);
+        for (const auto& f : outcome.failures)
+            std::fprintf(stderr, "pdwcam: warning: report: %s (shown in the report)\n", f.c_str());
+    }
     if (!json.empty())
         write_file_atomically(json, compile_json(d, out, r, v ? &*v : nullptr));
     if (!quiet) {
@@ -86,7 +96,7 @@ Command add_compile(CLI::App& app) {
     struct Args {
         std::string design, out;
         bool quiet = false, no_validate = false;
-        std::string json;
+        std::string json, report;
         design::PresetChoice presets;
     };
     auto a = std::make_shared<Args>();
@@ -98,10 +108,12 @@ Command add_compile(CLI::App& app) {
     sub->add_option("--json", a->json,
                     "Also write what was compiled as JSON (counts, channels, time, filament, "
                     "lint, the check)");
+    sub->add_option("--report", a->report,
+                    "Also write the HTML report of what was compiled (as `pdwcam report`)");
     add_preset_options(sub, a->presets);
     return {sub, [a] {
                 return run_compile(a->design, a->out, a->quiet, !a->no_validate, a->presets,
-                                   a->json);
+                                   a->json, a->report);
             }};
 }
 

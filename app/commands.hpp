@@ -14,6 +14,9 @@
 namespace CLI {
 class App;
 }
+namespace pdw::gcode {
+struct CompileResult;
+}
 
 namespace pdw::app {
 
@@ -33,11 +36,30 @@ Command add_batch(CLI::App& app);
 Command add_batch_merge(CLI::App& app);
 Command add_schema(CLI::App& app);
 Command add_inverse(CLI::App& app);
+Command add_report(CLI::App& app);
 
 /// The main job (also `pdwcam compile`): compile, check by simulation first unless told not
 /// to, write the G-code atomically, say what was written.
+/// `report` names an HTML report to write beside the G-code ("": none).
 int run_compile(const std::string& design_path, std::string out, bool quiet, bool validate,
-                const design::PresetChoice& presets = {}, const std::string& json = "");
+                const design::PresetChoice& presets = {}, const std::string& json = "",
+                const std::string& report = "");
+
+/// What a report predicts besides the print (`pdwcam report`, the main job's `--report`).
+struct ReportOptions {
+    bool preview = true;  ///< small-strain stiffness of a periodic design
+    double strain = 0;    ///< also at this finite strain (0: not)
+    int directions = 24;  ///< finite strain's directions
+    bool simulate = true; ///< the design's simulation block, when it has one
+};
+/// What went wrong while predicting (the report shows it; the command exits 1).
+struct ReportOutcome {
+    std::vector<std::string> failures;
+};
+/// The report's HTML for a compiled design (`gcode_name`: the G-code file it describes).
+std::string render_report(const design::Design& d, const gcode::CompileResult& compiled,
+                          const std::string& gcode_name, const ReportOptions& options,
+                          ReportOutcome& outcome);
 
 /// What every command has: `--version`, examples after its options in `--help`.
 void finish_command_line(CLI::App& app, const std::vector<Command>& commands);

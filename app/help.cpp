@@ -39,18 +39,23 @@ const std::map<std::string, std::string>& examples() {
                  "  pdwcam lint part.gcode --json report.json --ignore W005\n"
                  "  pdwcam lint --rules"},
         {"batch", "Examples:\n"
-                  "  pdwcam batch examples/sweeps/fig4-cells.json -o prints/ --plates -j 2\n"
+                  "  pdwcam batch examples/sweeps/fig4-all-cells.json -o prints/ --plates -j 2\n"
                   "  pdwcam batch sweep.json -o prints/ --shard 1/4 --resume"},
         {"schema", "Examples:\n"
                    "  pdwcam schema design > design.schema.json\n"
                    "  pdwcam schema output lint -o lint.schema.json\n"
                    "  pdwcam schema"},
-        {"inverse", "Examples:\n"
-                    "  pdwcam inverse examples/inverse/stiff-x-soft-y.json -o best.json\n"
-                    "  pdwcam inverse target.json -o best.json --gcode best.gcode --top 10 "
-                    "--json ranked.json --svg polar.svg\n"
-                    "  pdwcam inverse target.json --shard 2/8 --json shard2.json\n"
-                    "  pdwcam inverse target.json --merge shard*.json -o best.json"},
+        {"inverse",
+         "Examples:\n"
+         "  pdwcam inverse examples/inverse/stiff-strands-soft-diagonal.json -o best.json\n"
+         "  pdwcam inverse target.json -o best.json --gcode best.gcode --top 10 "
+         "--json ranked.json --svg polar.svg\n"
+         "  pdwcam inverse target.json --shard 2/8 --json shard2.json\n"
+         "  pdwcam inverse target.json --merge shard*.json -o best.json"},
+        {"report", "Examples:\n"
+                   "  pdwcam report examples/circles-sliding.json -o circles.html\n"
+                   "  pdwcam report design.json --strain 0.1 --gcode part.gcode\n"
+                   "  pdwcam design.json -o part.gcode --report part.html"},
         {"batch-merge", "Examples:\n"
                         "  pdwcam batch-merge prints/shard-*/manifest.json -o prints/"},
     };

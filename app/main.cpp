@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
                  "  pdwcam show design.json -o d.svg      draw strands and numbered crossings\n"
                  "  pdwcam preview design.json            predicted stiffness E(theta), nu(theta)\n"
                  "  pdwcam simulate design.json           equilibrium under the design's loads\n"
+                 "  pdwcam report design.json            one HTML page: 3D toolpath, stiffness\n"
                  "  pdwcam presets                        list the embedded presets\n"
                  "  pdwcam lint part.gcode                check G-code against a printer\n"
                  "  pdwcam batch sweep.json -o prints/    many variants, plates, manifest\n\n"
@@ -38,13 +39,17 @@ int main(int argc, char** argv) {
                  "stiffness summary, mechanisms)");
     std::string json;
     app.add_option("--json", json, "Also write what was compiled as JSON")->type_name("FILE");
+    std::string report;
+    app.add_option("--report", report,
+                   "Also write the HTML report of what was compiled (as `pdwcam report`)")
+        ->type_name("FILE");
     app::add_preset_options(&app, presets);
 
-    const std::vector<app::Command> commands = {app::add_compile(app),  app::add_show(app),
-                                                app::add_simulate(app), app::add_preview(app),
-                                                app::add_presets(app),  app::add_lint(app),
-                                                app::add_batch(app),    app::add_batch_merge(app),
-                                                app::add_schema(app),   app::add_inverse(app)};
+    const std::vector<app::Command> commands = {
+        app::add_compile(app), app::add_show(app),        app::add_simulate(app),
+        app::add_preview(app), app::add_presets(app),     app::add_lint(app),
+        app::add_batch(app),   app::add_batch_merge(app), app::add_schema(app),
+        app::add_inverse(app), app::add_report(app)};
 
     app::finish_command_line(app, commands);
     CLI::App* help = app.add_subcommand("help", "Show the help of pdwcam or of one command");
@@ -93,8 +98,8 @@ int main(int argc, char** argv) {
         for (const app::Command& c : commands)
             if (*c.sub) {
                 // The main job's options before a command would be ignored silently.
-                for (const char* opt : {"-o", "--json", "--printer", "--material", "--process",
-                                        "--no-validate", "-q"})
+                for (const char* opt : {"-o", "--json", "--report", "--printer", "--material",
+                                        "--process", "--no-validate", "-q"})
                     if (app.count(opt) > 0)
                         throw InputError(opt, "",
                                          std::string("belongs after the command: pdwcam ") +
@@ -107,7 +112,7 @@ int main(int argc, char** argv) {
             std::cerr << app.help() << "\npdwcam: error: no design file given\n";
             return 2;
         }
-        return app::run_compile(design_path, out, quiet, !no_validate, presets, json);
+        return app::run_compile(design_path, out, quiet, !no_validate, presets, json, report);
     } catch (const Error& e) {
         std::cerr << "pdwcam: error: " << e.what() << "\n";
         return 2;

@@ -23,12 +23,20 @@ pdwcam_test(test_gcode presets/test_presets.cpp gcode/test_toolpath.cpp gcode/te
             gcode/test_golden.cpp gcode/test_estimate.cpp gcode/test_lint.cpp gcode/test_limits.cpp)
 
 pdwcam_test(test_batch batch/test_batch.cpp)
+pdwcam_test(test_report report/test_report.cpp)
+target_link_libraries(test_report PRIVATE pdw_report)
 
 # Command-line tests: exit codes, messages, output files, every example.
 add_test(NAME install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/install_test.sh
                               ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_tests.sh $<TARGET_FILE:pdwcam>
                                 ${PROJECT_SOURCE_DIR})
+# The HTML report in headless Chromium: no console errors, both 3D views drawn, the slider and a
+# crossing click work; screenshots in build/.../report-screenshots (label "browser").
+add_test(NAME report.browser
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run.sh $<TARGET_FILE:pdwcam>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/report-screenshots)
+set_tests_properties(report.browser PROPERTIES LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 300)
 file(GLOB PDWCAM_EXAMPLES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/*.json)
 foreach(ex ${PDWCAM_EXAMPLES})
   get_filename_component(exname ${ex} NAME_WE)

@@ -6,7 +6,7 @@ _pdwcam() {
     local cur prev cmd i
     cur=${COMP_WORDS[COMP_CWORD]}
     prev=${COMP_WORDS[COMP_CWORD-1]}
-    local commands="compile show simulate preview presets lint batch batch-merge schema inverse help"
+    local commands="compile show simulate preview presets lint batch batch-merge schema inverse report help"
     cmd=""
     for ((i = 1; i < COMP_CWORD; i++)); do
         case " $commands " in
@@ -26,7 +26,7 @@ _pdwcam() {
     --slider-bumps) COMPREPLY=($(compgen -W "slide catch" -- "$cur")); return 0 ;;
     --linear-solver) COMPREPLY=($(compgen -W "cholmod cholmod-supernodal eigen-ldlt cg" -- "$cur")); return 0 ;;
     --order) COMPREPLY=($(compgen -W "sequential together" -- "$cur")); return 0 ;;
-    -o | --output | --json | --svg | --vtp)
+    -o | --output | --json | --svg | --vtp | --gcode | --report)
         COMPREPLY=($(compgen -f -- "$cur")); return 0 ;;
     esac
     if [[ $cmd == help ]]; then

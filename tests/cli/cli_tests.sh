@@ -29,12 +29,17 @@ run "$bin" help lint;         check "help lint: exit 0" test "$rc" -eq 0
 check "help lint: its options and examples" grep -q "Examples:" <<<"$out"
 check "help lint: --printer" grep -q -- "--printer" <<<"$out"
 run "$bin" help nope;         check "help of an unknown command: exit 2" test "$rc" -eq 2
-for c in compile show simulate preview presets lint batch batch-merge schema inverse; do
+for c in compile show simulate preview presets lint batch batch-merge schema inverse report; do
     run "$bin" "$c" --version; check "$c --version" grep -q "^pdwcam 0" <<<"$out"
     run "$bin" "$c" --help;    check "$c --help has examples" grep -q "Examples:" <<<"$out"
 done
-for c in compile show simulate preview; do
+for c in compile show simulate preview report; do
     run "$bin" "$c" --help;    check "$c takes --printer/--material/--process" grep -q -- "--process" <<<"$out"
+done
+# Every example file a --help names exists.
+for f in $(for c in compile show simulate preview presets lint batch batch-merge schema inverse report; do
+               "$bin" "$c" --help; done | grep -oE 'examples/[A-Za-z0-9/_.-]+\.json' | sort -u); do
+    check "--help names $f, which exists" test -e "$src/$f"
 done
 run "$bin" schema;            check "schema lists the schemas" grep -q "output lint" <<<"$out"
 run "$bin" schema design;     check "schema design: the design schema" grep -q '"\$id": "urn:pdwcam:schema:design:1"' <<<"$out"
@@ -485,6 +490,33 @@ limit hot_nozzle '{"inherits": "pdw-paper", "nozzle_temp_c": 320}' '175 to 305 C
 limit hot_bed '{"inherits": "pdw-paper", "bed_temp_c": 150}' '/process/bed_temp_c: bed temperature 150 C'
 limit fast_travel '{"inherits": "pdw-paper", "travel_feed_mm_per_min": 20000}' '/process/travel_feed_mm_per_min: 20000 mm/min is outside'
 limit fast_z '{"inherits": "pdw-paper", "z_feed_mm_per_min": 2000}' 'Z feed limit (0 to 720 mm/min'
+
+# pdwcam report: one self-contained page; the main job's --report; bad input writes nothing.
+run "$bin" report "$src/examples/squares-type2.json" -o "$tmp/r.html" --gcode "$tmp/r.gcode"
+check "report: exit 0 ($out)" test "$rc" -eq 0
+check "report: an HTML page" grep -q '^<!DOCTYPE html>' "$tmp/r.html"
+check "report: its data" grep -q '<script type="application/json" id="pdw-data">{"pdwcam_report":1' "$tmp/r.html"
+check "report: three.js inline" grep -q 'REVISION="111"' "$tmp/r.html"
+check "report: nothing fetched from the network" bash -c "! grep -qE '(src|href)=\"https?:' '$tmp/r.html'"
+check "report: the stiffness" grep -q 'E(θ), N/mm' "$tmp/r.html"
+check "report --gcode: the main job's G-code" cmp -s "$tmp/r.gcode" <("$bin" "$src/examples/squares-type2.json" -o - -q --no-validate)
+(cd "$tmp" && "$bin" report "$src/examples/actuation.json" -q); rc=$?
+check "report: default name <design>.report.html" test "$rc" -eq 0 -a -s "$tmp/actuation.report.html"
+check "report of a design that is not periodic: says why" grep -q 'no stiffness predicted' "$tmp/actuation.report.html"
+run "$bin" "$src/examples/diagonal-pull-fused-8x8.json" -o "$tmp/pull.gcode" --report "$tmp/pull.html" -q
+check "main job --report: exit 0" test "$rc" -eq 0 -a -s "$tmp/pull.gcode"
+check "main job --report: the simulation in it" grep -q '"supports":\[{' "$tmp/pull.html"
+check "main job --report: names the G-code" grep -q '"gcode_file":"[^"]*pull.gcode"' "$tmp/pull.html"
+echo "keep" > "$tmp/keep.html"
+run "$bin" report "$tmp/wrong_type.json" -o "$tmp/keep.html"
+check "report of a bad design: exit 2" test "$rc" -eq 2
+check "report of a bad design: the message" grep -q "wrong_type.json: /patterns/0/pitch_mm" <<<"$out"
+check "report of a bad design: existing output untouched" grep -qx keep "$tmp/keep.html"
+run "$bin" report "$src/examples/squares-type2.json" -o "$src/examples/squares-type2.json"
+check "report over its own design: exit 2" test "$rc" -eq 2
+run "$bin" report "$src/examples/squares-type2.json" --strain 0.1 --directions 6 -o "$tmp/r10.html" -q
+check "report --strain: exit 0 ($out)" test "$rc" -eq 0
+check "report --strain: the finite-strain plot" grep -q '"finite":{' "$tmp/r10.html"
 
 echo "$passes passed, $fails failed"
 test "$fails" -eq 0
