@@ -21,7 +21,7 @@ struct PreviewArgs {
     int directions = 200;
     int tiles = 1;
     int stability_cells = 0;
-    bool quiet = false;
+    bool quiet = false, log_scale = false;
     design::PresetChoice presets;
     sim::LinearSolverKind linear_solver = sim::LinearSolverKind::CholmodSimplicial;
 };
@@ -57,10 +57,13 @@ int run_preview(const PreviewArgs& a) {
     }
     std::string svg =
         a.svg.empty() && a.json.empty() ? default_output(a.design, ".preview.svg") : a.svg;
-    write_outputs(
-        {{a.json, [&] { return sim::homogenization_json(r, d.name); }},
-         {svg, [&] { return sim::homogenization_svg(r, d.name + " - predicted stiffness"); }}},
-        a.quiet);
+    write_outputs({{a.json, [&] { return sim::homogenization_json(r, d.name); }},
+                   {svg,
+                    [&] {
+                        return sim::homogenization_svg(r, d.name + " - predicted stiffness",
+                                                       sim::PolarOptions{a.log_scale});
+                    }}},
+                  a.quiet);
     return 0;
 }
 
@@ -119,6 +122,9 @@ Command add_preview(CLI::App& app) {
     sub->add_option("-o,--svg", a->svg,
                     "Write polar plots of E and nu (default <design>.preview.svg when no other "
                     "output is given)");
+    sub->add_flag("--log", a->log_scale,
+                  "Draw E(theta) on a logarithmic radius (up to four decades below its largest "
+                  "value), so a small minimum stays visible next to a large maximum");
     sub->add_flag("-q,--quiet", a->quiet, "Print nothing on success");
     add_preset_options(sub, a->presets);
     return {sub, [a] { return run_preview(*a); }};

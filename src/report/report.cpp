@@ -302,9 +302,9 @@ ojson build(const ReportInputs& in) {
     j["graph_svg"] = inline_svg(design::render_graph_svg(c.graph, d.name));
     ojson st = ojson::object();
     if (in.small_strain)
-        st["small"] = stiffness_one(*in.small_strain, d.name + ": small strain");
+        st["small"] = stiffness_one(*in.small_strain, d.name);
     if (in.finite_strain)
-        st["finite"] = stiffness_one(*in.finite_strain, d.name + ": finite strain");
+        st["finite"] = stiffness_one(*in.finite_strain, d.name);
     if (!in.preview_note.empty())
         st["note"] = single_line(in.preview_note);
     j["stiffness"] = st;

@@ -336,6 +336,7 @@ HomogenizationResult homogenize(const design::Design& d, const Section& section,
                              " (homogenisation needs a single grid, squares or circles pattern)");
     HomogenizationResult res;
     res.cell = *cell;
+    res.tiles = o.tiles;
     res.strain = o.strain;
     ModelOptions mo = o.model;
     mo.max_edge_mm = o.max_edge_mm;

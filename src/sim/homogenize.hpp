@@ -89,6 +89,7 @@ struct DirectionSample {
 
 struct HomogenizationResult {
     UnitCell cell;
+    int tiles = 1; ///< cells per side of the periodic domain it was solved on
     double strain = 0;
     /// Finite strain: the cell's macro kinematics (ModelOptions::MacroKinematics).
     ModelOptions::MacroKinematics kinematics = ModelOptions::MacroKinematics::UniaxialStress;

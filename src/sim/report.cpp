@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 namespace pdw::sim {
 
@@ -124,8 +125,33 @@ std::string simulation_json(const SimulationResult& r, const std::string& design
     return j.dump(1) + "\n";
 }
 
+namespace {
+
+/// Viridis (5 stops), as the HTML report colours displacement.
+std::string viridis_hex(double t) {
+    static const double stops[5][3] = {{0.267, 0.005, 0.329},
+                                       {0.229, 0.322, 0.546},
+                                       {0.128, 0.567, 0.551},
+                                       {0.369, 0.789, 0.383},
+                                       {0.993, 0.906, 0.144}};
+    t = std::clamp(t, 0.0, 1.0) * 4;
+    const int i = std::min(3, static_cast<int>(t));
+    const double f = t - i;
+    char out[8];
+    int rgb[3];
+    for (int k = 0; k < 3; ++k)
+        rgb[k] = static_cast<int>(
+            std::lround(255 * (stops[i][k] + f * (stops[i + 1][k] - stops[i][k]))));
+    std::snprintf(out, sizeof out, "#%02x%02x%02x", rgb[0], rgb[1], rgb[2]);
+    return out;
+}
+
+} // namespace
+
 std::string simulation_svg(const SimulationResult& r, const std::string& title) {
-    // Top view (x, y); below it the front view (x, z); right of it the side view (z, y).
+    // Top view (x, y); below it the front view (x, z); right of it the side view (z, y). The
+    // deformed rods are coloured by displacement, over the rest shape in grey; supports and
+    // loads are marked in the top view.
     const SimulationScene p = simulation_scene(r);
     Box2 top = Box2::empty();
     double zmin = 0, zmax = 0;
@@ -136,36 +162,84 @@ std::string simulation_svg(const SimulationResult& r, const std::string& title) 
                 zmin = std::min(zmin, v.z);
                 zmax = std::max(zmax, v.z);
             }
-    double size = std::max(top.x_max - top.x_min, top.y_max - top.y_min);
-    double gap = 0.12 * size, font = 0.035 * size;
-    double front_base = top.y_min - gap - zmax; // z -> front_base + z
-    double side_base = top.x_max + gap - zmin;  // z -> side_base + z
-    Box2 view{top.x_min - gap / 2, front_base + zmin - gap / 2, side_base + zmax + gap / 2,
-              top.y_max + gap};
-    double w = view.x_max - view.x_min;
+    const double size = std::max({top.x_max - top.x_min, top.y_max - top.y_min, 1.0});
+    const double gap = 0.12 * size, font = 0.03 * size;
+    // The side view is at least as wide as its label (a planar result has no height).
+    const double side_w = std::max(zmax - zmin, 7 * font);
+    const double front_base = top.y_min - gap - zmax; // z -> front_base + z
+    const double side_base = top.x_max + gap - zmin;  // z -> side_base + z
+    const double legend_h = 4.5 * font;
+    Box2 view{top.x_min - gap / 2, front_base + zmin - gap / 2 - legend_h,
+              side_base + zmin + side_w + gap / 2, top.y_max + gap};
+    const double w = view.x_max - view.x_min;
     SvgWriter svg(view, std::clamp(1000.0 / w, 2.0, 40.0));
     svg.title(title);
-    svg.text({top.x_min, top.y_max + 0.4 * gap}, "top (x, y): rest grey, deformed blue", font,
-             "#333", "start");
+    svg.text({top.x_min, top.y_max + 0.55 * gap}, title, 1.2 * font, "#000", "start");
+    svg.text({top.x_min, top.y_max + 0.2 * gap}, "top (x, y)", font, "#333", "start");
     svg.text({top.x_min, top.y_min - 0.45 * gap}, "front (x, z)", font, "#333", "start");
-    svg.text({side_base + zmin, top.y_max + 0.4 * gap}, "side (z, y)", font, "#333", "start");
-    auto draw = [&](const std::vector<std::vector<Vec3>>& set, const std::string& colour,
-                    double width) {
-        for (const auto& line : set) {
-            std::vector<Vec2> t, f, sd;
-            for (const auto& v : line) {
-                t.push_back({v.x, v.y});
-                f.push_back({v.x, front_base + v.z});
-                sd.push_back({side_base + v.z, v.y});
-            }
-            svg.polyline(t, colour, width);
-            svg.polyline(f, colour, width);
-            svg.polyline(sd, colour, width);
-        }
+    svg.text({side_base + zmin, top.y_max + 0.2 * gap}, "side (z, y)", font, "#333", "start");
+    const double lw = std::max(0.3, 0.006 * size);
+    const double umax = std::max(r.max_displacement_mm, 1e-12);
+    auto views = [&](const Vec3& v) {
+        return std::array<Vec2, 3>{Vec2{v.x, v.y}, Vec2{v.x, front_base + v.z},
+                                   Vec2{side_base + v.z, v.y}};
     };
-    double lw = std::max(0.3, 0.006 * size);
-    draw(p.rest, "#bbbbbb", 1.4 * lw);
-    draw(p.deformed, "#1f5fbf", lw);
+    for (const auto& line : p.rest) {
+        std::array<std::vector<Vec2>, 3> pts;
+        for (const auto& v : line) {
+            const auto q = views(v);
+            for (int k = 0; k < 3; ++k)
+                pts[k].push_back(q[k]);
+        }
+        for (const auto& pl : pts)
+            svg.polyline(pl, "#c8c8c8", 1.4 * lw);
+    }
+    // Deformed: one line per edge, coloured by the mean displacement of its ends.
+    for (std::size_t i = 0; i < p.deformed.size(); ++i)
+        for (std::size_t k = 0; k + 1 < p.deformed[i].size(); ++k) {
+            const double u = 0.5 * (norm(p.deformed[i][k] - p.rest[i][k]) +
+                                    norm(p.deformed[i][k + 1] - p.rest[i][k + 1]));
+            const std::string colour = viridis_hex(u / umax);
+            const auto a = views(p.deformed[i][k]), b = views(p.deformed[i][k + 1]);
+            for (int v = 0; v < 3; ++v)
+                svg.line(a[v], b[v], colour, lw, "stroke-linecap=\"round\"");
+        }
+    for (const auto& s : p.supports)
+        svg.circle({s.deformed.x, s.deformed.y}, 1.6 * lw, s.moved ? "#7f1a99" : "#000000");
+    double fmax = 0;
+    for (const auto& l : p.loads)
+        fmax = std::max(fmax, norm(Vec2{l.force_n.x, l.force_n.y}));
+    for (const auto& l : p.loads) {
+        const Vec2 f{l.force_n.x, l.force_n.y};
+        const double mag = norm(f);
+        if (!(mag > 0))
+            continue; // an out-of-plane load shows in the front and side views' motion
+        const Vec2 d = (1.0 / mag) * f, n{-d.y, d.x};
+        const double len = 0.08 * size * (0.5 + 0.5 * mag / fmax);
+        const Vec2 tip{l.at.x, l.at.y}, tail = tip - len * d;
+        svg.line(tail, tip, "#d02020", lw);
+        svg.line(tip, tip - 0.3 * len * d + 0.15 * len * n, "#d02020", lw);
+        svg.line(tip, tip - 0.3 * len * d - 0.15 * len * n, "#d02020", lw);
+    }
+    // Legend: colour bar of the displacement, markers, scale bar.
+    const double ly = view.y_min + 2.6 * font;
+    const double bar_w = std::min(0.4 * size, 30 * font);
+    const Vec2 bar0{view.x_min + font, ly};
+    for (int k = 0; k < 24; ++k)
+        svg.line(bar0 + Vec2{bar_w * k / 24, 0}, bar0 + Vec2{bar_w * (k + 1) / 24, 0},
+                 viridis_hex((k + 0.5) / 24), 0.8 * font);
+    svg.text(bar0 + Vec2{0, 0.8 * font}, "displacement 0", 0.8 * font, "#333", "start");
+    svg.text(bar0 + Vec2{bar_w, 0.8 * font}, format_fixed(r.max_displacement_mm, 3) + " mm",
+             0.8 * font, "#333", "end");
+    const Vec2 keys = bar0 + Vec2{bar_w + 2 * font, 0};
+    svg.circle(keys, 0.35 * font, "#000000");
+    svg.text(keys + Vec2{0.7 * font, -0.3 * font}, "support", 0.8 * font, "#333", "start");
+    svg.circle(keys + Vec2{6 * font, 0}, 0.35 * font, "#7f1a99");
+    svg.text(keys + Vec2{6.7 * font, -0.3 * font}, "pulled", 0.8 * font, "#333", "start");
+    svg.line(keys + Vec2{11 * font, 0}, keys + Vec2{13 * font, 0}, "#d02020", 0.15 * font);
+    svg.text(keys + Vec2{13.5 * font, -0.3 * font}, "load", 0.8 * font, "#333", "start");
+    svg.text(keys + Vec2{17 * font, -0.3 * font}, "rest: grey", 0.8 * font, "#333", "start");
+    svg.scale_bar(bar0 + Vec2{0, -2 * font}, std::min(0.3 * size, bar_w), 0.7 * font);
     return svg.str();
 }
 
@@ -326,70 +400,160 @@ std::string homogenization_json(const HomogenizationResult& r, const std::string
     return j.dump(1) + "\n";
 }
 
-std::string homogenization_svg(const HomogenizationResult& r, const std::string& title) {
+std::string homogenization_svg(const HomogenizationResult& r, const std::string& title,
+                               const PolarOptions& po) {
     // Two polar plots side by side (paper Figs. 4, 6, 8): E(theta) and nu(theta) over the full
     // circle (both have period 180 degrees). nu is drawn as nu - nu_floor with nu_floor =
-    // min(0, nu_min) so negative values stay visible; the dashed circle is nu = 0.
-    const double R = 40, gap = 30;
-    Box2 view{-R - 12, -R - 16, 3 * R + gap + 12, R + 14};
+    // min(0, nu_min) so negative values stay visible; the dashed circle is nu = 0. Rings carry
+    // their values; the largest and smallest E and the mechanisms are marked.
+    const double R = 40, gap = 34;
+    Box2 view{-R - 14, -R - 24, 3 * R + gap + 14, R + 16};
     SvgWriter svg(view, 6);
     svg.title(title);
-    double emax = std::max(r.e_max(), 1e-300);
-    double nu_min = 0, nu_max = 0;
+    const double emax = std::max(r.e_max(), 1e-300), emin = r.e_min();
+    double nu_lo = 1e300, nu_hi = -1e300;
     for (const auto& s : r.samples)
         if (s.converged) {
-            nu_min = std::min(nu_min, s.nu);
-            nu_max = std::max(nu_max, s.nu);
+            nu_lo = std::min(nu_lo, s.nu);
+            nu_hi = std::max(nu_hi, s.nu);
         }
-    double nu_span = std::max(nu_max - nu_min, 1e-9);
-    auto panel = [&](double cx, const std::string& name, auto value, double vmax,
-                     const std::string& colour, double zero_ring) {
-        for (int k = 1; k <= 4; ++k) {
-            std::vector<Vec2> ring;
-            for (int i = 0; i < 120; ++i)
-                ring.push_back({cx + R * k / 4 * std::cos(2 * PI * i / 120),
-                                R * k / 4 * std::sin(2 * PI * i / 120)});
-            svg.polyline(ring, "#dddddd", 0.15, true);
-        }
+    if (nu_lo > nu_hi)
+        nu_lo = nu_hi = 0;
+    const double nu_floor = std::min(0.0, nu_lo), nu_span = std::max(nu_hi - nu_floor, 1e-9);
+    // E's radius: linear, or log10 over [emax / 10^decades, emax].
+    int decades = 1;
+    if (po.log_scale) {
+        const double ratio = emin > 0 ? emax / emin : 1e300;
+        decades = std::clamp(static_cast<int>(std::ceil(std::log10(std::max(ratio, 10.0)))), 1, 4);
+    }
+    const double e_floor = emax / std::pow(10.0, decades);
+    auto e_radius = [&](double e) {
+        if (!po.log_scale)
+            return R * std::max(0.0, e) / emax;
+        if (e <= e_floor)
+            return 0.0;
+        return R * std::log10(e / e_floor) / decades;
+    };
+    auto ring = [&](double cx, double rad, const std::string& colour, double width,
+                    const std::string& extra) {
+        std::vector<Vec2> pts;
+        for (int i = 0; i < 120; ++i)
+            pts.push_back(
+                {cx + rad * std::cos(2 * PI * i / 120), rad * std::sin(2 * PI * i / 120)});
+        svg.polyline(pts, colour, width, true, extra);
+    };
+    auto axes = [&](double cx) {
         for (int a = 0; a < 180; a += 30) {
-            double t = a * PI / 180;
+            const double t = a * PI / 180;
             svg.line({cx - R * std::cos(t), -R * std::sin(t)},
                      {cx + R * std::cos(t), R * std::sin(t)}, "#dddddd", 0.15);
             svg.text({cx + (R + 5) * std::cos(t), (R + 5) * std::sin(t) - 1},
                      std::to_string(a) + "\u00b0", 2.6, "#777");
         }
-        if (zero_ring > 0) {
-            std::vector<Vec2> ring;
-            for (int i = 0; i < 120; ++i)
-                ring.push_back({cx + zero_ring * std::cos(2 * PI * i / 120),
-                                zero_ring * std::sin(2 * PI * i / 120)});
-            svg.polyline(ring, "#999999", 0.2, true, "stroke-dasharray=\"1,1\"");
-        }
-        std::vector<Vec2> curve;
+    };
+    // A ring's value, written along the 75-degree spoke where no curve label sits.
+    auto ring_label = [&](double cx, double rad, const std::string& text) {
+        const double t = 75 * PI / 180;
+        svg.text({cx + rad * std::cos(t) + 0.6, rad * std::sin(t) + 0.6}, text, 2.0, "#999",
+                 "start");
+    };
+    auto curve = [&](double cx, auto radius, const std::string& colour) {
+        std::vector<Vec2> pts;
         for (int half = 0; half < 2; ++half)
             for (const auto& s : r.samples) {
                 if (!s.converged)
                     continue;
-                double t = s.theta_deg * PI / 180 + half * PI;
-                double rad = R * value(s) / vmax;
-                curve.push_back({cx + rad * std::cos(t), rad * std::sin(t)});
+                const double t = s.theta_deg * PI / 180 + half * PI;
+                const double rad = radius(s);
+                pts.push_back({cx + rad * std::cos(t), rad * std::sin(t)});
             }
-        svg.polyline(curve, colour, 0.5, true);
-        svg.text({cx, R + 8}, name, 3.5, "#333");
+        svg.polyline(pts, colour, 0.5, true);
     };
-    panel(
-        0, "E(\u03b8), N/mm: outer ring " + format_fixed(emax, 3),
-        [](const DirectionSample& s) { return std::max(0.0, s.e_n_per_mm); }, emax, "#1f5fbf", 0);
-    panel(
-        2 * R + gap,
-        "\u03bd(\u03b8): " + format_fixed(nu_min, 3) + " to " + format_fixed(nu_max, 3),
-        [&](const DirectionSample& s) { return s.nu - nu_min; }, nu_span, "#c0392b",
-        nu_min < 0 ? R * (-nu_min) / nu_span : 0);
-    svg.text({R + gap / 2, -R - 10},
-             r.cell.description() + ", " +
-                 (r.strain == 0 ? std::string("small strain")
-                                : "strain " + format_fixed(100 * r.strain, 1) + " %"),
-             3.0, "#333");
+    // E panel.
+    if (po.log_scale) {
+        for (int k = 1; k <= decades; ++k) {
+            ring(0, R * k / decades, "#dddddd", 0.15, "");
+            ring_label(0, R * k / decades, format_number(e_floor * std::pow(10.0, k), 3));
+        }
+    } else {
+        for (int k = 1; k <= 4; ++k) {
+            ring(0, R * k / 4, "#dddddd", 0.15, "");
+            ring_label(0, R * k / 4, format_number(emax * k / 4, 3));
+        }
+    }
+    axes(0);
+    curve(
+        0, [&](const DirectionSample& s) { return e_radius(s.e_n_per_mm); }, "#1f5fbf");
+    // Mechanisms: red arcs just outside the plot over each run of neighbouring mechanism
+    // directions (a spoke where one stands alone); the extremes: dots.
+    {
+        std::vector<double> m = r.mechanisms_deg;
+        std::sort(m.begin(), m.end());
+        const double step = 180.0 / static_cast<double>(std::max<std::size_t>(r.samples.size(), 1));
+        for (std::size_t i = 0; i < m.size();) {
+            std::size_t j = i;
+            while (j + 1 < m.size() && m[j + 1] - m[j] <= 2.5 * step)
+                ++j;
+            for (int half = 0; half < 2; ++half) {
+                const double a0 = (m[i] - step / 2) * PI / 180 + half * PI;
+                const double a1 = (m[j] + step / 2) * PI / 180 + half * PI;
+                std::vector<Vec2> arc;
+                const int n = std::max(2, static_cast<int>((a1 - a0) / (PI / 90)) + 1);
+                for (int k = 0; k <= n; ++k) {
+                    const double t = a0 + (a1 - a0) * k / n;
+                    arc.push_back({1.04 * R * std::cos(t), 1.04 * R * std::sin(t)});
+                }
+                svg.polyline(arc, "#d02020", 0.9);
+            }
+            i = j + 1;
+        }
+    }
+    if (r.converged_count() > 0) {
+        for (const auto& [theta, e, colour] : {std::tuple{r.theta_of_e_max(), emax, "#1f5fbf"},
+                                               std::tuple{r.theta_of_e_min(), emin, "#d07000"}}) {
+            const double t = theta * PI / 180, rad = e_radius(e);
+            svg.circle({rad * std::cos(t), rad * std::sin(t)}, 1.0, colour);
+        }
+    }
+    svg.text({0, R + 13},
+             "E(\u03b8), N/mm: min " + format_number(emin, 3) + " at " +
+                 format_fixed(r.theta_of_e_min(), 1) + "\u00b0 (orange), max " +
+                 format_number(emax, 3) + " at " + format_fixed(r.theta_of_e_max(), 1) +
+                 "\u00b0 (blue)",
+             2.8, "#333");
+    svg.text({0, R + 9},
+             std::string(po.log_scale ? "log radius, " + std::to_string(decades) + " decades"
+                                      : "linear radius") +
+                 (r.mechanisms_deg.empty() ? std::string()
+                                           : "; red arcs: zero-stiffness mechanisms (" +
+                                                 std::to_string(r.mechanisms_deg.size()) + " of " +
+                                                 std::to_string(r.samples.size()) + " directions)"),
+             2.3, "#666");
+    // nu panel.
+    const double cx = 2 * R + gap;
+    for (int k = 1; k <= 4; ++k) {
+        ring(cx, R * k / 4, "#dddddd", 0.15, "");
+        ring_label(cx, R * k / 4, format_number(nu_floor + nu_span * k / 4, 3));
+    }
+    axes(cx);
+    if (nu_floor < 0)
+        ring(cx, R * (-nu_floor) / nu_span, "#999999", 0.2, "stroke-dasharray=\"1,1\"");
+    curve(
+        cx, [&](const DirectionSample& s) { return R * (s.nu - nu_floor) / nu_span; }, "#c0392b");
+    svg.text({cx, R + 13},
+             "\u03bd(\u03b8): " + format_fixed(nu_lo, 3) + " to " + format_fixed(nu_hi, 3), 2.8,
+             "#333");
+    svg.text({cx, R + 9},
+             nu_floor < 0 ? "centre " + format_fixed(nu_floor, 3) + ", dashed ring \u03bd = 0"
+                          : "centre \u03bd = 0",
+             2.3, "#666");
+    std::string caption = title + ": " + r.cell.description();
+    if (r.tiles > 1)
+        caption += ", periodic domain " + std::to_string(r.tiles) + " \u00d7 " +
+                   std::to_string(r.tiles) + " cells (--tiles " + std::to_string(r.tiles) + ")";
+    caption += ", " + (r.strain == 0 ? std::string("small strain")
+                                     : "strain " + format_fixed(100 * r.strain, 1) + " %");
+    svg.text({R + gap / 2, -R - 12}, caption, 3.0, "#333");
     return svg.str();
 }
 

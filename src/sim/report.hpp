@@ -37,7 +37,13 @@ std::string simulation_summary(const SimulationResult& r);
 /// `pdwcam preview` outputs: the samples as JSON, polar plots of E(theta) and nu(theta) as SVG,
 /// and the terminal summary (and its one-line form for the main job and batch manifests).
 std::string homogenization_json(const HomogenizationResult& r, const std::string& design_name);
-std::string homogenization_svg(const HomogenizationResult& r, const std::string& title);
+/// How the polar plot draws E: a linear radius (default) or a logarithmic one over up to four
+/// decades below the largest E (a 1 N/mm minimum stays visible next to 171.8).
+struct PolarOptions {
+    bool log_scale = false;
+};
+std::string homogenization_svg(const HomogenizationResult& r, const std::string& title,
+                               const PolarOptions& options = {});
 std::string homogenization_summary(const HomogenizationResult& r);
 std::string homogenization_one_line(const HomogenizationResult& r);
 
