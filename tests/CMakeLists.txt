@@ -53,6 +53,9 @@ if(PDWCAM_SYSTEM_PYTHON)
   add_test(NAME schema.outputs
            COMMAND ${PDWCAM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/schema/validate_outputs.py
                    $<TARGET_FILE:pdwcam> ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/../shared/reference-gcode)
+  # Every picture stands on its own: title, scale, nothing outside its frame.
+  add_test(NAME svg.layout COMMAND ${PDWCAM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/cli/svg_layout.py
+                                   $<TARGET_FILE:pdwcam> ${PROJECT_SOURCE_DIR})
   add_test(NAME schema COMMAND ${PDWCAM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/schema/validate.py
                                ${PROJECT_SOURCE_DIR})
 endif()

@@ -2,6 +2,7 @@
 
 #include "core/text.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace pdw {
@@ -29,6 +30,14 @@ std::string xml_escape(const std::string& raw) {
         }
     }
     return out;
+}
+
+double fitting_font(const std::string& text, double width_mm, double max_size_mm) {
+    std::size_t chars = 0;
+    for (unsigned char c : text)
+        chars += (c & 0xc0) != 0x80; // UTF-8: count the first byte of each character
+    return chars == 0 ? max_size_mm
+                      : std::min(max_size_mm, width_mm / (0.6 * static_cast<double>(chars)));
 }
 
 SvgWriter::SvgWriter(Box2 view, double px_per_mm) : m_view(view), m_scale(px_per_mm) {}

@@ -38,6 +38,10 @@ class SvgWriter {
     std::string m_title;
 };
 
+/// The font size (mm) at which `text` fits in `width_mm` (about 0.6 em per character in a sans
+/// serif), at most `max_size_mm`.
+double fitting_font(const std::string& text, double width_mm, double max_size_mm);
+
 /// Escapes &, <, >, " for XML text and attributes.
 std::string xml_escape(const std::string& s);
 

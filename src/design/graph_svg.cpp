@@ -64,7 +64,14 @@ std::string render_graph_svg(const StrandGraph& g, const std::string& title) {
     for (const auto& st : g.strands)
         actuation = actuation || st.role == StrandRole::Actuation;
     const double legend_h = 6.5 * legend_font;
-    const double legend_w = (actuation ? 62 : 44) * legend_font;
+    const std::string caption = title + ": " + std::to_string(g.strands.size()) + " strands, " +
+                                std::to_string(g.crossings.size()) +
+                                " crossings (design coordinates)";
+    double caption_chars = 0;
+    for (unsigned char ch : caption)
+        caption_chars += (ch & 0xc0) != 0x80;
+    const double legend_w =
+        std::max((actuation ? 46 : 30) * legend_font, (0.6 * caption_chars + 2) * legend_font);
     Box2 view{b.x_min - margin, b.y_min - margin - legend_h,
               std::max(b.x_max + margin, b.x_min - margin + legend_w), b.y_max + margin};
     const double span = std::max(view.x_max - view.x_min, view.y_max - view.y_min);
@@ -136,10 +143,7 @@ std::string render_graph_svg(const StrandGraph& g, const std::string& title) {
         svg.line(p - Vec2{lf, 0}, p + Vec2{lf, 0}, "#c02060", 0.3 * lf);
         svg.text(p + Vec2{1.4 * lf, -0.35 * lf}, "actuation strand", lf, "#000000", "start");
     }
-    svg.text(lg + Vec2{0, 1.8 * lf},
-             title + ": " + std::to_string(g.strands.size()) + " strands, " +
-                 std::to_string(g.crossings.size()) + " crossings (design coordinates)",
-             lf, "#000000", "start");
+    svg.text(lg + Vec2{0, 1.8 * lf}, caption, lf, "#000000", "start");
     svg.scale_bar(lg + Vec2{0, -2.2 * lf}, std::min(0.3 * size, 30 * lf), 0.8 * lf);
     return svg.str();
 }

@@ -515,20 +515,21 @@ std::string homogenization_svg(const HomogenizationResult& r, const std::string&
             svg.circle({rad * std::cos(t), rad * std::sin(t)}, 1.0, colour);
         }
     }
-    svg.text({0, R + 13},
-             "E(\u03b8), N/mm: min " + format_number(emin, 3) + " at " +
-                 format_fixed(r.theta_of_e_min(), 1) + "\u00b0 (orange), max " +
-                 format_number(emax, 3) + " at " + format_fixed(r.theta_of_e_max(), 1) +
-                 "\u00b0 (blue)",
-             2.8, "#333");
-    svg.text({0, R + 9},
-             std::string(po.log_scale ? "log radius, " + std::to_string(decades) + " decades"
-                                      : "linear radius") +
-                 (r.mechanisms_deg.empty() ? std::string()
-                                           : "; red arcs: zero-stiffness mechanisms (" +
-                                                 std::to_string(r.mechanisms_deg.size()) + " of " +
-                                                 std::to_string(r.samples.size()) + " directions)"),
-             2.3, "#666");
+    const double panel_w = 2 * R + 24;
+    const std::string e_text = "E(\u03b8), N/mm: " + format_number(emin, 3) + " at " +
+                               format_fixed(r.theta_of_e_min(), 1) + "\u00b0 to " +
+                               format_number(emax, 3) + " at " +
+                               format_fixed(r.theta_of_e_max(), 1) + "\u00b0";
+    svg.text({0, R + 13}, e_text, fitting_font(e_text, panel_w, 2.8), "#333");
+    const std::string e_note =
+        std::string(po.log_scale ? "log radius (" + std::to_string(decades) + " decades)"
+                                 : "linear radius") +
+        ", dots: min orange, max blue" +
+        (r.mechanisms_deg.empty()
+             ? std::string()
+             : "; red: mechanisms (" + std::to_string(r.mechanisms_deg.size()) + " of " +
+                   std::to_string(r.samples.size()) + " directions)");
+    svg.text({0, R + 9}, e_note, fitting_font(e_note, panel_w, 2.3), "#666");
     // nu panel.
     const double cx = 2 * R + gap;
     for (int k = 1; k <= 4; ++k) {
@@ -553,7 +554,8 @@ std::string homogenization_svg(const HomogenizationResult& r, const std::string&
                    std::to_string(r.tiles) + " cells (--tiles " + std::to_string(r.tiles) + ")";
     caption += ", " + (r.strain == 0 ? std::string("small strain")
                                      : "strain " + format_fixed(100 * r.strain, 1) + " %");
-    svg.text({R + gap / 2, -R - 12}, caption, 3.0, "#333");
+    svg.text({R + gap / 2, -R - 12}, caption,
+             fitting_font(caption, view.x_max - view.x_min - 4, 3.0), "#333");
     return svg.str();
 }
 
