@@ -16,8 +16,6 @@ namespace pdw::app {
 
 namespace {
 
-constexpr const char* DEFAULT_PRINTER = "prusa-mk3s";
-constexpr const char* DEFAULT_MATERIAL = "pla";
 /// The origin of a file is read from its first bytes (pdwcam's header, the start G-code).
 constexpr std::size_t ORIGIN_HEAD_BYTES = 1 << 16;
 
@@ -37,51 +35,6 @@ int run_rules() {
     return 0;
 }
 
-/// The printer and material to check against: the options where given, else what the file
-/// says it was made for (pdwcam's header, else the M862.3 printer check), else the defaults.
-/// Says which on standard error unless quiet, so a check against the wrong printer is visible.
-void choose_presets(const LintArgs& a, const std::string& head, gcode::LintOptions& opt) {
-    const gcode::FileOrigin origin = gcode::read_file_origin(head);
-    auto embedded = [](const std::string& kind, const std::string& name) {
-        if (name.empty())
-            return false;
-        for (const auto& i : presets::PresetLibrary::list())
-            if (i.kind == kind && i.name == name)
-                return true;
-        return false;
-    };
-    std::string printer = a.printer, why;
-    if (printer.empty()) {
-        if (origin.pdwcam && embedded("printer", origin.printer)) {
-            printer = origin.printer;
-            why = "named in the file's pdwcam header";
-        } else if (std::string m = presets::PresetLibrary::printer_for_model(origin.model);
-                   !m.empty()) {
-            printer = m;
-            why = "the file's printer check M862.3 P \"" + origin.model + "\"";
-        } else {
-            printer = DEFAULT_PRINTER;
-            why = origin.model.empty()
-                      ? "the default: the file does not say which printer it is for"
-                      : "the default: no preset is made for the file's printer \"" + origin.model +
-                            "\"";
-        }
-    }
-    std::string material = a.material;
-    if (material.empty())
-        material = origin.pdwcam && embedded("material", origin.material) ? origin.material
-                                                                          : DEFAULT_MATERIAL;
-    opt.printer = presets::PresetLibrary::printer_by_name_or_file(printer);
-    opt.material = presets::PresetLibrary::material_by_name_or_file(material);
-    // A temperature its material preset chose on purpose, in a file pdwcam made with it.
-    if (origin.pdwcam && origin.material == opt.material.name &&
-        opt.material.nozzle_temp_deliberate)
-        opt.deliberate_nozzle_temp_c = opt.material.nozzle_temp_c;
-    if (!a.quiet && !why.empty())
-        std::fprintf(stderr, "pdwcam lint: checking against %s (%s; --printer to choose)\n",
-                     printer.c_str(), why.c_str());
-}
-
 int run_lint(const LintArgs& a) {
     gcode::LintOptions opt;
     // The head of the file tells its printer; standard input is read whole to have it.
@@ -97,7 +50,7 @@ int run_lint(const LintArgs& a) {
         in.read(head.data(), static_cast<std::streamsize>(head.size()));
         head.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
     }
-    choose_presets(a, head, opt);
+    choose_gcode_presets(head, a.printer, a.material, a.quiet, "lint", opt);
     for (const auto& r : a.ignore) {
         const gcode::RuleInfo* info = gcode::find_rule(r);
         if (!info)

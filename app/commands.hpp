@@ -16,7 +16,8 @@ class App;
 }
 namespace pdw::gcode {
 struct CompileResult;
-}
+struct LintOptions;
+} // namespace pdw::gcode
 
 namespace pdw::app {
 
@@ -89,6 +90,14 @@ void write_outputs(const std::vector<std::pair<std::string, std::function<std::s
 /// Also says where its sliders would be printed with bumps the simulation does not have (a
 /// slider brought down to the bed between two of its sliding crossings).
 void warn_if_unprintable(const design::Design& d, const std::string& path, bool quiet);
+
+/// The printer and material a G-code file is checked (`lint`) or drawn (`show`) against: the
+/// options where given, else what the file says it was made for (pdwcam's header, else the
+/// M862.3 printer check), else the defaults. Says which on standard error unless quiet, so a
+/// check against the wrong printer is visible.
+void choose_gcode_presets(const std::string& head, const std::string& printer_option,
+                          const std::string& material_option, bool quiet,
+                          const std::string& command, gcode::LintOptions& options);
 
 /// "auto", "planar" or "3d" (already checked by the parser).
 design::SimModel model_kind(const std::string& name);

@@ -3,6 +3,7 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "gcode/compile.hpp"
+#include "gcode/lint.hpp"
 #include "job/job.hpp"
 
 #include <CLI/CLI.hpp>
@@ -110,6 +111,56 @@ void add_preset_options(CLI::App* sub, design::PresetChoice& choice) {
     sub->add_option("--process", choice.process,
                     "Process preset instead of the design's: name or .json file")
         ->type_name("PRESET");
+}
+
+namespace {
+constexpr const char* DEFAULT_GCODE_PRINTER = "prusa-mk3s";
+constexpr const char* DEFAULT_GCODE_MATERIAL = "pla";
+} // namespace
+
+void choose_gcode_presets(const std::string& head, const std::string& printer_option,
+                          const std::string& material_option, bool quiet,
+                          const std::string& command, gcode::LintOptions& opt) {
+    const gcode::FileOrigin origin = gcode::read_file_origin(head);
+    auto embedded = [](const std::string& kind, const std::string& name) {
+        if (name.empty())
+            return false;
+        for (const auto& i : presets::PresetLibrary::list())
+            if (i.kind == kind && i.name == name)
+                return true;
+        return false;
+    };
+    std::string printer = printer_option, why;
+    if (printer.empty()) {
+        if (origin.pdwcam && embedded("printer", origin.printer)) {
+            printer = origin.printer;
+            why = "named in the file's pdwcam header";
+        } else if (std::string m = presets::PresetLibrary::printer_for_model(origin.model);
+                   !m.empty()) {
+            printer = m;
+            why = "the file's printer check M862.3 P \"" + origin.model + "\"";
+        } else {
+            printer = DEFAULT_GCODE_PRINTER;
+            why = origin.model.empty()
+                      ? "the default: the file does not say which printer it is for"
+                      : "the default: no preset is made for the file's printer \"" + origin.model +
+                            "\"";
+        }
+    }
+    std::string material = material_option;
+    if (material.empty())
+        material = origin.pdwcam && embedded("material", origin.material) ? origin.material
+                                                                          : DEFAULT_GCODE_MATERIAL;
+    opt.printer = presets::PresetLibrary::printer_by_name_or_file(printer);
+    opt.material = presets::PresetLibrary::material_by_name_or_file(material);
+    // A temperature its material preset chose on purpose, in a file pdwcam made with it.
+    if (origin.pdwcam && origin.material == opt.material.name &&
+        opt.material.nozzle_temp_deliberate)
+        opt.deliberate_nozzle_temp_c = opt.material.nozzle_temp_c;
+    if (!quiet && !why.empty())
+        std::fprintf(stderr, "pdwcam %s: %s against %s (%s; --printer to choose)\n",
+                     command.c_str(), command == "lint" ? "checking" : "drawing", printer.c_str(),
+                     why.c_str());
 }
 
 } // namespace pdw::app

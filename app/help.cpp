@@ -21,7 +21,8 @@ const std::map<std::string, std::string>& examples() {
                     "  pdwcam compile design.json -o - | pdwcam lint -"},
         {"show", "Examples:\n"
                  "  pdwcam show examples/circles-sliding.json -o circles.svg\n"
-                 "  pdwcam show design.json --toolpath -o toolpath.svg"},
+                 "  pdwcam show design.json --toolpath -o toolpath.svg\n"
+                 "  pdwcam show prints/fig4-plate1.gcode -o plate.svg"},
         {"simulate",
          "Examples:\n"
          "  pdwcam simulate examples/diagonal-pull-fused-8x8.json --svg pull.svg\n"

@@ -354,6 +354,8 @@ class Linter {
         double dx = mx - mx0, dy = my - my0, dz = mz - mz0;
         double L = std::sqrt(dx * dx + dy * dy + dz * dz);
         bool xy = std::abs(dx) + std::abs(dy) > 1e-9;
+        if (m_opt.on_segment && (L > 1e-9 || de != 0))
+            m_opt.on_segment({{mx0, my0, mz0}, {mx, my, mz}, de, m_roles[m_role]});
         LintStats& st = m_rep.stats;
         if (L > 1e-9 || de != 0) {
             ++st.moves;

@@ -7,6 +7,7 @@
 #include "presets/presets.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <istream>
 #include <map>
 #include <set>
@@ -41,6 +42,15 @@ struct LintStats {
     std::uint64_t deposits_pruned = 0;        ///< deposit segments dropped below the Z window
 };
 
+/// One straight piece of motion as the linter interprets it (G0/G1, or a chord of an arc), in
+/// machine coordinates, with the filament it moves (negative: retraction) and its role (the
+/// file's ;TYPE: or pdwcam's role comment; empty before any).
+struct MotionSegment {
+    Vec3 from, to;
+    double e = 0;
+    std::string_view role;
+};
+
 struct LintOptions {
     presets::Printer printer;
     presets::Material material;
@@ -50,6 +60,8 @@ struct LintOptions {
     /// A nozzle temperature the file's maker chose on purpose (a material preset that says so,
     /// for a file pdwcam made with it): W001 is not reported for it. 0: none.
     double deliberate_nozzle_temp_c = 0;
+    /// Called with every piece of motion in file order (`show` draws a G-code file with it).
+    std::function<void(const MotionSegment&)> on_segment;
 };
 
 /// What a G-code file says about the presets it was made for, read from its first lines:

@@ -491,6 +491,29 @@ limit hot_bed '{"inherits": "pdw-paper", "bed_temp_c": 150}' '/process/bed_temp_
 limit fast_travel '{"inherits": "pdw-paper", "travel_feed_mm_per_min": 20000}' '/process/travel_feed_mm_per_min: 20000 mm/min is outside'
 limit fast_z '{"inherits": "pdw-paper", "z_feed_mm_per_min": 2000}' 'Z feed limit (0 to 720 mm/min'
 
+# show of a G-code file: its toolpath by role, as lint reads it; the same channels as the plan.
+"$bin" "$src/examples/squares-type3.json" -o "$tmp/sq3.gcode" -q --no-validate
+run "$bin" show "$tmp/sq3.gcode" -o "$tmp/sq3.gcode.svg"
+check "show a .gcode: exit 0 ($out)" test "$rc" -eq 0
+check "show a .gcode: says what it drew" grep -q "extruding) in .* roles; lint: 0 errors" <<<"$out"
+check "show a .gcode: drawn for the printer its header names" grep -q "drawing against prusa-mk3s (named in the file's pdwcam header" <<<"$out"
+"$bin" show "$src/examples/squares-type3.json" --toolpath -o "$tmp/sq3.plan.svg"
+n_file=$(grep -c 'stroke="#e06000" stroke-width' "$tmp/sq3.gcode.svg")
+n_plan=$(grep -c 'stroke="#e06000" stroke-width' "$tmp/sq3.plan.svg")
+check "show a .gcode: as many channel segments as the plan ($n_file, $n_plan)" test "$n_file" -eq "$n_plan" -a "$n_file" -gt 10
+run "$bin" show "$tmp/sq3.gcode" --json "$tmp/x.json"
+check "show a .gcode --json: exit 2" test "$rc" -eq 2
+: > "$tmp/empty.gcode"
+run "$bin" show "$tmp/empty.gcode" -o "$tmp/empty.svg"
+check "show an empty .gcode: exit 2, nothing written" test "$rc" -eq 2 -a ! -e "$tmp/empty.svg"
+mkdir -p "$tmp/dir.gcode"
+run "$bin" show "$tmp/dir.gcode" -o "$tmp/dir.svg"
+check "show a directory: exit 2" test "$rc" -eq 2
+if [ -f "$src/../shared/reference-gcode/Type1.gcode" ]; then
+    run "$bin" show "$src/../shared/reference-gcode/Type1.gcode" -o "$tmp/type1.svg" -q
+    check "show the authors' Type1.gcode: exit 0" test "$rc" -eq 0 -a -s "$tmp/type1.svg"
+fi
+
 # pdwcam report: one self-contained page; the main job's --report; bad input writes nothing.
 run "$bin" report "$src/examples/squares-type2.json" -o "$tmp/r.html" --gcode "$tmp/r.gcode"
 check "report: exit 0 ($out)" test "$rc" -eq 0

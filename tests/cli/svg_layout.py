@@ -85,5 +85,10 @@ with tempfile.TemporaryDirectory() as tmp:
         if run("simulate", os.path.join(src, "examples", name + ".json"), "-q", "--svg",
                f"{tmp}/{name}.s.svg"):
             check(f"{tmp}/{name}.s.svg", f"simulate {name}")
+    # A G-code file drawn by role (a plate of a sweep).
+    ex = os.path.join(src, "examples", "fig4-cell-one-fused.json")
+    if run(ex, "-o", f"{tmp}/one.gcode", "-q", "--no-validate") and \
+            run("show", f"{tmp}/one.gcode", "-o", f"{tmp}/one.gcode.svg", "-q"):
+        check(f"{tmp}/one.gcode.svg", "show one.gcode")
 print("svg layout:", "all pictures within their frames" if fails == 0 else f"{fails} failures")
 sys.exit(1 if fails else 0)
