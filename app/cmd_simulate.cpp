@@ -7,6 +7,8 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <functional>
 #include <memory>
 #include <unistd.h>
 
@@ -15,7 +17,7 @@ namespace pdw::app {
 namespace {
 
 struct SimulateArgs {
-    std::string design, json, svg, vtp, model;
+    std::string design, json, svg, vtp, pvd, model;
     int steps = 0;
     int max_iterations = 300;
     double sliding_gap = 0;
@@ -42,6 +44,7 @@ int run_simulate(const SimulateArgs& a) {
     so.newton.max_iterations = a.max_iterations;
     so.newton.linear_solver = a.linear_solver;
     so.time_budget_s = a.time_limit;
+    so.keep_step_states = !a.pvd.empty();
     // A progress line on a terminal once the run has taken more than a second.
     const auto start = std::chrono::steady_clock::now();
     bool shown = false;
@@ -67,13 +70,28 @@ int run_simulate(const SimulateArgs& a) {
                      r.reason.c_str());
         return 1;
     }
-    std::string svg = a.svg.empty() && a.json.empty() && a.vtp.empty()
+    std::string svg = a.svg.empty() && a.json.empty() && a.vtp.empty() && a.pvd.empty()
                           ? default_output(a.design, ".sim.svg")
                           : a.svg;
-    write_outputs({{a.json, [&] { return sim::simulation_json(r, d.name); }},
-                   {svg, [&] { return sim::simulation_svg(r, d.name + " - simulation"); }},
-                   {a.vtp, [&] { return sim::simulation_vtp(r); }}},
-                  a.quiet);
+    std::vector<std::pair<std::string, std::function<std::string()>>> files = {
+        {a.json, [&] { return sim::simulation_json(r, d.name); }},
+        {svg, [&] { return sim::simulation_svg(r, d.name + " - simulation"); }},
+        {a.vtp, [&] { return sim::simulation_vtp(r); }}};
+    if (!a.pvd.empty()) {
+        // SERIES.pvd and SERIES-stepNNN.vtp beside it, one per converged load step.
+        const std::filesystem::path pvd(a.pvd);
+        std::vector<std::string> names;
+        for (std::size_t i = 0; i < r.step_states.size(); ++i) {
+            char num[40];
+            std::snprintf(num, sizeof num, "-step%03zu.vtp", i + 1);
+            names.push_back(pvd.stem().string() + num);
+            const int step = static_cast<int>(i);
+            files.push_back({(pvd.parent_path() / names.back()).string(),
+                             [&r, step] { return sim::simulation_vtp(r, step); }});
+        }
+        files.push_back({a.pvd, [&r, names] { return sim::simulation_pvd(r, names); }});
+    }
+    write_outputs(files, a.quiet);
     return 0;
 }
 
@@ -90,7 +108,12 @@ Command add_simulate(CLI::App& app) {
     sub->add_option("-o,--svg", a->svg,
                     "Write top and side views, rest vs deformed (default <design>.sim.svg when "
                     "no other output is given)");
-    sub->add_option("--vtp", a->vtp, "Write VTK PolyData for ParaView");
+    sub->add_option("--vtp", a->vtp,
+                    "Write VTK PolyData for ParaView (per edge: strand, energy; per point: "
+                    "displacement, crossing type, slide, boundary condition, load)");
+    sub->add_option("--pvd", a->pvd,
+                    "Write a ParaView series over the load steps: FILE.pvd and FILE-stepNNN.vtp "
+                    "beside it, one per converged step, the load factor as time");
     sub->add_option("--model", a->model, "auto (default), planar or 3d")
         ->check(CLI::IsMember({"auto", "planar", "3d"}));
     sub->add_option("--steps", a->steps, "Load steps (overrides the design's)")

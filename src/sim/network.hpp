@@ -71,6 +71,10 @@ class RodNetwork final : public Objective {
     /// Energy of the full state q by term (N mm).
     std::array<double, TERM_COUNT> energy_by_term(const std::vector<double>& q) const;
     double energy_full(const std::vector<double>& q, unsigned term_mask = ~0u) const;
+    /// Elastic energy per edge of the current state (N mm), indexed by Rod::first_edge + k:
+    /// the edge's stretching and joint arms, half of the bending and twisting at each of its
+    /// vertices. Sums to the stretch, bend and joint terms; sliding limits are not per edge.
+    std::vector<double> edge_energies() const;
     /// Gradient over all DoFs (for reactions and tests).
     std::vector<double> gradient_full(const std::vector<double>& q, unsigned term_mask = ~0u);
     /// Energy derivative with respect to one DoF (free or not), evaluating only the stencils

@@ -289,6 +289,31 @@ double RodNetwork::evaluate(const std::vector<double>& q, unsigned mask,
     return total;
 }
 
+std::vector<double> RodNetwork::edge_energies() const {
+    auto get = [&](int d) { return m_q[d]; };
+    m_planar_now = planar_state(m_q);
+    std::vector<double> e(m_edges.size(), 0.0);
+    for (const auto& st : m_stencils) {
+        const Rod& r = m_rods[st.rod];
+        switch (st.term) {
+        case Term::Stretch:
+        case Term::Joint:
+            e[r.first_edge + st.k] += stencil_energy<double>(st, get);
+            break;
+        case Term::Bend: {
+            const int n = static_cast<int>(r.v.size()) - 1;
+            const double half = 0.5 * stencil_energy<double>(st, get);
+            e[r.first_edge + (st.k == 0 ? n - 1 : st.k - 1)] += half;
+            e[r.first_edge + st.k] += half;
+            break;
+        }
+        default:
+            break;
+        }
+    }
+    return e;
+}
+
 std::array<double, TERM_COUNT> RodNetwork::energy_by_term(const std::vector<double>& q) const {
     std::array<double, TERM_COUNT> t{};
     evaluate(q, ~0u, &t);

@@ -243,16 +243,108 @@ std::string simulation_svg(const SimulationResult& r, const std::string& title) 
     return svg.str();
 }
 
-std::string simulation_vtp(const SimulationResult& r) {
+namespace {
+
+/// Puts one of a result's step states into its network for as long as it lives.
+class StepStateGuard {
+  public:
+    StepStateGuard(const SimulationResult& r, int step) : m_net(*r.network) {
+        if (step < 0)
+            return;
+        const auto& st = r.step_states.at(static_cast<std::size_t>(step));
+        m_saved = m_net.snapshot();
+        m_load_saved = m_net.loads();
+        m_net.restore({st.q, st.ref_t, st.ref_d1, st.joints});
+        // The dead loads of that step: the final ones scaled to its load factor.
+        const double f = r.load_reached > 0 ? st.load_factor / r.load_reached : 0;
+        for (double& l : m_net.loads())
+            l *= f;
+        m_active = true;
+    }
+    ~StepStateGuard() {
+        if (!m_active)
+            return;
+        m_net.restore(m_saved);
+        m_net.loads() = m_load_saved;
+    }
+    StepStateGuard(const StepStateGuard&) = delete;
+    StepStateGuard& operator=(const StepStateGuard&) = delete;
+
+  private:
+    RodNetwork& m_net;
+    RodNetwork::Snapshot m_saved;
+    std::vector<double> m_load_saved;
+    bool m_active = false;
+};
+
+/// A VTK XML String array: each string as its character codes, each ended by 0.
+std::string vtk_strings(const std::vector<std::string>& v) {
+    std::string s;
+    for (const auto& text : v) {
+        for (unsigned char c : single_line(text))
+            s += std::to_string(static_cast<int>(c)) + " ";
+        s += "0\n";
+    }
+    return s;
+}
+
+} // namespace
+
+std::string simulation_vtp(const SimulationResult& r, int step) {
+    const StepStateGuard guard(r, step);
+    RodNetwork& net = *r.network; // loads() is the mutable accessor; only read here
     const SimulationScene p = simulation_scene(r);
-    std::size_t npts = 0, nlines = p.deformed.size();
-    for (const auto& l : p.deformed)
+    const auto& g = net.graph();
+    std::size_t npts = 0, ncells = 0;
+    for (const auto& l : p.deformed) {
         npts += l.size();
+        ncells += l.empty() ? 0 : l.size() - 1;
+    }
+    // Per vertex: its crossing (id, 0 if none), the crossing's type (0 none, 1 fused, 2 sliding),
+    // the slide there (mm), the boundary condition (0 free, 1 support, 2 pulled, 3 loaded) and
+    // the dead load (N).
+    std::vector<int> crossing, type, bc;
+    std::vector<double> slide;
+    std::vector<Vec3> load;
+    std::vector<double> slide_of_crossing(g.crossings.size(), 0.0);
+    for (std::size_t s = 0; s < net.slides().size(); ++s)
+        slide_of_crossing[static_cast<std::size_t>(net.slides()[s].crossing)] =
+            net.state()[static_cast<std::size_t>(net.dof_slide(static_cast<int>(s)))];
+    const auto& free = net.free_mask();
+    const bool planar = r.model == "planar";
+    const auto& loads = net.loads();
+    for (const auto& rod : net.rods())
+        for (const auto& v : rod.v) {
+            const Node& n = net.nodes()[static_cast<std::size_t>(v.node)];
+            crossing.push_back(n.crossing >= 0 ? g.crossings[n.crossing].id : 0);
+            type.push_back(n.crossing < 0                                                  ? 0
+                           : g.crossings[n.crossing].type == design::ConnectionType::Fused ? 1
+                                                                                           : 2);
+            slide.push_back(n.crossing >= 0 ? slide_of_crossing[n.crossing] : 0.0);
+            const std::size_t d = 3 * static_cast<std::size_t>(v.node);
+            const bool held = !free[d] || !free[d + 1] || (!planar && !free[d + 2]);
+            const Vec3 now = net.vertex_position(v), f{loads[d], loads[d + 1], loads[d + 2]};
+            load.push_back(f);
+            bc.push_back(held ? (norm(now - n.rest) > 1e-9 ? 2 : 1) : (norm(f) > 0 ? 3 : 0));
+        }
+    const std::vector<double> energy = net.edge_energies();
     std::string s;
     s += "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" "
          "byte_order=\"LittleEndian\">\n<PolyData>\n";
+    // Field data: the strands' names by index (cell data "strand"), the load factor.
+    std::vector<std::string> names;
+    for (const auto& st : g.strands)
+        names.push_back(st.id);
+    s += "<FieldData>\n<DataArray type=\"String\" Name=\"strand_names\" NumberOfTuples=\"" +
+         std::to_string(names.size()) + "\" format=\"ascii\">\n" + vtk_strings(names) +
+         "</DataArray>\n<DataArray type=\"Float64\" Name=\"load_factor\" NumberOfTuples=\"1\" "
+         "format=\"ascii\">\n";
+    append_fixed(
+        s, step < 0 ? r.load_reached : r.step_states[static_cast<std::size_t>(step)].load_factor,
+        6);
+    s += "\n</DataArray>\n</FieldData>\n";
     s += "<Piece NumberOfPoints=\"" + std::to_string(npts) + "\" NumberOfLines=\"" +
-         std::to_string(nlines) +
+         std::to_string(ncells) +
          "\">\n<Points>\n<DataArray type=\"Float64\" "
          "NumberOfComponents=\"3\" format=\"ascii\">\n";
     auto put = [&](const Vec3& v) {
@@ -263,41 +355,87 @@ std::string simulation_vtp(const SimulationResult& r) {
         append_fixed(s, v.z, 6);
         s += '\n';
     };
+    auto ints = [&](const char* name, const std::vector<int>& v) {
+        s += std::string("<DataArray type=\"Int32\" Name=\"") + name + "\" format=\"ascii\">\n";
+        for (int x : v)
+            s += std::to_string(x) + "\n";
+        s += "</DataArray>\n";
+    };
+    auto reals = [&](const char* name, const std::vector<double>& v) {
+        s += std::string("<DataArray type=\"Float64\" Name=\"") + name + "\" format=\"ascii\">\n";
+        for (double x : v) {
+            append_fixed(s, x, 9);
+            s += '\n';
+        }
+        s += "</DataArray>\n";
+    };
     for (const auto& l : p.deformed)
         for (const auto& v : l)
             put(v);
-    s += "</DataArray>\n</Points>\n<PointData Vectors=\"displacement_mm\">\n"
+    s += "</DataArray>\n</Points>\n<PointData Vectors=\"displacement_mm\" "
+         "Scalars=\"boundary_condition\">\n"
          "<DataArray type=\"Float64\" Name=\"displacement_mm\" NumberOfComponents=\"3\" "
          "format=\"ascii\">\n";
-    for (std::size_t i = 0; i < nlines; ++i)
-        for (std::size_t k = 0; k < p.deformed[i].size(); ++k) {
-            const Vec3& a = p.deformed[i][k];
-            const Vec3& b = p.rest[i][k];
-            put({a.x - b.x, a.y - b.y, a.z - b.z});
-        }
+    for (std::size_t i = 0; i < p.deformed.size(); ++i)
+        for (std::size_t k = 0; k < p.deformed[i].size(); ++k)
+            put(p.deformed[i][k] - p.rest[i][k]);
     s += "</DataArray>\n<DataArray type=\"Float64\" Name=\"rest_mm\" NumberOfComponents=\"3\" "
          "format=\"ascii\">\n";
     for (const auto& l : p.rest)
         for (const auto& v : l)
             put(v);
-    s += "</DataArray>\n</PointData>\n<CellData Scalars=\"strand\">\n<DataArray type=\"Int32\" "
-         "Name=\"strand\" format=\"ascii\">\n";
-    for (int strand : p.rod_strand)
-        s += std::to_string(strand) + "\n";
-    s += "</DataArray>\n</CellData>\n<Lines>\n<DataArray type=\"Int32\" Name=\"connectivity\" "
+    s += "</DataArray>\n<DataArray type=\"Float64\" Name=\"load_N\" NumberOfComponents=\"3\" "
          "format=\"ascii\">\n";
-    std::size_t k = 0;
+    for (const auto& f : load)
+        put(f);
+    s += "</DataArray>\n";
+    ints("crossing", crossing);
+    ints("crossing_type", type); // 0 none, 1 fused, 2 sliding
+    reals("slide_mm", slide);
+    ints("boundary_condition", bc); // 0 free, 1 support, 2 pulled, 3 loaded
+    s += "</PointData>\n<CellData Scalars=\"strand\">\n";
+    // One cell per edge: its strand, rod and elastic energy (and energy per length).
+    std::vector<int> cell_strand, cell_rod;
+    std::vector<double> cell_energy, cell_density;
+    for (std::size_t ri = 0; ri < net.rods().size(); ++ri) {
+        const Rod& rod = net.rods()[ri];
+        for (std::size_t k = 0; k + 1 < rod.v.size(); ++k) {
+            cell_strand.push_back(rod.strand);
+            cell_rod.push_back(static_cast<int>(ri));
+            const double e = energy[static_cast<std::size_t>(rod.first_edge) + k];
+            const double len = norm(p.deformed[ri][k + 1] - p.deformed[ri][k]);
+            cell_energy.push_back(e);
+            cell_density.push_back(len > 0 ? e / len : 0.0);
+        }
+    }
+    ints("strand", cell_strand);
+    ints("rod", cell_rod);
+    reals("energy_N_mm", cell_energy);
+    reals("energy_per_length_N", cell_density);
+    s += "</CellData>\n<Lines>\n<DataArray type=\"Int32\" Name=\"connectivity\" "
+         "format=\"ascii\">\n";
+    std::size_t base = 0;
     for (const auto& l : p.deformed) {
-        for (std::size_t i = 0; i < l.size(); ++i)
-            s += std::to_string(k++) + (i + 1 < l.size() ? " " : "\n");
+        for (std::size_t k = 0; k + 1 < l.size(); ++k)
+            s += std::to_string(base + k) + " " + std::to_string(base + k + 1) + "\n";
+        base += l.size();
     }
     s += "</DataArray>\n<DataArray type=\"Int32\" Name=\"offsets\" format=\"ascii\">\n";
-    k = 0;
-    for (const auto& l : p.deformed) {
-        k += l.size();
-        s += std::to_string(k) + "\n";
-    }
+    for (std::size_t c = 1; c <= ncells; ++c)
+        s += std::to_string(2 * c) + "\n";
     s += "</DataArray>\n</Lines>\n</Piece>\n</PolyData>\n</VTKFile>\n";
+    return s;
+}
+
+std::string simulation_pvd(const SimulationResult& r, const std::vector<std::string>& vtp_files) {
+    std::string s = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" "
+                    "byte_order=\"LittleEndian\">\n<Collection>\n";
+    for (std::size_t i = 0; i < vtp_files.size() && i < r.step_states.size(); ++i) {
+        s += "<DataSet timestep=\"";
+        append_fixed(s, r.step_states[i].load_factor, 6);
+        s += "\" part=\"0\" file=\"" + xml_escape(vtp_files[i]) + "\"/>\n";
+    }
+    s += "</Collection>\n</VTKFile>\n";
     return s;
 }
 

@@ -30,7 +30,14 @@ SimulationScene simulation_scene(const SimulationResult& r);
 
 std::string simulation_json(const SimulationResult& r, const std::string& design_name);
 std::string simulation_svg(const SimulationResult& r, const std::string& title);
-std::string simulation_vtp(const SimulationResult& r);
+/// VTK PolyData (.vtp, ParaView): one line cell per edge with its strand, rod and elastic
+/// energy; per point the displacement, rest position, dead load, crossing id and type, slide
+/// and boundary condition; the strands' names and the load factor as field data. `step` >= 0:
+/// the state after that load step (SimulationResult::step_states) instead of the final one.
+std::string simulation_vtp(const SimulationResult& r, int step = -1);
+/// ParaView's collection (.pvd) of one .vtp per load step (`vtp_files`, relative to it), with
+/// the load factor as time.
+std::string simulation_pvd(const SimulationResult& r, const std::vector<std::string>& vtp_files);
 /// A few lines for the terminal.
 std::string simulation_summary(const SimulationResult& r);
 

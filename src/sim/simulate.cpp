@@ -406,10 +406,12 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
     const std::vector<char> planar_free = free_mask(*net, sc, true);
     const std::vector<char> full_free = free_mask(*net, sc, false);
     net->set_free(planar ? planar_free : full_free);
-    std::vector<Checkpoint> checkpoints;
+    std::vector<Checkpoint> checkpoints, continued;
     const bool auto_planar = planar && spec.model == design::SimModel::Auto;
     RunOutcome out = run_steps(*net, sc, spec.steps, 0.0, o, solver, res.steps,
-                               auto_planar ? &checkpoints : nullptr, budget, total_halvings);
+                               auto_planar || o.keep_step_states ? &checkpoints : nullptr, budget,
+                               total_halvings);
+    double continued_from = 2; // the load the 3D continuation started from (none: > 1)
     if (auto_planar && out.ok) {
         const double neutral = o.newton.neutral_eigenvalue;
         if (stable_out_of_plane(*net, planar_free, full_free, neutral).stable) {
@@ -439,9 +441,19 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
             net->set_free(full_free);
             Box2 b = net->graph().bounds();
             net->perturb(1e-6 * std::max(1.0, b.x_max - b.x_min), 1);
-            out = run_steps(*net, sc, spec.steps, from, o, solver, res.steps, nullptr, budget,
-                            total_halvings);
+            continued_from = from;
+            out = run_steps(*net, sc, spec.steps, from, o, solver, res.steps,
+                            o.keep_step_states ? &continued : nullptr, budget, total_halvings);
         }
+    }
+    if (o.keep_step_states) {
+        for (const auto& c : checkpoints)
+            if (c.load <= continued_from + 1e-12)
+                res.step_states.push_back(
+                    {c.load, c.state.q, c.state.ref_t, c.state.ref_d1, c.state.joints});
+        for (const auto& c : continued)
+            res.step_states.push_back(
+                {c.load, c.state.q, c.state.ref_t, c.state.ref_d1, c.state.joints});
     }
     res.model = planar ? "planar" : "3d";
     res.max_edge_mm = o.model.max_edge_mm;

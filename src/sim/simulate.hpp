@@ -28,6 +28,9 @@ struct SimulationOptions {
     /// Called after every load step attempt with (load factor reached, Newton iterations so
     /// far); for a progress line.
     std::function<void(double, long)> progress;
+    /// Keep the state after every converged load step (SimulationResult::step_states), for a
+    /// series of files over the load (`simulate --pvd`).
+    bool keep_step_states = false;
 };
 
 struct StepReport {
@@ -67,6 +70,15 @@ struct SimulationResult {
     double seconds = 0;
     std::string ordering;
     std::unique_ptr<RodNetwork> network; ///< the final state, for pictures and files
+    /// With SimulationOptions::keep_step_states: the full state of `network` after each
+    /// converged load step on the way to the final state, in load order.
+    struct StepState {
+        double load_factor = 0;
+        std::vector<double> q;                            ///< RodNetwork::state()
+        std::vector<std::array<double, 3>> ref_t, ref_d1; ///< its reference frames
+        std::vector<Joint> joints;                        ///< and joint frames
+    };
+    std::vector<StepState> step_states;
     SimulationResult();
     ~SimulationResult();
     SimulationResult(SimulationResult&&) noexcept;

@@ -318,6 +318,39 @@ check "simulate: JSON parses" python3 -c "import json, sys; json.load(open(sys.a
 check "simulate: VTP is XML" python3 -c "import sys, xml.etree.ElementTree as E; E.parse(sys.argv[1])" "$tmp/sim.vtp"
 check "simulate: SVG is XML" python3 -c "import sys, xml.etree.ElementTree as E; E.parse(sys.argv[1])" "$tmp/sim.svg"
 check "simulate: SVG" grep -q "<svg" "$tmp/sim.svg"
+# --vtp's arrays are consistent and its per-edge energy sums to the JSON's elastic terms;
+# --pvd writes one file per load step, the last the final state.
+mkdir -p "$tmp/series"
+run "$bin" simulate "$src/examples/diagonal-pull-sliding-8x8.json" --json "$tmp/pv.json" --vtp "$tmp/pv.vtp" --pvd "$tmp/series/pull.pvd" -q
+check "simulate --pvd: exit 0 ($out)" test "$rc" -eq 0
+check "simulate --vtp/--pvd: consistent files" python3 - "$tmp/pv.vtp" "$tmp/pv.json" "$tmp/series/pull.pvd" <<'PY'
+import json, os, sys, xml.etree.ElementTree as E
+vtp, js, pvd = sys.argv[1:4]
+piece = E.parse(vtp).find(".//Piece")
+npts, ncells = int(piece.get("NumberOfPoints")), int(piece.get("NumberOfLines"))
+def arrays(tag):
+    return {a.get("Name"): a for a in E.parse(vtp).find(".//" + tag)}
+for name, a in arrays("PointData").items():
+    comps = int(a.get("NumberOfComponents", "1"))
+    assert len(a.text.split()) == npts * comps, name
+for name, a in arrays("CellData").items():
+    assert len(a.text.split()) == ncells, name
+bc = [int(v) for v in arrays("PointData")["boundary_condition"].text.split()]
+assert 1 in bc and 2 in bc, "a support and a pulled node"
+types = set(int(v) for v in arrays("PointData")["crossing_type"].text.split())
+assert types == {0, 2}, types  # sliding crossings only, and rod interiors
+energy = sum(float(v) for v in arrays("CellData")["energy_N_mm"].text.split())
+e = json.load(open(js))["energy"]
+elastic = e["stretch_N_mm"] + e["bend_twist_N_mm"] + e["fused_joints_N_mm"]
+assert abs(energy - elastic) <= 1e-5 * elastic + 1e-9, (energy, elastic)
+names = [d.get("file") for d in E.parse(pvd).iter("DataSet")]
+times = [float(d.get("timestep")) for d in E.parse(pvd).iter("DataSet")]
+assert len(names) >= 2 and times == sorted(times) and abs(times[-1] - 1) < 1e-9, times
+for n in names:
+    assert os.path.exists(os.path.join(os.path.dirname(pvd), n)), n
+last = open(os.path.join(os.path.dirname(pvd), names[-1])).read()
+assert last == open(vtp).read(), "the last step is the final state"
+PY
 run "$bin" simulate "$src/examples/squares-type1.json" --json "$tmp/none.json"
 check "simulate without a simulation block: exit 2" test "$rc" -eq 2
 check "simulate without a simulation block: says so" grep -q 'no "simulation" block' <<<"$out"

@@ -61,6 +61,29 @@ TEST(Energies, FiniteDifferencesMixedGrid) {
     check_all_terms(*net);
 }
 
+TEST(Energies, EdgeEnergiesSumToTheElasticTerms) {
+    // The per-edge split (simulate --vtp) loses nothing: over all edges it is the stretching,
+    // bending/twisting and joint energy, on closed and open strands, sliding and fused.
+    for (const char* json : {CIRCLE_AND_LINE, SQUARES}) {
+        auto g = graph_of(json);
+        auto net = build_patch_model(g, Section{});
+        randomize(*net, 3, 1.0);
+        const auto terms = net->energy_by_term(net->state());
+        const double elastic = terms[static_cast<int>(Term::Stretch)] +
+                               terms[static_cast<int>(Term::Bend)] +
+                               terms[static_cast<int>(Term::Joint)];
+        const auto per_edge = net->edge_energies();
+        ASSERT_EQ(per_edge.size(), net->edge_count());
+        double sum = 0;
+        for (double e : per_edge) {
+            EXPECT_GE(e, -1e-12);
+            sum += e;
+        }
+        ASSERT_GT(elastic, 0);
+        EXPECT_NEAR(sum, elastic, 1e-10 * elastic) << json;
+    }
+}
+
 TEST(Energies, FiniteDifferencesCurvedAndSliding) {
     auto g = graph_of(CIRCLE_AND_LINE);
     auto net = build_patch_model(g, Section{});
