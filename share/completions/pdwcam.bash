@@ -26,7 +26,7 @@ _pdwcam() {
     --slider-bumps) COMPREPLY=($(compgen -W "slide catch" -- "$cur")); return 0 ;;
     --linear-solver) COMPREPLY=($(compgen -W "cholmod cholmod-supernodal eigen-ldlt cg" -- "$cur")); return 0 ;;
     --order) COMPREPLY=($(compgen -W "sequential together" -- "$cur")); return 0 ;;
-    -o | --output | --json | --svg | --vtp | --gcode | --report)
+    -o | --output | --json | --svg | --vtp | --pvd | --gcode | --report)
         COMPREPLY=($(compgen -f -- "$cur")); return 0 ;;
     esac
     if [[ $cmd == help ]]; then
