@@ -22,6 +22,9 @@ bool is_gcode_file(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext == ".bgcode")
+        throw InputError(path, "",
+                         "binary G-code (.bgcode) is not supported: export plain G-code (.gcode)");
     return ext == ".gcode" || ext == ".gco" || ext == ".g";
 }
 

@@ -539,6 +539,9 @@ check "show a .gcode --json: exit 2" test "$rc" -eq 2
 : > "$tmp/empty.gcode"
 run "$bin" show "$tmp/empty.gcode" -o "$tmp/empty.svg"
 check "show an empty .gcode: exit 2, nothing written" test "$rc" -eq 2 -a ! -e "$tmp/empty.svg"
+printf 'GCDE' > "$tmp/plate.bgcode"
+run "$bin" show "$tmp/plate.bgcode" -o "$tmp/plate.svg"
+check "show a .bgcode: exit 2, says so" bash -c "test $rc -eq 2 && grep -q 'binary G-code' <<<'$out'"
 mkdir -p "$tmp/dir.gcode"
 run "$bin" show "$tmp/dir.gcode" -o "$tmp/dir.svg"
 check "show a directory: exit 2" test "$rc" -eq 2
