@@ -4,6 +4,7 @@
 #include "commands.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "job/job.hpp"
 #include "report/report.hpp"
 #include "sim/report.hpp"
@@ -34,8 +35,11 @@ std::string render_report(const design::Design& d, const gcode::CompileResult& c
                 ho.directions = o.directions;
                 finite = job::preview(d, ho);
                 if (!finite->converged) {
-                    outcome.failures.push_back("preview at " + std::to_string(o.strain) +
-                                               " strain did not converge: " + finite->reason);
+                    const std::string why = "the finite-strain preview at " +
+                                            format_number(100 * o.strain, 3) +
+                                            " % did not converge: " + finite->reason;
+                    outcome.failures.push_back(why);
+                    in.preview_note = why;
                     if (finite->converged_count() == 0)
                         finite.reset();
                 }

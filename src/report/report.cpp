@@ -400,8 +400,11 @@ std::string render_html(const ReportInputs& in) {
     h += "<script type=\"application/json\" id=\"pdw-data\">" + script_safe(data.dump()) +
          "</script>\n";
     for (const char* s : {"three", "OrbitControls", "report-app"}) {
+        const std::string_view text = asset(s).text;
+        if (text.find("</script") != std::string_view::npos)
+            throw std::logic_error(std::string("report asset ") + s + " would end its script");
         h += "<script>\n";
-        h += asset(s).text;
+        h += text;
         h += "\n</script>\n";
     }
     h += "</body>\n</html>\n";

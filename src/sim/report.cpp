@@ -58,11 +58,13 @@ SimulationScene simulation_scene(const SimulationResult& r) {
         const std::size_t d = 3 * i;
         const bool held = !free[d] || !free[d + 1] || (!planar && !free[d + 2]);
         const Vec3 rest = net.nodes()[i].rest, now = node_pos(net, i);
+        const bool moved = norm(now - rest) > 1e-9;
         if (held)
-            sc.supports.push_back({rest, now, norm(now - rest) > 1e-9});
+            sc.supports.push_back({rest, now, moved});
         const Vec3 f{load[d], load[d + 1], load[d + 2]};
         if (norm(f) > 0)
             sc.loads.push_back({now, f});
+        sc.node_condition.push_back(held ? (moved ? 2 : 1) : norm(f) > 0 ? 3 : 0);
     }
     return sc;
 }
@@ -310,8 +312,6 @@ std::string simulation_vtp(const SimulationResult& r, int step) {
     for (std::size_t s = 0; s < net.slides().size(); ++s)
         slide_of_crossing[static_cast<std::size_t>(net.slides()[s].crossing)] =
             net.state()[static_cast<std::size_t>(net.dof_slide(static_cast<int>(s)))];
-    const auto& free = net.free_mask();
-    const bool planar = r.model == "planar";
     const auto& loads = net.loads();
     for (const auto& rod : net.rods())
         for (const auto& v : rod.v) {
@@ -322,10 +322,8 @@ std::string simulation_vtp(const SimulationResult& r, int step) {
                                                                                            : 2);
             slide.push_back(n.crossing >= 0 ? slide_of_crossing[n.crossing] : 0.0);
             const std::size_t d = 3 * static_cast<std::size_t>(v.node);
-            const bool held = !free[d] || !free[d + 1] || (!planar && !free[d + 2]);
-            const Vec3 now = net.vertex_position(v), f{loads[d], loads[d + 1], loads[d + 2]};
-            load.push_back(f);
-            bc.push_back(held ? (norm(now - n.rest) > 1e-9 ? 2 : 1) : (norm(f) > 0 ? 3 : 0));
+            load.push_back({loads[d], loads[d + 1], loads[d + 2]});
+            bc.push_back(p.node_condition[static_cast<std::size_t>(v.node)]);
         }
     const std::vector<double> energy = net.edge_energies();
     std::string s;

@@ -25,6 +25,9 @@ struct SimulationScene {
         Vec3 force_n; ///< N
     };
     std::vector<Load> loads;
+    /// Per network node: 0 free, 1 supported, 2 pulled (held at a prescribed displacement),
+    /// 3 loaded.
+    std::vector<int> node_condition;
 };
 SimulationScene simulation_scene(const SimulationResult& r);
 

@@ -53,13 +53,18 @@ design::Design example(const std::string& name) {
     return design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name + ".json");
 }
 
-TEST(Report, ToolpathArraysAreTheToolpathInOrder) {
-    const design::Design d = example("circles-sliding");
-    const gcode::CompileResult c = job::compile(d);
+/// The report's data of a compiled design, parsed.
+nlohmann::json data_of(const design::Design& d, const gcode::CompileResult& c) {
     report::ReportInputs in;
     in.design = &d;
     in.compiled = &c;
-    const auto j = nlohmann::json::parse(report::report_data_json(in));
+    return nlohmann::json::parse(report::report_data_json(in));
+}
+
+TEST(Report, ToolpathArraysAreTheToolpathInOrder) {
+    const design::Design d = example("circles-sliding");
+    const gcode::CompileResult c = job::compile(d);
+    const auto j = data_of(d, c);
     const auto pos = decode<float>(j["toolpath"]["positions"]);
     const auto roles = decode<std::uint8_t>(j["toolpath"]["roles"]);
     const auto times = decode<float>(j["toolpath"]["times"]);
@@ -105,10 +110,7 @@ TEST(Report, ToolpathArraysAreTheToolpathInOrder) {
 TEST(Report, CrossingsCarryTheirPlacementChannelAndClearance) {
     const design::Design d = example("circles-sliding");
     const gcode::CompileResult c = job::compile(d);
-    report::ReportInputs in;
-    in.design = &d;
-    in.compiled = &c;
-    const auto j = nlohmann::json::parse(report::report_data_json(in));
+    const auto j = data_of(d, c);
     ASSERT_EQ(j["crossings"].size(), c.graph.crossings.size());
     int channels = 0;
     for (std::size_t i = 0; i < c.graph.crossings.size(); ++i) {
