@@ -32,12 +32,16 @@ std::string xml_escape(const std::string& raw) {
     return out;
 }
 
-double fitting_font(const std::string& text, double width_mm, double max_size_mm) {
+double text_width(const std::string& text, double size_mm) {
     std::size_t chars = 0;
     for (unsigned char c : text)
         chars += (c & 0xc0) != 0x80; // UTF-8: count the first byte of each character
-    return chars == 0 ? max_size_mm
-                      : std::min(max_size_mm, width_mm / (0.6 * static_cast<double>(chars)));
+    return 0.6 * size_mm * static_cast<double>(chars);
+}
+
+double fitting_font(const std::string& text, double width_mm, double max_size_mm) {
+    const double at_one = text_width(text, 1.0);
+    return at_one > 0 ? std::min(max_size_mm, width_mm / at_one) : max_size_mm;
 }
 
 SvgWriter::SvgWriter(Box2 view, double px_per_mm) : m_view(view), m_scale(px_per_mm) {}

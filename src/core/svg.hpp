@@ -38,8 +38,9 @@ class SvgWriter {
     std::string m_title;
 };
 
-/// The font size (mm) at which `text` fits in `width_mm` (about 0.6 em per character in a sans
-/// serif), at most `max_size_mm`.
+/// About how wide `text` is at `size_mm` in a sans serif (0.6 em per character).
+double text_width(const std::string& text, double size_mm);
+/// The font size (mm) at which `text` fits in `width_mm`, at most `max_size_mm`.
 double fitting_font(const std::string& text, double width_mm, double max_size_mm);
 
 /// Escapes &, <, >, " for XML text and attributes.

@@ -67,11 +67,8 @@ std::string render_graph_svg(const StrandGraph& g, const std::string& title) {
     const std::string caption = title + ": " + std::to_string(g.strands.size()) + " strands, " +
                                 std::to_string(g.crossings.size()) +
                                 " crossings (design coordinates)";
-    double caption_chars = 0;
-    for (unsigned char ch : caption)
-        caption_chars += (ch & 0xc0) != 0x80;
-    const double legend_w =
-        std::max((actuation ? 46 : 30) * legend_font, (0.6 * caption_chars + 2) * legend_font);
+    const double legend_w = std::max((actuation ? 46 : 30) * legend_font,
+                                     text_width(caption, legend_font) + 2 * legend_font);
     Box2 view{b.x_min - margin, b.y_min - margin - legend_h,
               std::max(b.x_max + margin, b.x_min - margin + legend_w), b.y_max + margin};
     const double span = std::max(view.x_max - view.x_min, view.y_max - view.y_min);
