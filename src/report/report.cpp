@@ -133,6 +133,15 @@ ojson crossings_data(const design::StrandGraph& g, const gcode::Toolpath& tp,
                      const presets::Process& process) {
     ojson out = ojson::array();
     auto id_of = [&](int strand) { return single_line(g.strands[strand].id); };
+    // Each crossing's lift-over and channel by crossing id (ids are 1 .. crossings).
+    std::vector<const gcode::LiftGeometry*> lift_of(g.crossings.size() + 1, nullptr);
+    std::vector<const gcode::ChannelGeometry*> channel_of(g.crossings.size() + 1, nullptr);
+    for (const auto& l : tp.lifts)
+        if (l.crossing_id > 0 && static_cast<std::size_t>(l.crossing_id) < lift_of.size())
+            lift_of[static_cast<std::size_t>(l.crossing_id)] = &l;
+    for (const auto& ch : tp.channels)
+        if (ch.crossing_id > 0 && static_cast<std::size_t>(ch.crossing_id) < channel_of.size())
+            channel_of[static_cast<std::size_t>(ch.crossing_id)] = &ch;
     for (const auto& c : g.crossings) {
         const bool sliding = c.type == design::ConnectionType::Sliding;
         const Vec2 bed = tp.placement.to_bed(c.pos);
@@ -149,10 +158,7 @@ ojson crossings_data(const design::StrandGraph& g, const gcode::Toolpath& tp,
         }
         o["rule"] = single_line(c.rule);
         double top = process.bed_nozzle_z();
-        const gcode::LiftGeometry* lift = nullptr;
-        for (const auto& l : tp.lifts)
-            if (l.crossing_id == c.id)
-                lift = &l;
+        const gcode::LiftGeometry* lift = lift_of[static_cast<std::size_t>(c.id)];
         if (lift) {
             o["lift"] = {
                 {"nozzle_z_mm", lift->nozzle_z_mm},
@@ -160,17 +166,16 @@ ojson crossings_data(const design::StrandGraph& g, const gcode::Toolpath& tp,
                 {"hold_half_mm", lift->hold_half_mm}};
             top = std::max(top, lift->nozzle_z_mm);
         }
-        for (const auto& ch : tp.channels)
-            if (ch.crossing_id == c.id) {
-                ojson cj = {{"height_mm", ch.height_mm},
-                            {"first_half_mm", ch.first_half_mm},
-                            {"second_half_mm", ch.second_half_mm},
-                            {"apex_z_mm", ch.apex.z}};
-                if (lift) // the channel's underside at the apex over the slider's top
-                    cj["clearance_mm"] = lift->bottom_top_z_mm + ch.height_mm - lift->nozzle_z_mm;
-                o["channel"] = cj;
-                top = std::max(top, ch.apex.z);
-            }
+        if (const gcode::ChannelGeometry* ch = channel_of[static_cast<std::size_t>(c.id)]) {
+            ojson cj = {{"height_mm", ch->height_mm},
+                        {"first_half_mm", ch->first_half_mm},
+                        {"second_half_mm", ch->second_half_mm},
+                        {"apex_z_mm", ch->apex.z}};
+            if (lift) // the channel's underside at the apex over the slider's top
+                cj["clearance_mm"] = lift->bottom_top_z_mm + ch->height_mm - lift->nozzle_z_mm;
+            o["channel"] = cj;
+            top = std::max(top, ch->apex.z);
+        }
         o["top_z_mm"] = top;
         out.push_back(o);
     }
