@@ -86,6 +86,9 @@ class RodNetwork final : public Objective {
     /// joint rotation), stencils are evaluated by 2D formulas that equal the 3D ones restricted
     /// to the plane (tested), at a fraction of the cost. On by default.
     void allow_planar_kernels(bool allow) { m_allow_planar = allow; }
+    /// Derivatives by jets seeded on every DoF of a stencil (the reference, tests only) instead
+    /// of on the stencil's inputs (Vars), which the DoFs map to linearly.
+    void use_reference_derivatives(bool on) { m_reference_derivatives = on; }
     /// Refreshes reference frames (parallel transport to the current tangents) and folds the
     /// joint increments into the joint frames.
     void update_frames();
@@ -120,15 +123,18 @@ class RodNetwork final : public Objective {
 
   private:
     struct Stencil;
+    template <class T> struct Vars;
     struct EdgeRef {
         int rod, k;
     };
+    /// A stencil's inputs from the DoF values get(d) (double, or jets seeded on the DoFs).
+    template <class T, class Get> Vars<T> gather_vars(const Stencil& st, Get&& get) const;
     /// A stencil's energy: its kernel's times the stencil's section multiplier.
-    template <class T, class Get> T stencil_energy(const Stencil& st, Get&& get) const;
-    template <class T, class Get> T unit_stencil_energy(const Stencil& st, Get&& get) const;
-    template <class T, class Get>
-    void rest_state(const Stencil& st, Get&& get, T& len, T& k1, T& k2, T& tw) const;
-    template <class T, class Get> T planar_energy(const Stencil& st, Get&& get) const;
+    template <class T> T stencil_energy(const Stencil& st, const Vars<T>& x) const;
+    template <class T> T unit_stencil_energy(const Stencil& st, const Vars<T>& x) const;
+    template <class T>
+    void rest_state(const Stencil& st, const Vars<T>& x, T& len, T& k1, T& k2, T& tw) const;
+    template <class T> T planar_energy(const Stencil& st, const Vars<T>& x) const;
     /// Adds the macro-strain displacement of a periodic image shifted by `shift` to (x, y):
     /// the one place the macro DoFs (strain in the loading direction's frame) map to positions.
     template <class T, class Get> void macro_shift(Vec2 shift, Get&& get, T& x, T& y) const;
@@ -142,6 +148,16 @@ class RodNetwork final : public Objective {
     void stencil_derivatives_n(const Stencil& st, const std::vector<double>& q,
                                const std::array<int, 20>& local, int nseed,
                                const std::array<int, 20>& seeded, Sink& sink) const;
+    struct InputRow;
+    struct Input;
+    template <class T> static T& input_of(Vars<T>& x, const Input& in);
+    template <class Sink>
+    void reduced_derivatives(const Stencil& st, const std::vector<double>& q,
+                             const std::array<int, 20>& local, int nseed,
+                             const std::array<int, 20>& seeded, Sink& sink) const;
+    template <int N, class Sink>
+    void reduced_derivatives_n(const Stencil& st, const Vars<double>& x0, const Input* in, int nin,
+                               int nseed, const std::array<int, 20>& seeded, Sink& sink) const;
     void gather(Stencil& st) const;
     /// Per edge of `rod`: the section multiplier (ModelOptions::channel_section over the bases
     /// of the channels its strand carries, 1 elsewhere).
@@ -178,6 +194,7 @@ class RodNetwork final : public Objective {
     mutable std::vector<std::vector<int>> m_slots; ///< per stencil: CSC slot per local pair
     mutable bool m_pattern_dirty = true;
     bool m_allow_planar = true;
+    bool m_reference_derivatives = false;
     double m_roundoff = 0; ///< force round-off at the rest state's size and shortest edge
     mutable bool m_planar_now = false; ///< set per evaluation by planar_state()
 };

@@ -19,29 +19,51 @@ namespace pdw::sim {
 using namespace network_detail;
 
 template <class T, class Get>
-void RodNetwork::rest_state(const Stencil& st, Get&& get, T& len, T& k1, T& k2, T& tw) const {
+RodNetwork::Vars<T> RodNetwork::gather_vars(const Stencil& st, Get&& get) const {
+    Vars<T> x;
+    if (st.rod >= 0) {
+        const Rod& rod = m_rods[st.rod];
+        for (int i = 0; i < st.nv; ++i) {
+            const RodVertex& v = rod.v[st.vtx[i]];
+            const int d = 3 * v.node;
+            x.p[i] = {get(d) + v.shift.x, get(d + 1) + v.shift.y, get(d + 2)};
+            macro_shift(v.shift, get, x.p[i].x, x.p[i].y);
+            x.m[i] = material<T>(v, get, m_slide0);
+        }
+        for (int i = 0; i < 2; ++i)
+            x.twist[i] = st.edge[i] >= 0 ? T(get(m_twist0 + st.edge[i])) : T(0.0);
+    }
+    if (st.term == Term::Joint) {
+        const int jd = m_joint0 + 3 * st.joint;
+        x.w = {get(jd), get(jd + 1), get(jd + 2)};
+    }
+    x.slide_a = st.slide_a >= 0 ? T(get(m_slide0 + st.slide_a)) : T(0.0);
+    x.slide_b = st.slide_b >= 0 ? T(get(m_slide0 + st.slide_b)) : T(0.0);
+    return x;
+}
+
+template <class T>
+void RodNetwork::rest_state(const Stencil& st, const Vars<T>& x, T& len, T& k1, T& k2,
+                            T& tw) const {
     const Rod& rod = m_rods[st.rod];
     const V3<double> Z{0, 0, 1};
-    auto rest_point = [&](const RodVertex& v) {
-        return m_curves[rod.strand].at(material<T>(v, get, m_slide0));
-    };
-    // Rest frame (tangent, m1 = z) and rest length of rod edge k.
-    auto rest_edge = [&](int k, Frame<T>& f, T& l) {
-        V3<T> re = rest_point(rod.v[k + 1]) - rest_point(rod.v[k]);
+    const RestCurve& curve = m_curves[rod.strand];
+    // Rest frame (tangent, m1 = z) and rest length of the edge between vertices i and j.
+    auto rest_edge = [&](int i, int j, Frame<T>& f, T& l) {
+        V3<T> re = curve.at(x.m[j]) - curve.at(x.m[i]);
         l = norm(re);
         f = {scaled(1.0 / l, re), lift<T>(Z)};
     };
     k1 = k2 = tw = T(0.0);
     switch (st.term) {
     case Term::Stretch:
-        len = norm(rest_point(rod.v[st.k + 1]) - rest_point(rod.v[st.k]));
+        len = norm(curve.at(x.m[1]) - curve.at(x.m[0]));
         break;
     case Term::Bend: {
-        int n = static_cast<int>(rod.v.size()) - 1;
         Frame<T> a0, b0;
         T la, lb;
-        rest_edge(st.k == 0 ? n - 1 : st.k - 1, a0, la);
-        rest_edge(st.k, b0, lb);
+        rest_edge(0, 1, a0, la);
+        rest_edge(st.nv - 2, st.nv - 1, b0, lb);
         len = 0.5 * (la + lb);
         bend_twist_measures(a0, b0, k1, k2, tw);
         break;
@@ -49,7 +71,7 @@ void RodNetwork::rest_state(const Stencil& st, Get&& get, T& len, T& k1, T& k2, 
     case Term::Joint: {
         Frame<T> e0;
         T le;
-        rest_edge(st.k, e0, le);
+        rest_edge(0, 1, e0, le);
         Frame<T> f0{lift<T>(V3<double>{st.t_rest[0], st.t_rest[1], st.t_rest[2]}), lift<T>(Z)};
         len = 0.5 * le;
         if (st.arriving)
@@ -67,27 +89,21 @@ void RodNetwork::rest_state(const Stencil& st, Get&& get, T& len, T& k1, T& k2, 
 // The planar kernels: the same energies for a planar state (z = 0, no twist, joint frames
 // turned about z, reference d1 = z), where kappa1 = 0, the twist is 0 and kappa2 = -kappa with
 // kappa = 2 (ta x tb)_z / (1 + ta . tb).
-template <class T, class Get> T RodNetwork::planar_energy(const Stencil& st, Get&& get) const {
+template <class T> T RodNetwork::planar_energy(const Stencil& st, const Vars<T>& x) const {
     const double E = m_section.youngs_modulus_mpa;
     const double EA = m_section.ea(), EI = E * m_section.i_in_plane();
     const Rod& rod = m_rods[st.rod];
     struct P2 {
         T x, y;
     };
-    auto pos = [&](const RodVertex& v) {
-        int d = 3 * v.node;
-        P2 p{get(d) + v.shift.x, get(d + 1) + v.shift.y};
-        macro_shift(v.shift, get, p.x, p.y);
-        return p;
-    };
-    auto tangent = [&](int k, T& l) {
-        P2 a = pos(rod.v[k]), b = pos(rod.v[k + 1]);
+    using std::sqrt;
+    auto tangent = [&](const V3<T>& a, const V3<T>& b, T& l) {
         T dx = b.x - a.x, dy = b.y - a.y;
-        using std::sqrt;
         l = sqrt(dx * dx + dy * dy);
         return P2{dx / l, dy / l};
     };
     auto kappa = [](const P2& a, const P2& b) { return planar_curvature(a.x, a.y, b.x, b.y); };
+    const int last = st.nv - 1;
     // Rest state (k20 = -kappa at rest): cached where nothing slides, else from the rest curve
     // at the material coordinates, in 2D.
     T len, k20;
@@ -95,26 +111,21 @@ template <class T, class Get> T RodNetwork::planar_energy(const Stencil& st, Get
         len = T(st.c_len);
         k20 = T(st.c_k2);
     } else {
-        auto rest_tangent = [&](int k, T& l) {
-            V3<T> a = m_curves[rod.strand].at(material<T>(rod.v[k], get, m_slide0));
-            V3<T> b = m_curves[rod.strand].at(material<T>(rod.v[k + 1], get, m_slide0));
-            T dx = b.x - a.x, dy = b.y - a.y;
-            using std::sqrt;
-            l = sqrt(dx * dx + dy * dy);
-            return P2{dx / l, dy / l};
+        const RestCurve& curve = m_curves[rod.strand];
+        auto rest_tangent = [&](int i, int j, T& l) {
+            return tangent(curve.at(x.m[i]), curve.at(x.m[j]), l);
         };
         k20 = T(0.0);
         if (st.term == Term::Stretch) {
-            rest_tangent(st.k, len);
+            rest_tangent(0, 1, len);
         } else if (st.term == Term::Bend) {
-            int n = static_cast<int>(rod.v.size()) - 1;
             T la, lb;
-            P2 ta = rest_tangent(st.k == 0 ? n - 1 : st.k - 1, la), tb = rest_tangent(st.k, lb);
+            P2 ta = rest_tangent(0, 1, la), tb = rest_tangent(last - 1, last, lb);
             len = 0.5 * (la + lb);
             k20 = -kappa(ta, tb);
         } else {
             T le;
-            P2 te = rest_tangent(st.k, le);
+            P2 te = rest_tangent(0, 1, le);
             P2 tr{T(st.t_rest[0]), T(st.t_rest[1])};
             len = 0.5 * le;
             k20 = -(st.arriving ? kappa(te, tr) : kappa(tr, te));
@@ -123,25 +134,23 @@ template <class T, class Get> T RodNetwork::planar_energy(const Stencil& st, Get
     switch (st.term) {
     case Term::Stretch: {
         T l;
-        tangent(st.k, l);
+        tangent(x.p[0], x.p[1], l);
         return stretch_energy(l, len, EA);
     }
     case Term::Bend: {
-        int n = static_cast<int>(rod.v.size()) - 1;
         T la, lb;
-        P2 ta = tangent(st.k == 0 ? n - 1 : st.k - 1, la), tb = tangent(st.k, lb);
+        P2 ta = tangent(x.p[0], x.p[1], la), tb = tangent(x.p[last - 1], x.p[last], lb);
         return planar_bend_energy(kappa(ta, tb), -k20, len, EI);
     }
     case Term::Joint: {
         T le;
-        P2 te = tangent(st.k, le);
+        P2 te = tangent(x.p[0], x.p[1], le);
         const auto& R = m_joints[st.joint].rotation;
         double rx = R[0] * st.t_rest[0] + R[1] * st.t_rest[1];
         double ry = R[3] * st.t_rest[0] + R[4] * st.t_rest[1];
-        T phi = get(m_joint0 + 3 * st.joint + 2);
         using std::cos;
         using std::sin;
-        T c = cos(phi), sn = sin(phi);
+        T c = cos(x.w.z), sn = sin(x.w.z);
         P2 tj{c * rx - sn * ry, sn * rx + c * ry};
         return planar_bend_energy(st.arriving ? kappa(te, tj) : kappa(tj, te), -k20, len,
                                   m_options.joint_coupling * EI);
@@ -175,35 +184,25 @@ bool RodNetwork::planar_state(const std::vector<double>& q) const {
     return true;
 }
 
-template <class T, class Get> T RodNetwork::stencil_energy(const Stencil& st, Get&& get) const {
-    T e = unit_stencil_energy<T>(st, get);
+template <class T> T RodNetwork::stencil_energy(const Stencil& st, const Vars<T>& x) const {
+    T e = unit_stencil_energy<T>(st, x);
     return st.stiff == 1 ? e : st.stiff * e;
 }
 
-template <class T, class Get>
-T RodNetwork::unit_stencil_energy(const Stencil& st, Get&& get) const {
+template <class T> T RodNetwork::unit_stencil_energy(const Stencil& st, const Vars<T>& x) const {
     if (m_planar_now &&
         (st.term == Term::Stretch || st.term == Term::Bend || st.term == Term::Joint))
-        return planar_energy<T>(st, get);
+        return planar_energy<T>(st, x);
     const double E = m_section.youngs_modulus_mpa;
     const double EA = m_section.ea();
     const double EI_in = E * m_section.i_in_plane(), EI_out = E * m_section.i_out_of_plane();
     const double GJ = E / (2 * (1 + m_section.poisson)) * m_section.torsion_j();
 
-    auto pos = [&](const RodVertex& v) {
-        int d = 3 * v.node;
-        V3<T> p{get(d) + v.shift.x, get(d + 1) + v.shift.y, get(d + 2)};
-        macro_shift(v.shift, get, p.x, p.y);
-        return p;
-    };
-    const Rod* rod = st.rod >= 0 ? &m_rods[st.rod] : nullptr;
-    // Current material frame of rod edge k.
-    auto edge_frame = [&](int k) {
-        int e = rod->first_edge + k;
-        return material_frame(pos(rod->v[k]), pos(rod->v[k + 1]),
+    // Current material frame of the edge from vertex i to j (global edge e, twist theta).
+    auto edge_frame = [&](int i, int j, int e, const T& theta) {
+        return material_frame(x.p[i], x.p[j],
                               V3<double>{m_ref_t[e][0], m_ref_t[e][1], m_ref_t[e][2]},
-                              V3<double>{m_ref_d1[e][0], m_ref_d1[e][1], m_ref_d1[e][2]},
-                              get(m_twist0 + e));
+                              V3<double>{m_ref_d1[e][0], m_ref_d1[e][1], m_ref_d1[e][2]}, theta);
     };
     // Rest state: cached where nothing slides, else a function of the sliding coordinates.
     T len, k10, k20, tw0;
@@ -214,7 +213,7 @@ T RodNetwork::unit_stencil_energy(const Stencil& st, Get&& get) const {
             k20 = T(st.c_k2);
             tw0 = T(st.c_tw);
         } else {
-            rest_state<T>(st, get, len, k10, k20, tw0);
+            rest_state<T>(st, x, len, k10, k20, tw0);
         }
     }
     const RodStiffness stiff{EI_out, EI_in, GJ};
@@ -224,36 +223,31 @@ T RodNetwork::unit_stencil_energy(const Stencil& st, Get&& get) const {
 
     switch (st.term) {
     case Term::Stretch:
-        return stretch_energy(norm(pos(rod->v[st.k + 1]) - pos(rod->v[st.k])), len, EA);
-    case Term::Bend: {
-        int n = static_cast<int>(rod->v.size()) - 1; // edges
-        return bend_energy(edge_frame(st.k == 0 ? n - 1 : st.k - 1), edge_frame(st.k));
-    }
+        return stretch_energy(norm(x.p[1] - x.p[0]), len, EA);
+    case Term::Bend:
+        return bend_energy(edge_frame(0, 1, st.edge[0], x.twist[0]),
+                           edge_frame(st.nv - 2, st.nv - 1, st.edge[1], x.twist[1]));
     case Term::Joint: {
-        Frame<T> e = edge_frame(st.k);
+        Frame<T> e = edge_frame(0, 1, st.edge[0], x.twist[0]);
         const auto& R = m_joints[st.joint].rotation;
         auto rot = [&](const std::array<double, 3>& v) {
             return V3<double>{R[0] * v[0] + R[1] * v[1] + R[2] * v[2],
                               R[3] * v[0] + R[4] * v[1] + R[5] * v[2],
                               R[6] * v[0] + R[7] * v[1] + R[8] * v[2]};
         };
-        int jd = m_joint0 + 3 * st.joint;
-        V3<T> w{get(jd), get(jd + 1), get(jd + 2)};
-        Frame<T> f{rotate_by(w, rot(st.t_rest)), rotate_by(w, rot({0, 0, 1}))};
+        Frame<T> f{rotate_by(x.w, rot(st.t_rest)), rotate_by(x.w, rot({0, 0, 1}))};
         return m_options.joint_coupling * (st.arriving ? bend_energy(e, f) : bend_energy(f, e));
     }
     case Term::SlideLimit: {
         T ma = T(st.s_a), mb = T(st.s_b);
         if (st.slide_a >= 0)
-            ma = ma + get(m_slide0 + st.slide_a);
+            ma = ma + x.slide_a;
         if (st.slide_b >= 0)
-            mb = mb + get(m_slide0 + st.slide_b);
+            mb = mb + x.slide_b;
         return sliding_limit_energy(mb - ma, st.gap, EA);
     }
-    case Term::Regularizer: {
-        return sliding_regularizer_energy(get(m_slide0 + st.slide_a),
-                                          m_options.sliding_regularizer_n_per_mm);
-    }
+    case Term::Regularizer:
+        return sliding_regularizer_energy(x.slide_a, m_options.sliding_regularizer_n_per_mm);
     case Term::External:
     case Term::COUNT:
         break;
@@ -263,7 +257,7 @@ T RodNetwork::unit_stencil_energy(const Stencil& st, Get&& get) const {
 
 void RodNetwork::cache_rest_state(Stencil& st) const {
     auto get = [&](int d) { return m_q[d]; };
-    rest_state<double>(st, get, st.c_len, st.c_k1, st.c_k2, st.c_tw);
+    rest_state<double>(st, gather_vars<double>(st, get), st.c_len, st.c_k1, st.c_k2, st.c_tw);
     st.cached = true;
 }
 
@@ -276,7 +270,8 @@ double RodNetwork::evaluate(const std::vector<double>& q, unsigned mask,
     std::array<double, TERM_COUNT> sum{};
     for (const auto& st : m_stencils)
         if (mask & (1u << static_cast<int>(st.term)))
-            sum[static_cast<int>(st.term)] += stencil_energy<double>(st, get);
+            sum[static_cast<int>(st.term)] +=
+                stencil_energy<double>(st, gather_vars<double>(st, get));
     if (mask & (1u << static_cast<int>(Term::External)))
         for (std::size_t i = 0; i < q.size(); ++i)
             if (m_load[i] != 0)
@@ -294,17 +289,16 @@ std::vector<double> RodNetwork::edge_energies() const {
     m_planar_now = planar_state(m_q);
     std::vector<double> e(m_edges.size(), 0.0);
     for (const auto& st : m_stencils) {
-        const Rod& r = m_rods[st.rod];
         switch (st.term) {
         case Term::Stretch:
         case Term::Joint:
-            e[r.first_edge + st.k] += stencil_energy<double>(st, get);
+            e[m_rods[st.rod].first_edge + st.k] +=
+                stencil_energy<double>(st, gather_vars<double>(st, get));
             break;
         case Term::Bend: {
-            const int n = static_cast<int>(r.v.size()) - 1;
-            const double half = 0.5 * stencil_energy<double>(st, get);
-            e[r.first_edge + (st.k == 0 ? n - 1 : st.k - 1)] += half;
-            e[r.first_edge + st.k] += half;
+            const double half = 0.5 * stencil_energy<double>(st, gather_vars<double>(st, get));
+            e[st.edge[0]] += half;
+            e[st.edge[1]] += half;
             break;
         }
         default:
@@ -344,9 +338,204 @@ void RodNetwork::stencil_derivatives_n(const Stencil& st, const std::vector<doub
                 return vals[i];
         throw std::logic_error("stencil DoF not gathered");
     };
-    Jet<N> r = stencil_energy<Jet<N>>(st, get);
+    Jet<N> r = stencil_energy<Jet<N>>(st, gather_vars<Jet<N>>(st, get));
     // The lower triangle's first nseed rows are its first nseed (nseed + 1) / 2 entries.
     sink(nseed, seeded, r.g, r.h);
+}
+
+// A stencil's derivatives by jets seeded on its inputs (Vars) rather than on its DoFs. Every
+// input is linear in the DoFs (a position: its node's DoFs plus the macro strain times its
+// periodic shift; a material coordinate: the slides either side weighted by lambda), and the
+// energies read positions only through their differences, so vertex 0's position is held
+// constant and the others are seeded as they are (their derivative is then the one relative to
+// vertex 0): a 3D bending stencil has 8 inputs where it has 11 to 20 DoFs, a planar one 4.
+// The inputs' gradient and Hessian are mapped to the DoFs by the chain rule through that
+// linear map J: g = J^T g_in, H = J^T H_in J.
+struct RodNetwork::InputRow {
+    int n = 0;
+    int a[8]; ///< seeded (local) DoF indices
+    double c[8];
+    void add(int idx, double coef) {
+        for (int i = 0; i < n; ++i)
+            if (a[i] == idx) {
+                c[i] += coef;
+                return;
+            }
+        assert(n < 8);
+        a[n] = idx;
+        c[n++] = coef;
+    }
+};
+
+struct RodNetwork::Input {
+    enum Kind : unsigned char { P, M, Twist, W, SlideA, SlideB } kind;
+    int i = 0, c = 0; ///< vertex or edge slot, component
+    double value = 0;
+    InputRow row;
+};
+
+template <class T> T& RodNetwork::input_of(Vars<T>& x, const Input& in) {
+    switch (in.kind) {
+    case Input::P:
+        return in.c == 0 ? x.p[in.i].x : in.c == 1 ? x.p[in.i].y : x.p[in.i].z;
+    case Input::M:
+        return x.m[in.i];
+    case Input::Twist:
+        return x.twist[in.i];
+    case Input::W:
+        return in.c == 0 ? x.w.x : in.c == 1 ? x.w.y : x.w.z;
+    case Input::SlideA:
+        return x.slide_a;
+    case Input::SlideB:
+        break;
+    }
+    return x.slide_b;
+}
+
+template <int N, class Sink>
+void RodNetwork::reduced_derivatives_n(const Stencil& st, const Vars<double>& x0, const Input* in,
+                                       int nin, int nseed, const std::array<int, JET_MAX>& seeded,
+                                       Sink& sink) const {
+    Vars<Jet<N>> x;
+    for (int i = 0; i < st.nv; ++i) {
+        x.p[i] = {Jet<N>(x0.p[i].x), Jet<N>(x0.p[i].y), Jet<N>(x0.p[i].z)};
+        x.m[i] = Jet<N>(x0.m[i]);
+    }
+    x.twist[0] = Jet<N>(x0.twist[0]);
+    x.twist[1] = Jet<N>(x0.twist[1]);
+    x.w = {Jet<N>(x0.w.x), Jet<N>(x0.w.y), Jet<N>(x0.w.z)};
+    x.slide_a = Jet<N>(x0.slide_a);
+    x.slide_b = Jet<N>(x0.slide_b);
+    for (int k = 0; k < nin; ++k)
+        input_of(x, in[k]) = Jet<N>::variable(in[k].value, k);
+    const Jet<N> r = stencil_energy<Jet<N>>(st, x);
+
+    double g[JET_MAX] = {};
+    double h[JET_MAX * (JET_MAX + 1) / 2] = {};
+    double t[N][JET_MAX] = {}; // H_in J
+    for (int p = 0; p < nin; ++p) {
+        const InputRow& rp = in[p].row;
+        for (int e = 0; e < rp.n; ++e)
+            g[rp.a[e]] += rp.c[e] * r.g[p];
+        for (int q = 0; q < nin; ++q) {
+            const double hpq = p >= q ? r.h[p * (p + 1) / 2 + q] : r.h[q * (q + 1) / 2 + p];
+            if (hpq == 0)
+                continue;
+            const InputRow& rq = in[q].row;
+            for (int e = 0; e < rq.n; ++e)
+                t[p][rq.a[e]] += hpq * rq.c[e];
+        }
+    }
+    for (int p = 0; p < nin; ++p) {
+        const InputRow& rp = in[p].row;
+        for (int e = 0; e < rp.n; ++e) {
+            const int a = rp.a[e];
+            const double c = rp.c[e];
+            double* row = h + a * (a + 1) / 2;
+            for (int b = 0; b <= a; ++b)
+                row[b] += c * t[p][b];
+        }
+    }
+    sink(nseed, seeded, g, h);
+}
+
+template <class Sink>
+void RodNetwork::reduced_derivatives(const Stencil& st, const std::vector<double>& q,
+                                     const std::array<int, JET_MAX>& local, int nseed,
+                                     const std::array<int, JET_MAX>& seeded, Sink& sink) const {
+    auto get = [&](int d) { return q[d]; };
+    const Vars<double> x0 = gather_vars<double>(st, get);
+    auto seed_of = [&](int d) {
+        for (int i = 0; i < st.ndof; ++i)
+            if (st.dof[i] == d)
+                return local[i];
+        return -1;
+    };
+    Input in[JET_MAX];
+    int nin = 0;
+    auto push = [&](Input::Kind kind, int i, int c, double value, const InputRow& row) {
+        if (row.n == 0)
+            return; // reads no free DoF: a constant
+        assert(nin < JET_MAX);
+        in[nin].kind = kind;
+        in[nin].i = i;
+        in[nin].c = c;
+        in[nin].value = value;
+        in[nin++].row = row;
+    };
+    auto add_dof = [&](InputRow& row, int dof, double coef) {
+        const int l = seed_of(dof);
+        if (l >= 0 && coef != 0)
+            row.add(l, coef);
+    };
+    if (st.rod >= 0) {
+        const Rod& rod = m_rods[st.rod];
+        const int comps = m_planar_now ? 2 : 3;
+        // Position component c of vertex i: its node's DoF, plus the macro strain's share.
+        auto add_position = [&](InputRow& row, int i, int c, double sign) {
+            const RodVertex& v = rod.v[st.vtx[i]];
+            add_dof(row, 3 * v.node + c, sign);
+            if (c < 2 && m_macro0 >= 0 && (v.shift.x != 0 || v.shift.y != 0))
+                for (int j = 0; j < 3; ++j) {
+                    double cx = 0, cy = 0;
+                    macro_shift(
+                        v.shift, [&](int d) { return d == m_macro0 + j ? 1.0 : 0.0; }, cx, cy);
+                    add_dof(row, m_macro0 + j, sign * (c == 0 ? cx : cy));
+                }
+        };
+        for (int i = 1; i < st.nv; ++i)
+            for (int c = 0; c < comps; ++c) {
+                InputRow row;
+                add_position(row, i, c, 1.0);
+                add_position(row, 0, c, -1.0);
+                const double value = c == 0 ? x0.p[i].x : c == 1 ? x0.p[i].y : x0.p[i].z;
+                push(Input::P, i, c, value, row);
+            }
+        if (!st.cached)
+            for (int i = 0; i < st.nv; ++i) {
+                const RodVertex& v = rod.v[st.vtx[i]];
+                InputRow row;
+                if (v.slide_a >= 0)
+                    add_dof(row, m_slide0 + v.slide_a, 1.0 - v.lambda);
+                if (v.slide_b >= 0)
+                    add_dof(row, m_slide0 + v.slide_b, v.lambda);
+                push(Input::M, i, 0, x0.m[i], row);
+            }
+        if (!m_planar_now)
+            for (int i = 0; i < 2; ++i)
+                if (st.edge[i] >= 0) {
+                    InputRow row;
+                    add_dof(row, m_twist0 + st.edge[i], 1.0);
+                    push(Input::Twist, i, 0, x0.twist[i], row);
+                }
+        if (st.term == Term::Joint)
+            for (int c = m_planar_now ? 2 : 0; c < 3; ++c) {
+                InputRow row;
+                add_dof(row, m_joint0 + 3 * st.joint + c, 1.0);
+                push(Input::W, 0, c, c == 0 ? x0.w.x : c == 1 ? x0.w.y : x0.w.z, row);
+            }
+    } else {
+        if (st.slide_a >= 0) {
+            InputRow row;
+            add_dof(row, m_slide0 + st.slide_a, 1.0);
+            push(Input::SlideA, 0, 0, x0.slide_a, row);
+        }
+        if (st.slide_b >= 0) {
+            InputRow row;
+            add_dof(row, m_slide0 + st.slide_b, 1.0);
+            push(Input::SlideB, 0, 0, x0.slide_b, row);
+        }
+    }
+    if (nin <= 4)
+        reduced_derivatives_n<4>(st, x0, in, nin, nseed, seeded, sink);
+    else if (nin <= 8)
+        reduced_derivatives_n<8>(st, x0, in, nin, nseed, seeded, sink);
+    else if (nin <= 12)
+        reduced_derivatives_n<12>(st, x0, in, nin, nseed, seeded, sink);
+    else if (nin <= 16)
+        reduced_derivatives_n<16>(st, x0, in, nin, nseed, seeded, sink);
+    else
+        reduced_derivatives_n<JET_MAX>(st, x0, in, nin, nseed, seeded, sink);
 }
 
 // Evaluates one stencil's gradient and Hessian in its free DoFs (all DoFs when to_free is
@@ -362,16 +551,20 @@ void RodNetwork::stencil_derivatives(const Stencil& st, const std::vector<double
         if (is_free)
             seeded[nseed++] = st.dof[i];
     }
-    if (nseed <= 4)
-        stencil_derivatives_n<4>(st, q, local, nseed, seeded, sink);
-    else if (nseed <= 8)
-        stencil_derivatives_n<8>(st, q, local, nseed, seeded, sink);
-    else if (nseed <= 12)
-        stencil_derivatives_n<12>(st, q, local, nseed, seeded, sink);
-    else if (nseed <= 16)
-        stencil_derivatives_n<16>(st, q, local, nseed, seeded, sink);
-    else
-        stencil_derivatives_n<JET_MAX>(st, q, local, nseed, seeded, sink);
+    if (m_reference_derivatives) {
+        if (nseed <= 4)
+            stencil_derivatives_n<4>(st, q, local, nseed, seeded, sink);
+        else if (nseed <= 8)
+            stencil_derivatives_n<8>(st, q, local, nseed, seeded, sink);
+        else if (nseed <= 12)
+            stencil_derivatives_n<12>(st, q, local, nseed, seeded, sink);
+        else if (nseed <= 16)
+            stencil_derivatives_n<16>(st, q, local, nseed, seeded, sink);
+        else
+            stencil_derivatives_n<JET_MAX>(st, q, local, nseed, seeded, sink);
+        return;
+    }
+    reduced_derivatives(st, q, local, nseed, seeded, sink);
 }
 
 std::vector<double> RodNetwork::gradient_full(const std::vector<double>& q, unsigned mask) {

@@ -71,7 +71,10 @@ std::vector<double> RodNetwork::channel_stiffness(const Rod& rod,
 
 void RodNetwork::gather(Stencil& st) const {
     st.ndof = 0;
-    auto vert = [&](const RodVertex& v) {
+    st.nv = 0;
+    auto vert = [&](int k) {
+        const RodVertex& v = m_rods[st.rod].v[k];
+        st.vtx[st.nv++] = k;
         st.add(3 * v.node);
         st.add(3 * v.node + 1);
         st.add(3 * v.node + 2);
@@ -83,28 +86,31 @@ void RodNetwork::gather(Stencil& st) const {
             for (int i = 0; i < 3; ++i)
                 st.add(m_macro0 + i);
     };
-    auto edge = [&](int k) {
-        const Rod& r = m_rods[st.rod];
-        vert(r.v[k]);
-        vert(r.v[k + 1]);
-        st.add(m_twist0 + r.first_edge + k);
+    auto twist = [&](int slot, int k) {
+        st.edge[slot] = m_rods[st.rod].first_edge + k;
+        st.add(m_twist0 + st.edge[slot]);
     };
     switch (st.term) {
-    case Term::Stretch: {
-        const Rod& r = m_rods[st.rod];
-        vert(r.v[st.k]);
-        vert(r.v[st.k + 1]);
+    case Term::Stretch:
+        vert(st.k);
+        vert(st.k + 1);
         break;
-    }
     case Term::Bend: {
-        const Rod& r = m_rods[st.rod];
-        int n = static_cast<int>(r.v.size()) - 1;
-        edge(st.k == 0 ? n - 1 : st.k - 1);
-        edge(st.k);
+        const int n = static_cast<int>(m_rods[st.rod].v.size()) - 1;
+        const int ka = st.k == 0 ? n - 1 : st.k - 1;
+        vert(ka);
+        vert(ka + 1);
+        if (ka + 1 != st.k) // a closed rod's bend across its closure vertex: four vertices
+            vert(st.k);
+        vert(st.k + 1);
+        twist(0, ka);
+        twist(1, st.k);
         break;
     }
     case Term::Joint:
-        edge(st.k);
+        vert(st.k);
+        vert(st.k + 1);
+        twist(0, st.k);
         for (int i = 0; i < 3; ++i)
             st.add(m_joint0 + 3 * st.joint + i);
         break;

@@ -22,6 +22,11 @@ struct RodNetwork::Stencil {
     double s_a = 0, s_b = 0;
     double gap = 0;   ///< SlideLimit: the material distance it keeps (limit_gap)
     double stiff = 1; ///< Bend, Joint: bending/twisting multiplier (a channel's base)
+    /// Stretch, Joint: the edge's two rod vertices; Bend: the previous edge's and the next
+    /// edge's (three, or four where a closed rod's bend wraps round its closure vertex).
+    std::array<int, 4> vtx{};
+    int nv = 0;
+    std::array<int, 2> edge{-1, -1}; ///< global edges whose twists it reads (Bend: both)
     std::array<int, JET_MAX> dof{};
     int ndof = 0;
     bool cached = false; ///< rest quantities below are valid (no sliding coordinate involved)
@@ -33,6 +38,17 @@ struct RodNetwork::Stencil {
         assert(ndof < JET_MAX);
         dof[ndof++] = d;
     }
+};
+
+/// The inputs of one stencil's energy, gathered from the DoFs: what every kernel reads (the
+/// positions, material coordinates and twists of its vertices and edges, a joint's rotation, a
+/// sliding limit's coordinates). Derivatives seed these, not the DoFs they are linear in.
+template <class T> struct RodNetwork::Vars {
+    V3<T> p[4];         ///< positions of Stencil::vtx
+    T m[4];             ///< their material coordinates (read where the rest state is not cached)
+    T twist[2];         ///< of Stencil::edge
+    V3<T> w;            ///< Joint: rotation increment (planar: w.z only)
+    T slide_a, slide_b; ///< SlideLimit / Regularizer: their sliding coordinates
 };
 
 namespace network_detail {

@@ -86,15 +86,22 @@ std::string simulation_json(const SimulationResult& r, const std::string& design
         energy[std::string(to_string(static_cast<Term>(t))) + "_N_mm"] = r.energy[t];
     j["energy"] = energy;
     ojson steps = ojson::array();
-    for (const auto& s : r.steps)
+    // A failed step can end where the forces are not finite (a strand folded onto itself):
+    // that residual is null, never a NaN.
+    auto residual = [](double v) { return std::isfinite(v) ? ojson(v) : ojson(nullptr); };
+    for (const auto& s : r.steps) {
+        ojson history = ojson::array();
+        for (double v : s.newton.residual_history)
+            history.push_back(residual(v));
         steps.push_back({{"load_factor", s.load_factor},
                          {"converged", s.newton.converged},
                          {"iterations", s.newton.iterations},
-                         {"residual_N", s.newton.residual},
-                         {"residuals_N", s.newton.residual_history},
+                         {"residual_N", residual(s.newton.residual)},
+                         {"residuals_N", history},
                          {"regularized_iterations", s.newton.regularized_steps},
                          {"perturbations", s.newton.perturbations},
                          {"reason", s.newton.reason}});
+    }
     j["steps"] = steps;
     ojson sliding = ojson::array();
     for (const auto& s : r.sliding)

@@ -169,6 +169,69 @@ TEST(Energies, PlanarKernelsEqualThe3DEnergiesInThePlane) {
     }
 }
 
+// The assembly seeds jets on each stencil's inputs (positions relative to its first vertex,
+// material coordinates, twists) and maps them to the DoFs; the reference seeds every DoF. Both
+// must give the same gradient and sparse Hessian, in 3D and planar states, with sliding
+// coordinates, fused joints, closed strands and the macro strain of periodic cells.
+TEST(Energies, InputJetsEqualTheDofJets) {
+    auto compare = [](RodNetwork& net, bool planar, const char* what) {
+        std::mt19937 rng(13);
+        std::uniform_real_distribution<double> u(-1, 1);
+        std::vector<char> free(net.dof_count(), 1);
+        for (std::size_t i = 0; i < free.size(); ++i) {
+            const DofKind k = net.kind(i);
+            const bool out_of_plane = k == DofKind::Z || k == DofKind::Twist ||
+                                      k == DofKind::JointX || k == DofKind::JointY;
+            if (planar && out_of_plane)
+                free[i] = 0;
+            else if (k == DofKind::Macro)
+                net.state()[i] += 0.02 * u(rng);
+            else if (k == DofKind::Slide)
+                net.state()[i] += 0.3 * u(rng);
+            else
+                net.state()[i] += 0.1 * u(rng);
+            if (i % 17 == 5 && !(planar && out_of_plane))
+                free[i] = 0; // some fixed DoFs inside stencils
+        }
+        net.set_free(free);
+        std::vector<double> g_in, h_in, g_ref, h_ref;
+        net.use_reference_derivatives(false);
+        net.derivatives(g_in, h_in);
+        net.use_reference_derivatives(true);
+        net.derivatives(g_ref, h_ref);
+        net.use_reference_derivatives(false);
+        ASSERT_EQ(g_in.size(), g_ref.size());
+        ASSERT_EQ(h_in.size(), h_ref.size());
+        double gmax = 0, hmax = 0;
+        for (double v : g_ref)
+            gmax = std::max(gmax, std::abs(v));
+        for (double v : h_ref)
+            hmax = std::max(hmax, std::abs(v));
+        ASSERT_GT(gmax, 0) << what;
+        for (std::size_t i = 0; i < g_in.size(); ++i)
+            ASSERT_NEAR(g_in[i], g_ref[i], 1e-11 * gmax) << what << " gradient " << i;
+        for (std::size_t i = 0; i < h_in.size(); ++i)
+            ASSERT_NEAR(h_in[i], h_ref[i], 1e-11 * hmax) << what << " Hessian " << i;
+    };
+    for (bool planar : {false, true}) {
+        auto g1 = graph_of(test::mixed_grid_json(3));
+        compare(*build_patch_model(g1, Section{}), planar, "mixed grid");
+        auto g2 = graph_of(CIRCLE_AND_LINE);
+        compare(*build_patch_model(g2, Section{}), planar, "circles and a bar");
+        auto g3 = graph_of(SQUARES);
+        compare(*build_patch_model(g3, Section{}), planar, "squares");
+        auto d = design::parse_design(test::mixed_grid_json(4), "cell.json");
+        std::string why;
+        auto cell = find_unit_cell(d, &why);
+        ASSERT_TRUE(cell) << why;
+        for (double theta : {0.0, 0.52, 2.5}) {
+            auto pm = build_periodic_model(d, *cell, Section{}, ModelOptions{});
+            pm.network->set_macro_direction(theta);
+            compare(*pm.network, planar, "periodic cell");
+        }
+    }
+}
+
 TEST(Energies, RigidMotionsGiveZeroGradient) {
     auto g = graph_of(test::mixed_grid_json(3));
     auto net = build_patch_model(g, Section{});
