@@ -2,11 +2,12 @@
 // assembly, factorisation and solve; homogenisation of the authors' periodic 20 x 20 grid at
 // 10 % strain (0 and 45 degrees, fused and sliding); all 200 small-strain directions for the
 // grid, squares and circle cells and 10 % strain from rest (as `pdwcam preview` runs them).
-// Usage: bench_sim [section ...] (default: all).
+// Usage: bench_sim [patch|assembly|authors|preview ...] (default: all).
 #include "design/design.hpp"
 #include "design/strand_graph.hpp"
 #include "job/job.hpp"
 #include "sim/homogenize.hpp"
+#include "sim/linear_solver.hpp"
 #include "sim/network.hpp"
 #include "sim/simulate.hpp"
 
@@ -56,6 +57,74 @@ void patch_newton() {
                     std::strstr(conn, "fused") ? "fused" : "sliding", r.model.c_str(), r.free_dofs,
                     it, 1e3 * a / it, 1e3 * f / it, 1e3 * s / it, 1e3 * total / it, total,
                     r.converged ? "" : "  (NOT CONVERGED)");
+    }
+}
+
+// Best of `reps` wall times of f(), seconds.
+template <class F> double best_of(int reps, F&& f) {
+    double best = 1e300;
+    for (int i = 0; i < reps; ++i) {
+        double t0 = now_s();
+        f();
+        best = std::min(best, now_s() - t0);
+    }
+    return best;
+}
+
+// One Newton iteration's parts on a model's current state: assembly by term, with the DoF
+// jets (the reference) and the input jets, on 1 and 2 threads; factorisation and solve.
+void iteration_parts(sim::RodNetwork& net, const char* what) {
+    std::vector<double> g, h;
+    auto assemble = [&](unsigned mask, bool reference, int threads) {
+        net.restrict_assembly(mask);
+        net.use_reference_derivatives(reference);
+        net.set_assembly_threads(threads);
+        double t = best_of(5, [&] { net.derivatives(g, h); });
+        net.restrict_assembly(~0u);
+        net.use_reference_derivatives(false);
+        net.set_assembly_threads(0);
+        return 1e3 * t;
+    };
+    using sim::Term;
+    auto bit = [](Term t) { return 1u << static_cast<int>(t); };
+    std::printf("  %-22s %7zu DoFs   assembly (ms, 1 thread) all %7.2f = stretch %6.2f + bend "
+                "%6.2f + joint %6.2f + sliding %5.2f;  DoF jets %7.2f;  2 threads %7.2f\n",
+                what, net.size(), assemble(~0u, false, 1), assemble(bit(Term::Stretch), false, 1),
+                assemble(bit(Term::Bend), false, 1), assemble(bit(Term::Joint), false, 1),
+                assemble(bit(Term::SlideLimit) | bit(Term::Regularizer), false, 1),
+                assemble(~0u, true, 1), assemble(~0u, false, 2));
+    net.derivatives(g, h);
+    for (auto kind :
+         {sim::LinearSolverKind::CholmodSimplicial, sim::LinearSolverKind::CholmodSupernodal}) {
+        sim::SparseSolver solver(kind);
+        double ta = best_of(1, [&] { solver.analyze(net.pattern()); });
+        std::vector<double> shift;
+        if (!solver.factorize(h, shift)) // not at a minimum: shifted as Newton would
+            shift.assign(net.size(), 1e-6);
+        double tf = best_of(3, [&] { solver.factorize(h, shift); });
+        std::vector<double> x;
+        double ts = best_of(3, [&] { solver.solve(g, x); });
+        std::printf("  %-22s %-18s analysis %7.1f ms, factorisation %7.2f ms, solve %6.2f ms, "
+                    "nnz(H) %zu, nnz(L) %.0f (%s)\n",
+                    "", sim::linear_solver_name(kind), 1e3 * ta, 1e3 * tf, 1e3 * ts,
+                    net.pattern().row.size(), solver.factor_nonzeros(), solver.ordering().c_str());
+    }
+}
+
+void assembly_parts() {
+    std::printf("\none Newton iteration's parts at the final state of the 20 x 20 diagonal "
+                "pulls (best of 5):\n");
+    for (const char* conn :
+         {R"({"default": "fused"})", R"({"default": "sliding", "slider": "vertical"})"}) {
+        std::string json = grid20(conn, R"(, "simulation": {"steps": 10,
+          "fix": [{"region": {"min_mm": [-39, -39], "max_mm": [-37, -37]}}],
+          "displace": [{"region": {"min_mm": [37, 37], "max_mm": [39, 39]}, "by_mm": [3, 3]}]})");
+        auto d = design::parse_design(json, "bench.json");
+        auto gr = design::build_strand_graph(d);
+        auto r = sim::simulate(gr, *d.simulation, sim::Section{});
+        std::string what =
+            std::string(std::strstr(conn, "fused") ? "fused" : "sliding") + ", " + r.model;
+        iteration_parts(*r.network, what.c_str());
     }
 }
 
@@ -155,6 +224,8 @@ int main(int argc, char** argv) {
     };
     if (want("patch"))
         patch_newton();
+    if (want("assembly"))
+        assembly_parts();
     if (want("authors"))
         authors_comparison();
     if (want("preview"))

@@ -141,6 +141,10 @@ void SparseSolver::analyze(const SparsePattern& p) {
         throw std::runtime_error("CHOLMOD: symbolic analysis failed");
 }
 
+double SparseSolver::factor_nonzeros() const {
+    return is_cholmod(m_kind) && m->L ? m->c.lnz : 0.0;
+}
+
 bool SparseSolver::factorize(const std::vector<double>& values, const std::vector<double>& shift) {
     switch (m_kind) {
     case LinearSolverKind::EigenLdlt: {

@@ -46,6 +46,9 @@ class SparseSolver {
     /// conjugate gradients met negative curvature: A is not positive definite.
     bool solve(const std::vector<double>& b, std::vector<double>& x);
     const std::string& ordering() const { return m_ordering; }
+    /// Nonzeros of the Cholesky factor predicted by the symbolic analysis (the fill-in of the
+    /// ordering; CHOLMOD kinds, 0 for the others).
+    double factor_nonzeros() const;
     bool analyzed() const;
     /// Conjugate gradients: iterations of the last solve and whether it reached its tolerance
     /// (relative residual 1e-10 within 10 n iterations).

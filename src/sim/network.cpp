@@ -77,7 +77,8 @@ double Section::torsion_j() const {
 
 RodNetwork::RodNetwork(const design::StrandGraph& graph, const Section& section,
                        const ModelOptions& options)
-    : m_graph(graph), m_section(section), m_options(options) {
+    : m_graph(graph), m_section(section), m_options(options),
+      m_reference_derivatives(options.reference_derivatives) {
     m_curves.reserve(graph.strands.size());
     for (const auto& s : graph.strands)
         m_curves.emplace_back(s, options.fillet_mm > 0 ? options.fillet_mm : section.width_mm);

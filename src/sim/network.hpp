@@ -89,6 +89,10 @@ class RodNetwork final : public Objective {
     /// Derivatives by jets seeded on every DoF of a stencil (the reference, tests only) instead
     /// of on the stencil's inputs (Vars), which the DoFs map to linearly.
     void use_reference_derivatives(bool on) { m_reference_derivatives = on; }
+    /// Benchmarks: derivatives() assembles only the terms in `mask` (bit per Term).
+    void restrict_assembly(unsigned mask) { m_assembly_mask = mask; }
+    /// Assembly threads (ModelOptions::threads: 0 up to 4, as the machine has cores).
+    void set_assembly_threads(int threads) { m_options.threads = threads; }
     /// Refreshes reference frames (parallel transport to the current tangents) and folds the
     /// joint increments into the joint frames.
     void update_frames();
@@ -151,6 +155,21 @@ class RodNetwork final : public Objective {
     struct InputRow;
     struct Input;
     template <class T> static T& input_of(Vars<T>& x, const Input& in);
+    static int seed_of(const Stencil& st, const std::array<int, 20>& local, int dof);
+    void add_dof_row(InputRow& row, const Stencil& st, const std::array<int, 20>& local, int dof,
+                     double coef) const;
+    void add_position_row(InputRow& row, const Stencil& st, const std::array<int, 20>& local, int i,
+                          int c, double sign) const;
+    void add_material_row(InputRow& row, const Stencil& st, const std::array<int, 20>& local,
+                          int i) const;
+    template <class Sink>
+    static void project_inputs(const InputRow* rows, int nin, const double* g_in,
+                               const double* h_in, int nseed, const std::array<int, 20>& seeded,
+                               Sink& sink);
+    template <class Sink>
+    bool closed_form_derivatives(const Stencil& st, const Vars<double>& x0,
+                                 const std::array<int, 20>& local, int nseed,
+                                 const std::array<int, 20>& seeded, Sink& sink) const;
     template <class Sink>
     void reduced_derivatives(const Stencil& st, const std::vector<double>& q,
                              const std::array<int, 20>& local, int nseed,
@@ -195,6 +214,7 @@ class RodNetwork final : public Objective {
     mutable bool m_pattern_dirty = true;
     bool m_allow_planar = true;
     bool m_reference_derivatives = false;
+    unsigned m_assembly_mask = ~0u;
     double m_roundoff = 0; ///< force round-off at the rest state's size and shortest edge
     mutable bool m_planar_now = false; ///< set per evaluation by planar_state()
 };

@@ -1,6 +1,7 @@
 // The rod network's energy kernels (stretch, bend-twist in 3D and planar, fused joints, sliding
 // limits, regulariser, loads), their forward-mode derivatives per stencil, and the assembly of
 // the gradient and sparse Hessian over the free DoFs.
+#include "sim/closed_form.hpp"
 #include "sim/energies.hpp"
 #include "sim/network.hpp"
 #include "sim/network_stencil.hpp"
@@ -392,6 +393,45 @@ template <class T> T& RodNetwork::input_of(Vars<T>& x, const Input& in) {
     return x.slide_b;
 }
 
+// The chain rule through the linear map from DoFs to inputs: g = J^T g_in, H = J^T H_in J
+// (lower triangles), then to the sink in the stencil's seeded DoFs.
+template <class Sink>
+void RodNetwork::project_inputs(const InputRow* rows, int nin, const double* g_in,
+                                const double* h_in, int nseed,
+                                const std::array<int, JET_MAX>& seeded, Sink& sink) {
+    double g[JET_MAX] = {};
+    double h[JET_MAX * (JET_MAX + 1) / 2] = {};
+    double t[JET_MAX][JET_MAX]; // H_in J, rows of the inputs
+    for (int p = 0; p < nin; ++p) {
+        for (int b = 0; b < nseed; ++b)
+            t[p][b] = 0;
+        const InputRow& rp = rows[p];
+        for (int e = 0; e < rp.n; ++e)
+            g[rp.a[e]] += rp.c[e] * g_in[p];
+        if (rp.n == 0)
+            continue;
+        for (int q = 0; q < nin; ++q) {
+            const double hpq = p >= q ? h_in[p * (p + 1) / 2 + q] : h_in[q * (q + 1) / 2 + p];
+            if (hpq == 0)
+                continue;
+            const InputRow& rq = rows[q];
+            for (int e = 0; e < rq.n; ++e)
+                t[p][rq.a[e]] += hpq * rq.c[e];
+        }
+    }
+    for (int p = 0; p < nin; ++p) {
+        const InputRow& rp = rows[p];
+        for (int e = 0; e < rp.n; ++e) {
+            const int a = rp.a[e];
+            const double c = rp.c[e];
+            double* row = h + a * (a + 1) / 2;
+            for (int b = 0; b <= a; ++b)
+                row[b] += c * t[p][b];
+        }
+    }
+    sink(nseed, seeded, g, h);
+}
+
 template <int N, class Sink>
 void RodNetwork::reduced_derivatives_n(const Stencil& st, const Vars<double>& x0, const Input* in,
                                        int nin, int nseed, const std::array<int, JET_MAX>& seeded,
@@ -410,33 +450,49 @@ void RodNetwork::reduced_derivatives_n(const Stencil& st, const Vars<double>& x0
         input_of(x, in[k]) = Jet<N>::variable(in[k].value, k);
     const Jet<N> r = stencil_energy<Jet<N>>(st, x);
 
-    double g[JET_MAX] = {};
-    double h[JET_MAX * (JET_MAX + 1) / 2] = {};
-    double t[N][JET_MAX] = {}; // H_in J
-    for (int p = 0; p < nin; ++p) {
-        const InputRow& rp = in[p].row;
-        for (int e = 0; e < rp.n; ++e)
-            g[rp.a[e]] += rp.c[e] * r.g[p];
-        for (int q = 0; q < nin; ++q) {
-            const double hpq = p >= q ? r.h[p * (p + 1) / 2 + q] : r.h[q * (q + 1) / 2 + p];
-            if (hpq == 0)
-                continue;
-            const InputRow& rq = in[q].row;
-            for (int e = 0; e < rq.n; ++e)
-                t[p][rq.a[e]] += hpq * rq.c[e];
+    InputRow rows[JET_MAX];
+    for (int k = 0; k < nin; ++k)
+        rows[k] = in[k].row;
+    project_inputs(rows, nin, r.g, r.h, nseed, seeded, sink);
+}
+
+int RodNetwork::seed_of(const Stencil& st, const std::array<int, JET_MAX>& local, int dof) {
+    for (int i = 0; i < st.ndof; ++i)
+        if (st.dof[i] == dof)
+            return local[i];
+    return -1;
+}
+
+void RodNetwork::add_dof_row(InputRow& row, const Stencil& st,
+                             const std::array<int, JET_MAX>& local, int dof, double coef) const {
+    const int l = seed_of(st, local, dof);
+    if (l >= 0 && coef != 0)
+        row.add(l, coef);
+}
+
+// Position component c of stencil vertex i, times sign: its node's DoF, plus the macro
+// strain's share where the vertex is a periodic image.
+void RodNetwork::add_position_row(InputRow& row, const Stencil& st,
+                                  const std::array<int, JET_MAX>& local, int i, int c,
+                                  double sign) const {
+    const RodVertex& v = m_rods[st.rod].v[st.vtx[i]];
+    add_dof_row(row, st, local, 3 * v.node + c, sign);
+    if (c < 2 && m_macro0 >= 0 && (v.shift.x != 0 || v.shift.y != 0))
+        for (int j = 0; j < 3; ++j) {
+            double cx = 0, cy = 0;
+            macro_shift(
+                v.shift, [&](int d) { return d == m_macro0 + j ? 1.0 : 0.0; }, cx, cy);
+            add_dof_row(row, st, local, m_macro0 + j, sign * (c == 0 ? cx : cy));
         }
-    }
-    for (int p = 0; p < nin; ++p) {
-        const InputRow& rp = in[p].row;
-        for (int e = 0; e < rp.n; ++e) {
-            const int a = rp.a[e];
-            const double c = rp.c[e];
-            double* row = h + a * (a + 1) / 2;
-            for (int b = 0; b <= a; ++b)
-                row[b] += c * t[p][b];
-        }
-    }
-    sink(nseed, seeded, g, h);
+}
+
+void RodNetwork::add_material_row(InputRow& row, const Stencil& st,
+                                  const std::array<int, JET_MAX>& local, int i) const {
+    const RodVertex& v = m_rods[st.rod].v[st.vtx[i]];
+    if (v.slide_a >= 0)
+        add_dof_row(row, st, local, m_slide0 + v.slide_a, 1.0 - v.lambda);
+    if (v.slide_b >= 0)
+        add_dof_row(row, st, local, m_slide0 + v.slide_b, v.lambda);
 }
 
 template <class Sink>
@@ -445,12 +501,8 @@ void RodNetwork::reduced_derivatives(const Stencil& st, const std::vector<double
                                      const std::array<int, JET_MAX>& seeded, Sink& sink) const {
     auto get = [&](int d) { return q[d]; };
     const Vars<double> x0 = gather_vars<double>(st, get);
-    auto seed_of = [&](int d) {
-        for (int i = 0; i < st.ndof; ++i)
-            if (st.dof[i] == d)
-                return local[i];
-        return -1;
-    };
+    if (closed_form_derivatives(st, x0, local, nseed, seeded, sink))
+        return;
     Input in[JET_MAX];
     int nin = 0;
     auto push = [&](Input::Kind kind, int i, int c, double value, const InputRow& row) {
@@ -463,66 +515,44 @@ void RodNetwork::reduced_derivatives(const Stencil& st, const std::vector<double
         in[nin].value = value;
         in[nin++].row = row;
     };
-    auto add_dof = [&](InputRow& row, int dof, double coef) {
-        const int l = seed_of(dof);
-        if (l >= 0 && coef != 0)
-            row.add(l, coef);
-    };
     if (st.rod >= 0) {
-        const Rod& rod = m_rods[st.rod];
         const int comps = m_planar_now ? 2 : 3;
-        // Position component c of vertex i: its node's DoF, plus the macro strain's share.
-        auto add_position = [&](InputRow& row, int i, int c, double sign) {
-            const RodVertex& v = rod.v[st.vtx[i]];
-            add_dof(row, 3 * v.node + c, sign);
-            if (c < 2 && m_macro0 >= 0 && (v.shift.x != 0 || v.shift.y != 0))
-                for (int j = 0; j < 3; ++j) {
-                    double cx = 0, cy = 0;
-                    macro_shift(
-                        v.shift, [&](int d) { return d == m_macro0 + j ? 1.0 : 0.0; }, cx, cy);
-                    add_dof(row, m_macro0 + j, sign * (c == 0 ? cx : cy));
-                }
-        };
         for (int i = 1; i < st.nv; ++i)
             for (int c = 0; c < comps; ++c) {
                 InputRow row;
-                add_position(row, i, c, 1.0);
-                add_position(row, 0, c, -1.0);
+                add_position_row(row, st, local, i, c, 1.0);
+                add_position_row(row, st, local, 0, c, -1.0);
                 const double value = c == 0 ? x0.p[i].x : c == 1 ? x0.p[i].y : x0.p[i].z;
                 push(Input::P, i, c, value, row);
             }
         if (!st.cached)
             for (int i = 0; i < st.nv; ++i) {
-                const RodVertex& v = rod.v[st.vtx[i]];
                 InputRow row;
-                if (v.slide_a >= 0)
-                    add_dof(row, m_slide0 + v.slide_a, 1.0 - v.lambda);
-                if (v.slide_b >= 0)
-                    add_dof(row, m_slide0 + v.slide_b, v.lambda);
+                add_material_row(row, st, local, i);
                 push(Input::M, i, 0, x0.m[i], row);
             }
         if (!m_planar_now)
             for (int i = 0; i < 2; ++i)
                 if (st.edge[i] >= 0) {
                     InputRow row;
-                    add_dof(row, m_twist0 + st.edge[i], 1.0);
+                    add_dof_row(row, st, local, m_twist0 + st.edge[i], 1.0);
                     push(Input::Twist, i, 0, x0.twist[i], row);
                 }
         if (st.term == Term::Joint)
             for (int c = m_planar_now ? 2 : 0; c < 3; ++c) {
                 InputRow row;
-                add_dof(row, m_joint0 + 3 * st.joint + c, 1.0);
+                add_dof_row(row, st, local, m_joint0 + 3 * st.joint + c, 1.0);
                 push(Input::W, 0, c, c == 0 ? x0.w.x : c == 1 ? x0.w.y : x0.w.z, row);
             }
     } else {
         if (st.slide_a >= 0) {
             InputRow row;
-            add_dof(row, m_slide0 + st.slide_a, 1.0);
+            add_dof_row(row, st, local, m_slide0 + st.slide_a, 1.0);
             push(Input::SlideA, 0, 0, x0.slide_a, row);
         }
         if (st.slide_b >= 0) {
             InputRow row;
-            add_dof(row, m_slide0 + st.slide_b, 1.0);
+            add_dof_row(row, st, local, m_slide0 + st.slide_b, 1.0);
             push(Input::SlideB, 0, 0, x0.slide_b, row);
         }
     }
@@ -536,6 +566,231 @@ void RodNetwork::reduced_derivatives(const Stencil& st, const std::vector<double
         reduced_derivatives_n<16>(st, x0, in, nin, nseed, seeded, sink);
     else
         reduced_derivatives_n<JET_MAX>(st, x0, in, nin, nseed, seeded, sink);
+}
+
+// The stretching, bending-twisting and joint kernels by composition (closed_form.hpp): planar
+// states, and 3D stencils whose rest state is cached (nothing slides). Inputs are edge vectors
+// (rows: the end vertex's position minus the start's), twists, the joint rotation and, where
+// the rest state is not cached, the material coordinates. False where it does not apply.
+template <class Sink>
+bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& x0,
+                                         const std::array<int, JET_MAX>& local, int nseed,
+                                         const std::array<int, JET_MAX>& seeded, Sink& sink) const {
+    if (!(st.term == Term::Stretch || st.term == Term::Bend || st.term == Term::Joint))
+        return false;
+    const bool planar = m_planar_now;
+    if (!planar && !st.cached)
+        return false;
+    const int comps = planar ? 2 : 3;
+    InputRow rows[JET_MAX];
+    int nin = 0;
+    double e[2][3];
+    int ie[2][3];
+    // Edge vector number k from stencil vertex i0 to i1.
+    auto edge_input = [&](int k, int i0, int i1) {
+        const V3<double> d = x0.p[i1] - x0.p[i0];
+        const double dv[3] = {d.x, d.y, d.z};
+        for (int c = 0; c < comps; ++c) {
+            add_position_row(rows[nin], st, local, i1, c, 1.0);
+            add_position_row(rows[nin], st, local, i0, c, -1.0);
+            e[k][c] = dv[c];
+            ie[k][c] = nin++;
+        }
+    };
+    auto twist_input = [&](int slot) {
+        add_dof_row(rows[nin], st, local, m_twist0 + st.edge[slot], 1.0);
+        return nin++;
+    };
+    const double E = m_section.youngs_modulus_mpa;
+    const double EA = m_section.ea(), EI_in = E * m_section.i_in_plane();
+    const int last = st.nv - 1;
+    double g_in[JET_MAX] = {};
+    double h_in[JET_MAX * (JET_MAX + 1) / 2] = {};
+    const RestCurve& curve = m_curves[m_rods[st.rod].strand];
+
+    if (planar) {
+        edge_input(0, 0, 1);
+        if (st.term == Term::Bend)
+            edge_input(1, last - 1, last);
+        int iw = -1;
+        if (st.term == Term::Joint) {
+            iw = nin;
+            add_dof_row(rows[nin++], st, local, m_joint0 + 3 * st.joint + 2, 1.0);
+        }
+        int im[4] = {-1, -1, -1, -1};
+        if (!st.cached)
+            for (int i = 0; i < st.nv; ++i) {
+                im[i] = nin;
+                add_material_row(rows[nin++], st, local, i);
+            }
+        // The rest quantities as jets over the material coordinates (constants if cached).
+        using J4 = Jet<4>;
+        auto rest_tangent = [&](int i, int j, J4& l) {
+            V3<J4> a = curve.at(J4::variable(x0.m[i], i)), b = curve.at(J4::variable(x0.m[j], j));
+            J4 dx = b.x - a.x, dy = b.y - a.y;
+            l = sqrt(dx * dx + dy * dy);
+            return std::array<J4, 2>{dx / l, dy / l};
+        };
+        auto rest_partial = [&](const J4& j) {
+            Partial p = partial_of(j, im);
+            p.n = st.nv;
+            return p;
+        };
+        if (st.term == Term::Stretch) {
+            Partial z[2];
+            z[0] = length_partial<2>(e[0], ie[0]);
+            const double f = st.stiff * 0.5 * EA;
+            if (st.cached) {
+                Jet<1> l = Jet<1>::variable(z[0].v, 0);
+                Jet<1> strain = l / st.c_len - 1.0;
+                compose<1>(f * st.c_len * strain * strain, z, g_in, h_in);
+            } else {
+                J4 L;
+                rest_tangent(0, 1, L);
+                z[1] = rest_partial(L);
+                Jet<2> l = Jet<2>::variable(z[0].v, 0), Lj = Jet<2>::variable(z[1].v, 1);
+                Jet<2> strain = l / Lj - 1.0;
+                compose<2>(f * Lj * strain * strain, z, g_in, h_in);
+            }
+        } else {
+            // The turning angle phi between the two tangents (kappa = 2 tan(phi / 2)).
+            Partial z[3];
+            Partial& phi = z[0];
+            double kbar = 0, lbar = 0, ei = EI_in;
+            if (st.term == Term::Bend) {
+                const Partial a = angle_partial(e[0][0], e[0][1], ie[0][0], ie[0][1]);
+                const Partial b = angle_partial(e[1][0], e[1][1], ie[1][0], ie[1][1]);
+                phi.n = 4;
+                for (int i = 0; i < 2; ++i) {
+                    phi.idx[i] = a.idx[i];
+                    phi.idx[2 + i] = b.idx[i];
+                    phi.g[i] = -a.g[i];
+                    phi.g[2 + i] = b.g[i];
+                }
+                for (double& v : phi.h)
+                    v = 0;
+                phi.h[0] = -a.h[0], phi.h[1] = -a.h[1], phi.h[2] = -a.h[2];
+                phi.h[5] = b.h[0], phi.h[8] = b.h[1], phi.h[9] = b.h[2];
+                phi.v = std::atan2(e[0][0] * e[1][1] - e[0][1] * e[1][0],
+                                   e[0][0] * e[1][0] + e[0][1] * e[1][1]);
+            } else {
+                const auto& R = m_joints[st.joint].rotation;
+                const double rx = R[0] * st.t_rest[0] + R[1] * st.t_rest[1];
+                const double ry = R[3] * st.t_rest[0] + R[4] * st.t_rest[1];
+                const double c = std::cos(x0.w.z), sn = std::sin(x0.w.z);
+                const double jx = c * rx - sn * ry, jy = sn * rx + c * ry;
+                const Partial a = angle_partial(e[0][0], e[0][1], ie[0][0], ie[0][1]);
+                const double sign = st.arriving ? 1.0 : -1.0; // arriving: joint angle - edge's
+                phi.n = 3;
+                phi.idx[0] = a.idx[0], phi.idx[1] = a.idx[1], phi.idx[2] = iw;
+                phi.g[0] = -sign * a.g[0], phi.g[1] = -sign * a.g[1], phi.g[2] = sign;
+                for (double& v : phi.h)
+                    v = 0;
+                phi.h[0] = -sign * a.h[0], phi.h[1] = -sign * a.h[1], phi.h[2] = -sign * a.h[2];
+                const double ex = e[0][0], ey = e[0][1];
+                phi.v = st.arriving ? std::atan2(ex * jy - ey * jx, ex * jx + ey * jy)
+                                    : std::atan2(jx * ey - jy * ex, jx * ex + jy * ey);
+                ei *= m_options.joint_coupling;
+            }
+            const double f = st.stiff * ei / 2;
+            if (st.cached) {
+                kbar = -st.c_k2;
+                lbar = st.c_len;
+                Jet<1> p = Jet<1>::variable(phi.v, 0);
+                Jet<1> d = 2.0 * sin(0.5 * p) / cos(0.5 * p) - kbar;
+                compose<1>(f * d * d / lbar, z, g_in, h_in);
+            } else {
+                J4 pbar, lb;
+                if (st.term == Term::Bend) {
+                    J4 la, lbb;
+                    auto ta = rest_tangent(0, 1, la), tb = rest_tangent(last - 1, last, lbb);
+                    pbar = atan2(ta[0] * tb[1] - ta[1] * tb[0], ta[0] * tb[0] + ta[1] * tb[1]);
+                    lb = 0.5 * (la + lbb);
+                } else {
+                    J4 le;
+                    auto te = rest_tangent(0, 1, le);
+                    const double trx = st.t_rest[0], try_ = st.t_rest[1];
+                    pbar = st.arriving
+                               ? atan2(te[0] * try_ - te[1] * trx, te[0] * trx + te[1] * try_)
+                               : atan2(trx * te[1] - try_ * te[0], trx * te[0] + try_ * te[1]);
+                    lb = 0.5 * le;
+                }
+                z[1] = rest_partial(pbar);
+                z[2] = rest_partial(lb);
+                Jet<3> p = Jet<3>::variable(phi.v, 0), pb = Jet<3>::variable(z[1].v, 1),
+                       l = Jet<3>::variable(z[2].v, 2);
+                Jet<3> d = 2.0 * sin(0.5 * p) / cos(0.5 * p) - 2.0 * sin(0.5 * pb) / cos(0.5 * pb);
+                compose<3>(f * d * d / l, z, g_in, h_in);
+            }
+        }
+        project_inputs(rows, nin, g_in, h_in, nseed, seeded, sink);
+        return true;
+    }
+
+    // 3D, rest state cached.
+    const double EI_out = E * m_section.i_out_of_plane();
+    const double GJ = E / (2 * (1 + m_section.poisson)) * m_section.torsion_j();
+    if (st.term == Term::Stretch) {
+        edge_input(0, 0, 1);
+        Partial z = length_partial<3>(e[0], ie[0]);
+        Jet<1> l = Jet<1>::variable(z.v, 0);
+        Jet<1> strain = l / st.c_len - 1.0;
+        compose<1>((st.stiff * 0.5 * EA * st.c_len) * strain * strain, &z, g_in, h_in);
+        project_inputs(rows, nin, g_in, h_in, nseed, seeded, sink);
+        return true;
+    }
+    // The material frame of edge k (inputs: its vector and twist) as jets in 4 variables.
+    auto edge_frame = [&](int k, int slot) {
+        using J = Jet<4>;
+        const int eg = st.edge[slot];
+        V3<J> zero{J(0.0), J(0.0), J(0.0)};
+        V3<J> b{J::variable(e[k][0], 0), J::variable(e[k][1], 1), J::variable(e[k][2], 2)};
+        return frame_jets(
+            material_frame(zero, b, V3<double>{m_ref_t[eg][0], m_ref_t[eg][1], m_ref_t[eg][2]},
+                           V3<double>{m_ref_d1[eg][0], m_ref_d1[eg][1], m_ref_d1[eg][2]},
+                           J::variable(x0.twist[slot], 3)));
+    };
+    Partial D[7];
+    double scale = st.stiff;
+    if (st.term == Term::Bend) {
+        edge_input(0, 0, 1);
+        const int ia[4] = {ie[0][0], ie[0][1], ie[0][2], twist_input(0)};
+        edge_input(1, last - 1, last);
+        const int ib[4] = {ie[1][0], ie[1][1], ie[1][2], twist_input(1)};
+        frame_dots(edge_frame(0, 0), ia, edge_frame(1, 1), ib, D);
+    } else {
+        edge_input(0, 0, 1);
+        const int ia[4] = {ie[0][0], ie[0][1], ie[0][2], twist_input(0)};
+        int iw[3];
+        for (int c = 0; c < 3; ++c) {
+            iw[c] = nin;
+            add_dof_row(rows[nin++], st, local, m_joint0 + 3 * st.joint + c, 1.0);
+        }
+        using J = Jet<3>;
+        const auto& R = m_joints[st.joint].rotation;
+        auto rot = [&](const std::array<double, 3>& v) {
+            return V3<double>{R[0] * v[0] + R[1] * v[1] + R[2] * v[2],
+                              R[3] * v[0] + R[4] * v[1] + R[5] * v[2],
+                              R[6] * v[0] + R[7] * v[1] + R[8] * v[2]};
+        };
+        V3<J> w{J::variable(x0.w.x, 0), J::variable(x0.w.y, 1), J::variable(x0.w.z, 2)};
+        const FrameJets<3> fj =
+            frame_jets(Frame<J>{rotate_by(w, rot(st.t_rest)), rotate_by(w, rot({0, 0, 1}))});
+        const FrameJets<4> fe = edge_frame(0, 0);
+        if (st.arriving)
+            frame_dots(fe, ia, fj, iw, D);
+        else
+            frame_dots(fj, iw, fe, ia, D);
+        scale *= m_options.joint_coupling;
+    }
+    Jet<7> d[7];
+    for (int k = 0; k < 7; ++k)
+        d[k] = Jet<7>::variable(D[k].v, k);
+    const Jet<7> F =
+        scale * bend_twist_of_dots(d, st.c_k1, st.c_k2, st.c_tw, st.c_len, EI_out, EI_in, GJ);
+    compose<7>(F, D, g_in, h_in);
+    project_inputs(rows, nin, g_in, h_in, nseed, seeded, sink);
+    return true;
 }
 
 // Evaluates one stencil's gradient and Hessian in its free DoFs (all DoFs when to_free is
@@ -631,6 +886,8 @@ void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hes
     const std::size_t ns = m_stencils.size(), nf = m_free_index.size(), nnz = m_pattern.row.size();
     auto assemble = [&](std::size_t begin, std::size_t end, double* g, double* h) {
         for (std::size_t s = begin; s < end; ++s) {
+            if (!(m_assembly_mask & (1u << static_cast<int>(m_stencils[s].term))))
+                continue;
             const auto& sl = m_slots[s];
             stencil_derivatives(m_stencils[s], m_q, &m_full_to_free,
                                 [&](int n, const auto& seeded, const double* sg, const double* sh) {

@@ -21,13 +21,44 @@ struct ExampleRun {
     SimulationResult result;
 };
 
-ExampleRun run_example(const std::string& name, bool naive = false) {
+ExampleRun run_example(const std::string& name, bool naive = false,
+                       bool reference_derivatives = false) {
     ExampleRun r;
     r.design = design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name);
     r.graph = design::build_strand_graph(r.design);
-    r.result = simulate(r.graph, *r.design.simulation, SEC,
-                        naive ? test::plain_newton() : SimulationOptions{});
+    SimulationOptions o = naive ? test::plain_newton() : SimulationOptions{};
+    o.model.reference_derivatives = reference_derivatives;
+    r.result = simulate(r.graph, *r.design.simulation, SEC, o);
     return r;
+}
+
+// The assembly's closed forms and input jets reach the state the DoF-seeded jets (the
+// reference, the derivatives before them) reach, to 1e-6 of the largest displacement: in 3D
+// after buckling, planar along a sliding mechanism, and the actuation sheet's large slides.
+TEST(Behaviour, FastDerivativesReachTheReferenceState) {
+    for (const char* name :
+         {"diagonal-pull-fused-8x8.json", "diagonal-pull-sliding-8x8.json", "actuation.json"}) {
+        ExampleRun fast = run_example(name);
+        ExampleRun ref = run_example(name, false, true);
+        ASSERT_TRUE(fast.result.converged) << name << ": " << fast.result.reason;
+        ASSERT_TRUE(ref.result.converged) << name << ": " << ref.result.reason;
+        EXPECT_EQ(fast.result.model, ref.result.model) << name;
+        const auto& a = fast.result.network->state();
+        const auto& b = ref.result.network->state();
+        ASSERT_EQ(a.size(), b.size());
+        double diff = 0, disp = 0;
+        const auto& nodes = ref.result.network->nodes();
+        for (std::size_t i = 0; i < nodes.size(); ++i)
+            for (int c = 0; c < 3; ++c) {
+                diff = std::max(diff, std::abs(a[3 * i + c] - b[3 * i + c]));
+                const double rest = c == 0   ? nodes[i].rest.x
+                                    : c == 1 ? nodes[i].rest.y
+                                             : nodes[i].rest.z;
+                disp = std::max(disp, std::abs(b[3 * i + c] - rest));
+            }
+        EXPECT_GT(disp, 0.1) << name;
+        EXPECT_LT(diff, 1e-6 * disp) << name << ": " << diff << " mm of " << disp;
+    }
 }
 
 double max_abs_z(const SimulationResult& r) {

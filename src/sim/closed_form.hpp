@@ -1,0 +1,235 @@
+#pragma once
+// Derivatives by composition (internal to src/sim): an energy F(z) of a few intermediate
+// quantities z_k, each a function of some of a stencil's inputs whose gradient and Hessian are
+// known in closed form or from a small jet over those inputs alone. Then
+//   grad E = sum_k F_k grad z_k,   Hess E = sum_k F_k Hess z_k + sum_kl F_kl grad z_k grad z_l^T,
+// which costs a small jet over the K intermediates instead of one over all inputs.
+//
+// The 3D bending and twisting energy (Bergou et al. 2008, as bend_twist_measures) depends on
+// its two material frames (t, m1, m2) only through seven dot products between them: with
+// D_uv = u_a . v_b,
+//   kappa1 = (D_1t - D_t1) / (1 + D_tt),   kappa2 = (D_2t - D_t2) / (1 + D_tt),
+//   twist  = atan2(Y, X),  X = D_tt D_11 - D_1t D_t1 - D_2t D_t2 / (1 + D_tt),
+//                          Y = -D_tt D_12 + D_1t D_t2 - D_2t D_t1 / (1 + D_tt)
+// (the transported m1_a against m1_b about t_b, expanded). Each frame is a function of 3 or 4
+// inputs (an edge vector and its twist; a joint's rotation), so each D is a bilinear form of
+// two small jets.
+
+#include "sim/jet.hpp"
+#include "sim/rod_math.hpp"
+
+#include <cassert>
+#include <cmath>
+
+namespace pdw::sim {
+
+/// One intermediate quantity: value, gradient and lower-triangle Hessian over `n` of the
+/// stencil's inputs (their indices `idx`, distinct).
+struct Partial {
+    double v = 0;
+    int n = 0;
+    int idx[8];
+    double g[8];
+    double h[36];
+};
+
+/// Lower-triangle accumulation into a Hessian over all inputs.
+inline void add_lower(double* h, int r, int c, double v) {
+    if (r < c)
+        std::swap(r, c);
+    h[r * (r + 1) / 2 + c] += v;
+}
+
+/// Adds the derivatives of F(z_0, ..., z_{K-1}) (F's jet over the intermediates) to g and h.
+template <int K> void compose(const Jet<K>& F, const Partial* z, double* g, double* h) {
+    bool shared = true; // every intermediate over the same inputs: dense products
+    for (int k = 1; k < K && shared; ++k) {
+        shared = z[k].n == z[0].n;
+        for (int i = 0; i < z[0].n && shared; ++i)
+            shared = z[k].idx[i] == z[0].idx[i];
+    }
+    if (shared) {
+        const int n = z[0].n;
+        double hl[36] = {}, w[K][8];
+        // hl = sum_k F_k H_k + G^T (F_zz G), G the K x n gradients.
+        for (int k = 0; k < K; ++k) {
+            const double fk = F.g[k];
+            for (int i = 0; i < n; ++i)
+                g[z[0].idx[i]] += fk * z[k].g[i];
+            for (int t = 0; t < n * (n + 1) / 2; ++t)
+                hl[t] += fk * z[k].h[t];
+            for (int i = 0; i < n; ++i) {
+                double acc = 0;
+                for (int l = 0; l < K; ++l)
+                    acc += F.h[k >= l ? k * (k + 1) / 2 + l : l * (l + 1) / 2 + k] * z[l].g[i];
+                w[k][i] = acc;
+            }
+        }
+        for (int k = 0; k < K; ++k)
+            for (int i = 0, t = 0; i < n; ++i) {
+                const double gi = z[k].g[i];
+                for (int j = 0; j <= i; ++j, ++t)
+                    hl[t] += gi * w[k][j];
+            }
+        for (int i = 0, t = 0; i < n; ++i)
+            for (int j = 0; j <= i; ++j, ++t)
+                add_lower(h, z[0].idx[i], z[0].idx[j], hl[t]);
+        return;
+    }
+    for (int k = 0; k < K; ++k) {
+        const Partial& a = z[k];
+        const double fk = F.g[k];
+        if (fk != 0)
+            for (int i = 0, t = 0; i < a.n; ++i) {
+                g[a.idx[i]] += fk * a.g[i];
+                for (int j = 0; j <= i; ++j, ++t)
+                    add_lower(h, a.idx[i], a.idx[j], fk * a.h[t]);
+            }
+        const double fkk = F.h[k * (k + 1) / 2 + k];
+        if (fkk != 0)
+            for (int i = 0; i < a.n; ++i)
+                for (int j = 0; j <= i; ++j)
+                    add_lower(h, a.idx[i], a.idx[j], fkk * a.g[i] * a.g[j]);
+        for (int l = 0; l < k; ++l) {
+            const double fkl = F.h[k * (k + 1) / 2 + l];
+            if (fkl == 0)
+                continue;
+            const Partial& b = z[l];
+            for (int i = 0; i < a.n; ++i)
+                for (int j = 0; j < b.n; ++j) {
+                    // fkl (ga gb^T + gb ga^T): its diagonal entries twice.
+                    double v = fkl * a.g[i] * b.g[j];
+                    if (a.idx[i] == b.idx[j])
+                        v *= 2;
+                    add_lower(h, a.idx[i], b.idx[j], v);
+                }
+        }
+    }
+}
+
+/// A jet's derivatives as a Partial over the inputs idx[0..N).
+template <int N> Partial partial_of(const Jet<N>& j, const int* idx) {
+    Partial p;
+    p.v = j.v;
+    p.n = N;
+    for (int i = 0; i < N; ++i) {
+        p.idx[i] = idx[i];
+        p.g[i] = j.g[i];
+    }
+    for (int t = 0; t < N * (N + 1) / 2; ++t)
+        p.h[t] = j.h[t];
+    return p;
+}
+
+/// u . v for vectors of jets in disjoint inputs (u's NA inputs ia, v's NB inputs ib): a
+/// bilinear form, its Hessian block between the two the outer product of their gradients.
+template <int NA, int NB>
+Partial dot_partial(const V3<Jet<NA>>& u, const int* ia, const V3<Jet<NB>>& w, const int* ib) {
+    static_assert(NA + NB <= 8, "Partial holds 8 inputs");
+    const Jet<NA>* uc[3] = {&u.x, &u.y, &u.z};
+    const Jet<NB>* wc[3] = {&w.x, &w.y, &w.z};
+    Partial p;
+    p.n = NA + NB;
+    for (int i = 0; i < NA; ++i)
+        p.idx[i] = ia[i];
+    for (int j = 0; j < NB; ++j)
+        p.idx[NA + j] = ib[j];
+    for (double& x : p.g)
+        x = 0;
+    for (double& x : p.h)
+        x = 0;
+    p.v = 0;
+    for (int c = 0; c < 3; ++c) {
+        const Jet<NA>& a = *uc[c];
+        const Jet<NB>& b = *wc[c];
+        p.v += a.v * b.v;
+        for (int i = 0; i < NA; ++i)
+            p.g[i] += b.v * a.g[i];
+        for (int j = 0; j < NB; ++j)
+            p.g[NA + j] += a.v * b.g[j];
+        for (int i = 0, t = 0; i < NA; ++i)
+            for (int j = 0; j <= i; ++j, ++t)
+                p.h[i * (i + 1) / 2 + j] += b.v * a.h[t];
+        for (int j = 0; j < NB; ++j) {
+            const int r = NA + j;
+            double* row = p.h + r * (r + 1) / 2;
+            for (int i = 0; i < NA; ++i)
+                row[i] += b.g[j] * a.g[i];
+            for (int k = 0; k <= j; ++k)
+                row[NA + k] += a.v * b.h[j * (j + 1) / 2 + k];
+        }
+    }
+    return p;
+}
+
+/// A material frame with m2 = t x m1, as jets.
+template <int N> struct FrameJets { V3<Jet<N>> t, m1, m2; };
+
+template <int N> FrameJets<N> frame_jets(const Frame<Jet<N>>& f) {
+    return {f.t, f.m1, cross(f.t, f.m1)};
+}
+
+/// The seven dot products between frames a (inputs ia) and b (inputs ib), in the order
+/// D_tt, D_1t, D_t1, D_2t, D_t2, D_11, D_12.
+template <int NA, int NB>
+void frame_dots(const FrameJets<NA>& a, const int* ia, const FrameJets<NB>& b, const int* ib,
+                Partial* d) {
+    d[0] = dot_partial(a.t, ia, b.t, ib);
+    d[1] = dot_partial(a.m1, ia, b.t, ib);
+    d[2] = dot_partial(a.t, ia, b.m1, ib);
+    d[3] = dot_partial(a.m2, ia, b.t, ib);
+    d[4] = dot_partial(a.t, ia, b.m2, ib);
+    d[5] = dot_partial(a.m1, ia, b.m1, ib);
+    d[6] = dot_partial(a.m1, ia, b.m2, ib);
+}
+
+/// Bending and twisting energy as a function of the seven frame dot products (frame_dots'
+/// order), equal to bend_twist_energy of the two frames.
+template <class T>
+T bend_twist_of_dots(const T* D, double k10, double k20, double tw0, double lbar, double ei_out,
+                     double ei_in, double gj) {
+    using std::atan2;
+    const T inv = 1.0 / (1.0 + D[0]);
+    const T k1 = (D[1] - D[2]) * inv, k2 = (D[3] - D[4]) * inv;
+    const T X = D[0] * D[5] - D[1] * D[2] - D[3] * D[4] * inv;
+    const T Y = D[1] * D[4] - D[0] * D[6] - D[3] * D[2] * inv;
+    const T tw = atan2(Y, X);
+    const T d1 = k1 - k10, d2 = k2 - k20, dt = tw - tw0;
+    return (ei_out * d1 * d1 + ei_in * d2 * d2 + gj * dt * dt) / (2.0 * lbar);
+}
+
+/// The direction angle of a plane vector e (inputs ix, iy): closed-form gradient and Hessian.
+inline Partial angle_partial(double ex, double ey, int ix, int iy) {
+    const double r2 = ex * ex + ey * ey, r4 = r2 * r2;
+    Partial p;
+    p.v = std::atan2(ey, ex);
+    p.n = 2;
+    p.idx[0] = ix;
+    p.idx[1] = iy;
+    p.g[0] = -ey / r2;
+    p.g[1] = ex / r2;
+    p.h[0] = 2 * ex * ey / r4;
+    p.h[1] = (ey * ey - ex * ex) / r4;
+    p.h[2] = -2 * ex * ey / r4;
+    return p;
+}
+
+/// The length of an edge vector e (inputs idx[0..N)): t = e/l, Hessian (I - t t^T)/l.
+template <int N> Partial length_partial(const double* e, const int* idx) {
+    double l2 = 0;
+    for (int i = 0; i < N; ++i)
+        l2 += e[i] * e[i];
+    const double l = std::sqrt(l2);
+    Partial p;
+    p.v = l;
+    p.n = N;
+    for (int i = 0, t = 0; i < N; ++i) {
+        p.idx[i] = idx[i];
+        p.g[i] = e[i] / l;
+        for (int j = 0; j <= i; ++j, ++t)
+            p.h[t] = ((i == j ? 1.0 : 0.0) - e[i] * e[j] / l2) / l;
+    }
+    return p;
+}
+
+} // namespace pdw::sim
