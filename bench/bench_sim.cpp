@@ -2,7 +2,8 @@
 // assembly, factorisation and solve; homogenisation of the authors' periodic 20 x 20 grid at
 // 10 % strain (0 and 45 degrees, fused and sliding); all 200 small-strain directions for the
 // grid, squares and circle cells and 10 % strain from rest (as `pdwcam preview` runs them).
-// Usage: bench_sim [patch|assembly|authors|preview ...] (default: all).
+// Usage: bench_sim [patch|assembly|scaling|authors|preview ...] (default: all); bench_sim pull N
+// (an N x N fused diagonal pull, time and peak memory).
 #include "design/design.hpp"
 #include "design/strand_graph.hpp"
 #include "job/job.hpp"
@@ -13,8 +14,10 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
+#include <sys/resource.h>
 
 using namespace pdw;
 
@@ -109,6 +112,136 @@ void iteration_parts(sim::RodNetwork& net, const char* what) {
                     "", sim::linear_solver_name(kind), 1e3 * ta, 1e3 * tf, 1e3 * ts,
                     net.pattern().row.size(), solver.factor_nonzeros(), solver.ordering().c_str());
     }
+}
+
+// One n x n fused grid pulled along its diagonal (the 20 x 20 pull at the same strain): time,
+// iterations, the per-iteration parts and the peak memory of this process.
+void pull(int n) {
+    char conn[1024];
+    const double c = 2.0 * (n - 1), by = 3.0 * (n - 1) / 19.0;
+    std::snprintf(conn, sizeof conn, R"(, "simulation": {"steps": 10,
+      "fix": [{"region": {"min_mm": [%g, %g], "max_mm": [%g, %g]}}],
+      "displace": [{"region": {"min_mm": [%g, %g], "max_mm": [%g, %g]}, "by_mm": [%g, %g]}]})",
+                  -c - 1, -c - 1, -c + 1, -c + 1, c - 1, c - 1, c + 1, c + 1, by, by);
+    std::string json =
+        std::string(R"({"pdwcam": 1, "patterns": [{"type": "grid", "id": "g",
+      "rows": )") +
+        std::to_string(n) + R"(, "columns": )" + std::to_string(n) +
+        R"(, "pitch_mm": 4, "overhang_mm": 4, "connections": {"default": "fused"}}])" + conn + "}";
+    auto d = design::parse_design(json, "bench.json");
+    auto g = design::build_strand_graph(d);
+    double t0 = now_s();
+    auto r = sim::simulate(g, *d.simulation, sim::Section{});
+    double total = now_s() - t0;
+    int it = 0;
+    double a = 0, f = 0, s = 0;
+    for (const auto& st : r.steps) {
+        it += st.newton.iterations;
+        a += st.newton.assembly_s;
+        f += st.newton.factor_s;
+        s += st.newton.solve_s;
+    }
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    std::printf("%d x %d fused diagonal pull: %s, %zu free DoFs, %d iterations, %.1f ms assembly + "
+                "%.1f ms factorisation + %.1f ms solve per iteration, %.2f s in all, peak memory "
+                "%.0f MB%s\n",
+                n, n, r.model.c_str(), r.free_dofs, it, 1e3 * a / it, 1e3 * f / it, 1e3 * s / it,
+                total, static_cast<double>(ru.ru_maxrss) / 1024.0,
+                r.converged ? "" : "  (NOT CONVERGED)");
+}
+
+// The scaling curve: a patch of n x n of each pattern at its rest state, all DoFs free (3D)
+// and in plane; per size: DoFs, assembly on 1 and 2 threads, CHOLMOD's analysis, simplicial and
+// supernodal factorisation (of the rest Hessian shifted by 1e-8 of the lumped stiffness: a free
+// patch has rigid modes), solve, nonzeros of the Hessian and of its factor, peak memory so far.
+void scaling() {
+    std::printf("\nscaling (rest state, all DoFs free, 1 mm edges); ms per iteration's part:\n");
+    std::printf("%-8s %-6s %4s %8s %9s %9s %9s %9s %9s %7s %10s %11s %7s\n", "pattern", "model",
+                "n", "DoFs", "asm 1t", "asm 2t", "analysis", "simplic.", "supernod.", "solve",
+                "nnz(H)", "nnz(L)", "MB");
+    struct Pattern {
+        const char* name;
+        const char* json; // %d: rows and columns
+        std::vector<int> sizes;
+    };
+    const Pattern patterns[] = {
+        {"grid",
+         R"({"pdwcam": 1, "printer": "prusa-xl", "patterns": [{"type": "grid", "id": "g",
+            "rows": %d, "columns": %d, "pitch_mm": 4, "overhang_mm": 4,
+            "connections": {"default": "fused"}}]})",
+         {2, 5, 10, 20, 40, 80, 100}},
+        {"squares",
+         R"({"pdwcam": 1, "printer": "prusa-xl", "patterns": [{"type": "squares", "id": "q", "rows": %d, "columns": %d,
+            "side_mm": 12, "overlap": 0.3, "interleaved": true,
+            "connections": {"default": "fused"}}]})",
+         {1, 2, 5, 10, 20}},
+        {"circles",
+         R"({"pdwcam": 1, "printer": "prusa-xl", "patterns": [{"type": "circles", "id": "c", "rows": %d, "columns": %d,
+            "radius_mm": 8, "overlap": 0.1, "connections": {"default": "fused"}}]})",
+         {1, 2, 5, 10, 20}},
+    };
+    for (const Pattern& pat : patterns)
+        for (int n : pat.sizes) {
+            char json[1024];
+            std::snprintf(json, sizeof json, pat.json, n, n);
+            design::Design d;
+            try {
+                d = design::parse_design(json, "bench.json");
+            } catch (const std::exception& e) {
+                std::printf("%-8s %4d: %s\n", pat.name, n, e.what());
+                continue;
+            }
+            auto g = design::build_strand_graph(d);
+            auto net = sim::build_patch_model(g, sim::Section{});
+            for (bool planar : {false, true}) {
+                std::vector<char> free(net->dof_count(), 1);
+                if (planar)
+                    for (std::size_t i = 0; i < free.size(); ++i) {
+                        const auto k = net->kind(i);
+                        free[i] = !(k == sim::DofKind::Z || k == sim::DofKind::Twist ||
+                                    k == sim::DofKind::JointX || k == sim::DofKind::JointY);
+                    }
+                net->set_free(free);
+                std::vector<double> gr, h, dscale, x;
+                const int reps = net->size() > 200000 ? 1 : 3;
+                double a1 = 0, a2 = 0;
+                net->set_assembly_threads(1);
+                a1 = best_of(reps, [&] { net->derivatives(gr, h); });
+                net->set_assembly_threads(2);
+                a2 = best_of(reps, [&] { net->derivatives(gr, h); });
+                net->set_assembly_threads(0);
+                net->scale(dscale);
+                std::vector<double> shift(dscale.size());
+                for (std::size_t i = 0; i < shift.size(); ++i)
+                    shift[i] = 1e-8 * dscale[i];
+                double tf[2] = {0, 0}, ta = 0, ts = 0, lnz = 0;
+                int k = 0;
+                for (auto kind : {sim::LinearSolverKind::CholmodSimplicial,
+                                  sim::LinearSolverKind::CholmodSupernodal}) {
+                    sim::SparseSolver solver(kind);
+                    const double t = best_of(1, [&] { solver.analyze(net->pattern()); });
+                    bool ok = true;
+                    tf[k] = best_of(reps, [&] { ok = solver.factorize(h, shift) && ok; });
+                    if (!ok)
+                        tf[k] = -1;
+                    if (k == 0) {
+                        ta = t;
+                        lnz = solver.factor_nonzeros();
+                        ts = best_of(reps, [&] { solver.solve(gr, x); });
+                    }
+                    ++k;
+                }
+                rusage ru{};
+                getrusage(RUSAGE_SELF, &ru);
+                std::printf("%-8s %-6s %4d %8zu %9.2f %9.2f %9.1f %9.2f %9.2f %7.2f %10zu %11.0f "
+                            "%7.0f\n",
+                            pat.name, planar ? "planar" : "3d", n, net->size(), 1e3 * a1, 1e3 * a2,
+                            1e3 * ta, 1e3 * tf[0], 1e3 * tf[1], 1e3 * ts, net->pattern().row.size(),
+                            lnz, static_cast<double>(ru.ru_maxrss) / 1024.0);
+                std::fflush(stdout);
+            }
+        }
 }
 
 void assembly_parts() {
@@ -214,6 +347,10 @@ void preview_cells() {
 } // namespace
 
 int main(int argc, char** argv) {
+    if (argc == 3 && std::strcmp(argv[1], "pull") == 0) {
+        pull(std::atoi(argv[2]));
+        return 0;
+    }
     auto want = [&](const char* s) {
         if (argc < 2)
             return true;
@@ -226,6 +363,8 @@ int main(int argc, char** argv) {
         patch_newton();
     if (want("assembly"))
         assembly_parts();
+    if (want("scaling"))
+        scaling();
     if (want("authors"))
         authors_comparison();
     if (want("preview"))

@@ -72,15 +72,19 @@ Stability assess_stability(SparseSolver& chol, const SparsePattern& p, const std
             shift[i] = mu * d[i];
         return chol.factorize(h, shift);
     };
+    // The smallest positive-definite shift, to within a factor 100^(1/8) = 1.8: a ladder of
+    // factors of 100 (a factorisation each), then three bisections in its logarithm. Inverse
+    // iteration from it finds the lowest mode whatever the shift's precision (its Rayleigh
+    // quotient is the eigenvalue); the precision only sets how fast.
     double hi = 1e-16;
     while (!factor_at(hi)) {
-        hi *= 10;
+        hi *= 100;
         if (hi > 1e8) {
             st.lowest = -1e8;
             return st;
         }
     }
-    double lo = hi / 10;
+    double lo = hi / 100;
     for (int k = 0; k < 3 && hi > 1e-16; ++k) {
         double mid = std::sqrt(lo * hi);
         (factor_at(mid) ? hi : lo) = mid;
