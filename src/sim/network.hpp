@@ -217,6 +217,7 @@ class RodNetwork final : public Objective {
     unsigned m_assembly_mask = ~0u;
     double m_roundoff = 0; ///< force round-off at the rest state's size and shortest edge
     mutable bool m_planar_now = false; ///< set per evaluation by planar_state()
+    std::vector<std::vector<double>> m_thread_grad, m_thread_hess; ///< assembly threads' sums
 };
 
 } // namespace pdw::sim

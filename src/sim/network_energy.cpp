@@ -907,9 +907,16 @@ void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hes
     if (threads <= 1 || ns < 4000) {
         assemble(0, ns, grad.data(), hess.data());
     } else {
-        // Stencils split in contiguous chunks, each thread into its own buffers, then summed.
-        std::vector<std::vector<double>> g(threads - 1, std::vector<double>(nf, 0.0));
-        std::vector<std::vector<double>> h(threads - 1, std::vector<double>(nnz, 0.0));
+        // Stencils split in contiguous chunks, each thread into its own buffers (kept between
+        // calls: no fresh pages per iteration), then summed.
+        auto& g = m_thread_grad;
+        auto& h = m_thread_hess;
+        g.resize(threads - 1);
+        h.resize(threads - 1);
+        for (int t = 0; t + 1 < threads; ++t) {
+            g[t].assign(nf, 0.0);
+            h[t].assign(nnz, 0.0);
+        }
         std::vector<std::thread> pool;
         for (int t = 1; t < threads; ++t)
             pool.emplace_back([&, t] {
