@@ -131,7 +131,8 @@ class Models {
         std::vector<double> g, h, d;
         e.net->derivatives(g, h);
         e.net->scale(d);
-        Stability st = assess_stability(*e.chol, e.net->pattern(), h, d, neutral);
+        Stability st =
+            assess_stability(*e.chol, e.net->pattern(), h, d, neutral, StabilityDetail::Verdict);
         if (tiles == 1)
             set_planar(1, true);
         return st;

@@ -59,7 +59,8 @@ std::string Stability::describe() const {
 // does, then inverse iteration on that factor, which converges to the eigenvalue nearest -mu:
 // the lowest. The Rayleigh quotient of the result decides.
 Stability assess_stability(SparseSolver& chol, const SparsePattern& p, const std::vector<double>& h,
-                           const std::vector<double>& d, double neutral_eigenvalue) {
+                           const std::vector<double>& d, double neutral_eigenvalue,
+                           StabilityDetail detail) {
     Stability st;
     const std::size_t n = p.n;
     if (chol.factorize(h, {})) {
@@ -76,6 +77,12 @@ Stability assess_stability(SparseSolver& chol, const SparsePattern& p, const std
     // factors of 100 (a factorisation each), then three bisections in its logarithm. Inverse
     // iteration from it finds the lowest mode whatever the shift's precision (its Rayleigh
     // quotient is the eigenvalue); the precision only sets how fast.
+    // H + neutral D indefinite: the lowest eigenvalue of (H, D) is below -neutral, which is
+    // all a verdict needs (one factorisation instead of the ladder and inverse iteration).
+    if (detail == StabilityDetail::Verdict && !factor_at(neutral_eigenvalue)) {
+        st.lowest = -neutral_eigenvalue;
+        return st;
+    }
     double hi = 1e-16;
     while (!factor_at(hi)) {
         hi *= 100;
@@ -124,13 +131,13 @@ Stability assess_stability(SparseSolver& chol, const SparsePattern& p, const std
     return st;
 }
 
-Stability assess_stability(Objective& f, double neutral_eigenvalue) {
+Stability assess_stability(Objective& f, double neutral_eigenvalue, StabilityDetail detail) {
     std::vector<double> g, h, d;
     f.derivatives(g, h);
     f.scale(d);
     SparseSolver chol;
     chol.analyze(f.pattern());
-    return assess_stability(chol, f.pattern(), h, d, neutral_eigenvalue);
+    return assess_stability(chol, f.pattern(), h, d, neutral_eigenvalue, detail);
 }
 
 // At a stationary point whose Hessian is indefinite (a symmetric state that must buckle), step

@@ -59,13 +59,22 @@ struct Stability {
     std::string describe() const; ///< "positive definite", "indefinite (lowest -3e-12)" ...
 };
 
+/// What a stability test must find beyond stable or not.
+enum class StabilityDetail {
+    Mode,    ///< the lowest eigenvalue and its mode (to step along it)
+    Verdict, ///< stable or not only: a Hessian with H + neutral D indefinite is unstable at
+             ///< once (lowest is then only bounded, <= -neutral; no mode)
+};
+
 /// Stability of the Hessian h (values on pattern p) relative to the per-DoF scale d: tries the
 /// unshifted factorisation first; when that fails, finds the lowest mode by inverse iteration
 /// with the smallest shift that factorises. Uses `chol`, which must be analysed for p.
 Stability assess_stability(SparseSolver& chol, const SparsePattern& p, const std::vector<double>& h,
-                           const std::vector<double>& d, double neutral_eigenvalue = 1e-14);
+                           const std::vector<double>& d, double neutral_eigenvalue = 1e-14,
+                           StabilityDetail detail = StabilityDetail::Mode);
 /// The same on an objective's current state, with a factorisation of its own.
-Stability assess_stability(Objective& f, double neutral_eigenvalue = 1e-14);
+Stability assess_stability(Objective& f, double neutral_eigenvalue = 1e-14,
+                           StabilityDetail detail = StabilityDetail::Mode);
 
 struct NewtonReport {
     bool converged = false;

@@ -341,10 +341,17 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
 
 // Stability out of plane of a planar equilibrium: the 3D Hessian must be positive definite up
 // to neutral modes (the same test Newton converges by). Leaves the planar free set in place.
+// `chol` keeps the 3D pattern's symbolic analysis across the tests of one run.
 Stability stable_out_of_plane(RodNetwork& net, const std::vector<char>& planar_free,
-                              const std::vector<char>& full_free, double neutral) {
+                              const std::vector<char>& full_free, double neutral,
+                              SparseSolver& chol) {
     net.set_free(full_free);
-    Stability st = assess_stability(net, neutral);
+    std::vector<double> g, h, d;
+    net.derivatives(g, h);
+    net.scale(d);
+    if (!chol.analyzed())
+        chol.analyze(net.pattern());
+    Stability st = assess_stability(chol, net.pattern(), h, d, neutral, StabilityDetail::Verdict);
     net.set_free(planar_free);
     return st;
 }
@@ -414,7 +421,8 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
     double continued_from = 2; // the load the 3D continuation started from (none: > 1)
     if (auto_planar && out.ok) {
         const double neutral = o.newton.neutral_eigenvalue;
-        if (stable_out_of_plane(*net, planar_free, full_free, neutral).stable) {
+        SparseSolver check;
+        if (stable_out_of_plane(*net, planar_free, full_free, neutral, check).stable) {
             res.model_reason += "; the planar equilibrium is stable out of plane";
         } else {
             // The last stable planar step (bisection over the steps), then 3D from there with
@@ -423,7 +431,9 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
             while (hi - lo > 1) {
                 int mid = (lo + hi) / 2;
                 net->restore(checkpoints[mid].state);
-                (stable_out_of_plane(*net, planar_free, full_free, neutral).stable ? lo : hi) = mid;
+                (stable_out_of_plane(*net, planar_free, full_free, neutral, check).stable ? lo
+                                                                                          : hi) =
+                    mid;
             }
             double from = 0;
             if (lo >= 0) {
