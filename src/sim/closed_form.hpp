@@ -198,6 +198,71 @@ T bend_twist_of_dots(const T* D, double k10, double k20, double tw0, double lbar
     return (ei_out * d1 * d1 + ei_in * d2 * d2 + gj * dt * dt) / (2.0 * lbar);
 }
 
+/// bend_twist_of_dots with its gradient and Hessian in the seven dot products by hand (the
+/// curvatures are rational in them, the twist an atan2 of two quadratics), times `scale`:
+/// what the assembly uses; bend_twist_of_dots on jets is its tested reference.
+inline Jet<7> bend_twist_of_dots_derivatives(const double* D, double k10, double k20, double tw0,
+                                             double lbar, double ei_out, double ei_in, double gj,
+                                             double scale) {
+    const double inv = 1.0 / (1.0 + D[0]), inv2 = inv * inv, inv3 = inv2 * inv;
+    // kappa1 = (D1 - D2) inv, kappa2 = (D3 - D4) inv.
+    const double n1 = D[1] - D[2], n2 = D[3] - D[4];
+    const double k1 = n1 * inv, k2 = n2 * inv;
+    const double gk1[7] = {-n1 * inv2, inv, -inv, 0, 0, 0, 0};
+    const double gk2[7] = {-n2 * inv2, 0, 0, inv, -inv, 0, 0};
+    // X = D0 D5 - D1 D2 - D3 D4 inv, Y = D1 D4 - D0 D6 - D3 D2 inv.
+    const double X = D[0] * D[5] - D[1] * D[2] - D[3] * D[4] * inv;
+    const double Y = D[1] * D[4] - D[0] * D[6] - D[3] * D[2] * inv;
+    const double gX[7] = {
+        D[5] + D[3] * D[4] * inv2, -D[2], -D[1], -D[4] * inv, -D[3] * inv, D[0], 0};
+    const double gY[7] = {
+        -D[6] + D[3] * D[2] * inv2, D[4], -D[3] * inv, -D[2] * inv, D[1], 0, -D[0]};
+    const double r2 = X * X + Y * Y, r4 = r2 * r2;
+    const double tw = std::atan2(Y, X);
+    const double tX = -Y / r2, tY = X / r2;
+    const double tXX = 2 * X * Y / r4, tXY = (Y * Y - X * X) / r4, tYY = -2 * X * Y / r4;
+    double gt[7];
+    for (int i = 0; i < 7; ++i)
+        gt[i] = tX * gX[i] + tY * gY[i];
+    const double d1 = k1 - k10, d2 = k2 - k20, dt = tw - tw0;
+    const double c = scale / lbar; // E = c/2 (ei_out d1^2 + ei_in d2^2 + gj dt^2)
+    const double a1 = c * ei_out, a2 = c * ei_in, a3 = c * gj;
+    Jet<7> F;
+    F.v = 0.5 * (a1 * d1 * d1 + a2 * d2 * d2 + a3 * dt * dt);
+    for (int i = 0; i < 7; ++i)
+        F.g[i] = a1 * d1 * gk1[i] + a2 * d2 * gk2[i] + a3 * dt * gt[i];
+    // Gauss-Newton part: a (grad mu)(grad mu)^T per measure, and the twist's chain terms.
+    for (int i = 0, t = 0; i < 7; ++i)
+        for (int j = 0; j <= i; ++j, ++t)
+            F.h[t] = a1 * gk1[i] * gk1[j] + a2 * gk2[i] * gk2[j] + a3 * gt[i] * gt[j] +
+                     a3 * dt *
+                         (tXX * gX[i] * gX[j] + tXY * (gX[i] * gY[j] + gY[i] * gX[j]) +
+                          tYY * gY[i] * gY[j]);
+    auto add = [&](int i, int j, double v) {
+        if (i < j)
+            std::swap(i, j);
+        F.h[i * (i + 1) / 2 + j] += v;
+    };
+    // The measures' own second derivatives: kappa1 and kappa2 (rational in D0), X and Y.
+    add(0, 0, a1 * d1 * 2 * n1 * inv3 + a2 * d2 * 2 * n2 * inv3);
+    add(0, 1, -a1 * d1 * inv2);
+    add(0, 2, a1 * d1 * inv2);
+    add(0, 3, -a2 * d2 * inv2);
+    add(0, 4, a2 * d2 * inv2);
+    const double wX = a3 * dt * tX, wY = a3 * dt * tY;
+    add(0, 0, wX * (-2 * D[3] * D[4] * inv3) + wY * (-2 * D[3] * D[2] * inv3));
+    add(0, 3, wX * D[4] * inv2 + wY * D[2] * inv2);
+    add(0, 4, wX * D[3] * inv2);
+    add(0, 5, wX);
+    add(1, 2, -wX);
+    add(3, 4, -wX * inv);
+    add(0, 2, wY * D[3] * inv2);
+    add(0, 6, -wY);
+    add(1, 4, wY);
+    add(2, 3, -wY * inv);
+    return F;
+}
+
 /// The direction angle of a plane vector e (inputs ix, iy): closed-form gradient and Hessian.
 inline Partial angle_partial(double ex, double ey, int ix, int iy) {
     const double r2 = ex * ex + ey * ey, r4 = r2 * r2;

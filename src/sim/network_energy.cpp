@@ -783,11 +783,11 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
             frame_dots(fj, iw, fe, ia, D);
         scale *= m_options.joint_coupling;
     }
-    Jet<7> d[7];
+    double dv[7];
     for (int k = 0; k < 7; ++k)
-        d[k] = Jet<7>::variable(D[k].v, k);
-    const Jet<7> F =
-        scale * bend_twist_of_dots(d, st.c_k1, st.c_k2, st.c_tw, st.c_len, EI_out, EI_in, GJ);
+        dv[k] = D[k].v;
+    const Jet<7> F = bend_twist_of_dots_derivatives(dv, st.c_k1, st.c_k2, st.c_tw, st.c_len, EI_out,
+                                                    EI_in, GJ, scale);
     compose<7>(F, D, g_in, h_in);
     project_inputs(rows, nin, g_in, h_in, nseed, seeded, sink);
     return true;

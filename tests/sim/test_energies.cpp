@@ -1,5 +1,6 @@
 // Every energy term: gradient and Hessian against central finite differences on random
 // configurations; rigid motions give zero gradient; the rest state has zero energy and force.
+#include "sim/closed_form.hpp"
 #include "sim/energies.hpp"
 #include "sim/homogenize.hpp"
 #include "sim/network.hpp"
@@ -305,6 +306,55 @@ template <int N, class F> void check_free_function(F&& f, const std::array<doubl
                 << "Hessian " << i << ", " << j;
         }
     }
+}
+
+// The bending-twisting energy of the seven frame dot products: its hand-written derivatives
+// (the assembly's) against the jets (the reference), at random dot products; and the jets
+// against the energy of the frames themselves.
+TEST(FreeEnergies, BendTwistOfFrameDotsByHandEqualsJets) {
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int trial = 0; trial < 50; ++trial) {
+        double D[7];
+        D[0] = 0.6 + 0.35 * u(rng); // tangents within ~65 degrees
+        for (int k = 1; k < 7; ++k)
+            D[k] = 0.6 * u(rng);
+        D[5] = 0.7 + 0.25 * u(rng);
+        const double k10 = 0.1 * u(rng), k20 = 0.1 * u(rng), tw0 = 0.2 * u(rng);
+        const double lbar = 0.5 + 0.2 * u(rng), scale = 1.3;
+        std::array<Jet<7>, 7> v;
+        for (int k = 0; k < 7; ++k)
+            v[k] = Jet<7>::variable(D[k], k);
+        const Jet<7> ref =
+            scale * bend_twist_of_dots(v.data(), k10, k20, tw0, lbar, 10.7, 4.2, 7.7);
+        const Jet<7> hand =
+            bend_twist_of_dots_derivatives(D, k10, k20, tw0, lbar, 10.7, 4.2, 7.7, scale);
+        double gs = 0, hs = 0;
+        for (double x : ref.g)
+            gs = std::max(gs, std::abs(x));
+        for (double x : ref.h)
+            hs = std::max(hs, std::abs(x));
+        ASSERT_NEAR(hand.v, ref.v, 1e-12 * std::max(1.0, std::abs(ref.v)));
+        for (int i = 0; i < 7; ++i)
+            ASSERT_NEAR(hand.g[i], ref.g[i], 1e-11 * gs) << "gradient " << i;
+        for (int t = 0; t < 28; ++t)
+            ASSERT_NEAR(hand.h[t], ref.h[t], 1e-11 * hs) << "Hessian entry " << t;
+    }
+    // The dot-product form is the frames' energy.
+    V3<double> ta{0.8, 0.6, 0}, tb{0.6, 0.7, 0.3836};
+    const double nb = norm(tb);
+    tb = scaled(1 / nb, tb);
+    V3<double> z{0, 0, 1};
+    Frame<double> fa{ta, transport_const(z, V3<double>{1, 0, 0}, ta)};
+    Frame<double> fb{tb, scaled(std::cos(0.3), transport_const(z, ta, tb)) +
+                             scaled(std::sin(0.3), cross(tb, transport_const(z, ta, tb)))};
+    const V3<double> m2a = cross(fa.t, fa.m1), m2b = cross(fb.t, fb.m1);
+    const double D[7] = {dot(fa.t, fb.t), dot(fa.m1, fb.t),  dot(fa.t, fb.m1), dot(m2a, fb.t),
+                         dot(fa.t, m2b),  dot(fa.m1, fb.m1), dot(fa.m1, m2b)};
+    const double e_frames =
+        bend_twist_energy(fa, fb, 0.05, -0.1, 0.02, 0.6, RodStiffness{10.7, 4.2, 7.7});
+    EXPECT_NEAR(bend_twist_of_dots(D, 0.05, -0.1, 0.02, 0.6, 10.7, 4.2, 7.7), e_frames,
+                1e-12 * std::max(1.0, e_frames));
 }
 
 TEST(FreeEnergies, DerivativesMatchFiniteDifferences) {
