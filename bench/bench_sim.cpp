@@ -124,7 +124,7 @@ void pull(int n) {
       "displace": [{"region": {"min_mm": [%g, %g], "max_mm": [%g, %g]}, "by_mm": [%g, %g]}]})",
                   -c - 1, -c - 1, -c + 1, -c + 1, c - 1, c - 1, c + 1, c + 1, by, by);
     std::string json =
-        std::string(R"({"pdwcam": 1, "patterns": [{"type": "grid", "id": "g",
+        std::string(R"({"pdwcam": 1, "printer": "prusa-xl", "patterns": [{"type": "grid", "id": "g",
       "rows": )") +
         std::to_string(n) + R"(, "columns": )" + std::to_string(n) +
         R"(, "pitch_mm": 4, "overhang_mm": 4, "connections": {"default": "fused"}}])" + conn + "}";

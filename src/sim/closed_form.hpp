@@ -184,10 +184,11 @@ void frame_dots(const FrameJets<NA>& a, const int* ia, const FrameJets<NB>& b, c
 }
 
 /// Bending and twisting energy as a function of the seven frame dot products (frame_dots'
-/// order), equal to bend_twist_energy of the two frames.
-template <class T>
-T bend_twist_of_dots(const T* D, double k10, double k20, double tw0, double lbar, double ei_out,
-                     double ei_in, double gj) {
+/// order), equal to bend_twist_energy of the two frames; the rest quantities (R) constants or
+/// intermediates themselves.
+template <class T, class R>
+T bend_twist_of_dots(const T* D, const R& k10, const R& k20, const R& tw0, const R& lbar,
+                     double ei_out, double ei_in, double gj) {
     using std::atan2;
     const T inv = 1.0 / (1.0 + D[0]);
     const T k1 = (D[1] - D[2]) * inv, k2 = (D[3] - D[4]) * inv;

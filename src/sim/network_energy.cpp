@@ -579,8 +579,6 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
     if (!(st.term == Term::Stretch || st.term == Term::Bend || st.term == Term::Joint))
         return false;
     const bool planar = m_planar_now;
-    if (!planar && !st.cached)
-        return false;
     const int comps = planar ? 2 : 3;
     InputRow rows[JET_MAX];
     int nin = 0;
@@ -727,15 +725,44 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         return true;
     }
 
-    // 3D, rest state cached.
+    // 3D. Where the rest state is not cached, its quantities (rest length, curvatures, twist,
+    // Voronoi length) are intermediates too: jets over the vertices' material coordinates.
     const double EI_out = E * m_section.i_out_of_plane();
     const double GJ = E / (2 * (1 + m_section.poisson)) * m_section.torsion_j();
+    int im[4] = {-1, -1, -1, -1};
+    Partial rest[4]; // length, kappa1, kappa2, twist at rest
+    auto rest_inputs = [&] {
+        for (int i = 0; i < st.nv; ++i) {
+            im[i] = nin;
+            add_material_row(rows[nin++], st, local, i);
+        }
+        using J4 = Jet<4>;
+        Vars<J4> xm;
+        for (int i = 0; i < st.nv; ++i)
+            xm.m[i] = J4::variable(x0.m[i], i);
+        J4 r[4];
+        rest_state<J4>(st, xm, r[0], r[1], r[2], r[3]);
+        for (int k = 0; k < 4; ++k) {
+            rest[k] = partial_of(r[k], im);
+            rest[k].n = st.nv;
+        }
+    };
     if (st.term == Term::Stretch) {
         edge_input(0, 0, 1);
-        Partial z = length_partial<3>(e[0], ie[0]);
-        Jet<1> l = Jet<1>::variable(z.v, 0);
-        Jet<1> strain = l / st.c_len - 1.0;
-        compose<1>((st.stiff * 0.5 * EA * st.c_len) * strain * strain, &z, g_in, h_in);
+        Partial z[2];
+        z[0] = length_partial<3>(e[0], ie[0]);
+        const double f = st.stiff * 0.5 * EA;
+        if (st.cached) {
+            Jet<1> l = Jet<1>::variable(z[0].v, 0);
+            Jet<1> strain = l / st.c_len - 1.0;
+            compose<1>(f * st.c_len * strain * strain, z, g_in, h_in);
+        } else {
+            rest_inputs();
+            z[1] = rest[0];
+            Jet<2> l = Jet<2>::variable(z[0].v, 0), L = Jet<2>::variable(z[1].v, 1);
+            Jet<2> strain = l / L - 1.0;
+            compose<2>(f * L * strain * strain, z, g_in, h_in);
+        }
         project_inputs(rows, nin, g_in, h_in, nseed, seeded, sink);
         return true;
     }
@@ -750,7 +777,7 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
                            V3<double>{m_ref_d1[eg][0], m_ref_d1[eg][1], m_ref_d1[eg][2]},
                            J::variable(x0.twist[slot], 3)));
     };
-    Partial D[7];
+    Partial D[11]; // the seven frame dot products, then the rest quantities if not cached
     double scale = st.stiff;
     if (st.term == Term::Bend) {
         edge_input(0, 0, 1);
@@ -783,12 +810,28 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
             frame_dots(fj, iw, fe, ia, D);
         scale *= m_options.joint_coupling;
     }
-    double dv[7];
-    for (int k = 0; k < 7; ++k)
-        dv[k] = D[k].v;
-    const Jet<7> F = bend_twist_of_dots_derivatives(dv, st.c_k1, st.c_k2, st.c_tw, st.c_len, EI_out,
-                                                    EI_in, GJ, scale);
-    compose<7>(F, D, g_in, h_in);
+    if (st.cached) {
+        double dv[7];
+        for (int k = 0; k < 7; ++k)
+            dv[k] = D[k].v;
+        const Jet<7> F = bend_twist_of_dots_derivatives(dv, st.c_k1, st.c_k2, st.c_tw, st.c_len,
+                                                        EI_out, EI_in, GJ, scale);
+        compose<7>(F, D, g_in, h_in);
+    } else {
+        rest_inputs();
+        // The Voronoi length is half the two rest edges (Bend) or the half edge (Joint): the
+        // rest state's own length.
+        D[7] = rest[1];
+        D[8] = rest[2];
+        D[9] = rest[3];
+        D[10] = rest[0];
+        using J = Jet<11>;
+        J d[11];
+        for (int k = 0; k < 11; ++k)
+            d[k] = J::variable(D[k].v, k);
+        const J F = scale * bend_twist_of_dots(d, d[7], d[8], d[9], d[10], EI_out, EI_in, GJ);
+        compose<11>(F, D, g_in, h_in);
+    }
     project_inputs(rows, nin, g_in, h_in, nseed, seeded, sink);
     return true;
 }
