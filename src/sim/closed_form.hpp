@@ -40,70 +40,62 @@ inline void add_lower(double* h, int r, int c, double v) {
     h[r * (r + 1) / 2 + c] += v;
 }
 
-/// Adds the derivatives of F(z_0, ..., z_{K-1}) (F's jet over the intermediates) to g and h.
+/// Adds the derivatives of F(z_0, ..., z_{K-1}) (F's jet over the intermediates) to g and h,
+/// densely over the union of the intermediates' inputs (at most 20):
+/// H = sum_k F_k H_k + G^T F_zz G with G the K gradients as rows.
 template <int K> void compose(const Jet<K>& F, const Partial* z, double* g, double* h) {
-    bool shared = true; // every intermediate over the same inputs: dense products
-    for (int k = 1; k < K && shared; ++k) {
-        shared = z[k].n == z[0].n;
-        for (int i = 0; i < z[0].n && shared; ++i)
-            shared = z[k].idx[i] == z[0].idx[i];
-    }
-    if (shared) {
-        const int n = z[0].n;
-        double hl[36] = {}, w[K][8];
-        // hl = sum_k F_k H_k + G^T (F_zz G), G the K x n gradients.
-        for (int k = 0; k < K; ++k) {
-            const double fk = F.g[k];
-            for (int i = 0; i < n; ++i)
-                g[z[0].idx[i]] += fk * z[k].g[i];
-            for (int t = 0; t < n * (n + 1) / 2; ++t)
-                hl[t] += fk * z[k].h[t];
-            for (int i = 0; i < n; ++i) {
-                double acc = 0;
-                for (int l = 0; l < K; ++l)
-                    acc += F.h[k >= l ? k * (k + 1) / 2 + l : l * (l + 1) / 2 + k] * z[l].g[i];
-                w[k][i] = acc;
+    constexpr int U = 20;
+    int uidx[U], nu = 0;
+    int pos[K][8]; // each intermediate's inputs in the union
+    for (int k = 0; k < K; ++k)
+        for (int i = 0; i < z[k].n; ++i) {
+            int u = 0;
+            while (u < nu && uidx[u] != z[k].idx[i])
+                ++u;
+            if (u == nu) {
+                assert(nu < U);
+                uidx[nu++] = z[k].idx[i];
             }
+            pos[k][i] = u;
         }
-        for (int k = 0; k < K; ++k)
-            for (int i = 0, t = 0; i < n; ++i) {
-                const double gi = z[k].g[i];
-                for (int j = 0; j <= i; ++j, ++t)
-                    hl[t] += gi * w[k][j];
-            }
-        for (int i = 0, t = 0; i < n; ++i)
-            for (int j = 0; j <= i; ++j, ++t)
-                add_lower(h, z[0].idx[i], z[0].idx[j], hl[t]);
-        return;
-    }
+    double G[K][U] = {}, hl[U * (U + 1) / 2] = {}, gu[U] = {};
     for (int k = 0; k < K; ++k) {
         const Partial& a = z[k];
         const double fk = F.g[k];
-        if (fk != 0)
-            for (int i = 0, t = 0; i < a.n; ++i) {
-                g[a.idx[i]] += fk * a.g[i];
-                for (int j = 0; j <= i; ++j, ++t)
-                    add_lower(h, a.idx[i], a.idx[j], fk * a.h[t]);
+        for (int i = 0, t = 0; i < a.n; ++i) {
+            const int ui = pos[k][i];
+            G[k][ui] = a.g[i];
+            gu[ui] += fk * a.g[i];
+            for (int j = 0; j <= i; ++j, ++t) {
+                int r = ui, c = pos[k][j];
+                if (r < c)
+                    std::swap(r, c);
+                hl[r * (r + 1) / 2 + c] += fk * a.h[t];
             }
-        const double fkk = F.h[k * (k + 1) / 2 + k];
-        if (fkk != 0)
-            for (int i = 0; i < a.n; ++i)
-                for (int j = 0; j <= i; ++j)
-                    add_lower(h, a.idx[i], a.idx[j], fkk * a.g[i] * a.g[j]);
-        for (int l = 0; l < k; ++l) {
-            const double fkl = F.h[k * (k + 1) / 2 + l];
-            if (fkl == 0)
-                continue;
-            const Partial& b = z[l];
-            for (int i = 0; i < a.n; ++i)
-                for (int j = 0; j < b.n; ++j) {
-                    // fkl (ga gb^T + gb ga^T): its diagonal entries twice.
-                    double v = fkl * a.g[i] * b.g[j];
-                    if (a.idx[i] == b.idx[j])
-                        v *= 2;
-                    add_lower(h, a.idx[i], b.idx[j], v);
-                }
         }
+    }
+    for (int k = 0; k < K; ++k) {
+        double w[U];
+        for (int u = 0; u < nu; ++u) {
+            double acc = 0;
+            for (int l = 0; l < K; ++l)
+                acc += F.h[k >= l ? k * (k + 1) / 2 + l : l * (l + 1) / 2 + k] * G[l][u];
+            w[u] = acc;
+        }
+        for (int r = 0, t = 0; r < nu; ++r) {
+            const double gr = G[k][r];
+            if (gr == 0) {
+                t += r + 1;
+                continue;
+            }
+            for (int c = 0; c <= r; ++c, ++t)
+                hl[t] += gr * w[c];
+        }
+    }
+    for (int r = 0, t = 0; r < nu; ++r) {
+        g[uidx[r]] += gu[r];
+        for (int c = 0; c <= r; ++c, ++t)
+            add_lower(h, uidx[r], uidx[c], hl[t]);
     }
 }
 
