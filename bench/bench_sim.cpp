@@ -28,34 +28,46 @@ double now_s() {
         .count();
 }
 
+// Newton iterations and seconds of assembly, factorisation and solve over a simulation's steps.
+struct NewtonTotals {
+    int iterations = 0;
+    double assembly_s = 0, factor_s = 0, solve_s = 0;
+};
+NewtonTotals newton_totals(const sim::SimulationResult& r) {
+    NewtonTotals t;
+    for (const auto& st : r.steps) {
+        t.iterations += st.newton.iterations;
+        t.assembly_s += st.newton.assembly_s;
+        t.factor_s += st.newton.factor_s;
+        t.solve_s += st.newton.solve_s;
+    }
+    return t;
+}
+
 std::string grid20(const char* connections, const char* extra) {
     return std::string(R"({"pdwcam": 1, "patterns": [{"type": "grid", "id": "g", "rows": 20,
       "columns": 20, "pitch_mm": 4, "overhang_mm": 4, "connections": )") +
            connections + "}]" + extra + "}";
 }
 
+// The 20 x 20 patch pulled along its diagonal (corner held, the opposite corner moved 3 mm).
+const char* const PULL20 = R"(, "simulation": {"steps": 10,
+  "fix": [{"region": {"min_mm": [-39, -39], "max_mm": [-37, -37]}}],
+  "displace": [{"region": {"min_mm": [37, 37], "max_mm": [39, 39]}, "by_mm": [3, 3]}]})";
+const char* const PULL20_CONNECTIONS[] = {R"({"default": "fused"})",
+                                          R"({"default": "sliding", "slider": "vertical"})"};
+
 void patch_newton() {
     std::printf("20 x 20 grid patch, diagonal pull by 3 mm (corner held), 10 load steps:\n");
     std::printf("  %-8s %6s %6s %6s %9s %9s %9s %9s %8s\n", "", "model", "DoFs", "iters",
                 "assemble", "factor", "solve", "per iter", "total");
-    for (const char* conn :
-         {R"({"default": "fused"})", R"({"default": "sliding", "slider": "vertical"})"}) {
-        std::string json = grid20(conn, R"(, "simulation": {"steps": 10,
-          "fix": [{"region": {"min_mm": [-39, -39], "max_mm": [-37, -37]}}],
-          "displace": [{"region": {"min_mm": [37, 37], "max_mm": [39, 39]}, "by_mm": [3, 3]}]})");
-        auto d = design::parse_design(json, "bench.json");
+    for (const char* conn : PULL20_CONNECTIONS) {
+        auto d = design::parse_design(grid20(conn, PULL20), "bench.json");
         auto g = design::build_strand_graph(d);
         double t0 = now_s();
         auto r = sim::simulate(g, *d.simulation, sim::Section{});
         double total = now_s() - t0;
-        int it = 0;
-        double a = 0, f = 0, s = 0;
-        for (const auto& st : r.steps) {
-            it += st.newton.iterations;
-            a += st.newton.assembly_s;
-            f += st.newton.factor_s;
-            s += st.newton.solve_s;
-        }
+        const auto [it, a, f, s] = newton_totals(r);
         std::printf("  %-8s %6s %6zu %6d %8.1fms %8.1fms %8.1fms %8.1fms %7.2fs%s\n",
                     std::strstr(conn, "fused") ? "fused" : "sliding", r.model.c_str(), r.free_dofs,
                     it, 1e3 * a / it, 1e3 * f / it, 1e3 * s / it, 1e3 * total / it, total,
@@ -133,14 +145,7 @@ void pull(int n) {
     double t0 = now_s();
     auto r = sim::simulate(g, *d.simulation, sim::Section{});
     double total = now_s() - t0;
-    int it = 0;
-    double a = 0, f = 0, s = 0;
-    for (const auto& st : r.steps) {
-        it += st.newton.iterations;
-        a += st.newton.assembly_s;
-        f += st.newton.factor_s;
-        s += st.newton.solve_s;
-    }
+    const auto [it, a, f, s] = newton_totals(r);
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
     std::printf("%d x %d fused diagonal pull: %s, %zu free DoFs, %d iterations, %.1f ms assembly + "
@@ -247,12 +252,8 @@ void scaling() {
 void assembly_parts() {
     std::printf("\none Newton iteration's parts at the final state of the 20 x 20 diagonal "
                 "pulls (best of 5):\n");
-    for (const char* conn :
-         {R"({"default": "fused"})", R"({"default": "sliding", "slider": "vertical"})"}) {
-        std::string json = grid20(conn, R"(, "simulation": {"steps": 10,
-          "fix": [{"region": {"min_mm": [-39, -39], "max_mm": [-37, -37]}}],
-          "displace": [{"region": {"min_mm": [37, 37], "max_mm": [39, 39]}, "by_mm": [3, 3]}]})");
-        auto d = design::parse_design(json, "bench.json");
+    for (const char* conn : PULL20_CONNECTIONS) {
+        auto d = design::parse_design(grid20(conn, PULL20), "bench.json");
         auto gr = design::build_strand_graph(d);
         auto r = sim::simulate(gr, *d.simulation, sim::Section{});
         std::string what =

@@ -604,8 +604,46 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
     const int last = st.nv - 1;
     double g_in[JET_MAX] = {};
     double h_in[JET_MAX * (JET_MAX + 1) / 2] = {};
-    const RestCurve& curve = m_curves[m_rods[st.rod].strand];
 
+    // Where the rest state is not cached, its quantities (rest length, curvatures, twist,
+    // Voronoi length) are intermediates: jets over the vertices' material coordinates.
+    int im[4] = {-1, -1, -1, -1};
+    Partial rest[4]; // length, kappa1, kappa2, twist at rest
+    auto rest_inputs = [&] {
+        for (int i = 0; i < st.nv; ++i) {
+            im[i] = nin;
+            add_material_row(rows[nin++], st, local, i);
+        }
+        using J4 = Jet<4>;
+        Vars<J4> xm;
+        for (int i = 0; i < st.nv; ++i)
+            xm.m[i] = J4::variable(x0.m[i], i);
+        J4 r[4];
+        rest_state<J4>(st, xm, r[0], r[1], r[2], r[3]);
+        for (int k = 0; k < 4; ++k) {
+            rest[k] = partial_of(r[k], im);
+            rest[k].n = st.nv;
+        }
+    };
+    if (st.term == Term::Stretch) {
+        edge_input(0, 0, 1);
+        Partial z[2];
+        z[0] = planar ? length_partial<2>(e[0], ie[0]) : length_partial<3>(e[0], ie[0]);
+        const double f = st.stiff * 0.5 * EA;
+        if (st.cached) {
+            Jet<1> l = Jet<1>::variable(z[0].v, 0);
+            Jet<1> strain = l / st.c_len - 1.0;
+            compose<1>(f * st.c_len * strain * strain, z, g_in, h_in);
+        } else {
+            rest_inputs();
+            z[1] = rest[0];
+            Jet<2> l = Jet<2>::variable(z[0].v, 0), L = Jet<2>::variable(z[1].v, 1);
+            Jet<2> strain = l / L - 1.0;
+            compose<2>(f * L * strain * strain, z, g_in, h_in);
+        }
+        project_inputs(rows, nin, g_in, h_in, nseed, seeded, sink);
+        return true;
+    }
     if (planar) {
         edge_input(0, 0, 1);
         if (st.term == Term::Bend)
@@ -615,46 +653,13 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
             iw = nin;
             add_dof_row(rows[nin++], st, local, m_joint0 + 3 * st.joint + 2, 1.0);
         }
-        int im[4] = {-1, -1, -1, -1};
         if (!st.cached)
-            for (int i = 0; i < st.nv; ++i) {
-                im[i] = nin;
-                add_material_row(rows[nin++], st, local, i);
-            }
-        // The rest quantities as jets over the material coordinates (constants if cached).
-        using J4 = Jet<4>;
-        auto rest_tangent = [&](int i, int j, J4& l) {
-            V3<J4> a = curve.at(J4::variable(x0.m[i], i)), b = curve.at(J4::variable(x0.m[j], j));
-            J4 dx = b.x - a.x, dy = b.y - a.y;
-            l = sqrt(dx * dx + dy * dy);
-            return std::array<J4, 2>{dx / l, dy / l};
-        };
-        auto rest_partial = [&](const J4& j) {
-            Partial p = partial_of(j, im);
-            p.n = st.nv;
-            return p;
-        };
-        if (st.term == Term::Stretch) {
-            Partial z[2];
-            z[0] = length_partial<2>(e[0], ie[0]);
-            const double f = st.stiff * 0.5 * EA;
-            if (st.cached) {
-                Jet<1> l = Jet<1>::variable(z[0].v, 0);
-                Jet<1> strain = l / st.c_len - 1.0;
-                compose<1>(f * st.c_len * strain * strain, z, g_in, h_in);
-            } else {
-                J4 L;
-                rest_tangent(0, 1, L);
-                z[1] = rest_partial(L);
-                Jet<2> l = Jet<2>::variable(z[0].v, 0), Lj = Jet<2>::variable(z[1].v, 1);
-                Jet<2> strain = l / Lj - 1.0;
-                compose<2>(f * Lj * strain * strain, z, g_in, h_in);
-            }
-        } else {
-            // The turning angle phi between the two tangents (kappa = 2 tan(phi / 2)).
-            Partial z[3];
-            Partial& phi = z[0];
-            double kbar = 0, lbar = 0, ei = EI_in;
+            rest_inputs();
+        // The turning angle phi between the two tangents (kappa = 2 tan(phi / 2)).
+        Partial z[3];
+        Partial& phi = z[0];
+        double ei = EI_in;
+        {
             if (st.term == Term::Bend) {
                 const Partial a = angle_partial(e[0][0], e[0][1], ie[0][0], ie[0][1]);
                 const Partial b = angle_partial(e[1][0], e[1][1], ie[1][0], ie[1][1]);
@@ -690,82 +695,29 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
                                     : std::atan2(jx * ey - jy * ex, jx * ex + jy * ey);
                 ei *= m_options.joint_coupling;
             }
-            const double f = st.stiff * ei / 2;
-            if (st.cached) {
-                kbar = -st.c_k2;
-                lbar = st.c_len;
-                Jet<1> p = Jet<1>::variable(phi.v, 0);
-                Jet<1> d = 2.0 * sin(0.5 * p) / cos(0.5 * p) - kbar;
-                compose<1>(f * d * d / lbar, z, g_in, h_in);
-            } else {
-                J4 pbar, lb;
-                if (st.term == Term::Bend) {
-                    J4 la, lbb;
-                    auto ta = rest_tangent(0, 1, la), tb = rest_tangent(last - 1, last, lbb);
-                    pbar = atan2(ta[0] * tb[1] - ta[1] * tb[0], ta[0] * tb[0] + ta[1] * tb[1]);
-                    lb = 0.5 * (la + lbb);
-                } else {
-                    J4 le;
-                    auto te = rest_tangent(0, 1, le);
-                    const double trx = st.t_rest[0], try_ = st.t_rest[1];
-                    pbar = st.arriving
-                               ? atan2(te[0] * try_ - te[1] * trx, te[0] * trx + te[1] * try_)
-                               : atan2(trx * te[1] - try_ * te[0], trx * te[0] + try_ * te[1]);
-                    lb = 0.5 * le;
-                }
-                z[1] = rest_partial(pbar);
-                z[2] = rest_partial(lb);
-                Jet<3> p = Jet<3>::variable(phi.v, 0), pb = Jet<3>::variable(z[1].v, 1),
-                       l = Jet<3>::variable(z[2].v, 2);
-                Jet<3> d = 2.0 * sin(0.5 * p) / cos(0.5 * p) - 2.0 * sin(0.5 * pb) / cos(0.5 * pb);
-                compose<3>(f * d * d / l, z, g_in, h_in);
-            }
+        }
+        // The energy ei (kappa - kappa_rest)^2 / (2 lbar), kappa at rest = -kappa2 of the rest
+        // state (its frames have m1 = z).
+        const double f = st.stiff * ei / 2;
+        if (st.cached) {
+            Jet<1> p = Jet<1>::variable(phi.v, 0);
+            Jet<1> d = 2.0 * sin(0.5 * p) / cos(0.5 * p) + st.c_k2;
+            compose<1>(f * d * d / st.c_len, z, g_in, h_in);
+        } else {
+            z[1] = rest[2];
+            z[2] = rest[0];
+            Jet<3> p = Jet<3>::variable(phi.v, 0), k2 = Jet<3>::variable(z[1].v, 1),
+                   l = Jet<3>::variable(z[2].v, 2);
+            Jet<3> d = 2.0 * sin(0.5 * p) / cos(0.5 * p) + k2;
+            compose<3>(f * d * d / l, z, g_in, h_in);
         }
         project_inputs(rows, nin, g_in, h_in, nseed, seeded, sink);
         return true;
     }
 
-    // 3D. Where the rest state is not cached, its quantities (rest length, curvatures, twist,
-    // Voronoi length) are intermediates too: jets over the vertices' material coordinates.
+    // 3D.
     const double EI_out = E * m_section.i_out_of_plane();
     const double GJ = E / (2 * (1 + m_section.poisson)) * m_section.torsion_j();
-    int im[4] = {-1, -1, -1, -1};
-    Partial rest[4]; // length, kappa1, kappa2, twist at rest
-    auto rest_inputs = [&] {
-        for (int i = 0; i < st.nv; ++i) {
-            im[i] = nin;
-            add_material_row(rows[nin++], st, local, i);
-        }
-        using J4 = Jet<4>;
-        Vars<J4> xm;
-        for (int i = 0; i < st.nv; ++i)
-            xm.m[i] = J4::variable(x0.m[i], i);
-        J4 r[4];
-        rest_state<J4>(st, xm, r[0], r[1], r[2], r[3]);
-        for (int k = 0; k < 4; ++k) {
-            rest[k] = partial_of(r[k], im);
-            rest[k].n = st.nv;
-        }
-    };
-    if (st.term == Term::Stretch) {
-        edge_input(0, 0, 1);
-        Partial z[2];
-        z[0] = length_partial<3>(e[0], ie[0]);
-        const double f = st.stiff * 0.5 * EA;
-        if (st.cached) {
-            Jet<1> l = Jet<1>::variable(z[0].v, 0);
-            Jet<1> strain = l / st.c_len - 1.0;
-            compose<1>(f * st.c_len * strain * strain, z, g_in, h_in);
-        } else {
-            rest_inputs();
-            z[1] = rest[0];
-            Jet<2> l = Jet<2>::variable(z[0].v, 0), L = Jet<2>::variable(z[1].v, 1);
-            Jet<2> strain = l / L - 1.0;
-            compose<2>(f * L * strain * strain, z, g_in, h_in);
-        }
-        project_inputs(rows, nin, g_in, h_in, nseed, seeded, sink);
-        return true;
-    }
     // The material frame of edge k (inputs: its vector and twist) as jets in 4 variables.
     auto edge_frame = [&](int k, int slot) {
         using J = Jet<4>;
