@@ -43,42 +43,42 @@ RodNetwork::Vars<T> RodNetwork::gather_vars(const Stencil& st, Get&& get) const 
     return x;
 }
 
+// The rest state from the rest curve at the vertices' material coordinates. The rest curve is
+// planar (z = 0) and its frames have m1 = z, so kappa1 and the twist vanish exactly and
+// kappa2 = -kappa with the planar kappa = 2 (ta x tb)_z / (1 + ta . tb) (Bergou's measures on
+// such frames, term by term): computed in 2D.
 template <class T>
 void RodNetwork::rest_state(const Stencil& st, const Vars<T>& x, T& len, T& k1, T& k2,
                             T& tw) const {
-    const Rod& rod = m_rods[st.rod];
-    const V3<double> Z{0, 0, 1};
-    const RestCurve& curve = m_curves[rod.strand];
-    // Rest frame (tangent, m1 = z) and rest length of the edge between vertices i and j.
-    auto rest_edge = [&](int i, int j, Frame<T>& f, T& l) {
-        V3<T> re = curve.at(x.m[j]) - curve.at(x.m[i]);
-        l = norm(re);
-        f = {scaled(1.0 / l, re), lift<T>(Z)};
+    const RestCurve& curve = m_curves[m_rods[st.rod].strand];
+    using std::sqrt;
+    struct P2 {
+        T x, y;
     };
+    auto rest_tangent = [&](int i, int j, T& l) {
+        V3<T> a = curve.at(x.m[i]), b = curve.at(x.m[j]);
+        T dx = b.x - a.x, dy = b.y - a.y;
+        l = sqrt(dx * dx + dy * dy);
+        return P2{dx / l, dy / l};
+    };
+    auto kappa = [](const P2& a, const P2& b) { return planar_curvature(a.x, a.y, b.x, b.y); };
     k1 = k2 = tw = T(0.0);
     switch (st.term) {
     case Term::Stretch:
-        len = norm(curve.at(x.m[1]) - curve.at(x.m[0]));
+        rest_tangent(0, 1, len);
         break;
     case Term::Bend: {
-        Frame<T> a0, b0;
         T la, lb;
-        rest_edge(0, 1, a0, la);
-        rest_edge(st.nv - 2, st.nv - 1, b0, lb);
+        const P2 ta = rest_tangent(0, 1, la), tb = rest_tangent(st.nv - 2, st.nv - 1, lb);
         len = 0.5 * (la + lb);
-        bend_twist_measures(a0, b0, k1, k2, tw);
+        k2 = -kappa(ta, tb);
         break;
     }
     case Term::Joint: {
-        Frame<T> e0;
         T le;
-        rest_edge(0, 1, e0, le);
-        Frame<T> f0{lift<T>(V3<double>{st.t_rest[0], st.t_rest[1], st.t_rest[2]}), lift<T>(Z)};
+        const P2 te = rest_tangent(0, 1, le), tr{T(st.t_rest[0]), T(st.t_rest[1])};
         len = 0.5 * le;
-        if (st.arriving)
-            bend_twist_measures(e0, f0, k1, k2, tw);
-        else
-            bend_twist_measures(f0, e0, k1, k2, tw);
+        k2 = -(st.arriving ? kappa(te, tr) : kappa(tr, te));
         break;
     }
     default:
@@ -93,7 +93,6 @@ void RodNetwork::rest_state(const Stencil& st, const Vars<T>& x, T& len, T& k1, 
 template <class T> T RodNetwork::planar_energy(const Stencil& st, const Vars<T>& x) const {
     const double E = m_section.youngs_modulus_mpa;
     const double EA = m_section.ea(), EI = E * m_section.i_in_plane();
-    const Rod& rod = m_rods[st.rod];
     struct P2 {
         T x, y;
     };
@@ -105,32 +104,14 @@ template <class T> T RodNetwork::planar_energy(const Stencil& st, const Vars<T>&
     };
     auto kappa = [](const P2& a, const P2& b) { return planar_curvature(a.x, a.y, b.x, b.y); };
     const int last = st.nv - 1;
-    // Rest state (k20 = -kappa at rest): cached where nothing slides, else from the rest curve
-    // at the material coordinates, in 2D.
+    // Rest state (k20 = -kappa at rest): cached where nothing slides.
     T len, k20;
     if (st.cached) {
         len = T(st.c_len);
         k20 = T(st.c_k2);
     } else {
-        const RestCurve& curve = m_curves[rod.strand];
-        auto rest_tangent = [&](int i, int j, T& l) {
-            return tangent(curve.at(x.m[i]), curve.at(x.m[j]), l);
-        };
-        k20 = T(0.0);
-        if (st.term == Term::Stretch) {
-            rest_tangent(0, 1, len);
-        } else if (st.term == Term::Bend) {
-            T la, lb;
-            P2 ta = rest_tangent(0, 1, la), tb = rest_tangent(last - 1, last, lb);
-            len = 0.5 * (la + lb);
-            k20 = -kappa(ta, tb);
-        } else {
-            T le;
-            P2 te = rest_tangent(0, 1, le);
-            P2 tr{T(st.t_rest[0]), T(st.t_rest[1])};
-            len = 0.5 * le;
-            k20 = -(st.arriving ? kappa(te, tr) : kappa(tr, te));
-        }
+        T k10, tw0;
+        rest_state<T>(st, x, len, k10, k20, tw0);
     }
     switch (st.term) {
     case Term::Stretch: {
