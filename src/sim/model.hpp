@@ -81,7 +81,7 @@ struct ModelOptions {
     design::GraphOptions graph;
     int threads = 0; ///< assembly threads (0: up to 4, as the machine has cores)
     /// Tests: derivatives by jets seeded on every DoF (the reference) instead of closed forms
-    /// and jets on the stencils' inputs (RodNetwork::use_reference_derivatives).
+    /// in the stencils' inputs (RodNetwork::use_reference_derivatives).
     bool reference_derivatives = false;
     /// Held regions (design coordinates) and the strands they hold (empty: all): where such a
     /// strand leaves one, the patch gets a node on the boundary and one a thousandth of an edge

@@ -87,7 +87,7 @@ class RodNetwork final : public Objective {
     /// to the plane (tested), at a fraction of the cost. On by default.
     void allow_planar_kernels(bool allow) { m_allow_planar = allow; }
     /// Derivatives by jets seeded on every DoF of a stencil (the reference, tests only) instead
-    /// of on the stencil's inputs (Vars), which the DoFs map to linearly.
+    /// of closed forms in the stencil's inputs (Vars), which the DoFs map to linearly.
     void use_reference_derivatives(bool on) { m_reference_derivatives = on; }
     /// Benchmarks: derivatives() assembles only the terms in `mask` (bit per Term).
     void restrict_assembly(unsigned mask) { m_assembly_mask = mask; }

@@ -325,14 +325,12 @@ void RodNetwork::stencil_derivatives_n(const Stencil& st, const std::vector<doub
     sink(nseed, seeded, r.g, r.h);
 }
 
-// A stencil's derivatives by jets seeded on its inputs (Vars) rather than on its DoFs. Every
-// input is linear in the DoFs (a position: its node's DoFs plus the macro strain times its
-// periodic shift; a material coordinate: the slides either side weighted by lambda), and the
-// energies read positions only through their differences, so vertex 0's position is held
-// constant and the others are seeded as they are (their derivative is then the one relative to
-// vertex 0): a 3D bending stencil has 8 inputs where it has 11 to 20 DoFs, a planar one 4.
-// The inputs' gradient and Hessian are mapped to the DoFs by the chain rule through that
-// linear map J: g = J^T g_in, H = J^T H_in J.
+// Derivatives through a stencil's inputs (Vars) rather than its DoFs. Every input is linear in
+// the DoFs (a position: its node's DoFs plus the macro strain times its periodic shift; a
+// material coordinate: the slides either side weighted by lambda; an edge vector: the
+// difference of two positions), so the inputs' gradient and Hessian map to the DoFs by the
+// chain rule through that linear map J: g = J^T g_in, H = J^T H_in J. An InputRow is one row
+// of J over the stencil's seeded DoFs.
 struct RodNetwork::InputRow {
     int n = 0;
     int a[8]; ///< seeded (local) DoF indices
@@ -349,29 +347,15 @@ struct RodNetwork::InputRow {
     }
 };
 
+/// A sliding limit's or the regulariser's input seeded in a jet: one of its sliding coordinates.
 struct RodNetwork::Input {
-    enum Kind : unsigned char { P, M, Twist, W, SlideA, SlideB } kind;
-    int i = 0, c = 0; ///< vertex or edge slot, component
+    enum Kind : unsigned char { SlideA, SlideB } kind;
     double value = 0;
     InputRow row;
 };
 
 template <class T> T& RodNetwork::input_of(Vars<T>& x, const Input& in) {
-    switch (in.kind) {
-    case Input::P:
-        return in.c == 0 ? x.p[in.i].x : in.c == 1 ? x.p[in.i].y : x.p[in.i].z;
-    case Input::M:
-        return x.m[in.i];
-    case Input::Twist:
-        return x.twist[in.i];
-    case Input::W:
-        return in.c == 0 ? x.w.x : in.c == 1 ? x.w.y : x.w.z;
-    case Input::SlideA:
-        return x.slide_a;
-    case Input::SlideB:
-        break;
-    }
-    return x.slide_b;
+    return in.kind == Input::SlideA ? x.slide_a : x.slide_b;
 }
 
 // The chain rule through the linear map from DoFs to inputs: g = J^T g_in, H = J^T H_in J
@@ -417,14 +401,7 @@ template <int N, class Sink>
 void RodNetwork::reduced_derivatives_n(const Stencil& st, const Vars<double>& x0, const Input* in,
                                        int nin, int nseed, const std::array<int, JET_MAX>& seeded,
                                        Sink& sink) const {
-    Vars<Jet<N>> x;
-    for (int i = 0; i < st.nv; ++i) {
-        x.p[i] = {Jet<N>(x0.p[i].x), Jet<N>(x0.p[i].y), Jet<N>(x0.p[i].z)};
-        x.m[i] = Jet<N>(x0.m[i]);
-    }
-    x.twist[0] = Jet<N>(x0.twist[0]);
-    x.twist[1] = Jet<N>(x0.twist[1]);
-    x.w = {Jet<N>(x0.w.x), Jet<N>(x0.w.y), Jet<N>(x0.w.z)};
+    Vars<Jet<N>> x; // the sliding terms read only their sliding coordinates
     x.slide_a = Jet<N>(x0.slide_a);
     x.slide_b = Jet<N>(x0.slide_b);
     for (int k = 0; k < nin; ++k)
@@ -484,69 +461,25 @@ void RodNetwork::reduced_derivatives(const Stencil& st, const std::vector<double
     const Vars<double> x0 = gather_vars<double>(st, get);
     if (closed_form_derivatives(st, x0, local, nseed, seeded, sink))
         return;
-    Input in[JET_MAX];
+    // The sliding limits and the regulariser (the rod terms have closed forms): jets on their
+    // one or two sliding coordinates.
+    assert(st.rod < 0);
+    Input in[2];
     int nin = 0;
-    auto push = [&](Input::Kind kind, int i, int c, double value, const InputRow& row) {
+    auto push = [&](Input::Kind kind, int slide, double value) {
+        InputRow row;
+        add_dof_row(row, st, local, m_slide0 + slide, 1.0);
         if (row.n == 0)
-            return; // reads no free DoF: a constant
-        assert(nin < JET_MAX);
+            return; // a fixed slide: a constant
         in[nin].kind = kind;
-        in[nin].i = i;
-        in[nin].c = c;
         in[nin].value = value;
         in[nin++].row = row;
     };
-    if (st.rod >= 0) {
-        const int comps = m_planar_now ? 2 : 3;
-        for (int i = 1; i < st.nv; ++i)
-            for (int c = 0; c < comps; ++c) {
-                InputRow row;
-                add_position_row(row, st, local, i, c, 1.0);
-                add_position_row(row, st, local, 0, c, -1.0);
-                const double value = c == 0 ? x0.p[i].x : c == 1 ? x0.p[i].y : x0.p[i].z;
-                push(Input::P, i, c, value, row);
-            }
-        if (!st.cached)
-            for (int i = 0; i < st.nv; ++i) {
-                InputRow row;
-                add_material_row(row, st, local, i);
-                push(Input::M, i, 0, x0.m[i], row);
-            }
-        if (!m_planar_now)
-            for (int i = 0; i < 2; ++i)
-                if (st.edge[i] >= 0) {
-                    InputRow row;
-                    add_dof_row(row, st, local, m_twist0 + st.edge[i], 1.0);
-                    push(Input::Twist, i, 0, x0.twist[i], row);
-                }
-        if (st.term == Term::Joint)
-            for (int c = m_planar_now ? 2 : 0; c < 3; ++c) {
-                InputRow row;
-                add_dof_row(row, st, local, m_joint0 + 3 * st.joint + c, 1.0);
-                push(Input::W, 0, c, c == 0 ? x0.w.x : c == 1 ? x0.w.y : x0.w.z, row);
-            }
-    } else {
-        if (st.slide_a >= 0) {
-            InputRow row;
-            add_dof_row(row, st, local, m_slide0 + st.slide_a, 1.0);
-            push(Input::SlideA, 0, 0, x0.slide_a, row);
-        }
-        if (st.slide_b >= 0) {
-            InputRow row;
-            add_dof_row(row, st, local, m_slide0 + st.slide_b, 1.0);
-            push(Input::SlideB, 0, 0, x0.slide_b, row);
-        }
-    }
-    if (nin <= 4)
-        reduced_derivatives_n<4>(st, x0, in, nin, nseed, seeded, sink);
-    else if (nin <= 8)
-        reduced_derivatives_n<8>(st, x0, in, nin, nseed, seeded, sink);
-    else if (nin <= 12)
-        reduced_derivatives_n<12>(st, x0, in, nin, nseed, seeded, sink);
-    else if (nin <= 16)
-        reduced_derivatives_n<16>(st, x0, in, nin, nseed, seeded, sink);
-    else
-        reduced_derivatives_n<JET_MAX>(st, x0, in, nin, nseed, seeded, sink);
+    if (st.slide_a >= 0)
+        push(Input::SlideA, st.slide_a, x0.slide_a);
+    if (st.slide_b >= 0)
+        push(Input::SlideB, st.slide_b, x0.slide_b);
+    reduced_derivatives_n<2>(st, x0, in, nin, nseed, seeded, sink);
 }
 
 // The stretching, bending-twisting and joint kernels by composition (closed_form.hpp): planar

@@ -42,7 +42,7 @@ struct RodNetwork::Stencil {
 
 /// The inputs of one stencil's energy, gathered from the DoFs: what every kernel reads (the
 /// positions, material coordinates and twists of its vertices and edges, a joint's rotation, a
-/// sliding limit's coordinates). Derivatives seed these, not the DoFs they are linear in.
+/// sliding limit's coordinates). Derivatives are taken in these, which are linear in the DoFs.
 template <class T> struct RodNetwork::Vars {
     V3<T> p[4];         ///< positions of Stencil::vtx
     T m[4];             ///< their material coordinates (read where the rest state is not cached)

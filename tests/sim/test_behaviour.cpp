@@ -32,7 +32,7 @@ ExampleRun run_example(const std::string& name, bool naive = false,
     return r;
 }
 
-// The assembly's closed forms and input jets reach the state the DoF-seeded jets (the
+// The assembly's closed forms reach the state the DoF-seeded jets (the
 // reference, the derivatives before them) reach, to 1e-6 of the largest displacement: in 3D
 // after buckling, planar along a sliding mechanism, and the actuation sheet's large slides.
 TEST(Behaviour, FastDerivativesReachTheReferenceState) {

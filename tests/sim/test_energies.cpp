@@ -170,11 +170,12 @@ TEST(Energies, PlanarKernelsEqualThe3DEnergiesInThePlane) {
     }
 }
 
-// The assembly seeds jets on each stencil's inputs (positions relative to its first vertex,
-// material coordinates, twists) and maps them to the DoFs; the reference seeds every DoF. Both
-// must give the same gradient and sparse Hessian, in 3D and planar states, with sliding
-// coordinates, fused joints, closed strands and the macro strain of periodic cells.
-TEST(Energies, InputJetsEqualTheDofJets) {
+// The assembly's derivatives (closed forms by composition for the rod terms, jets on the
+// sliding coordinates for the sliding terms, both mapped to the DoFs through the inputs' linear
+// map) against the reference, jets seeded on every DoF: the same gradient and sparse Hessian,
+// in 3D and planar states, with sliding coordinates, fused joints, closed strands and the
+// macro strain of periodic cells.
+TEST(Energies, FastDerivativesEqualTheDofJets) {
     auto compare = [](RodNetwork& net, bool planar, const char* what) {
         std::mt19937 rng(13);
         std::uniform_real_distribution<double> u(-1, 1);
