@@ -1,9 +1,11 @@
 // Simulator benchmarks (a timed run, not ctest): Newton on a 20 x 20 grid patch split into
-// assembly, factorisation and solve; homogenisation of the authors' periodic 20 x 20 grid at
-// 10 % strain (0 and 45 degrees, fused and sliding); all 200 small-strain directions for the
-// grid, squares and circle cells and 10 % strain from rest (as `pdwcam preview` runs them).
-// Usage: bench_sim [patch|assembly|scaling|authors|preview ...] (default: all); bench_sim pull N
-// (an N x N fused diagonal pull, time and peak memory).
+// assembly, factorisation and solve (patch); one iteration's parts by term, reference against
+// closed forms, 1 and 2 threads (assembly); the scaling curve of grid, squares and circles
+// patches (scaling; scaling-large: the grid at 0.5 mm edges to 6.5 x 10^5 DoFs); the authors'
+// periodic 20 x 20 grid at 10 % strain (authors); all 200 directions of the example cells at
+// small strain and at 10 % from rest (preview).
+// Usage: bench_sim [section ...] (default: all but scaling-large); bench_sim pull N (an N x N
+// fused diagonal pull: time, parts per iteration, peak memory).
 #include "design/design.hpp"
 #include "design/strand_graph.hpp"
 #include "job/job.hpp"
@@ -160,7 +162,7 @@ void pull(int n) {
 // and in plane; per size: DoFs, assembly on 1 and 2 threads, CHOLMOD's analysis, simplicial and
 // supernodal factorisation (of the rest Hessian shifted by 1e-8 of the lumped stiffness: a free
 // patch has rigid modes), solve, nonzeros of the Hessian and of its factor, peak memory so far.
-void scaling() {
+void scaling(bool large) {
     std::printf("\nscaling (rest state, all DoFs free, 1 mm edges); ms per iteration's part:\n");
     std::printf("%-8s %-6s %4s %8s %9s %9s %9s %9s %9s %7s %10s %11s %7s\n", "pattern", "model",
                 "n", "DoFs", "asm 1t", "asm 2t", "analysis", "simplic.", "supernod.", "solve",
@@ -169,6 +171,7 @@ void scaling() {
         const char* name;
         const char* json; // %d: rows and columns
         std::vector<int> sizes;
+        double edge_mm = 1.0;
     };
     const Pattern patterns[] = {
         {"grid",
@@ -186,7 +189,18 @@ void scaling() {
             "radius_mm": 8, "overlap": 0.1, "connections": {"default": "fused"}}]})",
          {1, 2, 5, 10, 20}},
     };
-    for (const Pattern& pat : patterns)
+    // `scaling-large`: the 100 x 100 pull's resolution (0.5 mm edges, 6.5 x 10^5 DoFs in 3D),
+    // where the supernodal factorisation's advantage shows.
+    const Pattern fine{"grid/0.5",
+                       R"({"pdwcam": 1, "printer": "prusa-xl", "patterns": [{"type": "grid",
+            "id": "g", "rows": %d, "columns": %d, "pitch_mm": 4, "overhang_mm": 4,
+            "connections": {"default": "fused"}}]})",
+                       {50, 100},
+                       0.5};
+    std::vector<Pattern> run(std::begin(patterns), std::end(patterns));
+    if (large)
+        run = {fine};
+    for (const Pattern& pat : run)
         for (int n : pat.sizes) {
             char json[1024];
             std::snprintf(json, sizeof json, pat.json, n, n);
@@ -198,7 +212,9 @@ void scaling() {
                 continue;
             }
             auto g = design::build_strand_graph(d);
-            auto net = sim::build_patch_model(g, sim::Section{});
+            sim::ModelOptions mo;
+            mo.max_edge_mm = pat.edge_mm;
+            auto net = sim::build_patch_model(g, sim::Section{}, mo);
             for (bool planar : {false, true}) {
                 std::vector<char> free(net->dof_count(), 1);
                 if (planar)
@@ -365,7 +381,9 @@ int main(int argc, char** argv) {
     if (want("assembly"))
         assembly_parts();
     if (want("scaling"))
-        scaling();
+        scaling(false);
+    if (argc >= 2 && want("scaling-large"))
+        scaling(true);
     if (want("authors"))
         authors_comparison();
     if (want("preview"))
