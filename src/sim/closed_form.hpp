@@ -20,6 +20,7 @@
 
 #include <cassert>
 #include <cmath>
+#include <utility>
 
 namespace pdw::sim {
 
