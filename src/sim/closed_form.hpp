@@ -45,11 +45,28 @@ inline void add_lower(double* h, int r, int c, double v) {
 /// densely over the union of the intermediates' inputs (at most 20):
 /// H = sum_k F_k H_k + G^T F_zz G with G the K gradients as rows.
 template <int K> void compose(const Jet<K>& F, const Partial* z, double* g, double* h) {
+    if constexpr (K == 1) { // one intermediate: F' grad z, F' H_z + F'' grad z grad z^T
+        const Partial& a = z[0];
+        for (int i = 0, t = 0; i < a.n; ++i) {
+            g[a.idx[i]] += F.g[0] * a.g[i];
+            for (int j = 0; j <= i; ++j, ++t)
+                add_lower(h, a.idx[i], a.idx[j], F.g[0] * a.h[t] + F.h[0] * a.g[i] * a.g[j]);
+        }
+        return;
+    }
     constexpr int U = 20;
     int uidx[U], nu = 0;
     int pos[K][8]; // each intermediate's inputs in the union
-    for (int k = 0; k < K; ++k)
+    for (int k = 0; k < K; ++k) {
+        // The common case first: the same inputs as the previous intermediate.
+        bool same = k > 0 && z[k].n == z[k - 1].n;
+        for (int i = 0; same && i < z[k].n; ++i)
+            same = z[k].idx[i] == z[k - 1].idx[i];
         for (int i = 0; i < z[k].n; ++i) {
+            if (same) {
+                pos[k][i] = pos[k - 1][i];
+                continue;
+            }
             int u = 0;
             while (u < nu && uidx[u] != z[k].idx[i])
                 ++u;
@@ -59,7 +76,15 @@ template <int K> void compose(const Jet<K>& F, const Partial* z, double* g, doub
             }
             pos[k][i] = u;
         }
-    double G[K][U] = {}, hl[U * (U + 1) / 2] = {}, gu[U] = {};
+    }
+    double G[K][U], hl[U * (U + 1) / 2], gu[U];
+    for (int k = 0; k < K; ++k)
+        for (int u = 0; u < nu; ++u)
+            G[k][u] = 0;
+    for (int t = 0; t < nu * (nu + 1) / 2; ++t)
+        hl[t] = 0;
+    for (int u = 0; u < nu; ++u)
+        gu[u] = 0;
     for (int k = 0; k < K; ++k) {
         const Partial& a = z[k];
         const double fk = F.g[k];
