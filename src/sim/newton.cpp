@@ -131,15 +131,6 @@ Stability assess_stability(SparseSolver& chol, const SparsePattern& p, const std
     return st;
 }
 
-Stability assess_stability(Objective& f, double neutral_eigenvalue, StabilityDetail detail) {
-    std::vector<double> g, h, d;
-    f.derivatives(g, h);
-    f.scale(d);
-    SparseSolver chol;
-    chol.analyze(f.pattern());
-    return assess_stability(chol, f.pattern(), h, d, neutral_eigenvalue, detail);
-}
-
 // At a stationary point whose Hessian is indefinite (a symmetric state that must buckle), step
 // along the direction of most negative curvature, as far as the energy decreases.
 bool NewtonSolver::escape_saddle(Objective& f, const std::vector<double>& v) {

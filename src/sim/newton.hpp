@@ -72,9 +72,6 @@ enum class StabilityDetail {
 Stability assess_stability(SparseSolver& chol, const SparsePattern& p, const std::vector<double>& h,
                            const std::vector<double>& d, double neutral_eigenvalue = 1e-14,
                            StabilityDetail detail = StabilityDetail::Mode);
-/// The same on an objective's current state, with a factorisation of its own.
-Stability assess_stability(Objective& f, double neutral_eigenvalue = 1e-14,
-                           StabilityDetail detail = StabilityDetail::Mode);
 
 struct NewtonReport {
     bool converged = false;

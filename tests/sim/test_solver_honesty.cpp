@@ -214,6 +214,15 @@ TEST(SolverHonesty, StabilityTellsTinyNegativeFromNeutral) {
         Stability st = assess_stability(chol, p, matrix(neg), d);
         EXPECT_FALSE(st.stable) << neg;
         EXPECT_NEAR(st.lowest, neg, 1e-3 * std::abs(neg) + 1e-15) << st.describe();
+        // A verdict only (the out-of-plane checks): the same answer, the eigenvalue bounded.
+        Stability v = assess_stability(chol, p, matrix(neg), d, 1e-14, StabilityDetail::Verdict);
+        EXPECT_FALSE(v.stable) << neg;
+        EXPECT_LE(v.lowest, -1e-14);
+        EXPECT_TRUE(v.mode.empty());
+    }
+    for (double lowest : {1e-3, 0.0}) {
+        Stability v = assess_stability(chol, p, matrix(lowest), d, 1e-14, StabilityDetail::Verdict);
+        EXPECT_TRUE(v.stable) << lowest << ": " << v.describe();
     }
 }
 
