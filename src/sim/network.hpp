@@ -158,8 +158,8 @@ class RodNetwork final : public Objective {
     static int seed_of(const Stencil& st, const std::array<int, 20>& local, int dof);
     void add_dof_row(InputRow& row, const Stencil& st, const std::array<int, 20>& local, int dof,
                      double coef) const;
-    void add_position_row(InputRow& row, const Stencil& st, const std::array<int, 20>& local, int i,
-                          int c, double sign) const;
+    void add_position_rows(InputRow* rows, int comps, const Stencil& st,
+                           const std::array<int, 20>& local, int i, double sign) const;
     void add_material_row(InputRow& row, const Stencil& st, const std::array<int, 20>& local,
                           int i) const;
     template <class Sink>

@@ -428,19 +428,22 @@ void RodNetwork::add_dof_row(InputRow& row, const Stencil& st,
         row.add(l, coef);
 }
 
-// Position component c of stencil vertex i, times sign: its node's DoF, plus the macro
-// strain's share where the vertex is a periodic image.
-void RodNetwork::add_position_row(InputRow& row, const Stencil& st,
-                                  const std::array<int, JET_MAX>& local, int i, int c,
-                                  double sign) const {
+// The position of stencil vertex i, times sign, into rows[0..comps) (x, y, z): its node's
+// DoFs, plus the macro strain's share where the vertex is a periodic image (the map's three
+// columns evaluated once for both in-plane components).
+void RodNetwork::add_position_rows(InputRow* rows, int comps, const Stencil& st,
+                                   const std::array<int, JET_MAX>& local, int i,
+                                   double sign) const {
     const RodVertex& v = m_rods[st.rod].v[st.vtx[i]];
-    add_dof_row(row, st, local, 3 * v.node + c, sign);
-    if (c < 2 && m_macro0 >= 0 && (v.shift.x != 0 || v.shift.y != 0))
+    for (int c = 0; c < comps; ++c)
+        add_dof_row(rows[c], st, local, 3 * v.node + c, sign);
+    if (m_macro0 >= 0 && (v.shift.x != 0 || v.shift.y != 0))
         for (int j = 0; j < 3; ++j) {
             double cx = 0, cy = 0;
             macro_shift(
                 v.shift, [&](int d) { return d == m_macro0 + j ? 1.0 : 0.0; }, cx, cy);
-            add_dof_row(row, st, local, m_macro0 + j, sign * (c == 0 ? cx : cy));
+            add_dof_row(rows[0], st, local, m_macro0 + j, sign * cx);
+            add_dof_row(rows[1], st, local, m_macro0 + j, sign * cy);
         }
 }
 
@@ -502,9 +505,9 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
     auto edge_input = [&](int k, int i0, int i1) {
         const V3<double> d = x0.p[i1] - x0.p[i0];
         const double dv[3] = {d.x, d.y, d.z};
+        add_position_rows(rows + nin, comps, st, local, i1, 1.0);
+        add_position_rows(rows + nin, comps, st, local, i0, -1.0);
         for (int c = 0; c < comps; ++c) {
-            add_position_row(rows[nin], st, local, i1, c, 1.0);
-            add_position_row(rows[nin], st, local, i0, c, -1.0);
             e[k][c] = dv[c];
             ie[k][c] = nin++;
         }
@@ -543,17 +546,14 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         edge_input(0, 0, 1);
         Partial z[2];
         z[0] = planar ? length_partial<2>(e[0], ie[0]) : length_partial<3>(e[0], ie[0]);
-        const double f = st.stiff * 0.5 * EA;
         if (st.cached) {
-            Jet<1> l = Jet<1>::variable(z[0].v, 0);
-            Jet<1> strain = l / st.c_len - 1.0;
-            compose<1>(f * st.c_len * strain * strain, z, g_in, h_in);
+            const Jet<1> l = Jet<1>::variable(z[0].v, 0);
+            compose<1>(st.stiff * stretch_energy(l, Jet<1>(st.c_len), EA), z, g_in, h_in);
         } else {
             rest_inputs();
             z[1] = rest[0];
-            Jet<2> l = Jet<2>::variable(z[0].v, 0), L = Jet<2>::variable(z[1].v, 1);
-            Jet<2> strain = l / L - 1.0;
-            compose<2>(f * L * strain * strain, z, g_in, h_in);
+            const Jet<2> l = Jet<2>::variable(z[0].v, 0), L = Jet<2>::variable(z[1].v, 1);
+            compose<2>(st.stiff * stretch_energy(l, L, EA), z, g_in, h_in);
         }
         project_inputs(rows, nin, g_in, h_in, nseed, seeded, sink);
         return true;
@@ -610,20 +610,20 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
                 ei *= m_options.joint_coupling;
             }
         }
-        // The energy ei (kappa - kappa_rest)^2 / (2 lbar), kappa at rest = -kappa2 of the rest
+        // planar_bend_energy of kappa = 2 tan(phi / 2); kappa at rest = -kappa2 of the rest
         // state (its frames have m1 = z).
-        const double f = st.stiff * ei / 2;
         if (st.cached) {
-            Jet<1> p = Jet<1>::variable(phi.v, 0);
-            Jet<1> d = 2.0 * sin(0.5 * p) / cos(0.5 * p) + st.c_k2;
-            compose<1>(f * d * d / st.c_len, z, g_in, h_in);
+            const Jet<1> p = Jet<1>::variable(phi.v, 0);
+            const Jet<1> kappa = 2.0 * sin(0.5 * p) / cos(0.5 * p);
+            compose<1>(st.stiff * planar_bend_energy(kappa, Jet<1>(-st.c_k2), Jet<1>(st.c_len), ei),
+                       z, g_in, h_in);
         } else {
             z[1] = rest[2];
             z[2] = rest[0];
-            Jet<3> p = Jet<3>::variable(phi.v, 0), k2 = Jet<3>::variable(z[1].v, 1),
-                   l = Jet<3>::variable(z[2].v, 2);
-            Jet<3> d = 2.0 * sin(0.5 * p) / cos(0.5 * p) + k2;
-            compose<3>(f * d * d / l, z, g_in, h_in);
+            const Jet<3> p = Jet<3>::variable(phi.v, 0), k2 = Jet<3>::variable(z[1].v, 1),
+                         l = Jet<3>::variable(z[2].v, 2);
+            const Jet<3> kappa = 2.0 * sin(0.5 * p) / cos(0.5 * p);
+            compose<3>(st.stiff * planar_bend_energy(kappa, -k2, l, ei), z, g_in, h_in);
         }
         project_inputs(rows, nin, g_in, h_in, nseed, seeded, sink);
         return true;
