@@ -4,8 +4,8 @@
 // patches (scaling; scaling-large: the grid at 0.5 mm edges to 6.5 x 10^5 DoFs); the authors'
 // periodic 20 x 20 grid at 10 % strain (authors); all 200 directions of the example cells at
 // small strain and at 10 % from rest (preview).
-// Usage: bench_sim [section ...] (default: all but scaling-large); bench_sim pull N (an N x N
-// fused diagonal pull: time, parts per iteration, peak memory).
+// Usage: bench_sim [section ...] (default: all but scaling-large); bench_sim pull N [--steps] (an N
+// x N fused diagonal pull: time, parts per iteration, peak memory; each load step's iterations).
 #include "design/design.hpp"
 #include "design/strand_graph.hpp"
 #include "job/job.hpp"
@@ -130,7 +130,7 @@ void iteration_parts(sim::RodNetwork& net, const char* what) {
 
 // One n x n fused grid pulled along its diagonal (the 20 x 20 pull at the same strain): time,
 // iterations, the per-iteration parts and the peak memory of this process.
-void pull(int n) {
+void pull(int n, bool steps) {
     char conn[1024];
     const double c = 2.0 * (n - 1), by = 3.0 * (n - 1) / 19.0;
     std::snprintf(conn, sizeof conn, R"(, "simulation": {"steps": 10,
@@ -156,6 +156,13 @@ void pull(int n) {
                 n, n, r.model.c_str(), r.free_dofs, it, 1e3 * a / it, 1e3 * f / it, 1e3 * s / it,
                 total, static_cast<double>(ru.ru_maxrss) / 1024.0,
                 r.converged ? "" : "  (NOT CONVERGED)");
+    if (steps) // where the iterations go: per load step
+        for (const auto& st : r.steps)
+            std::printf("  load %6.3f: %3d iterations, %2d regularised, %d perturbations, residual "
+                        "%.2e N%s\n",
+                        st.load_factor, st.newton.iterations, st.newton.regularized_steps,
+                        st.newton.perturbations, st.newton.residual,
+                        st.newton.converged ? "" : " (failed)");
 }
 
 // The scaling curve: a patch of n x n of each pattern at its rest state, all DoFs free (3D)
@@ -364,8 +371,8 @@ void preview_cells() {
 } // namespace
 
 int main(int argc, char** argv) {
-    if (argc == 3 && std::strcmp(argv[1], "pull") == 0) {
-        pull(std::atoi(argv[2]));
+    if ((argc == 3 || argc == 4) && std::strcmp(argv[1], "pull") == 0) {
+        pull(std::atoi(argv[2]), argc == 4 && std::strcmp(argv[3], "--steps") == 0);
         return 0;
     }
     auto want = [&](const char* s) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
 
 namespace pdw::sim {
 
@@ -60,6 +61,12 @@ struct SparseSolver::Impl {
     bool eigen_analyzed = false;
     std::size_t n = 0;
     std::vector<int> diag; ///< slot of each diagonal entry
+    // CHOLMOD factorises the matrix in its fill-reducing order. Handed the pattern's order it
+    // would permute (and, simplicial, transpose twice) a fresh copy at every factorisation, a
+    // quarter of a pull's time; instead A holds the permuted matrix, filled through `slot`, and
+    // is analysed in its natural order. perm[i]: the pattern's row at permuted row i.
+    std::vector<int> slot, perm;
+    std::vector<double> pb; ///< a right-hand side in the permuted order
     explicit Impl(LinearSolverKind kind) {
         cholmod_start(&c);
         c.print = 0;
@@ -89,6 +96,20 @@ struct SparseSolver::Impl {
             for (std::size_t j = 0; j < n; ++j)
                 dst[diag[j]] += shift[j];
     }
+    /// CHOLMOD's copy: values through the slots, the shift on the permuted diagonal.
+    void load_permuted(const std::vector<double>& values, const std::vector<double>& shift) {
+        auto* x = static_cast<double*>(A->x);
+        for (std::size_t k = 0; k < values.size(); ++k)
+            x[slot[k]] = values[k];
+        if (!shift.empty())
+            for (std::size_t j = 0; j < n; ++j)
+                x[slot[diag[j]]] += shift[j];
+    }
+    /// The symbolic analysis of the pattern `p` (upper CSC) for CHOLMOD: the fill-reducing
+    /// ordering on the pattern itself, then the matrix stored permuted (upper for the
+    /// simplicial kind, lower for the supernodal one: the layouts each factorises without a
+    /// copy) and analysed again in its natural order, which keeps the ordering's fill.
+    void analyze_cholmod(const SparsePattern& p, bool supernodal, int ordering);
 };
 
 SparseSolver::SparseSolver(LinearSolverKind kind) : m_kind(kind), m(std::make_unique<Impl>(kind)) {}
@@ -123,22 +144,82 @@ void SparseSolver::analyze(const SparsePattern& p) {
         m->eigen_analyzed = true;
         return;
     }
-    m->A = cholmod_allocate_sparse(p.n, p.n, nnz, 1, 1, 1, CHOLMOD_REAL, &m->c);
-    if (!m->A)
-        throw std::runtime_error("CHOLMOD: out of memory allocating the Hessian");
-    auto* Ap = static_cast<int*>(m->A->p);
-    auto* Ai = static_cast<int*>(m->A->i);
-    std::memcpy(Ap, p.col_start.data(), (p.n + 1) * sizeof(int));
-    std::memcpy(Ai, p.row.data(), nnz * sizeof(int));
-    m->c.nmethods = 1;
     // The ordering decides the cost on woven grids (AMD fills ~15x more than METIS at 1e5
     // DoFs); METIS's own overhead only pays off on larger systems.
-    m->c.method[0].ordering = p.n >= 3000 ? CHOLMOD_METIS : CHOLMOD_AMD;
     m_ordering = p.n >= 3000 ? "METIS" : "AMD";
-    m->c.postorder = 1;
-    m->L = cholmod_analyze(m->A, &m->c);
-    if (!m->L || m->c.status < 0)
-        throw std::runtime_error("CHOLMOD: symbolic analysis failed");
+    m->analyze_cholmod(p, m_kind == LinearSolverKind::CholmodSupernodal,
+                       p.n >= 3000 ? CHOLMOD_METIS : CHOLMOD_AMD);
+}
+
+void SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal, int ordering) {
+    const std::size_t nnz = p.row.size();
+    auto sparse = [&](int stype) {
+        cholmod_sparse* s = cholmod_allocate_sparse(p.n, p.n, nnz, 1, 1, stype, CHOLMOD_REAL, &c);
+        if (!s)
+            throw std::runtime_error("CHOLMOD: out of memory allocating the Hessian");
+        return s;
+    };
+    auto analyse = [&](int method, int postorder) {
+        c.nmethods = 1;
+        c.method[0].ordering = method;
+        c.postorder = postorder;
+        cholmod_factor* f = cholmod_analyze(A, &c);
+        if (!f || c.status < 0)
+            throw std::runtime_error("CHOLMOD: symbolic analysis failed");
+        return f;
+    };
+    // The ordering (with its postorder) of the pattern as given.
+    A = sparse(1);
+    std::memcpy(A->p, p.col_start.data(), (p.n + 1) * sizeof(int));
+    std::memcpy(A->i, p.row.data(), nnz * sizeof(int));
+    L = analyse(ordering, 1);
+    const auto* P = static_cast<const int*>(L->Perm);
+    perm.assign(P, P + p.n);
+    cholmod_free_factor(&L, &c);
+    cholmod_free_sparse(&A, &c);
+    // The permuted matrix's pattern: entry (r, j) of the upper pattern goes to (pinv[r],
+    // pinv[j]), into the upper triangle (simplicial) or the lower one (supernodal), rows sorted
+    // within each column.
+    std::vector<int> pinv(p.n);
+    for (std::size_t i = 0; i < p.n; ++i)
+        pinv[static_cast<std::size_t>(perm[i])] = static_cast<int>(i);
+    A = sparse(supernodal ? -1 : 1);
+    auto* Ap = static_cast<int*>(A->p);
+    auto* Ai = static_cast<int*>(A->i);
+    auto place = [&](int r, int j) { // (row, column) in the permuted storage
+        int a = pinv[static_cast<std::size_t>(r)], b = pinv[static_cast<std::size_t>(j)];
+        return supernodal == (a < b) ? std::pair{b, a} : std::pair{a, b};
+    };
+    std::fill(Ap, Ap + p.n + 1, 0);
+    for (std::size_t j = 0; j < p.n; ++j)
+        for (int k = p.col_start[j]; k < p.col_start[j + 1]; ++k)
+            ++Ap[place(p.row[k], static_cast<int>(j)).second + 1];
+    for (std::size_t j = 0; j < p.n; ++j)
+        Ap[j + 1] += Ap[j];
+    // Counting sort by row, then by column: columns come out with sorted rows.
+    std::vector<std::pair<int, int>> entries(nnz); // (row, column) of each pattern slot
+    std::vector<int> by_row(p.n + 1, 0), order(nnz), next(Ap, Ap + p.n);
+    for (std::size_t j = 0; j < p.n; ++j)
+        for (int k = p.col_start[j]; k < p.col_start[j + 1]; ++k) {
+            entries[static_cast<std::size_t>(k)] = place(p.row[k], static_cast<int>(j));
+            ++by_row[static_cast<std::size_t>(entries[static_cast<std::size_t>(k)].first) + 1];
+        }
+    for (std::size_t i = 0; i < p.n; ++i)
+        by_row[i + 1] += by_row[i];
+    for (std::size_t k = 0; k < nnz; ++k)
+        order[static_cast<std::size_t>(by_row[static_cast<std::size_t>(entries[k].first)]++)] =
+            static_cast<int>(k);
+    slot.assign(nnz, -1);
+    for (int k : order) {
+        auto [r, j] = entries[static_cast<std::size_t>(k)];
+        int at = next[static_cast<std::size_t>(j)]++;
+        Ai[at] = r;
+        slot[static_cast<std::size_t>(k)] = at;
+    }
+    // Natural order, no postorder: the permutation above already is one.
+    L = analyse(CHOLMOD_NATURAL, 0);
+    if (L->ordering != CHOLMOD_NATURAL)
+        throw std::runtime_error("CHOLMOD: the permuted matrix was reordered");
 }
 
 double SparseSolver::factor_nonzeros() const {
@@ -166,7 +247,7 @@ bool SparseSolver::factorize(const std::vector<double>& values, const std::vecto
     case LinearSolverKind::CholmodSupernodal:
         break;
     }
-    m->load(static_cast<double*>(m->A->x), values, shift);
+    m->load_permuted(values, shift);
     int ok = cholmod_factorize(m->A, m->L, &m->c);
     if (!ok || m->c.status == CHOLMOD_NOT_POSDEF || m->L->minor < m->n)
         return false;
@@ -223,18 +304,25 @@ bool SparseSolver::solve(const std::vector<double>& b, std::vector<double>& x) {
         x.assign(X.data(), X.data() + n);
         return ok;
     }
+    // The factor is of the permuted matrix: solve for P x from P b.
+    m->pb.resize(m->n);
+    for (std::size_t i = 0; i < m->n; ++i)
+        m->pb[i] = b[static_cast<std::size_t>(m->perm[i])];
     cholmod_dense Bd{};
     Bd.nrow = m->n;
     Bd.ncol = 1;
     Bd.nzmax = m->n;
     Bd.d = m->n;
-    Bd.x = const_cast<double*>(b.data());
+    Bd.x = m->pb.data();
     Bd.xtype = CHOLMOD_REAL;
     Bd.dtype = CHOLMOD_DOUBLE;
     cholmod_dense* X = cholmod_solve(CHOLMOD_A, m->L, &Bd, &m->c);
     if (!X)
         throw std::runtime_error("CHOLMOD: solve failed");
-    x.assign(static_cast<double*>(X->x), static_cast<double*>(X->x) + m->n);
+    const auto* px = static_cast<const double*>(X->x);
+    x.resize(m->n);
+    for (std::size_t i = 0; i < m->n; ++i)
+        x[static_cast<std::size_t>(m->perm[i])] = px[i];
     cholmod_free_dense(&X, &m->c);
     return true;
 }

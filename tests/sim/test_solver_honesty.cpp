@@ -6,6 +6,7 @@
 #include "sim/simulate.hpp"
 #include "sim_fixtures.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <gtest/gtest.h>
@@ -166,6 +167,97 @@ TEST(SolverHonesty, LinearSolversAgreeAndRefuseIndefinite) {
         LinearSolverKind parsed{};
         ASSERT_TRUE(parse_linear_solver(linear_solver_name(kind), parsed));
         EXPECT_EQ(parsed, kind);
+    }
+}
+
+// A system large enough for METIS and numbered at random (so the fill-reducing order is far
+// from the identity and CHOLMOD factorises a permuted copy): every kind solves A + diag(shift)
+// to a residual of round-off, refactorised with new values and shifts on the same analysis.
+TEST(SolverHonesty, PermutedFactorisationsSolveTheSystemAsGiven) {
+    const int side = 60, n = side * side;
+    std::vector<int> label(n); // grid node -> unknown
+    for (int i = 0; i < n; ++i)
+        label[i] = i;
+    unsigned seed = 12345u;
+    auto rnd = [&] {
+        seed = seed * 1664525u + 1013904223u;
+        return ((seed >> 8) & 0xffffff) / 16777216.0;
+    };
+    for (int i = n - 1; i > 0; --i)
+        std::swap(label[i], label[static_cast<int>(rnd() * (i + 1))]);
+    // Upper pattern and values of a weighted grid Laplacian plus a small diagonal.
+    std::vector<std::vector<std::pair<int, double>>> cols(n);
+    std::vector<double> diag(n, 0.05);
+    auto link = [&](int a, int b, double w) {
+        int r = std::min(label[a], label[b]), c = std::max(label[a], label[b]);
+        cols[c].push_back({r, -w});
+        diag[label[a]] += w;
+        diag[label[b]] += w;
+    };
+    for (int y = 0; y < side; ++y)
+        for (int x = 0; x < side; ++x) {
+            if (x + 1 < side)
+                link(y * side + x, y * side + x + 1, 0.5 + rnd());
+            if (y + 1 < side)
+                link(y * side + x, (y + 1) * side + x, 0.5 + rnd());
+        }
+    SparsePattern p;
+    p.n = static_cast<std::size_t>(n);
+    p.col_start.push_back(0);
+    std::vector<double> values;
+    for (int c = 0; c < n; ++c) {
+        cols[c].push_back({c, diag[c]});
+        std::sort(cols[c].begin(), cols[c].end());
+        for (auto [r, v] : cols[c]) {
+            p.row.push_back(r);
+            values.push_back(v);
+        }
+        p.col_start.push_back(static_cast<int>(p.row.size()));
+    }
+    std::vector<double> b(n), shift(n), x, ax;
+    for (int i = 0; i < n; ++i) {
+        b[i] = std::sin(0.37 * i) + 0.01 * (i % 17);
+        shift[i] = 0.3 * rnd();
+    }
+    auto residual = [&](const std::vector<double>& vals, const std::vector<double>& sh) {
+        ax.assign(n, 0.0);
+        for (int c = 0; c < n; ++c)
+            for (int k = p.col_start[c]; k < p.col_start[c + 1]; ++k) {
+                int r = p.row[k];
+                ax[r] += vals[k] * x[c];
+                if (r != c)
+                    ax[c] += vals[k] * x[r];
+            }
+        double worst = 0, scale = 0;
+        for (int i = 0; i < n; ++i) {
+            if (!sh.empty())
+                ax[i] += sh[i] * x[i];
+            worst = std::max(worst, std::abs(ax[i] - b[i]));
+            scale = std::max(scale, std::abs(b[i]));
+        }
+        return worst / scale;
+    };
+    std::vector<double> scaled = values;
+    for (double& v : scaled)
+        v *= 3;
+    for (auto kind : {LinearSolverKind::CholmodSimplicial, LinearSolverKind::CholmodSupernodal,
+                      LinearSolverKind::EigenLdlt}) {
+        SparseSolver s(kind);
+        s.analyze(p);
+        if (kind != LinearSolverKind::EigenLdlt) {
+            EXPECT_EQ(s.ordering(), "METIS");
+            EXPECT_GT(s.factor_nonzeros(), static_cast<double>(p.row.size()));
+        }
+        ASSERT_TRUE(s.factorize(values, {})) << linear_solver_name(kind);
+        ASSERT_TRUE(s.solve(b, x));
+        EXPECT_LT(residual(values, {}), 1e-12) << linear_solver_name(kind);
+        ASSERT_TRUE(s.factorize(scaled, shift)) << linear_solver_name(kind);
+        ASSERT_TRUE(s.solve(b, x));
+        EXPECT_LT(residual(scaled, shift), 1e-12) << linear_solver_name(kind);
+        // Indefinite: a large negative shift on one unknown.
+        std::vector<double> negative(n, 0.0);
+        negative[label[n / 2 + side / 2]] = -10;
+        EXPECT_FALSE(s.factorize(values, negative)) << linear_solver_name(kind);
     }
 }
 
