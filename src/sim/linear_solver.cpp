@@ -109,7 +109,11 @@ struct SparseSolver::Impl {
     /// ordering on the pattern itself, then the matrix stored permuted (upper for the
     /// simplicial kind, lower for the supernodal one: the layouts each factorises without a
     /// copy) and analysed again in its natural order, which keeps the ordering's fill.
-    void analyze_cholmod(const SparsePattern& p, bool supernodal, int ordering);
+    /// The ordering: AMD, and from 3000 DoFs also METIS, whichever factorises in fewer flops
+    /// (neither wins everywhere: on open grid patches AMD takes 10-30 % fewer and its analysis
+    /// a quarter of the time, on periodic sliding supercells METIS 10x fewer). Returns the one
+    /// used.
+    int analyze_cholmod(const SparsePattern& p, bool supernodal);
 };
 
 SparseSolver::SparseSolver(LinearSolverKind kind) : m_kind(kind), m(std::make_unique<Impl>(kind)) {}
@@ -144,14 +148,12 @@ void SparseSolver::analyze(const SparsePattern& p) {
         m->eigen_analyzed = true;
         return;
     }
-    // The ordering decides the cost on woven grids (AMD fills ~15x more than METIS at 1e5
-    // DoFs); METIS's own overhead only pays off on larger systems.
-    m_ordering = p.n >= 3000 ? "METIS" : "AMD";
-    m->analyze_cholmod(p, m_kind == LinearSolverKind::CholmodSupernodal,
-                       p.n >= 3000 ? CHOLMOD_METIS : CHOLMOD_AMD);
+    m_ordering = m->analyze_cholmod(p, m_kind == LinearSolverKind::CholmodSupernodal) == CHOLMOD_AMD
+                     ? "AMD"
+                     : "METIS";
 }
 
-void SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal, int ordering) {
+int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal) {
     const std::size_t nnz = p.row.size();
     auto sparse = [&](int stype) {
         cholmod_sparse* s = cholmod_allocate_sparse(p.n, p.n, nnz, 1, 1, stype, CHOLMOD_REAL, &c);
@@ -172,10 +174,21 @@ void SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal
     A = sparse(1);
     std::memcpy(A->p, p.col_start.data(), (p.n + 1) * sizeof(int));
     std::memcpy(A->i, p.row.data(), nnz * sizeof(int));
-    L = analyse(ordering, 1);
+    int ordering = CHOLMOD_AMD;
+    L = analyse(CHOLMOD_AMD, 1);
     const auto* P = static_cast<const int*>(L->Perm);
     perm.assign(P, P + p.n);
     cholmod_free_factor(&L, &c);
+    if (p.n >= 3000) {
+        const double amd_flops = c.fl;
+        L = analyse(CHOLMOD_METIS, 1);
+        if (c.fl < amd_flops) {
+            P = static_cast<const int*>(L->Perm);
+            perm.assign(P, P + p.n);
+            ordering = CHOLMOD_METIS;
+        }
+        cholmod_free_factor(&L, &c);
+    }
     cholmod_free_sparse(&A, &c);
     // The permuted matrix's pattern: entry (r, j) of the upper pattern goes to (pinv[r],
     // pinv[j]), into the upper triangle (simplicial) or the lower one (supernodal), rows sorted
@@ -220,6 +233,7 @@ void SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal
     L = analyse(CHOLMOD_NATURAL, 0);
     if (L->ordering != CHOLMOD_NATURAL)
         throw std::runtime_error("CHOLMOD: the permuted matrix was reordered");
+    return ordering;
 }
 
 double SparseSolver::factor_nonzeros() const {

@@ -35,8 +35,8 @@ class SparseSolver {
     SparseSolver& operator=(const SparseSolver&) = delete;
 
     LinearSolverKind kind() const { return m_kind; }
-    /// Symbolic analysis of the upper-triangular pattern (CHOLMOD: AMD below ~3000 DoFs, METIS
-    /// above; Eigen: AMD). Keeps the kind.
+    /// Symbolic analysis of the upper-triangular pattern (CHOLMOD: AMD, or METIS where it needs
+    /// fewer flops, tried from 3000 DoFs; Eigen: AMD). Keeps the kind.
     void analyze(const SparsePattern& pattern);
     /// Numeric factorisation of A + diag(shift) (values in pattern order; shift may be empty).
     /// False when the matrix is not positive definite (direct kinds; conjugate gradients: when

@@ -170,8 +170,8 @@ TEST(SolverHonesty, LinearSolversAgreeAndRefuseIndefinite) {
     }
 }
 
-// A system large enough for METIS and numbered at random (so the fill-reducing order is far
-// from the identity and CHOLMOD factorises a permuted copy): every kind solves A + diag(shift)
+// A system large enough for METIS to be tried and numbered at random (so the fill-reducing order is
+// far from the identity and CHOLMOD factorises a permuted copy): every kind solves A + diag(shift)
 // to a residual of round-off, refactorised with new values and shifts on the same analysis.
 TEST(SolverHonesty, PermutedFactorisationsSolveTheSystemAsGiven) {
     const int side = 60, n = side * side;
@@ -245,7 +245,7 @@ TEST(SolverHonesty, PermutedFactorisationsSolveTheSystemAsGiven) {
         SparseSolver s(kind);
         s.analyze(p);
         if (kind != LinearSolverKind::EigenLdlt) {
-            EXPECT_EQ(s.ordering(), "METIS");
+            EXPECT_TRUE(s.ordering() == "METIS" || s.ordering() == "AMD") << s.ordering();
             EXPECT_GT(s.factor_nonzeros(), static_cast<double>(p.row.size()));
         }
         ASSERT_TRUE(s.factorize(values, {})) << linear_solver_name(kind);
