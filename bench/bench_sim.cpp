@@ -130,7 +130,7 @@ void iteration_parts(sim::RodNetwork& net, const char* what) {
 
 // One n x n fused grid pulled along its diagonal (the 20 x 20 pull at the same strain): time,
 // iterations, the per-iteration parts and the peak memory of this process.
-void pull(int n, bool steps) {
+void pull(int n, bool steps, const char* solver) {
     char conn[1024];
     const double c = 2.0 * (n - 1), by = 3.0 * (n - 1) / 19.0;
     std::snprintf(conn, sizeof conn, R"(, "simulation": {"steps": 10,
@@ -145,7 +145,12 @@ void pull(int n, bool steps) {
     auto d = design::parse_design(json, "bench.json");
     auto g = design::build_strand_graph(d);
     double t0 = now_s();
-    auto r = sim::simulate(g, *d.simulation, sim::Section{});
+    sim::SimulationOptions o;
+    if (solver && !sim::parse_linear_solver(solver, o.newton.linear_solver)) {
+        std::fprintf(stderr, "unknown linear solver %s\n", solver);
+        return;
+    }
+    auto r = sim::simulate(g, *d.simulation, sim::Section{}, o);
     double total = now_s() - t0;
     const auto [it, a, f, s] = newton_totals(r);
     rusage ru{};
@@ -371,8 +376,16 @@ void preview_cells() {
 } // namespace
 
 int main(int argc, char** argv) {
-    if ((argc == 3 || argc == 4) && std::strcmp(argv[1], "pull") == 0) {
-        pull(std::atoi(argv[2]), argc == 4 && std::strcmp(argv[3], "--steps") == 0);
+    if (argc >= 3 && std::strcmp(argv[1], "pull") == 0) {
+        bool steps = false;
+        const char* solver = nullptr;
+        for (int i = 3; i < argc; ++i) {
+            if (std::strcmp(argv[i], "--steps") == 0)
+                steps = true;
+            else if (std::strcmp(argv[i], "--solver") == 0 && i + 1 < argc)
+                solver = argv[++i];
+        }
+        pull(std::atoi(argv[2]), steps, solver);
         return 0;
     }
     auto want = [&](const char* s) {

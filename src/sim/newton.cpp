@@ -132,7 +132,10 @@ Stability assess_stability(SparseSolver& chol, const SparsePattern& p, const std
 }
 
 // At a stationary point whose Hessian is indefinite (a symmetric state that must buckle), step
-// along the direction of most negative curvature, as far as the energy decreases.
+// along the direction of most negative curvature: the first of 0.1, 0.05, ... (relative to the
+// mode's largest entry) that lowers the energy, then doubled for as long as the energy keeps
+// falling (the buckled amplitude is often far beyond the first trial: on the 50 x 50 pull
+// Newton otherwise crawls there in ~30 regularised steps).
 bool NewtonSolver::escape_saddle(Objective& f, const std::vector<double>& v) {
     const std::size_t n = f.size();
     if (v.size() != n)
@@ -150,23 +153,65 @@ bool NewtonSolver::escape_saddle(Objective& f, const std::vector<double>& v) {
             for (std::size_t i = 0; i < n; ++i)
                 trial[i] = x[i] + sign * alpha * v[i];
             double e = f.value_at(trial);
-            if (std::isfinite(e) && e < e0 - 1e-15 * std::abs(e0)) {
-                f.set(trial);
-                f.accept();
-                return true;
+            if (!(std::isfinite(e) && e < e0 - 1e-15 * std::abs(e0)))
+                continue;
+            std::vector<double> further(n);
+            for (int k = 0; k < 12; ++k) { // further along the mode while it pays
+                for (std::size_t i = 0; i < n; ++i)
+                    further[i] = x[i] + sign * 2 * alpha * v[i];
+                double e2 = f.value_at(further);
+                if (!(std::isfinite(e2) && e2 < e))
+                    break;
+                trial.swap(further);
+                e = e2;
+                alpha *= 2;
             }
+            f.set(trial);
+            f.accept();
+            return true;
         }
     return false;
 }
 
-NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
-    NewtonReport rep;
-    if (!m_chol || m_chol->kind() != o.linear_solver || !same_pattern(m_pattern, f.pattern())) {
+void NewtonSolver::prepare(const Objective& f, LinearSolverKind kind) {
+    if (!m_chol || m_chol->kind() != kind || !same_pattern(m_pattern, f.pattern())) {
         m_pattern = f.pattern();
-        m_chol = std::make_unique<SparseSolver>(o.linear_solver);
+        m_chol = std::make_unique<SparseSolver>(kind);
         m_chol->analyze(m_pattern);
         m_check.reset();
     }
+}
+
+bool NewtonSolver::solve_linear(const Objective& f, LinearSolverKind kind,
+                                const std::vector<double>& h, const std::vector<double>& b,
+                                std::vector<double>& x) {
+    prepare(f, kind);
+    if (!m_chol->factorize(h, {}) || !m_chol->solve(b, x))
+        return false;
+    return finite(x);
+}
+
+// What decides definiteness: the step's own factorisation, or a direct one beside it.
+SparseSolver& NewtonSolver::checker() {
+    if (is_direct(m_chol->kind()))
+        return *m_chol;
+    if (!m_check) {
+        m_check = std::make_unique<SparseSolver>();
+        m_check->analyze(m_pattern);
+    }
+    return *m_check;
+}
+
+Stability NewtonSolver::stability(const Objective& f, LinearSolverKind kind,
+                                  const std::vector<double>& h, const std::vector<double>& d,
+                                  double neutral_eigenvalue, StabilityDetail detail) {
+    prepare(f, kind);
+    return assess_stability(checker(), m_pattern, h, d, neutral_eigenvalue, detail);
+}
+
+NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
+    NewtonReport rep;
+    prepare(f, o.linear_solver);
     const bool line_search = o.line_search && !o.naive;
     const bool regularize = o.regularize && !o.naive;
     std::vector<double> x, g, h, d, shift, dx, trial;
@@ -184,16 +229,6 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
             return false;
         }
         return true;
-    };
-    // What decides definiteness: the step's own factorisation, or a direct one beside it.
-    auto checker = [&]() -> SparseSolver& {
-        if (is_direct(m_chol->kind()))
-            return *m_chol;
-        if (!m_check) {
-            m_check = std::make_unique<SparseSolver>();
-            m_check->analyze(m_pattern);
-        }
-        return *m_check;
     };
     const std::size_t n = f.size();
     if (n == 0) {

@@ -91,9 +91,22 @@ struct NewtonReport {
 class NewtonSolver {
   public:
     NewtonReport solve(Objective& f, const NewtonOptions& options = {});
+    /// Solves H x = b for the Hessian values `h` of `f`'s pattern with the solver's own
+    /// factorisation (analysed once per pattern, as in solve()): a load step's tangent. False
+    /// when H is not positive definite (x then undefined).
+    bool solve_linear(const Objective& f, LinearSolverKind kind, const std::vector<double>& h,
+                      const std::vector<double>& b, std::vector<double>& x);
+    /// assess_stability of the Hessian values `h` of `f`'s pattern with the solver's own
+    /// factorisation (the analysis shared with solve() and solve_linear()).
+    Stability stability(const Objective& f, LinearSolverKind kind, const std::vector<double>& h,
+                        const std::vector<double>& d, double neutral_eigenvalue,
+                        StabilityDetail detail);
     const std::string& ordering() const;
 
   private:
+    /// The factorisation for `f`'s pattern and `kind`, analysed when either changed.
+    void prepare(const Objective& f, LinearSolverKind kind);
+    SparseSolver& checker();
     bool escape_saddle(Objective& f, const std::vector<double>& mode);
     std::unique_ptr<SparseSolver> m_chol;
     /// A direct factorisation for the definiteness check when the steps are solved by an

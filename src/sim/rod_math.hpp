@@ -3,6 +3,8 @@
 
 #include "sim/jet.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace pdw::sim {
@@ -92,6 +94,18 @@ template <class T> V3<T> rotate_by(const V3<T>& w, const V3<double>& v) {
     T th = sqrt(th2);
     T a = sin(th) / th, b = (1.0 - cos(th)) / th2;
     return lift<T>(v) + scaled(a, wxv) + scaled(b, cross(w, wxv));
+}
+
+/// The rotation vector w with exp([w]x) = R (R row-major, a rotation): the inverse of rotate_by
+/// for angles below pi; zero for the identity.
+inline V3<double> rotation_vector(const std::array<double, 9>& R) {
+    const double c = std::clamp(0.5 * (R[0] + R[4] + R[8] - 1), -1.0, 1.0);
+    const double th = std::acos(c);
+    // The skew part (R - R^T) / 2 = sin(th) [axis]x.
+    V3<double> s{0.5 * (R[7] - R[5]), 0.5 * (R[2] - R[6]), 0.5 * (R[3] - R[1])};
+    const double sn = std::sin(th);
+    const double f = th < 1e-6 ? 1 + th * th / 6 : th / sn; // th / sin(th)
+    return scaled(f, s);
 }
 
 } // namespace pdw::sim

@@ -3,10 +3,14 @@
 #include "core/error.hpp"
 #include "core/text.hpp"
 #include "sim/network.hpp"
+#include "sim/rod_math.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 
 namespace pdw::sim {
@@ -252,7 +256,8 @@ std::vector<char> free_mask(const RodNetwork& net, const Scene& sc, bool planar)
 struct RunOutcome {
     bool ok = false;
     std::string reason;
-    double load = 0; ///< load factor reached
+    double load = 0;      ///< load factor reached
+    bool stopped = false; ///< ok, but `keep_going` ended the run before the full load
 };
 
 struct Checkpoint {
@@ -260,30 +265,88 @@ struct Checkpoint {
     RodNetwork::Snapshot state;
 };
 
+// The held DoFs and the dead loads at load factor `lam`.
+void apply_load(RodNetwork& net, const Scene& sc, double lam) {
+    auto& q = net.state();
+    for (std::size_t i = 0; i < q.size(); ++i) {
+        if (sc.fixed[i] && i < 3 * net.nodes().size()) {
+            const Vec3& r = net.nodes()[i / 3].rest;
+            q[i] = (i % 3 == 0 ? r.x : i % 3 == 1 ? r.y : r.z) + lam * sc.target[i];
+        }
+        net.loads()[i] = lam * sc.load[i];
+    }
+}
+
+// The tangent predictor of the step from `lam` to `next` at the converged state:
+// dq/dlam = -H^-1 dg/dlam over the free DoFs, dg/dlam (the held DoFs' motion and the dead
+// loads) by a difference of gradients over 1e-3 of the step. Kept only where it lowers the
+// energy at `next` against the unpredicted start (a Hessian that is not positive definite, or a
+// path too curved for it, gives none). True when the state was moved.
+bool tangent_prediction(RodNetwork& net, const Scene& sc, double lam, double next,
+                        const SimulationOptions& o, NewtonSolver& solver) {
+    std::vector<double> g0, g1, h, h1, b, dx, x;
+    apply_load(net, sc, lam);
+    net.derivatives(g0, h);
+    const double eps = 1e-3 * (next - lam);
+    apply_load(net, sc, lam + eps);
+    net.derivatives(g1, h1);
+    b.resize(g0.size());
+    for (std::size_t i = 0; i < b.size(); ++i)
+        b[i] = -(g1[i] - g0[i]) * (next - lam) / eps;
+    if (!solver.solve_linear(net, o.newton.linear_solver, h, b, dx))
+        return false;
+    apply_load(net, sc, next);
+    net.get(x);
+    const double e_start = net.value();
+    for (std::size_t i = 0; i < x.size(); ++i)
+        x[i] += dx[i];
+    const double e_pred = net.value_at(x);
+    if (!(std::isfinite(e_pred) && e_pred < e_start))
+        return false;
+    net.set(x);
+    return true;
+}
+
 // Load steps from `lam0` to 1: each starts from a secant prediction, is retried once from the
 // last state, then halved (at most max_step_halvings times in a row; steps grow back after a
-// success). The state after each converged step goes to `checkpoints` when given.
+// success). The state after each converged step goes to `checkpoints` when given. The first
+// step starts from `first_guess` when given (the net's state stays the converged one at lam0:
+// failures and the secant go back to it); `keep_going`, after each converged step, can end the
+// run early.
 RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
                      const SimulationOptions& o, NewtonSolver& solver,
                      std::vector<StepReport>& reports, std::vector<Checkpoint>* checkpoints,
-                     WorkBudget& budget, int& total_halvings) {
+                     WorkBudget& budget, int& total_halvings,
+                     const RodNetwork::Snapshot* first_guess = nullptr,
+                     const std::function<bool()>& keep_going = {}) {
     double lam = lam0, dlam = 1.0 / steps;
     const double min_step = 1.0 / (steps * std::ldexp(1.0, o.max_step_halvings));
     int halvings = 0;
     NewtonOptions no = o.newton;
     no.budget = &budget;
-    // Secant predictor: the free DoFs extrapolated from the last two converged steps (joint
-    // increments are zero after every step and stay so).
+    // Secant predictor: the free DoFs extrapolated from the last two converged steps; a joint's
+    // rotation (its increment is zero after every step) by the same fraction of its rotation
+    // over the last step. Without the joints the predicted strands turn while the joint frames
+    // stay: at the 20 x 20 pull's 3D steps the prediction's energy was 10x the equilibrium's.
     std::vector<double> prev_q;
+    std::vector<Joint> prev_joints;
     double prev_lam = -1;
     bool predict = true;
     auto percent = [](double f) { return format_number(100 * f, 2) + " %"; };
     while (lam < 1 - 1e-12) {
         double next = std::min(1.0, lam + dlam);
         auto snap = net.snapshot();
+        bool guessed = false;
+        if (first_guess) {
+            net.restore(*first_guess);
+            first_guess = nullptr;
+            guessed = true;
+        }
         auto& q = net.state();
-        const bool predicted = predict && prev_lam >= 0 && lam > prev_lam;
-        if (predicted) {
+        bool predicted = predict && prev_lam >= 0 && lam > prev_lam;
+        if (!predicted && predict && !guessed && o.tangent_predictor)
+            predicted = tangent_prediction(net, sc, lam, next, o, solver);
+        else if (predicted) {
             double f = (next - lam) / (lam - prev_lam);
             for (std::size_t i = 0; i < q.size(); ++i) {
                 DofKind k = net.kind(i);
@@ -291,14 +354,28 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
                     k != DofKind::JointZ)
                     q[i] += f * (q[i] - prev_q[i]);
             }
-        }
-        for (std::size_t i = 0; i < q.size(); ++i) {
-            if (sc.fixed[i] && i < 3 * net.nodes().size()) {
-                const Vec3& r = net.nodes()[i / 3].rest;
-                q[i] = (i % 3 == 0 ? r.x : i % 3 == 1 ? r.y : r.z) + next * sc.target[i];
+            const auto& joints = net.joints();
+            for (std::size_t j = 0; j < joints.size() && prev_joints.size() == joints.size(); ++j) {
+                const std::size_t jd = static_cast<std::size_t>(net.dof_joint(static_cast<int>(j)));
+                if (sc.fixed[jd] || sc.fixed[jd + 1] || sc.fixed[jd + 2])
+                    continue;
+                // The last step's rotation R_now R_prev^T as a rotation vector.
+                const auto& a = joints[j].rotation;
+                const auto& b = prev_joints[j].rotation;
+                std::array<double, 9> inc{};
+                for (int r = 0; r < 3; ++r)
+                    for (int c = 0; c < 3; ++c)
+                        for (int k = 0; k < 3; ++k)
+                            inc[3 * r + c] += a[3 * r + k] * b[3 * c + k];
+                const V3<double> w = rotation_vector(inc);
+                if (norm(w) > 1) // not a small increment: no prediction
+                    continue;
+                q[jd] = f * w.x;
+                q[jd + 1] = f * w.y;
+                q[jd + 2] = f * w.z;
             }
-            net.loads()[i] = next * sc.load[i];
         }
+        apply_load(net, sc, next);
         StepReport rep;
         rep.load_factor = next;
         rep.newton = solver.solve(net, no);
@@ -307,6 +384,7 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
             o.progress(rep.newton.converged ? next : lam, budget.used);
         if (rep.newton.converged) {
             prev_q = snap.q;
+            prev_joints = snap.joints;
             prev_lam = lam;
             lam = next;
             predict = true;
@@ -314,6 +392,11 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
             dlam = std::min(2 * dlam, 1.0 / steps); // grow back after a halving
             if (checkpoints)
                 checkpoints->push_back({lam, net.snapshot()});
+            if (keep_going && lam < 1 - 1e-12 && !keep_going()) {
+                RunOutcome stop{true, "", lam};
+                stop.stopped = true;
+                return stop;
+            }
             continue;
         }
         net.restore(snap);
@@ -341,17 +424,16 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
 
 // Stability out of plane of a planar equilibrium: the 3D Hessian must be positive definite up
 // to neutral modes (the same test Newton converges by). Leaves the planar free set in place.
-// `chol` keeps the 3D pattern's symbolic analysis across the tests of one run.
+// `solver3d` keeps the 3D pattern's symbolic analysis for the checks and the 3D continuation.
 Stability stable_out_of_plane(RodNetwork& net, const std::vector<char>& planar_free,
-                              const std::vector<char>& full_free, double neutral,
-                              SparseSolver& chol) {
+                              const std::vector<char>& full_free, const NewtonOptions& no,
+                              NewtonSolver& solver3d) {
     net.set_free(full_free);
     std::vector<double> g, h, d;
     net.derivatives(g, h);
     net.scale(d);
-    if (!chol.analyzed())
-        chol.analyze(net.pattern());
-    Stability st = assess_stability(chol, net.pattern(), h, d, neutral, StabilityDetail::Verdict);
+    Stability st = solver3d.stability(net, no.linear_solver, h, d, no.neutral_eigenvalue,
+                                      StabilityDetail::Verdict);
     net.set_free(planar_free);
     return st;
 }
@@ -415,45 +497,66 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
     net->set_free(planar ? planar_free : full_free);
     std::vector<Checkpoint> checkpoints, continued;
     const bool auto_planar = planar && spec.model == design::SimModel::Auto;
+    // The planar path's stability out of plane is checked after steps 1, 2, 4, 8, ... and at
+    // the end, so a patch that buckles early is not carried in plane to the full load: the run
+    // stops at the first unstable check, and the last stable step is bisected for between it
+    // and the last stable check. `stable_upto`: checkpoints[0 .. stable_upto] known stable.
+    NewtonSolver solver3d;
+    const RodNetwork::Snapshot rest = net->snapshot();
+    int stable_upto = -1, next_check = 1;
+    bool unstable = false;
+    auto check_planar = [&] {
+        if (static_cast<int>(checkpoints.size()) < next_check)
+            return true;
+        next_check *= 2;
+        if (stable_out_of_plane(*net, planar_free, full_free, o.newton, solver3d).stable) {
+            stable_upto = static_cast<int>(checkpoints.size()) - 1;
+            return true;
+        }
+        unstable = true;
+        return false;
+    };
     RunOutcome out = run_steps(*net, sc, spec.steps, 0.0, o, solver, res.steps,
                                auto_planar || o.keep_step_states ? &checkpoints : nullptr, budget,
-                               total_halvings);
+                               total_halvings, nullptr,
+                               auto_planar ? std::function<bool()>(check_planar) : nullptr);
     double continued_from = 2; // the load the 3D continuation started from (none: > 1)
     if (auto_planar && out.ok) {
-        const double neutral = o.newton.neutral_eigenvalue;
-        SparseSolver check;
-        if (stable_out_of_plane(*net, planar_free, full_free, neutral, check).stable) {
+        // The last step, unless it was checked on the way.
+        if (!unstable && stable_upto != static_cast<int>(checkpoints.size()) - 1)
+            unstable =
+                !stable_out_of_plane(*net, planar_free, full_free, o.newton, solver3d).stable;
+        if (!unstable) {
             res.model_reason += "; the planar equilibrium is stable out of plane";
         } else {
-            // The last stable planar step (bisection over the steps), then 3D from there with
-            // the symmetry broken out of plane.
-            int lo = -1, hi = static_cast<int>(checkpoints.size()) - 1; // hi unstable
+            // The last stable planar step (bisection over the unchecked steps), then 3D from
+            // there, the first step starting from the first unstable planar state (a stationary
+            // point in 3D: Newton leaves it along its buckling mode).
+            int lo = stable_upto, hi = static_cast<int>(checkpoints.size()) - 1; // hi unstable
             while (hi - lo > 1) {
                 int mid = (lo + hi) / 2;
                 net->restore(checkpoints[mid].state);
-                (stable_out_of_plane(*net, planar_free, full_free, neutral, check).stable ? lo
-                                                                                          : hi) =
-                    mid;
+                (stable_out_of_plane(*net, planar_free, full_free, o.newton, solver3d).stable
+                     ? lo
+                     : hi) = mid;
             }
             double from = 0;
             if (lo >= 0) {
                 net->restore(checkpoints[lo].state);
                 from = checkpoints[lo].load;
             } else {
-                auto fresh = build_patch_model(graph, section, o.model);
-                net->restore(fresh->snapshot());
+                net->restore(rest);
             }
             res.model_reason += "; the planar equilibrium becomes unstable out of plane after " +
                                 format_fixed(100 * from, 1) +
                                 " % of the load (indefinite 3D Hessian), so the 3D model was "
-                                "solved from there, from a perturbed state";
+                                "solved from there, leaving the plane along the buckling mode";
             planar = false;
             net->set_free(full_free);
-            Box2 b = net->graph().bounds();
-            net->perturb(1e-6 * std::max(1.0, b.x_max - b.x_min), 1);
             continued_from = from;
-            out = run_steps(*net, sc, spec.steps, from, o, solver, res.steps,
-                            o.keep_step_states ? &continued : nullptr, budget, total_halvings);
+            out = run_steps(*net, sc, spec.steps, from, o, solver3d, res.steps,
+                            o.keep_step_states ? &continued : nullptr, budget, total_halvings,
+                            &checkpoints[static_cast<std::size_t>(hi)].state);
         }
     }
     if (o.keep_step_states) {
@@ -476,7 +579,7 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
         res.tolerance_n = res.steps.back().newton.tolerance;
         res.stability = res.steps.back().newton.stability;
     }
-    res.ordering = solver.ordering();
+    res.ordering = continued_from <= 1 ? solver3d.ordering() : solver.ordering();
     res.dofs = net->dof_count();
     res.free_dofs = net->size();
     res.nodes = net->nodes().size();

@@ -31,6 +31,9 @@ struct SimulationOptions {
     /// Keep the state after every converged load step (SimulationResult::step_states), for a
     /// series of files over the load (`simulate --pvd`).
     bool keep_step_states = false;
+    /// A load step without a secant (the first of a run) starts from the tangent of the load
+    /// path at the last converged state instead of that state itself.
+    bool tangent_predictor = true;
 };
 
 struct StepReport {
