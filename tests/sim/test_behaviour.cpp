@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <gtest/gtest.h>
+#include <utility>
 
 namespace pdw::sim {
 namespace {
@@ -30,6 +31,70 @@ ExampleRun run_example(const std::string& name, bool naive = false,
     o.model.reference_derivatives = reference_derivatives;
     r.result = simulate(r.graph, *r.design.simulation, SEC, o);
     return r;
+}
+
+ExampleRun run_example(const std::string& name, const SimulationOptions& o,
+                       design::SimModel model = design::SimModel::Auto) {
+    ExampleRun r;
+    r.design = design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name);
+    r.graph = design::build_strand_graph(r.design);
+    r.design.simulation->model = model;
+    r.result = simulate(r.graph, *r.design.simulation, SEC, o);
+    return r;
+}
+
+// The largest difference of two runs' node positions (z compared in magnitude: a buckled state
+// and its mirror image are the same answer) and the largest displacement.
+std::pair<double, double> position_difference(const SimulationResult& a,
+                                              const SimulationResult& b) {
+    double diff = 0, disp = 0;
+    const auto& nodes = b.network->nodes();
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+        for (int c = 0; c < 3; ++c) {
+            const double x = a.network->state()[3 * i + c], y = b.network->state()[3 * i + c];
+            diff = std::max(diff, c == 2 ? std::abs(std::abs(x) - std::abs(y)) : std::abs(x - y));
+            const double rest = c == 0   ? nodes[i].rest.x
+                                : c == 1 ? nodes[i].rest.y
+                                         : nodes[i].rest.z;
+            disp = std::max(disp, std::abs(y - rest));
+        }
+    return {diff, disp};
+}
+
+// The load path's shortcuts change the cost, not the answer: the tangent predictor of a run's
+// first step (fewer iterations there), and, for the fused pull that buckles, auto's planar path
+// with its early out-of-plane checks and its 3D continuation from the first unstable planar
+// state against the 3D model solved from rest.
+TEST(Behaviour, LoadPathShortcutsReachTheSameState) {
+    for (const char* name :
+         {"diagonal-pull-fused-8x8.json", "diagonal-pull-sliding-8x8.json", "actuation.json"}) {
+        SimulationOptions no_tangent;
+        no_tangent.tangent_predictor = false;
+        ExampleRun fast = run_example(name, SimulationOptions{});
+        ExampleRun plain = run_example(name, no_tangent);
+        ASSERT_TRUE(fast.result.converged) << name << ": " << fast.result.reason;
+        ASSERT_TRUE(plain.result.converged) << name << ": " << plain.result.reason;
+        auto [diff, disp] = position_difference(fast.result, plain.result);
+        EXPECT_GT(disp, 0.1) << name;
+        EXPECT_LT(diff, 1e-6 * disp) << name << ": " << diff << " mm of " << disp;
+        // Fewer on the stiff fused patch; a mechanism's first step (the sliding pull) is set by
+        // its sliding, and no worse.
+        const int with = fast.result.steps.front().newton.iterations,
+                  without = plain.result.steps.front().newton.iterations;
+        EXPECT_LE(with, without) << name;
+        if (std::string(name) == "diagonal-pull-fused-8x8.json") {
+            EXPECT_LT(with, without) << name;
+        }
+    }
+    ExampleRun autom = run_example("diagonal-pull-fused-8x8.json", SimulationOptions{});
+    ExampleRun full =
+        run_example("diagonal-pull-fused-8x8.json", SimulationOptions{}, design::SimModel::Full3D);
+    ASSERT_TRUE(full.result.converged) << full.result.reason;
+    EXPECT_EQ(autom.result.model, "3d");
+    EXPECT_NE(autom.result.model_reason.find("along the buckling mode"), std::string::npos)
+        << autom.result.model_reason;
+    auto [diff, disp] = position_difference(autom.result, full.result);
+    EXPECT_LT(diff, 1e-6 * disp) << diff << " mm of " << disp;
 }
 
 // The assembly's closed forms reach the state the DoF-seeded jets (the

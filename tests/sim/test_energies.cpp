@@ -4,6 +4,7 @@
 #include "sim/energies.hpp"
 #include "sim/homogenize.hpp"
 #include "sim/network.hpp"
+#include "sim/rod_math.hpp"
 #include "sim_fixtures.hpp"
 
 #include <array>
@@ -31,6 +32,34 @@ const char* SQUARES = R"({"pdwcam": 1, "patterns": [{"type": "squares", "id": "q
 void check_all_terms(RodNetwork& net) {
     for (int t = 0; t < TERM_COUNT; ++t)
         check_derivatives(net, 1u << t, to_string(static_cast<Term>(t)));
+}
+
+// The rotation vector of a joint's step (the secant predictor's) inverts rotate_by: from tiny
+// angles (the series branch) to 3 rad, about random axes, to 1e-12.
+TEST(Energies, RotationVectorInvertsRotateBy) {
+    unsigned seed = 7u;
+    auto rnd = [&] {
+        seed = seed * 1664525u + 1013904223u;
+        return ((seed >> 8) & 0xffffff) / 16777216.0 - 0.5;
+    };
+    for (double angle : {0.0, 1e-9, 1e-7, 1e-3, 0.3, 1.0, 2.0, 3.0})
+        for (int k = 0; k < 5; ++k) {
+            V3<double> axis{rnd(), rnd(), rnd()};
+            axis = scaled(1.0 / norm(axis), axis);
+            const V3<double> w = scaled(angle, axis);
+            std::array<double, 9> R{};
+            const V3<double> e[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+            for (int c = 0; c < 3; ++c) { // columns: the rotated basis vectors
+                const V3<double> col = rotate_by(w, e[c]);
+                R[c] = col.x;
+                R[3 + c] = col.y;
+                R[6 + c] = col.z;
+            }
+            const V3<double> back = rotation_vector(R);
+            EXPECT_NEAR(back.x, w.x, 1e-12) << angle;
+            EXPECT_NEAR(back.y, w.y, 1e-12) << angle;
+            EXPECT_NEAR(back.z, w.z, 1e-12) << angle;
+        }
 }
 
 TEST(Energies, RestStateHasZeroEnergyAndForce) {
