@@ -4,8 +4,9 @@
 // patches (scaling; scaling-large: the grid at 0.5 mm edges to 6.5 x 10^5 DoFs); the authors'
 // periodic 20 x 20 grid at 10 % strain (authors); all 200 directions of the example cells at
 // small strain and at 10 % from rest (preview).
-// Usage: bench_sim [section ...] (default: all but scaling-large); bench_sim pull N [--steps] (an N
-// x N fused diagonal pull: time, parts per iteration, peak memory; each load step's iterations).
+// Usage: bench_sim [section ...] (default: all but scaling-large); bench_sim pull N [--steps]
+// [--solver NAME] (an N x N fused diagonal pull: time, parts per iteration, peak memory; with
+// --steps each load step's iterations and residuals; a linear solver other than the default).
 #include "design/design.hpp"
 #include "design/strand_graph.hpp"
 #include "job/job.hpp"
@@ -161,13 +162,17 @@ void pull(int n, bool steps, const char* solver) {
                 n, n, r.model.c_str(), r.free_dofs, it, 1e3 * a / it, 1e3 * f / it, 1e3 * s / it,
                 total, static_cast<double>(ru.ru_maxrss) / 1024.0,
                 r.converged ? "" : "  (NOT CONVERGED)");
-    if (steps) // where the iterations go: per load step
-        for (const auto& st : r.steps)
-            std::printf("  load %6.3f: %3d iterations, %2d regularised, %d perturbations, residual "
-                        "%.2e N%s\n",
+    if (steps) // where the iterations go: per load step, with its residuals (N)
+        for (const auto& st : r.steps) {
+            std::printf("  load %6.3f: %3d iterations, %2d regularised, %d perturbations, "
+                        "tolerance %.1e N%s; residuals",
                         st.load_factor, st.newton.iterations, st.newton.regularized_steps,
-                        st.newton.perturbations, st.newton.residual,
+                        st.newton.perturbations, st.newton.tolerance,
                         st.newton.converged ? "" : " (failed)");
+            for (double res : st.newton.residual_history)
+                std::printf(" %.0e", res);
+            std::printf("\n");
+        }
 }
 
 // The scaling curve: a patch of n x n of each pattern at its rest state, all DoFs free (3D)

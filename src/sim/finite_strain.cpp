@@ -2,6 +2,7 @@
 // paper's protocol), the planar equilibrium tested against out-of-plane modes of the cell and of
 // supercells, and 3D from the last stable load step where it is unstable.
 #include "core/text.hpp"
+#include "sim/continuation.hpp"
 #include "sim/homogenize_detail.hpp"
 #include "sim/linear_solver.hpp"
 #include "sim/supercell.hpp"
@@ -38,12 +39,16 @@ std::string percent(double e) {
 }
 
 // From the current state at macro strain `from` to `to` along theta: steps of at most
-// max_step (or `fixed_steps` equal steps), each predicted by the affine map of the strain
-// change, halved on failure (max_halvings times in a row at most), growing back after a
-// success. An inverted cell is a failure, never a sample.
+// max_step (or `fixed_steps` equal steps), each predicted by the secant through the last two
+// converged states (continuation.hpp; the first step by the affine map of the strain change),
+// retried once without the prediction and then halved on failure (max_halvings times in a row
+// at most), growing back after a success. An inverted cell is a failure, never a sample. No
+// tangent predictor at rest: along a sliding mechanism it follows the linear mode onto another
+// branch (squares Type 3 at 30 and 60 deg: E = 0.148 instead of the 0.196 that 5, 10, 50 and
+// 100 steps reach without it).
 Path load_path(RodNetwork& net, NewtonSolver& solver, const NewtonOptions& no, double theta,
                double from, double to, double max_step, int fixed_steps, int max_halvings,
-               std::vector<Checkpoint>* checkpoints) {
+               bool predictors, std::vector<Checkpoint>* checkpoints) {
     Path p;
     const double span = to - from;
     const int n = fixed_steps > 0
@@ -53,19 +58,34 @@ Path load_path(RodNetwork& net, NewtonSolver& solver, const NewtonOptions& no, d
     double step = full, e = from;
     int in_row = 0;
     const int m0 = net.dof_macro();
+    RodNetwork::Snapshot prev; // the converged state at e_prev, for the secant
+    double e_prev = from;
+    bool have_prev = false, predict = predictors;
     for (;;) {
         const double remaining = to - e;
         if (std::abs(remaining) <= 1e-12 * std::max(1.0, std::abs(to)))
             break;
         const double next = std::abs(remaining) <= std::abs(step) * (1 + 1e-9) ? to : e + step;
         auto snap = net.snapshot();
-        double h[3] = {next, net.state()[m0 + 1], net.state()[m0 + 2]};
-        set_macro(net, theta, theta, h);
+        bool predicted = false;
+        if (predict && have_prev && (e - e_prev) * (next - e) > 0) {
+            // The secant moves the nodes with the macro strain's change already.
+            predict_secant(net, prev, (next - e) / (e - e_prev));
+            net.state()[m0] = next;
+            predicted = true;
+        } else { // the macro strain to `next`, the nodes moved affinely with it
+            double h[3] = {next, net.state()[m0 + 1], net.state()[m0 + 2]};
+            set_macro(net, theta, theta, h);
+        }
         NewtonReport r = solver.solve(net, no);
         ++p.steps;
         p.iterations += r.iterations;
         const double det = det_f(net);
         if (r.converged && det > 0) {
+            prev = std::move(snap);
+            e_prev = e;
+            have_prev = true;
+            predict = predictors;
             e = next;
             in_row = 0;
             step = std::abs(2 * step) < std::abs(full) ? 2 * step : full;
@@ -78,6 +98,10 @@ Path load_path(RodNetwork& net, NewtonSolver& solver, const NewtonOptions& no, d
             r.converged ? "the cell turns inside out (det F = " + format_sci(det, 3) + ")"
                         : r.reason;
         const bool spent = no.budget && !no.budget->exhausted().empty();
+        if (predicted && !spent) { // the same step again from the last state before halving it
+            predict = false;
+            continue;
+        }
         if (spent || ++in_row > max_halvings) {
             p.reason = "loaded from rest to " + percent(e) + " strain; the step to " +
                        percent(next) + " failed: " + why;
@@ -246,7 +270,8 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
             models.reset(largest, theta, false);
             models.net(largest).perturb(1e-6 * size, 1);
             Path p = load_path(models.net(largest), models.solver(largest), no, theta, 0, o.strain,
-                               o.max_strain_step, o.strain_steps, o.max_step_halvings, nullptr);
+                               o.max_strain_step, o.strain_steps, o.max_step_halvings,
+                               o.path_predictors, nullptr);
             smp.load_steps = p.steps;
             smp.iterations = p.iterations;
             smp.model = "3d";
@@ -264,7 +289,7 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
             models.reset(1, theta, true);
             Path p = load_path(models.net(1), models.solver(1), no, theta, 0, o.strain,
                                o.max_strain_step, o.strain_steps, o.max_step_halvings,
-                               check ? &cps : nullptr);
+                               o.path_predictors, check ? &cps : nullptr);
             smp.load_steps = p.steps;
             smp.iterations = p.iterations;
             if (!p.ok) {
@@ -311,7 +336,8 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
                         models.set_planar(bad, false);
                     m.perturb(1e-6 * size, 1);
                     Path p3 = load_path(m, models.solver(bad), no, theta, from, o.strain,
-                                        o.max_strain_step, 0, o.max_step_halvings, nullptr);
+                                        o.max_strain_step, 0, o.max_step_halvings,
+                                        o.path_predictors, nullptr);
                     smp.load_steps += p3.steps;
                     smp.iterations += p3.iterations;
                     smp.model = "3d";

@@ -52,6 +52,9 @@ struct HomogenizationOptions {
     /// Type 3 on another branch (13 % off).
     double max_strain_step = 0.02;
     int max_step_halvings = 6; ///< a failed load step is halved at most this often in a row
+    /// Strain steps after the first start from the secant of the last two converged states
+    /// instead of the last state moved affinely (tests compare the two).
+    bool path_predictors = true;
     /// Finite strain: planar (in-plane only), 3d (the 3D model of the largest stability
     /// supercell throughout), or auto: planar, then the 3D Hessian of the cell and of a
     /// supercell of stability_tiles x stability_tiles cells at the planar equilibrium, and 3D

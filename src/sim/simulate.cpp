@@ -2,8 +2,8 @@
 
 #include "core/error.hpp"
 #include "core/text.hpp"
+#include "sim/continuation.hpp"
 #include "sim/network.hpp"
-#include "sim/rod_math.hpp"
 
 #include <algorithm>
 #include <array>
@@ -277,36 +277,6 @@ void apply_load(RodNetwork& net, const Scene& sc, double lam) {
     }
 }
 
-// The tangent predictor of the step from `lam` to `next` at the converged state:
-// dq/dlam = -H^-1 dg/dlam over the free DoFs, dg/dlam (the held DoFs' motion and the dead
-// loads) by a difference of gradients over 1e-3 of the step. Kept only where it lowers the
-// energy at `next` against the unpredicted start (a Hessian that is not positive definite, or a
-// path too curved for it, gives none). True when the state was moved.
-bool tangent_prediction(RodNetwork& net, const Scene& sc, double lam, double next,
-                        const SimulationOptions& o, NewtonSolver& solver) {
-    std::vector<double> g0, g1, h, h1, b, dx, x;
-    apply_load(net, sc, lam);
-    net.derivatives(g0, h);
-    const double eps = 1e-3 * (next - lam);
-    apply_load(net, sc, lam + eps);
-    net.derivatives(g1, h1);
-    b.resize(g0.size());
-    for (std::size_t i = 0; i < b.size(); ++i)
-        b[i] = -(g1[i] - g0[i]) * (next - lam) / eps;
-    if (!solver.solve_linear(net, o.newton.linear_solver, h, b, dx))
-        return false;
-    apply_load(net, sc, next);
-    net.get(x);
-    const double e_start = net.value();
-    for (std::size_t i = 0; i < x.size(); ++i)
-        x[i] += dx[i];
-    const double e_pred = net.value_at(x);
-    if (!(std::isfinite(e_pred) && e_pred < e_start))
-        return false;
-    net.set(x);
-    return true;
-}
-
 // Load steps from `lam0` to 1: each starts from a secant prediction, is retried once from the
 // last state, then halved (at most max_step_halvings times in a row; steps grow back after a
 // success). The state after each converged step goes to `checkpoints` when given. The first
@@ -324,12 +294,9 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
     int halvings = 0;
     NewtonOptions no = o.newton;
     no.budget = &budget;
-    // Secant predictor: the free DoFs extrapolated from the last two converged steps; a joint's
-    // rotation (its increment is zero after every step) by the same fraction of its rotation
-    // over the last step. Without the joints the predicted strands turn while the joint frames
-    // stay: at the 20 x 20 pull's 3D steps the prediction's energy was 10x the equilibrium's.
-    std::vector<double> prev_q;
-    std::vector<Joint> prev_joints;
+    // Secant predictor (continuation.hpp) from the last two converged steps; the first step of
+    // the run (no secant) from the tangent.
+    RodNetwork::Snapshot prev;
     double prev_lam = -1;
     bool predict = true;
     auto percent = [](double f) { return format_number(100 * f, 2) + " %"; };
@@ -342,39 +309,13 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
             first_guess = nullptr;
             guessed = true;
         }
-        auto& q = net.state();
         bool predicted = predict && prev_lam >= 0 && lam > prev_lam;
-        if (!predicted && predict && !guessed && o.tangent_predictor)
-            predicted = tangent_prediction(net, sc, lam, next, o, solver);
-        else if (predicted) {
-            double f = (next - lam) / (lam - prev_lam);
-            for (std::size_t i = 0; i < q.size(); ++i) {
-                DofKind k = net.kind(i);
-                if (!sc.fixed[i] && k != DofKind::JointX && k != DofKind::JointY &&
-                    k != DofKind::JointZ)
-                    q[i] += f * (q[i] - prev_q[i]);
-            }
-            const auto& joints = net.joints();
-            for (std::size_t j = 0; j < joints.size() && prev_joints.size() == joints.size(); ++j) {
-                const std::size_t jd = static_cast<std::size_t>(net.dof_joint(static_cast<int>(j)));
-                if (sc.fixed[jd] || sc.fixed[jd + 1] || sc.fixed[jd + 2])
-                    continue;
-                // The last step's rotation R_now R_prev^T as a rotation vector.
-                const auto& a = joints[j].rotation;
-                const auto& b = prev_joints[j].rotation;
-                std::array<double, 9> inc{};
-                for (int r = 0; r < 3; ++r)
-                    for (int c = 0; c < 3; ++c)
-                        for (int k = 0; k < 3; ++k)
-                            inc[3 * r + c] += a[3 * r + k] * b[3 * c + k];
-                const V3<double> w = rotation_vector(inc);
-                if (norm(w) > 1) // not a small increment: no prediction
-                    continue;
-                q[jd] = f * w.x;
-                q[jd + 1] = f * w.y;
-                q[jd + 2] = f * w.z;
-            }
-        }
+        if (predicted)
+            predict_secant(net, prev, (next - lam) / (lam - prev_lam));
+        else if (predict && !guessed && o.tangent_predictor && net.slides().empty())
+            predicted = predict_tangent(
+                net, solver, o.newton.linear_solver, [&](double l) { apply_load(net, sc, l); }, lam,
+                next);
         apply_load(net, sc, next);
         StepReport rep;
         rep.load_factor = next;
@@ -383,8 +324,7 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
         if (o.progress)
             o.progress(rep.newton.converged ? next : lam, budget.used);
         if (rep.newton.converged) {
-            prev_q = snap.q;
-            prev_joints = snap.joints;
+            prev = std::move(snap);
             prev_lam = lam;
             lam = next;
             predict = true;

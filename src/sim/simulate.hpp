@@ -32,7 +32,9 @@ struct SimulationOptions {
     /// series of files over the load (`simulate --pvd`).
     bool keep_step_states = false;
     /// A load step without a secant (the first of a run) starts from the tangent of the load
-    /// path at the last converged state instead of that state itself.
+    /// path at the last converged state instead of that state itself; not where something
+    /// slides (a sliding mechanism's tangent can lead onto another branch: measured on the
+    /// squares Type 3 cell at finite strain).
     bool tangent_predictor = true;
 };
 

@@ -302,6 +302,37 @@ TEST(Homogenize, SweepEqualsEachDirectionFromRest) {
     }
 }
 
+// The strain path's predictors (secant, and the tangent for the first step) change the cost,
+// not the answer: the same E and nu from rest as steps started from the last state moved
+// affinely, on a fused cell that buckles in places (Fig. 4), a sliding one and the sliding
+// squares' mechanisms, with fewer Newton iterations in all.
+TEST(Homogenize, StrainPathPredictorsChangeTheCostNotTheAnswer) {
+    for (const char* example :
+         {"fig4-cell-one-fused.json", "circles-sliding.json", "squares-type3.json"}) {
+        auto d = pdw::test::load_example(example);
+        HomogenizationOptions o;
+        o.strain = 0.1;
+        o.thetas_deg = {0, 30, 60, 90, 135};
+        o.lattice_directions = false;
+        auto with = homogenize(d, SEC, o);
+        o.path_predictors = false;
+        auto without = homogenize(d, SEC, o);
+        ASSERT_EQ(with.samples.size(), without.samples.size());
+        long it_with = 0, it_without = 0;
+        for (std::size_t k = 0; k < with.samples.size(); ++k) {
+            const auto& a = with.samples[k];
+            const auto& b = without.samples[k];
+            ASSERT_TRUE(a.converged && b.converged) << example << " " << a.theta_deg;
+            EXPECT_NEAR(a.e_n_per_mm, b.e_n_per_mm, 1e-5 * std::max(1.0, b.e_n_per_mm))
+                << example << " " << a.theta_deg;
+            EXPECT_NEAR(a.nu, b.nu, 1e-4) << example << " " << a.theta_deg;
+            it_with += a.iterations;
+            it_without += b.iterations;
+        }
+        EXPECT_LT(it_with, it_without) << example;
+    }
+}
+
 // Compressed along its strands the fused grid's planar equilibrium is unstable out of plane
 // (the struts buckle): the 3D check finds it and the 3D state is far softer than the planar
 // one; in tension along the diagonal the planar state is stable and stays planar.

@@ -1,0 +1,69 @@
+#include "sim/continuation.hpp"
+
+#include "sim/newton.hpp"
+#include "sim/rod_math.hpp"
+
+#include <array>
+#include <cmath>
+
+namespace pdw::sim {
+
+void predict_secant(RodNetwork& net, const RodNetwork::Snapshot& prev, double f) {
+    auto& q = net.state();
+    const auto& free = net.free_mask();
+    if (prev.q.size() != q.size())
+        return;
+    for (std::size_t i = 0; i < q.size(); ++i) {
+        const DofKind k = net.kind(i);
+        if (free[i] && k != DofKind::JointX && k != DofKind::JointY && k != DofKind::JointZ)
+            q[i] += f * (q[i] - prev.q[i]);
+    }
+    const auto& joints = net.joints();
+    if (prev.joints.size() != joints.size())
+        return;
+    for (std::size_t j = 0; j < joints.size(); ++j) {
+        const auto jd = static_cast<std::size_t>(net.dof_joint(static_cast<int>(j)));
+        // The last step's rotation R_now R_prev^T as a rotation vector.
+        const auto& a = joints[j].rotation;
+        const auto& b = prev.joints[j].rotation;
+        std::array<double, 9> inc{};
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c)
+                for (int k = 0; k < 3; ++k)
+                    inc[3 * r + c] += a[3 * r + k] * b[3 * c + k];
+        const V3<double> w = rotation_vector(inc);
+        if (norm(w) > 1)
+            continue;
+        const double wc[3] = {w.x, w.y, w.z};
+        for (std::size_t c = 0; c < 3; ++c)
+            if (free[jd + c])
+                q[jd + c] = f * wc[c];
+    }
+}
+
+bool predict_tangent(RodNetwork& net, NewtonSolver& solver, LinearSolverKind kind,
+                     const std::function<void(double)>& load_at, double lam, double next) {
+    std::vector<double> g0, g1, h, h1, b, dx, x;
+    load_at(lam);
+    net.derivatives(g0, h);
+    const double eps = 1e-3 * (next - lam);
+    load_at(lam + eps);
+    net.derivatives(g1, h1);
+    b.resize(g0.size());
+    for (std::size_t i = 0; i < b.size(); ++i)
+        b[i] = -(g1[i] - g0[i]) * (next - lam) / eps;
+    load_at(next);
+    if (!solver.solve_linear(net, kind, h, b, dx))
+        return false;
+    net.get(x);
+    const double e_start = net.value();
+    for (std::size_t i = 0; i < x.size(); ++i)
+        x[i] += dx[i];
+    const double e_pred = net.value_at(x);
+    if (!(std::isfinite(e_pred) && e_pred < e_start))
+        return false;
+    net.set(x);
+    return true;
+}
+
+} // namespace pdw::sim
