@@ -48,7 +48,8 @@ std::string percent(double e) {
 // 100 steps reach without it).
 Path load_path(RodNetwork& net, NewtonSolver& solver, const NewtonOptions& no, double theta,
                double from, double to, double max_step, int fixed_steps, int max_halvings,
-               bool predictors, std::vector<Checkpoint>* checkpoints) {
+               bool predictors, std::vector<Checkpoint>* checkpoints,
+               const RodNetwork::Snapshot* first_guess = nullptr) {
     Path p;
     const double span = to - from;
     const int n = fixed_steps > 0
@@ -68,7 +69,13 @@ Path load_path(RodNetwork& net, NewtonSolver& solver, const NewtonOptions& no, d
         const double next = std::abs(remaining) <= std::abs(step) * (1 + 1e-9) ? to : e + step;
         auto snap = net.snapshot();
         bool predicted = false;
-        if (predict && have_prev && (e - e_prev) * (next - e) > 0) {
+        if (first_guess) { // moved affinely from its own strain to `next`
+            net.restore(*first_guess);
+            first_guess = nullptr;
+            double h[3] = {next, net.state()[m0 + 1], net.state()[m0 + 2]};
+            set_macro(net, theta, theta, h);
+            predicted = true;
+        } else if (predict && have_prev && (e - e_prev) * (next - e) > 0) {
             // The secant moves the nodes with the macro strain's change already.
             predict_secant(net, prev, (next - e) / (e - e_prev));
             net.state()[m0] = next;
@@ -318,6 +325,14 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
                         models.net(1).restore(cps[mid].state);
                         (models.out_of_plane(bad, theta, neutral).stable ? lo : hi) = mid;
                     }
+                    // The 3D path's first step starts from the first unstable planar state
+                    // (a stationary point in 3D, which Newton leaves along its buckling mode).
+                    models.net(1).restore(cps[hi].state);
+                    RodNetwork::Snapshot guess = models.net(1).snapshot();
+                    if (bad > 1) {
+                        models.map_from_unit(bad, theta);
+                        guess = models.net(bad).snapshot();
+                    }
                     double from = 0;
                     if (lo >= 0) {
                         models.net(1).restore(cps[lo].state);
@@ -335,9 +350,10 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
                     if (bad > 1)
                         models.set_planar(bad, false);
                     m.perturb(1e-6 * size, 1);
-                    Path p3 = load_path(m, models.solver(bad), no, theta, from, o.strain,
-                                        o.max_strain_step, 0, o.max_step_halvings,
-                                        o.path_predictors, nullptr);
+                    Path p3 =
+                        load_path(m, models.solver(bad), no, theta, from, o.strain,
+                                  o.max_strain_step, 0, o.max_step_halvings, o.path_predictors,
+                                  nullptr, o.path_predictors ? &guess : nullptr);
                     smp.load_steps += p3.steps;
                     smp.iterations += p3.iterations;
                     smp.model = "3d";
