@@ -217,33 +217,57 @@ T bend_twist_of_dots(const T* D, const R& k10, const R& k20, const R& tw0, const
     return (ei_out * d1 * d1 + ei_in * d2 * d2 + gj * dt * dt) / (2.0 * lbar);
 }
 
-/// bend_twist_of_dots with its gradient and Hessian in the seven dot products by hand (the
-/// curvatures are rational in them, the twist an atan2 of two quadratics), times `scale`:
-/// what the assembly uses; bend_twist_of_dots on jets is its tested reference.
-inline Jet<7> bend_twist_of_dots_derivatives(const double* D, double k10, double k20, double tw0,
-                                             double lbar, double ei_out, double ei_in, double gj,
-                                             double scale) {
-    const double inv = 1.0 / (1.0 + D[0]), inv2 = inv * inv, inv3 = inv2 * inv;
-    // kappa1 = (D1 - D2) inv, kappa2 = (D3 - D4) inv.
-    const double n1 = D[1] - D[2], n2 = D[3] - D[4];
-    const double k1 = n1 * inv, k2 = n2 * inv;
-    const double gk1[7] = {-n1 * inv2, inv, -inv, 0, 0, 0, 0};
-    const double gk2[7] = {-n2 * inv2, 0, 0, inv, -inv, 0, 0};
+/// The bending and twisting measures of seven frame dot products and their gradients in them:
+/// the curvatures are rational in D (kappa1 = (D1 - D2) / (1 + D0), kappa2 alike), the twist an
+/// atan2 of two quadratics X, Y.
+struct DotMeasures {
+    double inv, inv2, inv3, n1, n2, k1, k2, X, Y, tw, tX, tY;
+    double gk1[7], gk2[7], gX[7], gY[7], gt[7];
+};
+inline DotMeasures dot_measures(const double* D) {
+    DotMeasures m;
+    m.inv = 1.0 / (1.0 + D[0]);
+    m.inv2 = m.inv * m.inv;
+    m.inv3 = m.inv2 * m.inv;
+    m.n1 = D[1] - D[2];
+    m.n2 = D[3] - D[4];
+    m.k1 = m.n1 * m.inv;
+    m.k2 = m.n2 * m.inv;
+    const double inv = m.inv, inv2 = m.inv2;
+    const double gk1[7] = {-m.n1 * inv2, inv, -inv, 0, 0, 0, 0};
+    const double gk2[7] = {-m.n2 * inv2, 0, 0, inv, -inv, 0, 0};
     // X = D0 D5 - D1 D2 - D3 D4 inv, Y = D1 D4 - D0 D6 - D3 D2 inv.
-    const double X = D[0] * D[5] - D[1] * D[2] - D[3] * D[4] * inv;
-    const double Y = D[1] * D[4] - D[0] * D[6] - D[3] * D[2] * inv;
+    m.X = D[0] * D[5] - D[1] * D[2] - D[3] * D[4] * inv;
+    m.Y = D[1] * D[4] - D[0] * D[6] - D[3] * D[2] * inv;
     const double gX[7] = {
         D[5] + D[3] * D[4] * inv2, -D[2], -D[1], -D[4] * inv, -D[3] * inv, D[0], 0};
     const double gY[7] = {
         -D[6] + D[3] * D[2] * inv2, D[4], -D[3] * inv, -D[2] * inv, D[1], 0, -D[0]};
-    const double r2 = X * X + Y * Y, r4 = r2 * r2;
-    const double tw = std::atan2(Y, X);
-    const double tX = -Y / r2, tY = X / r2;
+    const double r2 = m.X * m.X + m.Y * m.Y;
+    m.tw = std::atan2(m.Y, m.X);
+    m.tX = -m.Y / r2;
+    m.tY = m.X / r2;
+    for (int i = 0; i < 7; ++i) {
+        m.gk1[i] = gk1[i];
+        m.gk2[i] = gk2[i];
+        m.gX[i] = gX[i];
+        m.gY[i] = gY[i];
+        m.gt[i] = m.tX * gX[i] + m.tY * gY[i];
+    }
+    return m;
+}
+
+/// bend_twist_of_dots with its gradient and Hessian in the seven dot products by hand, times
+/// `scale`: what the assembly uses; bend_twist_of_dots on jets is its tested reference.
+inline Jet<7> bend_twist_of_dots_derivatives(const double* D, double k10, double k20, double tw0,
+                                             double lbar, double ei_out, double ei_in, double gj,
+                                             double scale) {
+    const DotMeasures m = dot_measures(D);
+    const double inv = m.inv, inv2 = m.inv2, inv3 = m.inv3, n1 = m.n1, n2 = m.n2;
+    const double X = m.X, Y = m.Y, r2 = X * X + Y * Y, r4 = r2 * r2;
     const double tXX = 2 * X * Y / r4, tXY = (Y * Y - X * X) / r4, tYY = -2 * X * Y / r4;
-    double gt[7];
-    for (int i = 0; i < 7; ++i)
-        gt[i] = tX * gX[i] + tY * gY[i];
-    const double d1 = k1 - k10, d2 = k2 - k20, dt = tw - tw0;
+    const double *gk1 = m.gk1, *gk2 = m.gk2, *gX = m.gX, *gY = m.gY, *gt = m.gt;
+    const double d1 = m.k1 - k10, d2 = m.k2 - k20, dt = m.tw - tw0;
     const double c = scale / lbar; // E = c/2 (ei_out d1^2 + ei_in d2^2 + gj dt^2)
     const double a1 = c * ei_out, a2 = c * ei_in, a3 = c * gj;
     Jet<7> F;
@@ -268,7 +292,7 @@ inline Jet<7> bend_twist_of_dots_derivatives(const double* D, double k10, double
     add(0, 2, a1 * d1 * inv2);
     add(0, 3, -a2 * d2 * inv2);
     add(0, 4, a2 * d2 * inv2);
-    const double wX = a3 * dt * tX, wY = a3 * dt * tY;
+    const double wX = a3 * dt * m.tX, wY = a3 * dt * m.tY;
     add(0, 0, wX * (-2 * D[3] * D[4] * inv3) + wY * (-2 * D[3] * D[2] * inv3));
     add(0, 3, wX * D[4] * inv2 + wY * D[2] * inv2);
     add(0, 4, wX * D[3] * inv2);
@@ -279,6 +303,41 @@ inline Jet<7> bend_twist_of_dots_derivatives(const double* D, double k10, double
     add(0, 6, -wY);
     add(1, 4, wY);
     add(2, 3, -wY * inv);
+    return F;
+}
+
+/// The same with the rest state as four more variables, D[7..10] = (k10, k20, tw0, lbar) (where
+/// a slide moves the rest state): the energy is quadratic in the rest measures' differences and
+/// goes as 1/lbar, so their derivatives close by hand.
+inline Jet<11> bend_twist_of_dots_rest_derivatives(const double* D, double ei_out, double ei_in,
+                                                   double gj, double scale) {
+    const double L = D[10];
+    const Jet<7> F7 =
+        bend_twist_of_dots_derivatives(D, D[7], D[8], D[9], L, ei_out, ei_in, gj, scale);
+    const DotMeasures m = dot_measures(D);
+    const double d[3] = {m.k1 - D[7], m.k2 - D[8], m.tw - D[9]};
+    const double c = scale / L, a[3] = {c * ei_out, c * ei_in, c * gj};
+    const double* gm[3] = {m.gk1, m.gk2, m.gt};
+    Jet<11> F;
+    F.v = F7.v;
+    for (int i = 0; i < 7; ++i)
+        F.g[i] = F7.g[i];
+    for (int t = 0; t < 28; ++t)
+        F.h[t] = F7.h[t];
+    auto h = [&](int i, int j) -> double& { return F.h[i * (i + 1) / 2 + j]; }; // i >= j
+    for (int r = 0; r < 3; ++r) {
+        F.g[7 + r] = -a[r] * d[r];
+        for (int i = 0; i < 7; ++i)
+            h(7 + r, i) = -a[r] * gm[r][i];
+        for (int q = 0; q < r; ++q)
+            h(7 + r, 7 + q) = 0;
+        h(7 + r, 7 + r) = a[r];
+    }
+    // 1/lbar: dE/dL = -E/L, d2E/dL2 = 2E/L^2, the mixed ones -(dE/dx)/L.
+    F.g[10] = -F.v / L;
+    for (int i = 0; i < 10; ++i)
+        h(10, i) = -F.g[i] / L;
+    h(10, 10) = 2 * F.v / (L * L);
     return F;
 }
 

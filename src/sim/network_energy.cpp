@@ -691,12 +691,11 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         D[8] = rest[2];
         D[9] = rest[3];
         D[10] = rest[0];
-        using J = Jet<11>;
-        J d[11];
+        double dv[11];
         for (int k = 0; k < 11; ++k)
-            d[k] = J::variable(D[k].v, k);
-        const J F = scale * bend_twist_of_dots(d, d[7], d[8], d[9], d[10], EI_out, EI_in, GJ);
-        compose<11>(F, D, g_in, h_in);
+            dv[k] = D[k].v;
+        compose<11>(bend_twist_of_dots_rest_derivatives(dv, EI_out, EI_in, GJ, scale), D, g_in,
+                    h_in);
     }
     project_inputs(rows, nin, g_in, h_in, nseed, seeded, sink);
     return true;

@@ -369,6 +369,24 @@ TEST(FreeEnergies, BendTwistOfFrameDotsByHandEqualsJets) {
             ASSERT_NEAR(hand.g[i], ref.g[i], 1e-11 * gs) << "gradient " << i;
         for (int t = 0; t < 28; ++t)
             ASSERT_NEAR(hand.h[t], ref.h[t], 1e-11 * hs) << "Hessian entry " << t;
+        // With the rest state as variables too (where a slide moves it).
+        std::array<Jet<11>, 11> w;
+        const double all[11] = {D[0], D[1], D[2], D[3], D[4], D[5], D[6], k10, k20, tw0, lbar};
+        for (int k = 0; k < 11; ++k)
+            w[k] = Jet<11>::variable(all[k], k);
+        const Jet<11> ref11 =
+            scale * bend_twist_of_dots(w.data(), w[7], w[8], w[9], w[10], 10.7, 4.2, 7.7);
+        const Jet<11> hand11 = bend_twist_of_dots_rest_derivatives(all, 10.7, 4.2, 7.7, scale);
+        double gs11 = 0, hs11 = 0;
+        for (double x : ref11.g)
+            gs11 = std::max(gs11, std::abs(x));
+        for (double x : ref11.h)
+            hs11 = std::max(hs11, std::abs(x));
+        ASSERT_NEAR(hand11.v, ref11.v, 1e-12 * std::max(1.0, std::abs(ref11.v)));
+        for (int i = 0; i < 11; ++i)
+            ASSERT_NEAR(hand11.g[i], ref11.g[i], 1e-11 * gs11) << "rest gradient " << i;
+        for (int t = 0; t < 66; ++t)
+            ASSERT_NEAR(hand11.h[t], ref11.h[t], 1e-11 * hs11) << "rest Hessian entry " << t;
     }
     // The dot-product form is the frames' energy.
     V3<double> ta{0.8, 0.6, 0}, tb{0.6, 0.7, 0.3836};
