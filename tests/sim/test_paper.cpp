@@ -1,6 +1,7 @@
 // The paper's operating point (finite strain from rest) and the authors' model explained by
 // measurement: each difference between their formulation and ours is an option of our model,
 // and adopting their values moves our numbers to theirs (docs/simulation.md).
+#include "design/design.hpp"
 #include "job/job.hpp"
 #include "sim/homogenize.hpp"
 #include "sim_fixtures.hpp"
@@ -8,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <gtest/gtest.h>
 
 namespace pdw::sim {
@@ -155,6 +157,46 @@ TEST(Paper, Fig6SquaresTypesAtTenPercent) {
     EXPECT_NEAR(at(t3, 45), at(t3, 135), 1e-3 * at(t3, 45));
     EXPECT_GT(std::abs(at(t4, 45) - at(t4, 135)), 0.03 * at(t4, 45));
     EXPECT_GT(t1_min, std::max({at(t3, 45), at(t4, 45), at(t4, 135)}));
+}
+
+// Why Type 4 is only mildly anisotropic in our model (max/min 1.33 against Type 3's 2.6):
+// Type 3's softness along the diagonals is a sliding mechanism of the whole cell, and fusing a
+// single crossing of its eight already locks most of it. E(45) at 10 %: Type 3 0.163; one
+// crossing of the bottom-left corner fused (either one) 0.26; both (Type 4) 0.40; along the
+// axes they stay within 0.33-0.42 (docs/simulation.md).
+TEST(Paper, Type4IsMildBecauseOneFusedCrossingLocksTypeThreesDiagonalMechanism) {
+    auto variant = [](const char* types) {
+        std::string json = R"({"pdwcam": 1, "patterns": [{"type": "squares", "id": "sq",
+            "rows": 5, "columns": 5, "side_mm": 12, "overlap": 0.3, "interleaved": true,
+            "connections": {"cell": {"types": [[)" +
+                           std::string(types) + "]]}}}]}";
+        return design::parse_design(json, "variant.json");
+    };
+    auto run = [](const design::Design& d) {
+        HomogenizationOptions o;
+        o.strain = 0.1;
+        o.thetas_deg = {0, 45, 90};
+        o.max_edge_mm = 0.5;
+        o.min_edges_per_link = 8;
+        auto r = job::preview(d, o);
+        EXPECT_TRUE(r.converged) << r.reason;
+        return r;
+    };
+    const auto t3 = run(variant(R"(["H", "V", "H", "V", "H", "V", "H", "V"])"));
+    const auto one = run(variant(R"(["F", "V", "H", "V", "H", "V", "H", "V"])"));
+    const auto t4 = run(variant(R"(["F", "F", "H", "V", "H", "V", "H", "V"])"));
+    // Type 3: soft along the diagonal, twice as stiff along the axes.
+    EXPECT_LT(at(t3, 45), 0.5 * at(t3, 0));
+    // One fused crossing: the diagonal 1.4x stiffer at least; both: 2x, as stiff as the axes
+    // within 15 %, while the axes change by less than 20 %.
+    EXPECT_GT(at(one, 45), 1.4 * at(t3, 45));
+    EXPECT_GT(at(t4, 45), 2 * at(t3, 45));
+    EXPECT_NEAR(at(t4, 45), at(t4, 0), 0.15 * at(t4, 0));
+    EXPECT_NEAR(at(t4, 0), at(t3, 0), 0.2 * at(t3, 0));
+    std::printf("E(0, 45, 90) at 10 %%: Type 3 %.3f %.3f %.3f, one fused %.3f %.3f %.3f, Type 4 "
+                "%.3f %.3f %.3f N/mm\n",
+                at(t3, 0), at(t3, 45), at(t3, 90), at(one, 0), at(one, 45), at(one, 90), at(t4, 0),
+                at(t4, 45), at(t4, 90));
 }
 
 // Fig. 7: squares Type 2 across its sliders (90 degrees) at 10 % vs 30 %: a mechanism at 10 %
