@@ -338,6 +338,21 @@ template <int N, class F> void check_free_function(F&& f, const std::array<doubl
     }
 }
 
+// Value, gradient and Hessian of a hand-derived jet against the reference jet: 1e-12 of the
+// value, 1e-11 of the largest gradient and Hessian entries.
+template <int N> void expect_same_jet(const Jet<N>& hand, const Jet<N>& ref, const char* what) {
+    double gs = 0, hs = 0;
+    for (double x : ref.g)
+        gs = std::max(gs, std::abs(x));
+    for (double x : ref.h)
+        hs = std::max(hs, std::abs(x));
+    EXPECT_NEAR(hand.v, ref.v, 1e-12 * std::max(1.0, std::abs(ref.v))) << what;
+    for (int i = 0; i < N; ++i)
+        EXPECT_NEAR(hand.g[i], ref.g[i], 1e-11 * gs) << what << ": gradient " << i;
+    for (int t = 0; t < N * (N + 1) / 2; ++t)
+        EXPECT_NEAR(hand.h[t], ref.h[t], 1e-11 * hs) << what << ": Hessian entry " << t;
+}
+
 // The bending-twisting energy of the seven frame dot products: its hand-written derivatives
 // (the assembly's) against the jets (the reference), at random dot products; and the jets
 // against the energy of the frames themselves.
@@ -359,16 +374,7 @@ TEST(FreeEnergies, BendTwistOfFrameDotsByHandEqualsJets) {
             scale * bend_twist_of_dots(v.data(), k10, k20, tw0, lbar, 10.7, 4.2, 7.7);
         const Jet<7> hand =
             bend_twist_of_dots_derivatives(D, k10, k20, tw0, lbar, 10.7, 4.2, 7.7, scale);
-        double gs = 0, hs = 0;
-        for (double x : ref.g)
-            gs = std::max(gs, std::abs(x));
-        for (double x : ref.h)
-            hs = std::max(hs, std::abs(x));
-        ASSERT_NEAR(hand.v, ref.v, 1e-12 * std::max(1.0, std::abs(ref.v)));
-        for (int i = 0; i < 7; ++i)
-            ASSERT_NEAR(hand.g[i], ref.g[i], 1e-11 * gs) << "gradient " << i;
-        for (int t = 0; t < 28; ++t)
-            ASSERT_NEAR(hand.h[t], ref.h[t], 1e-11 * hs) << "Hessian entry " << t;
+        expect_same_jet(hand, ref, "dots");
         // With the rest state as variables too (where a slide moves it).
         std::array<Jet<11>, 11> w;
         const double all[11] = {D[0], D[1], D[2], D[3], D[4], D[5], D[6], k10, k20, tw0, lbar};
@@ -377,16 +383,7 @@ TEST(FreeEnergies, BendTwistOfFrameDotsByHandEqualsJets) {
         const Jet<11> ref11 =
             scale * bend_twist_of_dots(w.data(), w[7], w[8], w[9], w[10], 10.7, 4.2, 7.7);
         const Jet<11> hand11 = bend_twist_of_dots_rest_derivatives(all, 10.7, 4.2, 7.7, scale);
-        double gs11 = 0, hs11 = 0;
-        for (double x : ref11.g)
-            gs11 = std::max(gs11, std::abs(x));
-        for (double x : ref11.h)
-            hs11 = std::max(hs11, std::abs(x));
-        ASSERT_NEAR(hand11.v, ref11.v, 1e-12 * std::max(1.0, std::abs(ref11.v)));
-        for (int i = 0; i < 11; ++i)
-            ASSERT_NEAR(hand11.g[i], ref11.g[i], 1e-11 * gs11) << "rest gradient " << i;
-        for (int t = 0; t < 66; ++t)
-            ASSERT_NEAR(hand11.h[t], ref11.h[t], 1e-11 * hs11) << "rest Hessian entry " << t;
+        expect_same_jet(hand11, ref11, "dots and rest state");
     }
     // The dot-product form is the frames' energy.
     V3<double> ta{0.8, 0.6, 0}, tb{0.6, 0.7, 0.3836};
