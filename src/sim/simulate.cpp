@@ -6,11 +6,8 @@
 #include "sim/network.hpp"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <functional>
 
 namespace pdw::sim {
@@ -256,8 +253,7 @@ std::vector<char> free_mask(const RodNetwork& net, const Scene& sc, bool planar)
 struct RunOutcome {
     bool ok = false;
     std::string reason;
-    double load = 0;      ///< load factor reached
-    bool stopped = false; ///< ok, but `keep_going` ended the run before the full load
+    double load = 0; ///< load factor reached (below 1 with ok when `keep_going` ended the run)
 };
 
 struct Checkpoint {
@@ -332,11 +328,8 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
             dlam = std::min(2 * dlam, 1.0 / steps); // grow back after a halving
             if (checkpoints)
                 checkpoints->push_back({lam, net.snapshot()});
-            if (keep_going && lam < 1 - 1e-12 && !keep_going()) {
-                RunOutcome stop{true, "", lam};
-                stop.stopped = true;
-                return stop;
-            }
+            if (keep_going && lam < 1 - 1e-12 && !keep_going())
+                return {true, "", lam};
             continue;
         }
         net.restore(snap);
