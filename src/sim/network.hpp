@@ -212,6 +212,16 @@ class RodNetwork final : public Objective {
     mutable SparsePattern m_pattern;
     mutable std::vector<std::vector<int>> m_slots; ///< per stencil: CSC slot per local pair
     mutable bool m_pattern_dirty = true;
+    /// The free set before the last change, with its pattern and slots when they were built:
+    /// switching back (planar <-> 3D at each out-of-plane check) costs no rebuild.
+    struct Layout {
+        std::vector<char> free;
+        std::vector<int> free_index, full_to_free;
+        SparsePattern pattern;
+        std::vector<std::vector<int>> slots;
+        bool built = false;
+    };
+    Layout m_previous;
     bool m_allow_planar = true;
     bool m_reference_derivatives = false;
     unsigned m_assembly_mask = ~0u;

@@ -178,6 +178,8 @@ void RodNetwork::finalize() {
 
     // Stencils.
     m_stencils.clear();
+    m_previous.built = false; // a layout's slots are per stencil
+    m_pattern_dirty = true;
     const std::vector<CrossingReach> reach =
         m_options.feature_reach ? m_options.feature_reach(m_graph) : std::vector<CrossingReach>{};
     for (int r = 0; r < static_cast<int>(m_rods.size()); ++r) {
@@ -372,6 +374,28 @@ void RodNetwork::update_roundoff() {
 void RodNetwork::set_free(const std::vector<char>& free) {
     if (free == m_free && !m_free_index.empty())
         return; // same free set: keep the pattern
+    if (m_previous.built && free == m_previous.free) {
+        // Back to the previous free set: swap the layouts.
+        const bool current_built = !m_pattern_dirty && !m_free_index.empty();
+        std::swap(m_free, m_previous.free);
+        std::swap(m_free_index, m_previous.free_index);
+        std::swap(m_full_to_free, m_previous.full_to_free);
+        std::swap(m_pattern, m_previous.pattern);
+        std::swap(m_slots, m_previous.slots);
+        m_previous.built = current_built;
+        m_pattern_dirty = false;
+        update_roundoff();
+        return;
+    }
+    // Keep the current layout for a switch back.
+    m_previous.built = !m_pattern_dirty && !m_free_index.empty();
+    if (m_previous.built) {
+        m_previous.free = std::move(m_free);
+        m_previous.free_index = std::move(m_free_index);
+        m_previous.full_to_free = std::move(m_full_to_free);
+        m_previous.pattern = std::move(m_pattern);
+        m_previous.slots = std::move(m_slots);
+    }
     m_free = free;
     m_free_index.clear();
     m_full_to_free.assign(m_q.size(), -1);

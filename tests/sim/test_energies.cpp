@@ -62,6 +62,37 @@ TEST(Energies, RotationVectorInvertsRotateBy) {
         }
 }
 
+// Switching the free set back and forth (planar <-> 3D at each out-of-plane check) reuses the
+// previous layout: the same pattern and the same derivatives as a network that never switched.
+TEST(Energies, SwitchingFreeSetsKeepsPatternAndDerivatives) {
+    auto g = graph_of(test::mixed_grid_json());
+    auto net = build_patch_model(g, Section{});
+    test::randomize(*net, 5, 0.05);
+    std::vector<char> all(net->dof_count(), 1), planar = all;
+    for (std::size_t i = 0; i < planar.size(); ++i) {
+        const DofKind k = net->kind(i);
+        planar[i] = !(k == DofKind::Z || k == DofKind::Twist || k == DofKind::JointX ||
+                      k == DofKind::JointY);
+    }
+    for (int c = 0; c < 3; ++c)
+        all[c] = planar[c] = 0;
+    std::vector<double> g1, h1, g2, h2;
+    for (int round = 0; round < 3; ++round)
+        for (const auto* mask : {&planar, &all}) {
+            net->set_free(*mask);
+            net->derivatives(g1, h1);
+            auto other = build_patch_model(g, Section{});
+            other->state() = net->state();
+            other->set_free(*mask);
+            other->derivatives(g2, h2);
+            ASSERT_EQ(net->size(), other->size());
+            ASSERT_EQ(net->pattern().col_start, other->pattern().col_start);
+            ASSERT_EQ(net->pattern().row, other->pattern().row);
+            ASSERT_EQ(g1, g2) << "round " << round;
+            ASSERT_EQ(h1, h2) << "round " << round;
+        }
+}
+
 TEST(Energies, RestStateHasZeroEnergyAndForce) {
     for (const char* json : {CIRCLE_AND_LINE, SQUARES}) {
         auto g = graph_of(json);
