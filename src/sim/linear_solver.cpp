@@ -109,10 +109,10 @@ struct SparseSolver::Impl {
     /// ordering on the pattern itself, then the matrix stored permuted (upper for the
     /// simplicial kind, lower for the supernodal one: the layouts each factorises without a
     /// copy) and analysed again in its natural order, which keeps the ordering's fill.
-    /// The ordering: AMD, and from 3000 DoFs also METIS, whichever factorises in fewer flops
-    /// (neither wins everywhere: on open grid patches AMD takes 10-30 % fewer and its analysis
-    /// a quarter of the time, on periodic sliding supercells METIS 10x fewer). Returns the one
-    /// used.
+    /// The ordering: AMD, and from 3000 DoFs, where AMD's factor is dense, also METIS,
+    /// whichever factorises in fewer flops (neither wins everywhere: on open grid patches AMD
+    /// takes 10-30 % fewer and its analysis a quarter of the time, on periodic sliding
+    /// supercells METIS 10x fewer). Returns the one used.
     int analyze_cholmod(const SparsePattern& p, bool supernodal);
 };
 
@@ -179,7 +179,11 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
     const auto* P = static_cast<const int*>(L->Perm);
     perm.assign(P, P + p.n);
     cholmod_free_factor(&L, &c);
-    if (p.n >= 3000) {
+    // METIS only where AMD's factor is dense for its size (flops per nonzero of L): on every
+    // open patch measured AMD needed fewer flops (its flops/nnz(L) 10-230), and the cases METIS
+    // won had 144 and 1 181 (periodic sliding cells); below 120 its analysis (4x AMD's) is
+    // skipped.
+    if (p.n >= 3000 && c.fl > 120 * c.lnz) {
         const double amd_flops = c.fl;
         L = analyse(CHOLMOD_METIS, 1);
         if (c.fl < amd_flops) {
