@@ -258,11 +258,10 @@ inline DotMeasures dot_measures(const double* D) {
 }
 
 /// bend_twist_of_dots with its gradient and Hessian in the seven dot products by hand, times
-/// `scale`: what the assembly uses; bend_twist_of_dots on jets is its tested reference.
-inline Jet<7> bend_twist_of_dots_derivatives(const double* D, double k10, double k20, double tw0,
-                                             double lbar, double ei_out, double ei_in, double gj,
-                                             double scale) {
-    const DotMeasures m = dot_measures(D);
+/// `scale`, from the dots' measures `m` (dot_measures(D)).
+inline Jet<7> bend_twist_of_dots_derivatives(const double* D, const DotMeasures& m, double k10,
+                                             double k20, double tw0, double lbar, double ei_out,
+                                             double ei_in, double gj, double scale) {
     const double inv = m.inv, inv2 = m.inv2, inv3 = m.inv3, n1 = m.n1, n2 = m.n2;
     const double X = m.X, Y = m.Y, r2 = X * X + Y * Y, r4 = r2 * r2;
     const double tXX = 2 * X * Y / r4, tXY = (Y * Y - X * X) / r4, tYY = -2 * X * Y / r4;
@@ -306,15 +305,24 @@ inline Jet<7> bend_twist_of_dots_derivatives(const double* D, double k10, double
     return F;
 }
 
+/// bend_twist_of_dots with its gradient and Hessian in the seven dot products by hand, times
+/// `scale`: what the assembly uses; bend_twist_of_dots on jets is its tested reference.
+inline Jet<7> bend_twist_of_dots_derivatives(const double* D, double k10, double k20, double tw0,
+                                             double lbar, double ei_out, double ei_in, double gj,
+                                             double scale) {
+    return bend_twist_of_dots_derivatives(D, dot_measures(D), k10, k20, tw0, lbar, ei_out, ei_in,
+                                          gj, scale);
+}
+
 /// The same with the rest state as four more variables, D[7..10] = (k10, k20, tw0, lbar) (where
 /// a slide moves the rest state): the energy is quadratic in the rest measures' differences and
 /// goes as 1/lbar, so their derivatives close by hand.
 inline Jet<11> bend_twist_of_dots_rest_derivatives(const double* D, double ei_out, double ei_in,
                                                    double gj, double scale) {
     const double L = D[10];
-    const Jet<7> F7 =
-        bend_twist_of_dots_derivatives(D, D[7], D[8], D[9], L, ei_out, ei_in, gj, scale);
     const DotMeasures m = dot_measures(D);
+    const Jet<7> F7 =
+        bend_twist_of_dots_derivatives(D, m, D[7], D[8], D[9], L, ei_out, ei_in, gj, scale);
     const double d[3] = {m.k1 - D[7], m.k2 - D[8], m.tw - D[9]};
     const double c = scale / L, a[3] = {c * ei_out, c * ei_in, c * gj};
     const double* gm[3] = {m.gk1, m.gk2, m.gt};
