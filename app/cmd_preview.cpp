@@ -92,14 +92,15 @@ Command add_preview(CLI::App& app) {
                     "meet, from the toolpath's channel shapes)")
         ->check(CLI::Range(0.01, 20.0));
     sub->add_option("--model", a->model,
-                    "Finite strain: auto (default: planar, checked in 3D on the cell and on 2 x 2 "
-                    "and 4 x 4 cells, 3D where unstable), planar, or 3d")
+                    "Finite strain: auto (default: planar, checked in 3D on the cell and on its "
+                    "Bloch waves of 4 x 4 cells, 3D where unstable), planar, or 3d")
         ->check(CLI::IsMember({"auto", "planar", "3d"}));
     sub->add_option("--stability-cells", a->stability_cells,
-                    "Finite strain, auto: the supercell (N x N cells) whose 3D Hessian is "
-                    "checked besides the cell's (default 0: at least 4 lattice units of a grid "
-                    "per side, 2 x 2 cells of squares and circles; larger finds longer buckling "
-                    "modes at ~N^2 the cost of the check)")
+                    "Finite strain, auto: the supercell (N x N cells) whose 3D modes are "
+                    "checked besides the cell's, as Bloch waves of the cell where its stencils "
+                    "allow (default 0: at least 4 lattice units of the pattern per side, 4 x 4 "
+                    "cells of a 1 x 1 cell; larger finds longer buckling modes, at ~N^2 / 2 "
+                    "factorisations of the cell per check)")
         ->check(CLI::Range(0, 8));
     sub->add_option("--cell-bc", a->cell_bc,
                     "Finite strain: how the periodic cell may deform besides the applied strain: "

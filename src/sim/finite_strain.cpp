@@ -2,6 +2,7 @@
 // paper's protocol), the planar equilibrium tested against out-of-plane modes of the cell and of
 // supercells, and 3D from the last stable load step where it is unstable.
 #include "core/text.hpp"
+#include "sim/bloch.hpp"
 #include "sim/continuation.hpp"
 #include "sim/homogenize_detail.hpp"
 #include "sim/linear_solver.hpp"
@@ -168,6 +169,44 @@ class Models {
             set_planar(1, true);
         return st;
     }
+    /// 0 where the unit cell's current planar state is stable out of plane on the `largest`
+    /// supercell, else the smallest supercell (cells per side) found with an unstable mode.
+    /// Bloch waves of the smallest base supercell (1 x 1 where the cell's stencils allow it)
+    /// stand for the largest one; the base's own modes (k = 0, with its macro strain) are its
+    /// check. Leaves the unit planar.
+    int unstable_cells(int largest, double theta, double neutral, bool bloch) {
+        const int base = bloch ? bloch_base(largest) : largest;
+        if (base == largest) { // the supercell itself: its modes include every divisor's
+            if (out_of_plane(largest, theta, neutral).stable)
+                return 0;
+            if (largest > 1 && !out_of_plane(1, theta, neutral).stable)
+                return 1;
+            if (largest > 2 && largest % 2 == 0 && !out_of_plane(2, theta, neutral).stable)
+                return 2;
+            return largest;
+        }
+        if (!out_of_plane(base, theta, neutral).stable)
+            return base > 1 && !out_of_plane(1, theta, neutral).stable ? 1 : base;
+        Entry& e = entry(base);
+        BlochVerdict v = e.bloch->scan(*e.net, largest / base, neutral);
+        m_waves += v.waves;
+        return v.stable ? 0 : v.cells * base;
+    }
+    /// The base of the Bloch scan for the largest supercell: the smallest divisor whose model
+    /// supports it (largest: none, the supercell is checked whole).
+    int bloch_base(int largest) {
+        for (int b = 1; b < largest; ++b) {
+            if (largest % b != 0)
+                continue;
+            Entry& e = entry(b);
+            if (!e.bloch)
+                e.bloch = std::make_unique<BlochStability>(*e.net);
+            if (e.bloch->supported())
+                return b;
+        }
+        return largest;
+    }
+    long waves() const { return m_waves; }
     /// Copies the unit cell's current state onto the supercell (tiles > 1).
     void map_from_unit(int tiles, double theta) {
         map_to_supercell(net(1), net(tiles), m_unit_tiles * m_cell.a1, m_unit_tiles * m_cell.a2,
@@ -182,6 +221,7 @@ class Models {
         std::vector<char> planar, full;
         std::unique_ptr<NewtonSolver> solver;
         std::unique_ptr<SparseSolver> chol; ///< analysed for the 3D free set
+        std::unique_ptr<BlochStability> bloch;
     };
     Entry& entry(int tiles) {
         auto it = m_entries.find(tiles);
@@ -209,6 +249,7 @@ class Models {
     ModelOptions m_mo;
     int m_unit_tiles;
     std::map<int, Entry> m_entries;
+    long m_waves = 0;
 };
 
 void take_values(const RodNetwork& net, double strain, DirectionSample& s) {
@@ -238,14 +279,13 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
     const double neutral = no.neutral_eigenvalue;
     // The cell, then the largest supercell (whose modes include those of every divisor); the
     // 2 x 2 supercell only to tell the wavelength of a mode the largest one found.
-    // stability_tiles = 0 (the default): a supercell spanning at least 4 lattice units of a grid
-    // per side (4 x 4 cells of a 1 x 1 grid cell, 2 x 2 of a 2 x 2 one), and 2 x 2 cells of
-    // squares and circles, whose cells are already large (a 4 x 4 squares supercell in 3D costs
-    // ~16 cells' assembly per direction).
+    // stability_tiles = 0 (the default): a supercell spanning at least 4 lattice units of the
+    // pattern per side (4 x 4 cells of a 1 x 1 grid, squares or circles cell, 2 x 2 of a 2 x 2
+    // grid cell or of a periodic domain of 2 x 2 cells).
     int tiles = o.stability_tiles;
     if (tiles <= 0) {
         const int span = std::max(cell.columns, cell.rows) * std::max(1, o.tiles);
-        tiles = cell.kind == "grid" ? std::max(2, (4 + span - 1) / span) : 2;
+        tiles = std::max(2, (4 + span - 1) / span);
     }
     const int largest = std::max(1, tiles); ///< the stability supercell (cells per side)
     int in_3d = 0;
@@ -304,18 +344,11 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
             } else {
                 take_values(models.net(1), o.strain, smp);
                 smp.converged = true;
-                // The largest supercell first: its periodic modes include every mode of the
-                // smaller ones, so a stable state costs one check; where it is unstable, the
-                // smallest supercell that buckles is the one continued in 3D.
-                int bad = 0;
-                if (check && !models.out_of_plane(largest, theta, neutral).stable) {
-                    bad = largest;
-                    if (largest > 1 && !models.out_of_plane(1, theta, neutral).stable)
-                        bad = 1;
-                    else if (bad > 2 && bad % 2 == 0 &&
-                             !models.out_of_plane(2, theta, neutral).stable)
-                        bad = 2;
-                }
+                // The cell's modes, then the largest supercell's (as Bloch waves of the cell
+                // where its stencils allow it): where one is unstable, the smallest supercell
+                // found to buckle is the one continued in 3D.
+                const int bad =
+                    check ? models.unstable_cells(largest, theta, neutral, o.bloch_waves) : 0;
                 if (bad) {
                     // The last stable planar load step (bisection), then 3D from there on the
                     // smallest supercell that buckles, with the symmetry broken out of plane.
@@ -387,10 +420,11 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         res.model_reason = "requested (no out-of-plane check)";
     } else {
         res.model = in_3d == 0 ? "planar" : in_3d == nd ? "3d" : "planar and 3d";
+        const std::string sc = std::to_string(largest) + " x " + std::to_string(largest);
         res.model_reason =
-            "each direction loaded from rest in the plane; the 3D Hessian of the cell and of " +
-            std::to_string(largest) + " x " + std::to_string(largest) +
-            " cells checked at its planar equilibrium: " +
+            "each direction loaded from rest in the plane; the 3D Hessian of the cell and " +
+            (models.waves() > 0 ? "its Bloch waves of " + sc + " cells" : "of " + sc + " cells") +
+            " checked at its planar equilibrium: " +
             (in_3d == 0 ? std::string("stable in every direction")
                         : "unstable in " + n3 +
                               " directions, solved in 3D from the last stable load step");

@@ -59,9 +59,12 @@ struct HomogenizationOptions {
     /// supercell throughout), or auto: planar, then the 3D Hessian of the cell and of a
     /// supercell of stability_tiles x stability_tiles cells at the planar equilibrium, and 3D
     /// from the last stable load step where one of them is indefinite (0: at least 4 lattice
-    /// units of a grid per side, 2 x 2 cells of squares and circles).
+    /// units of the pattern per side: 4 x 4 cells of a 1 x 1 cell, 2 x 2 of a 2 x 2 one).
     design::SimModel model_kind = design::SimModel::Auto;
     int stability_tiles = 0;
+    /// auto: the stability supercell's modes as Bloch waves of the cell (or of the smallest
+    /// supercell whose stencils allow it), not by assembling it (off: tests compare the two).
+    bool bloch_waves = true;
     /// Newton iterations over all load steps of one direction, per 10 % of applied strain (at
     /// least this many): a mechanism traversed by sliding costs ~100 iterations per load step.
     long max_iterations_per_direction = 2000;

@@ -213,31 +213,32 @@ double RodNetwork::value_at(const std::vector<double>& x) {
     return evaluate(q, ~0u, nullptr);
 }
 
-void RodNetwork::scale(std::vector<double>& d) const {
+double RodNetwork::dof_scale(std::size_t dof) const {
     // Lumped stiffness per DoF kind: positions EA / edge, angles EI / edge, slides EA / edge,
     // macro strain EA x cell size.
-    double h = m_options.max_edge_mm;
-    double EA = m_section.ea(), EI = m_section.youngs_modulus_mpa * m_section.i_in_plane();
-    d.resize(m_free_index.size());
-    for (std::size_t i = 0; i < d.size(); ++i) {
-        switch (m_kind[m_free_index[i]]) {
-        case DofKind::X:
-        case DofKind::Y:
-        case DofKind::Z:
-        case DofKind::Slide:
-            d[i] = EA / h;
-            break;
-        case DofKind::Twist:
-        case DofKind::JointX:
-        case DofKind::JointY:
-        case DofKind::JointZ:
-            d[i] = EI / h;
-            break;
-        case DofKind::Macro:
-            d[i] = EA * std::sqrt(m_cell.area());
-            break;
-        }
+    const double h = m_options.max_edge_mm;
+    const double EA = m_section.ea(), EI = m_section.youngs_modulus_mpa * m_section.i_in_plane();
+    switch (m_kind[dof]) {
+    case DofKind::X:
+    case DofKind::Y:
+    case DofKind::Z:
+    case DofKind::Slide:
+        return EA / h;
+    case DofKind::Twist:
+    case DofKind::JointX:
+    case DofKind::JointY:
+    case DofKind::JointZ:
+        return EI / h;
+    case DofKind::Macro:
+        break;
     }
+    return EA * std::sqrt(m_cell.area());
+}
+
+void RodNetwork::scale(std::vector<double>& d) const {
+    d.resize(m_free_index.size());
+    for (std::size_t i = 0; i < d.size(); ++i)
+        d[i] = dof_scale(static_cast<std::size_t>(m_free_index[i]));
 }
 
 double RodNetwork::residual(const std::vector<double>& g) const {

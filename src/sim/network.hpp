@@ -82,6 +82,15 @@ class RodNetwork final : public Objective {
     double partial_derivative(int dof) const;
     /// Dense Hessian over all DoFs (tests only: small models).
     std::vector<double> hessian_full_dense(const std::vector<double>& q, unsigned term_mask = ~0u);
+    /// Bloch waves of a periodic state (sim/bloch.hpp): each stencil's Hessian at the current
+    /// state over the DoFs `seed` marks (a mask over the full DoFs; out-of-plane ones are
+    /// always seeded as in 3D), each DoF with the lattice cell the stencil reads it from (whole
+    /// lattice vectors of cell(), relative to the stencil's own rod). `h` is the lower triangle
+    /// in the order of `dof`, as for derivatives(). False, with nothing passed, where a stencil
+    /// reads one DoF from two cells (a cell too small for its stencils: use a supercell).
+    using LocalHessianSink =
+        std::function<void(int n, const int* dof, const std::array<int, 2>* cell, const double* h)>;
+    bool local_hessians(const std::vector<char>& seed, const LocalHessianSink& sink) const;
     /// Planar kernels: when the free DoFs and the state are planar (no z, twist or out-of-plane
     /// joint rotation), stencils are evaluated by 2D formulas that equal the 3D ones restricted
     /// to the plane (tested), at a fraction of the cost. On by default.
@@ -121,6 +130,8 @@ class RodNetwork final : public Objective {
     const SparsePattern& pattern() const override;
     void accept() override { update_frames(); }
     void scale(std::vector<double>& d) const override;
+    /// The lumped stiffness scale() gives a DoF (free or not).
+    double dof_scale(std::size_t dof) const;
     double residual(const std::vector<double>& grad) const override;
     void perturb(double amplitude, unsigned seed) override;
     double roundoff_residual() const override { return m_roundoff; }
@@ -178,6 +189,9 @@ class RodNetwork final : public Objective {
     void reduced_derivatives_n(const Stencil& st, const Vars<double>& x0, const Input* in, int nin,
                                int nseed, const std::array<int, 20>& seeded, Sink& sink) const;
     void gather(Stencil& st) const;
+    /// The lattice cell each of a stencil's DoFs is read from (local_hessians); false where one
+    /// DoF is read from two cells.
+    bool dof_cells(const Stencil& st, std::array<std::array<int, 2>, 20>& cell) const;
     /// Per edge of `rod`: the section multiplier (ModelOptions::channel_section over the bases
     /// of the channels its strand carries, 1 elsewhere).
     std::vector<double> channel_stiffness(const Rod& rod,

@@ -787,6 +787,31 @@ std::vector<double> RodNetwork::hessian_full_dense(const std::vector<double>& q,
     return H;
 }
 
+bool RodNetwork::local_hessians(const std::vector<char>& seed, const LocalHessianSink& sink) const {
+    std::vector<std::array<std::array<int, 2>, JET_MAX>> cells(m_stencils.size());
+    for (std::size_t s = 0; s < m_stencils.size(); ++s)
+        if (!dof_cells(m_stencils[s], cells[s]))
+            return false;
+    std::vector<int> to_seed(m_q.size(), -1);
+    for (std::size_t i = 0; i < m_q.size(); ++i)
+        if (i < seed.size() && seed[i])
+            to_seed[i] = static_cast<int>(i);
+    m_planar_now = false; // out-of-plane DoFs are seeded
+    for (std::size_t s = 0; s < m_stencils.size(); ++s) {
+        const Stencil& st = m_stencils[s];
+        stencil_derivatives(st, m_q, &to_seed,
+                            [&](int n, const auto& seeded, const double*, const double* h) {
+                                std::array<std::array<int, 2>, JET_MAX> c;
+                                for (int i = 0; i < n; ++i)
+                                    for (int j = 0; j < st.ndof; ++j)
+                                        if (st.dof[j] == seeded[i])
+                                            c[i] = cells[s][j];
+                                sink(n, seeded.data(), c.data(), h);
+                            });
+    }
+    return true;
+}
+
 void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hess) {
     if (m_pattern_dirty)
         build_pattern();

@@ -128,6 +128,85 @@ void RodNetwork::gather(Stencil& st) const {
     }
 }
 
+// A DoF's cell is that of the node instance it is read through: a rod vertex's shift for its
+// position; for a closed rod's bend across its closure vertex, the vertices and the edge after
+// it one closure shift on (the next period of the rod); a joint's, its fused vertex's; a
+// sliding coordinate's, that of the slider's vertex at its crossing nearest along the rod.
+// Twists are the rod's own (cell 0).
+bool RodNetwork::dof_cells(const Stencil& st, std::array<std::array<int, 2>, JET_MAX>& cell) const {
+    const double det = cross(m_cell.a1, m_cell.a2);
+    auto lattice = [&](Vec2 v) -> std::array<int, 2> {
+        if (det == 0)
+            return {0, 0};
+        return {static_cast<int>(std::lround(cross(v, m_cell.a2) / det)),
+                static_cast<int>(std::lround(cross(m_cell.a1, v) / det))};
+    };
+    std::array<bool, JET_MAX> set{};
+    bool ok = true;
+    auto put = [&](int dof, std::array<int, 2> c) {
+        for (int i = 0; i < st.ndof; ++i)
+            if (st.dof[i] == dof) {
+                if (set[i] && cell[i] != c)
+                    ok = false;
+                cell[i] = c;
+                set[i] = true;
+                return;
+            }
+    };
+    // The shift of slide `slide`'s crossing on `rod` as seen from its vertex k.
+    auto slide_shift = [&](const Rod& rod, int k, int slide) {
+        const int last = static_cast<int>(rod.v.size()) - 1;
+        const int node = m_slides[slide].node;
+        int best_d = 1 << 30;
+        Vec2 out = rod.v[k].shift;
+        for (int j = 0; j <= last; ++j) {
+            if (rod.v[j].node != node || rod.v[j].lambda != 0)
+                continue;
+            for (int w = rod.closed ? -1 : 0; w <= (rod.closed ? 1 : 0); ++w) {
+                const int d = std::abs(j + w * last - k);
+                if (d < best_d) {
+                    best_d = d;
+                    out = rod.v[j].shift + static_cast<double>(w) * rod.closure_shift;
+                }
+            }
+        }
+        return out;
+    };
+    for (int i = 0; i < st.ndof; ++i)
+        cell[i] = {0, 0};
+    if (st.rod >= 0) {
+        const Rod& rod = m_rods[st.rod];
+        const bool wraps = st.term == Term::Bend && st.nv == 4;
+        for (int i = 0; i < st.nv; ++i) {
+            const int k = st.vtx[i];
+            const RodVertex& v = rod.v[k];
+            const Vec2 extra = wraps && i >= 2 ? rod.closure_shift : Vec2{};
+            const auto c = lattice(v.shift + extra);
+            for (int d = 0; d < 3; ++d)
+                put(3 * v.node + d, c);
+            for (int sl : {v.slide_a, v.slide_b})
+                if (sl >= 0)
+                    put(m_slide0 + sl, lattice(slide_shift(rod, k, sl) + extra));
+        }
+        for (int slot = 0; slot < 2; ++slot)
+            if (st.edge[slot] >= 0)
+                put(m_twist0 + st.edge[slot],
+                    lattice(wraps && slot == 1 ? rod.closure_shift : Vec2{}));
+        if (st.term == Term::Joint) {
+            const auto c = lattice(rod.v[st.arriving ? st.k + 1 : st.k].shift);
+            for (int d = 0; d < 3; ++d)
+                put(m_joint0 + 3 * st.joint + d, c);
+        }
+    } else if (st.term == Term::SlideLimit && st.limit_rod >= 0) {
+        const Rod& rod = m_rods[st.limit_rod];
+        const int slides[2] = {st.slide_a, st.slide_b};
+        for (int e = 0; e < 2; ++e)
+            if (slides[e] >= 0 && st.limit_vtx[e] >= 0)
+                put(m_slide0 + slides[e], lattice(rod.v[st.limit_vtx[e]].shift));
+    }
+    return ok;
+}
+
 void RodNetwork::finalize() {
     int nn = static_cast<int>(m_nodes.size());
     m_twist0 = 3 * nn;
@@ -246,6 +325,7 @@ void RodNetwork::finalize() {
             int slide;
             LimitFeature feature;
             int crossing;
+            int vertex = -1; ///< the rod vertex (-1: a corner)
         };
         std::vector<Anchor> anchors;
         for (int k = 0; k <= n; ++k) {
@@ -255,7 +335,7 @@ void RodNetwork::finalize() {
                 continue;
             anchors.push_back({v.s, v.slide_b < 0 ? v.slide_a : -1,
                                nd.crossing >= 0 ? LimitFeature::Crossing : LimitFeature::StrandEnd,
-                               nd.crossing});
+                               nd.crossing, k});
         }
         // Sharp corners of a polyline strand cannot pass through a (straight) channel either.
         const design::Strand& strand = m_graph.strands[rod.strand];
@@ -265,7 +345,7 @@ void RodNetwork::finalize() {
                 for (double wrap : {-strand.length, 0.0, strand.length, 2 * strand.length}) {
                     double sc = corner + wrap;
                     if ((strand.closed || wrap == 0) && sc > s0 && sc < s1)
-                        anchors.push_back({sc, -1, LimitFeature::Corner, -1});
+                        anchors.push_back({sc, -1, LimitFeature::Corner, -1, -1});
                 }
             }
             std::sort(anchors.begin(), anchors.end(),
@@ -284,6 +364,8 @@ void RodNetwork::finalize() {
             st.slide_b = b.slide;
             st.s_a = a.s;
             st.s_b = b.s;
+            st.limit_rod = r;
+            st.limit_vtx = {a.vertex, b.vertex};
             const Anchor &sliding = a.slide >= 0 ? a : b, &fixed = a.slide >= 0 ? b : a;
             // The slider's side at the other crossing: its own (another channel it passes),
             // the carrier of a channel there, else (a weld, the same reach both ways) the side

@@ -20,7 +20,10 @@ struct RodNetwork::Stencil {
     std::array<double, 3> t_rest{}; ///< Arm: the strand's rest tangent at the joint (forward)
     int slide_a = -1, slide_b = -1; ///< SlideLimit / Regularizer
     double s_a = 0, s_b = 0;
-    double gap = 0;   ///< SlideLimit: the material distance it keeps (limit_gap)
+    double gap = 0; ///< SlideLimit: the material distance it keeps (limit_gap)
+    /// SlideLimit: the slider's rod and its vertices at the two features (-1: a corner).
+    int limit_rod = -1;
+    std::array<int, 2> limit_vtx{-1, -1};
     double stiff = 1; ///< Bend, Joint: bending/twisting multiplier (a channel's base)
     /// Stretch, Joint: the edge's two rod vertices; Bend: the previous edge's and the next
     /// edge's (three, or four where a closed rod's bend wraps round its closure vertex).
