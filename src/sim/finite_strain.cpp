@@ -189,7 +189,6 @@ class Models {
             return base > 1 && !out_of_plane(1, theta, neutral).stable ? 1 : base;
         Entry& e = entry(base);
         BlochVerdict v = e.bloch->scan(*e.net, largest / base, neutral);
-        m_waves += v.waves;
         return v.stable ? 0 : v.cells * base;
     }
     /// The base of the Bloch scan for the largest supercell: the smallest divisor whose model
@@ -202,11 +201,12 @@ class Models {
             if (!e.bloch)
                 e.bloch = std::make_unique<BlochStability>(*e.net);
             if (e.bloch->supported())
-                return b;
+                return m_base = b;
         }
-        return largest;
+        return m_base = largest;
     }
-    long waves() const { return m_waves; }
+    /// Whether the largest supercell's modes were checked as Bloch waves.
+    bool by_waves(int largest) const { return m_base > 0 && m_base < largest; }
     /// Copies the unit cell's current state onto the supercell (tiles > 1).
     void map_from_unit(int tiles, double theta) {
         map_to_supercell(net(1), net(tiles), m_unit_tiles * m_cell.a1, m_unit_tiles * m_cell.a2,
@@ -249,7 +249,7 @@ class Models {
     ModelOptions m_mo;
     int m_unit_tiles;
     std::map<int, Entry> m_entries;
-    long m_waves = 0;
+    int m_base = 0; ///< bloch_base's answer (0: not asked)
 };
 
 void take_values(const RodNetwork& net, double strain, DirectionSample& s) {
@@ -277,8 +277,8 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
     long used = 0;
     const double size = std::sqrt(unit.network->cell().area());
     const double neutral = no.neutral_eigenvalue;
-    // The cell, then the largest supercell (whose modes include those of every divisor); the
-    // 2 x 2 supercell only to tell the wavelength of a mode the largest one found.
+    // The cell, then the largest supercell's modes (whose include those of every divisor), as
+    // Bloch waves where the cell's stencils allow (Models::unstable_cells).
     // stability_tiles = 0 (the default): a supercell spanning at least 4 lattice units of the
     // pattern per side (4 x 4 cells of a 1 x 1 grid, squares or circles cell, 2 x 2 of a 2 x 2
     // grid cell or of a periodic domain of 2 x 2 cells).
@@ -423,7 +423,8 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         const std::string sc = std::to_string(largest) + " x " + std::to_string(largest);
         res.model_reason =
             "each direction loaded from rest in the plane; the 3D Hessian of the cell and " +
-            (models.waves() > 0 ? "its Bloch waves of " + sc + " cells" : "of " + sc + " cells") +
+            (models.by_waves(largest) ? "its Bloch waves of " + sc + " cells"
+                                      : "of " + sc + " cells") +
             " checked at its planar equilibrium: " +
             (in_3d == 0 ? std::string("stable in every direction")
                         : "unstable in " + n3 +
