@@ -421,6 +421,8 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
     } else {
         res.model = in_3d == 0 ? "planar" : in_3d == nd ? "3d" : "planar and 3d";
         const std::string sc = std::to_string(largest) + " x " + std::to_string(largest);
+        res.stability_cells = largest;
+        res.stability_check = models.by_waves(largest) ? "bloch-waves" : "supercell";
         res.model_reason =
             "each direction loaded from rest in the plane; the 3D Hessian of the cell and " +
             (models.by_waves(largest) ? "its Bloch waves of " + sc + " cells"

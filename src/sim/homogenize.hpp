@@ -101,6 +101,11 @@ struct HomogenizationResult {
     ModelOptions::MacroKinematics kinematics = ModelOptions::MacroKinematics::UniaxialStress;
     std::string model = "planar";
     std::string model_reason;
+    /// Finite strain, auto: the supercell (cells per side) whose out-of-plane modes were checked
+    /// and how: "bloch-waves" (of the cell, or of the smallest supercell its stencils allow) or
+    /// "supercell" (assembled whole); 0 and empty without a check.
+    int stability_cells = 0;
+    std::string stability_check;
     std::size_t dofs = 0, free_dofs = 0;
     std::size_t joints = 0, slides = 0; ///< the unit cell's fused joints and sliding coordinates
     double cell_area_mm2 = 0;

@@ -503,6 +503,10 @@ std::string homogenization_json(const HomogenizationResult& r, const std::string
         j["cell_bc"] = to_string(r.kinematics);
     j["model"] = {
         {"kind", r.model}, {"why", r.model_reason}, {"dofs", r.dofs}, {"free_dofs", r.free_dofs}};
+    if (r.stability_cells > 0) {
+        j["model"]["stability_cells"] = r.stability_cells;
+        j["model"]["stability_check"] = r.stability_check;
+    }
     j["converged"] = r.converged;
     if (!r.converged)
         j["reason"] = r.reason;

@@ -161,6 +161,10 @@ TEST(Bloch, SweepsGiveTheSupercellsVerdicts) {
         o.bloch_waves = false;
         auto cells = homogenize(d, SEC, o);
         EXPECT_NE(waves.model_reason.find("Bloch waves"), std::string::npos) << waves.model_reason;
+        EXPECT_EQ(waves.stability_check, "bloch-waves");
+        EXPECT_EQ(cells.stability_check, "supercell");
+        EXPECT_EQ(waves.stability_cells, 4);
+        EXPECT_EQ(cells.stability_cells, 4);
         ASSERT_EQ(waves.samples.size(), cells.samples.size());
         int buckled = 0;
         for (std::size_t k = 0; k < cells.samples.size(); ++k) {
