@@ -237,6 +237,7 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         rep.reason = "no free DoFs";
         return rep;
     }
+    double accepted_energy = NAN; ///< the current state's energy where the line search knows it
     int floor_steps = 0;
     double last_step = 1e300, x_scale = 1;
     f.get(x);
@@ -248,7 +249,10 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         rep.assembly_s += seconds_since(t0);
         rep.residual = f.residual(g);
         rep.residual_history.push_back(rep.residual);
-        rep.energy = f.value();
+        // The energy here is the accepted trial's, already evaluated by the line search (the
+        // frame update after it changes the charts, not the state's energy).
+        rep.energy = std::isfinite(accepted_energy) ? accepted_energy : f.value();
+        accepted_energy = NAN;
         rep.iterations = it;
         // No tolerance below what round-off lets the residual reach at this state.
         rep.tolerance = std::max(o.force_tolerance_n, 16 * f.roundoff_residual());
@@ -369,6 +373,7 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
             // ~1e-13 relative are noise).
             if (std::isfinite(e) && e <= e0 + o.armijo * alpha * slope + 1e-13 * std::abs(e0)) {
                 accepted = true;
+                accepted_energy = e;
                 break;
             }
         }
