@@ -11,22 +11,26 @@ namespace pdw::sim {
 
 namespace {
 
-// A point's place in the unit lattice: fractional coordinates (quantised) relative to node 0,
-// and the whole lattice translation.
+// A point's place in the unit lattice: its lattice coordinates relative to node 0, and their
+// fractional parts quantised to 1e-3 of a lattice vector (the key).
+constexpr long QUANTA = 1000;
+
 struct LatticePlace {
     std::pair<long, long> key;
-    long i = 0, j = 0;
+    double u = 0, v = 0;
 };
 
 LatticePlace place_of(Vec3 p, Vec3 origin, Vec2 a1, Vec2 a2) {
     Vec2 d{p.x - origin.x, p.y - origin.y};
     double det = cross(a1, a2);
-    double u = cross(d, a2) / det, v = cross(a1, d) / det;
     LatticePlace out;
-    out.i = static_cast<long>(std::floor(u + 1e-7));
-    out.j = static_cast<long>(std::floor(v + 1e-7));
-    double fu = u - static_cast<double>(out.i), fv = v - static_cast<double>(out.j);
-    out.key = {std::lround(fu * 1e6), std::lround(fv * 1e6)};
+    out.u = cross(d, a2) / det;
+    out.v = cross(a1, d) / det;
+    auto quantise = [](double w) {
+        const long k = std::lround((w - std::floor(w)) * QUANTA);
+        return k >= QUANTA ? 0 : k;
+    };
+    out.key = {quantise(out.u), quantise(out.v)};
     return out;
 }
 
@@ -51,14 +55,36 @@ void map_to_supercell(const RodNetwork& unit, RodNetwork& super, Vec2 a1, Vec2 a
     std::vector<int> unit_of(sn.size(), -1);
     for (std::size_t i = 0; i < sn.size(); ++i) {
         LatticePlace pl = place_of(sn[i].rest, o_super, a1, a2);
-        auto it = by_key.find(pl.key);
-        if (it == by_key.end())
+        // The nearest counterpart within 1e-3 of a lattice vector (modulo whole cells), looked up
+        // in the key's neighbours too: the strands of the supercell's patch are splines of their
+        // own, whose points at the same arc length differ slightly from the unit cell's
+        // (measured: up to 3.5e-5 of the lattice vector, 0.6 um, on a squares cell turned by
+        // 20 deg), and round-off puts equal places either side of a quantum. Nodes are an edge
+        // apart or more (1e-2 of a cell and up).
+        const std::pair<int, LatticePlace>* match = nullptr;
+        double best = 1.0 / QUANTA;
+        for (long du = -1; du <= 1; ++du)
+            for (long dv = -1; dv <= 1; ++dv) {
+                auto it = by_key.find({(pl.key.first + du + QUANTA) % QUANTA,
+                                       (pl.key.second + dv + QUANTA) % QUANTA});
+                if (it == by_key.end())
+                    continue;
+                double eu = pl.u - it->second.second.u, ev = pl.v - it->second.second.v;
+                eu -= std::round(eu);
+                ev -= std::round(ev);
+                const double off = std::max(std::abs(eu), std::abs(ev));
+                if (off < best) {
+                    best = off;
+                    match = &it->second;
+                }
+            }
+        if (!match)
             throw std::runtime_error("supercell node " + std::to_string(i) +
                                      " has no counterpart in the unit cell");
-        const int k = it->second.first;
+        const int k = match->first;
         unit_of[i] = k;
-        const double di = static_cast<double>(pl.i - it->second.second.i);
-        const double dj = static_cast<double>(pl.j - it->second.second.j);
+        const double di = std::round(pl.u - match->second.u);
+        const double dj = std::round(pl.v - match->second.v);
         Vec2 t = di * a1 + dj * a2; // whole lattice translation, deformed by F = I + H
         double tx = t.x + H[0] * t.x + H[1] * t.y, ty = t.y + H[2] * t.x + H[3] * t.y;
         qs[3 * i] = o_super.x + (qu[3 * k] - o_unit.x) + tx;

@@ -251,3 +251,31 @@ TEST(Bloch, ScanFindsTheSmallestSupercellThatBuckles) {
 
 } // namespace
 } // namespace pdw::sim
+
+namespace pdw::sim {
+namespace {
+
+// A cell turned by 20 deg: the supercell's strands are splines of their own whose points at
+// equal arc length differ from the unit cell's by up to 0.6 um, and round-off puts equal places
+// either side of a quantum of the lookup. Every supercell node finds its counterpart, and the
+// rest state maps onto the supercell's own rest state.
+TEST(Supercell, MapsTheStateOfATurnedCell) {
+    auto d = test::load_example("squares-type3.json");
+    d.patterns[0].rotation_deg = 20;
+    std::string why;
+    auto cell = find_unit_cell(d, &why);
+    ASSERT_TRUE(cell) << why;
+    auto unit = build_periodic_model(d, *cell, SEC, ModelOptions{});
+    auto super = build_periodic_model(d, *cell, SEC, ModelOptions{}, 2);
+    RodNetwork& s = *super.network;
+    const auto rest = s.state();
+    ASSERT_NO_THROW(map_to_supercell(*unit.network, s, cell->a1, cell->a2, 0.3));
+    double worst = 0;
+    for (std::size_t i = 0; i < s.nodes().size(); ++i)
+        for (int c = 0; c < 3; ++c)
+            worst = std::max(worst, std::abs(s.state()[3 * i + c] - rest[3 * i + c]));
+    EXPECT_LT(worst, 1e-3) << "mm";
+}
+
+} // namespace
+} // namespace pdw::sim
