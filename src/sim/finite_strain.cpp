@@ -151,8 +151,7 @@ class Models {
         if (tiles == 1) {
             set_planar(1, false);
         } else {
-            map_to_supercell(net(1), *e.net, m_unit_tiles * m_cell.a1, m_unit_tiles * m_cell.a2,
-                             theta);
+            map_from_unit(tiles, theta);
             e.net->set_free(e.full);
         }
         // The symbolic analysis of the 3D pattern is kept across directions.
@@ -207,10 +206,13 @@ class Models {
     }
     /// Whether the largest supercell's modes were checked as Bloch waves.
     bool by_waves(int largest) const { return m_base > 0 && m_base < largest; }
-    /// Copies the unit cell's current state onto the supercell (tiles > 1).
+    /// Copies the unit cell's current state onto the supercell (tiles > 1), its reference
+    /// frames transported from the supercell's rest state (not from whatever state it held
+    /// last: the result does not depend on the directions solved before).
     void map_from_unit(int tiles, double theta) {
-        map_to_supercell(net(1), net(tiles), m_unit_tiles * m_cell.a1, m_unit_tiles * m_cell.a2,
-                         theta);
+        Entry& e = entry(tiles);
+        e.net->restore(e.rest);
+        map_to_supercell(net(1), *e.net, m_unit_tiles * m_cell.a1, m_unit_tiles * m_cell.a2, theta);
     }
 
   private:

@@ -173,10 +173,10 @@ TEST(Bloch, SweepsGiveTheSupercellsVerdicts) {
             EXPECT_EQ(a.model, b.model);
             EXPECT_EQ(a.mode_cells, b.mode_cells);
             EXPECT_EQ(a.converged, b.converged);
-            // The same equilibrium to Newton's tolerance: the 3D continuations differ only in the
-            // supercell's reference frames, which carry the history of the states it was given
-            // (2e-7 of E measured on the buckled grid).
-            EXPECT_NEAR(a.e_n_per_mm, b.e_n_per_mm, 1e-6 * std::abs(b.e_n_per_mm));
+            // The same path: the supercell's reference frames are transported from its rest
+            // state at every mapping (before, they carried the history of the states it was
+            // given, and the buckled grid's E differed by 2e-7).
+            EXPECT_NEAR(a.e_n_per_mm, b.e_n_per_mm, 1e-12 * std::abs(b.e_n_per_mm));
             buckled += b.model == "3d" && b.mode_cells > 1;
         }
         EXPECT_GT(buckled, 0) << "no direction buckled on a supercell: the test is vacuous";
