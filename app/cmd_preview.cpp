@@ -21,6 +21,7 @@ struct PreviewArgs {
     int directions = 200;
     int tiles = 1;
     int stability_cells = 0;
+    int jobs = 0;
     bool quiet = false, log_scale = false;
     design::PresetChoice presets;
     sim::LinearSolverKind linear_solver = sim::LinearSolverKind::CholmodSimplicial;
@@ -37,6 +38,7 @@ int run_preview(const PreviewArgs& a) {
     sim::parse_macro_kinematics(a.cell_bc, ho.model.macro); // checked by the option
     ho.model.bump_limits = a.slider_bumps == "catch";
     ho.time_budget_s = a.time_limit;
+    ho.threads = a.jobs;
     ho.newton.linear_solver = a.linear_solver;
     bool bar = a.strain != 0 && !a.quiet && isatty(fileno(stderr));
     if (bar)
@@ -115,6 +117,10 @@ Command add_preview(CLI::App& app) {
                     "catch (its ramp stops the channel once it reaches the bottom strand)")
         ->check(CLI::IsMember({"slide", "catch"}));
     add_linear_solver_option(sub, a->linear_solver);
+    sub->add_option("-j,--jobs", a->jobs,
+                    "Finite strain: directions solved at once, each on its own copy of the cell "
+                    "(default 0: the machine's cores; the results do not depend on it)")
+        ->check(CLI::Range(0, 256));
     sub->add_option("--time-limit", a->time_limit,
                     "Stop after this many seconds (exit 1, nothing written; the Newton "
                     "iterations over the sweep are bounded anyway)")

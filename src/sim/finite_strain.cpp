@@ -9,10 +9,14 @@
 #include "sim/supercell.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <map>
 #include <memory>
+#include <mutex>
+#include <thread>
 
 namespace pdw::sim::detail {
 
@@ -229,8 +233,13 @@ class Models {
         auto it = m_entries.find(tiles);
         if (it != m_entries.end())
             return it->second;
-        auto owned = std::make_unique<PeriodicModel>(
-            build_periodic_model(m_design, m_cell, m_section, m_mo, tiles * m_unit_tiles));
+        std::unique_ptr<PeriodicModel> owned;
+        { // one build at a time across the sweep's threads (the patch's strand graph: CGAL)
+            static std::mutex building;
+            std::lock_guard<std::mutex> lock(building);
+            owned = std::make_unique<PeriodicModel>(
+                build_periodic_model(m_design, m_cell, m_section, m_mo, tiles * m_unit_tiles));
+        }
         RodNetwork* net = owned->network.get();
         return m_entries[tiles] = make_entry(net, std::move(owned));
     }
@@ -267,18 +276,15 @@ void take_values(const RodNetwork& net, double strain, DirectionSample& s) {
 void finite_strain(const design::Design& d, const UnitCell& cell, const Section& section,
                    const ModelOptions& mo, PeriodicModel& unit, const std::vector<double>& thetas,
                    const HomogenizationOptions& o, HomogenizationResult& res) {
-    Models models(d, cell, section, mo, unit, std::max(1, o.tiles));
+    Models first(d, cell, section, mo, unit, std::max(1, o.tiles)); ///< the caller's cell's
     const int nd = static_cast<int>(thetas.size());
     // Work is bounded per direction (so one hard direction cannot starve the others) and, by
     // the time budget, over the sweep.
     const auto start = std::chrono::steady_clock::now();
-    WorkBudget budget;
-    NewtonOptions no = o.newton;
-    no.force_tolerance_n = o.tolerance_scale * 1e-9 * section.ea();
-    no.budget = &budget;
-    long used = 0;
+    NewtonOptions base = o.newton;
+    base.force_tolerance_n = o.tolerance_scale * 1e-9 * section.ea();
     const double size = std::sqrt(unit.network->cell().area());
-    const double neutral = no.neutral_eigenvalue;
+    const double neutral = base.neutral_eigenvalue;
     // The cell, then the largest supercell's modes (whose include those of every divisor), as
     // Bloch waves where the cell's stencils allow (Models::unstable_cells).
     // stability_tiles = 0 (the default): a supercell spanning at least 4 lattice units of the
@@ -290,16 +296,18 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         tiles = std::max(2, (4 + span - 1) / span);
     }
     const int largest = std::max(1, tiles); ///< the stability supercell (cells per side)
-    int in_3d = 0;
-    models.reset(1, 0, true);
-    res.free_dofs = models.net(1).size();
+    first.reset(1, 0, true);
+    res.free_dofs = first.net(1).size();
 
-    for (int k = 0; k < nd; ++k) {
+    // One direction from rest on `models` (a thread's own), with its own work budget.
+    auto solve_direction = [&](Models& models, int k, long& used) {
         const double theta = thetas[k];
         DirectionSample smp;
         smp.theta_deg = theta * 180 / PI;
         smp.converged = false;
-        budget = WorkBudget{};
+        WorkBudget budget;
+        NewtonOptions no = base;
+        no.budget = &budget;
         budget.max_iterations =
             static_cast<long>(static_cast<double>(o.max_iterations_per_direction) *
                               std::max(1.0, std::abs(o.strain) / 0.1));
@@ -308,13 +316,7 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
                 std::max(1e-9, o.time_budget_s - std::chrono::duration<double>(
                                                      std::chrono::steady_clock::now() - start)
                                                      .count());
-        auto fail = [&](const std::string& why) {
-            smp.reason = why;
-            if (res.converged) {
-                res.converged = false;
-                res.reason = "no equilibrium at " + format_fixed(smp.theta_deg, 1) + " deg: " + why;
-            }
-        };
+        auto fail = [&](const std::string& why) { smp.reason = why; };
         if (o.model_kind == design::SimModel::Full3D) {
             models.reset(largest, theta, false);
             models.net(largest).perturb(1e-6 * size, 1);
@@ -328,7 +330,6 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
             if (p.ok) {
                 take_values(models.net(largest), o.strain, smp);
                 smp.converged = true;
-                ++in_3d;
             } else {
                 fail(p.reason);
             }
@@ -394,7 +395,6 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
                     smp.model = "3d";
                     smp.mode_cells = bad;
                     smp.buckled_at_strain = from;
-                    ++in_3d;
                     if (p3.ok) {
                         take_values(m, o.strain, smp);
                     } else {
@@ -406,12 +406,83 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
                 }
             }
         }
-        used += budget.used;
-        res.samples.push_back(smp);
-        if (o.progress)
-            o.progress(k + 1, nd);
+        used = budget.used;
+        return smp;
+    };
+
+    // Directions are independent (each from rest, the supercells mapped from their rest
+    // frames): threads take them in turn, each with its own models, and the samples come out
+    // in order whatever thread solved them.
+    const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int nthreads = std::clamp(o.threads > 0 ? o.threads : hw, 1, std::max(1, nd));
+    std::vector<DirectionSample> samples(static_cast<std::size_t>(nd));
+    std::vector<long> used(static_cast<std::size_t>(nd), 0);
+    std::atomic<int> next{0};
+    std::mutex mutex;
+    int done = 0;
+    std::exception_ptr error;
+    bool by_waves = false;
+    auto work = [&](Models& m) {
+        try {
+            for (int k; (k = next++) < nd;) {
+                {
+                    std::lock_guard<std::mutex> lock(mutex);
+                    if (error)
+                        return;
+                }
+                samples[static_cast<std::size_t>(k)] =
+                    solve_direction(m, k, used[static_cast<std::size_t>(k)]);
+                std::lock_guard<std::mutex> lock(mutex);
+                ++done;
+                if (o.progress)
+                    o.progress(done, nd);
+            }
+        } catch (...) {
+            std::lock_guard<std::mutex> lock(mutex);
+            if (!error)
+                error = std::current_exception();
+        }
+        std::lock_guard<std::mutex> lock(mutex);
+        by_waves = by_waves || m.by_waves(largest);
+    };
+    if (nthreads == 1) {
+        work(first);
+    } else {
+        // Each thread's own cell (built as the caller's), assembly on one thread each.
+        ModelOptions mo1 = mo;
+        mo1.threads = 1;
+        unit.network->set_assembly_threads(1);
+        std::vector<PeriodicModel> units;
+        std::vector<std::unique_ptr<Models>> own;
+        for (int t = 1; t < nthreads; ++t) {
+            units.push_back(build_periodic_model(d, cell, section, mo1, o.tiles));
+            own.push_back(std::make_unique<Models>(d, cell, section, mo1, units.back(),
+                                                   std::max(1, o.tiles)));
+        }
+        std::vector<std::thread> pool;
+        for (int t = 1; t < nthreads; ++t)
+            pool.emplace_back(work, std::ref(*own[static_cast<std::size_t>(t - 1)]));
+        work(first);
+        for (auto& th : pool)
+            th.join();
+        unit.network->set_assembly_threads(mo.threads);
     }
-    res.iterations = used;
+    if (error)
+        std::rethrow_exception(error);
+    int in_3d = 0;
+    long total = 0;
+    for (int k = 0; k < nd; ++k) {
+        const DirectionSample& smp = samples[static_cast<std::size_t>(k)];
+        total += used[static_cast<std::size_t>(k)];
+        in_3d += smp.model == "3d";
+        if (!smp.converged && res.converged) {
+            res.converged = false;
+            res.reason =
+                "no equilibrium at " + format_fixed(smp.theta_deg, 1) + " deg: " + smp.reason;
+        }
+        res.samples.push_back(smp);
+    }
+    res.iterations = total;
     const std::string n3 = std::to_string(in_3d) + " of " + std::to_string(nd);
     if (o.model_kind == design::SimModel::Full3D) {
         res.model = "3d";
@@ -424,11 +495,10 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         res.model = in_3d == 0 ? "planar" : in_3d == nd ? "3d" : "planar and 3d";
         const std::string sc = std::to_string(largest) + " x " + std::to_string(largest);
         res.stability_cells = largest;
-        res.stability_check = models.by_waves(largest) ? "bloch-waves" : "supercell";
+        res.stability_check = by_waves ? "bloch-waves" : "supercell";
         res.model_reason =
             "each direction loaded from rest in the plane; the 3D Hessian of the cell and " +
-            (models.by_waves(largest) ? "its Bloch waves of " + sc + " cells"
-                                      : "of " + sc + " cells") +
+            (by_waves ? "its Bloch waves of " + sc + " cells" : "of " + sc + " cells") +
             " checked at its planar equilibrium: " +
             (in_3d == 0 ? std::string("stable in every direction")
                         : "unstable in " + n3 +

@@ -69,6 +69,9 @@ struct HomogenizationOptions {
     /// least this many): a mechanism traversed by sliding costs ~100 iterations per load step.
     long max_iterations_per_direction = 2000;
     double time_budget_s = 0; ///< wall clock for the sweep (0: none)
+    /// Finite strain: directions solved at once, each on its own copy of the cell (0: the
+    /// machine's cores). The samples do not depend on it (tested).
+    int threads = 1;
     /// Finite strain: times Newton's residual tolerance (1e-9 EA); the speed-accuracy study's
     /// knob.
     double tolerance_scale = 1;

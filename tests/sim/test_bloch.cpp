@@ -279,3 +279,48 @@ TEST(Supercell, MapsTheStateOfATurnedCell) {
 
 } // namespace
 } // namespace pdw::sim
+
+namespace pdw::sim {
+namespace {
+
+// Directions solved on several threads, each on its own copy of the cell, give the samples one
+// thread gives: each direction is loaded from rest and the supercells it buckles on are mapped
+// from their rest frames, whatever was solved on them before.
+TEST(Homogenize, ThreadsDoNotChangeTheSamples) {
+    struct Sweep {
+        const char* example;
+        double strain;
+        int directions;
+    };
+    for (const Sweep& c :
+         {Sweep{"grid-fused-20x20.json", -0.04, 8}, Sweep{"fig4-cell-one-fused.json", 0.1, 24}}) {
+        SCOPED_TRACE(c.example);
+        auto d = test::load_example(c.example);
+        HomogenizationOptions o;
+        o.directions = c.directions;
+        o.strain = c.strain;
+        o.threads = 1;
+        auto one = homogenize(d, SEC, o);
+        o.threads = 3;
+        auto three = homogenize(d, SEC, o);
+        ASSERT_EQ(one.samples.size(), three.samples.size());
+        EXPECT_EQ(one.iterations, three.iterations);
+        EXPECT_EQ(one.model_reason, three.model_reason);
+        int buckled = 0;
+        for (std::size_t k = 0; k < one.samples.size(); ++k) {
+            const auto &a = one.samples[k], &b = three.samples[k];
+            SCOPED_TRACE(a.theta_deg);
+            EXPECT_EQ(a.theta_deg, b.theta_deg);
+            EXPECT_EQ(a.model, b.model);
+            EXPECT_EQ(a.mode_cells, b.mode_cells);
+            EXPECT_EQ(a.iterations, b.iterations);
+            EXPECT_NEAR(a.e_n_per_mm, b.e_n_per_mm, 1e-12 * std::abs(a.e_n_per_mm));
+            EXPECT_NEAR(a.nu, b.nu, 1e-12 * std::abs(a.nu) + 1e-15);
+            buckled += a.model == "3d";
+        }
+        EXPECT_GT(buckled, 1) << "directions buckled on supercells, one after the other";
+    }
+}
+
+} // namespace
+} // namespace pdw::sim
