@@ -65,6 +65,47 @@ std::vector<double> pencil_eigenvalues(const Eigen::MatrixXcd& h, const std::vec
     return out;
 }
 
+// H(k) for k = 2 pi (t1, t2) as a dense Hermitian matrix, and its DoFs' lumped scale.
+Eigen::MatrixXcd wave_matrix(const BlochStability& bloch, const RodNetwork& net, double t1,
+                             double t2, std::vector<double>& scale) {
+    std::vector<double> re, im;
+    bloch.dense(net, t1, t2, re, im, scale);
+    const auto n = static_cast<Eigen::Index>(scale.size());
+    Eigen::MatrixXcd h(n, n);
+    for (Eigen::Index i = 0; i < n; ++i)
+        for (Eigen::Index j = 0; j < n; ++j)
+            h(i, j) = {re[i * n + j], im[i * n + j]};
+    return h;
+}
+
+// The example's unit cell (a test failure when it has none).
+UnitCell cell_of(const design::Design& d) {
+    std::string why;
+    auto cell = find_unit_cell(d, &why);
+    EXPECT_TRUE(cell) << why;
+    return cell ? *cell : UnitCell{};
+}
+
+// Two sweeps agree direction by direction (model, buckled supercell, convergence, iterations,
+// E and nu to 1e-12); returns how many directions were continued in 3D on a supercell.
+int expect_same_samples(const HomogenizationResult& a, const HomogenizationResult& b) {
+    EXPECT_EQ(a.samples.size(), b.samples.size());
+    int buckled = 0;
+    for (std::size_t k = 0; k < std::min(a.samples.size(), b.samples.size()); ++k) {
+        const auto &x = a.samples[k], &y = b.samples[k];
+        SCOPED_TRACE(x.theta_deg);
+        EXPECT_EQ(x.theta_deg, y.theta_deg);
+        EXPECT_EQ(x.model, y.model);
+        EXPECT_EQ(x.mode_cells, y.mode_cells);
+        EXPECT_EQ(x.converged, y.converged);
+        EXPECT_EQ(x.iterations, y.iterations);
+        EXPECT_NEAR(x.e_n_per_mm, y.e_n_per_mm, 1e-12 * std::abs(x.e_n_per_mm));
+        EXPECT_NEAR(x.nu, y.nu, 1e-12 * std::abs(x.nu) + 1e-15);
+        buckled += x.model == "3d" && x.mode_cells > 1;
+    }
+    return buckled;
+}
+
 struct Case {
     const char* example;
     int tiles;
@@ -77,32 +118,26 @@ TEST(Bloch, WavesOfTheCellAreTheSupercellsSpectrum) {
           Case{"circles-sliding.json", 2, 4.0}}) {
         SCOPED_TRACE(c.example);
         auto d = test::load_example(c.example);
-        std::string why;
-        auto cell = find_unit_cell(d, &why);
-        ASSERT_TRUE(cell) << why;
+        const UnitCell cell = cell_of(d);
+        ASSERT_FALSE(cell.kind.empty());
         ModelOptions mo;
         mo.max_edge_mm = c.max_edge_mm;
-        auto unit = build_periodic_model(d, *cell, SEC, mo);
-        auto super = build_periodic_model(d, *cell, SEC, mo, c.tiles);
+        auto unit = build_periodic_model(d, cell, SEC, mo);
+        auto super = build_periodic_model(d, cell, SEC, mo, c.tiles);
         RodNetwork& u = *unit.network;
         RodNetwork& s = *super.network;
         const double theta = 0.4;
         planar_state(u, theta, 7);
-        map_to_supercell(u, s, cell->a1, cell->a2, theta);
+        map_to_supercell(u, s, cell.a1, cell.a2, theta);
 
         BlochStability bloch(u);
         ASSERT_TRUE(bloch.supported());
         std::vector<double> waves;
         for (int m1 = 0; m1 < c.tiles; ++m1)
             for (int m2 = 0; m2 < c.tiles; ++m2) {
-                std::vector<double> re, im, scale;
-                bloch.dense(u, static_cast<double>(m1) / c.tiles, static_cast<double>(m2) / c.tiles,
-                            re, im, scale);
-                const auto n = static_cast<Eigen::Index>(scale.size());
-                Eigen::MatrixXcd h(n, n);
-                for (Eigen::Index i = 0; i < n; ++i)
-                    for (Eigen::Index j = 0; j < n; ++j)
-                        h(i, j) = {re[i * n + j], im[i * n + j]};
+                std::vector<double> scale;
+                const Eigen::MatrixXcd h = wave_matrix(bloch, u, static_cast<double>(m1) / c.tiles,
+                                                       static_cast<double>(m2) / c.tiles, scale);
                 ASSERT_LT((h - h.adjoint()).norm(), 1e-9 * h.norm()) << "H(k) is not Hermitian";
                 auto ev = pencil_eigenvalues(h, scale);
                 waves.insert(waves.end(), ev.begin(), ev.end());
@@ -136,12 +171,6 @@ TEST(Bloch, WavesOfTheCellAreTheSupercellsSpectrum) {
     }
 }
 
-} // namespace
-} // namespace pdw::sim
-
-namespace pdw::sim {
-namespace {
-
 // The sweep with the waves scanned gives every direction the verdict, the buckled supercell and
 // the values that assembling the supercells gives (compressed cells, which buckle in long
 // waves).
@@ -165,29 +194,13 @@ TEST(Bloch, SweepsGiveTheSupercellsVerdicts) {
         EXPECT_EQ(cells.stability_check, "supercell");
         EXPECT_EQ(waves.stability_cells, 4);
         EXPECT_EQ(cells.stability_cells, 4);
-        ASSERT_EQ(waves.samples.size(), cells.samples.size());
-        int buckled = 0;
-        for (std::size_t k = 0; k < cells.samples.size(); ++k) {
-            const auto &a = waves.samples[k], &b = cells.samples[k];
-            SCOPED_TRACE(b.theta_deg);
-            EXPECT_EQ(a.model, b.model);
-            EXPECT_EQ(a.mode_cells, b.mode_cells);
-            EXPECT_EQ(a.converged, b.converged);
-            // The same path: the supercell's reference frames are transported from its rest
-            // state at every mapping (before, they carried the history of the states it was
-            // given, and the buckled grid's E differed by 2e-7).
-            EXPECT_NEAR(a.e_n_per_mm, b.e_n_per_mm, 1e-12 * std::abs(b.e_n_per_mm));
-            buckled += b.model == "3d" && b.mode_cells > 1;
-        }
+        // The same path: the supercell's reference frames are transported from its rest state
+        // at every mapping (before, they carried the history of the states it was given, and the
+        // buckled grid's E differed by 2e-7).
+        const int buckled = expect_same_samples(waves, cells);
         EXPECT_GT(buckled, 0) << "no direction buckled on a supercell: the test is vacuous";
     }
 }
-
-} // namespace
-} // namespace pdw::sim
-
-namespace pdw::sim {
-namespace {
 
 // The scan's verdict on the sparse real form against the dense spectra of the waves, on a
 // compressed cell (affine states, strain ladder): long waves go unstable first, so some rung
@@ -195,10 +208,9 @@ namespace {
 // 2 x 2 scan as stable there).
 TEST(Bloch, ScanFindsTheSmallestSupercellThatBuckles) {
     auto d = test::load_example("grid-fused-20x20.json");
-    std::string why;
-    auto cell = find_unit_cell(d, &why);
-    ASSERT_TRUE(cell) << why;
-    auto unit = build_periodic_model(d, *cell, SEC, ModelOptions{});
+    const UnitCell cell = cell_of(d);
+    ASSERT_FALSE(cell.kind.empty());
+    auto unit = build_periodic_model(d, cell, SEC, ModelOptions{});
     RodNetwork& net = *unit.network;
     const auto rest = net.snapshot();
     BlochStability bloch(net);
@@ -226,13 +238,8 @@ TEST(Bloch, ScanFindsTheSmallestSupercellThatBuckles) {
             for (int m2 = 0; m2 < 4; ++m2) {
                 if (m1 == 0 && m2 == 0)
                     continue;
-                std::vector<double> re, im, scale;
-                bloch.dense(net, m1 / 4.0, m2 / 4.0, re, im, scale);
-                const auto n = static_cast<Eigen::Index>(scale.size());
-                Eigen::MatrixXcd h(n, n);
-                for (Eigen::Index i = 0; i < n; ++i)
-                    for (Eigen::Index j = 0; j < n; ++j)
-                        h(i, j) = {re[i * n + j], im[i * n + j]};
+                std::vector<double> scale;
+                const Eigen::MatrixXcd h = wave_matrix(bloch, net, m1 / 4.0, m2 / 4.0, scale);
                 const double low = pencil_eigenvalues(h, scale).front();
                 double& into = m1 % 2 == 0 && m2 % 2 == 0 ? low2 : low4;
                 into = std::min(into, low);
@@ -249,12 +256,6 @@ TEST(Bloch, ScanFindsTheSmallestSupercellThatBuckles) {
     EXPECT_GT(only_long, 0) << "no rung unstable in long waves only: the test is vacuous";
 }
 
-} // namespace
-} // namespace pdw::sim
-
-namespace pdw::sim {
-namespace {
-
 // A cell turned by 20 deg: the supercell's strands are splines of their own whose points at
 // equal arc length differ from the unit cell's by up to 0.6 um, and round-off puts equal places
 // either side of a quantum of the lookup. Every supercell node finds its counterpart, and the
@@ -262,26 +263,19 @@ namespace {
 TEST(Supercell, MapsTheStateOfATurnedCell) {
     auto d = test::load_example("squares-type3.json");
     d.patterns[0].rotation_deg = 20;
-    std::string why;
-    auto cell = find_unit_cell(d, &why);
-    ASSERT_TRUE(cell) << why;
-    auto unit = build_periodic_model(d, *cell, SEC, ModelOptions{});
-    auto super = build_periodic_model(d, *cell, SEC, ModelOptions{}, 2);
+    const UnitCell cell = cell_of(d);
+    ASSERT_FALSE(cell.kind.empty());
+    auto unit = build_periodic_model(d, cell, SEC, ModelOptions{});
+    auto super = build_periodic_model(d, cell, SEC, ModelOptions{}, 2);
     RodNetwork& s = *super.network;
     const auto rest = s.state();
-    ASSERT_NO_THROW(map_to_supercell(*unit.network, s, cell->a1, cell->a2, 0.3));
+    ASSERT_NO_THROW(map_to_supercell(*unit.network, s, cell.a1, cell.a2, 0.3));
     double worst = 0;
     for (std::size_t i = 0; i < s.nodes().size(); ++i)
         for (int c = 0; c < 3; ++c)
             worst = std::max(worst, std::abs(s.state()[3 * i + c] - rest[3 * i + c]));
     EXPECT_LT(worst, 1e-3) << "mm";
 }
-
-} // namespace
-} // namespace pdw::sim
-
-namespace pdw::sim {
-namespace {
 
 // Directions solved on several threads, each on its own copy of the cell, give the samples one
 // thread gives: each direction is loaded from rest and the supercells it buckles on are mapped
@@ -303,21 +297,9 @@ TEST(Homogenize, ThreadsDoNotChangeTheSamples) {
         auto one = homogenize(d, SEC, o);
         o.threads = 3;
         auto three = homogenize(d, SEC, o);
-        ASSERT_EQ(one.samples.size(), three.samples.size());
         EXPECT_EQ(one.iterations, three.iterations);
         EXPECT_EQ(one.model_reason, three.model_reason);
-        int buckled = 0;
-        for (std::size_t k = 0; k < one.samples.size(); ++k) {
-            const auto &a = one.samples[k], &b = three.samples[k];
-            SCOPED_TRACE(a.theta_deg);
-            EXPECT_EQ(a.theta_deg, b.theta_deg);
-            EXPECT_EQ(a.model, b.model);
-            EXPECT_EQ(a.mode_cells, b.mode_cells);
-            EXPECT_EQ(a.iterations, b.iterations);
-            EXPECT_NEAR(a.e_n_per_mm, b.e_n_per_mm, 1e-12 * std::abs(a.e_n_per_mm));
-            EXPECT_NEAR(a.nu, b.nu, 1e-12 * std::abs(a.nu) + 1e-15);
-            buckled += a.model == "3d";
-        }
+        const int buckled = expect_same_samples(one, three);
         EXPECT_GT(buckled, 1) << "directions buckled on supercells, one after the other";
     }
 }
