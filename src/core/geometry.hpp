@@ -27,6 +27,11 @@ inline Vec2 normalized(Vec2 a) {
     double n = norm(a);
     return n > 0 ? Vec2{a.x / n, a.y / n} : Vec2{};
 }
+/// The coordinates (u, w) of v in the basis a1, a2: v = u a1 + w a2 (a1, a2 independent).
+inline Vec2 lattice_coordinates(Vec2 v, Vec2 a1, Vec2 a2) {
+    const double det = cross(a1, a2);
+    return {cross(v, a2) / det, cross(a1, v) / det};
+}
 inline Vec2 rotated(Vec2 a, double angle_rad) {
     double c = std::cos(angle_rad), s = std::sin(angle_rad);
     return {c * a.x - s * a.y, s * a.x + c * a.y};

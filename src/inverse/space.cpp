@@ -264,11 +264,10 @@ Space build_space(const design::Design& base, int columns, int rows,
     // The symmetry group: x -> Q x + tau (mod the cell's lattice) for each point operation Q
     // that maps the cell's lattice onto itself, over every tau that maps site 0 onto a site.
     const Vec2 A1{lattice->pitch_x_mm * columns, 0}, A2{0, lattice->pitch_y_mm * rows};
-    const double det = cross(A1, A2);
     auto on_lattice = [&](Vec2 v) { // v is a lattice vector of the cell
-        double u = cross(v, A2) / det, w = cross(A1, v) / det;
-        return std::abs(u - std::round(u)) < POS_TOL_MM / norm(A1) &&
-               std::abs(w - std::round(w)) < POS_TOL_MM / norm(A2);
+        const Vec2 c = lattice_coordinates(v, A1, A2);
+        return std::abs(c.x - std::round(c.x)) < POS_TOL_MM / norm(A1) &&
+               std::abs(c.y - std::round(c.y)) < POS_TOL_MM / norm(A2);
     };
     std::set<std::pair<std::vector<int>, std::vector<std::uint8_t>>> seen;
     for (int point = 0; point < 8; ++point) {

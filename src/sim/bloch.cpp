@@ -27,7 +27,6 @@ struct BlochStability::Impl {
     int m = 0;
     bool supported = true;
     struct Entry {
-        int i = 0, j = 0;
         int delta = 0; ///< into deltas
         int a_top = -1, a_bottom = -1, b_ij = -1, b_ji = -1;
     };
@@ -137,8 +136,6 @@ BlochStability::BlochStability(const RodNetwork& net) : m(std::make_unique<Impl>
     m->entries.reserve(raw.size());
     for (const Raw& r : raw) {
         Impl::Entry en;
-        en.i = r.i;
-        en.j = r.j;
         en.delta = r.delta;
         const int lo = std::min(r.i, r.j), hi = std::max(r.i, r.j);
         en.a_top = slot(lo, hi);
@@ -160,10 +157,6 @@ BlochStability::~BlochStability() = default;
 
 bool BlochStability::supported() const {
     return m->supported;
-}
-
-const std::vector<int>& BlochStability::dofs() const {
-    return m->dofs;
 }
 
 BlochVerdict BlochStability::scan(const RodNetwork& net, int n, double neutral_eigenvalue) {

@@ -48,8 +48,6 @@ class BlochStability {
     /// at `net`'s current state, and the lumped scale of each of its DoFs (tests: small cells).
     void dense(const RodNetwork& net, double t1, double t2, std::vector<double>& re,
                std::vector<double>& im, std::vector<double>& scale) const;
-    /// The full DoF of each of H(k)'s rows.
-    const std::vector<int>& dofs() const;
 
   private:
     struct Impl;

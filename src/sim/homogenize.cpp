@@ -173,7 +173,6 @@ PeriodicModel build_periodic_model(const design::Design& d, const UnitCell& cell
     std::vector<int> master_of(X.size(), -1);
     std::vector<Vec2> shift_of(X.size());
     Vec2 A1 = tiles * cell.a1, A2 = tiles * cell.a2;
-    double det = cross(A1, A2);
     for (std::size_t c = 0; c < X.size(); ++c) {
         const auto& L = X[c].lattice;
         auto it = master_at.find({floor_mod(L.i, mx), floor_mod(L.j, my), L.local});
@@ -181,14 +180,14 @@ PeriodicModel build_periodic_model(const design::Design& d, const UnitCell& cell
             continue;
         int m = it->second;
         Vec2 sh = X[c].pos - X[m].pos;
-        double u = cross(sh, A2) / det, v = cross(A1, sh) / det;
-        if (std::abs(u - std::round(u)) > 1e-6 || std::abs(v - std::round(v)) > 1e-6)
+        const Vec2 uv = lattice_coordinates(sh, A1, A2);
+        if (std::abs(uv.x - std::round(uv.x)) > 1e-6 || std::abs(uv.y - std::round(uv.y)) > 1e-6)
             throw not_periodic("crossing " + std::to_string(X[c].id) +
                                " is not a lattice translate of its master");
         if (X[c].type != X[m].type)
             throw not_periodic("the connection types do not repeat with the cell");
         master_of[c] = m;
-        shift_of[c] = std::round(u) * A1 + std::round(v) * A2;
+        shift_of[c] = std::round(uv.x) * A1 + std::round(uv.y) * A2;
     }
     // Nodes, joints and slides of the masters.
     std::vector<int> node_of(X.size(), -1), joint_of(X.size(), -1), slide_of(X.size(), -1);

@@ -134,12 +134,12 @@ void RodNetwork::gather(Stencil& st) const {
 // sliding coordinate's, that of the slider's vertex at its crossing nearest along the rod.
 // Twists are the rod's own (cell 0).
 bool RodNetwork::dof_cells(const Stencil& st, std::array<std::array<int, 2>, JET_MAX>& cell) const {
-    const double det = cross(m_cell.a1, m_cell.a2);
+    const bool periodic = cross(m_cell.a1, m_cell.a2) != 0;
     auto lattice = [&](Vec2 v) -> std::array<int, 2> {
-        if (det == 0)
+        if (!periodic)
             return {0, 0};
-        return {static_cast<int>(std::lround(cross(v, m_cell.a2) / det)),
-                static_cast<int>(std::lround(cross(m_cell.a1, v) / det))};
+        const Vec2 c = lattice_coordinates(v, m_cell.a1, m_cell.a2);
+        return {static_cast<int>(std::lround(c.x)), static_cast<int>(std::lround(c.y))};
     };
     std::array<bool, JET_MAX> set{};
     bool ok = true;

@@ -21,11 +21,10 @@ struct LatticePlace {
 };
 
 LatticePlace place_of(Vec3 p, Vec3 origin, Vec2 a1, Vec2 a2) {
-    Vec2 d{p.x - origin.x, p.y - origin.y};
-    double det = cross(a1, a2);
+    const Vec2 uv = lattice_coordinates({p.x - origin.x, p.y - origin.y}, a1, a2);
     LatticePlace out;
-    out.u = cross(d, a2) / det;
-    out.v = cross(a1, d) / det;
+    out.u = uv.x;
+    out.v = uv.y;
     auto quantise = [](double w) {
         const long k = std::lround((w - std::floor(w)) * QUANTA);
         return k >= QUANTA ? 0 : k;
