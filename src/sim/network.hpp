@@ -8,6 +8,8 @@
 
 namespace pdw::sim {
 
+template <int N> struct Jet;
+
 class RestCurve;
 
 class RodNetwork final : public Objective {
@@ -149,6 +151,7 @@ class RodNetwork final : public Objective {
     template <class T> T unit_stencil_energy(const Stencil& st, const Vars<T>& x) const;
     template <class T>
     void rest_state(const Stencil& st, const Vars<T>& x, T& len, T& k1, T& k2, T& tw) const;
+    void rest_state_jets(const Stencil& st, const Vars<double>& x, Jet<4>* r) const;
     template <class T> T planar_energy(const Stencil& st, const Vars<T>& x) const;
     /// Adds the macro-strain displacement of a periodic image shifted by `shift` to (x, y):
     /// the one place the macro DoFs (strain in the loading direction's frame) map to positions.

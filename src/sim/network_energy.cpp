@@ -87,6 +87,53 @@ void RodNetwork::rest_state(const Stencil& st, const Vars<T>& x, T& len, T& k1, 
     }
 }
 
+// rest_state's quantities as jets over the vertices' material coordinates (variable i: vertex
+// i), in closed form from the rest curve's derivatives: the rest edges' lengths and direction
+// angles (rest_edge_jets), the Voronoi length and kappa2 = -2 tan(phi / 2) of the turning angle
+// phi between the rest tangents (planar_curvature).
+void RodNetwork::rest_state_jets(const Stencil& st, const Vars<double>& x, Jet<4>* r) const {
+    using J = Jet<4>;
+    const RestCurve& curve = m_curves[m_rods[st.rod].strand];
+    RestPoint pt[4];
+    for (int i = 0; i < st.nv; ++i) {
+        Vec2 p, d1, d2;
+        curve.at_derivatives(x.m[i], p, d1, d2);
+        pt[i] = {{p.x, p.y}, {d1.x, d1.y}, {d2.x, d2.y}};
+    }
+    // kappa2 = -2 tan(phi / 2) of a turning angle phi (its value wrapped to (-pi, pi]).
+    auto minus_kappa = [](J phi, double value) {
+        phi.v = value;
+        const double t = std::tan(0.5 * value), sec2 = 1 + t * t;
+        return chain1(phi, -2 * t, -sec2, -t * sec2);
+    };
+    auto wrap = [](double a) { return std::atan2(std::sin(a), std::cos(a)); };
+    r[0] = r[1] = r[2] = r[3] = J(0.0);
+    J la, aa;
+    switch (st.term) {
+    case Term::Stretch:
+        rest_edge_jets(pt[0], 0, pt[1], 1, r[0], aa);
+        break;
+    case Term::Bend: {
+        J lb, ab;
+        rest_edge_jets(pt[0], 0, pt[1], 1, la, aa);
+        rest_edge_jets(pt[st.nv - 2], st.nv - 2, pt[st.nv - 1], st.nv - 1, lb, ab);
+        r[0] = 0.5 * (la + lb);
+        r[2] = minus_kappa(ab - aa, wrap(ab.v - aa.v));
+        break;
+    }
+    case Term::Joint: {
+        rest_edge_jets(pt[0], 0, pt[1], 1, la, aa);
+        r[0] = 0.5 * la;
+        const double ar = std::atan2(st.t_rest[1], st.t_rest[0]);
+        r[2] = st.arriving ? minus_kappa(-aa, wrap(ar - aa.v)) : minus_kappa(aa, wrap(aa.v - ar));
+        break;
+    }
+    default:
+        r[0] = J(1.0);
+        break;
+    }
+}
+
 // The planar kernels: the same energies for a planar state (z = 0, no twist, joint frames
 // turned about z, reference d1 = z), where kappa1 = 0, the twist is 0 and kappa2 = -kappa with
 // kappa = 2 (ta x tb)_z / (1 + ta . tb).
@@ -531,12 +578,8 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
             im[i] = nin;
             add_material_row(rows[nin++], st, local, i);
         }
-        using J4 = Jet<4>;
-        Vars<J4> xm;
-        for (int i = 0; i < st.nv; ++i)
-            xm.m[i] = J4::variable(x0.m[i], i);
-        J4 r[4];
-        rest_state<J4>(st, xm, r[0], r[1], r[2], r[3]);
+        Jet<4> r[4];
+        rest_state_jets(st, x0, r);
         for (int k = 0; k < 4; ++k) {
             rest[k] = partial_of(r[k], im);
             rest[k].n = st.nv;

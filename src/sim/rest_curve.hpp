@@ -44,6 +44,27 @@ class RestCurve {
                 A * m_p[k].y + u * m_p[k + 1].y + c0 * m_m[k].y + c1 * m_m[k + 1].y, T(0.0)};
     }
 
+    /// at() with its first and second derivatives in s (the closed forms of at()'s jets).
+    void at_derivatives(double s, Vec2& p, Vec2& d1, Vec2& d2) const {
+        double shift = 0;
+        if (m_closed) {
+            double L = length();
+            shift = std::floor((s - m_t.front()) / L) * L;
+        }
+        const double sv = s - shift;
+        std::size_t k = span_of(sv);
+        const double h = m_t[k + 1] - m_t[k], u = (sv - m_t[k]) / h, A = 1.0 - u;
+        const bool beyond = !m_closed && (sv < m_t.front() || sv > m_t.back());
+        const double c0 = beyond ? 0 : (A * A * A - A) * (h * h / 6.0);
+        const double c1 = beyond ? 0 : (u * u * u - u) * (h * h / 6.0);
+        const double e0 = beyond ? 0 : -(3 * A * A - 1) * h / 6.0; // dc0/ds
+        const double e1 = beyond ? 0 : (3 * u * u - 1) * h / 6.0;  // dc1/ds
+        const double f0 = beyond ? 0 : A, f1 = beyond ? 0 : u;     // d2c0/ds2, d2c1/ds2
+        p = A * m_p[k] + u * m_p[k + 1] + c0 * m_m[k] + c1 * m_m[k + 1];
+        d1 = (1.0 / h) * (m_p[k + 1] - m_p[k]) + e0 * m_m[k] + e1 * m_m[k + 1];
+        d2 = f0 * m_m[k] + f1 * m_m[k + 1];
+    }
+
   private:
     std::size_t span_of(double s) const {
         auto it = std::upper_bound(m_t.begin(), m_t.end(), s);
