@@ -22,7 +22,7 @@ struct PreviewArgs {
     int tiles = 1;
     int stability_cells = 0;
     int jobs = 0;
-    bool quiet = false, log_scale = false;
+    bool quiet = false, log_scale = false, no_symmetry = false;
     design::PresetChoice presets;
     sim::LinearSolverKind linear_solver = sim::LinearSolverKind::CholmodSimplicial;
 };
@@ -39,6 +39,7 @@ int run_preview(const PreviewArgs& a) {
     ho.model.bump_limits = a.slider_bumps == "catch";
     ho.time_budget_s = a.time_limit;
     ho.threads = a.jobs;
+    ho.use_symmetry = !a.no_symmetry;
     ho.newton.linear_solver = a.linear_solver;
     bool bar = a.strain != 0 && !a.quiet && isatty(fileno(stderr));
     if (bar)
@@ -121,6 +122,10 @@ Command add_preview(CLI::App& app) {
                     "Finite strain: directions solved at once, each on its own copy of the cell "
                     "(default 0: the machine's cores; the results do not depend on it)")
         ->check(CLI::Range(0, 256));
+    sub->add_flag("--no-symmetry", a->no_symmetry,
+                  "Finite strain: solve every direction, also those a mirror or turn of the cell "
+                  "maps onto a solved one (by default they are given its mapped solution: the "
+                  "same E and nu, the shear negated by a mirror; the JSON names the map)");
     sub->add_option("--time-limit", a->time_limit,
                     "Stop after this many seconds (exit 1, nothing written; the Newton "
                     "iterations over the sweep are bounded anyway)")

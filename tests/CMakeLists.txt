@@ -71,7 +71,8 @@ function(pdwcam_sim_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS physics)
 endfunction()
 pdwcam_sim_test(test_sim sim/test_energies.cpp sim/test_validation.cpp sim/test_behaviour.cpp
-                sim/test_homogenize.cpp sim/test_solver_honesty.cpp sim/test_bloch.cpp)
+                sim/test_homogenize.cpp sim/test_solver_honesty.cpp sim/test_bloch.cpp
+                sim/test_symmetry.cpp)
 # Dense reference spectra in the Bloch-wave tests.
 target_link_libraries(test_sim PRIVATE Eigen3::Eigen)
 # The paper's figures with the model as `preview` runs it (the job layer's process values).

@@ -7,6 +7,7 @@
 #include "sim/homogenize_detail.hpp"
 #include "sim/linear_solver.hpp"
 #include "sim/supercell.hpp"
+#include "sim/symmetry.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -298,6 +299,20 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
     const int largest = std::max(1, tiles); ///< the stability supercell (cells per side)
     first.reset(1, 0, true);
     res.free_dofs = first.net(1).size();
+    // One direction of each orbit of the cell's symmetries is solved; the others are its images.
+    std::vector<DirectionSymmetry> syms;
+    if (o.use_symmetry)
+        syms = direction_symmetries(first.net(1));
+    const DirectionOrbits orbits = direction_orbits(thetas, syms);
+    std::vector<int> todo;
+    for (int k = 0; k < static_cast<int>(thetas.size()); ++k)
+        if (orbits.source[static_cast<std::size_t>(k)] == k)
+            todo.push_back(k);
+    if (orbits.solved < static_cast<int>(thetas.size()))
+        for (const auto& s : syms)
+            res.symmetries.push_back(s.describe());
+    res.solved_directions = orbits.solved;
+    const int ntodo = static_cast<int>(todo.size());
 
     // One direction from rest on `models` (a thread's own), with its own work budget.
     auto solve_direction = [&](Models& models, int k, long& used) {
@@ -414,7 +429,7 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
     // frames): threads take them in turn, each with its own models, and the samples come out
     // in order whatever thread solved them.
     const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    const int nthreads = std::clamp(o.threads > 0 ? o.threads : hw, 1, std::max(1, nd));
+    const int nthreads = std::clamp(o.threads > 0 ? o.threads : hw, 1, std::max(1, ntodo));
     std::vector<DirectionSample> samples(static_cast<std::size_t>(nd));
     std::vector<long> used(static_cast<std::size_t>(nd), 0);
     std::atomic<int> next{0};
@@ -424,18 +439,19 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
     bool by_waves = false;
     auto work = [&](Models& m) {
         try {
-            for (int k; (k = next++) < nd;) {
+            for (int i; (i = next++) < ntodo;) {
                 {
                     std::lock_guard<std::mutex> lock(mutex);
                     if (error)
                         return;
                 }
+                const int k = todo[static_cast<std::size_t>(i)];
                 samples[static_cast<std::size_t>(k)] =
                     solve_direction(m, k, used[static_cast<std::size_t>(k)]);
                 std::lock_guard<std::mutex> lock(mutex);
                 ++done;
                 if (o.progress)
-                    o.progress(done, nd);
+                    o.progress(done, ntodo);
             }
         } catch (...) {
             std::lock_guard<std::mutex> lock(mutex);
@@ -469,6 +485,23 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
     }
     if (error)
         std::rethrow_exception(error);
+    // The images: the mapped state has the same E and nu, a mirror negates the macro shear.
+    for (int k = 0; k < nd; ++k) {
+        const int src = orbits.source[static_cast<std::size_t>(k)];
+        if (src == k)
+            continue;
+        DirectionSample& smp = samples[static_cast<std::size_t>(k)];
+        smp = samples[static_cast<std::size_t>(src)];
+        smp.theta_deg = thetas[static_cast<std::size_t>(k)] * 180 / PI;
+        if (orbits.mirrored[static_cast<std::size_t>(k)])
+            smp.shear = -smp.shear;
+        smp.iterations = 0;
+        smp.load_steps = 0;
+        smp.image_of_deg = samples[static_cast<std::size_t>(src)].theta_deg;
+        if (!smp.converged)
+            smp.reason =
+                "as its image at " + format_fixed(smp.image_of_deg, 1) + " deg: " + smp.reason;
+    }
     int in_3d = 0;
     long total = 0;
     for (int k = 0; k < nd; ++k) {

@@ -75,6 +75,10 @@ struct HomogenizationOptions {
     /// Finite strain: times Newton's residual tolerance (1e-9 EA); the speed-accuracy study's
     /// knob.
     double tolerance_scale = 1;
+    /// Finite strain: a direction that a symmetry of the cell (a mirror or a turn that maps
+    /// its model onto itself, sim/symmetry.hpp) takes onto another is not solved again but
+    /// given that direction's mapped state (off: every direction solved; tests compare the two).
+    bool use_symmetry = true;
     /// Called with (directions done, total) during finite-strain runs.
     std::function<void(int, int)> progress;
 };
@@ -94,6 +98,9 @@ struct DirectionSample {
     double buckled_at_strain = 0;       ///< 3d: the last stable planar strain
     double e_planar = 0, nu_planar = 0; ///< 3d: the planar (unstable) equilibrium's values
     std::string reason;                 ///< why it did not converge
+    /// Finite strain: the direction (deg) whose solution a symmetry of the cell maps onto this
+    /// one (HomogenizationOptions::use_symmetry; its iterations and load steps are 0), or -1.
+    double image_of_deg = -1;
 };
 
 struct HomogenizationResult {
@@ -109,6 +116,10 @@ struct HomogenizationResult {
     /// "supercell" (assembled whole); 0 and empty without a check.
     int stability_cells = 0;
     std::string stability_check;
+    /// Finite strain: the cell's symmetries used (DirectionSymmetry::describe) and the number
+    /// of directions solved (the others are their images).
+    std::vector<std::string> symmetries;
+    int solved_directions = 0;
     std::size_t dofs = 0, free_dofs = 0;
     std::size_t joints = 0, slides = 0; ///< the unit cell's fused joints and sliding coordinates
     double cell_area_mm2 = 0;

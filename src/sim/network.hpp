@@ -4,6 +4,7 @@
 #include "sim/model.hpp"
 #include "sim/objective.hpp"
 
+#include <array>
 #include <vector>
 
 namespace pdw::sim {
@@ -90,6 +91,19 @@ class RodNetwork final : public Objective {
     /// lattice vectors of cell(), relative to the stencil's own rod). `h` is the lower triangle
     /// in the order of `dof`, as for derivatives(). False, with nothing passed, where a stencil
     /// reads one DoF from two cells (a cell too small for its stencils: use a supercell).
+    /// What one stencil reads, for symmetry tests (sim/symmetry.hpp): its term and parameters,
+    /// and the points it reads at the current state: rod vertices (their positions with the
+    /// weights of the sliding coordinates in their material coordinates, sorted) or, for a
+    /// regulariser, its slide's node. A sliding limit: its anchor vertices and the material
+    /// distance between its anchors (`extra`).
+    struct StencilShape {
+        Term term = Term::Stretch;
+        double stiff = 1, gap = 0, extra = 0;
+        int n = 0;
+        std::array<Vec2, 4> p{};
+        std::array<std::array<double, 2>, 4> weight{};
+    };
+    std::vector<StencilShape> stencil_shapes() const;
     using LocalHessianSink =
         std::function<void(int n, const int* dof, const std::array<int, 2>* cell, const double* h)>;
     bool local_hessians(const std::vector<char>& seed, const LocalHessianSink& sink) const;

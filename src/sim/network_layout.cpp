@@ -69,6 +69,46 @@ std::vector<double> RodNetwork::channel_stiffness(const Rod& rod,
     return f;
 }
 
+std::vector<RodNetwork::StencilShape> RodNetwork::stencil_shapes() const {
+    std::vector<StencilShape> out;
+    out.reserve(m_stencils.size());
+    for (const Stencil& st : m_stencils) {
+        StencilShape sh;
+        sh.term = st.term;
+        sh.stiff = st.stiff;
+        sh.gap = st.term == Term::SlideLimit ? st.gap : 0;
+        auto vertex = [&](const RodVertex& v) {
+            const Vec3 p = vertex_position(v);
+            std::array<double, 2> w{v.slide_a >= 0 ? 1 - v.lambda : 0,
+                                    v.slide_b >= 0 ? v.lambda : 0};
+            if (w[0] > w[1])
+                std::swap(w[0], w[1]);
+            sh.p[static_cast<std::size_t>(sh.n)] = {p.x, p.y};
+            sh.weight[static_cast<std::size_t>(sh.n++)] = w;
+        };
+        if (st.term == Term::SlideLimit) {
+            sh.extra = st.s_b - st.s_a;
+            for (int k : st.limit_vtx)
+                if (k >= 0)
+                    vertex(m_rods[st.limit_rod].v[k]);
+        } else if (st.term == Term::Regularizer) {
+            const int d = 3 * m_slides[st.slide_a].node;
+            sh.p[0] = {m_q[d], m_q[d + 1]};
+            sh.n = 1;
+        } else if (st.rod >= 0) {
+            for (int i = 0; i < st.nv; ++i)
+                vertex(m_rods[st.rod].v[st.vtx[i]]);
+            if (st.nv == 4) { // a closed rod's bend at its closure: one vertex, two images
+                sh.p[2] = sh.p[3] + (sh.p[1] - sh.p[2]);
+                sh.weight[2] = sh.weight[3];
+                sh.n = 3;
+            }
+        }
+        out.push_back(sh);
+    }
+    return out;
+}
+
 void RodNetwork::gather(Stencil& st) const {
     st.ndof = 0;
     st.nv = 0;

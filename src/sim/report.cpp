@@ -507,6 +507,8 @@ std::string homogenization_json(const HomogenizationResult& r, const std::string
         j["model"]["stability_cells"] = r.stability_cells;
         j["model"]["stability_check"] = r.stability_check;
     }
+    if (r.strain != 0)
+        j["symmetry"] = {{"maps", r.symmetries}, {"solved_directions", r.solved_directions}};
     j["converged"] = r.converged;
     if (!r.converged)
         j["reason"] = r.reason;
@@ -538,6 +540,8 @@ std::string homogenization_json(const HomogenizationResult& r, const std::string
             }
             if (!s.converged)
                 o["reason"] = s.reason;
+            if (s.image_of_deg >= 0)
+                o["image_of_theta_deg"] = round_to(s.image_of_deg, 1e-9);
         }
         samples.push_back(o);
     }
@@ -733,6 +737,11 @@ std::string homogenization_summary(const HomogenizationResult& r) {
            ", " + std::to_string(n) + " directions in " + format_number(r.seconds, 3) + " s";
     if (r.strain != 0)
         out += ", " + std::to_string(r.iterations) + " Newton iterations";
+    if (r.strain != 0 && !r.symmetries.empty()) {
+        out += "; " + std::to_string(r.solved_directions) + " solved, the others by the cell's ";
+        for (std::size_t i = 0; i < r.symmetries.size(); ++i)
+            out += (i == 0 ? "" : i + 1 == r.symmetries.size() ? " and " : ", ") + r.symmetries[i];
+    }
     out += "\n";
     if (ok == 0) {
         out += "  no direction converged: no stiffness to report\n";
