@@ -358,15 +358,25 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
 // Stability out of plane of a planar equilibrium: the 3D Hessian must be positive definite up
 // to neutral modes (the same test Newton converges by). Leaves the planar free set in place.
 // `solver3d` keeps the 3D pattern's symbolic analysis for the checks and the 3D continuation.
+// At a planar state the 3D Hessian is block diagonal: the energy is even in the out-of-plane
+// DoFs (z, twists, joint rotations about in-plane axes), so their second derivatives against
+// the in-plane ones vanish. The in-plane block is the planar Newton's, positive definite where
+// it converged; so the state is stable in 3D exactly where the out-of-plane block is, which is
+// what is factorised (`out_free`: the free DoFs of the 3D model that the planar one holds).
 Stability stable_out_of_plane(RodNetwork& net, const std::vector<char>& planar_free,
-                              const std::vector<char>& full_free, const NewtonOptions& no,
-                              NewtonSolver& solver3d) {
-    net.set_free(full_free);
+                              const std::vector<char>& out_free, const NewtonOptions& no,
+                              NewtonSolver& solver_out) {
+    if (std::find(out_free.begin(), out_free.end(), 1) == out_free.end()) {
+        Stability none;
+        none.stable = true;
+        return none;
+    }
+    net.set_free(out_free);
     std::vector<double> g, h, d;
     net.derivatives(g, h);
     net.scale(d);
-    Stability st = solver3d.stability(net, no.linear_solver, h, d, no.neutral_eigenvalue,
-                                      StabilityDetail::Verdict);
+    Stability st = solver_out.stability(net, no.linear_solver, h, d, no.neutral_eigenvalue,
+                                        StabilityDetail::Verdict);
     net.set_free(planar_free);
     return st;
 }
@@ -427,6 +437,9 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
     NewtonSolver solver;
     const std::vector<char> planar_free = free_mask(*net, sc, true);
     const std::vector<char> full_free = free_mask(*net, sc, false);
+    std::vector<char> out_free = full_free;
+    for (std::size_t i = 0; i < out_free.size(); ++i)
+        out_free[i] = full_free[i] && !planar_free[i];
     net->set_free(planar ? planar_free : full_free);
     std::vector<Checkpoint> checkpoints, continued;
     const bool auto_planar = planar && spec.model == design::SimModel::Auto;
@@ -434,7 +447,7 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
     // the end, so a patch that buckles early is not carried in plane to the full load: the run
     // stops at the first unstable check, and the last stable step is bisected for between it
     // and the last stable check. `stable_upto`: checkpoints[0 .. stable_upto] known stable.
-    NewtonSolver solver3d;
+    NewtonSolver solver3d, solver_out;
     const RodNetwork::Snapshot rest = net->snapshot();
     int stable_upto = -1, next_check = 1;
     bool unstable = false;
@@ -442,7 +455,7 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
         if (static_cast<int>(checkpoints.size()) < next_check)
             return true;
         next_check *= 2;
-        if (stable_out_of_plane(*net, planar_free, full_free, o.newton, solver3d).stable) {
+        if (stable_out_of_plane(*net, planar_free, out_free, o.newton, solver_out).stable) {
             stable_upto = static_cast<int>(checkpoints.size()) - 1;
             return true;
         }
@@ -458,7 +471,7 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
         // The last step, unless it was checked on the way.
         if (!unstable && stable_upto != static_cast<int>(checkpoints.size()) - 1)
             unstable =
-                !stable_out_of_plane(*net, planar_free, full_free, o.newton, solver3d).stable;
+                !stable_out_of_plane(*net, planar_free, out_free, o.newton, solver_out).stable;
         if (!unstable) {
             res.model_reason += "; the planar equilibrium is stable out of plane";
         } else {
@@ -469,7 +482,7 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
             while (hi - lo > 1) {
                 int mid = (lo + hi) / 2;
                 net->restore(checkpoints[mid].state);
-                (stable_out_of_plane(*net, planar_free, full_free, o.newton, solver3d).stable
+                (stable_out_of_plane(*net, planar_free, out_free, o.newton, solver_out).stable
                      ? lo
                      : hi) = mid;
             }

@@ -294,6 +294,50 @@ TEST(Energies, FastDerivativesEqualTheDofJets) {
     }
 }
 
+// At a planar state the energy is even in the out-of-plane DoFs (z, twists, joint rotations
+// about in-plane axes), so the 3D Hessian has no block between them and the in-plane ones:
+// simulate's out-of-plane check factorises the out-of-plane block alone. Checked on the dense
+// Hessian of planar, stressed states with fused joints, sliding coordinates, closed rods and
+// the macro strain of a periodic cell.
+TEST(Energies, PlanarStatesDecoupleTheOutOfPlaneDofs) {
+    auto check = [](RodNetwork& net, const char* what) {
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<double> u(-1, 1);
+        auto out_of_plane = [&](std::size_t i) {
+            const DofKind k = net.kind(i);
+            return k == DofKind::Z || k == DofKind::Twist || k == DofKind::JointX ||
+                   k == DofKind::JointY;
+        };
+        auto& q = net.state();
+        for (std::size_t i = 0; i < q.size(); ++i)
+            if (!out_of_plane(i))
+                q[i] += (net.kind(i) == DofKind::Macro ? 0.02 : 0.1) * u(rng);
+        net.update_frames();
+        const auto h = net.hessian_full_dense(q);
+        const std::size_t n = q.size();
+        double hmax = 0, coupling = 0;
+        for (std::size_t i = 0; i < n; ++i)
+            for (std::size_t j = 0; j < n; ++j) {
+                hmax = std::max(hmax, std::abs(h[i * n + j]));
+                if (out_of_plane(i) != out_of_plane(j))
+                    coupling = std::max(coupling, std::abs(h[i * n + j]));
+            }
+        EXPECT_GT(hmax, 0) << what;
+        EXPECT_LE(coupling, 1e-12 * hmax) << what;
+    };
+    auto g1 = graph_of(test::mixed_grid_json(3));
+    check(*build_patch_model(g1, Section{}), "mixed grid");
+    auto g3 = graph_of(SQUARES);
+    check(*build_patch_model(g3, Section{}), "squares");
+    auto d = design::parse_design(test::mixed_grid_json(4), "cell.json");
+    std::string why;
+    auto cell = find_unit_cell(d, &why);
+    ASSERT_TRUE(cell) << why;
+    auto pm = build_periodic_model(d, *cell, Section{}, ModelOptions{});
+    pm.network->set_macro_direction(0.52);
+    check(*pm.network, "periodic cell");
+}
+
 TEST(Energies, RigidMotionsGiveZeroGradient) {
     auto g = graph_of(test::mixed_grid_json(3));
     auto net = build_patch_model(g, Section{});
