@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cmath>
+#include <functional>
 #include <gtest/gtest.h>
 #include <random>
 
@@ -171,6 +172,29 @@ TEST(Energies, SlidingLimitActiveDerivatives) {
     check_derivatives(*net, 1u << static_cast<int>(Term::SlideLimit), "sliding limit");
 }
 
+// The energy tests' models: a patch with fused and sliding crossings (a mixed grid), circles
+// with a bar, closed squares, and the mixed grid's periodic cell with its macro strain loaded
+// along each of `thetas` (directions where the shear terms of the macro map do not vanish: at
+// 0 degrees a sign error in them goes unseen). Each is built afresh for `f`.
+void for_each_model(std::initializer_list<double> thetas,
+                    const std::function<void(RodNetwork&, const char*)>& f) {
+    auto g1 = graph_of(test::mixed_grid_json(3));
+    f(*build_patch_model(g1, Section{}), "mixed grid");
+    auto g2 = graph_of(CIRCLE_AND_LINE);
+    f(*build_patch_model(g2, Section{}), "circles and a bar");
+    auto g3 = graph_of(SQUARES);
+    f(*build_patch_model(g3, Section{}), "squares");
+    auto d = design::parse_design(test::mixed_grid_json(4), "cell.json");
+    std::string why;
+    auto cell = find_unit_cell(d, &why);
+    ASSERT_TRUE(cell) << why;
+    for (double theta : thetas) {
+        auto pm = build_periodic_model(d, *cell, Section{}, ModelOptions{});
+        pm.network->set_macro_direction(theta);
+        f(*pm.network, ("periodic cell, theta " + std::to_string(theta)).c_str());
+    }
+}
+
 // The planar kernels equal the 3D energies restricted to the plane: gradient and Hessian of a
 // random planar state (sliding, fused, curved, periodic with macro strain) to 1e-9 relative.
 TEST(Energies, PlanarKernelsEqualThe3DEnergiesInThePlane) {
@@ -211,23 +235,7 @@ TEST(Energies, PlanarKernelsEqualThe3DEnergiesInThePlane) {
         for (std::size_t i = 0; i < h2.size(); ++i)
             ASSERT_NEAR(h2[i], h3[i], 1e-9 * hmax) << what << " Hessian " << i;
     };
-    auto g1 = graph_of(test::mixed_grid_json(3));
-    check(*build_patch_model(g1, Section{}), "mixed grid");
-    auto g2 = graph_of(CIRCLE_AND_LINE);
-    check(*build_patch_model(g2, Section{}), "circles and a bar");
-    auto g3 = graph_of(SQUARES);
-    check(*build_patch_model(g3, Section{}), "squares");
-    // Periodic cells with macro strain, in load directions where the shear terms of the macro
-    // map do not vanish (at 0 degrees a sign error in them goes unseen).
-    auto d = design::parse_design(test::mixed_grid_json(4), "cell.json");
-    std::string why;
-    auto cell = find_unit_cell(d, &why);
-    ASSERT_TRUE(cell) << why;
-    for (double theta : {0.0, 0.52, 1.1, 2.5}) {
-        auto pm = build_periodic_model(d, *cell, Section{}, ModelOptions{});
-        pm.network->set_macro_direction(theta);
-        check(*pm.network, ("periodic cell, theta " + std::to_string(theta)).c_str());
-    }
+    for_each_model({0.0, 0.52, 1.1, 2.5}, check);
 }
 
 // The assembly's derivatives (closed forms by composition for the rod terms, jets on the
@@ -275,23 +283,9 @@ TEST(Energies, FastDerivativesEqualTheDofJets) {
         for (std::size_t i = 0; i < h_in.size(); ++i)
             ASSERT_NEAR(h_in[i], h_ref[i], 1e-11 * hmax) << what << " Hessian " << i;
     };
-    for (bool planar : {false, true}) {
-        auto g1 = graph_of(test::mixed_grid_json(3));
-        compare(*build_patch_model(g1, Section{}), planar, "mixed grid");
-        auto g2 = graph_of(CIRCLE_AND_LINE);
-        compare(*build_patch_model(g2, Section{}), planar, "circles and a bar");
-        auto g3 = graph_of(SQUARES);
-        compare(*build_patch_model(g3, Section{}), planar, "squares");
-        auto d = design::parse_design(test::mixed_grid_json(4), "cell.json");
-        std::string why;
-        auto cell = find_unit_cell(d, &why);
-        ASSERT_TRUE(cell) << why;
-        for (double theta : {0.0, 0.52, 2.5}) {
-            auto pm = build_periodic_model(d, *cell, Section{}, ModelOptions{});
-            pm.network->set_macro_direction(theta);
-            compare(*pm.network, planar, "periodic cell");
-        }
-    }
+    for (bool planar : {false, true})
+        for_each_model({0.0, 0.52, 2.5},
+                       [&](RodNetwork& net, const char* what) { compare(net, planar, what); });
 }
 
 // At a planar state the energy is even in the out-of-plane DoFs (z, twists, joint rotations
@@ -325,17 +319,7 @@ TEST(Energies, PlanarStatesDecoupleTheOutOfPlaneDofs) {
         EXPECT_GT(hmax, 0) << what;
         EXPECT_LE(coupling, 1e-12 * hmax) << what;
     };
-    auto g1 = graph_of(test::mixed_grid_json(3));
-    check(*build_patch_model(g1, Section{}), "mixed grid");
-    auto g3 = graph_of(SQUARES);
-    check(*build_patch_model(g3, Section{}), "squares");
-    auto d = design::parse_design(test::mixed_grid_json(4), "cell.json");
-    std::string why;
-    auto cell = find_unit_cell(d, &why);
-    ASSERT_TRUE(cell) << why;
-    auto pm = build_periodic_model(d, *cell, Section{}, ModelOptions{});
-    pm.network->set_macro_direction(0.52);
-    check(*pm.network, "periodic cell");
+    for_each_model({0.52}, check);
 }
 
 TEST(Energies, RigidMotionsGiveZeroGradient) {
