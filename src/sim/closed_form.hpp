@@ -366,44 +366,6 @@ inline Partial angle_partial(double ex, double ey, int ix, int iy) {
     return p;
 }
 
-/// A point of a strand's planar rest curve c(m) with its first two derivatives in the material
-/// coordinate m.
-struct RestPoint {
-    double p[2], d1[2], d2[2];
-};
-
-/// The length and direction angle of the rest edge c(m_j) - c(m_i) as jets over the material
-/// coordinates, variables i and j (distinct) of N: the edge's closed forms in its two components
-/// (length_partial, angle_partial) chained with dE/dm_j = c'(m_j), dE/dm_i = -c'(m_i) and the
-/// second derivatives c''.
-template <int N>
-void rest_edge_jets(const RestPoint& a, int i, const RestPoint& b, int j, Jet<N>& len,
-                    Jet<N>& angle) {
-    const double ex = b.p[0] - a.p[0], ey = b.p[1] - a.p[1];
-    const double r2 = ex * ex + ey * ey, l = std::sqrt(r2), r4 = r2 * r2;
-    const double GL[2] = {ex / l, ey / l};
-    const double HL[3] = {(1 - ex * ex / r2) / l, -ex * ey / (r2 * l), (1 - ey * ey / r2) / l};
-    const double GA[2] = {-ey / r2, ex / r2};
-    const double HA[3] = {2 * ex * ey / r4, (ey * ey - ex * ex) / r4, -2 * ex * ey / r4};
-    const double Ei[2] = {-a.d1[0], -a.d1[1]}, Ej[2] = {b.d1[0], b.d1[1]};
-    const double Eii[2] = {-a.d2[0], -a.d2[1]}, Ejj[2] = {b.d2[0], b.d2[1]};
-    const int hi = std::max(i, j), lo = std::min(i, j);
-    auto fill = [&](Jet<N>& r, double v, const double* G, const double* H) {
-        auto dot = [](const double* u, const double* w) { return u[0] * w[0] + u[1] * w[1]; };
-        auto form = [&](const double* u, const double* w) {
-            return H[0] * u[0] * w[0] + H[1] * (u[1] * w[0] + u[0] * w[1]) + H[2] * u[1] * w[1];
-        };
-        r = Jet<N>(v);
-        r.g[i] = dot(G, Ei);
-        r.g[j] = dot(G, Ej);
-        r.h[i * (i + 1) / 2 + i] = dot(G, Eii) + form(Ei, Ei);
-        r.h[j * (j + 1) / 2 + j] = dot(G, Ejj) + form(Ej, Ej);
-        r.h[hi * (hi + 1) / 2 + lo] = form(Ei, Ej);
-    };
-    fill(len, l, GL, HL);
-    fill(angle, std::atan2(ey, ex), GA, HA);
-}
-
 /// The length of an edge vector e (inputs idx[0..N)): t = e/l, Hessian (I - t t^T)/l.
 template <int N> Partial length_partial(const double* e, const int* idx) {
     double l2 = 0;
@@ -420,6 +382,42 @@ template <int N> Partial length_partial(const double* e, const int* idx) {
             p.h[t] = ((i == j ? 1.0 : 0.0) - e[i] * e[j] / l2) / l;
     }
     return p;
+}
+
+/// A point of a strand's planar rest curve c(m) with its first two derivatives in the material
+/// coordinate m.
+struct RestPoint {
+    double p[2], d1[2], d2[2];
+};
+
+/// The length and direction angle of the rest edge c(m_j) - c(m_i) as jets over the material
+/// coordinates, variables i and j (distinct) of N: the edge's closed forms in its two components
+/// (length_partial, angle_partial) chained with dE/dm_j = c'(m_j), dE/dm_i = -c'(m_i) and the
+/// second derivatives c''.
+template <int N>
+void rest_edge_jets(const RestPoint& a, int i, const RestPoint& b, int j, Jet<N>& len,
+                    Jet<N>& angle) {
+    // The edge's length and angle in its components E (gradient, lower-triangle Hessian).
+    const double e[2] = {b.p[0] - a.p[0], b.p[1] - a.p[1]};
+    const int comps[2] = {0, 1};
+    const Partial L = length_partial<2>(e, comps), T = angle_partial(e[0], e[1], 0, 1);
+    const double Ei[2] = {-a.d1[0], -a.d1[1]}, Ej[2] = {b.d1[0], b.d1[1]};
+    const double Eii[2] = {-a.d2[0], -a.d2[1]}, Ejj[2] = {b.d2[0], b.d2[1]};
+    const int hi = std::max(i, j), lo = std::min(i, j);
+    auto fill = [&](Jet<N>& r, double v, const double* G, const double* H) {
+        auto dot = [](const double* u, const double* w) { return u[0] * w[0] + u[1] * w[1]; };
+        auto form = [&](const double* u, const double* w) {
+            return H[0] * u[0] * w[0] + H[1] * (u[1] * w[0] + u[0] * w[1]) + H[2] * u[1] * w[1];
+        };
+        r = Jet<N>(v);
+        r.g[i] = dot(G, Ei);
+        r.g[j] = dot(G, Ej);
+        r.h[i * (i + 1) / 2 + i] = dot(G, Eii) + form(Ei, Ei);
+        r.h[j * (j + 1) / 2 + j] = dot(G, Ejj) + form(Ej, Ej);
+        r.h[hi * (hi + 1) / 2 + lo] = form(Ei, Ej);
+    };
+    fill(len, L.v, L.g, L.h);
+    fill(angle, T.v, T.g, T.h);
 }
 
 } // namespace pdw::sim

@@ -24,19 +24,14 @@ class RestCurve {
     /// Rest position (z = 0) at arc length s (wrapped for closed strands, extrapolated linearly
     /// past open ends).
     template <class T> V3<T> at(const T& s) const {
-        double sv = value_of(s);
         double shift = 0;
-        if (m_closed) {
-            double L = length();
-            shift = std::floor((sv - m_t.front()) / L) * L;
-            sv -= shift;
-        }
-        std::size_t k = span_of(sv);
+        bool beyond = false;
+        const std::size_t k = locate(value_of(s), shift, beyond);
         double h = m_t[k + 1] - m_t[k];
         T u = (s - shift - m_t[k]) / h;
         T A = 1.0 - u;
         T c0 = (A * A * A - A) * (h * h / 6.0), c1 = (u * u * u - u) * (h * h / 6.0);
-        if (!m_closed && (sv < m_t.front() || sv > m_t.back())) { // beyond an end: straight on
+        if (beyond) { // beyond an end: straight on
             c0 = T(0.0);
             c1 = T(0.0);
         }
@@ -47,14 +42,10 @@ class RestCurve {
     /// at() with its first and second derivatives in s (the closed forms of at()'s jets).
     void at_derivatives(double s, Vec2& p, Vec2& d1, Vec2& d2) const {
         double shift = 0;
-        if (m_closed) {
-            double L = length();
-            shift = std::floor((s - m_t.front()) / L) * L;
-        }
+        bool beyond = false;
+        const std::size_t k = locate(s, shift, beyond);
         const double sv = s - shift;
-        std::size_t k = span_of(sv);
         const double h = m_t[k + 1] - m_t[k], u = (sv - m_t[k]) / h, A = 1.0 - u;
-        const bool beyond = !m_closed && (sv < m_t.front() || sv > m_t.back());
         const double c0 = beyond ? 0 : (A * A * A - A) * (h * h / 6.0);
         const double c1 = beyond ? 0 : (u * u * u - u) * (h * h / 6.0);
         const double e0 = beyond ? 0 : -(3 * A * A - 1) * h / 6.0; // dc0/ds
@@ -66,6 +57,18 @@ class RestCurve {
     }
 
   private:
+    /// The knot span of arc length s, the whole lengths `shift` a closed strand's s is wrapped
+    /// by, and whether s lies beyond an open strand's ends.
+    std::size_t locate(double s, double& shift, bool& beyond) const {
+        shift = 0;
+        if (m_closed) {
+            const double L = length();
+            shift = std::floor((s - m_t.front()) / L) * L;
+        }
+        const double sv = s - shift;
+        beyond = !m_closed && (sv < m_t.front() || sv > m_t.back());
+        return span_of(sv);
+    }
     std::size_t span_of(double s) const {
         auto it = std::upper_bound(m_t.begin(), m_t.end(), s);
         std::size_t k = it == m_t.begin() ? 0 : static_cast<std::size_t>(it - m_t.begin()) - 1;
