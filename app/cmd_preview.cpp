@@ -23,6 +23,7 @@ struct PreviewArgs {
     int stability_cells = 0;
     int jobs = 0;
     bool quiet = false, log_scale = false, no_symmetry = false;
+    double anchor_spacing = 18;
     design::PresetChoice presets;
     sim::LinearSolverKind linear_solver = sim::LinearSolverKind::CholmodSimplicial;
 };
@@ -40,6 +41,7 @@ int run_preview(const PreviewArgs& a) {
     ho.time_budget_s = a.time_limit;
     ho.threads = a.jobs;
     ho.use_symmetry = !a.no_symmetry;
+    ho.anchor_spacing_deg = a.anchor_spacing;
     ho.newton.linear_solver = a.linear_solver;
     bool bar = a.strain != 0 && !a.quiet && isatty(fileno(stderr));
     if (bar)
@@ -126,6 +128,13 @@ Command add_preview(CLI::App& app) {
                   "Finite strain: solve every direction, also those a mirror or turn of the cell "
                   "maps onto a solved one (by default they are given its mapped solution: the "
                   "same E and nu, the shear negated by a mirror; the JSON names the map)");
+    sub->add_option("--anchor-spacing", a->anchor_spacing,
+                    "Finite strain: directions loaded from rest at most this far apart (deg); "
+                    "those between are continued at the full strain from both ends and kept "
+                    "where the two chains reach the other end's equilibrium and agree, else "
+                    "loaded from rest (the JSON's load_path says how many); default 18, 0: "
+                    "every direction loaded from rest")
+        ->check(CLI::Range(0.0, 180.0));
     sub->add_option("--time-limit", a->time_limit,
                     "Stop after this many seconds (exit 1, nothing written; the Newton "
                     "iterations over the sweep are bounded anyway)")

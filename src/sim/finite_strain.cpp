@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -272,6 +273,48 @@ void take_values(const RodNetwork& net, double strain, DirectionSample& s) {
         net.energy_by_term(net.state())[static_cast<int>(Term::SlideLimit)] > 0 || s.limits_engaged;
 }
 
+/// A direction's planar equilibrium at the full strain: what a continuation starts from and what
+/// it is compared with.
+struct Planar {
+    bool ok = false;
+    double e = 0, nu = 0, shear = 0;
+    bool limits = false;
+    int iterations = 0;
+    RodNetwork::Snapshot state;
+};
+
+Planar planar_state(const RodNetwork& net, double strain, int iterations) {
+    DirectionSample s;
+    take_values(net, strain, s);
+    return {true, s.e_n_per_mm, s.nu, s.shear, s.limits_engaged, iterations, net.snapshot()};
+}
+
+/// The same branch: E to `tol` of itself plus `e_noise` (what Newton's residual tolerance leaves
+/// undetermined in E), nu and the shear to `tol` (of themselves where larger than 1), the same
+/// sliding limits engaged.
+bool same_branch(const Planar& x, const Planar& y, double e_noise, double tol) {
+    auto close = [&](double a, double b, double scale, double noise) {
+        return std::abs(a - b) <= tol * std::max({scale, std::abs(a), std::abs(b)}) + noise;
+    };
+    return x.ok && y.ok && close(x.e, y.e, 0, e_noise) && close(x.nu, y.nu, 1, 0) &&
+           close(x.shear, y.shear, 1, 0) && x.limits == y.limits;
+}
+
+/// The anchors of a run of consecutive directions [first, last]: its ends, and as few between
+/// as keep every arc between two anchors within `spacing` (radians; 0: every direction).
+std::vector<int> anchors_of_run(const std::vector<double>& thetas, int first, int last,
+                                double spacing) {
+    std::vector<int> a{first};
+    for (int k = first + 1; k <= last; ++k) {
+        auto far = [&](int from) { return std::abs(thetas[k] - thetas[from]) > spacing + 1e-12; };
+        if (far(a.back()) && k - 1 > a.back())
+            a.push_back(k - 1);
+        if (far(a.back()) || k == last)
+            a.push_back(k);
+    }
+    return a;
+}
+
 } // namespace
 
 void finite_strain(const design::Design& d, const UnitCell& cell, const Section& section,
@@ -312,17 +355,15 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         for (const auto& s : syms)
             res.symmetries.push_back(s.describe());
     res.solved_directions = orbits.solved;
+    const bool continued = o.model_kind != design::SimModel::Full3D && o.anchor_spacing_deg > 0;
+    res.anchor_spacing_deg = continued ? o.anchor_spacing_deg : 0;
+    res.branch_tolerance = o.branch_tolerance;
     const int ntodo = static_cast<int>(todo.size());
 
-    // One direction from rest on `models` (a thread's own), with its own work budget.
-    auto solve_direction = [&](Models& models, int k, long& used) {
-        const double theta = thetas[k];
-        DirectionSample smp;
-        smp.theta_deg = theta * 180 / PI;
-        smp.converged = false;
+    // One direction's work: its iterations (per 10 % of strain) and what is left of the sweep's
+    // time.
+    auto direction_budget = [&] {
         WorkBudget budget;
-        NewtonOptions no = base;
-        no.budget = &budget;
         budget.max_iterations =
             static_cast<long>(static_cast<double>(o.max_iterations_per_direction) *
                               std::max(1.0, std::abs(o.strain) / 0.1));
@@ -331,6 +372,19 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
                 std::max(1e-9, o.time_budget_s - std::chrono::duration<double>(
                                                      std::chrono::steady_clock::now() - start)
                                                      .count());
+        return budget;
+    };
+
+    // One direction from rest on `models` (a thread's own), with its own work budget; its
+    // planar equilibrium at the full strain in `planar` where it reached one.
+    auto solve_direction = [&](Models& models, int k, long& used, Planar* planar) {
+        const double theta = thetas[k];
+        DirectionSample smp;
+        smp.theta_deg = theta * 180 / PI;
+        smp.converged = false;
+        WorkBudget budget = direction_budget();
+        NewtonOptions no = base;
+        no.budget = &budget;
         auto fail = [&](const std::string& why) { smp.reason = why; };
         if (o.model_kind == design::SimModel::Full3D) {
             models.reset(largest, theta, false);
@@ -362,6 +416,8 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
             } else {
                 take_values(models.net(1), o.strain, smp);
                 smp.converged = true;
+                if (planar)
+                    *planar = planar_state(models.net(1), o.strain, p.iterations);
                 // The cell's modes, then the largest supercell's (as Bloch waves of the cell
                 // where its stencils allow it): where one is unstable, the smallest supercell
                 // found to buckle is the one continued in 3D.
@@ -425,66 +481,254 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         return smp;
     };
 
-    // Directions are independent (each from rest, the supercells mapped from their rest
-    // frames): threads take them in turn, each with its own models, and the samples come out
-    // in order whatever thread solved them.
+    // Directions loaded from rest are independent (the supercells mapped from their rest
+    // frames), and so are the arcs between them: threads take them in turn, each with its own
+    // models, and the samples come out the same whatever thread solved them.
     const int hw = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     const int nthreads = std::clamp(o.threads > 0 ? o.threads : hw, 1, std::max(1, ntodo));
-    std::vector<DirectionSample> samples(static_cast<std::size_t>(nd));
-    std::vector<long> used(static_cast<std::size_t>(nd), 0);
-    std::atomic<int> next{0};
+    struct Slot {
+        DirectionSample smp;
+        long used = 0;
+        bool from_rest = false;
+        Planar rest; ///< loaded from rest: its planar equilibrium at the full strain
+    };
+    std::vector<Slot> slots(static_cast<std::size_t>(nd));
+    std::atomic<long> discarded{0}; ///< continuation iterations not kept (a branch that left)
+    auto slot = [&](int k) -> Slot& { return slots[static_cast<std::size_t>(k)]; };
+    auto from_rest = [&](Models& m, int k) {
+        Slot& sl = slot(k);
+        sl.smp = solve_direction(m, k, sl.used, &sl.rest);
+        sl.from_rest = true;
+    };
+
+    // Continuation: the planar equilibrium at the full strain followed from direction `from`
+    // (loaded from rest) to each next direction up to `to` in turn, one Newton solve each from
+    // the secant through the last two directions' states with the macro strain turned to the
+    // new one (the first: the nodes moved affinely with the strain); stops at the first that
+    // fails.
+    auto chain = [&](Models& m, int from, int to) {
+        std::vector<Planar> out(static_cast<std::size_t>(std::abs(to - from) + 1));
+        const Planar *seed = &slot(from).rest, *prev = nullptr;
+        const int dir = to > from ? 1 : -1;
+        for (int k = from + dir; seed->ok && k != to + dir; k += dir) {
+            const double theta = thetas[static_cast<std::size_t>(k)];
+            WorkBudget budget = direction_budget();
+            NewtonOptions no = base;
+            no.budget = &budget;
+            RodNetwork& net = m.net(1);
+            m.reset(1, theta, true);
+            net.restore(seed->state);
+            const double before = thetas[static_cast<std::size_t>(k - dir)];
+            if (prev) { // the secant through the last two directions
+                predict_secant(net, prev->state,
+                               (theta - before) /
+                                   (before - thetas[static_cast<std::size_t>(k - 2 * dir)]));
+                net.set_macro_direction(theta);
+            } else {
+                const int m0 = net.dof_macro();
+                const double h[3] = {o.strain, net.state()[m0 + 1], net.state()[m0 + 2]};
+                set_macro(net, before, theta, h);
+            }
+            NewtonReport r = m.solver(1).solve(net, no);
+            Planar& p = out[static_cast<std::size_t>(std::abs(k - from))];
+            if (r.converged && det_f(net) > 0)
+                p = planar_state(net, o.strain, r.iterations);
+            else
+                p.iterations = r.iterations;
+            prev = seed;
+            seed = &p;
+        }
+        return out;
+    };
+    const double tol = o.branch_tolerance;
+    // E's part left undetermined by Newton's residual tolerance: a residual force over the cell's
+    // size in its strain energy's derivative along the load.
+    const double e_noise = base.force_tolerance_n / (std::abs(o.strain) * size);
+    // Direction k from the forward chain's state (from a), the backward chain (from b) agreeing.
+    auto accept = [&](Models& m, const Planar& p, int k, int a, int b, long iterations) {
+        Slot& sl = slot(k);
+        DirectionSample& smp = sl.smp;
+        smp = {};
+        smp.theta_deg = thetas[static_cast<std::size_t>(k)] * 180 / PI;
+        smp.e_n_per_mm = p.e;
+        smp.nu = p.nu;
+        smp.shear = p.shear;
+        smp.limits_engaged = p.limits;
+        smp.iterations = static_cast<int>(iterations);
+        smp.load_steps = 1;
+        smp.continued_from_deg = thetas[static_cast<std::size_t>(k - 1)] * 180 / PI;
+        smp.anchors_deg = {thetas[static_cast<std::size_t>(a)] * 180 / PI,
+                           thetas[static_cast<std::size_t>(b)] * 180 / PI};
+        sl.used = iterations;
+        sl.from_rest = false;
+        // Out of plane as a direction loaded from rest; where unstable, loaded from rest (its
+        // 3D path starts from the last stable planar load step).
+        if (o.model_kind == design::SimModel::Auto) {
+            m.reset(1, thetas[static_cast<std::size_t>(k)], true);
+            m.net(1).restore(p.state);
+            if (m.unstable_cells(largest, thetas[static_cast<std::size_t>(k)], neutral,
+                                 o.bloch_waves) != 0) {
+                discarded += iterations;
+                from_rest(m, k);
+            }
+        }
+    };
+    // Every direction strictly between a and b (both loaded from rest), continued from a
+    // forwards and from b backwards: where each chain reaches the other end's own equilibrium,
+    // a direction is kept where the two chains agree (a fold passed by one chain, which lags on
+    // the branch it came from, shows as their disagreement) and loaded from rest where they
+    // do not. Else split at the middle (loaded from rest) and each half done so.
+    std::function<void(Models&, int, int)> arc = [&](Models& m, int a, int b) {
+        if (b - a < 2)
+            return;
+        if (slot(a).smp.model == "3d" && slot(b).smp.model == "3d") {
+            // Both ends buckle out of plane: so will the directions between, whose 3D paths
+            // start from the last stable load step from rest (a chain would only be checked).
+            for (int k = a + 1; k < b; ++k)
+                from_rest(m, k);
+            return;
+        }
+        const std::vector<Planar> fwd = chain(m, a, b), bwd = chain(m, b, a);
+        auto at = [](const std::vector<Planar>& c, int i) -> const Planar& {
+            return c[static_cast<std::size_t>(i)];
+        };
+        long spent = 0;
+        for (const auto& p : fwd)
+            spent += p.iterations;
+        for (const auto& p : bwd)
+            spent += p.iterations;
+        if (same_branch(fwd.back(), slot(b).rest, e_noise, tol) &&
+            same_branch(bwd.back(), slot(a).rest, e_noise, tol)) {
+            for (int k = a + 1; k < b; ++k) {
+                const Planar &f = at(fwd, k - a), &g = at(bwd, b - k);
+                const long its = f.iterations + g.iterations;
+                spent -= its;
+                if (same_branch(f, g, e_noise, tol)) {
+                    accept(m, f, k, a, b, its);
+                } else {
+                    discarded += its;
+                    from_rest(m, k);
+                }
+            }
+            discarded += spent;
+            return;
+        }
+        discarded += spent;
+        const int mid = (a + b) / 2;
+        from_rest(m, mid);
+        if (slot(mid).rest.ok) {
+            arc(m, a, mid);
+            arc(m, mid, b);
+        } else { // no planar equilibrium to continue from or to check against
+            for (int k = a + 1; k < b; ++k)
+                if (k != mid)
+                    from_rest(m, k);
+        }
+    };
+
+    // Anchors: every direction where continuation is off; else the ends of each run of
+    // consecutive directions to solve and enough between them that no arc spans more than
+    // anchor_spacing_deg.
+    std::vector<int> anchors;
+    std::vector<std::pair<int, int>> arcs;
+    for (int i = 0; i < ntodo;) {
+        int j = i;
+        while (j + 1 < ntodo &&
+               todo[static_cast<std::size_t>(j + 1)] == todo[static_cast<std::size_t>(j)] + 1)
+            ++j;
+        const int lo = todo[static_cast<std::size_t>(i)], hi = todo[static_cast<std::size_t>(j)];
+        if (!continued) {
+            for (int k = lo; k <= hi; ++k)
+                anchors.push_back(k);
+        } else {
+            const std::vector<int> run =
+                anchors_of_run(thetas, lo, hi, o.anchor_spacing_deg * PI / 180);
+            for (std::size_t r = 0; r < run.size(); ++r) {
+                anchors.push_back(run[r]);
+                if (r > 0 && run[r] - run[r - 1] > 1)
+                    arcs.emplace_back(run[r - 1], run[r]);
+            }
+        }
+        i = j + 1;
+    }
+
     std::mutex mutex;
-    int done = 0;
     std::exception_ptr error;
     bool by_waves = false;
-    auto work = [&](Models& m) {
-        try {
-            for (int i; (i = next++) < ntodo;) {
-                {
-                    std::lock_guard<std::mutex> lock(mutex);
-                    if (error)
-                        return;
-                }
-                const int k = todo[static_cast<std::size_t>(i)];
-                samples[static_cast<std::size_t>(k)] =
-                    solve_direction(m, k, used[static_cast<std::size_t>(k)]);
-                std::lock_guard<std::mutex> lock(mutex);
-                ++done;
-                if (o.progress)
-                    o.progress(done, ntodo);
-            }
-        } catch (...) {
+    std::atomic<int> done{0};
+    auto progress = [&](int add) {
+        const int now = done += add;
+        if (o.progress) {
             std::lock_guard<std::mutex> lock(mutex);
-            if (!error)
-                error = std::current_exception();
+            o.progress(std::min(now, ntodo), ntodo);
         }
-        std::lock_guard<std::mutex> lock(mutex);
-        by_waves = by_waves || m.by_waves(largest);
     };
-    if (nthreads == 1) {
-        work(first);
-    } else {
-        // Each thread's own cell (built as the caller's), assembly on one thread each.
+    std::vector<PeriodicModel> units;
+    std::vector<std::unique_ptr<Models>> own;
+    if (nthreads > 1) { // each thread's own cell (built as the caller's), assembly on one thread
         ModelOptions mo1 = mo;
         mo1.threads = 1;
         unit.network->set_assembly_threads(1);
-        std::vector<PeriodicModel> units;
-        std::vector<std::unique_ptr<Models>> own;
         for (int t = 1; t < nthreads; ++t) {
             units.push_back(build_periodic_model(d, cell, section, mo1, o.tiles));
             own.push_back(std::make_unique<Models>(d, cell, section, mo1, units.back(),
                                                    std::max(1, o.tiles)));
         }
+    }
+    // Tasks 0..n-1 across the threads, each thread on its own models.
+    auto in_parallel = [&](int n, const std::function<void(Models&, int)>& task) {
+        std::atomic<int> next{0};
+        auto work = [&](Models& m) {
+            try {
+                for (int i; (i = next++) < n;) {
+                    {
+                        std::lock_guard<std::mutex> lock(mutex);
+                        if (error)
+                            return;
+                    }
+                    task(m, i);
+                }
+            } catch (...) {
+                std::lock_guard<std::mutex> lock(mutex);
+                if (!error)
+                    error = std::current_exception();
+            }
+            std::lock_guard<std::mutex> lock(mutex);
+            by_waves = by_waves || m.by_waves(largest);
+        };
         std::vector<std::thread> pool;
-        for (int t = 1; t < nthreads; ++t)
+        for (int t = 1; t < std::min(nthreads, n); ++t)
             pool.emplace_back(work, std::ref(*own[static_cast<std::size_t>(t - 1)]));
         work(first);
         for (auto& th : pool)
             th.join();
+    };
+    in_parallel(static_cast<int>(anchors.size()), [&](Models& m, int i) {
+        from_rest(m, anchors[static_cast<std::size_t>(i)]);
+        progress(1);
+    });
+    if (!error)
+        in_parallel(static_cast<int>(arcs.size()), [&](Models& m, int i) {
+            const auto [a, b] = arcs[static_cast<std::size_t>(i)];
+            if (slot(a).rest.ok && slot(b).rest.ok) {
+                arc(m, a, b);
+            } else { // no planar equilibrium to continue from or to check against
+                for (int k = a + 1; k < b; ++k)
+                    from_rest(m, k);
+            }
+            progress(b - a - 1);
+        });
+    if (nthreads > 1)
         unit.network->set_assembly_threads(mo.threads);
-    }
     if (error)
         std::rethrow_exception(error);
+    std::vector<DirectionSample> samples(static_cast<std::size_t>(nd));
+    std::vector<long> used(static_cast<std::size_t>(nd), 0);
+    for (int k = 0; k < nd; ++k) {
+        samples[static_cast<std::size_t>(k)] = std::move(slot(k).smp);
+        used[static_cast<std::size_t>(k)] = slot(k).used;
+        res.rest_directions += slot(k).from_rest;
+    }
     // The images: the mapped state has the same E and nu, a mirror negates the macro shear.
     for (int k = 0; k < nd; ++k) {
         const int src = orbits.source[static_cast<std::size_t>(k)];
@@ -497,6 +741,8 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
             smp.shear = -smp.shear;
         smp.iterations = 0;
         smp.load_steps = 0;
+        smp.continued_from_deg = -1;
+        smp.anchors_deg = {-1, -1};
         smp.image_of_deg = samples[static_cast<std::size_t>(src)].theta_deg;
         if (!smp.converged)
             smp.reason =
@@ -515,7 +761,7 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         }
         res.samples.push_back(smp);
     }
-    res.iterations = total;
+    res.iterations = total + discarded;
     const std::string n3 = std::to_string(in_3d) + " of " + std::to_string(nd);
     if (o.model_kind == design::SimModel::Full3D) {
         res.model = "3d";
@@ -530,7 +776,11 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         res.stability_cells = largest;
         res.stability_check = by_waves ? "bloch-waves" : "supercell";
         res.model_reason =
-            "each direction loaded from rest in the plane; the 3D Hessian of the cell and " +
+            (res.rest_directions < res.solved_directions
+                 ? std::string("loaded in the plane (from rest, or continued between directions "
+                               "loaded from rest); ")
+                 : std::string("each direction loaded from rest in the plane; ")) +
+            "the 3D Hessian of the cell and " +
             (by_waves ? "its Bloch waves of " + sc + " cells" : "of " + sc + " cells") +
             " checked at its planar equilibrium: " +
             (in_3d == 0 ? std::string("stable in every direction")

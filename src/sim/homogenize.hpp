@@ -79,6 +79,17 @@ struct HomogenizationOptions {
     /// its model onto itself, sim/symmetry.hpp) takes onto another is not solved again but
     /// given that direction's mapped state (off: every direction solved; tests compare the two).
     bool use_symmetry = true;
+    /// Finite strain, planar and auto: directions loaded from rest ("anchors") no further apart
+    /// than this (deg) along each run of directions to solve; those between two anchors are
+    /// continued at the full strain (the macro strain turned, the state predicted by the secant
+    /// through the last two directions, one Newton solve) from each anchor towards the other.
+    /// Where each chain reaches the other anchor's own equilibrium, a direction is kept where
+    /// the two chains agree (E to branch_tolerance of itself plus what Newton's tolerance
+    /// leaves undetermined, nu and the shear to branch_tolerance, the same limits engaged) and
+    /// loaded from rest where they do not; else the arc is split at a direction loaded from
+    /// rest. 0: every direction loaded from rest.
+    double anchor_spacing_deg = 18;
+    double branch_tolerance = 1e-4;
     /// Called with (directions done, total) during finite-strain runs.
     std::function<void(int, int)> progress;
 };
@@ -101,6 +112,11 @@ struct DirectionSample {
     /// Finite strain: the direction (deg) whose solution a symmetry of the cell maps onto this
     /// one (HomogenizationOptions::use_symmetry; its iterations and load steps are 0), or -1.
     double image_of_deg = -1;
+    /// Finite strain: not loaded from rest but continued at the full strain from its neighbour
+    /// at this direction (deg), between the two directions loaded from rest in anchors_deg
+    /// whose chains agree here (HomogenizationOptions::anchor_spacing_deg); -1 otherwise.
+    double continued_from_deg = -1;
+    std::array<double, 2> anchors_deg{-1, -1};
 };
 
 struct HomogenizationResult {
@@ -120,6 +136,12 @@ struct HomogenizationResult {
     /// of directions solved (the others are their images).
     std::vector<std::string> symmetries;
     int solved_directions = 0;
+    /// Finite strain: of the solved directions, those loaded from rest (the others continued
+    /// from a neighbour, DirectionSample::continued_from_deg).
+    int rest_directions = 0;
+    /// Finite strain: HomogenizationOptions::anchor_spacing_deg as used (0: every direction
+    /// loaded from rest) and branch_tolerance.
+    double anchor_spacing_deg = 0, branch_tolerance = 0;
     std::size_t dofs = 0, free_dofs = 0;
     std::size_t joints = 0, slides = 0; ///< the unit cell's fused joints and sliding coordinates
     double cell_area_mm2 = 0;

@@ -507,8 +507,13 @@ std::string homogenization_json(const HomogenizationResult& r, const std::string
         j["model"]["stability_cells"] = r.stability_cells;
         j["model"]["stability_check"] = r.stability_check;
     }
-    if (r.strain != 0)
+    if (r.strain != 0) {
         j["symmetry"] = {{"maps", r.symmetries}, {"solved_directions", r.solved_directions}};
+        j["load_path"] = {{"from_rest_directions", r.rest_directions},
+                          {"continued_directions", r.solved_directions - r.rest_directions},
+                          {"anchor_spacing_deg", r.anchor_spacing_deg},
+                          {"branch_tolerance", r.branch_tolerance}};
+    }
     j["converged"] = r.converged;
     if (!r.converged)
         j["reason"] = r.reason;
@@ -542,6 +547,11 @@ std::string homogenization_json(const HomogenizationResult& r, const std::string
                 o["reason"] = s.reason;
             if (s.image_of_deg >= 0)
                 o["image_of_theta_deg"] = round_to(s.image_of_deg, 1e-9);
+            if (s.continued_from_deg >= 0) {
+                o["continued_from_theta_deg"] = round_to(s.continued_from_deg, 1e-9);
+                o["anchors_theta_deg"] = {round_to(s.anchors_deg[0], 1e-9),
+                                          round_to(s.anchors_deg[1], 1e-9)};
+            }
         }
         samples.push_back(o);
     }
@@ -731,9 +741,14 @@ std::string homogenization_summary(const HomogenizationResult& r) {
     const int ok = r.converged_count(), n = static_cast<int>(r.samples.size());
     out += "strain: " +
            (r.strain == 0 ? std::string("small (tangent)")
-                          : format_number(100 * r.strain, 2) +
-                                " % (finite, each direction loaded from rest; cell boundary: " +
-                                to_string(r.kinematics) + ")") +
+                          : format_number(100 * r.strain, 2) + " % (finite, " +
+                                (r.rest_directions < r.solved_directions
+                                     ? std::to_string(r.rest_directions) +
+                                           " directions loaded from rest and " +
+                                           std::to_string(r.solved_directions - r.rest_directions) +
+                                           " continued between them at the full strain"
+                                     : std::string("each direction loaded from rest")) +
+                                "; cell boundary: " + to_string(r.kinematics) + ")") +
            ", " + std::to_string(n) + " directions in " + format_number(r.seconds, 3) + " s";
     if (r.strain != 0)
         out += ", " + std::to_string(r.iterations) + " Newton iterations";

@@ -269,9 +269,10 @@ HomogenizationResult at_strain(const design::Design& d, double strain,
     return homogenize(d, SEC, o);
 }
 
-// Same answer whatever the sweep: every direction is loaded from rest, so a direction's E and
-// nu do not depend on which directions were solved before it (a warm start from the
-// neighbour gave the fused grid at -10 % E(135) = 36.85 with nu = -14.2 instead of E(45)).
+// Same answer whatever the sweep: directions further apart than the anchor spacing are each
+// loaded from rest, so a direction's E and nu do not depend on which directions were solved
+// before it (a warm start from the neighbour gave the fused grid at -10 % E(135) = 36.85 with
+// nu = -14.2 instead of E(45)).
 TEST(Homogenize, SweepEqualsEachDirectionFromRest) {
     struct Case {
         const char* example;
@@ -298,6 +299,67 @@ TEST(Homogenize, SweepEqualsEachDirectionFromRest) {
         // The fused grid is symmetric about 90 degrees: E(135) = E(45) from rest.
         if (std::string(c.example) == "grid-fused-20x20.json") {
             EXPECT_NEAR(at(sweep, 135), at(sweep, 45), 1e-6 * at(sweep, 45));
+        }
+    }
+}
+
+// Continuation between directions loaded from rest changes the cost, not the answer, where the
+// from-rest answer jumps between branches:
+// - the Fig. 4 cell with a diagonal pair fused, between 27 and 36 deg: loaded from rest, its
+//   sliding limits put it on another branch from 29.7 deg on (0.25 % softer); the chain from
+//   27 deg lags on the branch it came from up to 31.5 deg and only then falls onto the other,
+//   so the two chains disagree there and those directions are loaded from rest;
+// - squares Type 3 from 0 to 7.2 deg: loaded from rest along 0 deg the squares do not turn
+//   (the symmetric state its neighbours leave, 0.4199 N/mm against 0.4170 at 0.9 deg), so the
+//   chain from 0 deg ends on another branch than 7.2 deg's own and the arc is split.
+// Every direction equals the one loaded from rest, and some directions are continued and some
+// between loaded from rest (squares Type 3 with fewer Newton iterations).
+TEST(Homogenize, ContinuedDirectionsEqualThoseLoadedFromRest) {
+    struct Case {
+        const char* example;
+        double from_deg;
+        int directions;
+        double spacing_deg;
+        bool cheaper; ///< fewer iterations (not so on the Fig. 4 cell: its fold costs ~85 each)
+    };
+    for (Case c : {Case{"fig4-cell-two-fused-diagonal.json", 27, 11, 9.5, false},
+                   Case{"squares-type3.json", 0, 9, 8, true}}) {
+        SCOPED_TRACE(c.example);
+        auto d = pdw::test::load_example(c.example);
+        HomogenizationOptions o;
+        o.strain = 0.1;
+        for (int k = 0; k < c.directions; ++k)
+            o.thetas_deg.push_back(c.from_deg + 0.9 * k);
+        o.anchor_spacing_deg = 0;
+        const auto rest = homogenize(d, SEC, o);
+        o.anchor_spacing_deg = c.spacing_deg;
+        const auto cont = homogenize(d, SEC, o);
+        EXPECT_EQ(rest.rest_directions, c.directions);
+        ASSERT_EQ(cont.samples.size(), rest.samples.size());
+        int continued = 0;
+        for (std::size_t k = 0; k < rest.samples.size(); ++k) {
+            const auto &x = rest.samples[k], &y = cont.samples[k];
+            SCOPED_TRACE(x.theta_deg);
+            ASSERT_TRUE(x.converged && y.converged);
+            EXPECT_NEAR(y.e_n_per_mm, x.e_n_per_mm, 1e-6 * std::max(1.0, x.e_n_per_mm));
+            EXPECT_NEAR(y.nu, x.nu, 1e-6 * std::max(1.0, std::abs(x.nu)));
+            EXPECT_NEAR(y.shear, x.shear, 1e-6 * std::max(1.0, std::abs(x.shear)));
+            EXPECT_EQ(y.limits_engaged, x.limits_engaged);
+            if (y.continued_from_deg >= 0) {
+                ++continued;
+                EXPECT_EQ(y.load_steps, 1);
+                EXPECT_NEAR(y.continued_from_deg, x.theta_deg - 0.9, 1e-9);
+                EXPECT_NEAR(y.anchors_deg[0], c.from_deg, 10);
+                EXPECT_LT(y.anchors_deg[0], x.theta_deg);
+                EXPECT_GT(y.anchors_deg[1], x.theta_deg);
+            }
+        }
+        EXPECT_EQ(continued, c.directions - cont.rest_directions);
+        EXPECT_GE(continued, 2);
+        // Besides the two ends: the fold's directions, or the split's.
+        EXPECT_GE(cont.rest_directions, 3);
+        if (c.cheaper) {
+            EXPECT_LT(cont.iterations, rest.iterations);
         }
     }
 }
