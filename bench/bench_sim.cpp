@@ -3,7 +3,7 @@
 // closed forms, 1 and 2 threads (assembly); the scaling curve of grid, squares and circles
 // patches (scaling; scaling-large: the grid at 0.5 mm edges to 6.5 x 10^5 DoFs); the authors'
 // periodic 20 x 20 grid at 10 % strain (authors); all 200 directions of the example cells at
-// small strain and at 10 % from rest (preview).
+// small strain and at 10 % (preview), continued between anchors and all loaded from rest.
 // Usage: bench_sim [section ...] (default: all but scaling-large); bench_sim pull N [--steps]
 // [--solver NAME] (an N x N fused diagonal pull: time, parts per iteration, peak memory; with
 // --steps each load step's iterations and residuals; a linear solver other than the default).
@@ -343,38 +343,41 @@ void preview_cells() {
                     r.cell.description().c_str(), r.free_dofs, 1e3 * best,
                     1e3 * best / static_cast<double>(r.samples.size()));
     }
-    std::printf("\nfinite strain 10 %%, each direction loaded from rest with the 3D checks "
-                "(job::preview, as `pdwcam preview --strain 0.1`); the slow sliding cells at 24 "
-                "directions, scaled to 200:\n");
-    struct Case {
-        const char* name;
-        int directions;
-    };
-    for (Case c :
-         {Case{"grid-fused-20x20", 200}, Case{"grid-sliding-20x20", 200},
-          Case{"fig4-cell-one-fused", 200}, Case{"squares-type1", 200}, Case{"circles-fused", 200},
-          Case{"circles-sliding", 200}, Case{"squares-type4", 24}, Case{"squares-type3", 24},
-          Case{"squares-type2", 24}}) {
+    std::printf("\nfinite strain 10 %%, all 200 directions with the 3D checks (job::preview, as "
+                "`pdwcam preview --strain 0.1 -j1`): anchors loaded from rest and the directions "
+                "between continued (default), against every direction loaded from rest "
+                "(--anchor-spacing 0), one core, one after the other:\n");
+    for (const char* name :
+         {"grid-fused-20x20", "grid-sliding-20x20", "fig4-cell-one-fused", "squares-type1",
+          "squares-type2", "squares-type3", "squares-type4", "circles-fused", "circles-sliding"}) {
         auto d =
-            design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + c.name + ".json");
+            design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name + ".json");
         sim::HomogenizationOptions o;
         o.strain = 0.1;
-        o.directions = c.directions;
-        o.lattice_directions = false;
-        double t0 = now_s();
-        auto r = job::preview(d, o);
-        double t = now_s() - t0;
-        long iters = 0;
-        int in_3d = 0;
-        for (const auto& s : r.samples) {
-            iters += s.iterations;
-            in_3d += s.model == "3d" ? 1 : 0;
+        double t[2];
+        sim::HomogenizationResult r[2];
+        for (int rest = 0; rest < 2; ++rest) {
+            o.anchor_spacing_deg = rest ? 0 : sim::HomogenizationOptions{}.anchor_spacing_deg;
+            const double t0 = now_s();
+            r[rest] = job::preview(d, o);
+            t[rest] = now_s() - t0;
         }
-        const double n = static_cast<double>(r.samples.size());
-        std::printf("  %-22s %3d dirs %8.2f s (200: %7.1f s; %6.1f ms and %6.1f Newton "
-                    "iterations per direction, %d in 3D)%s\n",
-                    c.name, c.directions, t, 200 * t / n, 1e3 * t / n,
-                    static_cast<double>(iters) / n, in_3d, r.converged ? "" : "  NOT CONVERGED");
+        double de = 0;
+        const double emax = r[1].e_max();
+        for (std::size_t k = 0; k < r[0].samples.size() && k < r[1].samples.size(); ++k)
+            if (r[0].samples[k].converged && r[1].samples[k].converged)
+                de = std::max(
+                    de, std::abs(r[0].samples[k].e_n_per_mm - r[1].samples[k].e_n_per_mm) / emax);
+        int in_3d = 0;
+        for (const auto& smp : r[0].samples)
+            in_3d += smp.model == "3d" ? 1 : 0;
+        std::printf("  %-22s %6.2f s (%3d solved: %3d from rest, %3d continued; %6ld Newton "
+                    "iterations, %d in 3D)  all from rest %6.2f s (%6ld iterations): %4.1fx, "
+                    "largest |dE| / E_max %.1e%s\n",
+                    name, t[0], r[0].solved_directions, r[0].rest_directions,
+                    r[0].solved_directions - r[0].rest_directions, r[0].iterations, in_3d, t[1],
+                    r[1].iterations, t[1] / t[0], de,
+                    r[0].converged && r[1].converged ? "" : "  NOT CONVERGED");
     }
 }
 
