@@ -130,10 +130,11 @@ Command add_preview(CLI::App& app) {
                   "same E and nu, the shear negated by a mirror; the JSON names the map)");
     sub->add_option("--anchor-spacing", a->anchor_spacing,
                     "Finite strain: directions loaded from rest at most this far apart (deg); "
-                    "those between are continued at the full strain from both ends and kept "
-                    "where the two chains reach the other end's equilibrium and agree, else "
-                    "loaded from rest (the JSON's load_path says how many); default 18, 0: "
-                    "every direction loaded from rest")
+                    "those between are continued at the full strain and kept where the chain "
+                    "reaches the other end's equilibrium without a jump (else a chain from the "
+                    "other end too, kept where the two agree, else loaded from rest; the "
+                    "JSON's load_path says how many); default 18, 0: every direction loaded "
+                    "from rest")
         ->check(CLI::Range(0.0, 180.0));
     sub->add_option("--time-limit", a->time_limit,
                     "Stop after this many seconds (exit 1, nothing written; the Newton "

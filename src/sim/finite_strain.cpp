@@ -281,6 +281,7 @@ struct Planar {
     bool limits = false;
     int iterations = 0;
     RodNetwork::Snapshot state;
+    double rate = 0; ///< in a chain: the largest DoF change from its predecessor per radian
 };
 
 Planar planar_state(const RodNetwork& net, double strain, int iterations) {
@@ -531,10 +532,15 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
             }
             NewtonReport r = m.solver(1).solve(net, no);
             Planar& p = out[static_cast<std::size_t>(std::abs(k - from))];
-            if (r.converged && det_f(net) > 0)
+            if (r.converged && det_f(net) > 0) {
                 p = planar_state(net, o.strain, r.iterations);
-            else
+                double change = 0;
+                for (std::size_t i = 0; i < p.state.q.size(); ++i)
+                    change = std::max(change, std::abs(p.state.q[i] - seed->state.q[i]));
+                p.rate = change / std::max(1e-12, std::abs(theta - before));
+            } else {
                 p.iterations = r.iterations;
+            }
             prev = seed;
             seed = &p;
         }
@@ -574,10 +580,25 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         }
     };
     // Every direction strictly between a and b (both loaded from rest), continued from a
-    // forwards and from b backwards: where each chain reaches the other end's own equilibrium,
-    // a direction is kept where the two chains agree (a fold passed by one chain, which lags on
-    // the branch it came from, shows as their disagreement) and loaded from rest where they
-    // do not. Else split at the middle (loaded from rest) and each half done so.
+    // forwards: a smooth chain that reaches b's own equilibrium is kept. Else also from b
+    // backwards: where each chain reaches the other end's own equilibrium, a direction is kept
+    // where the two chains agree (a fold passed by one chain, which lags on the branch it came
+    // from, shows as their disagreement) and loaded from rest where they do not. Else split at
+    // the middle (loaded from rest) and each half done so.
+    // A chain without a jump: no step's state change per radian more than 3x its neighbour's
+    // (a chain that falls off a fold onto another branch jumps: the Fig. 4 cell with a
+    // diagonal pair fused moves 3.5 mm in one 0.9 deg step there, against 0.02 mm in the
+    // steps around; the smooth chains of the example cells vary by at most 2.7x, most by less
+    // than 1.3x; the others by 6.3x and more).
+    auto smooth = [&](const std::vector<Planar>& c) {
+        const double floor = 1e-9 * size;
+        for (std::size_t i = 2; i < c.size(); ++i) {
+            const double x = std::max(c[i - 1].rate, floor), y = std::max(c[i].rate, floor);
+            if (!c[i].ok || std::max(x, y) > 3 * std::min(x, y))
+                return false;
+        }
+        return true;
+    };
     std::function<void(Models&, int, int)> arc = [&](Models& m, int a, int b) {
         if (b - a < 2)
             return;
@@ -588,13 +609,23 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
                 from_rest(m, k);
             return;
         }
-        const std::vector<Planar> fwd = chain(m, a, b), bwd = chain(m, b, a);
+        const std::vector<Planar> fwd = chain(m, a, b);
         auto at = [](const std::vector<Planar>& c, int i) -> const Planar& {
             return c[static_cast<std::size_t>(i)];
         };
         long spent = 0;
         for (const auto& p : fwd)
             spent += p.iterations;
+        // One smooth branch from a's equilibrium to b's: the chain back from b would follow it.
+        if (smooth(fwd) && same_branch(fwd.back(), slot(b).rest, e_noise, tol)) {
+            for (int k = a + 1; k < b; ++k) {
+                spent -= at(fwd, k - a).iterations;
+                accept(m, at(fwd, k - a), k, a, b, at(fwd, k - a).iterations);
+            }
+            discarded += spent;
+            return;
+        }
+        const std::vector<Planar> bwd = chain(m, b, a);
         for (const auto& p : bwd)
             spent += p.iterations;
         if (same_branch(fwd.back(), slot(b).rest, e_noise, tol) &&

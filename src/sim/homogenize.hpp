@@ -82,12 +82,14 @@ struct HomogenizationOptions {
     /// Finite strain, planar and auto: directions loaded from rest ("anchors") no further apart
     /// than this (deg) along each run of directions to solve; those between two anchors are
     /// continued at the full strain (the macro strain turned, the state predicted by the secant
-    /// through the last two directions, one Newton solve) from each anchor towards the other.
-    /// Where each chain reaches the other anchor's own equilibrium, a direction is kept where
-    /// the two chains agree (E to branch_tolerance of itself plus what Newton's tolerance
-    /// leaves undetermined, nu and the shear to branch_tolerance, the same limits engaged) and
-    /// loaded from rest where they do not; else the arc is split at a direction loaded from
-    /// rest. 0: every direction loaded from rest.
+    /// through the last two directions, one Newton solve) from the first anchor to the other,
+    /// and kept where this chain is smooth (no step's state change more than 3x its
+    /// predecessor's) and reaches the other anchor's own equilibrium. Else a chain from the
+    /// other anchor back is solved too: where each chain reaches the other anchor's own
+    /// equilibrium, a direction is kept where the two chains agree (E to branch_tolerance of itself
+    /// plus what Newton's tolerance leaves undetermined, nu and the shear to branch_tolerance, the
+    /// same limits engaged) and loaded from rest where they do not; else the arc is split at a
+    /// direction loaded from rest. 0: every direction loaded from rest.
     double anchor_spacing_deg = 18;
     double branch_tolerance = 1e-4;
     /// Called with (directions done, total) during finite-strain runs.

@@ -307,8 +307,9 @@ TEST(Homogenize, SweepEqualsEachDirectionFromRest) {
 // from-rest answer jumps between branches:
 // - the Fig. 4 cell with a diagonal pair fused, between 27 and 36 deg: loaded from rest, its
 //   sliding limits put it on another branch from 29.7 deg on (0.25 % softer); the chain from
-//   27 deg lags on the branch it came from up to 31.5 deg and only then falls onto the other,
-//   so the two chains disagree there and those directions are loaded from rest;
+//   27 deg lags on the branch it came from up to 31.5 deg and only then falls onto the other
+//   (a jump: it is not smooth, so the chain back from 36 deg is solved too), so the two chains
+//   disagree there and those directions are loaded from rest;
 // - squares Type 3 from 0 to 7.2 deg: loaded from rest along 0 deg the squares do not turn
 //   (the symmetric state its neighbours leave, 0.4199 N/mm against 0.4170 at 0.9 deg), so the
 //   chain from 0 deg ends on another branch than 7.2 deg's own and the arc is split.
