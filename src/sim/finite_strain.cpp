@@ -387,6 +387,12 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         NewtonOptions no = base;
         no.budget = &budget;
         auto fail = [&](const std::string& why) { smp.reason = why; };
+        for (double f : o.fail_from_rest_deg)
+            if (std::abs(f - smp.theta_deg) < 1e-9) {
+                fail("refused (fault injection)");
+                used = 0;
+                return smp;
+            }
         if (o.model_kind == design::SimModel::Full3D) {
             models.reset(largest, theta, false);
             models.net(largest).perturb(1e-6 * size, 1);
@@ -551,8 +557,8 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
     // size in its strain energy's derivative along the load.
     const double e_noise = base.force_tolerance_n / (std::abs(o.strain) * size);
     // Direction k from the forward chain's state (from a), the backward chain (from b) agreeing.
-    auto accept = [&](Models& m, const Planar& p, int k, int a, int b, long iterations) {
-        Slot& sl = slot(k);
+    // Direction k continued at the full strain from direction `from`: the planar state p.
+    auto set_continued = [&](Slot& sl, const Planar& p, int k, int from, long iterations) {
         DirectionSample& smp = sl.smp;
         smp = {};
         smp.theta_deg = thetas[static_cast<std::size_t>(k)] * 180 / PI;
@@ -562,11 +568,16 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         smp.limits_engaged = p.limits;
         smp.iterations = static_cast<int>(iterations);
         smp.load_steps = 1;
-        smp.continued_from_deg = thetas[static_cast<std::size_t>(k - 1)] * 180 / PI;
-        smp.anchors_deg = {thetas[static_cast<std::size_t>(a)] * 180 / PI,
-                           thetas[static_cast<std::size_t>(b)] * 180 / PI};
+        smp.continued_from_deg = thetas[static_cast<std::size_t>(from)] * 180 / PI;
         sl.used = iterations;
         sl.from_rest = false;
+        sl.rest = p;
+    };
+    auto accept = [&](Models& m, const Planar& p, int k, int a, int b, long iterations) {
+        Slot& sl = slot(k);
+        set_continued(sl, p, k, k - 1, iterations);
+        sl.smp.anchors_deg = {thetas[static_cast<std::size_t>(a)] * 180 / PI,
+                              thetas[static_cast<std::size_t>(b)] * 180 / PI};
         // Out of plane as a direction loaded from rest; where unstable, loaded from rest (its
         // 3D path starts from the last stable planar load step).
         if (o.model_kind == design::SimModel::Auto) {
@@ -734,6 +745,11 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         for (auto& th : pool)
             th.join();
     };
+    // A solved direction (not an image) and one whose solution failed.
+    auto own_dir = [&](int k) {
+        return k >= 0 && k < nd && orbits.source[static_cast<std::size_t>(k)] == k;
+    };
+    auto failed = [&](int k) { return own_dir(k) && !slot(k).smp.converged; };
     in_parallel(static_cast<int>(anchors.size()), [&](Models& m, int i) {
         from_rest(m, anchors[static_cast<std::size_t>(i)]);
         progress(1);
@@ -747,18 +763,75 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
                 for (int k = a + 1; k < b; ++k)
                     from_rest(m, k);
             }
+            // The arc's planar states are kept only beside a failed direction (to continue it
+            // from, below): the anchors' status is known, and the arc's own.
+            for (int k = a + 1; k < b; ++k)
+                if (!failed(k - 1) && !failed(k + 1))
+                    slot(k).rest = {};
             progress(b - a - 1);
         });
     if (nthreads > 1)
         unit.network->set_assembly_threads(mo.threads);
     if (error)
         std::rethrow_exception(error);
+
+    // Directions whose load from rest failed (a mechanism's walk over the work budget, a load
+    // step that cannot be halved further): each block of them continued at the full strain
+    // from its neighbour in planar equilibrium, forwards from the one before it and then
+    // backwards from the one after it; kept where the chain converges (and, in auto, is
+    // stable out of plane), named by from_rest_failure.
+    if (o.model_kind != design::SimModel::Full3D && o.continue_failed) {
+        auto good = [&](int k) {
+            return own_dir(k) && slot(k).smp.converged && slot(k).smp.model == "planar" &&
+                   slot(k).rest.ok;
+        };
+        auto rescue = [&](int from, int to) {
+            const std::vector<Planar> c = chain(first, from, to);
+            for (const Planar& p : c)
+                discarded += p.iterations;
+            const int dir = to > from ? 1 : -1;
+            for (int k = from + dir; k != to + dir; k += dir) {
+                const Planar& p = c[static_cast<std::size_t>(std::abs(k - from))];
+                if (!p.ok || !failed(k))
+                    break;
+                if (o.model_kind == design::SimModel::Auto) {
+                    first.reset(1, thetas[static_cast<std::size_t>(k)], true);
+                    first.net(1).restore(p.state);
+                    if (first.unstable_cells(largest, thetas[static_cast<std::size_t>(k)], neutral,
+                                             o.bloch_waves) != 0)
+                        break;
+                }
+                Slot& sl = slot(k);
+                const std::string why = sl.smp.reason;
+                discarded += sl.used; // the failed load from rest
+                set_continued(sl, p, k, k - dir, p.iterations);
+                discarded -= p.iterations;
+                sl.smp.from_rest_failure = why;
+            }
+        };
+        for (int k = 0; k < nd; ++k) {
+            if (!failed(k))
+                continue;
+            int last = k;
+            while (failed(last + 1))
+                ++last;
+            if (good(k - 1))
+                rescue(k - 1, last);
+            int lo = k; // the first still failed: the forward chain kept k .. lo - 1
+            while (lo <= last && !failed(lo))
+                ++lo;
+            if (lo <= last && good(last + 1))
+                rescue(last + 1, lo);
+            k = last;
+        }
+    }
     std::vector<DirectionSample> samples(static_cast<std::size_t>(nd));
     std::vector<long> used(static_cast<std::size_t>(nd), 0);
     for (int k = 0; k < nd; ++k) {
+        res.rest_directions += slot(k).from_rest;
+        res.rescued_directions += !slot(k).smp.from_rest_failure.empty();
         samples[static_cast<std::size_t>(k)] = std::move(slot(k).smp);
         used[static_cast<std::size_t>(k)] = slot(k).used;
-        res.rest_directions += slot(k).from_rest;
     }
     // The images: the mapped state has the same E and nu, a mirror negates the macro shear.
     for (int k = 0; k < nd; ++k) {

@@ -66,8 +66,16 @@ struct HomogenizationOptions {
     /// supercell whose stencils allow it), not by assembling it (off: tests compare the two).
     bool bloch_waves = true;
     /// Newton iterations over all load steps of one direction, per 10 % of applied strain (at
-    /// least this many): a mechanism traversed by sliding costs ~100 iterations per load step.
-    long max_iterations_per_direction = 2000;
+    /// least this many): a mechanism traversed by sliding costs ~100 iterations per load step
+    /// (squares with pairs of sliders alike, at 10 %: 2 586 in one direction).
+    long max_iterations_per_direction = 5000;
+    /// Finite strain, planar and auto: a direction whose load from rest fails is continued at
+    /// the full strain from its nearest neighbour in planar equilibrium (stable where checked),
+    /// and named (DirectionSample::from_rest_failure); off: it stays a failed direction.
+    bool continue_failed = true;
+    /// Fault injection for tests of continue_failed: directions (deg, to 1e-9) whose load from
+    /// rest is reported failed without being tried.
+    std::vector<double> fail_from_rest_deg;
     double time_budget_s = 0; ///< wall clock for the sweep (0: none)
     /// Finite strain: directions solved at once, each on its own copy of the cell (0: the
     /// machine's cores). The samples do not depend on it (tested).
@@ -119,6 +127,10 @@ struct DirectionSample {
     /// whose chains agree here (HomogenizationOptions::anchor_spacing_deg); -1 otherwise.
     double continued_from_deg = -1;
     std::array<double, 2> anchors_deg{-1, -1};
+    /// Finite strain: why its load from rest failed, where it was then continued at the full
+    /// strain from its neighbour at continued_from_deg (HomogenizationOptions::continue_failed;
+    /// anchors_deg -1); empty otherwise.
+    std::string from_rest_failure;
 };
 
 struct HomogenizationResult {
@@ -141,6 +153,9 @@ struct HomogenizationResult {
     /// Finite strain: of the solved directions, those loaded from rest (the others continued
     /// from a neighbour, DirectionSample::continued_from_deg).
     int rest_directions = 0;
+    /// Finite strain: of the solved directions, those continued after their load from rest
+    /// failed (DirectionSample::from_rest_failure; not among rest_directions).
+    int rescued_directions = 0;
     /// Finite strain: HomogenizationOptions::anchor_spacing_deg as used (0: every direction
     /// loaded from rest) and branch_tolerance.
     double anchor_spacing_deg = 0, branch_tolerance = 0;

@@ -510,7 +510,9 @@ std::string homogenization_json(const HomogenizationResult& r, const std::string
     if (r.strain != 0) {
         j["symmetry"] = {{"maps", r.symmetries}, {"solved_directions", r.solved_directions}};
         j["load_path"] = {{"from_rest_directions", r.rest_directions},
-                          {"continued_directions", r.solved_directions - r.rest_directions},
+                          {"continued_directions",
+                           r.solved_directions - r.rest_directions - r.rescued_directions},
+                          {"rescued_directions", r.rescued_directions},
                           {"anchor_spacing_deg", r.anchor_spacing_deg},
                           {"branch_tolerance", r.branch_tolerance}};
     }
@@ -549,9 +551,12 @@ std::string homogenization_json(const HomogenizationResult& r, const std::string
                 o["image_of_theta_deg"] = round_to(s.image_of_deg, 1e-9);
             if (s.continued_from_deg >= 0) {
                 o["continued_from_theta_deg"] = round_to(s.continued_from_deg, 1e-9);
-                o["anchors_theta_deg"] = {round_to(s.anchors_deg[0], 1e-9),
-                                          round_to(s.anchors_deg[1], 1e-9)};
+                if (s.anchors_deg[0] >= 0)
+                    o["anchors_theta_deg"] = {round_to(s.anchors_deg[0], 1e-9),
+                                              round_to(s.anchors_deg[1], 1e-9)};
             }
+            if (!s.from_rest_failure.empty())
+                o["from_rest_failure"] = s.from_rest_failure;
         }
         samples.push_back(o);
     }
@@ -742,12 +747,18 @@ std::string homogenization_summary(const HomogenizationResult& r) {
     out += "strain: " +
            (r.strain == 0 ? std::string("small (tangent)")
                           : format_number(100 * r.strain, 2) + " % (finite, " +
-                                (r.rest_directions < r.solved_directions
+                                (r.rest_directions + r.rescued_directions < r.solved_directions
                                      ? std::to_string(r.rest_directions) +
                                            " directions loaded from rest and " +
-                                           std::to_string(r.solved_directions - r.rest_directions) +
+                                           std::to_string(r.solved_directions - r.rest_directions -
+                                                          r.rescued_directions) +
                                            " continued between them at the full strain"
                                      : std::string("each direction loaded from rest")) +
+                                (r.rescued_directions > 0
+                                     ? ", " + std::to_string(r.rescued_directions) +
+                                           " whose load from rest failed continued from a "
+                                           "converged neighbour (the JSON's from_rest_failure)"
+                                     : std::string()) +
                                 "; cell boundary: " + to_string(r.kinematics) + ")") +
            ", " + std::to_string(n) + " directions in " + format_number(r.seconds, 3) + " s";
     if (r.strain != 0)

@@ -365,6 +365,72 @@ TEST(Homogenize, ContinuedDirectionsEqualThoseLoadedFromRest) {
     }
 }
 
+// A direction whose load from rest fails is continued at the full strain from its nearest
+// neighbour in planar equilibrium, and named. The failures are injected (a run's first
+// direction: only the chain back from its neighbour reaches it; a block of two; a run's last),
+// on a cell with one branch (fused circles), where the continued values equal those loaded
+// from rest; with and without the continuation between anchors. A direction whose
+// neighbours buckled out of plane (the Fig. 4 one-fused cell at 10 %) has no planar state to
+// continue from and stays failed.
+TEST(Homogenize, DirectionsWhoseLoadFromRestFailsAreContinuedFromANeighbour) {
+    auto d = pdw::test::load_example("circles-fused.json");
+    HomogenizationOptions o;
+    o.strain = 0.1;
+    o.use_symmetry = false;
+    for (int k = 0; k < 10; ++k)
+        o.thetas_deg.push_back(0.9 * k);
+    o.anchor_spacing_deg = 0;
+    const auto reference = homogenize(d, SEC, o);
+    ASSERT_TRUE(reference.converged) << reference.reason;
+    const std::vector<double> failing = {0, 0.9 * 3, 0.9 * 4, 0.9 * 9};
+    const std::vector<double> from = {0.9, 0.9 * 2, 0.9 * 3, 0.9 * 8};
+    o.fail_from_rest_deg = failing;
+    for (double spacing : {0.0, 18.0}) {
+        SCOPED_TRACE(spacing);
+        o.anchor_spacing_deg = spacing;
+        o.continue_failed = false;
+        const auto bare = homogenize(d, SEC, o);
+        EXPECT_FALSE(bare.converged);
+        EXPECT_EQ(bare.converged_count(), 6);
+        EXPECT_EQ(bare.rescued_directions, 0);
+        o.continue_failed = true;
+        const auto res = homogenize(d, SEC, o);
+        ASSERT_TRUE(res.converged) << res.reason;
+        EXPECT_EQ(res.rescued_directions, 4);
+        for (std::size_t k = 0; k < res.samples.size(); ++k) {
+            const auto &x = reference.samples[k], &y = res.samples[k];
+            SCOPED_TRACE(x.theta_deg);
+            EXPECT_NEAR(y.e_n_per_mm, x.e_n_per_mm, 1e-6 * x.e_n_per_mm);
+            EXPECT_NEAR(y.nu, x.nu, 1e-6 * std::max(1.0, std::abs(x.nu)));
+            EXPECT_NEAR(y.shear, x.shear, 1e-6 * std::max(1.0, std::abs(x.shear)));
+            const auto f = std::find_if(failing.begin(), failing.end(),
+                                        [&](double t) { return std::abs(t - x.theta_deg) < 1e-9; });
+            if (f == failing.end()) {
+                EXPECT_TRUE(y.from_rest_failure.empty());
+                continue;
+            }
+            EXPECT_EQ(y.from_rest_failure, "refused (fault injection)");
+            EXPECT_NEAR(y.continued_from_deg, from[static_cast<std::size_t>(f - failing.begin())],
+                        1e-9);
+            EXPECT_EQ(y.load_steps, 1);
+            EXPECT_EQ(y.anchors_deg[0], -1);
+        }
+    }
+
+    auto fig4 = pdw::test::load_example("fig4-cell-one-fused.json");
+    HomogenizationOptions b;
+    b.strain = 0.1;
+    b.use_symmetry = false;
+    b.thetas_deg = {9, 9.9, 10.8};
+    b.fail_from_rest_deg = {9.9};
+    const auto buckled = homogenize(fig4, SEC, b);
+    ASSERT_EQ(buckled.samples.size(), 3u);
+    EXPECT_EQ(buckled.samples[0].model, "3d");
+    EXPECT_EQ(buckled.samples[2].model, "3d");
+    EXPECT_FALSE(buckled.samples[1].converged);
+    EXPECT_EQ(buckled.rescued_directions, 0);
+}
+
 // The strain path's predictors (secant, and the tangent for the first step) change the cost,
 // not the answer: the same E and nu from rest as steps started from the last state moved
 // affinely, on a fused cell that buckles in places (Fig. 4), a sliding one and the sliding
