@@ -507,6 +507,17 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         sl.smp = solve_direction(m, k, sl.used, &sl.rest);
         sl.from_rest = true;
     };
+    // Directions between anchors that are to be loaded from rest (they buckle, or the chains
+    // disagree there): solved after the arcs, each a task of its own, so that an arc with
+    // many of them does not keep the other threads waiting.
+    std::vector<int> deferred;
+    std::vector<char> pending(static_cast<std::size_t>(nd), 0);
+    std::mutex deferred_mutex;
+    auto later = [&](int k) {
+        pending[static_cast<std::size_t>(k)] = 1;
+        std::lock_guard<std::mutex> lock(deferred_mutex);
+        deferred.push_back(k);
+    };
 
     // Continuation: the planar equilibrium at the full strain followed from direction `from`
     // (loaded from rest) to each next direction up to `to` in turn, one Newton solve each from
@@ -586,7 +597,7 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
             if (m.unstable_cells(largest, thetas[static_cast<std::size_t>(k)], neutral,
                                  o.bloch_waves) != 0) {
                 discarded += iterations;
-                from_rest(m, k);
+                later(k);
             }
         }
     };
@@ -617,7 +628,7 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
             // Both ends buckle out of plane: so will the directions between, whose 3D paths
             // start from the last stable load step from rest (a chain would only be checked).
             for (int k = a + 1; k < b; ++k)
-                from_rest(m, k);
+                later(k);
             return;
         }
         const std::vector<Planar> fwd = chain(m, a, b);
@@ -649,7 +660,7 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
                     accept(m, f, k, a, b, its);
                 } else {
                     discarded += its;
-                    from_rest(m, k);
+                    later(k);
                 }
             }
             discarded += spent;
@@ -664,7 +675,7 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         } else { // no planar equilibrium to continue from or to check against
             for (int k = a + 1; k < b; ++k)
                 if (k != mid)
-                    from_rest(m, k);
+                    later(k);
         }
     };
 
@@ -761,14 +772,28 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
                 arc(m, a, b);
             } else { // no planar equilibrium to continue from or to check against
                 for (int k = a + 1; k < b; ++k)
-                    from_rest(m, k);
+                    later(k);
             }
-            // The arc's planar states are kept only beside a failed direction (to continue it
-            // from, below): the anchors' status is known, and the arc's own.
-            for (int k = a + 1; k < b; ++k)
-                if (!failed(k - 1) && !failed(k + 1))
+            // The arc's planar states are kept only beside a failed or a deferred direction
+            // (to continue it from, below): the anchors' status is known, and the arc's own.
+            int left = 0;
+            auto keep_beside = [&](int k) {
+                return failed(k) || (k >= 0 && k < nd && pending[static_cast<std::size_t>(k)]);
+            };
+            for (int k = a + 1; k < b; ++k) {
+                left += pending[static_cast<std::size_t>(k)];
+                if (!keep_beside(k - 1) && !keep_beside(k + 1))
                     slot(k).rest = {};
-            progress(b - a - 1);
+            }
+            progress(b - a - 1 - left);
+        });
+    // The deferred directions, in order (each on its own models: the samples do not depend on
+    // which thread solved them).
+    std::sort(deferred.begin(), deferred.end());
+    if (!error)
+        in_parallel(static_cast<int>(deferred.size()), [&](Models& m, int i) {
+            from_rest(m, deferred[static_cast<std::size_t>(i)]);
+            progress(1);
         });
     if (nthreads > 1)
         unit.network->set_assembly_threads(mo.threads);
