@@ -567,7 +567,6 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
     // E's part left undetermined by Newton's residual tolerance: a residual force over the cell's
     // size in its strain energy's derivative along the load.
     const double e_noise = base.force_tolerance_n / (std::abs(o.strain) * size);
-    // Direction k from the forward chain's state (from a), the backward chain (from b) agreeing.
     // Direction k continued at the full strain from direction `from`: the planar state p.
     auto set_continued = [&](Slot& sl, const Planar& p, int k, int from, long iterations) {
         DirectionSample& smp = sl.smp;
@@ -584,6 +583,7 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         sl.from_rest = false;
         sl.rest = p;
     };
+    // Direction k from the forward chain's state (from a), kept between anchors a and b.
     auto accept = [&](Models& m, const Planar& p, int k, int a, int b, long iterations) {
         Slot& sl = slot(k);
         set_continued(sl, p, k, k - 1, iterations);
