@@ -583,6 +583,14 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         sl.from_rest = false;
         sl.rest = p;
     };
+    // Whether the planar state p of direction k is unstable out of plane (the cell's modes and
+    // the largest supercell's, as for a direction loaded from rest).
+    auto unstable = [&](Models& m, const Planar& p, int k) {
+        const double theta = thetas[static_cast<std::size_t>(k)];
+        m.reset(1, theta, true);
+        m.net(1).restore(p.state);
+        return m.unstable_cells(largest, theta, neutral, o.bloch_waves) != 0;
+    };
     // Direction k from the forward chain's state (from a), kept between anchors a and b.
     auto accept = [&](Models& m, const Planar& p, int k, int a, int b, long iterations) {
         Slot& sl = slot(k);
@@ -591,14 +599,9 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
                               thetas[static_cast<std::size_t>(b)] * 180 / PI};
         // Out of plane as a direction loaded from rest; where unstable, loaded from rest (its
         // 3D path starts from the last stable planar load step).
-        if (o.model_kind == design::SimModel::Auto) {
-            m.reset(1, thetas[static_cast<std::size_t>(k)], true);
-            m.net(1).restore(p.state);
-            if (m.unstable_cells(largest, thetas[static_cast<std::size_t>(k)], neutral,
-                                 o.bloch_waves) != 0) {
-                discarded += iterations;
-                later(k);
-            }
+        if (o.model_kind == design::SimModel::Auto && unstable(m, p, k)) {
+            discarded += iterations;
+            later(k);
         }
     };
     // Every direction strictly between a and b (both loaded from rest), continued from a
@@ -819,13 +822,8 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
                 const Planar& p = c[static_cast<std::size_t>(std::abs(k - from))];
                 if (!p.ok || !failed(k))
                     break;
-                if (o.model_kind == design::SimModel::Auto) {
-                    first.reset(1, thetas[static_cast<std::size_t>(k)], true);
-                    first.net(1).restore(p.state);
-                    if (first.unstable_cells(largest, thetas[static_cast<std::size_t>(k)], neutral,
-                                             o.bloch_waves) != 0)
-                        break;
-                }
+                if (o.model_kind == design::SimModel::Auto && unstable(first, p, k))
+                    break;
                 Slot& sl = slot(k);
                 const std::string why = sl.smp.reason;
                 discarded += sl.used; // the failed load from rest
