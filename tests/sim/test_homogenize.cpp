@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 namespace pdw::sim {
 namespace {
@@ -397,6 +398,22 @@ TEST(Homogenize, DirectionsWhoseLoadFromRestFailsAreContinuedFromANeighbour) {
         const auto res = homogenize(d, SEC, o);
         ASSERT_TRUE(res.converged) << res.reason;
         EXPECT_EQ(res.rescued_directions, 4);
+        // The outputs name them: the summary counts them, the JSON says why and from where.
+        EXPECT_NE(homogenization_summary(res).find(
+                      "4 whose load from rest failed continued from a converged neighbour"),
+                  std::string::npos)
+            << homogenization_summary(res);
+        const auto json = nlohmann::json::parse(homogenization_json(res, "circles-fused"));
+        EXPECT_EQ(json["load_path"]["rescued_directions"], 4);
+        int named = 0;
+        for (const auto& smp : json["samples"])
+            if (smp.contains("from_rest_failure")) {
+                ++named;
+                EXPECT_EQ(smp["from_rest_failure"], "refused (fault injection)");
+                EXPECT_TRUE(smp.contains("continued_from_theta_deg"));
+                EXPECT_FALSE(smp.contains("anchors_theta_deg"));
+            }
+        EXPECT_EQ(named, 4);
         for (std::size_t k = 0; k < res.samples.size(); ++k) {
             const auto &x = reference.samples[k], &y = res.samples[k];
             SCOPED_TRACE(x.theta_deg);
