@@ -903,7 +903,7 @@ void finite_strain(const design::Design& d, const UnitCell& cell, const Section&
         res.stability_cells = largest;
         res.stability_check = by_waves ? "bloch-waves" : "supercell";
         res.model_reason =
-            (res.rest_directions < res.solved_directions
+            (res.continued_directions() > 0
                  ? std::string("loaded in the plane (from rest, or continued between directions "
                                "loaded from rest); ")
                  : std::string("each direction loaded from rest in the plane; ")) +

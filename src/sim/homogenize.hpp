@@ -156,6 +156,10 @@ struct HomogenizationResult {
     /// Finite strain: of the solved directions, those continued after their load from rest
     /// failed (DirectionSample::from_rest_failure; not among rest_directions).
     int rescued_directions = 0;
+    /// Finite strain: of the solved directions, those continued between two loaded from rest.
+    int continued_directions() const {
+        return solved_directions - rest_directions - rescued_directions;
+    }
     /// Finite strain: HomogenizationOptions::anchor_spacing_deg as used (0: every direction
     /// loaded from rest) and branch_tolerance.
     double anchor_spacing_deg = 0, branch_tolerance = 0;

@@ -510,8 +510,7 @@ std::string homogenization_json(const HomogenizationResult& r, const std::string
     if (r.strain != 0) {
         j["symmetry"] = {{"maps", r.symmetries}, {"solved_directions", r.solved_directions}};
         j["load_path"] = {{"from_rest_directions", r.rest_directions},
-                          {"continued_directions",
-                           r.solved_directions - r.rest_directions - r.rescued_directions},
+                          {"continued_directions", r.continued_directions()},
                           {"rescued_directions", r.rescued_directions},
                           {"anchor_spacing_deg", r.anchor_spacing_deg},
                           {"branch_tolerance", r.branch_tolerance}};
@@ -747,11 +746,10 @@ std::string homogenization_summary(const HomogenizationResult& r) {
     out += "strain: " +
            (r.strain == 0 ? std::string("small (tangent)")
                           : format_number(100 * r.strain, 2) + " % (finite, " +
-                                (r.rest_directions + r.rescued_directions < r.solved_directions
+                                (r.continued_directions() > 0
                                      ? std::to_string(r.rest_directions) +
                                            " directions loaded from rest and " +
-                                           std::to_string(r.solved_directions - r.rest_directions -
-                                                          r.rescued_directions) +
+                                           std::to_string(r.continued_directions()) +
                                            " continued between them at the full strain"
                                      : std::string("each direction loaded from rest")) +
                                 (r.rescued_directions > 0
