@@ -164,10 +164,10 @@ void pull(int n, bool steps, const char* solver) {
                 r.converged ? "" : "  (NOT CONVERGED)");
     if (steps) // where the iterations go: per load step, with its residuals (N)
         for (const auto& st : r.steps) {
-            std::printf("  load %6.3f: %3d iterations, %2d regularised, %d perturbations, "
-                        "tolerance %.1e N%s; residuals",
-                        st.load_factor, st.newton.iterations, st.newton.regularized_steps,
-                        st.newton.perturbations, st.newton.tolerance,
+            std::printf("  load %6.3f from %-7s: %3d iterations, %2d regularised, %d "
+                        "perturbations, tolerance %.1e N%s; residuals",
+                        st.load_factor, sim::to_string(st.predictor), st.newton.iterations,
+                        st.newton.regularized_steps, st.newton.perturbations, st.newton.tolerance,
                         st.newton.converged ? "" : " (failed)");
             for (double res : st.newton.residual_history)
                 std::printf(" %.0e", res);

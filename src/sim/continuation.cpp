@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cmath>
+#include <vector>
 
 namespace pdw::sim {
 
@@ -41,11 +42,14 @@ void predict_secant(RodNetwork& net, const RodNetwork::Snapshot& prev, double f)
     }
 }
 
-bool predict_tangent(RodNetwork& net, NewtonSolver& solver, LinearSolverKind kind,
-                     const std::function<void(double)>& load_at, double lam, double next) {
-    std::vector<double> g0, g1, h, h1, b, dx, x;
+bool tangent_step(RodNetwork& net, NewtonSolver& solver, LinearSolverKind kind,
+                  const std::function<void(double)>& load_at, double lam, double next,
+                  std::vector<double>& dq) {
+    std::vector<double> g0 = solver.gradient_at_solution(net), g1, h, h1, b;
+    const bool reuse = !g0.empty();
     load_at(lam);
-    net.derivatives(g0, h);
+    if (!reuse)
+        net.derivatives(g0, h);
     const double eps = 1e-3 * (next - lam);
     load_at(lam + eps);
     net.derivatives(g1, h1);
@@ -53,17 +57,41 @@ bool predict_tangent(RodNetwork& net, NewtonSolver& solver, LinearSolverKind kin
     for (std::size_t i = 0; i < b.size(); ++i)
         b[i] = -(g1[i] - g0[i]) * (next - lam) / eps;
     load_at(next);
-    if (!solver.solve_linear(net, kind, h, b, dx))
-        return false;
+    return reuse ? solver.solve_at_solution(net, b, dq) : solver.solve_linear(net, kind, h, b, dq);
+}
+
+const char* to_string(Predictor p) {
+    switch (p) {
+    case Predictor::Secant:
+        return "secant";
+    case Predictor::Tangent:
+        return "tangent";
+    case Predictor::None:
+        break;
+    }
+    return "none";
+}
+
+Predictor predict_step(RodNetwork& net, const RodNetwork::Snapshot* prev, double f,
+                       NewtonSolver* solver, LinearSolverKind kind,
+                       const std::function<void(double)>& load_at, double lam, double next) {
+    std::vector<double> x, dq;
     net.get(x);
-    const double e_start = net.value();
-    for (std::size_t i = 0; i < x.size(); ++i)
-        x[i] += dx[i];
-    const double e_pred = net.value_at(x);
-    if (!(std::isfinite(e_pred) && e_pred < e_start))
-        return false;
-    net.set(x);
-    return true;
+    const bool tangent = solver && tangent_step(net, *solver, kind, load_at, lam, next, dq);
+    load_at(next);
+    if (tangent)
+        for (std::size_t i = 0; i < x.size(); ++i)
+            dq[i] += x[i]; // the tangent's state
+    const double e_tangent = tangent ? net.value_at(dq) : NAN;
+    if (prev) {
+        predict_secant(net, *prev, f);
+        if (!(e_tangent < net.value()))
+            return Predictor::Secant;
+    } else if (!(e_tangent < net.value())) {
+        return Predictor::None;
+    }
+    net.set(dq); // every free DoF, the joints' increments included
+    return Predictor::Tangent;
 }
 
 } // namespace pdw::sim

@@ -18,13 +18,29 @@ enum class LinearSolverKind;
 /// pull's 3D steps the prediction's energy was 10x the equilibrium's.
 void predict_secant(RodNetwork& net, const RodNetwork::Snapshot& prev, double f);
 
-/// The tangent predictor of the step from the converged state at load parameter `lam` to
-/// `next`: dq/dlam = -H^-1 dg/dlam over the free DoFs, dg/dlam by a difference of gradients
-/// over 1e-3 of the step; `load_at(l)` sets the load parameter (held DoFs, dead loads, macro
-/// strain) to l. Kept only where it lowers the energy at `next` against the unpredicted start (a
-/// Hessian that is not positive definite, or a path too curved for the tangent, gives none).
-/// Leaves the load at `next`; true when the state was moved.
-bool predict_tangent(RodNetwork& net, NewtonSolver& solver, LinearSolverKind kind,
-                     const std::function<void(double)>& load_at, double lam, double next);
+/// The tangent of the path over the step from the converged state at load parameter `lam` to
+/// `next`: dq = -H^-1 dg/dlam (next - lam) over the free DoFs, dg/dlam by a difference of
+/// gradients over 1e-3 of the step; `load_at(l)` sets the load parameter (held DoFs, dead
+/// loads, macro strain) to l. Where `solver` last converged at this very state, its gradient
+/// and its factorisation of H there are reused (one assembly and one solve); otherwise H is
+/// assembled and factorised. False where H is not positive definite. Leaves the load at `next`.
+bool tangent_step(RodNetwork& net, NewtonSolver& solver, LinearSolverKind kind,
+                  const std::function<void(double)>& load_at, double lam, double next,
+                  std::vector<double>& dq);
+
+enum class Predictor { None, Secant, Tangent };
+const char* to_string(Predictor p);
+
+/// The start of the load step from `lam` to `next` (the net at its converged state at `lam`):
+/// - with `prev` (the converged state before, at the load parameter that makes `f` the next
+///   step over the last), the secant; with `solver`, the tangent (tangent_step);
+/// - with both, whichever has the lower energy at `next` (on the pulls' buckled 3D steps the
+///   tangent, whose soft modes the secant misses: 58 -> 48 iterations on the 20 x 20 pull);
+/// - with the tangent alone, the tangent where it lowers the energy at `next` against the
+///   unpredicted start (a path too curved for the tangent gives none).
+/// Leaves the load at `next`; returns what moved the state.
+Predictor predict_step(RodNetwork& net, const RodNetwork::Snapshot* prev, double f,
+                       NewtonSolver* solver, LinearSolverKind kind,
+                       const std::function<void(double)>& load_at, double lam, double next);
 
 } // namespace pdw::sim

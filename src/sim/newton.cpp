@@ -174,6 +174,7 @@ bool NewtonSolver::escape_saddle(Objective& f, const std::vector<double>& v) {
 }
 
 void NewtonSolver::prepare(const Objective& f, LinearSolverKind kind) {
+    m_solution.factored = false; // every caller factorises next
     if (!m_chol || m_chol->kind() != kind || !same_pattern(m_pattern, f.pattern())) {
         m_pattern = f.pattern();
         m_chol = std::make_unique<SparseSolver>(kind);
@@ -282,6 +283,13 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
             // A minimum only where the Hessian is positive definite up to neutral modes.
             Stability st = assess_stability(checker(), m_pattern, h, d, o.neutral_eigenvalue);
             if (st.stable) {
+                // Stable without a neutral mode: the first, unshifted factorisation succeeded
+                // and is the one in hand.
+                if (!st.neutral) {
+                    m_solution.factored = true;
+                    f.get(m_solution.x);
+                    m_solution.g = g;
+                }
                 rep.converged = true;
                 rep.stability = st.describe();
                 rep.reason = "residual below tolerance at a " + st.describe() + " Hessian";
@@ -394,6 +402,26 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         if (mu < o.mu_min)
             mu = 0;
     }
+}
+
+bool NewtonSolver::at_solution(const Objective& f) const {
+    if (!m_solution.factored || !m_chol || !same_pattern(m_pattern, f.pattern()))
+        return false;
+    std::vector<double> x;
+    f.get(x);
+    return x == m_solution.x;
+}
+
+bool NewtonSolver::solve_at_solution(const Objective& f, const std::vector<double>& b,
+                                     std::vector<double>& x) {
+    if (!at_solution(f) || b.size() != m_solution.x.size())
+        return false;
+    return checker().solve(b, x) && finite(x);
+}
+
+const std::vector<double>& NewtonSolver::gradient_at_solution(const Objective& f) const {
+    static const std::vector<double> none;
+    return at_solution(f) ? m_solution.g : none;
 }
 
 const std::string& NewtonSolver::ordering() const {

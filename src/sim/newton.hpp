@@ -102,6 +102,16 @@ class NewtonSolver {
                         const std::vector<double>& d, double neutral_eigenvalue,
                         StabilityDetail detail);
     const std::string& ordering() const;
+    /// Solves H x = b for the Hessian at the state the last solve() converged at, with the
+    /// factorisation that proved it a minimum (no assembly, no factorisation): where that
+    /// factor is still the one in hand (no factorisation through this solver since), it was
+    /// not shifted, and `f` is still at that state (its free DoFs bit for bit). False
+    /// otherwise (x then undefined): the caller assembles and factorises instead.
+    bool solve_at_solution(const Objective& f, const std::vector<double>& b,
+                           std::vector<double>& x);
+    /// The gradient at that state (empty where solve_at_solution() cannot be used): what the
+    /// last iteration assembled there.
+    const std::vector<double>& gradient_at_solution(const Objective& f) const;
 
   private:
     /// The factorisation for `f`'s pattern and `kind`, analysed when either changed.
@@ -113,6 +123,13 @@ class NewtonSolver {
     /// iterative kind (conjugate gradients cannot prove a minimum).
     std::unique_ptr<SparseSolver> m_check;
     SparsePattern m_pattern;
+    /// The last converged state, its gradient, and whether checker() still holds the
+    /// unshifted factor of its Hessian.
+    struct Solution {
+        bool factored = false;
+        std::vector<double> x, g;
+    } m_solution;
+    bool at_solution(const Objective& f) const;
 };
 
 /// One-shot: a fresh solver for a single solve.

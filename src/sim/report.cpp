@@ -100,6 +100,7 @@ std::string simulation_json(const SimulationResult& r, const std::string& design
                          {"residuals_N", history},
                          {"regularized_iterations", s.newton.regularized_steps},
                          {"perturbations", s.newton.perturbations},
+                         {"predictor", to_string(s.predictor)},
                          {"reason", s.newton.reason}});
     }
     j["steps"] = steps;

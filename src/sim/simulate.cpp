@@ -290,8 +290,9 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
     int halvings = 0;
     NewtonOptions no = o.newton;
     no.budget = &budget;
-    // Secant predictor (continuation.hpp) from the last two converged steps; the first step of
-    // the run (no secant) from the tangent.
+    // Each step from the secant through the last two converged steps or the tangent,
+    // whichever starts lower (continuation.hpp); the first step of a run (no secant) from the
+    // tangent.
     RodNetwork::Snapshot prev;
     double prev_lam = -1;
     bool predict = true;
@@ -305,16 +306,19 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
             first_guess = nullptr;
             guessed = true;
         }
-        bool predicted = predict && prev_lam >= 0 && lam > prev_lam;
-        if (predicted)
-            predict_secant(net, prev, (next - lam) / (lam - prev_lam));
-        else if (predict && !guessed && o.tangent_predictor && net.slides().empty())
-            predicted = predict_tangent(
-                net, solver, o.newton.linear_solver, [&](double l) { apply_load(net, sc, l); }, lam,
-                next);
+        const bool secant = predict && prev_lam >= 0 && lam > prev_lam;
+        const bool tangent = predict && !guessed && o.tangent_predictor && net.slides().empty();
+        Predictor used = Predictor::None;
+        if (secant || tangent)
+            used = predict_step(
+                net, secant ? &prev : nullptr, secant ? (next - lam) / (lam - prev_lam) : 0,
+                tangent ? &solver : nullptr, o.newton.linear_solver,
+                [&](double l) { apply_load(net, sc, l); }, lam, next);
+        const bool predicted = used != Predictor::None;
         apply_load(net, sc, next);
         StepReport rep;
         rep.load_factor = next;
+        rep.predictor = used;
         rep.newton = solver.solve(net, no);
         reports.push_back(rep);
         if (o.progress)

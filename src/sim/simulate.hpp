@@ -4,6 +4,7 @@
 // planar equilibrium is stable out of plane, else 3D).
 
 #include "design/design.hpp"
+#include "sim/continuation.hpp"
 #include "sim/model.hpp"
 #include "sim/newton.hpp"
 
@@ -31,8 +32,9 @@ struct SimulationOptions {
     /// Keep the state after every converged load step (SimulationResult::step_states), for a
     /// series of files over the load (`simulate --pvd`).
     bool keep_step_states = false;
-    /// A load step without a secant (the first of a run) starts from the tangent of the load
-    /// path at the last converged state instead of that state itself; not where something
+    /// Load steps may start from the tangent of the load path at the last converged state:
+    /// the first of a run (no secant) where the tangent lowers the energy, the others where it
+    /// starts lower than the secant (continuation.hpp: predict_step). Not where something
     /// slides (a sliding mechanism's tangent can lead onto another branch: measured on the
     /// squares Type 3 cell at finite strain).
     bool tangent_predictor = true;
@@ -40,6 +42,7 @@ struct SimulationOptions {
 
 struct StepReport {
     double load_factor = 0;
+    Predictor predictor = Predictor::None; ///< what the step started from
     NewtonReport newton;
 };
 

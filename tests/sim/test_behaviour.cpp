@@ -61,8 +61,9 @@ std::pair<double, double> position_difference(const SimulationResult& a,
     return {diff, disp};
 }
 
-// The load path's shortcuts change the cost, not the answer: the tangent predictor of a run's
-// first step (fewer iterations there), and, for the fused pull that buckles, auto's planar path
+// The load path's shortcuts change the cost, not the answer: the tangent predictor (a run's
+// first step, and the steps where it starts lower than the secant: the fused pull's buckled
+// steps, fewer iterations in all), and, for the fused pull that buckles, auto's planar path
 // with its early out-of-plane checks and its 3D continuation from the first unstable planar
 // state against the 3D model solved from rest.
 TEST(Behaviour, LoadPathShortcutsReachTheSameState) {
@@ -82,8 +83,24 @@ TEST(Behaviour, LoadPathShortcutsReachTheSameState) {
         const int with = fast.result.steps.front().newton.iterations,
                   without = plain.result.steps.front().newton.iterations;
         EXPECT_LE(with, without) << name;
+        auto total = [](const SimulationResult& r) {
+            int it = 0;
+            for (const auto& st : r.steps)
+                it += st.newton.iterations;
+            return it;
+        };
+        for (const auto& st : plain.result.steps)
+            EXPECT_NE(st.predictor, Predictor::Tangent) << name;
         if (std::string(name) == "diagonal-pull-fused-8x8.json") {
             EXPECT_LT(with, without) << name;
+            // The buckled 3D steps (the last three) start from the tangent, in fewer iterations.
+            const auto& steps = fast.result.steps;
+            ASSERT_GE(steps.size(), 3u);
+            for (std::size_t k = steps.size() - 3; k < steps.size(); ++k)
+                EXPECT_EQ(steps[k].predictor, Predictor::Tangent) << k;
+            EXPECT_LT(total(fast.result), total(plain.result)) << name;
+        } else {
+            EXPECT_LE(total(fast.result), total(plain.result)) << name;
         }
     }
     ExampleRun autom = run_example("diagonal-pull-fused-8x8.json", SimulationOptions{});

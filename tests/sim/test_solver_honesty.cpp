@@ -318,6 +318,120 @@ TEST(SolverHonesty, StabilityTellsTinyNegativeFromNeutral) {
     }
 }
 
+// A chain of nonlinear springs, E = sum 1/2 d^2 + 1/4 d^4 over d = x[i+1] - x[i], pulled by
+// forces b, and tied to the origin by 1/2 anchor x[0]^2 (anchor 0: a free chain, whose
+// Hessian has the rigid shift as a neutral mode).
+class SpringChain final : public Objective {
+  public:
+    SpringChain(int n, double anchor)
+        : m_x(n, 0.0), m_b(n), m_anchor(anchor), m_p(chain_pattern(n)) {
+        for (int i = 0; i < n; ++i)
+            m_b[i] = std::sin(1.0 + i); // sums to ~0: the free chain still has a minimum
+        double mean = 0;
+        for (double v : m_b)
+            mean += v / n;
+        for (double& v : m_b)
+            v -= mean;
+    }
+    std::size_t size() const override { return m_x.size(); }
+    void get(std::vector<double>& x) const override { x = m_x; }
+    void set(const std::vector<double>& x) override { m_x = x; }
+    double value() const override { return energy(m_x); }
+    double value_at(const std::vector<double>& x) override { return energy(x); }
+    void derivatives(std::vector<double>& g, std::vector<double>& h) override {
+        const std::size_t n = m_x.size();
+        g.assign(n, 0.0);
+        h.assign(m_p.row.size(), 0.0);
+        for (std::size_t i = 0; i < n; ++i)
+            g[i] = -m_b[i];
+        g[0] += m_anchor * m_x[0];
+        h[0] += m_anchor;
+        for (std::size_t i = 0; i + 1 < n; ++i) {
+            const double d = m_x[i + 1] - m_x[i], f = d + d * d * d, k = 1 + 3 * d * d;
+            g[i] -= f;
+            g[i + 1] += f;
+            // Column c's entries: (c-1, c) at col_start[c], (c, c) after it.
+            h[m_p.col_start[i + 1] - 1] += k; // (i, i)
+            h[m_p.col_start[i + 1]] -= k;     // (i, i + 1)
+            h[m_p.col_start[i + 1] + 1] += k; // (i + 1, i + 1)
+        }
+    }
+    const SparsePattern& pattern() const override { return m_p; }
+    void scale(std::vector<double>& d) const override { d.assign(m_x.size(), 1.0); }
+    double residual(const std::vector<double>& g) const override {
+        double r = 0;
+        for (double v : g)
+            r = std::max(r, std::abs(v));
+        return r;
+    }
+    void perturb(double amplitude, unsigned seed) override {
+        for (std::size_t i = 0; i < m_x.size(); ++i)
+            m_x[i] += amplitude * std::sin(seed + 3.0 * static_cast<double>(i));
+    }
+
+  private:
+    double energy(const std::vector<double>& x) const {
+        double e = 0.5 * m_anchor * x[0] * x[0];
+        for (std::size_t i = 0; i < x.size(); ++i)
+            e -= m_b[i] * x[i];
+        for (std::size_t i = 0; i + 1 < x.size(); ++i) {
+            const double d = x[i + 1] - x[i];
+            e += 0.5 * d * d + 0.25 * d * d * d * d;
+        }
+        return e;
+    }
+    std::vector<double> m_x, m_b;
+    double m_anchor;
+    SparsePattern m_p;
+};
+
+// A load step's tangent reuses the factorisation that proved the last state a minimum: its
+// solve equals a fresh factorisation's, and it is refused wherever that factor is not H at
+// the state in hand (the state moved, another factorisation came between, or the minimum was
+// only semi-definite, whose factor is shifted).
+TEST(SolverHonesty, TheFactorAtTheSolutionIsUsedOnlyWhereItIsThatHessian) {
+    const int n = 40;
+    SpringChain chain(n, 1.0);
+    NewtonSolver solver;
+    NewtonReport rep = solver.solve(chain);
+    ASSERT_TRUE(rep.converged) << rep.reason;
+    std::vector<double> g, h, b(n), x, fresh;
+    chain.derivatives(g, h);
+    ASSERT_EQ(solver.gradient_at_solution(chain), g);
+    for (int i = 0; i < n; ++i)
+        b[i] = std::cos(0.3 * i);
+    ASSERT_TRUE(solver.solve_at_solution(chain, b, x));
+    SparseSolver chol;
+    chol.analyze(chain.pattern());
+    ASSERT_TRUE(chol.factorize(h, {}));
+    ASSERT_TRUE(chol.solve(b, fresh));
+    for (int i = 0; i < n; ++i)
+        EXPECT_NEAR(x[i], fresh[i], 1e-12 * (1 + std::abs(fresh[i]))) << i;
+
+    std::vector<double> state;
+    chain.get(state);
+    std::vector<double> moved = state;
+    moved[n / 2] += 1e-12;
+    chain.set(moved);
+    EXPECT_FALSE(solver.solve_at_solution(chain, b, x)) << "the state moved";
+    EXPECT_TRUE(solver.gradient_at_solution(chain).empty());
+    chain.set(state);
+    EXPECT_TRUE(solver.solve_at_solution(chain, b, x)) << "back at the solution";
+    std::vector<double> h2 = h;
+    for (int c = 0; c < n; ++c)
+        h2[chain.pattern().col_start[c + 1] - 1] *= 2; // the diagonal
+    ASSERT_TRUE(solver.solve_linear(chain, LinearSolverKind::CholmodSimplicial, h2, b, x));
+    EXPECT_FALSE(solver.solve_at_solution(chain, b, x)) << "another factorisation came between";
+
+    SpringChain free_chain(n, 0.0);
+    NewtonSolver free_solver;
+    NewtonReport free_rep = free_solver.solve(free_chain);
+    ASSERT_TRUE(free_rep.converged) << free_rep.reason;
+    EXPECT_NE(free_rep.stability.find("semi-definite"), std::string::npos) << free_rep.stability;
+    EXPECT_FALSE(free_solver.solve_at_solution(free_chain, b, x)) << "a shifted factor";
+    EXPECT_TRUE(free_solver.gradient_at_solution(free_chain).empty());
+}
+
 // It always stops: a strand pinned at a single node and pushed along its axis (the straight
 // state is a maximum along the free rotation) ends with a report, in bounded work, also with a
 // small iteration limit and one step.
