@@ -131,12 +131,58 @@ Stability assess_stability(SparseSolver& chol, const SparsePattern& p, const std
     return st;
 }
 
+namespace {
+
+// The second-order field of Koiter's asymptotic path x(a) = x + a v + a^2 w out of the
+// stationary point x along its lowest mode v: K w = -1/2 E'''[v, v, .], the third derivative
+// by a central difference of gradients over 1 % of the mode (`g` the gradient at x), K the
+// shifted positive-definite factor H + mu D that assess_stability() leaves in `chol`; w made
+// D-orthogonal to v. Empty where the solve fails. Moves f back to x.
+std::vector<double> second_order_field(Objective& f, SparseSolver& chol,
+                                       const std::vector<double>& v, double vmax,
+                                       const std::vector<double>& g) {
+    const std::size_t n = f.size();
+    const double h = 0.01 / vmax;
+    std::vector<double> x, trial(n), gp, gm, hess, rhs(n), w, d;
+    f.get(x);
+    for (std::size_t i = 0; i < n; ++i)
+        trial[i] = x[i] + h * v[i];
+    f.set(trial);
+    f.derivatives(gp, hess);
+    for (std::size_t i = 0; i < n; ++i)
+        trial[i] = x[i] - h * v[i];
+    f.set(trial);
+    f.derivatives(gm, hess);
+    f.set(x);
+    for (std::size_t i = 0; i < n; ++i)
+        rhs[i] = -0.5 * (gp[i] + gm[i] - 2 * g[i]) / (h * h);
+    if (!chol.solve(rhs, w) || !finite(w))
+        return {};
+    f.scale(d);
+    double vdw = 0;
+    for (std::size_t i = 0; i < n; ++i)
+        vdw += v[i] * d[i] * w[i]; // v^T D v = 1
+    for (std::size_t i = 0; i < n; ++i)
+        w[i] -= vdw * v[i];
+    return w;
+}
+
+} // namespace
+
 // At a stationary point whose Hessian is indefinite (a symmetric state that must buckle), step
-// along the direction of most negative curvature: the first of 0.1, 0.05, ... (relative to the
-// mode's largest entry) that lowers the energy, then doubled for as long as the energy keeps
-// falling (the buckled amplitude is often far beyond the first trial: on the 50 x 50 pull
-// Newton otherwise crawls there in ~30 regularised steps).
-bool NewtonSolver::escape_saddle(Objective& f, const std::vector<double>& v) {
+// along its lowest mode v: the amplitude a the first of 0.1, 0.05, ... (of the mode's largest
+// entry) that lowers the energy, then doubled for as long as the energy keeps falling (the
+// buckled amplitude is often far beyond the first trial: on the 50 x 50 pull Newton otherwise
+// crawls there in ~30 regularised steps); the + sign first.
+// With `second_order`, along Koiter's path x + a v + a^2 w instead (second_order_field), the
+// amplitude then refined to the vertex of the parabola through the last three: along the
+// mode alone the energy soon rises with the stretching the deflection causes, which the
+// in-plane DoFs, left behind, do not relax. On the 20 x 20 pull the mode alone stopped at
+// 0.2 mm (7.7e-5 of the 0.0237 N mm the buckling releases) and Newton took 15 more
+// iterations; the path reaches 3.2 mm (0.0177 N mm) and Newton 4. Where the path gives no
+// decrease, the mode alone.
+bool NewtonSolver::escape_saddle(Objective& f, const std::vector<double>& v,
+                                 const std::vector<double>& g, bool second_order) {
     const std::size_t n = f.size();
     if (v.size() != n)
         return false;
@@ -147,30 +193,54 @@ bool NewtonSolver::escape_saddle(Objective& f, const std::vector<double>& v) {
         return false;
     std::vector<double> x, trial(n);
     f.get(x);
-    double e0 = f.value();
-    for (double sign : {1.0, -1.0})
-        for (double alpha = 0.1 / vmax; alpha > 1e-9 / vmax; alpha *= 0.5) {
-            for (std::size_t i = 0; i < n; ++i)
-                trial[i] = x[i] + sign * alpha * v[i];
-            double e = f.value_at(trial);
-            if (!(std::isfinite(e) && e < e0 - 1e-15 * std::abs(e0)))
-                continue;
-            std::vector<double> further(n);
-            for (int k = 0; k < 12; ++k) { // further along the mode while it pays
-                for (std::size_t i = 0; i < n; ++i)
-                    further[i] = x[i] + sign * 2 * alpha * v[i];
-                double e2 = f.value_at(further);
-                if (!(std::isfinite(e2) && e2 < e))
-                    break;
-                trial.swap(further);
-                e = e2;
-                alpha *= 2;
+    const double e0 = f.value();
+    std::vector<double> w;
+    if (second_order)
+        w = second_order_field(f, checker(), v, vmax, g);
+    auto energy_at = [&](double a) {
+        for (std::size_t i = 0; i < n; ++i)
+            trial[i] = x[i] + a * v[i] + (w.empty() ? 0.0 : a * a * w[i]);
+        const double e = f.value_at(trial);
+        return std::isfinite(e) ? e : INFINITY;
+    };
+    for (;;) {
+        for (double sign : {1.0, -1.0})
+            for (double a = 0.1 / vmax; a > 1e-9 / vmax; a *= 0.5) {
+                double e = energy_at(sign * a);
+                if (!(e < e0 - 1e-15 * std::abs(e0)))
+                    continue;
+                double a_prev = a / 2, e_prev = w.empty() ? e0 : energy_at(sign * a_prev),
+                       e_next = e;
+                for (int k = 0; k < 12; ++k) { // further along while it pays
+                    e_next = energy_at(sign * 2 * a);
+                    if (!(e_next < e))
+                        break;
+                    a_prev = a;
+                    e_prev = e;
+                    a *= 2;
+                    e = e_next;
+                }
+                // On the path: the vertex of the parabola through a/2, a, 2a, which bracket
+                // the minimum where the energy rose again.
+                const double a0 = a_prev, a2 = 2 * a;
+                const double den = (a - a0) * (e - e_next) - (a - a2) * (e - e_prev);
+                if (!w.empty() && e_next >= e && den != 0) {
+                    const double vertex = a - 0.5 *
+                                                  ((a - a0) * (a - a0) * (e - e_next) -
+                                                   (a - a2) * (a - a2) * (e - e_prev)) /
+                                                  den;
+                    if (vertex > a0 && vertex < a2 && energy_at(sign * vertex) < e)
+                        a = vertex;
+                }
+                energy_at(sign * a);
+                f.set(trial);
+                f.accept();
+                return true;
             }
-            f.set(trial);
-            f.accept();
-            return true;
-        }
-    return false;
+        if (w.empty())
+            return false;
+        w.clear(); // no decrease along the path: along the mode alone
+    }
 }
 
 void NewtonSolver::prepare(const Objective& f, LinearSolverKind kind) {
@@ -302,7 +372,7 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
                 return rep;
             }
             ++rep.perturbations;
-            if (!escape_saddle(f, st.mode))
+            if (!escape_saddle(f, st.mode, g, o.second_order_escape))
                 f.perturb(o.perturbation, static_cast<unsigned>(rep.perturbations));
             mu = 0;
             continue;

@@ -34,7 +34,13 @@ struct NewtonOptions {
     bool require_positive_definite = true;
     int max_perturbations = 20; ///< saddles left along negative curvature (else perturbed)
     double perturbation = 1e-6; ///< mm
-    bool naive = false;         ///< plain Newton (full steps, no regularisation): for comparisons
+    /// The negative-curvature step at a saddle follows the buckled branch to second order
+    /// (the mode plus the in-plane field its deflection drives, from one difference of
+    /// gradients and one solve) instead of the mode alone: fewer iterations on the buckled
+    /// branch (the 20 x 20 pull's buckling step 16 -> 5). On for simulate's load steps; off
+    /// by default (the preview's branches were validated with the mode alone).
+    bool second_order_escape = false;
+    bool naive = false; ///< plain Newton (full steps, no regularisation): for comparisons
     /// The strategies on top of Newton's step, each switchable for the study of where methods
     /// fail (docs/simulation.md): backtracking line search (off: full steps), dynamic
     /// regularisation where the Hessian is not positive definite (off: stop there), and
@@ -117,7 +123,10 @@ class NewtonSolver {
     /// The factorisation for `f`'s pattern and `kind`, analysed when either changed.
     void prepare(const Objective& f, LinearSolverKind kind);
     SparseSolver& checker();
-    bool escape_saddle(Objective& f, const std::vector<double>& mode);
+    /// Steps from a saddle (gradient `g`) onto the branch below it along its lowest `mode`
+    /// (NewtonOptions::second_order_escape: along Koiter's second-order path).
+    bool escape_saddle(Objective& f, const std::vector<double>& mode, const std::vector<double>& g,
+                       bool second_order);
     std::unique_ptr<SparseSolver> m_chol;
     /// A direct factorisation for the definiteness check when the steps are solved by an
     /// iterative kind (conjugate gradients cannot prove a minimum).

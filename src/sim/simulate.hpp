@@ -17,7 +17,9 @@ namespace pdw::sim {
 
 struct SimulationOptions {
     ModelOptions model;
-    NewtonOptions newton;
+    /// Newton's options for the load steps; the saddle step follows the buckled branch to
+    /// second order (NewtonOptions::second_order_escape).
+    NewtonOptions newton = {.second_order_escape = true};
     std::string file;              ///< design file, for messages
     int max_step_halvings = 8;     ///< in a row, on one load step
     int max_total_halvings = 40;   ///< over the whole run

@@ -154,6 +154,33 @@ double norm3(Vec3 v) {
     return std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
 }
 
+// At the buckling saddle the second-order escape (the mode plus the in-plane field it drives)
+// lands near the buckled branch, where the mode alone stops at a small amplitude and Newton
+// walks the rest: the same buckled state (to 1e-6 of the largest displacement), the buckling
+// step in at most half the iterations (8 x 8 fused pull: 16 -> 5).
+TEST(Behaviour, SecondOrderEscapeReachesTheSameBuckledStateSooner) {
+    SimulationOptions mode_only;
+    mode_only.newton.second_order_escape = false;
+    ASSERT_TRUE(SimulationOptions{}.newton.second_order_escape);
+    ExampleRun path = run_example("diagonal-pull-fused-8x8.json", SimulationOptions{});
+    ExampleRun mode = run_example("diagonal-pull-fused-8x8.json", mode_only);
+    ASSERT_TRUE(path.result.converged) << path.result.reason;
+    ASSERT_TRUE(mode.result.converged) << mode.result.reason;
+    auto [diff, disp] = position_difference(path.result, mode.result);
+    EXPECT_GT(max_abs_z(path.result), 0.1);
+    EXPECT_LT(diff, 1e-6 * disp) << diff << " mm of " << disp;
+    auto buckling_step = [](const SimulationResult& r) {
+        for (const auto& st : r.steps)
+            if (st.newton.perturbations > 0)
+                return st.newton.iterations;
+        return -1;
+    };
+    const int with = buckling_step(path.result), without = buckling_step(mode.result);
+    ASSERT_GT(with, 0);
+    ASSERT_GT(without, 0);
+    EXPECT_LE(2 * with, without) << with << " against " << without;
+}
+
 // Paper Fig. 3: pulled along its diagonal, the fused grid resists by bending and buckles out of
 // plane; the sliding grid deforms in plane (a mechanism: rotation and sliding) with < 1 % of the
 // force.
