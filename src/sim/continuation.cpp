@@ -50,7 +50,12 @@ bool tangent_step(RodNetwork& net, NewtonSolver& solver, LinearSolverKind kind,
     load_at(lam);
     if (!reuse)
         net.derivatives(g0, h);
-    const double eps = 1e-3 * (next - lam);
+    // Over 1e-3 of the step the difference was not linear enough: the tangent left the strand
+    // tails beyond a moved clamp 6.8e-3 mm short of its motion (0.3 mm per step on the 20 x 20
+    // pull), and every step's first iteration ended with their residual (2e-3 N there, 0.08 N
+    // on the 50 x 50). The shortfall scales with the difference's step (6.8e-5 mm over 1e-5,
+    // 1e-6 mm over 1e-7) and round-off does not show down to 1e-7: the same iterations.
+    const double eps = 1e-6 * (next - lam);
     load_at(lam + eps);
     net.derivatives(g1, h1);
     b.resize(g0.size());

@@ -8,6 +8,7 @@
 #include "sim_fixtures.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <gtest/gtest.h>
 #include <utility>
 
@@ -66,18 +67,38 @@ std::pair<double, double> position_difference(const SimulationResult& a,
 // steps, fewer iterations in all), and, for the fused pull that buckles, auto's planar path
 // with its early out-of-plane checks and its 3D continuation from the first unstable planar
 // state against the 3D model solved from rest.
+// The fused pull's states are compared at 1e-3 of the default tolerance: at the default, its
+// buckled soft modes are fixed by the residual only to ~1e-6 of the displacement (its two paths
+// end 1.2e-6 apart there, 5e-12 at 1e-3 of it).
 TEST(Behaviour, LoadPathShortcutsReachTheSameState) {
     for (const char* name :
          {"diagonal-pull-fused-8x8.json", "diagonal-pull-sliding-8x8.json", "actuation.json"}) {
-        SimulationOptions no_tangent;
+        SimulationOptions no_tangent, tight, tight_no_tangent;
         no_tangent.tangent_predictor = false;
+        tight.tolerance_scale = 1e-3;
+        tight_no_tangent = no_tangent;
+        tight_no_tangent.tolerance_scale = 1e-3;
         ExampleRun fast = run_example(name, SimulationOptions{});
         ExampleRun plain = run_example(name, no_tangent);
         ASSERT_TRUE(fast.result.converged) << name << ": " << fast.result.reason;
         ASSERT_TRUE(plain.result.converged) << name << ": " << plain.result.reason;
-        auto [diff, disp] = position_difference(fast.result, plain.result);
-        EXPECT_GT(disp, 0.1) << name;
-        EXPECT_LT(diff, 1e-6 * disp) << name << ": " << diff << " mm of " << disp;
+        {
+            // Where something slides there is no tangent: the same run.
+            const bool fused = std::string(name) == "diagonal-pull-fused-8x8.json";
+            ExampleRun ta, tb;
+            const SimulationResult *a = &fast.result, *b = &plain.result;
+            if (fused) {
+                ta = run_example(name, tight);
+                tb = run_example(name, tight_no_tangent);
+                a = &ta.result;
+                b = &tb.result;
+            }
+            ASSERT_TRUE(a->converged) << name << ": " << a->reason;
+            ASSERT_TRUE(b->converged) << name << ": " << b->reason;
+            auto [diff, disp] = position_difference(*a, *b);
+            EXPECT_GT(disp, 0.1) << name;
+            EXPECT_LT(diff, 1e-6 * disp) << name << ": " << diff << " mm of " << disp;
+        }
         // Fewer on the stiff fused patch; a mechanism's first step (the sliding pull) is set by
         // its sliding, and no worse.
         const int with = fast.result.steps.front().newton.iterations,
