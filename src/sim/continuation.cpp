@@ -45,11 +45,6 @@ void predict_secant(RodNetwork& net, const RodNetwork::Snapshot& prev, double f)
 bool tangent_step(RodNetwork& net, NewtonSolver& solver, LinearSolverKind kind,
                   const std::function<void(double)>& load_at, double lam, double next,
                   std::vector<double>& dq) {
-    std::vector<double> g0 = solver.gradient_at_solution(net), g1, h, h1, b;
-    const bool reuse = !g0.empty();
-    load_at(lam);
-    if (!reuse)
-        net.derivatives(g0, h);
     // Over 1e-3 of the step the difference was not linear enough: the tangent left the strand
     // tails beyond a moved clamp 6.8e-3 mm short of its motion (0.3 mm per step on the 20 x 20
     // pull), and every step's first iteration ended with their residual (2e-3 N there, 0.08 N
@@ -57,12 +52,27 @@ bool tangent_step(RodNetwork& net, NewtonSolver& solver, LinearSolverKind kind,
     // 1e-6 mm over 1e-7) and round-off does not show down to 1e-7: the same iterations.
     const double eps = 1e-6 * (next - lam);
     load_at(lam + eps);
-    net.derivatives(g1, h1);
-    b.resize(g0.size());
-    for (std::size_t i = 0; i < b.size(); ++i)
-        b[i] = -(g1[i] - g0[i]) * (next - lam) / eps;
+    const std::vector<double> q1 = net.state(), l1 = net.loads();
+    load_at(lam);
+    std::vector<double> move(q1.size());
+    for (std::size_t i = 0; i < move.size(); ++i)
+        move[i] = q1[i] - net.state()[i];
+    // Only the stencils that read a moving DoF change their gradient; the dead loads' change
+    // is exact.
+    const std::vector<double> dg = net.gradient_change(move);
+    std::vector<double> b(dg.size());
+    for (std::size_t i = 0; i < b.size(); ++i) {
+        const std::size_t full = net.free_dof(i);
+        b[i] = -(dg[i] - (l1[full] - net.loads()[full])) * (next - lam) / eps;
+    }
+    bool solved = solver.solve_at_solution(net, b, dq);
+    if (!solved) {
+        std::vector<double> g, h;
+        net.derivatives(g, h);
+        solved = solver.solve_linear(net, kind, h, b, dq);
+    }
     load_at(next);
-    return reuse ? solver.solve_at_solution(net, b, dq) : solver.solve_linear(net, kind, h, b, dq);
+    return solved;
 }
 
 const char* to_string(Predictor p) {

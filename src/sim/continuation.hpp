@@ -19,11 +19,12 @@ enum class LinearSolverKind;
 void predict_secant(RodNetwork& net, const RodNetwork::Snapshot& prev, double f);
 
 /// The tangent of the path over the step from the converged state at load parameter `lam` to
-/// `next`: dq = -H^-1 dg/dlam (next - lam) over the free DoFs, dg/dlam by a difference of
-/// gradients over 1e-6 of the step; `load_at(l)` sets the load parameter (held DoFs, dead
-/// loads, macro strain) to l. Where `solver` last converged at this very state, its gradient
-/// and its factorisation of H there are reused (one assembly and one solve); otherwise H is
-/// assembled and factorised. False where H is not positive definite. Leaves the load at `next`.
+/// `next`: dq = -H^-1 dg/dlam (next - lam) over the free DoFs; `load_at(l)` sets the load
+/// parameter (held DoFs, dead loads, macro strain) to l. dg/dlam: the dead loads' change, and
+/// a difference of gradients over 1e-6 of the step of only the stencils that read a DoF the
+/// load moves (RodNetwork::gradient_change). Where `solver` last converged at this very state,
+/// its factorisation of H there is reused (one solve); otherwise H is assembled and
+/// factorised. False where H is not positive definite. Leaves the load at `next`.
 bool tangent_step(RodNetwork& net, NewtonSolver& solver, LinearSolverKind kind,
                   const std::function<void(double)>& load_at, double lam, double next,
                   std::vector<double>& dq);

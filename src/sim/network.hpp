@@ -32,6 +32,8 @@ class RodNetwork final : public Objective {
     // ---- layout ----
     std::size_t dof_count() const { return m_q.size(); }
     DofKind kind(std::size_t dof) const { return m_kind[dof]; }
+    /// The full DoF index of free position i (get()'s order).
+    std::size_t free_dof(std::size_t i) const { return static_cast<std::size_t>(m_free_index[i]); }
     int dof_x(int node) const { return 3 * node; }
     int dof_twist(int edge) const { return m_twist0 + edge; }
     int dof_joint(int joint) const { return m_joint0 + 3 * joint; }
@@ -78,6 +80,12 @@ class RodNetwork final : public Objective {
     /// the edge's stretching and joint arms, half of the bending and twisting at each of its
     /// vertices. Sums to the stretch, bend and joint terms; sliding limits are not per edge.
     std::vector<double> edge_energies() const;
+    /// The gradient over the free DoFs at the current state moved by `dq` (over all DoFs, zero
+    /// on the free ones: the held DoFs' motion along a load path) minus the gradient at the
+    /// current state, summed over only the stencils that read a moving DoF (the others'
+    /// gradient does not change); loads are not included. A load step's tangent at the cost
+    /// of the clamps' stencils instead of an assembly.
+    std::vector<double> gradient_change(const std::vector<double>& dq);
     /// Gradient over all DoFs (for reactions and tests).
     std::vector<double> gradient_full(const std::vector<double>& q, unsigned term_mask = ~0u);
     /// Energy derivative with respect to one DoF (free or not), evaluating only the stencils

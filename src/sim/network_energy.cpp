@@ -14,6 +14,7 @@
 #include <new>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
 
 namespace pdw::sim {
 
@@ -789,6 +790,32 @@ std::vector<double> RodNetwork::gradient_full(const std::vector<double>& q, unsi
         for (std::size_t i = 0; i < q.size(); ++i)
             g[i] -= m_load[i];
     return g;
+}
+
+std::vector<double> RodNetwork::gradient_change(const std::vector<double>& dq) {
+    if (m_pattern_dirty)
+        build_pattern();
+    std::vector<double> dg(m_free_index.size(), 0.0), moved = m_q;
+    for (std::size_t i = 0; i < dq.size() && i < moved.size(); ++i)
+        moved[i] += dq[i];
+    const bool planar_here = planar_state(m_q), planar_moved = planar_state(moved);
+    for (const auto& st : m_stencils) {
+        bool reads = false;
+        for (int i = 0; i < st.ndof && !reads; ++i)
+            reads = dq[st.dof[i]] != 0;
+        if (!reads)
+            continue;
+        for (const auto& [q, sign, planar] :
+             {std::tuple{&moved, 1.0, planar_moved}, std::tuple{&m_q, -1.0, planar_here}}) {
+            m_planar_now = planar;
+            stencil_derivatives(st, *q, &m_full_to_free,
+                                [&](int n, const auto& seeded, const double* sg, const double*) {
+                                    for (int i = 0; i < n; ++i)
+                                        dg[m_full_to_free[seeded[i]]] += sign * sg[i];
+                                });
+        }
+    }
+    return dg;
 }
 
 double RodNetwork::partial_derivative(int dof) const {

@@ -358,7 +358,6 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
                 if (!st.neutral) {
                     m_solution.factored = true;
                     f.get(m_solution.x);
-                    m_solution.g = g;
                 }
                 rep.converged = true;
                 rep.stability = st.describe();
@@ -487,11 +486,6 @@ bool NewtonSolver::solve_at_solution(const Objective& f, const std::vector<doubl
     if (!at_solution(f) || b.size() != m_solution.x.size())
         return false;
     return checker().solve(b, x) && finite(x);
-}
-
-const std::vector<double>& NewtonSolver::gradient_at_solution(const Objective& f) const {
-    static const std::vector<double> none;
-    return at_solution(f) ? m_solution.g : none;
 }
 
 const std::string& NewtonSolver::ordering() const {

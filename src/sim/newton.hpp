@@ -115,9 +115,6 @@ class NewtonSolver {
     /// otherwise (x then undefined): the caller assembles and factorises instead.
     bool solve_at_solution(const Objective& f, const std::vector<double>& b,
                            std::vector<double>& x);
-    /// The gradient at that state (empty where solve_at_solution() cannot be used): what the
-    /// last iteration assembled there.
-    const std::vector<double>& gradient_at_solution(const Objective& f) const;
 
   private:
     /// The factorisation for `f`'s pattern and `kind`, analysed when either changed.
@@ -132,11 +129,11 @@ class NewtonSolver {
     /// iterative kind (conjugate gradients cannot prove a minimum).
     std::unique_ptr<SparseSolver> m_check;
     SparsePattern m_pattern;
-    /// The last converged state, its gradient, and whether checker() still holds the
-    /// unshifted factor of its Hessian.
+    /// The last converged state, and whether checker() still holds the unshifted factor of
+    /// its Hessian.
     struct Solution {
         bool factored = false;
-        std::vector<double> x, g;
+        std::vector<double> x;
     } m_solution;
     bool at_solution(const Objective& f) const;
 };

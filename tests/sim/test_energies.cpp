@@ -288,6 +288,48 @@ TEST(Energies, FastDerivativesEqualTheDofJets) {
                        [&](RodNetwork& net, const char* what) { compare(net, planar, what); });
 }
 
+// A load path's gradient change, summed over the stencils that read a moving held DoF only,
+// equals the change of the whole assembled gradient (to round-off of the whole gradient), for
+// held DoFs of every kind moved (positions, twists, joint rotations, slides, the macro strain),
+// and is zero where nothing moves.
+TEST(Energies, GradientChangeOfTheMovingStencilsEqualsTheAssembledOne) {
+    auto check = [](RodNetwork& net, const char* what) {
+        std::mt19937 rng(29);
+        std::uniform_real_distribution<double> u(-1, 1);
+        std::vector<char> free(net.dof_count(), 1);
+        std::vector<double> move(net.dof_count(), 0.0);
+        for (std::size_t i = 0; i < free.size(); ++i) {
+            net.state()[i] += (net.kind(i) == DofKind::Macro ? 0.02 : 0.1) * u(rng);
+            if (i % 13 == 3) { // held, some of them moving
+                free[i] = 0;
+                if (i % 2 == 0)
+                    move[i] = 1e-4 * u(rng);
+            }
+        }
+        net.set_free(free);
+        std::vector<double> g0, g1, h;
+        net.derivatives(g0, h);
+        EXPECT_EQ(net.gradient_change(std::vector<double>(net.dof_count(), 0.0)),
+                  std::vector<double>(g0.size(), 0.0))
+            << what;
+        const std::vector<double> dg = net.gradient_change(move);
+        const std::vector<double> q0 = net.state();
+        for (std::size_t i = 0; i < move.size(); ++i)
+            net.state()[i] += move[i];
+        net.derivatives(g1, h);
+        net.state() = q0;
+        double gmax = 0, dmax = 0;
+        for (std::size_t i = 0; i < g0.size(); ++i) {
+            gmax = std::max(gmax, std::abs(g0[i]));
+            dmax = std::max(dmax, std::abs(g1[i] - g0[i]));
+        }
+        ASSERT_GT(dmax, 1e-9 * gmax) << what << ": nothing moved";
+        for (std::size_t i = 0; i < g0.size(); ++i)
+            ASSERT_NEAR(dg[i], g1[i] - g0[i], 1e-12 * gmax) << what << " DoF " << i;
+    };
+    for_each_model({0.52}, check);
+}
+
 // At a planar state the energy is even in the out-of-plane DoFs (z, twists, joint rotations
 // about in-plane axes), so the 3D Hessian has no block between them and the in-plane ones:
 // simulate's out-of-plane check factorises the out-of-plane block alone. Checked on the dense

@@ -397,7 +397,6 @@ TEST(SolverHonesty, TheFactorAtTheSolutionIsUsedOnlyWhereItIsThatHessian) {
     ASSERT_TRUE(rep.converged) << rep.reason;
     std::vector<double> g, h, b(n), x, fresh;
     chain.derivatives(g, h);
-    ASSERT_EQ(solver.gradient_at_solution(chain), g);
     for (int i = 0; i < n; ++i)
         b[i] = std::cos(0.3 * i);
     ASSERT_TRUE(solver.solve_at_solution(chain, b, x));
@@ -414,7 +413,6 @@ TEST(SolverHonesty, TheFactorAtTheSolutionIsUsedOnlyWhereItIsThatHessian) {
     moved[n / 2] += 1e-12;
     chain.set(moved);
     EXPECT_FALSE(solver.solve_at_solution(chain, b, x)) << "the state moved";
-    EXPECT_TRUE(solver.gradient_at_solution(chain).empty());
     chain.set(state);
     EXPECT_TRUE(solver.solve_at_solution(chain, b, x)) << "back at the solution";
     std::vector<double> h2 = h;
@@ -429,7 +427,6 @@ TEST(SolverHonesty, TheFactorAtTheSolutionIsUsedOnlyWhereItIsThatHessian) {
     ASSERT_TRUE(free_rep.converged) << free_rep.reason;
     EXPECT_NE(free_rep.stability.find("semi-definite"), std::string::npos) << free_rep.stability;
     EXPECT_FALSE(free_solver.solve_at_solution(free_chain, b, x)) << "a shifted factor";
-    EXPECT_TRUE(free_solver.gradient_at_solution(free_chain).empty());
 }
 
 // It always stops: a strand pinned at a single node and pushed along its axis (the straight
