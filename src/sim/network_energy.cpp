@@ -793,10 +793,14 @@ std::vector<double> RodNetwork::gradient_full(const std::vector<double>& q, unsi
 }
 
 std::vector<double> RodNetwork::gradient_change(const std::vector<double>& dq) {
+    if (dq.size() != m_q.size())
+        throw std::invalid_argument("gradient_change: the motion has " + std::to_string(dq.size()) +
+                                    " entries, the network " + std::to_string(m_q.size()) +
+                                    " DoFs");
     if (m_pattern_dirty)
         build_pattern();
     std::vector<double> dg(m_free_index.size(), 0.0), moved = m_q;
-    for (std::size_t i = 0; i < dq.size() && i < moved.size(); ++i)
+    for (std::size_t i = 0; i < dq.size(); ++i)
         moved[i] += dq[i];
     const bool planar_here = planar_state(m_q), planar_moved = planar_state(moved);
     for (const auto& st : m_stencils) {

@@ -135,9 +135,9 @@ namespace {
 
 // The second-order field of Koiter's asymptotic path x(a) = x + a v + a^2 w out of the
 // stationary point x along its lowest mode v: K w = -1/2 E'''[v, v, .], the third derivative
-// by a central difference of gradients over 1 % of the mode (`g` the gradient at x), K the
-// shifted positive-definite factor H + mu D that assess_stability() leaves in `chol`; w made
-// D-orthogonal to v. Empty where the solve fails. Moves f back to x.
+// by a central difference of gradients over 0.01 of the mode's largest entry (`g` the gradient
+// at x), K the shifted positive-definite factor H + mu D that assess_stability() leaves in
+// `chol`; w made D-orthogonal to v. Empty where the solve fails. Moves f back to x.
 std::vector<double> second_order_field(Objective& f, SparseSolver& chol,
                                        const std::vector<double>& v, double vmax,
                                        const std::vector<double>& g) {
