@@ -197,9 +197,12 @@ bool NewtonSolver::escape_saddle(Objective& f, const std::vector<double>& v,
     std::vector<double> w;
     if (second_order)
         w = second_order_field(f, checker(), v, vmax, g);
-    auto energy_at = [&](double a) {
+    auto point_at = [&](double a) { // into `trial`
         for (std::size_t i = 0; i < n; ++i)
             trial[i] = x[i] + a * v[i] + (w.empty() ? 0.0 : a * a * w[i]);
+    };
+    auto energy_at = [&](double a) {
+        point_at(a);
         const double e = f.value_at(trial);
         return std::isfinite(e) ? e : INFINITY;
     };
@@ -232,7 +235,7 @@ bool NewtonSolver::escape_saddle(Objective& f, const std::vector<double>& v,
                     if (vertex > a0 && vertex < a2 && energy_at(sign * vertex) < e)
                         a = vertex;
                 }
-                energy_at(sign * a);
+                point_at(sign * a);
                 f.set(trial);
                 f.accept();
                 return true;
