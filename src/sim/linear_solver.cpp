@@ -245,6 +245,8 @@ double SparseSolver::factor_nonzeros() const {
 }
 
 bool SparseSolver::factorize(const std::vector<double>& values, const std::vector<double>& shift) {
+    if (m->n == 0) // nothing free: the empty matrix is positive definite
+        return true;
     switch (m_kind) {
     case LinearSolverKind::EigenLdlt: {
         m->load(m->M.valuePtr(), values, shift);
@@ -282,6 +284,10 @@ bool SparseSolver::factorize(const std::vector<double>& values, const std::vecto
 bool SparseSolver::solve(const std::vector<double>& b, std::vector<double>& x) {
     m_iterations = 0;
     m_converged = true;
+    if (m->n == 0) { // CHOLMOD refuses a system of size 0; its solution is empty
+        x.clear();
+        return true;
+    }
     const auto n = static_cast<Eigen::Index>(m->n);
     if (m_kind == LinearSolverKind::EigenLdlt) {
         EigenVector X = m->ldlt.solve(Eigen::Map<const EigenVector>(b.data(), n));

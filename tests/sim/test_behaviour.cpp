@@ -394,5 +394,32 @@ TEST(Robustness, FusedJointRotatedPast90Degrees) {
     EXPECT_LT(elastic, 1e-8);
 }
 
+// Everything held: no free DoF is left, in plane or in 3D, and the load steps' tangent is the
+// empty system's empty solution (CHOLMOD refuses a system of size 0: this was an internal error
+// on a fused squares pattern held whole). A held whole that is moved moves rigidly.
+TEST(Robustness, EverythingHeldLeavesNothingToSolve) {
+    for (const char* model : {"auto", "3d"})
+        for (const char* by : {"", R"(, "by_mm": [1, 0.5])"}) {
+            const std::string bc = *by ? "displace" : "fix";
+            const std::string json =
+                std::string(R"({"pdwcam": 1, "patterns": [{"type": "grid", "id": "g", "rows": 3,
+      "columns": 3, "pitch_mm": 4, "connections": {"default": "fused"}}],
+      "simulation": {"steps": 2, "model": ")") +
+                model + R"(", ")" + bc +
+                R"(": [{"region": {"min_mm": [-100, -100], "max_mm": [100, 100]})" + by + "}]}}";
+            auto d = design::parse_design(json, "held.json");
+            auto g = design::build_strand_graph(d);
+            auto r = simulate(g, *d.simulation, SEC);
+            ASSERT_TRUE(r.converged) << model << " " << bc << ": " << r.reason;
+            EXPECT_EQ(r.free_dofs, 0u) << model << " " << bc;
+            EXPECT_NEAR(r.max_displacement_mm, *by ? std::hypot(1.0, 0.5) : 0.0, 1e-12);
+            double elastic = 0;
+            for (int t = 0; t < TERM_COUNT; ++t)
+                if (t != static_cast<int>(Term::External))
+                    elastic += r.energy[t];
+            EXPECT_LT(std::abs(elastic), 1e-12) << model << " " << bc;
+        }
+}
+
 } // namespace
 } // namespace pdw::sim
