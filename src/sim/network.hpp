@@ -223,6 +223,8 @@ class RodNetwork final : public Objective {
                                           const std::vector<CrossingReach>& reach) const;
     void build_pattern() const;
     void update_roundoff();
+    /// ModelOptions::threads, or up to 4 as the machine has cores (assembly and energies).
+    int assembly_threads() const;
     double evaluate(const std::vector<double>& q, unsigned mask,
                     std::array<double, TERM_COUNT>* by_term) const;
 

@@ -293,15 +293,49 @@ void RodNetwork::cache_rest_state(Stencil& st) const {
 
 // ---- evaluation ----
 
+int RodNetwork::assembly_threads() const {
+    return m_options.threads > 0
+               ? m_options.threads
+               : static_cast<int>(std::min(4u, std::max(1u, std::thread::hardware_concurrency())));
+}
+
 double RodNetwork::evaluate(const std::vector<double>& q, unsigned mask,
                             std::array<double, TERM_COUNT>* by_term) const {
     auto get = [&](int d) { return q[d]; };
     m_planar_now = planar_state(q);
-    std::array<double, TERM_COUNT> sum{};
-    for (const auto& st : m_stencils)
-        if (mask & (1u << static_cast<int>(st.term)))
-            sum[static_cast<int>(st.term)] +=
-                stencil_energy<double>(st, gather_vars<double>(st, get));
+    using Sums = std::array<double, TERM_COUNT>;
+    auto add_range = [&](std::size_t begin, std::size_t end, Sums& sum) {
+        for (std::size_t s = begin; s < end; ++s) {
+            const Stencil& st = m_stencils[s];
+            if (mask & (1u << static_cast<int>(st.term)))
+                sum[static_cast<int>(st.term)] +=
+                    stencil_energy<double>(st, gather_vars<double>(st, get));
+        }
+    };
+    Sums sum{};
+    // As the assembly: contiguous chunks of stencils, one per thread, their sums added in
+    // chunk order (the same total for the same thread count). The line search and the
+    // predictors evaluate several energies per Newton iteration.
+    const std::size_t ns = m_stencils.size();
+    const int threads = assembly_threads();
+    if (threads <= 1 || ns < 4000) {
+        add_range(0, ns, sum);
+    } else {
+        std::vector<Sums> part(static_cast<std::size_t>(threads - 1), Sums{});
+        std::vector<std::thread> pool;
+        for (int t = 1; t < threads; ++t)
+            pool.emplace_back([&, t] {
+                add_range(ns * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads),
+                          ns * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(threads),
+                          part[static_cast<std::size_t>(t - 1)]);
+            });
+        add_range(0, ns / static_cast<std::size_t>(threads), sum);
+        for (auto& th : pool)
+            th.join();
+        for (const Sums& p : part)
+            for (int k = 0; k < TERM_COUNT; ++k)
+                sum[static_cast<std::size_t>(k)] += p[static_cast<std::size_t>(k)];
+    }
     if (mask & (1u << static_cast<int>(Term::External)))
         for (std::size_t i = 0; i < q.size(); ++i)
             if (m_load[i] != 0)
@@ -907,10 +941,7 @@ void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hes
     };
     grad.assign(nf, 0.0);
     hess.assign(nnz, 0.0);
-    int threads =
-        m_options.threads > 0
-            ? m_options.threads
-            : static_cast<int>(std::min(4u, std::max(1u, std::thread::hardware_concurrency())));
+    const int threads = assembly_threads();
     if (threads <= 1 || ns < 4000) {
         assemble(0, ns, grad.data(), hess.data());
     } else {

@@ -1,5 +1,6 @@
 // Every energy term: gradient and Hessian against central finite differences on random
 // configurations; rigid motions give zero gradient; the rest state has zero energy and force.
+#include "design/design.hpp"
 #include "sim/closed_form.hpp"
 #include "sim/energies.hpp"
 #include "sim/homogenize.hpp"
@@ -328,6 +329,39 @@ TEST(Energies, GradientChangeOfTheMovingStencilsEqualsTheAssembledOne) {
             ASSERT_NEAR(dg[i], g1[i] - g0[i], 1e-12 * gmax) << what << " DoF " << i;
     };
     for_each_model({0.52}, check);
+}
+
+// The energy is summed over chunks of stencils, one per thread (the line search and the
+// predictors evaluate several per Newton iteration): the same total, term by term, on one
+// thread and on two or three, to round-off, on models large enough to be split (a fused
+// 20 x 20 grid and a sliding squares patch, 3D states).
+TEST(Energies, EnergySummedByThreadsEqualsTheSerialSum) {
+    for (const char* name : {"grid-fused-20x20.json", "squares-type3.json"}) {
+        auto d = design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name);
+        auto g = design::build_strand_graph(d);
+        auto net = build_patch_model(g, Section{});
+        std::mt19937 rng(31);
+        std::uniform_real_distribution<double> u(-1, 1);
+        for (std::size_t i = 0; i < net->dof_count(); ++i)
+            net->state()[i] += (net->kind(i) == DofKind::Slide ? 0.05 : 0.02) * u(rng);
+        net->set_assembly_threads(1);
+        const auto serial = net->energy_by_term(net->state());
+        double total = 0;
+        for (double e : serial)
+            total += std::abs(e);
+        ASSERT_GT(total, 0) << name;
+        for (int threads : {2, 3}) {
+            net->set_assembly_threads(threads);
+            const auto split = net->energy_by_term(net->state());
+            for (int t = 0; t < TERM_COUNT; ++t)
+                EXPECT_NEAR(split[t], serial[t], 1e-13 * total)
+                    << name << ", " << threads << " threads, term " << t;
+            double sum = 0;
+            for (double e : serial)
+                sum += e;
+            EXPECT_NEAR(net->value(), sum, 1e-13 * total) << name << ", " << threads;
+        }
+    }
 }
 
 // At a planar state the energy is even in the out-of-plane DoFs (z, twists, joint rotations
