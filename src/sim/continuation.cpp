@@ -81,15 +81,35 @@ const char* to_string(Predictor p) {
         return "secant";
     case Predictor::Tangent:
         return "tangent";
+    case Predictor::Combined:
+        return "tangent+secant";
     case Predictor::None:
         break;
     }
     return "none";
 }
 
+bool plane_minimum(const std::array<double, 6>& e, double& a, double& b) {
+    for (double v : e)
+        if (!std::isfinite(v))
+            return false;
+    // E(a, b) = c + p a + q b + (A a^2 + 2 B a b + C b^2) / 2 through the six samples.
+    const double c = e[0];
+    const double A = e[3] - 2 * e[1] + c, C = e[4] - 2 * e[2] + c;
+    const double p = e[1] - c - A / 2, q = e[2] - c - C / 2;
+    const double B = e[5] - e[1] - e[2] + c;
+    const double det = A * C - B * B;
+    if (!(A > 0) || !(det > 0))
+        return false;
+    a = (-p * C + q * B) / det;
+    b = (-q * A + p * B) / det;
+    return std::isfinite(a) && std::isfinite(b);
+}
+
 Predictor predict_step(RodNetwork& net, const RodNetwork::Snapshot* prev, double f,
                        NewtonSolver* solver, LinearSolverKind kind,
-                       const std::function<void(double)>& load_at, double lam, double next) {
+                       const std::function<void(double)>& load_at, double lam, double next,
+                       bool combine) {
     std::vector<double> x, dq;
     net.get(x);
     const bool tangent = solver && tangent_step(net, *solver, kind, load_at, lam, next, dq);
@@ -98,14 +118,41 @@ Predictor predict_step(RodNetwork& net, const RodNetwork::Snapshot* prev, double
         for (std::size_t i = 0; i < x.size(); ++i)
             dq[i] += x[i]; // the tangent's state
     const double e_tangent = tangent ? net.value_at(dq) : NAN;
-    if (prev) {
-        predict_secant(net, *prev, f);
+    if (!prev) {
         if (!(e_tangent < net.value()))
-            return Predictor::Secant;
-    } else if (!(e_tangent < net.value())) {
-        return Predictor::None;
+            return Predictor::None;
+        net.set(dq); // every free DoF, the joints' increments included
+        return Predictor::Tangent;
     }
-    net.set(dq); // every free DoF, the joints' increments included
+    predict_secant(net, *prev, f);
+    const double e_secant = net.value();
+    if (tangent && combine) {
+        // The plane through the start x spanned by the two predictions' increments dt and ds:
+        // the samples at (a, b) = (0, 0), (1, 0), (0, 1), (2, 0), (0, 2), (1, 1) of
+        // x + a dt + b ds (the first the start with only the held DoFs moved).
+        std::vector<double> xs, trial(x.size());
+        net.get(xs);
+        auto energy_at = [&](double a, double b) {
+            for (std::size_t i = 0; i < x.size(); ++i)
+                trial[i] = x[i] + a * (dq[i] - x[i]) + b * (xs[i] - x[i]);
+            return net.value_at(trial);
+        };
+        const std::array<double, 6> e = {energy_at(0, 0), e_tangent,       e_secant,
+                                         energy_at(2, 0), energy_at(0, 2), energy_at(1, 1)};
+        double a = 0, b = 0;
+        // Taken where it improves on the better prediction by 1 % of the two's difference:
+        // below that the fit (its samples reach twice the step) cannot tell it is better, and
+        // on the planar steps, where the tangent is accurate, such a start cost an iteration.
+        if (plane_minimum(e, a, b) && std::abs(a) <= 4 && std::abs(b) <= 4 &&
+            energy_at(a, b) <
+                std::min(e_tangent, e_secant) - 0.01 * std::abs(e_secant - e_tangent)) {
+            net.set(trial);
+            return Predictor::Combined;
+        }
+    }
+    if (!(e_tangent < e_secant))
+        return Predictor::Secant;
+    net.set(dq);
     return Predictor::Tangent;
 }
 

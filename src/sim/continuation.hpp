@@ -4,6 +4,7 @@
 // states, and the tangent of the path for a step that has no secant (the first of a run).
 #include "sim/network.hpp"
 
+#include <array>
 #include <functional>
 
 namespace pdw::sim {
@@ -29,19 +30,30 @@ bool tangent_step(RodNetwork& net, NewtonSolver& solver, LinearSolverKind kind,
                   const std::function<void(double)>& load_at, double lam, double next,
                   std::vector<double>& dq);
 
-enum class Predictor { None, Secant, Tangent };
+enum class Predictor { None, Secant, Tangent, Combined };
 const char* to_string(Predictor p);
+
+/// The minimum (a, b) of the quadratic E(a, b) through the six energies `e` sampled at
+/// (a, b) = (0, 0), (1, 0), (0, 1), (2, 0), (0, 2), (1, 1). False where that quadratic has
+/// no minimum (not positive definite) or a sample is not finite.
+bool plane_minimum(const std::array<double, 6>& e, double& a, double& b);
 
 /// The start of the load step from `lam` to `next` (the net at its converged state at `lam`):
 /// - with `prev` (the converged state before, at the load parameter that makes `f` the next
 ///   step over the last), the secant; with `solver`, the tangent (tangent_step);
 /// - with both, whichever has the lower energy at `next` (on the pulls' buckled 3D steps the
 ///   tangent, whose soft modes the secant misses: 58 -> 48 iterations on the 20 x 20 pull);
+/// - with both and `combine`, the lowest point of the plane through the start spanned by
+///   their increments, where it is lower than either: the minimum of the quadratic through
+///   the energies at six points of the plane (plane_minimum; five more energies). On the
+///   pulls' buckled steps it lies near tangent + 0.8 (tangent - secant), a damped second-order
+///   extrapolation: 20 x 20 pull 35 -> 32 iterations, 50 x 50 59 -> 56, 100 x 100 202 -> 188;
 /// - with the tangent alone, the tangent where it lowers the energy at `next` against the
 ///   unpredicted start (a path too curved for the tangent gives none).
 /// Leaves the load at `next`; returns what moved the state.
 Predictor predict_step(RodNetwork& net, const RodNetwork::Snapshot* prev, double f,
                        NewtonSolver* solver, LinearSolverKind kind,
-                       const std::function<void(double)>& load_at, double lam, double next);
+                       const std::function<void(double)>& load_at, double lam, double next,
+                       bool combine = true);
 
 } // namespace pdw::sim

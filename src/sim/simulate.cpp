@@ -313,7 +313,7 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
             used = predict_step(
                 net, secant ? &prev : nullptr, secant ? (next - lam) / (lam - prev_lam) : 0,
                 tangent ? &solver : nullptr, o.newton.linear_solver,
-                [&](double l) { apply_load(net, sc, l); }, lam, next);
+                [&](double l) { apply_load(net, sc, l); }, lam, next, o.combined_predictor);
         const bool predicted = used != Predictor::None;
         apply_load(net, sc, next);
         StepReport rep;

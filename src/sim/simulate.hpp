@@ -40,6 +40,9 @@ struct SimulationOptions {
     /// slides (a sliding mechanism's tangent can lead onto another branch: measured on the
     /// squares Type 3 cell at finite strain).
     bool tangent_predictor = true;
+    /// Where both the tangent and the secant predict a step, start from the lowest point of
+    /// the plane they span (continuation.hpp: predict_step), where it is lower than either.
+    bool combined_predictor = true;
 };
 
 struct StepReport {

@@ -3,10 +3,13 @@
 // sliding limits switching on. Each robustness case also runs the naive method (full Newton
 // steps, no regularisation, no line search) to show what it does.
 #include "design/design.hpp"
+#include "sim/continuation.hpp"
 #include "sim/network.hpp"
 #include "sim/simulate.hpp"
 #include "sim_fixtures.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <gtest/gtest.h>
@@ -110,15 +113,20 @@ TEST(Behaviour, LoadPathShortcutsReachTheSameState) {
                 it += st.newton.iterations;
             return it;
         };
-        for (const auto& st : plain.result.steps)
+        for (const auto& st : plain.result.steps) {
             EXPECT_NE(st.predictor, Predictor::Tangent) << name;
+            EXPECT_NE(st.predictor, Predictor::Combined) << name;
+        }
         if (std::string(name) == "diagonal-pull-fused-8x8.json") {
             EXPECT_LT(with, without) << name;
-            // The buckled 3D steps (the last three) start from the tangent, in fewer iterations.
+            // The buckled 3D steps (the last three) start from the tangent (or from the plane
+            // it spans with the secant), in fewer iterations.
             const auto& steps = fast.result.steps;
             ASSERT_GE(steps.size(), 3u);
             for (std::size_t k = steps.size() - 3; k < steps.size(); ++k)
-                EXPECT_EQ(steps[k].predictor, Predictor::Tangent) << k;
+                EXPECT_TRUE(steps[k].predictor == Predictor::Tangent ||
+                            steps[k].predictor == Predictor::Combined)
+                    << k << ": " << to_string(steps[k].predictor);
             EXPECT_LT(total(fast.result), total(plain.result)) << name;
         } else {
             EXPECT_LE(total(fast.result), total(plain.result)) << name;
@@ -132,6 +140,77 @@ TEST(Behaviour, LoadPathShortcutsReachTheSameState) {
     EXPECT_NE(autom.result.model_reason.find("along the buckling mode"), std::string::npos)
         << autom.result.model_reason;
     auto [diff, disp] = position_difference(autom.result, full.result);
+    EXPECT_LT(diff, 1e-6 * disp) << diff << " mm of " << disp;
+}
+
+// The quadratic through six energies of a plane recovers its minimum (its gradient vanishes
+// there), and refuses a saddle and a sample that is not finite.
+TEST(Continuation, PlaneMinimumOfAQuadraticIsExact) {
+    const double c = 3, p = 2, q = -1, A = 4, B = 1, C = 3;
+    auto E = [&](double a, double b) {
+        return c + p * a + q * b + (A * a * a + 2 * B * a * b + C * b * b) / 2;
+    };
+    std::array<double, 6> e = {E(0, 0), E(1, 0), E(0, 1), E(2, 0), E(0, 2), E(1, 1)};
+    double a = 0, b = 0;
+    ASSERT_TRUE(plane_minimum(e, a, b));
+    EXPECT_NEAR(p + A * a + B * b, 0, 1e-12);
+    EXPECT_NEAR(q + B * a + C * b, 0, 1e-12);
+    EXPECT_LT(E(a, b), std::min({e[0], e[1], e[2], e[3], e[4], e[5]}));
+    const double Bs = 5; // A C < Bs^2: a saddle
+    auto S = [&](double x, double y) {
+        return x * p + y * q + (A * x * x + 2 * Bs * x * y + C * y * y) / 2;
+    };
+    EXPECT_FALSE(plane_minimum({S(0, 0), S(1, 0), S(0, 1), S(2, 0), S(0, 2), S(1, 1)}, a, b));
+    e[3] = INFINITY;
+    EXPECT_FALSE(plane_minimum(e, a, b));
+}
+
+// The fused n x n grid at 4 mm pitch pulled along its diagonal (bench_sim pull n).
+std::string diagonal_pull_json(int n) {
+    const double c = 2.0 * (n - 1), by = 3.0 * (n - 1) / 19.0;
+    char buf[1024];
+    std::snprintf(buf, sizeof buf, R"({"pdwcam": 1, "patterns": [{"type": "grid", "id": "g",
+      "rows": %d, "columns": %d, "pitch_mm": 4, "overhang_mm": 4,
+      "connections": {"default": "fused"}}], "simulation": {"steps": 10,
+      "fix": [{"region": {"min_mm": [%g, %g], "max_mm": [%g, %g]}}],
+      "displace": [{"region": {"min_mm": [%g, %g], "max_mm": [%g, %g]}, "by_mm": [%g, %g]}]}})",
+                  n, n, -c - 1, -c - 1, -c + 1, -c + 1, c - 1, c - 1, c + 1, c + 1, by, by);
+    return buf;
+}
+
+// The combined predictor (the lowest point of the plane the tangent and the secant span)
+// changes the cost, not the answer: the 16 x 16 fused pull's buckled steps start from it, in
+// fewer iterations in all, to the same state (compared at 1e-3 of the tolerance, where the
+// buckled soft modes are determined).
+TEST(Behaviour, CombinedPredictorReachesTheSameStateSooner) {
+    auto d = design::parse_design(diagonal_pull_json(16), "pull16.json");
+    auto g = design::build_strand_graph(d);
+    SimulationOptions with, without;
+    without.combined_predictor = false;
+    auto total = [](const SimulationResult& r) {
+        int it = 0;
+        for (const auto& st : r.steps)
+            it += st.newton.iterations;
+        return it;
+    };
+    auto a = simulate(g, *d.simulation, SEC, with), b = simulate(g, *d.simulation, SEC, without);
+    ASSERT_TRUE(a.converged) << a.reason;
+    ASSERT_TRUE(b.converged) << b.reason;
+    EXPECT_EQ(a.model, "3d");
+    int combined = 0;
+    for (const auto& st : a.steps)
+        combined += st.predictor == Predictor::Combined;
+    for (const auto& st : b.steps)
+        EXPECT_NE(st.predictor, Predictor::Combined);
+    EXPECT_GE(combined, 3);
+    EXPECT_LT(total(a), total(b));
+    with.tolerance_scale = without.tolerance_scale = 1e-3;
+    a = simulate(g, *d.simulation, SEC, with);
+    b = simulate(g, *d.simulation, SEC, without);
+    ASSERT_TRUE(a.converged) << a.reason;
+    ASSERT_TRUE(b.converged) << b.reason;
+    auto [diff, disp] = position_difference(a, b);
+    EXPECT_GT(disp, 1.0);
     EXPECT_LT(diff, 1e-6 * disp) << diff << " mm of " << disp;
 }
 
