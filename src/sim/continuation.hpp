@@ -1,7 +1,7 @@
 #pragma once
 // Predictors for the next step along a load path (simulate's load steps, preview's strain
 // steps), from the converged state of the last: the secant through the last two converged
-// states, and the tangent of the path for a step that has no secant (the first of a run).
+// states, the tangent of the path, and the lowest point of the plane the two span.
 #include "sim/network.hpp"
 
 #include <array>
