@@ -44,10 +44,11 @@ bool plane_minimum(const std::array<double, 6>& e, double& a, double& b);
 /// - with both, whichever has the lower energy at `next` (on the pulls' buckled 3D steps the
 ///   tangent, whose soft modes the secant misses: 58 -> 48 iterations on the 20 x 20 pull);
 /// - with both and `combine`, the lowest point of the plane through the start spanned by
-///   their increments, where it is lower than either: the minimum of the quadratic through
-///   the energies at six points of the plane (plane_minimum; five more energies). On the
-///   pulls' buckled steps it lies near tangent + 0.8 (tangent - secant), a damped second-order
-///   extrapolation: 20 x 20 pull 35 -> 32 iterations, 50 x 50 59 -> 56, 100 x 100 202 -> 188;
+///   their increments, where it is lower than either by 1 % of their difference: the minimum
+///   of the quadratic through the energies at six points of the plane (plane_minimum; five
+///   more energies). On the pulls' buckled steps it lies near tangent + 0.8 (tangent -
+///   secant), a damped second-order extrapolation: 20 x 20 pull 35 -> 32 iterations, 50 x 50
+///   59 -> 56, 100 x 100 200 -> 191;
 /// - with the tangent alone, the tangent where it lowers the energy at `next` against the
 ///   unpredicted start (a path too curved for the tangent gives none).
 /// Leaves the load at `next`; returns what moved the state.
