@@ -68,10 +68,13 @@ Stability assess_stability(SparseSolver& chol, const SparsePattern& p, const std
         return st;
     }
     std::vector<double> shift(n);
+    double factored_at = -1; // the shift of the factor in hand (-1: none, the last one failed)
     auto factor_at = [&](double mu) {
         for (std::size_t i = 0; i < n; ++i)
             shift[i] = mu * d[i];
-        return chol.factorize(h, shift);
+        const bool ok = chol.factorize(h, shift);
+        factored_at = ok ? mu : -1;
+        return ok;
     };
     // The smallest positive-definite shift, to within a factor 100^(1/8) = 1.8: a ladder of
     // factors of 100 (a factorisation each), then three bisections in its logarithm. Inverse
@@ -96,7 +99,8 @@ Stability assess_stability(SparseSolver& chol, const SparsePattern& p, const std
         double mid = std::sqrt(lo * hi);
         (factor_at(mid) ? hi : lo) = mid;
     }
-    factor_at(hi); // the factor inverse iteration uses
+    if (factored_at != hi)
+        factor_at(hi); // the factor inverse iteration uses (unless the last bisection left it)
     std::vector<double> v(n), w, Hv;
     unsigned seed = 2891336453u;
     for (std::size_t i = 0; i < n; ++i) {
