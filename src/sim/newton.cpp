@@ -63,6 +63,7 @@ Stability assess_stability(SparseSolver& chol, const SparsePattern& p, const std
                            StabilityDetail detail) {
     Stability st;
     const std::size_t n = p.n;
+    st.factorizations = 1;
     if (chol.factorize(h, {})) {
         st.stable = true;
         return st;
@@ -73,6 +74,7 @@ Stability assess_stability(SparseSolver& chol, const SparsePattern& p, const std
         for (std::size_t i = 0; i < n; ++i)
             shift[i] = mu * d[i];
         const bool ok = chol.factorize(h, shift);
+        ++st.factorizations;
         factored_at = ok ? mu : -1;
         return ok;
     };
@@ -130,6 +132,7 @@ Stability assess_stability(SparseSolver& chol, const SparsePattern& p, const std
     }
     st.lowest = rho;
     st.mode = std::move(v);
+    st.shift = hi;
     st.neutral = rho >= -neutral_eigenvalue;
     st.stable = st.neutral;
     return st;
@@ -250,6 +253,29 @@ bool NewtonSolver::escape_saddle(Objective& f, const std::vector<double>& v,
     }
 }
 
+bool NewtonSolver::known_saddle(const Stability& saddle, const std::vector<double>& h,
+                                const std::vector<double>& d, Stability& st) {
+    const std::size_t n = d.size();
+    if (saddle.stable || saddle.mode.size() != n || !(saddle.shift > 0))
+        return false;
+    // Indefinite here (a minimum is never taken for a saddle on the hint's word), and H + mu D
+    // positive definite: the factor second_order_field() solves with, as assess_stability()
+    // would leave it.
+    st = Stability{};
+    st.factorizations = 1;
+    if (checker().factorize(h, {}))
+        return false;
+    std::vector<double> shift(n);
+    for (std::size_t i = 0; i < n; ++i)
+        shift[i] = saddle.shift * d[i];
+    st.factorizations = 2;
+    if (!checker().factorize(h, shift))
+        return false;
+    st = saddle;
+    st.factorizations = 2;
+    return true;
+}
+
 void NewtonSolver::prepare(const Objective& f, LinearSolverKind kind) {
     m_solution.factored = false; // every caller factorises next
     if (!m_chol || m_chol->kind() != kind || !same_pattern(m_pattern, f.pattern())) {
@@ -358,7 +384,12 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         f.scale(d);
         if (done && (o.require_positive_definite && !o.naive)) {
             // A minimum only where the Hessian is positive definite up to neutral modes.
-            Stability st = assess_stability(checker(), m_pattern, h, d, o.neutral_eigenvalue);
+            Stability st;
+            if (!(it == 0 && o.saddle && known_saddle(*o.saddle, h, d, st))) {
+                rep.factorizations += st.factorizations; // a hint's checks that failed
+                st = assess_stability(checker(), m_pattern, h, d, o.neutral_eigenvalue);
+            }
+            rep.factorizations += st.factorizations;
             if (st.stable) {
                 // Stable without a neutral mode: the first, unshifted factorisation succeeded
                 // and is the one in hand.
@@ -393,6 +424,7 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
                     shift[i] = mu * d[i];
             auto tf = Clock::now();
             ok = m_chol->factorize(h, mu > 0 ? shift : std::vector<double>{});
+            ++rep.factorizations;
             rep.factor_s += seconds_since(tf);
             if (ok) {
                 pd_at_zero = mu == 0;

@@ -25,6 +25,8 @@ struct WorkBudget {
     std::string exhausted() const;
 };
 
+struct Stability;
+
 struct NewtonOptions {
     int max_iterations = 300;
     double force_tolerance_n = 1e-7; ///< residual (N) at which equilibrium is reached
@@ -53,15 +55,24 @@ struct NewtonOptions {
     /// are ~1e-12 at 2000 edges per strand; round-off in the Rayleigh quotient is ~1e-16.
     double neutral_eigenvalue = 1e-14;
     WorkBudget* budget = nullptr; ///< shared across solves of one run; none: max_iterations only
+    /// The start is known to be a saddle: its lowest mode (over the free DoFs, D-normalised)
+    /// and a shift mu that makes H + mu D positive definite, found on a smaller matrix (the
+    /// out-of-plane block of a planar state, where the 3D Hessian is block diagonal). At the
+    /// first iteration, where the start is stationary, Newton checks that H is indefinite and
+    /// H + mu D is not, and leaves the saddle along that mode instead of searching the shift
+    /// itself (~10 factorisations of H). Ignored where the sizes differ or either check fails.
+    const Stability* saddle = nullptr;
 };
 
 /// Where a symmetric Hessian stands: positive definite, positive semi-definite with neutral
 /// modes (rigid motions, free mechanisms), or indefinite (unstable), with its lowest mode.
 struct Stability {
     bool stable = false;
-    bool neutral = false;         ///< stable only up to modes with eigenvalue ~ 0
-    double lowest = 0;            ///< smallest eigenvalue of (H, D) when not definite
-    std::vector<double> mode;     ///< its eigenvector (D-normalised), when computed
+    bool neutral = false;     ///< stable only up to modes with eigenvalue ~ 0
+    double lowest = 0;        ///< smallest eigenvalue of (H, D) when not definite
+    std::vector<double> mode; ///< its eigenvector (D-normalised), when computed
+    double shift = 0; ///< with a mode: the mu of the factor of H + mu D left (positive definite)
+    int factorizations = 0;       ///< the test's, failed ones included
     std::string describe() const; ///< "positive definite", "indefinite (lowest -3e-12)" ...
 };
 
@@ -91,6 +102,8 @@ struct NewtonReport {
     double tolerance = 0;  ///< the residual tolerance used (the requested one or round-off's)
     std::string stability; ///< at the returned state, when converged
     double assembly_s = 0, factor_s = 0, solve_s = 0;
+    /// Of H or H + mu D, failed ones included: the steps' and the stability tests'.
+    int factorizations = 0;
 };
 
 /// Keeps the symbolic factorisation across Newton steps and load steps.
@@ -120,6 +133,10 @@ class NewtonSolver {
     /// The factorisation for `f`'s pattern and `kind`, analysed when either changed.
     void prepare(const Objective& f, LinearSolverKind kind);
     SparseSolver& checker();
+    /// NewtonOptions::saddle at the Hessian values `h` (scale `d`): into `st` with checker()
+    /// holding the factor of H + mu D; false where it does not apply.
+    bool known_saddle(const Stability& saddle, const std::vector<double>& h,
+                      const std::vector<double>& d, Stability& st);
     /// Steps from a saddle (gradient `g`) onto the branch below it along its lowest `mode`
     /// (NewtonOptions::second_order_escape: along Koiter's second-order path).
     bool escape_saddle(Objective& f, const std::vector<double>& mode, const std::vector<double>& g,

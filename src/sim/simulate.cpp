@@ -284,7 +284,8 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
                      std::vector<StepReport>& reports, std::vector<Checkpoint>* checkpoints,
                      WorkBudget& budget, int& total_halvings,
                      const RodNetwork::Snapshot* first_guess = nullptr,
-                     const std::function<bool()>& keep_going = {}) {
+                     const std::function<bool()>& keep_going = {},
+                     const Stability* first_saddle = nullptr) {
     double lam = lam0, dlam = 1.0 / steps;
     const double min_step = 1.0 / (steps * std::ldexp(1.0, o.max_step_halvings));
     int halvings = 0;
@@ -319,7 +320,10 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
         StepReport rep;
         rep.load_factor = next;
         rep.predictor = used;
-        rep.newton = solver.solve(net, no);
+        NewtonOptions step_options = no;
+        if (guessed)
+            step_options.saddle = first_saddle; // the first guess's mode, when known
+        rep.newton = solver.solve(net, step_options);
         reports.push_back(rep);
         if (o.progress)
             o.progress(rep.newton.converged ? next : lam, budget.used);
@@ -367,9 +371,12 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
 // the in-plane ones vanish. The in-plane block is the planar Newton's, positive definite where
 // it converged; so the state is stable in 3D exactly where the out-of-plane block is, which is
 // what is factorised (`out_free`: the free DoFs of the 3D model that the planar one holds).
+// With `full_free` (the 3D model's free set), the lowest mode as well, over those DoFs (zero
+// in the in-plane ones): the 3D Hessian's, which is block diagonal here.
 Stability stable_out_of_plane(RodNetwork& net, const std::vector<char>& planar_free,
                               const std::vector<char>& out_free, const NewtonOptions& no,
-                              NewtonSolver& solver_out) {
+                              NewtonSolver& solver_out,
+                              const std::vector<char>* full_free = nullptr) {
     if (std::find(out_free.begin(), out_free.end(), 1) == out_free.end()) {
         Stability none;
         none.stable = true;
@@ -379,8 +386,20 @@ Stability stable_out_of_plane(RodNetwork& net, const std::vector<char>& planar_f
     std::vector<double> g, h, d;
     net.derivatives(g, h);
     net.scale(d);
-    Stability st = solver_out.stability(net, no.linear_solver, h, d, no.neutral_eigenvalue,
-                                        StabilityDetail::Verdict);
+    Stability st =
+        solver_out.stability(net, no.linear_solver, h, d, no.neutral_eigenvalue,
+                             full_free ? StabilityDetail::Mode : StabilityDetail::Verdict);
+    if (full_free && !st.mode.empty()) {
+        std::vector<int> at(full_free->size(), -1);
+        int k = 0;
+        for (std::size_t i = 0; i < at.size(); ++i)
+            if ((*full_free)[i])
+                at[i] = k++;
+        std::vector<double> mode(static_cast<std::size_t>(k), 0.0);
+        for (std::size_t j = 0; j < st.mode.size(); ++j)
+            mode[static_cast<std::size_t>(at[net.free_dof(j)])] = st.mode[j];
+        st.mode = std::move(mode);
+    }
     net.set_free(planar_free);
     return st;
 }
@@ -490,6 +509,19 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
                      ? lo
                      : hi) = mid;
             }
+            // The first unstable state's lowest mode, on its out-of-plane block: the 3D
+            // continuation's first step starts there and leaves it along that mode, without
+            // searching the 3D Hessian's shift (~10 factorisations of the 3D model). Only where
+            // that step goes to that state's load (no halving on the planar path between).
+            const double hi_load = checkpoints[static_cast<std::size_t>(hi)].load;
+            const double lo_load = lo >= 0 ? checkpoints[static_cast<std::size_t>(lo)].load : 0.0;
+            Stability saddle;
+            if (o.saddle_mode_from_block &&
+                std::abs(std::min(1.0, lo_load + 1.0 / spec.steps) - hi_load) < 1e-12) {
+                net->restore(checkpoints[static_cast<std::size_t>(hi)].state);
+                saddle = stable_out_of_plane(*net, planar_free, out_free, o.newton, solver_out,
+                                             &full_free);
+            }
             double from = 0;
             if (lo >= 0) {
                 net->restore(checkpoints[lo].state);
@@ -506,7 +538,8 @@ SimulationResult simulate(const design::StrandGraph& graph, const design::Simula
             continued_from = from;
             out = run_steps(*net, sc, spec.steps, from, o, solver3d, res.steps,
                             o.keep_step_states ? &continued : nullptr, budget, total_halvings,
-                            &checkpoints[static_cast<std::size_t>(hi)].state);
+                            &checkpoints[static_cast<std::size_t>(hi)].state, {},
+                            saddle.mode.empty() ? nullptr : &saddle);
         }
     }
     if (o.keep_step_states) {

@@ -43,6 +43,10 @@ struct SimulationOptions {
     /// Where both the tangent and the secant predict a step, start from the lowest point of
     /// the plane they span (continuation.hpp: predict_step), where it is lower than either.
     bool combined_predictor = true;
+    /// Where auto's planar path turns unstable, find the first unstable state's lowest mode on
+    /// its out-of-plane block (the 3D Hessian is block diagonal there) for the 3D
+    /// continuation's first step (NewtonOptions::saddle), instead of on the 3D Hessian.
+    bool saddle_mode_from_block = true;
 };
 
 struct StepReport {

@@ -143,6 +143,39 @@ TEST(Behaviour, LoadPathShortcutsReachTheSameState) {
     EXPECT_LT(diff, 1e-6 * disp) << diff << " mm of " << disp;
 }
 
+// Where auto's planar path turns unstable, the 3D continuation's first step leaves the first
+// unstable planar state along the lowest mode of its out-of-plane block (the 3D Hessian is
+// block diagonal at a planar state), found without searching the 3D Hessian's shift: the same
+// escape, the same iterations and the same state as with the mode found on the 3D Hessian.
+TEST(Behaviour, SaddleModeFromTheOutOfPlaneBlockLeavesTheSameWay) {
+    SimulationOptions block, full;
+    full.saddle_mode_from_block = false;
+    ExampleRun a = run_example("diagonal-pull-fused-8x8.json", block);
+    ExampleRun b = run_example("diagonal-pull-fused-8x8.json", full);
+    ASSERT_TRUE(a.result.converged) << a.result.reason;
+    ASSERT_TRUE(b.result.converged) << b.result.reason;
+    ASSERT_EQ(a.result.model, "3d");
+    ASSERT_EQ(a.result.steps.size(), b.result.steps.size());
+    int escapes = 0;
+    for (std::size_t k = 0; k < a.result.steps.size(); ++k) {
+        const NewtonReport &na = a.result.steps[k].newton, &nb = b.result.steps[k].newton;
+        EXPECT_EQ(na.perturbations, nb.perturbations) << k;
+        EXPECT_EQ(na.iterations, nb.iterations) << k;
+        escapes += na.perturbations;
+        // The escape's step: two factorisations of the 3D Hessian for the saddle (H
+        // indefinite, H + mu D not) instead of the shift's search (the ladder, three
+        // bisections: ten or more).
+        if (na.perturbations > 0)
+            EXPECT_LE(na.factorizations + 8, nb.factorizations) << k;
+        else
+            EXPECT_EQ(na.factorizations, nb.factorizations) << k;
+    }
+    EXPECT_EQ(escapes, 1);
+    auto [diff, disp] = position_difference(a.result, b.result);
+    EXPECT_GT(disp, 1.0);
+    EXPECT_LT(diff, 1e-9 * disp) << diff << " mm of " << disp;
+}
+
 // The quadratic through six energies of a plane recovers its minimum (its gradient vanishes
 // there), and refuses a saddle and a sample that is not finite.
 TEST(Continuation, PlaneMinimumOfAQuadraticIsExact) {

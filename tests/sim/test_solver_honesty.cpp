@@ -429,6 +429,37 @@ TEST(SolverHonesty, TheFactorAtTheSolutionIsUsedOnlyWhereItIsThatHessian) {
     EXPECT_FALSE(free_solver.solve_at_solution(free_chain, b, x)) << "a shifted factor";
 }
 
+// A known saddle (NewtonOptions::saddle: a mode and a shift found on a smaller matrix) is
+// checked, not trusted: at a minimum, whose Hessian factorises, Newton converges where it
+// stands and takes no negative-curvature step along the hint; a hint of the wrong size is
+// ignored.
+TEST(SolverHonesty, AKnownSaddleIsCheckedNotTrusted) {
+    const int n = 40;
+    SpringChain chain(n, 1.0);
+    ASSERT_TRUE(solve_equilibrium(chain).converged);
+    std::vector<double> minimum;
+    chain.get(minimum);
+    Stability hint;
+    hint.lowest = -1;
+    hint.shift = 10;
+    hint.mode.assign(n, 0.0);
+    hint.mode[n / 2] = 1;
+    for (std::size_t size : {std::size_t(n), std::size_t(n + 1)}) {
+        hint.mode.resize(size, 0.0);
+        NewtonOptions o;
+        o.saddle = &hint;
+        chain.set(minimum);
+        NewtonSolver solver;
+        NewtonReport rep = solver.solve(chain, o);
+        ASSERT_TRUE(rep.converged) << rep.reason;
+        EXPECT_EQ(rep.perturbations, 0) << size;
+        EXPECT_EQ(rep.iterations, 0) << size;
+        std::vector<double> x;
+        chain.get(x);
+        EXPECT_EQ(x, minimum) << size;
+    }
+}
+
 // It always stops: a strand pinned at a single node and pushed along its axis (the straight
 // state is a maximum along the free rotation) ends with a report, in bounded work, also with a
 // small iteration limit and one step.
