@@ -293,6 +293,28 @@ void RodNetwork::cache_rest_state(Stencil& st) const {
 
 // ---- evaluation ----
 
+namespace {
+
+// The chunks a pass over n stencils is split into on `threads` threads: one below 4000
+// stencils, where a thread costs more than it saves.
+int chunk_count(std::size_t n, int threads) {
+    return threads <= 1 || n < 4000 ? 1 : threads;
+}
+
+// work(t, begin, end) over n items in `chunks` contiguous chunks, chunk t > 0 on a thread of
+// its own, chunk 0 on the caller's.
+template <class Work> void in_chunks(std::size_t n, int chunks, const Work& work) {
+    const auto c = static_cast<std::size_t>(chunks);
+    std::vector<std::thread> pool;
+    for (std::size_t t = 1; t < c; ++t)
+        pool.emplace_back([&, t] { work(static_cast<int>(t), n * t / c, n * (t + 1) / c); });
+    work(0, 0, n / c);
+    for (auto& th : pool)
+        th.join();
+}
+
+} // namespace
+
 int RodNetwork::assembly_threads() const {
     return m_options.threads > 0
                ? m_options.threads
@@ -312,30 +334,19 @@ double RodNetwork::evaluate(const std::vector<double>& q, unsigned mask,
                     stencil_energy<double>(st, gather_vars<double>(st, get));
         }
     };
-    Sums sum{};
-    // As the assembly: contiguous chunks of stencils, one per thread, their sums added in
-    // chunk order (the same total for the same thread count). The line search and the
-    // predictors evaluate several energies per Newton iteration.
+    // In the assembly's chunks, their sums added in chunk order (the same total for the same
+    // thread count): the line search and the predictors evaluate several energies per Newton
+    // iteration.
     const std::size_t ns = m_stencils.size();
-    const int threads = assembly_threads();
-    if (threads <= 1 || ns < 4000) {
-        add_range(0, ns, sum);
-    } else {
-        std::vector<Sums> part(static_cast<std::size_t>(threads - 1), Sums{});
-        std::vector<std::thread> pool;
-        for (int t = 1; t < threads; ++t)
-            pool.emplace_back([&, t] {
-                add_range(ns * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads),
-                          ns * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(threads),
-                          part[static_cast<std::size_t>(t - 1)]);
-            });
-        add_range(0, ns / static_cast<std::size_t>(threads), sum);
-        for (auto& th : pool)
-            th.join();
-        for (const Sums& p : part)
-            for (int k = 0; k < TERM_COUNT; ++k)
-                sum[static_cast<std::size_t>(k)] += p[static_cast<std::size_t>(k)];
-    }
+    const int chunks = chunk_count(ns, assembly_threads());
+    std::vector<Sums> part(static_cast<std::size_t>(chunks), Sums{});
+    in_chunks(ns, chunks, [&](int t, std::size_t begin, std::size_t end) {
+        add_range(begin, end, part[static_cast<std::size_t>(t)]);
+    });
+    Sums sum = part[0];
+    for (std::size_t t = 1; t < part.size(); ++t)
+        for (int k = 0; k < TERM_COUNT; ++k)
+            sum[static_cast<std::size_t>(k)] += part[t][static_cast<std::size_t>(k)];
     if (mask & (1u << static_cast<int>(Term::External)))
         for (std::size_t i = 0; i < q.size(); ++i)
             if (m_load[i] != 0)
@@ -941,35 +952,26 @@ void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hes
     };
     grad.assign(nf, 0.0);
     hess.assign(nnz, 0.0);
-    const int threads = assembly_threads();
-    if (threads <= 1 || ns < 4000) {
-        assemble(0, ns, grad.data(), hess.data());
-    } else {
-        // Stencils split in contiguous chunks, each thread into its own buffers (kept between
-        // calls: no fresh pages per iteration), then summed.
-        auto& g = m_thread_grad;
-        auto& h = m_thread_hess;
-        g.resize(threads - 1);
-        h.resize(threads - 1);
-        for (int t = 0; t + 1 < threads; ++t) {
-            g[t].assign(nf, 0.0);
-            h[t].assign(nnz, 0.0);
-        }
-        std::vector<std::thread> pool;
-        for (int t = 1; t < threads; ++t)
-            pool.emplace_back([&, t] {
-                assemble(ns * t / threads, ns * (t + 1) / threads, g[t - 1].data(),
-                         h[t - 1].data());
-            });
-        assemble(0, ns / threads, grad.data(), hess.data());
-        for (auto& th : pool)
-            th.join();
-        for (int t = 0; t + 1 < threads; ++t) {
-            for (std::size_t i = 0; i < nf; ++i)
-                grad[i] += g[t][i];
-            for (std::size_t k = 0; k < nnz; ++k)
-                hess[k] += h[t][k];
-        }
+    // Stencils split in contiguous chunks, each thread into its own buffers (kept between
+    // calls: no fresh pages per iteration), then summed.
+    const int chunks = chunk_count(ns, assembly_threads());
+    auto& g = m_thread_grad;
+    auto& h = m_thread_hess;
+    g.resize(static_cast<std::size_t>(chunks - 1));
+    h.resize(static_cast<std::size_t>(chunks - 1));
+    for (int t = 0; t + 1 < chunks; ++t) {
+        g[t].assign(nf, 0.0);
+        h[t].assign(nnz, 0.0);
+    }
+    in_chunks(ns, chunks, [&](int t, std::size_t begin, std::size_t end) {
+        assemble(begin, end, t == 0 ? grad.data() : g[t - 1].data(),
+                 t == 0 ? hess.data() : h[t - 1].data());
+    });
+    for (int t = 0; t + 1 < chunks; ++t) {
+        for (std::size_t i = 0; i < nf; ++i)
+            grad[i] += g[t][i];
+        for (std::size_t k = 0; k < nnz; ++k)
+            hess[k] += h[t][k];
     }
     for (std::size_t i = 0; i < nf; ++i)
         grad[i] -= m_load[m_free_index[i]];
