@@ -254,26 +254,21 @@ bool NewtonSolver::escape_saddle(Objective& f, const std::vector<double>& v,
 }
 
 bool NewtonSolver::known_saddle(const Stability& saddle, const std::vector<double>& h,
-                                const std::vector<double>& d, Stability& st) {
+                                const std::vector<double>& d, int& factorizations) {
     const std::size_t n = d.size();
     if (saddle.stable || saddle.mode.size() != n || !(saddle.shift > 0))
         return false;
     // Indefinite here (a minimum is never taken for a saddle on the hint's word), and H + mu D
     // positive definite: the factor second_order_field() solves with, as assess_stability()
     // would leave it.
-    st = Stability{};
-    st.factorizations = 1;
+    ++factorizations;
     if (checker().factorize(h, {}))
         return false;
     std::vector<double> shift(n);
     for (std::size_t i = 0; i < n; ++i)
         shift[i] = saddle.shift * d[i];
-    st.factorizations = 2;
-    if (!checker().factorize(h, shift))
-        return false;
-    st = saddle;
-    st.factorizations = 2;
-    return true;
+    ++factorizations;
+    return checker().factorize(h, shift);
 }
 
 void NewtonSolver::prepare(const Objective& f, LinearSolverKind kind) {
@@ -385,11 +380,12 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         if (done && (o.require_positive_definite && !o.naive)) {
             // A minimum only where the Hessian is positive definite up to neutral modes.
             Stability st;
-            if (!(it == 0 && o.saddle && known_saddle(*o.saddle, h, d, st))) {
-                rep.factorizations += st.factorizations; // a hint's checks that failed
+            if (it == 0 && o.saddle && known_saddle(*o.saddle, h, d, rep.factorizations)) {
+                st = *o.saddle;
+            } else {
                 st = assess_stability(checker(), m_pattern, h, d, o.neutral_eigenvalue);
+                rep.factorizations += st.factorizations;
             }
-            rep.factorizations += st.factorizations;
             if (st.stable) {
                 // Stable without a neutral mode: the first, unshifted factorisation succeeded
                 // and is the one in hand.

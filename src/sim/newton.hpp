@@ -133,10 +133,11 @@ class NewtonSolver {
     /// The factorisation for `f`'s pattern and `kind`, analysed when either changed.
     void prepare(const Objective& f, LinearSolverKind kind);
     SparseSolver& checker();
-    /// NewtonOptions::saddle at the Hessian values `h` (scale `d`): into `st` with checker()
-    /// holding the factor of H + mu D; false where it does not apply.
+    /// Whether NewtonOptions::saddle holds at the Hessian values `h` (scale `d`): H is
+    /// indefinite and H + mu D is not, checker() then holding the factor of H + mu D.
+    /// `factorizations` counts the checks' factorisations.
     bool known_saddle(const Stability& saddle, const std::vector<double>& h,
-                      const std::vector<double>& d, Stability& st);
+                      const std::vector<double>& d, int& factorizations);
     /// Steps from a saddle (gradient `g`) onto the branch below it along its lowest `mode`
     /// (NewtonOptions::second_order_escape: along Koiter's second-order path).
     bool escape_saddle(Objective& f, const std::vector<double>& mode, const std::vector<double>& g,
