@@ -244,6 +244,10 @@ double SparseSolver::factor_nonzeros() const {
     return is_cholmod(m_kind) && m->L ? m->c.lnz : 0.0;
 }
 
+double SparseSolver::factor_flops() const {
+    return is_cholmod(m_kind) && m->L ? m->c.fl : 0.0;
+}
+
 bool SparseSolver::factorize(const std::vector<double>& values, const std::vector<double>& shift) {
     if (m->n == 0) // nothing free: the empty matrix is positive definite
         return true;

@@ -50,6 +50,9 @@ class SparseSolver {
     /// Nonzeros of the Cholesky factor predicted by the symbolic analysis (the fill-in of the
     /// ordering; CHOLMOD kinds, 0 for the others).
     double factor_nonzeros() const;
+    /// Floating-point operations of one numeric factorisation, as the symbolic analysis
+    /// counts them (CHOLMOD kinds, 0 for the others).
+    double factor_flops() const;
     bool analyzed() const;
     /// Conjugate gradients: iterations of the last solve and whether it reached its tolerance
     /// (relative residual 1e-10 within 10 n iterations).

@@ -339,6 +339,14 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
     double accepted_energy = NAN; ///< the current state's energy where the line search knows it
     int floor_steps = 0;
     double last_step = 1e300, x_scale = 1;
+    // Chord steps: whether they may pay here, whether the factor in hand is the unshifted one
+    // of an earlier iterate of this solve, and what the last step did.
+    const bool chord_allowed =
+        is_direct(o.linear_solver) &&
+        m_chol->factor_flops() >
+            o.chord_above_flops_per_entry * static_cast<double>(m_pattern.row.size());
+    bool factor_reusable = false, last_chord = false;
+    double r_prev = INFINITY, last_alpha = 0;
     f.get(x);
     for (double v : x)
         x_scale = std::max(x_scale, std::abs(v));
@@ -405,15 +413,27 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
                 return rep;
             }
             ++rep.perturbations;
+            factor_reusable = false;
             if (!escape_saddle(f, st.mode, g, o.second_order_escape))
                 f.perturb(o.perturbation, static_cast<unsigned>(rep.perturbations));
             mu = 0;
             continue;
         }
-        // Factorise, regularising when the Hessian is not positive definite.
-        bool pd_at_zero = false;
-        bool ok = false;
-        for (;;) {
+        // Close to convergence, where a factorisation costs more than an assembly: a step with
+        // the previous iteration's factor (a chord step) where the last step predicts it lands
+        // below the tolerance, or where the last chord step contracted by 10x or more.
+        bool chord = false;
+        if (chord_allowed && factor_reusable && mu == 0 && !done && last_alpha == 1) {
+            const double rate = rep.residual / r_prev;
+            chord = rate * rep.residual <= 0.5 * o.force_tolerance_n || (last_chord && rate <= 0.1);
+        }
+        r_prev = rep.residual;
+        last_chord = chord;
+        bool pd_at_zero = chord;
+        bool ok = chord;
+        if (chord)
+            ++rep.chord_steps;
+        while (!chord) {
             shift.assign(n, 0.0);
             if (mu > 0)
                 for (std::size_t i = 0; i < n; ++i)
@@ -424,8 +444,10 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
             rep.factor_s += seconds_since(tf);
             if (ok) {
                 pd_at_zero = mu == 0;
+                factor_reusable = pd_at_zero;
                 break;
             }
+            factor_reusable = false;
             if (!more_regularisation(std::string("the Hessian is not positive definite (") +
                                      (o.naive ? "plain Newton" : "Newton without regularisation") +
                                      " stops here)"))
@@ -489,6 +511,10 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
                 break;
             }
         }
+        if (!accepted && chord) { // no decrease along the chord step: factorise here instead
+            factor_reusable = false;
+            continue;
+        }
         if (!accepted) {
             if (regularize && mu < o.mu_max) {
                 mu = std::max(o.mu_min, mu * 10);
@@ -497,6 +523,7 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
             rep.reason = "the line search found no decrease";
             return rep;
         }
+        last_alpha = alpha;
         last_step = 0;
         for (std::size_t i = 0; i < n; ++i)
             last_step = std::max(last_step, std::abs(trial[i] - x[i]));

@@ -7,6 +7,7 @@
 #include "sim/objective.hpp"
 
 #include <chrono>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -55,6 +56,18 @@ struct NewtonOptions {
     /// are ~1e-12 at 2000 edges per strand; round-off in the Rayleigh quotient is ~1e-16.
     double neutral_eigenvalue = 1e-14;
     WorkBudget* budget = nullptr; ///< shared across solves of one run; none: max_iterations only
+    /// Chord steps, where one factorisation costs more than this many floating-point
+    /// operations per Hessian entry (CHOLMOD's count for the ordering in use; an assembly costs
+    /// about the same per entry at every size, the factorisation more the larger the patch):
+    /// an iteration close to convergence solves with the previous iteration's factor instead
+    /// of factorising again where the last step's contraction predicts the step lands below
+    /// half the tolerance, or where the last chord step contracted the residual 10x or more.
+    /// A chord step that finds no decrease is taken again with a fresh factor; convergence is
+    /// still only declared at a factorised, positive-definite Hessian. Infinity: never. On for
+    /// simulate from 100 (the 50 x 50 pull's 3D model, 149 flops per entry, where a
+    /// factorisation costs 1.3 assemblies on two threads; the 20 x 20 pull's has 56 and costs
+    /// 0.6).
+    double chord_above_flops_per_entry = std::numeric_limits<double>::infinity();
     /// The start is known to be a saddle: its lowest mode (over the free DoFs, D-normalised)
     /// and a shift mu that makes H + mu D positive definite, found on a smaller matrix (the
     /// out-of-plane block of a planar state, where the 3D Hessian is block diagonal). At the
@@ -104,6 +117,7 @@ struct NewtonReport {
     double assembly_s = 0, factor_s = 0, solve_s = 0;
     /// Of H or H + mu D, failed ones included: the steps' and the stability tests'.
     int factorizations = 0;
+    int chord_steps = 0; ///< steps solved with the previous iteration's factor
 };
 
 /// Keeps the symbolic factorisation across Newton steps and load steps.

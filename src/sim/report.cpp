@@ -99,6 +99,8 @@ std::string simulation_json(const SimulationResult& r, const std::string& design
                          {"residual_N", residual(s.newton.residual)},
                          {"residuals_N", history},
                          {"regularized_iterations", s.newton.regularized_steps},
+                         {"chord_iterations", s.newton.chord_steps},
+                         {"factorizations", s.newton.factorizations},
                          {"perturbations", s.newton.perturbations},
                          {"predictor", to_string(s.predictor)},
                          {"reason", s.newton.reason}});

@@ -19,7 +19,7 @@ struct SimulationOptions {
     ModelOptions model;
     /// Newton's options for the load steps; the saddle step follows the buckled branch to
     /// second order (NewtonOptions::second_order_escape).
-    NewtonOptions newton = {.second_order_escape = true};
+    NewtonOptions newton = {.second_order_escape = true, .chord_above_flops_per_entry = 100};
     std::string file;              ///< design file, for messages
     int max_step_halvings = 8;     ///< in a row, on one load step
     int max_total_halvings = 40;   ///< over the whole run

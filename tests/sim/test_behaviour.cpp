@@ -247,6 +247,44 @@ TEST(Behaviour, CombinedPredictorReachesTheSameStateSooner) {
     EXPECT_LT(diff, 1e-6 * disp) << diff << " mm of " << disp;
 }
 
+// Chord steps (the previous iteration's factor reused close to convergence) change the cost,
+// not the answer: forced on, the 14 x 14 fused pull (off by default at its 3D model's ~50
+// flops per Hessian entry) takes 8 and needs 45 factorisations in all against 47, each step still
+// ends on a factorised Hessian (a step's factorisations cover its iterations that were not chord
+// steps, plus the final check), and the state is the one without them (compared at 1e-3 of the
+// tolerance).
+TEST(Behaviour, ChordStepsSaveFactorisationsNotAccuracy) {
+    auto d = design::parse_design(diagonal_pull_json(14), "pull14.json");
+    auto g = design::build_strand_graph(d);
+    SimulationOptions with, without; // without: the default, off below 100 flops per entry
+    with.newton.chord_above_flops_per_entry = 0;
+    auto count = [](const SimulationResult& r, int NewtonReport::*field) {
+        int n = 0;
+        for (const auto& st : r.steps)
+            n += st.newton.*field;
+        return n;
+    };
+    auto a = simulate(g, *d.simulation, SEC, with), b = simulate(g, *d.simulation, SEC, without);
+    ASSERT_TRUE(a.converged) << a.reason;
+    ASSERT_TRUE(b.converged) << b.reason;
+    EXPECT_EQ(a.model, "3d");
+    EXPECT_GE(count(a, &NewtonReport::chord_steps), 3);
+    EXPECT_EQ(count(b, &NewtonReport::chord_steps), 0);
+    EXPECT_LT(count(a, &NewtonReport::factorizations), count(b, &NewtonReport::factorizations));
+    for (const auto& st : a.steps)
+        EXPECT_GE(st.newton.factorizations, st.newton.iterations - st.newton.chord_steps + 1)
+            << "load " << st.load_factor;
+    with.tolerance_scale = without.tolerance_scale = 1e-3;
+    a = simulate(g, *d.simulation, SEC, with);
+    b = simulate(g, *d.simulation, SEC, without);
+    ASSERT_TRUE(a.converged) << a.reason;
+    ASSERT_TRUE(b.converged) << b.reason;
+    EXPECT_GE(count(a, &NewtonReport::chord_steps), 1);
+    auto [diff, disp] = position_difference(a, b);
+    EXPECT_GT(disp, 1.0);
+    EXPECT_LT(diff, 1e-6 * disp) << diff << " mm of " << disp;
+}
+
 // The assembly's closed forms reach the state the DoF-seeded jets (the
 // reference, the derivatives before them) reach, to 1e-6 of the largest displacement: in 3D
 // after buckling, planar along a sliding mechanism, and the actuation sheet's large slides.
