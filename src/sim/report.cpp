@@ -448,10 +448,11 @@ std::string simulation_pvd(const SimulationResult& r, const std::vector<std::str
 }
 
 std::string simulation_summary(const SimulationResult& r) {
-    int iters = 0, regularized = 0;
+    int iters = 0, regularized = 0, chords = 0;
     for (const auto& s : r.steps) {
         iters += s.newton.iterations;
         regularized += s.newton.regularized_steps;
+        chords += s.newton.chord_steps;
     }
     double total = 0;
     for (double e : r.energy)
@@ -468,7 +469,9 @@ std::string simulation_summary(const SimulationResult& r) {
            "\n";
     out +=
         "  " + std::to_string(r.steps.size()) + " load steps, " + std::to_string(iters) +
-        " Newton iterations (" + std::to_string(regularized) + " regularised), residual " +
+        " Newton iterations (" + std::to_string(regularized) + " regularised" +
+        (chords > 0 ? ", " + std::to_string(chords) + " chord steps" : std::string()) +
+        "), residual " +
         (r.steps.empty() ? std::string("-") : scientific(r.steps.back().newton.residual) + " N") +
         ", " + format_fixed(r.seconds, 2) + " s\n";
     if (r.converged) {

@@ -5,6 +5,7 @@
 #include "design/design.hpp"
 #include "sim/continuation.hpp"
 #include "sim/network.hpp"
+#include "sim/report.hpp"
 #include "sim/simulate.hpp"
 #include "sim_fixtures.hpp"
 
@@ -274,6 +275,9 @@ TEST(Behaviour, ChordStepsSaveFactorisationsNotAccuracy) {
     for (const auto& st : a.steps)
         EXPECT_GE(st.newton.factorizations, st.newton.iterations - st.newton.chord_steps + 1)
             << "load " << st.load_factor;
+    EXPECT_NE(simulation_summary(a).find(" chord steps"), std::string::npos);
+    EXPECT_EQ(simulation_summary(b).find(" chord steps"), std::string::npos);
+    EXPECT_NE(simulation_json(a, "pull14").find("\"chord_iterations\""), std::string::npos);
     with.tolerance_scale = without.tolerance_scale = 1e-3;
     a = simulate(g, *d.simulation, SEC, with);
     b = simulate(g, *d.simulation, SEC, without);
