@@ -249,11 +249,11 @@ TEST(Behaviour, CombinedPredictorReachesTheSameStateSooner) {
 }
 
 // Chord steps (the previous iteration's factor reused close to convergence) change the cost,
-// not the answer: forced on, the 14 x 14 fused pull (off by default at its 3D model's ~50
-// flops per Hessian entry) takes 8 and needs 45 factorisations in all against 47, each step still
-// ends on a factorised Hessian (a step's factorisations cover its iterations that were not chord
-// steps, plus the final check), and the state is the one without them (compared at 1e-3 of the
-// tolerance).
+// not the answer: forced on, the 14 x 14 fused pull (off by default: its 3D model has fewer
+// flops per Hessian entry than the 20 x 20's 56) takes 8 and needs 45 factorisations in all against
+// 47, each step still ends on a factorised Hessian (a step's factorisations cover its iterations
+// that were not chord steps, plus the final check), and the state is the one without them (compared
+// at 1e-3 of the tolerance).
 TEST(Behaviour, ChordStepsSaveFactorisationsNotAccuracy) {
     auto d = design::parse_design(diagonal_pull_json(14), "pull14.json");
     auto g = design::build_strand_graph(d);
