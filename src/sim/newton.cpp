@@ -346,7 +346,7 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         m_chol->factor_flops() >
             o.chord_above_flops_per_entry * static_cast<double>(m_pattern.row.size());
     bool factor_reusable = false, last_chord = false;
-    double r_prev = INFINITY, last_alpha = 0;
+    double last_alpha = 0;
     f.get(x);
     for (double v : x)
         x_scale = std::max(x_scale, std::abs(v));
@@ -424,22 +424,24 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         // below the tolerance, or where the last chord step contracted by 10x or more.
         bool chord = false;
         if (chord_allowed && factor_reusable && mu == 0 && !done && last_alpha == 1) {
-            const double rate = rep.residual / r_prev;
+            // The factor is an earlier iteration's: the history holds the last one's residual.
+            const auto& history = rep.residual_history;
+            const double rate = rep.residual / history[history.size() - 2];
             chord = rate * rep.residual <= 0.5 * o.force_tolerance_n || (last_chord && rate <= 0.1);
         }
-        r_prev = rep.residual;
         last_chord = chord;
-        bool pd_at_zero = chord;
-        bool ok = chord;
         if (chord)
             ++rep.chord_steps;
+        bool pd_at_zero = chord; // the factor reused is an unshifted one
+        // Otherwise factorise, regularising when the Hessian is not positive definite (the
+        // loop ends at a factor or returns).
         while (!chord) {
             shift.assign(n, 0.0);
             if (mu > 0)
                 for (std::size_t i = 0; i < n; ++i)
                     shift[i] = mu * d[i];
             auto tf = Clock::now();
-            ok = m_chol->factorize(h, mu > 0 ? shift : std::vector<double>{});
+            const bool ok = m_chol->factorize(h, mu > 0 ? shift : std::vector<double>{});
             ++rep.factorizations;
             rep.factor_s += seconds_since(tf);
             if (ok) {
