@@ -339,8 +339,8 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
     double accepted_energy = NAN; ///< the current state's energy where the line search knows it
     int floor_steps = 0;
     double last_step = 1e300, x_scale = 1;
-    // Chord steps: whether they may pay here, whether the factor in hand is the unshifted one
-    // of an earlier iterate of this solve, and what the last step did.
+    // Chord steps: whether they may pay here, whether the factor in hand is an unshifted one
+    // of this solve (then the next step is not regularised either), and what the last step did.
     const bool chord_allowed =
         is_direct(o.linear_solver) &&
         m_chol->factor_flops() >
@@ -432,7 +432,6 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         last_chord = chord;
         if (chord)
             ++rep.chord_steps;
-        bool pd_at_zero = chord; // the factor reused is an unshifted one
         // Otherwise factorise, regularising when the Hessian is not positive definite (the
         // loop ends at a factor or returns).
         while (!chord) {
@@ -445,8 +444,7 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
             ++rep.factorizations;
             rep.factor_s += seconds_since(tf);
             if (ok) {
-                pd_at_zero = mu == 0;
-                factor_reusable = pd_at_zero;
+                factor_reusable = mu == 0;
                 break;
             }
             factor_reusable = false;
@@ -531,7 +529,7 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
             last_step = std::max(last_step, std::abs(trial[i] - x[i]));
         f.set(trial);
         f.accept();
-        mu = pd_at_zero ? 0 : mu / 10;
+        mu = factor_reusable ? 0 : mu / 10; // unshifted: no regularisation next
         if (mu < o.mu_min)
             mu = 0;
     }
