@@ -14,6 +14,7 @@
 #include "sim/linear_solver.hpp"
 #include "sim/network.hpp"
 #include "sim/simulate.hpp"
+#include "support/pull_design.hpp"
 
 #include <chrono>
 #include <cstdio>
@@ -132,17 +133,7 @@ void iteration_parts(sim::RodNetwork& net, const char* what) {
 // One n x n fused grid pulled along its diagonal (the 20 x 20 pull at the same strain): time,
 // iterations, the per-iteration parts and the peak memory of this process.
 void pull(int n, bool steps, const char* solver) {
-    char conn[1024];
-    const double c = 2.0 * (n - 1), by = 3.0 * (n - 1) / 19.0;
-    std::snprintf(conn, sizeof conn, R"(, "simulation": {"steps": 10,
-      "fix": [{"region": {"min_mm": [%g, %g], "max_mm": [%g, %g]}}],
-      "displace": [{"region": {"min_mm": [%g, %g], "max_mm": [%g, %g]}, "by_mm": [%g, %g]}]})",
-                  -c - 1, -c - 1, -c + 1, -c + 1, c - 1, c - 1, c + 1, c + 1, by, by);
-    std::string json =
-        std::string(R"({"pdwcam": 1, "printer": "prusa-xl", "patterns": [{"type": "grid", "id": "g",
-      "rows": )") +
-        std::to_string(n) + R"(, "columns": )" + std::to_string(n) +
-        R"(, "pitch_mm": 4, "overhang_mm": 4, "connections": {"default": "fused"}}])" + conn + "}";
+    const std::string json = test::diagonal_pull_json(n);
     auto d = design::parse_design(json, "bench.json");
     auto g = design::build_strand_graph(d);
     double t0 = now_s();

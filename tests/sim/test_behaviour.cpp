@@ -8,6 +8,7 @@
 #include "sim/report.hpp"
 #include "sim/simulate.hpp"
 #include "sim_fixtures.hpp"
+#include "support/pull_design.hpp"
 
 #include <algorithm>
 #include <array>
@@ -199,18 +200,7 @@ TEST(Continuation, PlaneMinimumOfAQuadraticIsExact) {
     EXPECT_FALSE(plane_minimum(e, a, b));
 }
 
-// The fused n x n grid at 4 mm pitch pulled along its diagonal (bench_sim pull n).
-std::string diagonal_pull_json(int n) {
-    const double c = 2.0 * (n - 1), by = 3.0 * (n - 1) / 19.0;
-    char buf[1024];
-    std::snprintf(buf, sizeof buf, R"({"pdwcam": 1, "patterns": [{"type": "grid", "id": "g",
-      "rows": %d, "columns": %d, "pitch_mm": 4, "overhang_mm": 4,
-      "connections": {"default": "fused"}}], "simulation": {"steps": 10,
-      "fix": [{"region": {"min_mm": [%g, %g], "max_mm": [%g, %g]}}],
-      "displace": [{"region": {"min_mm": [%g, %g], "max_mm": [%g, %g]}, "by_mm": [%g, %g]}]}})",
-                  n, n, -c - 1, -c - 1, -c + 1, -c + 1, c - 1, c - 1, c + 1, c + 1, by, by);
-    return buf;
-}
+using pdw::test::diagonal_pull_json;
 
 // The combined predictor (the lowest point of the plane the tangent and the secant span)
 // changes the cost, not the answer: the 16 x 16 fused pull's buckled steps start from it, in
