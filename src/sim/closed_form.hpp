@@ -181,6 +181,11 @@ Partial dot_partial(const V3<Jet<NA>>& u, const int* ia, const V3<Jet<NB>>& w, c
     return p;
 }
 
+/// A vector of jets' values.
+template <int N> V3<double> value_of(const V3<Jet<N>>& v) {
+    return {v.x.v, v.y.v, v.z.v};
+}
+
 /// A material frame with m2 = t x m1, as jets.
 template <int N> struct FrameJets { V3<Jet<N>> t, m1, m2; };
 
@@ -200,6 +205,174 @@ void frame_dots(const FrameJets<NA>& a, const int* ia, const FrameJets<NB>& b, c
     d[4] = dot_partial(a.t, ia, b.m2, ib);
     d[5] = dot_partial(a.m1, ia, b.m1, ib);
     d[6] = dot_partial(a.m1, ia, b.m2, ib);
+}
+
+/// The material frame of an edge (material_frame: the stored reference frame transported to
+/// the edge's tangent, turned by its twist) as jets over the edge vector e (variables 0-2) and
+/// the twist theta (variable 3), by hand: the tangent t = e / |e| and the transported reference
+/// directors d1, d2 (d2 = t x d1: parallel transport is a rotation) are jets over e alone, and
+/// the twist turns them, m1 = cos(theta) d1 + sin(theta) d2, m2 = t x m1 = -sin(theta) d1 +
+/// cos(theta) d2, so its derivatives are the frame itself: dm1/dtheta = m2, dm2/dtheta = -m1.
+inline FrameJets<4> edge_frame_jets(const double* e, const V3<double>& ref_t,
+                                    const V3<double>& ref_d1, double theta) {
+    using J = Jet<3>;
+    // t_i = e_i / l: dt_i/de_j = (d_ij - t_i t_j) / l, and
+    // d2t_i/de_j de_k = (3 t_i t_j t_k - d_ij t_k - d_ik t_j - d_jk t_i) / l^2.
+    const double l = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    const double tv[3] = {e[0] / l, e[1] / l, e[2] / l}, il = 1 / l, il2 = il * il;
+    J t[3];
+    for (int i = 0; i < 3; ++i) {
+        t[i].v = tv[i];
+        for (int j = 0; j < 3; ++j)
+            t[i].g[j] = ((i == j ? 1.0 : 0.0) - tv[i] * tv[j]) * il;
+        for (int j = 0, q = 0; j < 3; ++j)
+            for (int k = 0; k <= j; ++k, ++q)
+                t[i].h[q] = (3 * tv[i] * tv[j] * tv[k] - (i == j ? tv[k] : 0.0) -
+                             (i == k ? tv[j] : 0.0) - (j == k ? tv[i] : 0.0)) *
+                            il2;
+    }
+    const V3<J> tj{t[0], t[1], t[2]};
+    // transport_const for both directors, sharing b = ref_t x t, c = ref_t . t and 1 / (1 + c):
+    // u -> c u + b x u + (b . u) / (1 + c) b.
+    const V3<J> b = scaled(-1.0, cross(tj, ref_t));
+    const J c = dot(tj, ref_t);
+    const J k = 1.0 / (1.0 + c);
+    auto transported = [&](const V3<double>& u) {
+        return scaled(c, lift<J>(u)) + cross(b, u) + scaled(dot(b, u) * k, b);
+    };
+    const V3<J> d1 = transported(ref_d1), d2 = transported(cross(ref_t, ref_d1));
+    const double cs = std::cos(theta), sn = std::sin(theta);
+    // m = p d1 + q d2 with (p, q) = (cos, sin) for m1 and (-sin, cos) for m2; its theta
+    // derivative is the other director (dm1 = m2, dm2 = -m1).
+    auto turned = [&](const J& u1, const J& u2, double p, double q, double dp, double dq) {
+        Jet<4> r;
+        r.v = p * u1.v + q * u2.v;
+        for (int i = 0; i < 3; ++i)
+            r.g[i] = p * u1.g[i] + q * u2.g[i];
+        r.g[3] = dp * u1.v + dq * u2.v;
+        for (int q3 = 0; q3 < 6; ++q3)
+            r.h[q3] = p * u1.h[q3] + q * u2.h[q3];
+        for (int i = 0; i < 3; ++i)
+            r.h[6 + i] = dp * u1.g[i] + dq * u2.g[i];
+        r.h[9] = -r.v; // d2 m / d theta^2 = -m
+        return r;
+    };
+    auto lifted = [](const J& u) { // a jet over e alone, in the four variables
+        Jet<4> r;
+        r.v = u.v;
+        for (int i = 0; i < 3; ++i)
+            r.g[i] = u.g[i];
+        r.g[3] = 0;
+        for (int q = 0; q < 6; ++q)
+            r.h[q] = u.h[q];
+        for (int q = 6; q < 10; ++q)
+            r.h[q] = 0;
+        return r;
+    };
+    FrameJets<4> f;
+    f.t = {lifted(t[0]), lifted(t[1]), lifted(t[2])};
+    f.m1 = {turned(d1.x, d2.x, cs, sn, -sn, cs), turned(d1.y, d2.y, cs, sn, -sn, cs),
+            turned(d1.z, d2.z, cs, sn, -sn, cs)};
+    f.m2 = {turned(d1.x, d2.x, -sn, cs, -cs, -sn), turned(d1.y, d2.y, -sn, cs, -cs, -sn),
+            turned(d1.z, d2.z, -sn, cs, -cs, -sn)};
+    return f;
+}
+
+/// The derivatives of F(D) (F's jet over the seven frame dot products, frame_dots' order)
+/// added to g and h over the frames' inputs ia (NA, frame a's) and ib (NB, frame b's), without
+/// forming the dots' own Hessians: each D_k = u . w is bilinear in a vector u of frame a and w
+/// of frame b, so sum_k F_k Hess D_k is, per vector of a and component, one weighted Hessian of
+/// that component (and the same for b) plus the outer products of the two frames' gradients.
+/// Equals frame_dots then compose<7> (tested).
+template <int NA, int NB>
+void bend_twist_of_frames(const Jet<7>& F, const FrameJets<NA>& a, const int* ia,
+                          const FrameJets<NB>& b, const int* ib, double* g, double* h) {
+    constexpr int N = NA + NB;
+    // Which vector of a (u) and of b (w) each dot pairs: t, m1, m2 = 0, 1, 2.
+    constexpr int U[7] = {0, 1, 0, 2, 0, 1, 1}, W[7] = {0, 0, 1, 0, 2, 1, 2};
+    const V3<Jet<NA>>* av[3] = {&a.t, &a.m1, &a.m2};
+    const V3<Jet<NB>>* bv[3] = {&b.t, &b.m1, &b.m2};
+    auto comp = [](const auto& v, int c) -> const auto& {
+        return c == 0 ? v.x : c == 1 ? v.y : v.z;
+    };
+    // The dots' gradients G (rows) over the N inputs.
+    double G[7][N];
+    for (int k = 0; k < 7; ++k) {
+        for (int i = 0; i < N; ++i)
+            G[k][i] = 0;
+        for (int c = 0; c < 3; ++c) {
+            const Jet<NA>& ua = comp(*av[U[k]], c);
+            const Jet<NB>& wb = comp(*bv[W[k]], c);
+            for (int i = 0; i < NA; ++i)
+                G[k][i] += wb.v * ua.g[i];
+            for (int j = 0; j < NB; ++j)
+                G[k][NA + j] += ua.v * wb.g[j];
+        }
+    }
+    double gl[N] = {}, hl[N * (N + 1) / 2] = {};
+    for (int k = 0; k < 7; ++k)
+        for (int i = 0; i < N; ++i)
+            gl[i] += F.g[k] * G[k][i];
+    // sum_k F_k Hess D_k: per vector and component of a, the weight sum_k F_k w_k,c on its
+    // Hessian and the b-gradient sum_k F_k grad w_k,c on its gradient; of b, the weight
+    // sum_k F_k u_k,c on its Hessian.
+    for (int v = 0; v < 3; ++v)
+        for (int c = 0; c < 3; ++c) {
+            double wa = 0, bg[NB] = {};
+            double wbw = 0;
+            for (int k = 0; k < 7; ++k) {
+                if (U[k] == v) {
+                    const Jet<NB>& wb = comp(*bv[W[k]], c);
+                    wa += F.g[k] * wb.v;
+                    for (int j = 0; j < NB; ++j)
+                        bg[j] += F.g[k] * wb.g[j];
+                }
+                if (W[k] == v)
+                    wbw += F.g[k] * comp(*av[U[k]], c).v;
+            }
+            const Jet<NA>& ua = comp(*av[v], c);
+            if (wa != 0)
+                for (int t = 0; t < NA * (NA + 1) / 2; ++t)
+                    hl[t] += wa * ua.h[t];
+            for (int j = 0; j < NB; ++j) {
+                double* row = hl + (NA + j) * (NA + j + 1) / 2;
+                for (int i = 0; i < NA; ++i)
+                    row[i] += bg[j] * ua.g[i];
+            }
+            if (wbw != 0) {
+                const Jet<NB>& wb = comp(*bv[v], c);
+                for (int j = 0, t = 0; j < NB; ++j) {
+                    double* row = hl + (NA + j) * (NA + j + 1) / 2 + NA;
+                    for (int q = 0; q <= j; ++q, ++t)
+                        row[q] += wbw * wb.h[t];
+                }
+            }
+        }
+    // G^T F_zz G.
+    for (int k = 0; k < 7; ++k) {
+        double w[N];
+        for (int i = 0; i < N; ++i) {
+            double acc = 0;
+            for (int l = 0; l < 7; ++l)
+                acc += F.h[k >= l ? k * (k + 1) / 2 + l : l * (l + 1) / 2 + k] * G[l][i];
+            w[i] = acc;
+        }
+        for (int r = 0, t = 0; r < N; ++r) {
+            const double gr = G[k][r];
+            for (int q = 0; q <= r; ++q, ++t)
+                hl[t] += gr * w[q];
+        }
+    }
+    int idx[N];
+    for (int i = 0; i < NA; ++i)
+        idx[i] = ia[i];
+    for (int j = 0; j < NB; ++j)
+        idx[NA + j] = ib[j];
+    for (int r = 0, t = 0; r < N; ++r) {
+        g[idx[r]] += gl[r];
+        for (int q = 0; q <= r; ++q, ++t)
+            add_lower(h, idx[r], idx[q], hl[t]);
+    }
 }
 
 /// Bending and twisting energy as a function of the seven frame dot products (frame_dots'

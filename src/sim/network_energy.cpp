@@ -723,14 +723,26 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
     const double GJ = E / (2 * (1 + m_section.poisson)) * m_section.torsion_j();
     // The material frame of edge k (inputs: its vector and twist) as jets in 4 variables.
     auto edge_frame = [&](int k, int slot) {
-        using J = Jet<4>;
         const int eg = st.edge[slot];
-        V3<J> zero{J(0.0), J(0.0), J(0.0)};
-        V3<J> b{J::variable(e[k][0], 0), J::variable(e[k][1], 1), J::variable(e[k][2], 2)};
-        return frame_jets(
-            material_frame(zero, b, V3<double>{m_ref_t[eg][0], m_ref_t[eg][1], m_ref_t[eg][2]},
-                           V3<double>{m_ref_d1[eg][0], m_ref_d1[eg][1], m_ref_d1[eg][2]},
-                           J::variable(x0.twist[slot], 3)));
+        return edge_frame_jets(e[k], V3<double>{m_ref_t[eg][0], m_ref_t[eg][1], m_ref_t[eg][2]},
+                               V3<double>{m_ref_d1[eg][0], m_ref_d1[eg][1], m_ref_d1[eg][2]},
+                               x0.twist[slot]);
+    };
+    // Where the rest state is cached, F(D) composes with the two frames directly
+    // (bend_twist_of_frames); otherwise the dots are intermediates beside the rest state's.
+    auto frames_energy = [&](const auto& fa, const int* ia, const auto& fb, const int* ib,
+                             double scale, Partial* D) {
+        if (!st.cached) {
+            frame_dots(fa, ia, fb, ib, D);
+            return;
+        }
+        const V3<double> at = value_of(fa.t), a1 = value_of(fa.m1), a2 = value_of(fa.m2);
+        const V3<double> bt = value_of(fb.t), b1 = value_of(fb.m1), b2 = value_of(fb.m2);
+        const double dv[7] = {dot(at, bt), dot(a1, bt), dot(at, b1), dot(a2, bt),
+                              dot(at, b2), dot(a1, b1), dot(a1, b2)};
+        const Jet<7> F = bend_twist_of_dots_derivatives(dv, st.c_k1, st.c_k2, st.c_tw, st.c_len,
+                                                        EI_out, EI_in, GJ, scale);
+        bend_twist_of_frames(F, fa, ia, fb, ib, g_in, h_in);
     };
     Partial D[11]; // the seven frame dot products, then the rest quantities if not cached
     double scale = st.stiff;
@@ -739,7 +751,7 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         const int ia[4] = {ie[0][0], ie[0][1], ie[0][2], twist_input(0)};
         edge_input(1, last - 1, last);
         const int ib[4] = {ie[1][0], ie[1][1], ie[1][2], twist_input(1)};
-        frame_dots(edge_frame(0, 0), ia, edge_frame(1, 1), ib, D);
+        frames_energy(edge_frame(0, 0), ia, edge_frame(1, 1), ib, scale, D);
     } else {
         edge_input(0, 0, 1);
         const int ia[4] = {ie[0][0], ie[0][1], ie[0][2], twist_input(0)};
@@ -759,20 +771,13 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         const FrameJets<3> fj =
             frame_jets(Frame<J>{rotate_by(w, rot(st.t_rest)), rotate_by(w, rot({0, 0, 1}))});
         const FrameJets<4> fe = edge_frame(0, 0);
-        if (st.arriving)
-            frame_dots(fe, ia, fj, iw, D);
-        else
-            frame_dots(fj, iw, fe, ia, D);
         scale *= m_options.joint_coupling;
+        if (st.arriving)
+            frames_energy(fe, ia, fj, iw, scale, D);
+        else
+            frames_energy(fj, iw, fe, ia, scale, D);
     }
-    if (st.cached) {
-        double dv[7];
-        for (int k = 0; k < 7; ++k)
-            dv[k] = D[k].v;
-        const Jet<7> F = bend_twist_of_dots_derivatives(dv, st.c_k1, st.c_k2, st.c_tw, st.c_len,
-                                                        EI_out, EI_in, GJ, scale);
-        compose<7>(F, D, g_in, h_in);
-    } else {
+    if (!st.cached) {
         rest_inputs();
         // The Voronoi length is half the two rest edges (Bend) or the half edge (Joint): the
         // rest state's own length.

@@ -537,6 +537,110 @@ TEST(FreeEnergies, BendTwistOfFrameDotsByHandEqualsJets) {
                 1e-12 * std::max(1.0, e_frames));
 }
 
+// A random unit vector and a random unit vector normal to it.
+void random_frame(std::mt19937& rng, V3<double>& t, V3<double>& d1) {
+    std::uniform_real_distribution<double> u(-1, 1);
+    t = {u(rng), u(rng), u(rng)};
+    t = scaled(1 / norm(t), t);
+    V3<double> w{u(rng), u(rng), u(rng)};
+    d1 = cross(t, w);
+    d1 = scaled(1 / norm(d1), d1);
+}
+
+// An edge's material frame by hand (the assembly's) against the jets of material_frame (the
+// reference), for edges of random lengths and directions, twisted up to 3 rad, transported
+// from random reference frames within ~80 degrees of their tangents.
+TEST(FreeEnergies, EdgeFrameByHandEqualsJets) {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int trial = 0; trial < 50; ++trial) {
+        V3<double> ref_t, ref_d1;
+        random_frame(rng, ref_t, ref_d1);
+        V3<double> dir{u(rng), u(rng), u(rng)};
+        dir = scaled(1 / norm(dir), dir);
+        if (dot(dir, ref_t) < 0.2)
+            dir = scaled(0.5, dir + ref_t);
+        const double len = 0.6 + 0.25 * u(rng);
+        const double e[3] = {len * dir.x, len * dir.y, len * dir.z};
+        const double theta = 3 * u(rng);
+        using J = Jet<4>;
+        const V3<J> zero{J(0.0), J(0.0), J(0.0)};
+        const V3<J> b{J::variable(e[0], 0), J::variable(e[1], 1), J::variable(e[2], 2)};
+        const FrameJets<4> ref =
+            frame_jets(material_frame(zero, b, ref_t, ref_d1, J::variable(theta, 3)));
+        const FrameJets<4> hand = edge_frame_jets(e, ref_t, ref_d1, theta);
+        const V3<J>* r[3] = {&ref.t, &ref.m1, &ref.m2};
+        const V3<J>* h[3] = {&hand.t, &hand.m1, &hand.m2};
+        const char* names[3] = {"t", "m1", "m2"};
+        for (int v = 0; v < 3; ++v) {
+            expect_same_jet(h[v]->x, r[v]->x, names[v]);
+            expect_same_jet(h[v]->y, r[v]->y, names[v]);
+            expect_same_jet(h[v]->z, r[v]->z, names[v]);
+        }
+    }
+}
+
+// The bending-twisting energy composed with the two frames directly (the assembly's) against
+// the seven dot products as intermediates (frame_dots and compose<7>): for two edges' frames
+// and for an edge's frame with a joint's (3 inputs, either order), the frames' inputs
+// interleaved in the stencil's input numbering.
+TEST(FreeEnergies, BendTwistOfFramesEqualsTheComposedDots) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-1, 1);
+    auto edge = [&](V3<double> ref_t, V3<double> ref_d1) {
+        const V3<double> p{u(rng), u(rng), u(rng)};
+        const V3<double> d = scaled(0.5, ref_t + scaled(0.3, p));
+        const double e[3] = {d.x, d.y, d.z};
+        return edge_frame_jets(e, ref_t, ref_d1, 0.5 * u(rng));
+    };
+    auto joint = [&](V3<double> t, V3<double> m1) {
+        using J = Jet<3>;
+        const V3<J> w{J::variable(0.1 * u(rng), 0), J::variable(0.1 * u(rng), 1),
+                      J::variable(0.1 * u(rng), 2)};
+        return frame_jets(Frame<J>{rotate_by(w, t), rotate_by(w, m1)});
+    };
+    auto check = [&](const auto& fa, const int* ia, const auto& fb, const int* ib, int n,
+                     const char* what) {
+        const V3<double> at = value_of(fa.t), a1 = value_of(fa.m1), a2 = value_of(fa.m2);
+        const V3<double> bt = value_of(fb.t), b1 = value_of(fb.m1), b2 = value_of(fb.m2);
+        const double dv[7] = {dot(at, bt), dot(a1, bt), dot(at, b1), dot(a2, bt),
+                              dot(at, b2), dot(a1, b1), dot(a1, b2)};
+        const Jet<7> F =
+            bend_twist_of_dots_derivatives(dv, 0.05, -0.1, 0.02, 0.6, 10.7, 4.2, 7.7, 1.3);
+        Partial D[7];
+        frame_dots(fa, ia, fb, ib, D);
+        double g_ref[8] = {}, h_ref[36] = {}, g[8] = {}, h[36] = {};
+        compose<7>(F, D, g_ref, h_ref);
+        bend_twist_of_frames(F, fa, ia, fb, ib, g, h);
+        double gs = 0, hs = 0;
+        for (int i = 0; i < n; ++i)
+            gs = std::max(gs, std::abs(g_ref[i]));
+        for (int t = 0; t < n * (n + 1) / 2; ++t)
+            hs = std::max(hs, std::abs(h_ref[t]));
+        ASSERT_GT(hs, 0) << what;
+        for (int i = 0; i < n; ++i)
+            EXPECT_NEAR(g[i], g_ref[i], 1e-12 * gs) << what << ": gradient " << i;
+        for (int t = 0; t < n * (n + 1) / 2; ++t)
+            EXPECT_NEAR(h[t], h_ref[t], 1e-12 * hs) << what << ": Hessian entry " << t;
+    };
+    for (int trial = 0; trial < 20; ++trial) {
+        V3<double> ta, da, tb, db;
+        random_frame(rng, ta, da);
+        // The second edge's reference frame within ~40 degrees of the first.
+        tb = ta + scaled(0.6, V3<double>{u(rng), u(rng), u(rng)});
+        tb = scaled(1 / norm(tb), tb);
+        db = cross(tb, V3<double>{u(rng), u(rng), u(rng)});
+        db = scaled(1 / norm(db), db);
+        const FrameJets<4> a = edge(ta, da), b = edge(tb, db);
+        const int ia[4] = {0, 2, 4, 6}, ib[4] = {7, 5, 3, 1};
+        check(a, ia, b, ib, 8, "two edges");
+        const FrameJets<3> j = joint(value_of(a.t), value_of(a.m1));
+        const int ij[3] = {5, 0, 3}, ie[4] = {1, 6, 2, 4};
+        check(a, ie, j, ij, 7, "edge then joint");
+        check(j, ij, a, ie, 7, "joint then edge");
+    }
+}
+
 TEST(FreeEnergies, DerivativesMatchFiniteDifferences) {
     check_free_function<2>([](const auto& x) { return stretch_energy(x[0], x[1], 687.0); },
                            {1.07, 0.98});
