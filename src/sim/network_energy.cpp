@@ -578,6 +578,34 @@ void RodNetwork::reduced_derivatives(const Stencil& st, const std::vector<double
     reduced_derivatives_n<2>(st, x0, in, nin, nseed, seeded, sink);
 }
 
+namespace {
+
+// edge_frame_jets, remembering the last frame this thread built: consecutive bend and joint
+// stencils along a rod share an edge (the one between their vertices), so each edge's frame
+// is built about once per pass instead of two or three times. Keyed on every argument's value,
+// so a hit is the same frame bit for bit.
+const FrameJets<4>& memo_edge_frame(const double* e, const std::array<double, 3>& ref_t,
+                                    const std::array<double, 3>& ref_d1, double theta) {
+    struct Memo {
+        double key[10] = {NAN};
+        FrameJets<4> frame;
+    };
+    thread_local Memo memo;
+    const double key[10] = {e[0],     e[1],     e[2],      theta,     ref_t[0],
+                            ref_t[1], ref_t[2], ref_d1[0], ref_d1[1], ref_d1[2]};
+    bool hit = true;
+    for (int i = 0; i < 10 && hit; ++i)
+        hit = key[i] == memo.key[i];
+    if (!hit) {
+        memo.frame = edge_frame_jets(e, V3<double>{ref_t[0], ref_t[1], ref_t[2]},
+                                     V3<double>{ref_d1[0], ref_d1[1], ref_d1[2]}, theta);
+        std::copy(key, key + 10, memo.key);
+    }
+    return memo.frame;
+}
+
+} // namespace
+
 // The stretching, bending-twisting and joint kernels by composition (closed_form.hpp): planar
 // states, and 3D stencils whose rest state is cached (nothing slides). Inputs are edge vectors
 // (rows: the end vertex's position minus the start's), twists, the joint rotation and, where
@@ -724,9 +752,7 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
     // The material frame of edge k (inputs: its vector and twist) as jets in 4 variables.
     auto edge_frame = [&](int k, int slot) {
         const int eg = st.edge[slot];
-        return edge_frame_jets(e[k], V3<double>{m_ref_t[eg][0], m_ref_t[eg][1], m_ref_t[eg][2]},
-                               V3<double>{m_ref_d1[eg][0], m_ref_d1[eg][1], m_ref_d1[eg][2]},
-                               x0.twist[slot]);
+        return memo_edge_frame(e[k], m_ref_t[eg], m_ref_d1[eg], x0.twist[slot]);
     };
     // Where the rest state is cached, F(D) composes with the two frames directly
     // (bend_twist_of_frames); otherwise the dots are intermediates beside the rest state's.
@@ -751,7 +777,9 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         const int ia[4] = {ie[0][0], ie[0][1], ie[0][2], twist_input(0)};
         edge_input(1, last - 1, last);
         const int ib[4] = {ie[1][0], ie[1][1], ie[1][2], twist_input(1)};
-        frames_energy(edge_frame(0, 0), ia, edge_frame(1, 1), ib, scale, D);
+        // In the rod's order, the first frame the last stencil's second (memo_edge_frame).
+        const FrameJets<4> fa = edge_frame(0, 0), fb = edge_frame(1, 1);
+        frames_energy(fa, ia, fb, ib, scale, D);
     } else {
         edge_input(0, 0, 1);
         const int ia[4] = {ie[0][0], ie[0][1], ie[0][2], twist_input(0)};
