@@ -278,6 +278,39 @@ inline FrameJets<4> edge_frame_jets(const double* e, const V3<double>& ref_t,
     return f;
 }
 
+/// A joint's frame turned by the rotation vector w from the frame (t, m1) (rotate_by: t' =
+/// exp([w]x) t, m1' = exp([w]x) m1, m2' = t' x m1'), as jets over w. At w = 0, where Newton
+/// assembles (the rotations are folded into the frames after every step), in closed form: the
+/// first derivatives e_i x v, the second 1/2 (e_i x (e_j x v) + e_j x (e_i x v)) =
+/// 1/2 (e_j v_i + e_i v_j) - d_ij v, and m2' = exp([w]x) (t x m1) (a rotation keeps cross
+/// products). Elsewhere by rotate_by's jets.
+inline FrameJets<3> joint_frame_jets(const V3<double>& t, const V3<double>& m1,
+                                     const V3<double>& w) {
+    using J = Jet<3>;
+    if (w.x != 0 || w.y != 0 || w.z != 0) {
+        const V3<J> wj{J::variable(w.x, 0), J::variable(w.y, 1), J::variable(w.z, 2)};
+        return frame_jets(Frame<J>{rotate_by(wj, t), rotate_by(wj, m1)});
+    }
+    auto at_zero = [](const V3<double>& v) {
+        const double vc[3] = {v.x, v.y, v.z};
+        J r[3];
+        for (int c = 0; c < 3; ++c) {
+            r[c].v = vc[c];
+            // (e_i x v)_c for i = 0, 1, 2.
+            const int c1 = (c + 1) % 3, c2 = (c + 2) % 3;
+            r[c].g[c] = 0;
+            r[c].g[c1] = vc[c2];  // (e_c1 x v)_c = eps(c, c1, c2) v_c2 = v_c2
+            r[c].g[c2] = -vc[c1]; // (e_c2 x v)_c = eps(c, c2, c1) v_c1 = -v_c1
+            for (int i = 0, q = 0; i < 3; ++i)
+                for (int j = 0; j <= i; ++j, ++q)
+                    r[c].h[q] = 0.5 * ((c == j ? vc[i] : 0.0) + (c == i ? vc[j] : 0.0)) -
+                                (i == j ? vc[c] : 0.0);
+        }
+        return V3<J>{r[0], r[1], r[2]};
+    };
+    return {at_zero(t), at_zero(m1), at_zero(cross(t, m1))};
+}
+
 /// The derivatives of F(D) (F's jet over the seven frame dot products, frame_dots' order)
 /// added to g and h over the frames' inputs ia (NA, frame a's) and ib (NB, frame b's), without
 /// forming the dots' own Hessians: each D_k = u . w is bilinear in a vector u of frame a and w

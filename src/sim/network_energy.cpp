@@ -788,16 +788,13 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
             iw[c] = nin;
             add_dof_row(rows[nin++], st, local, m_joint0 + 3 * st.joint + c, 1.0);
         }
-        using J = Jet<3>;
         const auto& R = m_joints[st.joint].rotation;
         auto rot = [&](const std::array<double, 3>& v) {
             return V3<double>{R[0] * v[0] + R[1] * v[1] + R[2] * v[2],
                               R[3] * v[0] + R[4] * v[1] + R[5] * v[2],
                               R[6] * v[0] + R[7] * v[1] + R[8] * v[2]};
         };
-        V3<J> w{J::variable(x0.w.x, 0), J::variable(x0.w.y, 1), J::variable(x0.w.z, 2)};
-        const FrameJets<3> fj =
-            frame_jets(Frame<J>{rotate_by(w, rot(st.t_rest)), rotate_by(w, rot({0, 0, 1}))});
+        const FrameJets<3> fj = joint_frame_jets(rot(st.t_rest), rot({0, 0, 1}), x0.w);
         const FrameJets<4> fe = edge_frame(0, 0);
         scale *= m_options.joint_coupling;
         if (st.arriving)

@@ -580,6 +580,28 @@ TEST(FreeEnergies, EdgeFrameByHandEqualsJets) {
     }
 }
 
+// A joint's frame at zero rotation by hand (where Newton assembles) against rotate_by's jets,
+// for random frames; away from zero both are rotate_by's.
+TEST(FreeEnergies, JointFrameAtZeroRotationByHandEqualsJets) {
+    std::mt19937 rng(17);
+    for (int trial = 0; trial < 20; ++trial) {
+        V3<double> t, m1;
+        random_frame(rng, t, m1);
+        using J = Jet<3>;
+        const V3<J> w{J::variable(0.0, 0), J::variable(0.0, 1), J::variable(0.0, 2)};
+        const FrameJets<3> ref = frame_jets(Frame<J>{rotate_by(w, t), rotate_by(w, m1)});
+        const FrameJets<3> hand = joint_frame_jets(t, m1, V3<double>{0, 0, 0});
+        const V3<J>* r[3] = {&ref.t, &ref.m1, &ref.m2};
+        const V3<J>* h[3] = {&hand.t, &hand.m1, &hand.m2};
+        const char* names[3] = {"t", "m1", "m2"};
+        for (int v = 0; v < 3; ++v) {
+            expect_same_jet(h[v]->x, r[v]->x, names[v]);
+            expect_same_jet(h[v]->y, r[v]->y, names[v]);
+            expect_same_jet(h[v]->z, r[v]->z, names[v]);
+        }
+    }
+}
+
 // The bending-twisting energy composed with the two frames directly (the assembly's) against
 // the seven dot products as intermediates (frame_dots and compose<7>): for two edges' frames
 // and for an edge's frame with a joint's (3 inputs, either order), the frames' inputs
