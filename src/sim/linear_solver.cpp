@@ -2,10 +2,12 @@
 
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
+#include <algorithm>
 #include <cholmod.h>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <thread>
 #include <utility>
 
 namespace pdw::sim {
@@ -49,6 +51,111 @@ bool is_direct(LinearSolverKind kind) {
     return kind != LinearSolverKind::ConjugateGradient;
 }
 
+// Rows of a simplicial factor that two threads can factorise at once. cholmod_rowfac computes
+// L one row at a time, row k from the rows of its descendants in the elimination tree, so the
+// rows of disjoint subtrees are independent and can be computed in parallel, each into its own
+// columns, and the rows above them afterwards. The plan: subtrees in two bins of about equal
+// work, and the remaining rows (their ancestors, the top separator's) in increasing order.
+struct RowSplit {
+    std::vector<std::pair<int, int>> bins[2]; ///< row ranges [begin, end) per thread
+    std::vector<std::pair<int, int>> top;     ///< the rest, after both
+    double parallel_time = 1;                 ///< estimated time against one thread's
+};
+
+// The plan from the factor's elimination tree (parent, -1 at a root) and each row's cost. The
+// heaviest subtree is split into its children while that lowers the estimate (the rows above
+// the bins plus the heavier bin). Empty where the tree is not postordered (a subtree's rows
+// not contiguous) or nothing splits.
+RowSplit plan_row_split(const std::vector<int>& parent, const std::vector<double>& w) {
+    RowSplit plan;
+    const int n = static_cast<int>(parent.size());
+    std::vector<double> W(static_cast<std::size_t>(n));
+    std::vector<int> size(static_cast<std::size_t>(n), 1);
+    std::vector<std::vector<int>> children(static_cast<std::size_t>(n));
+    std::vector<int> roots;
+    for (int i = 0; i < n; ++i) { // children before their parents
+        const int p = parent[static_cast<std::size_t>(i)];
+        W[static_cast<std::size_t>(i)] += w[static_cast<std::size_t>(i)];
+        if (p < 0) {
+            roots.push_back(i);
+            continue;
+        }
+        if (p <= i || p >= n)
+            return plan;
+        W[static_cast<std::size_t>(p)] += W[static_cast<std::size_t>(i)];
+        size[static_cast<std::size_t>(p)] += size[static_cast<std::size_t>(i)];
+        children[static_cast<std::size_t>(p)].push_back(i);
+    }
+    auto first = [&](int j) { return j - size[static_cast<std::size_t>(j)] + 1; };
+    for (int i = 0; i < n; ++i) { // postordered: every subtree within its parent's range
+        const int p = parent[static_cast<std::size_t>(i)];
+        if (p >= 0 && first(i) < first(p))
+            return plan;
+    }
+    double total = 0;
+    for (int r : roots)
+        total += W[static_cast<std::size_t>(r)];
+    // Largest-first into the lighter bin.
+    auto assign = [&](std::vector<int> cand, std::vector<int>* bins, double& heavier) {
+        std::sort(cand.begin(), cand.end(), [&](int a, int b) {
+            return W[static_cast<std::size_t>(a)] > W[static_cast<std::size_t>(b)];
+        });
+        double load[2] = {0, 0};
+        for (int j : cand) {
+            const int b = load[1] < load[0] ? 1 : 0;
+            load[b] += W[static_cast<std::size_t>(j)];
+            bins[b].push_back(j);
+        }
+        heavier = std::max(load[0], load[1]);
+    };
+    std::vector<int> cand = roots, best;
+    double top = 0, best_time = total;
+    for (int step = 0; step < 4096 && !cand.empty() && top < 0.5 * total; ++step) {
+        std::vector<int> bins[2];
+        double heavier = 0;
+        assign(cand, bins, heavier);
+        if (top + heavier < best_time) {
+            best_time = top + heavier;
+            best = cand;
+        }
+        // Split the heaviest subtree: its root row joins the rows after the bins.
+        auto h = std::max_element(cand.begin(), cand.end(), [&](int a, int b) {
+            return W[static_cast<std::size_t>(a)] < W[static_cast<std::size_t>(b)];
+        });
+        const int j = *h;
+        cand.erase(h);
+        top += w[static_cast<std::size_t>(j)];
+        for (int c : children[static_cast<std::size_t>(j)])
+            cand.push_back(c);
+    }
+    if (best.empty())
+        return plan;
+    std::vector<int> bins[2];
+    double heavier = 0;
+    assign(best, bins, heavier);
+    std::vector<char> in_bin(static_cast<std::size_t>(n), 0);
+    for (int b = 0; b < 2; ++b) {
+        for (int j : bins[b]) {
+            plan.bins[b].push_back({first(j), j + 1});
+            std::fill(in_bin.begin() + first(j), in_bin.begin() + j + 1, 1);
+        }
+        std::sort(plan.bins[b].begin(), plan.bins[b].end());
+    }
+    for (int k = 0; k < n;) {
+        if (in_bin[static_cast<std::size_t>(k)]) {
+            ++k;
+            continue;
+        }
+        int e = k;
+        while (e < n && !in_bin[static_cast<std::size_t>(e)])
+            ++e;
+        plan.top.push_back({k, e});
+        k = e;
+    }
+    plan.parallel_time = best_time / total;
+    return plan;
+}
+
 struct SparseSolver::Impl {
     // CHOLMOD
     cholmod_common c{};
@@ -67,6 +174,18 @@ struct SparseSolver::Impl {
     // is analysed in its natural order. perm[i]: the pattern's row at permuted row i.
     std::vector<int> slot, perm;
     std::vector<double> pb; ///< a right-hand side in the permuted order
+    // Two threads for the simplicial factorisation (plan_row_split), planned in the analysis;
+    // each thread its own CHOLMOD workspace.
+    int threads = 0;             ///< 0: as the machine has, at most 2
+    double parallel_flops = 1e7; ///< from this many flops per factorisation (~3 ms)
+    RowSplit split;              ///< empty: one thread
+    double fl = 0, lnz = 0;      ///< the chosen analysis's flops and factor nonzeros
+    cholmod_common cw[2]{};
+    bool cw_started = false;
+    int thread_count() const {
+        return threads > 0 ? threads
+                           : static_cast<int>(std::min(2u, std::thread::hardware_concurrency()));
+    }
     explicit Impl(LinearSolverKind kind) {
         cholmod_start(&c);
         c.print = 0;
@@ -81,6 +200,9 @@ struct SparseSolver::Impl {
     ~Impl() {
         clear();
         cholmod_finish(&c);
+        if (cw_started)
+            for (auto& w : cw)
+                cholmod_finish(&w);
     }
     void clear() {
         if (L)
@@ -88,6 +210,85 @@ struct SparseSolver::Impl {
         if (A)
             cholmod_free_sparse(&A, &c);
         eigen_analyzed = false;
+        split = RowSplit{};
+    }
+    /// Whether to factorise on two threads: a plan, and the factor allocated (the first
+    /// factorisation, by cholmod_factorize, allocates it; the rows' calls need its columns).
+    bool use_two_threads() const {
+        return thread_count() >= 2 && !split.bins[0].empty() && !split.bins[1].empty() && L &&
+               !L->is_super && L->is_ll && L->xtype == CHOLMOD_REAL;
+    }
+    /// plan_row_split for the factor of the permuted matrix S (symmetric upper, analysed in its
+    /// natural order) from its elimination tree and its rows' patterns (cholmod_row_subtree),
+    /// without factorising: row k's cost is one step per entry L(k, i) for each earlier entry of
+    /// column i (the up-looking solve) plus its own. Empty where it is not worth a thread (the
+    /// estimate above 0.85 of one thread's time).
+    RowSplit plan_for(cholmod_sparse* S) {
+        const std::size_t nn = S->nrow;
+        std::vector<int> parent(nn);
+        std::vector<double> w(nn, 1.0);
+        if (!cholmod_etree(S, parent.data(), &c))
+            return {};
+        cholmod_sparse* R = cholmod_allocate_sparse(nn, 1, nn, 0, 1, 0, CHOLMOD_PATTERN, &c);
+        if (!R)
+            return {};
+        std::vector<int> earlier(nn, 0);
+        const auto* Rp = static_cast<const int*>(R->p);
+        const auto* Ri = static_cast<const int*>(R->i);
+        for (std::size_t k = 0; k < nn; ++k) {
+            if (!cholmod_row_subtree(S, nullptr, k, parent.data(), R, &c)) {
+                cholmod_free_sparse(&R, &c);
+                return {};
+            }
+            for (int t = 0; t < Rp[1]; ++t)
+                w[k] += earlier[static_cast<std::size_t>(Ri[t])]++ + 1;
+        }
+        cholmod_free_sparse(&R, &c);
+        RowSplit plan = plan_row_split(parent, w);
+        return plan.parallel_time <= 0.85 ? plan : RowSplit{};
+    }
+    /// The factorisation by plan_row_split's rows: the two bins at once, each thread into its
+    /// own copy of the factor's header (the arrays shared, their columns disjoint; a bin that
+    /// is not positive definite sets only its copy's `minor`), then the rows above in order.
+    /// The same arithmetic per row as one call for all rows: the same factor bit for bit.
+    bool factorize_two_threads() {
+        if (!cw_started) {
+            for (auto& w : cw) {
+                cholmod_start(&w);
+                w.print = 0;
+                w.error_handler = nullptr;
+                w.final_ll = 1;
+            }
+            cw_started = true;
+        }
+        double beta[2] = {0, 0};
+        auto* Lnz = static_cast<int*>(L->nz);
+        std::fill(Lnz, Lnz + n, 1); // every column empty but its diagonal: a fresh factorisation
+        L->minor = n;
+        cholmod_factor part[2] = {*L, *L};
+        bool ok[2] = {true, true};
+        auto run = [&](int b) {
+            for (const auto& [begin, end] : split.bins[b])
+                if (!cholmod_rowfac(A, nullptr, beta, static_cast<std::size_t>(begin),
+                                    static_cast<std::size_t>(end), &part[b], &cw[b]) ||
+                    cw[b].status == CHOLMOD_NOT_POSDEF) {
+                    ok[b] = false;
+                    return;
+                }
+        };
+        std::thread second(run, 1);
+        run(0);
+        second.join();
+        if (!ok[0] || !ok[1]) {
+            L->minor = std::min(part[0].minor, part[1].minor);
+            return false;
+        }
+        for (const auto& [begin, end] : split.top)
+            if (!cholmod_rowfac(A, nullptr, beta, static_cast<std::size_t>(begin),
+                                static_cast<std::size_t>(end), L, &c) ||
+                c.status == CHOLMOD_NOT_POSDEF)
+                return false;
+        return L->minor == n;
     }
     /// The values (plus the diagonal shift) into the matrix storage of the kind.
     void load(double* dst, const std::vector<double>& values, const std::vector<double>& shift) {
@@ -148,9 +349,10 @@ void SparseSolver::analyze(const SparsePattern& p) {
         m->eigen_analyzed = true;
         return;
     }
-    m_ordering = m->analyze_cholmod(p, m_kind == LinearSolverKind::CholmodSupernodal) == CHOLMOD_AMD
-                     ? "AMD"
-                     : "METIS";
+    const int method = m->analyze_cholmod(p, m_kind == LinearSolverKind::CholmodSupernodal);
+    m_ordering = method == CHOLMOD_AMD     ? "AMD"
+                 : method == CHOLMOD_METIS ? "METIS"
+                                           : "nested dissection (two threads)";
 }
 
 int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal) {
@@ -161,91 +363,147 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
             throw std::runtime_error("CHOLMOD: out of memory allocating the Hessian");
         return s;
     };
-    auto analyse = [&](int method, int postorder) {
+    auto analyse = [&](cholmod_sparse* S, int method, int postorder) {
         c.nmethods = 1;
         c.method[0].ordering = method;
         c.postorder = postorder;
-        cholmod_factor* f = cholmod_analyze(A, &c);
+        cholmod_factor* f = cholmod_analyze(S, &c);
         if (!f || c.status < 0)
             throw std::runtime_error("CHOLMOD: symbolic analysis failed");
         return f;
     };
-    // The ordering (with its postorder) of the pattern as given.
-    A = sparse(1);
-    std::memcpy(A->p, p.col_start.data(), (p.n + 1) * sizeof(int));
-    std::memcpy(A->i, p.row.data(), nnz * sizeof(int));
-    int ordering = CHOLMOD_AMD;
-    L = analyse(CHOLMOD_AMD, 1);
-    const auto* P = static_cast<const int*>(L->Perm);
-    perm.assign(P, P + p.n);
-    cholmod_free_factor(&L, &c);
+    // An ordering (with its postorder) of the pattern as given: its permutation, flops and
+    // nonzeros of L.
+    struct Ordering {
+        int method = CHOLMOD_AMD;
+        std::vector<int> perm;
+        double fl = 0, lnz = 0;
+    };
+    cholmod_sparse* given = sparse(1);
+    std::memcpy(given->p, p.col_start.data(), (p.n + 1) * sizeof(int));
+    std::memcpy(given->i, p.row.data(), nnz * sizeof(int));
+    auto order = [&](int method) {
+        cholmod_factor* f = analyse(given, method, 1);
+        const auto* P = static_cast<const int*>(f->Perm);
+        Ordering o{method, std::vector<int>(P, P + p.n), c.fl, c.lnz};
+        cholmod_free_factor(&f, &c);
+        return o;
+    };
+    Ordering chosen = order(CHOLMOD_AMD);
     // METIS only where AMD's factor is dense for its size (flops per nonzero of L): on every
     // open patch measured AMD needed fewer flops (its flops/nnz(L) 10-230), and the cases METIS
     // won had 144 and 1 181 (periodic sliding cells); below 120 its analysis (4x AMD's) is
     // skipped.
-    if (p.n >= 3000 && c.fl > 120 * c.lnz) {
-        const double amd_flops = c.fl;
-        L = analyse(CHOLMOD_METIS, 1);
-        if (c.fl < amd_flops) {
-            P = static_cast<const int*>(L->Perm);
-            perm.assign(P, P + p.n);
-            ordering = CHOLMOD_METIS;
-        }
-        cholmod_free_factor(&L, &c);
+    if (p.n >= 3000 && chosen.fl > 120 * chosen.lnz) {
+        Ordering metis = order(CHOLMOD_METIS);
+        if (metis.fl < chosen.fl)
+            chosen = std::move(metis);
     }
-    cholmod_free_sparse(&A, &c);
     // The permuted matrix's pattern: entry (r, j) of the upper pattern goes to (pinv[r],
     // pinv[j]), into the upper triangle (simplicial) or the lower one (supernodal), rows sorted
-    // within each column.
-    std::vector<int> pinv(p.n);
-    for (std::size_t i = 0; i < p.n; ++i)
-        pinv[static_cast<std::size_t>(perm[i])] = static_cast<int>(i);
-    A = sparse(supernodal ? -1 : 1);
-    auto* Ap = static_cast<int*>(A->p);
-    auto* Ai = static_cast<int*>(A->i);
-    auto place = [&](int r, int j) { // (row, column) in the permuted storage
-        int a = pinv[static_cast<std::size_t>(r)], b = pinv[static_cast<std::size_t>(j)];
-        return supernodal == (a < b) ? std::pair{b, a} : std::pair{a, b};
-    };
-    std::fill(Ap, Ap + p.n + 1, 0);
-    for (std::size_t j = 0; j < p.n; ++j)
-        for (int k = p.col_start[j]; k < p.col_start[j + 1]; ++k)
-            ++Ap[place(p.row[k], static_cast<int>(j)).second + 1];
-    for (std::size_t j = 0; j < p.n; ++j)
-        Ap[j + 1] += Ap[j];
-    // Counting sort by row, then by column: columns come out with sorted rows.
-    std::vector<std::pair<int, int>> entries(nnz); // (row, column) of each pattern slot
-    std::vector<int> by_row(p.n + 1, 0), order(nnz), next(Ap, Ap + p.n);
-    for (std::size_t j = 0; j < p.n; ++j)
-        for (int k = p.col_start[j]; k < p.col_start[j + 1]; ++k) {
-            entries[static_cast<std::size_t>(k)] = place(p.row[k], static_cast<int>(j));
-            ++by_row[static_cast<std::size_t>(entries[static_cast<std::size_t>(k)].first) + 1];
+    // within each column; slots[k]: where pattern slot k lands.
+    auto permuted = [&](const std::vector<int>& pm, std::vector<int>& slots) {
+        std::vector<int> pinv(p.n);
+        for (std::size_t i = 0; i < p.n; ++i)
+            pinv[static_cast<std::size_t>(pm[i])] = static_cast<int>(i);
+        cholmod_sparse* S = sparse(supernodal ? -1 : 1);
+        auto* Ap = static_cast<int*>(S->p);
+        auto* Ai = static_cast<int*>(S->i);
+        auto place = [&](int r, int j) { // (row, column) in the permuted storage
+            int a = pinv[static_cast<std::size_t>(r)], b = pinv[static_cast<std::size_t>(j)];
+            return supernodal == (a < b) ? std::pair{b, a} : std::pair{a, b};
+        };
+        std::fill(Ap, Ap + p.n + 1, 0);
+        for (std::size_t j = 0; j < p.n; ++j)
+            for (int k = p.col_start[j]; k < p.col_start[j + 1]; ++k)
+                ++Ap[place(p.row[k], static_cast<int>(j)).second + 1];
+        for (std::size_t j = 0; j < p.n; ++j)
+            Ap[j + 1] += Ap[j];
+        // Counting sort by row, then by column: columns come out with sorted rows.
+        std::vector<std::pair<int, int>> entries(nnz); // (row, column) of each pattern slot
+        std::vector<int> by_row(p.n + 1, 0), sorted(nnz), next(Ap, Ap + p.n);
+        for (std::size_t j = 0; j < p.n; ++j)
+            for (int k = p.col_start[j]; k < p.col_start[j + 1]; ++k) {
+                entries[static_cast<std::size_t>(k)] = place(p.row[k], static_cast<int>(j));
+                ++by_row[static_cast<std::size_t>(entries[static_cast<std::size_t>(k)].first) + 1];
+            }
+        for (std::size_t i = 0; i < p.n; ++i)
+            by_row[i + 1] += by_row[i];
+        for (std::size_t k = 0; k < nnz; ++k)
+            sorted[static_cast<std::size_t>(by_row[static_cast<std::size_t>(entries[k].first)]++)] =
+                static_cast<int>(k);
+        slots.assign(nnz, -1);
+        for (int k : sorted) {
+            auto [r, j] = entries[static_cast<std::size_t>(k)];
+            int at = next[static_cast<std::size_t>(j)]++;
+            Ai[at] = r;
+            slots[static_cast<std::size_t>(k)] = at;
         }
-    for (std::size_t i = 0; i < p.n; ++i)
-        by_row[i + 1] += by_row[i];
-    for (std::size_t k = 0; k < nnz; ++k)
-        order[static_cast<std::size_t>(by_row[static_cast<std::size_t>(entries[k].first)]++)] =
-            static_cast<int>(k);
-    slot.assign(nnz, -1);
-    for (int k : order) {
-        auto [r, j] = entries[static_cast<std::size_t>(k)];
-        int at = next[static_cast<std::size_t>(j)]++;
-        Ai[at] = r;
-        slot[static_cast<std::size_t>(k)] = at;
+        return S;
+    };
+    // Natural order, no postorder: the permutation already is one.
+    auto natural = [&](cholmod_sparse* S) {
+        cholmod_factor* f = analyse(S, CHOLMOD_NATURAL, 0);
+        if (f->ordering != CHOLMOD_NATURAL)
+            throw std::runtime_error("CHOLMOD: the permuted matrix was reordered");
+        return f;
+    };
+    perm = chosen.perm;
+    A = permuted(perm, slot);
+    L = natural(A);
+    fl = chosen.fl;
+    lnz = chosen.lnz;
+    // Two threads: AMD's elimination trees on these patches are a long chain with small
+    // subtrees hanging off it (the 50 x 50 pull's: 0.93 of one thread's time at best), a nested
+    // dissection's split in two at its top separator. CHOLMOD's (METIS bisections down to a
+    // fifth of the unknowns, constrained AMD below) is tried beside the ordering chosen by
+    // flops, and the one with the lower estimated time, flops times its plan's share, is kept.
+    if (!supernodal && thread_count() >= 2 && fl >= parallel_flops) {
+        split = plan_for(A);
+        const double time = fl * (split.bins[0].empty() ? 1.0 : split.parallel_time);
+        c.method[0].nd_small = std::max<std::size_t>(200, p.n / 5);
+        Ordering nd = order(CHOLMOD_NESDIS);
+        c.method[0].nd_small = 200; // CHOLMOD's default
+        std::vector<int> nd_slot;
+        cholmod_sparse* S = permuted(nd.perm, nd_slot);
+        RowSplit nd_split = plan_for(S);
+        if (!nd_split.bins[0].empty() && nd.fl * nd_split.parallel_time < 0.95 * time) {
+            cholmod_free_factor(&L, &c);
+            cholmod_free_sparse(&A, &c);
+            A = S;
+            L = natural(A);
+            slot = std::move(nd_slot);
+            perm = std::move(nd.perm);
+            split = std::move(nd_split);
+            fl = nd.fl;
+            lnz = nd.lnz;
+            chosen.method = CHOLMOD_NESDIS;
+        } else {
+            cholmod_free_sparse(&S, &c);
+        }
     }
-    // Natural order, no postorder: the permutation above already is one.
-    L = analyse(CHOLMOD_NATURAL, 0);
-    if (L->ordering != CHOLMOD_NATURAL)
-        throw std::runtime_error("CHOLMOD: the permuted matrix was reordered");
-    return ordering;
+    cholmod_free_sparse(&given, &c);
+    return chosen.method;
+}
+
+void SparseSolver::set_threads(int threads, double min_flops) {
+    m->threads = threads;
+    m->parallel_flops = min_flops;
+}
+
+int SparseSolver::factor_threads() const {
+    return m_kind == LinearSolverKind::CholmodSimplicial && m->thread_count() >= 2 &&
+                   !m->split.bins[0].empty() && !m->split.bins[1].empty()
+               ? 2
+               : 1;
 }
 
 double SparseSolver::factor_nonzeros() const {
-    return is_cholmod(m_kind) && m->L ? m->c.lnz : 0.0;
+    return is_cholmod(m_kind) && m->L ? m->lnz : 0.0;
 }
 
 double SparseSolver::factor_flops() const {
-    return is_cholmod(m_kind) && m->L ? m->c.fl : 0.0;
+    return is_cholmod(m_kind) && m->L ? m->fl : 0.0;
 }
 
 bool SparseSolver::factorize(const std::vector<double>& values, const std::vector<double>& shift) {
@@ -272,6 +530,9 @@ bool SparseSolver::factorize(const std::vector<double>& values, const std::vecto
         break;
     }
     m->load_permuted(values, shift);
+    if (m_kind == LinearSolverKind::CholmodSimplicial && m->L->xtype != CHOLMOD_PATTERN &&
+        m->use_two_threads())
+        return m->factorize_two_threads();
     int ok = cholmod_factorize(m->A, m->L, &m->c);
     if (!ok || m->c.status == CHOLMOD_NOT_POSDEF || m->L->minor < m->n)
         return false;

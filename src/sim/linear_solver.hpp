@@ -54,6 +54,13 @@ class SparseSolver {
     /// counts them (CHOLMOD kinds, 0 for the others).
     double factor_flops() const;
     bool analyzed() const;
+    /// Threads for the simplicial CHOLMOD factorisation: 0 (the default) as many as the
+    /// machine has, at most 2, where a factorisation takes `min_flops` or more; 1: one. Set
+    /// before analyze(): two threads factorise the rows of two halves of the elimination tree at
+    /// once, and the analysis keeps the ordering (AMD or a nested dissection) that is faster so.
+    void set_threads(int threads, double min_flops = 1e7);
+    /// 2 where factorize() runs on two threads, else 1.
+    int factor_threads() const;
     /// Conjugate gradients: iterations of the last solve and whether it reached its tolerance
     /// (relative residual 1e-10 within 10 n iterations).
     int last_iterations() const { return m_iterations; }

@@ -170,29 +170,32 @@ TEST(SolverHonesty, LinearSolversAgreeAndRefuseIndefinite) {
     }
 }
 
-// A system large enough for METIS to be tried and numbered at random (so the fill-reducing order is
-// far from the identity and CHOLMOD factorises a permuted copy): every kind solves A + diag(shift)
-// to a residual of round-off, refactorised with new values and shifts on the same analysis.
-TEST(SolverHonesty, PermutedFactorisationsSolveTheSystemAsGiven) {
-    const int side = 60, n = side * side;
-    std::vector<int> label(n); // grid node -> unknown
+// A weighted grid Laplacian plus a small diagonal on side x side unknowns numbered at random:
+// its upper pattern, values and the unknown of each grid node.
+struct WeightedGrid {
+    SparsePattern p;
+    std::vector<double> values;
+    std::vector<int> label;
+};
+WeightedGrid weighted_grid(int side, unsigned& seed) {
+    const int n = side * side;
+    WeightedGrid g;
+    g.label.resize(n);
     for (int i = 0; i < n; ++i)
-        label[i] = i;
-    unsigned seed = 12345u;
+        g.label[i] = i;
     auto rnd = [&] {
         seed = seed * 1664525u + 1013904223u;
         return ((seed >> 8) & 0xffffff) / 16777216.0;
     };
     for (int i = n - 1; i > 0; --i)
-        std::swap(label[i], label[static_cast<int>(rnd() * (i + 1))]);
-    // Upper pattern and values of a weighted grid Laplacian plus a small diagonal.
+        std::swap(g.label[i], g.label[static_cast<int>(rnd() * (i + 1))]);
     std::vector<std::vector<std::pair<int, double>>> cols(n);
     std::vector<double> diag(n, 0.05);
     auto link = [&](int a, int b, double w) {
-        int r = std::min(label[a], label[b]), c = std::max(label[a], label[b]);
+        int r = std::min(g.label[a], g.label[b]), c = std::max(g.label[a], g.label[b]);
         cols[c].push_back({r, -w});
-        diag[label[a]] += w;
-        diag[label[b]] += w;
+        diag[g.label[a]] += w;
+        diag[g.label[b]] += w;
     };
     for (int y = 0; y < side; ++y)
         for (int x = 0; x < side; ++x) {
@@ -201,19 +204,34 @@ TEST(SolverHonesty, PermutedFactorisationsSolveTheSystemAsGiven) {
             if (y + 1 < side)
                 link(y * side + x, (y + 1) * side + x, 0.5 + rnd());
         }
-    SparsePattern p;
-    p.n = static_cast<std::size_t>(n);
-    p.col_start.push_back(0);
-    std::vector<double> values;
+    g.p.n = static_cast<std::size_t>(n);
+    g.p.col_start.push_back(0);
     for (int c = 0; c < n; ++c) {
         cols[c].push_back({c, diag[c]});
         std::sort(cols[c].begin(), cols[c].end());
         for (auto [r, v] : cols[c]) {
-            p.row.push_back(r);
-            values.push_back(v);
+            g.p.row.push_back(r);
+            g.values.push_back(v);
         }
-        p.col_start.push_back(static_cast<int>(p.row.size()));
+        g.p.col_start.push_back(static_cast<int>(g.p.row.size()));
     }
+    return g;
+}
+
+// A system large enough for METIS to be tried and numbered at random (so the fill-reducing order is
+// far from the identity and CHOLMOD factorises a permuted copy): every kind solves A + diag(shift)
+// to a residual of round-off, refactorised with new values and shifts on the same analysis.
+TEST(SolverHonesty, PermutedFactorisationsSolveTheSystemAsGiven) {
+    const int side = 60, n = side * side;
+    unsigned seed = 12345u;
+    auto rnd = [&] {
+        seed = seed * 1664525u + 1013904223u;
+        return ((seed >> 8) & 0xffffff) / 16777216.0;
+    };
+    const WeightedGrid g = weighted_grid(side, seed);
+    const SparsePattern& p = g.p;
+    const std::vector<double>& values = g.values;
+    const std::vector<int>& label = g.label;
     std::vector<double> b(n), shift(n), x, ax;
     for (int i = 0; i < n; ++i) {
         b[i] = std::sin(0.37 * i) + 0.01 * (i % 17);
@@ -258,6 +276,51 @@ TEST(SolverHonesty, PermutedFactorisationsSolveTheSystemAsGiven) {
         std::vector<double> negative(n, 0.0);
         negative[label[n / 2 + side / 2]] = -10;
         EXPECT_FALSE(s.factorize(values, negative)) << linear_solver_name(kind);
+    }
+}
+
+// Two threads factorise the rows of two halves of the elimination tree at once and the rows
+// above them after: the factor is the one thread's bit for bit (the same ordering, factorised
+// on one thread after switching), on refactorisations with new values and shifts; a matrix
+// made indefinite at any unknown (in either half or above them) is refused, and the next
+// factorisation is whole again.
+TEST(SolverHonesty, TwoThreadFactorisationIsTheOneThreadFactor) {
+    unsigned seed = 777u;
+    const WeightedGrid g = weighted_grid(70, seed);
+    const std::size_t n = g.p.n;
+    std::vector<double> b(n), shift(n), scaled = g.values;
+    for (std::size_t i = 0; i < n; ++i) {
+        b[i] = std::cos(0.21 * static_cast<double>(i));
+        shift[i] = 0.01 * static_cast<double>(i % 13);
+    }
+    for (double& v : scaled)
+        v *= 1.7;
+    SparseSolver s;
+    s.set_threads(2, 0);
+    s.analyze(g.p);
+    ASSERT_EQ(s.factor_threads(), 2) << s.ordering();
+    std::vector<double> x_first, x, x_one;
+    ASSERT_TRUE(s.factorize(g.values, {})); // allocates the factor, on one thread
+    ASSERT_TRUE(s.solve(b, x_first));
+    ASSERT_TRUE(s.factorize(g.values, {}));
+    ASSERT_TRUE(s.solve(b, x));
+    EXPECT_EQ(x, x_first);
+    ASSERT_TRUE(s.factorize(scaled, shift));
+    ASSERT_TRUE(s.solve(b, x));
+    s.set_threads(1, 0);
+    EXPECT_EQ(s.factor_threads(), 1);
+    ASSERT_TRUE(s.factorize(scaled, shift));
+    ASSERT_TRUE(s.solve(b, x_one));
+    EXPECT_EQ(x, x_one);
+    EXPECT_NE(x, x_first);
+    s.set_threads(2, 0);
+    for (std::size_t u = 0; u < n; u += n / 9) {
+        std::vector<double> negative(n, 0.0);
+        negative[u] = -10;
+        EXPECT_FALSE(s.factorize(g.values, negative)) << "unknown " << u;
+        ASSERT_TRUE(s.factorize(g.values, {})) << "after unknown " << u;
+        ASSERT_TRUE(s.solve(b, x));
+        EXPECT_EQ(x, x_first) << "after unknown " << u;
     }
 }
 
