@@ -323,19 +323,19 @@ void bend_twist_of_frames(const Jet<7>& F, const FrameJets<NA>& a, const int* ia
     constexpr int N = NA + NB;
     // Which vector of a (u) and of b (w) each dot pairs: t, m1, m2 = 0, 1, 2.
     constexpr int U[7] = {0, 1, 0, 2, 0, 1, 1}, W[7] = {0, 0, 1, 0, 2, 1, 2};
-    const V3<Jet<NA>>* av[3] = {&a.t, &a.m1, &a.m2};
-    const V3<Jet<NB>>* bv[3] = {&b.t, &b.m1, &b.m2};
-    auto comp = [](const auto& v, int c) -> const auto& {
-        return c == 0 ? v.x : c == 1 ? v.y : v.z;
-    };
+    // The frames' vectors' components: A[v][c] of a, B[v][c] of b.
+    const Jet<NA>* A[3][3] = {
+        {&a.t.x, &a.t.y, &a.t.z}, {&a.m1.x, &a.m1.y, &a.m1.z}, {&a.m2.x, &a.m2.y, &a.m2.z}};
+    const Jet<NB>* B[3][3] = {
+        {&b.t.x, &b.t.y, &b.t.z}, {&b.m1.x, &b.m1.y, &b.m1.z}, {&b.m2.x, &b.m2.y, &b.m2.z}};
     // The dots' gradients G (rows) over the N inputs.
     double G[7][N];
     for (int k = 0; k < 7; ++k) {
         for (int i = 0; i < N; ++i)
             G[k][i] = 0;
         for (int c = 0; c < 3; ++c) {
-            const Jet<NA>& ua = comp(*av[U[k]], c);
-            const Jet<NB>& wb = comp(*bv[W[k]], c);
+            const Jet<NA>& ua = *A[U[k]][c];
+            const Jet<NB>& wb = *B[W[k]][c];
             for (int i = 0; i < NA; ++i)
                 G[k][i] += wb.v * ua.g[i];
             for (int j = 0; j < NB; ++j)
@@ -355,15 +355,15 @@ void bend_twist_of_frames(const Jet<7>& F, const FrameJets<NA>& a, const int* ia
             double wbw = 0;
             for (int k = 0; k < 7; ++k) {
                 if (U[k] == v) {
-                    const Jet<NB>& wb = comp(*bv[W[k]], c);
+                    const Jet<NB>& wb = *B[W[k]][c];
                     wa += F.g[k] * wb.v;
                     for (int j = 0; j < NB; ++j)
                         bg[j] += F.g[k] * wb.g[j];
                 }
                 if (W[k] == v)
-                    wbw += F.g[k] * comp(*av[U[k]], c).v;
+                    wbw += F.g[k] * A[U[k]][c]->v;
             }
-            const Jet<NA>& ua = comp(*av[v], c);
+            const Jet<NA>& ua = *A[v][c];
             if (wa != 0)
                 for (int t = 0; t < NA * (NA + 1) / 2; ++t)
                     hl[t] += wa * ua.h[t];
@@ -373,7 +373,7 @@ void bend_twist_of_frames(const Jet<7>& F, const FrameJets<NA>& a, const int* ia
                     row[i] += bg[j] * ua.g[i];
             }
             if (wbw != 0) {
-                const Jet<NB>& wb = comp(*bv[v], c);
+                const Jet<NB>& wb = *B[v][c];
                 for (int j = 0, t = 0; j < NB; ++j) {
                     double* row = hl + (NA + j) * (NA + j + 1) / 2 + NA;
                     for (int q = 0; q <= j; ++q, ++t)
@@ -381,13 +381,17 @@ void bend_twist_of_frames(const Jet<7>& F, const FrameJets<NA>& a, const int* ia
                 }
             }
         }
-    // G^T F_zz G.
+    // G^T F_zz G (F_zz expanded to a full 7 x 7 once).
+    double Fzz[7][7];
+    for (int k = 0, t = 0; k < 7; ++k)
+        for (int l = 0; l <= k; ++l, ++t)
+            Fzz[k][l] = Fzz[l][k] = F.h[t];
     for (int k = 0; k < 7; ++k) {
         double w[N];
         for (int i = 0; i < N; ++i) {
             double acc = 0;
             for (int l = 0; l < 7; ++l)
-                acc += F.h[k >= l ? k * (k + 1) / 2 + l : l * (l + 1) / 2 + k] * G[l][i];
+                acc += Fzz[k][l] * G[l][i];
             w[i] = acc;
         }
         for (int r = 0, t = 0; r < N; ++r) {
