@@ -352,7 +352,9 @@ void SparseSolver::analyze(const SparsePattern& p) {
     const int method = m->analyze_cholmod(p, m_kind == LinearSolverKind::CholmodSupernodal);
     m_ordering = method == CHOLMOD_AMD     ? "AMD"
                  : method == CHOLMOD_METIS ? "METIS"
-                                           : "nested dissection (two threads)";
+                                           : "nested dissection";
+    if (factor_threads() == 2)
+        m_ordering += ", two threads";
 }
 
 int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal) {
