@@ -51,6 +51,9 @@ bool is_direct(LinearSolverKind kind) {
     return kind != LinearSolverKind::ConjugateGradient;
 }
 
+// Most rows above the bins done as a dense Schur complement (s^2 doubles per thread).
+constexpr std::size_t MAX_SCHUR_ROWS = 2000;
+
 // Rows of a simplicial factor that two threads can factorise at once. cholmod_rowfac computes
 // L one row at a time, row k from the rows of its descendants in the elimination tree, so the
 // rows of disjoint subtrees are independent and can be computed in parallel, each into its own
@@ -60,6 +63,9 @@ struct RowSplit {
     std::vector<std::pair<int, int>> bins[2]; ///< row ranges [begin, end) per thread
     std::vector<std::pair<int, int>> top;     ///< the rest, after both
     double parallel_time = 1;                 ///< estimated time against one thread's
+    std::vector<int> parent;                  ///< the elimination tree
+    std::vector<signed char> owner;           ///< per row: its bin, or 2 for the rows above
+    std::vector<int> top_rows, top_index;     ///< the rows above in order; a row's place or -1
 };
 
 // The plan from the factor's elimination tree (parent, -1 at a root) and each row's cost. The
@@ -152,7 +158,28 @@ RowSplit plan_row_split(const std::vector<int>& parent, const std::vector<double
         plan.top.push_back({k, e});
         k = e;
     }
-    plan.parallel_time = best_time / total;
+    plan.parent = parent;
+    plan.owner.assign(static_cast<std::size_t>(n), 2);
+    for (int b = 0; b < 2; ++b)
+        for (const auto& [begin, end] : plan.bins[b])
+            std::fill(plan.owner.begin() + begin, plan.owner.begin() + end,
+                      static_cast<signed char>(b));
+    plan.top_index.assign(static_cast<std::size_t>(n), -1);
+    for (const auto& [begin, end] : plan.top)
+        for (int k = begin; k < end; ++k) {
+            plan.top_index[static_cast<std::size_t>(k)] = static_cast<int>(plan.top_rows.size());
+            plan.top_rows.push_back(k);
+        }
+    // With the rows above done as a Schur complement (factorize_two_threads), most of their
+    // work, the updates from the bins' columns, runs in the bins' threads (taken as half each),
+    // and what stays sequential is the dense factor of the complement (s^3 / 6 multiply-adds).
+    const double s3 = std::pow(static_cast<double>(plan.top_rows.size()), 3) / 6;
+    double top_work = 0;
+    for (int k : plan.top_rows)
+        top_work += w[static_cast<std::size_t>(k)];
+    plan.parallel_time = plan.top_rows.size() <= MAX_SCHUR_ROWS
+                             ? (heavier + 0.5 * std::max(0.0, top_work - s3) + s3) / total
+                             : best_time / total;
     return plan;
 }
 
@@ -247,10 +274,170 @@ struct SparseSolver::Impl {
         RowSplit plan = plan_row_split(parent, w);
         return plan.parallel_time <= 0.85 ? plan : RowSplit{};
     }
+    /// Per thread: the up-looking solve's work vector and marks, and the bin's share of the
+    /// Schur complement of the rows above (lower triangle, s x s) and of its diagonal.
+    struct SchurWork {
+        std::vector<double> W, T, S, d;
+        std::vector<int> mark, stack, path;
+        int stamp = 0;
+    };
+    SchurWork sw[2];
+    std::vector<double> schur; ///< the complement, then its dense factor
+    /// Bin b's part of the rows above: for each such row k, in order, the solve of row k of L
+    /// over the bin's columns (as cholmod_rowfac's, restricted to the row subtree's nodes in the
+    /// bin), its entries L(k, i) appended to those columns, and what they subtract from the
+    /// row's entries in the rows above (S) and from its diagonal (d). The bins' columns do not
+    /// meet: the two run at once. False where a column would outgrow its space (not expected:
+    /// the pattern is the analysis's).
+    bool schur_part(int b) {
+        SchurWork& w = sw[b];
+        const std::size_t ns = split.top_rows.size();
+        const auto* Ap = static_cast<const int*>(A->p);
+        const auto* Ai = static_cast<const int*>(A->i);
+        const auto* Ax = static_cast<const double*>(A->x);
+        const auto* Lp = static_cast<const int*>(L->p);
+        const auto* Lnext = static_cast<const int*>(L->next);
+        auto* Li = static_cast<int*>(L->i);
+        auto* Lx = static_cast<double*>(L->x);
+        auto* Lnz = static_cast<int*>(L->nz);
+        const signed char* owner = split.owner.data();
+        const int* parent = split.parent.data();
+        const int* top_index = split.top_index.data();
+        w.W.resize(n, 0.0);
+        w.T.assign(ns, 0.0);
+        w.S.assign(ns * ns, 0.0);
+        w.d.assign(ns, 0.0);
+        w.mark.resize(n, 0);
+        w.stack.resize(n);
+        w.path.resize(n);
+        for (std::size_t kt = 0; kt < ns; ++kt) {
+            const int k = split.top_rows[kt];
+            if (++w.stamp == 0) { // wrapped: start the marks again
+                std::fill(w.mark.begin(), w.mark.end(), 0);
+                w.stamp = 1;
+            }
+            // Scatter the bin's entries of column k of triu(A) and gather the row subtree's
+            // nodes in the bin, descendants first (a path up to a marked node, placed before
+            // the paths gathered earlier).
+            std::size_t top = n;
+            for (int p = Ap[k]; p < Ap[k + 1]; ++p) {
+                int i = Ai[p];
+                if (i > k)
+                    break;
+                if (owner[i] != b)
+                    continue;
+                w.W[static_cast<std::size_t>(i)] = Ax[p];
+                std::size_t len = 0;
+                for (; i >= 0 && owner[i] == b && w.mark[static_cast<std::size_t>(i)] != w.stamp;
+                     i = parent[i]) {
+                    w.path[len++] = i;
+                    w.mark[static_cast<std::size_t>(i)] = w.stamp;
+                }
+                while (len > 0)
+                    w.stack[--top] = w.path[--len];
+            }
+            double dk = 0;
+            for (std::size_t t = top; t < n; ++t) {
+                const int i = w.stack[t];
+                double y = w.W[static_cast<std::size_t>(i)];
+                w.W[static_cast<std::size_t>(i)] = 0;
+                int p = Lp[i];
+                const int pend = p + Lnz[i];
+                y /= Lx[p];
+                for (++p; p < pend; ++p) {
+                    const int r = Li[p];
+                    if (owner[r] == b)
+                        w.W[static_cast<std::size_t>(r)] -= Lx[p] * y;
+                    else
+                        w.T[static_cast<std::size_t>(top_index[r])] -= Lx[p] * y;
+                }
+                if (pend >= Lp[Lnext[i]])
+                    return false;
+                Li[pend] = k;
+                Lx[pend] = y;
+                ++Lnz[i];
+                dk += y * y;
+            }
+            double* row = w.S.data() + kt * ns;
+            for (std::size_t lt = 0; lt < kt; ++lt) {
+                row[lt] = w.T[lt];
+                w.T[lt] = 0;
+            }
+            w.d[kt] = dk;
+        }
+        return true;
+    }
+    /// The rows above the bins from the two bins' parts: the complement M = A_tt - S_0 - S_1,
+    /// factorised densely (row by row, as the up-looking solve does), its factor stored in
+    /// the top columns of L (its exact zeros are the pattern's structural ones, left out).
+    /// False where M is not positive definite (or a column would outgrow its space).
+    bool schur_top() {
+        const std::size_t ns = split.top_rows.size();
+        const auto* Ap = static_cast<const int*>(A->p);
+        const auto* Ai = static_cast<const int*>(A->i);
+        const auto* Ax = static_cast<const double*>(A->x);
+        const auto* Lp = static_cast<const int*>(L->p);
+        const auto* Lnext = static_cast<const int*>(L->next);
+        auto* Li = static_cast<int*>(L->i);
+        auto* Lx = static_cast<double*>(L->x);
+        auto* Lnz = static_cast<int*>(L->nz);
+        schur.assign(ns * ns, 0.0);
+        for (std::size_t kt = 0; kt < ns; ++kt) {
+            const int k = split.top_rows[kt];
+            double* row = schur.data() + kt * ns;
+            for (int p = Ap[k]; p < Ap[k + 1]; ++p) {
+                const int i = Ai[p];
+                if (i > k)
+                    break;
+                const int it = split.top_index[static_cast<std::size_t>(i)];
+                if (it >= 0)
+                    row[it] += Ax[p];
+            }
+            const double* s0 = sw[0].S.data() + kt * ns;
+            const double* s1 = sw[1].S.data() + kt * ns;
+            for (std::size_t lt = 0; lt < kt; ++lt)
+                row[lt] += s0[lt] + s1[lt];
+            row[kt] -= sw[0].d[kt] + sw[1].d[kt];
+            // Row kt of the factor: L(k, l) = (M(k, l) - L(k, :l) . L(l, :l)) / L(l, l).
+            for (std::size_t lt = 0; lt < kt; ++lt) {
+                const double* rl = schur.data() + lt * ns;
+                double acc = row[lt];
+                for (std::size_t m = 0; m < lt; ++m)
+                    acc -= row[m] * rl[m];
+                row[lt] = acc / rl[lt];
+            }
+            double dk = row[kt];
+            for (std::size_t m = 0; m < kt; ++m)
+                dk -= row[m] * row[m];
+            if (!(dk > 0))
+                return false;
+            row[kt] = std::sqrt(dk);
+        }
+        for (std::size_t lt = 0; lt < ns; ++lt) {
+            const int l = split.top_rows[lt];
+            int p = Lp[l];
+            Li[p] = l;
+            Lx[p] = schur[lt * ns + lt];
+            for (std::size_t kt = lt + 1; kt < ns; ++kt) {
+                const double v = schur[kt * ns + lt];
+                if (v == 0)
+                    continue;
+                if (++p >= Lp[Lnext[l]])
+                    return false;
+                Li[p] = split.top_rows[kt];
+                Lx[p] = v;
+            }
+            Lnz[l] = p - Lp[l] + 1;
+        }
+        return true;
+    }
     /// The factorisation by plan_row_split's rows: the two bins at once, each thread into its
     /// own copy of the factor's header (the arrays shared, their columns disjoint; a bin that
-    /// is not positive definite sets only its copy's `minor`), then the rows above in order.
-    /// The same arithmetic per row as one call for all rows: the same factor bit for bit.
+    /// is not positive definite sets only its copy's `minor`), then the rows above: as a
+    /// Schur complement (schur_part in each bin's thread, then schur_top) where there are at
+    /// most MAX_SCHUR_ROWS of them, else by cholmod_rowfac in order. The bins' rows are the
+    /// one-thread factor's bit for bit; the rows above differ from it by round-off (their
+    /// updates summed per bin).
     bool factorize_two_threads() {
         if (!cw_started) {
             for (auto& w : cw) {
@@ -266,7 +453,8 @@ struct SparseSolver::Impl {
         std::fill(Lnz, Lnz + n, 1); // every column empty but its diagonal: a fresh factorisation
         L->minor = n;
         cholmod_factor part[2] = {*L, *L};
-        bool ok[2] = {true, true};
+        const bool by_schur = split.top_rows.size() <= MAX_SCHUR_ROWS;
+        bool ok[2] = {true, true}, grown = false;
         auto run = [&](int b) {
             for (const auto& [begin, end] : split.bins[b])
                 if (!cholmod_rowfac(A, nullptr, beta, static_cast<std::size_t>(begin),
@@ -275,6 +463,8 @@ struct SparseSolver::Impl {
                     ok[b] = false;
                     return;
                 }
+            if (by_schur && !schur_part(b))
+                grown = true;
         };
         std::thread second(run, 1);
         run(0);
@@ -282,6 +472,15 @@ struct SparseSolver::Impl {
         if (!ok[0] || !ok[1]) {
             L->minor = std::min(part[0].minor, part[1].minor);
             return false;
+        }
+        if (grown)
+            throw std::runtime_error("CHOLMOD: a factor column outgrew its analysed pattern");
+        if (by_schur) {
+            if (!schur_top()) {
+                L->minor = static_cast<std::size_t>(split.top_rows.front());
+                return false;
+            }
+            return true;
         }
         for (const auto& [begin, end] : split.top)
             if (!cholmod_rowfac(A, nullptr, beta, static_cast<std::size_t>(begin),

@@ -280,10 +280,10 @@ TEST(SolverHonesty, PermutedFactorisationsSolveTheSystemAsGiven) {
 }
 
 // Two threads factorise the rows of two halves of the elimination tree at once and the rows
-// above them after: the factor is the one thread's bit for bit (the same ordering, factorised
-// on one thread after switching), on refactorisations with new values and shifts; a matrix
-// made indefinite at any unknown (in either half or above them) is refused, and the next
-// factorisation is whole again.
+// above them after, as a Schur complement: the factor solves as the one thread's does (the
+// same ordering, factorised on one thread after switching) to round-off, on refactorisations
+// with new values and shifts; a matrix made indefinite at any unknown (in either half or
+// above them) is refused, and the next factorisation is whole again.
 TEST(SolverHonesty, TwoThreadFactorisationIsTheOneThreadFactor) {
     unsigned seed = 777u;
     const WeightedGrid g = weighted_grid(70, seed);
@@ -295,24 +295,32 @@ TEST(SolverHonesty, TwoThreadFactorisationIsTheOneThreadFactor) {
     }
     for (double& v : scaled)
         v *= 1.7;
+    auto differ = [](const std::vector<double>& x, const std::vector<double>& y) {
+        double d = 0, scale = 0;
+        for (std::size_t i = 0; i < x.size(); ++i) {
+            d = std::max(d, std::abs(x[i] - y[i]));
+            scale = std::max(scale, std::abs(y[i]));
+        }
+        return d / scale;
+    };
     SparseSolver s;
     s.set_threads(2, 0);
     s.analyze(g.p);
     ASSERT_EQ(s.factor_threads(), 2) << s.ordering();
-    std::vector<double> x_first, x, x_one;
+    std::vector<double> x_one, x, x_scaled;
     ASSERT_TRUE(s.factorize(g.values, {})); // allocates the factor, on one thread
-    ASSERT_TRUE(s.solve(b, x_first));
+    ASSERT_TRUE(s.solve(b, x_one));
     ASSERT_TRUE(s.factorize(g.values, {}));
     ASSERT_TRUE(s.solve(b, x));
-    EXPECT_EQ(x, x_first);
+    EXPECT_LT(differ(x, x_one), 1e-13);
     ASSERT_TRUE(s.factorize(scaled, shift));
-    ASSERT_TRUE(s.solve(b, x));
+    ASSERT_TRUE(s.solve(b, x_scaled));
     s.set_threads(1, 0);
     EXPECT_EQ(s.factor_threads(), 1);
     ASSERT_TRUE(s.factorize(scaled, shift));
-    ASSERT_TRUE(s.solve(b, x_one));
-    EXPECT_EQ(x, x_one);
-    EXPECT_NE(x, x_first);
+    ASSERT_TRUE(s.solve(b, x));
+    EXPECT_LT(differ(x_scaled, x), 1e-13);
+    EXPECT_GT(differ(x_scaled, x_one), 1e-3);
     s.set_threads(2, 0);
     for (std::size_t u = 0; u < n; u += n / 9) {
         std::vector<double> negative(n, 0.0);
@@ -320,7 +328,7 @@ TEST(SolverHonesty, TwoThreadFactorisationIsTheOneThreadFactor) {
         EXPECT_FALSE(s.factorize(g.values, negative)) << "unknown " << u;
         ASSERT_TRUE(s.factorize(g.values, {})) << "after unknown " << u;
         ASSERT_TRUE(s.solve(b, x));
-        EXPECT_EQ(x, x_first) << "after unknown " << u;
+        EXPECT_LT(differ(x, x_one), 1e-13) << "after unknown " << u;
     }
 }
 
