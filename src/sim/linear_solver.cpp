@@ -274,6 +274,22 @@ struct SparseSolver::Impl {
         RowSplit plan = plan_row_split(parent, w);
         return plan.parallel_time <= 0.85 ? plan : RowSplit{};
     }
+    /// The permuted matrix's and the factor's arrays (upper CSC; L's columns, their ends and
+    /// entry counts).
+    struct Arrays {
+        const int *Ap, *Ai;
+        const double* Ax;
+        const int *Lp, *Lnext;
+        int* Li;
+        double* Lx;
+        int* Lnz;
+    };
+    Arrays arrays() const {
+        return {static_cast<const int*>(A->p),    static_cast<const int*>(A->i),
+                static_cast<const double*>(A->x), static_cast<const int*>(L->p),
+                static_cast<const int*>(L->next), static_cast<int*>(L->i),
+                static_cast<double*>(L->x),       static_cast<int*>(L->nz)};
+    }
     /// Per thread: the up-looking solve's work vector and marks, and the bin's share of the
     /// Schur complement of the rows above (lower triangle, s x s) and of its diagonal.
     struct SchurWork {
@@ -292,14 +308,7 @@ struct SparseSolver::Impl {
     bool schur_part(int b) {
         SchurWork& w = sw[b];
         const std::size_t ns = split.top_rows.size();
-        const auto* Ap = static_cast<const int*>(A->p);
-        const auto* Ai = static_cast<const int*>(A->i);
-        const auto* Ax = static_cast<const double*>(A->x);
-        const auto* Lp = static_cast<const int*>(L->p);
-        const auto* Lnext = static_cast<const int*>(L->next);
-        auto* Li = static_cast<int*>(L->i);
-        auto* Lx = static_cast<double*>(L->x);
-        auto* Lnz = static_cast<int*>(L->nz);
+        const auto [Ap, Ai, Ax, Lp, Lnext, Li, Lx, Lnz] = arrays();
         const signed char* owner = split.owner.data();
         const int* parent = split.parent.data();
         const int* top_index = split.top_index.data();
@@ -373,14 +382,7 @@ struct SparseSolver::Impl {
     /// False where M is not positive definite (or a column would outgrow its space).
     bool schur_top() {
         const std::size_t ns = split.top_rows.size();
-        const auto* Ap = static_cast<const int*>(A->p);
-        const auto* Ai = static_cast<const int*>(A->i);
-        const auto* Ax = static_cast<const double*>(A->x);
-        const auto* Lp = static_cast<const int*>(L->p);
-        const auto* Lnext = static_cast<const int*>(L->next);
-        auto* Li = static_cast<int*>(L->i);
-        auto* Lx = static_cast<double*>(L->x);
-        auto* Lnz = static_cast<int*>(L->nz);
+        const auto [Ap, Ai, Ax, Lp, Lnext, Li, Lx, Lnz] = arrays();
         schur.assign(ns * ns, 0.0);
         for (std::size_t kt = 0; kt < ns; ++kt) {
             const int k = split.top_rows[kt];

@@ -537,6 +537,18 @@ TEST(FreeEnergies, BendTwistOfFrameDotsByHandEqualsJets) {
                 1e-12 * std::max(1.0, e_frames));
 }
 
+// Every component of two frames' jets (expect_same_jet).
+template <int N> void expect_same_frame(const FrameJets<N>& hand, const FrameJets<N>& ref) {
+    const V3<Jet<N>>* r[3] = {&ref.t, &ref.m1, &ref.m2};
+    const V3<Jet<N>>* h[3] = {&hand.t, &hand.m1, &hand.m2};
+    const char* names[3] = {"t", "m1", "m2"};
+    for (int v = 0; v < 3; ++v) {
+        expect_same_jet(h[v]->x, r[v]->x, names[v]);
+        expect_same_jet(h[v]->y, r[v]->y, names[v]);
+        expect_same_jet(h[v]->z, r[v]->z, names[v]);
+    }
+}
+
 // A random unit vector and a random unit vector normal to it.
 void random_frame(std::mt19937& rng, V3<double>& t, V3<double>& d1) {
     std::uniform_real_distribution<double> u(-1, 1);
@@ -569,14 +581,7 @@ TEST(FreeEnergies, EdgeFrameByHandEqualsJets) {
         const FrameJets<4> ref =
             frame_jets(material_frame(zero, b, ref_t, ref_d1, J::variable(theta, 3)));
         const FrameJets<4> hand = edge_frame_jets(e, ref_t, ref_d1, theta);
-        const V3<J>* r[3] = {&ref.t, &ref.m1, &ref.m2};
-        const V3<J>* h[3] = {&hand.t, &hand.m1, &hand.m2};
-        const char* names[3] = {"t", "m1", "m2"};
-        for (int v = 0; v < 3; ++v) {
-            expect_same_jet(h[v]->x, r[v]->x, names[v]);
-            expect_same_jet(h[v]->y, r[v]->y, names[v]);
-            expect_same_jet(h[v]->z, r[v]->z, names[v]);
-        }
+        expect_same_frame(hand, ref);
     }
 }
 
@@ -591,14 +596,7 @@ TEST(FreeEnergies, JointFrameAtZeroRotationByHandEqualsJets) {
         const V3<J> w{J::variable(0.0, 0), J::variable(0.0, 1), J::variable(0.0, 2)};
         const FrameJets<3> ref = frame_jets(Frame<J>{rotate_by(w, t), rotate_by(w, m1)});
         const FrameJets<3> hand = joint_frame_jets(t, m1, V3<double>{0, 0, 0});
-        const V3<J>* r[3] = {&ref.t, &ref.m1, &ref.m2};
-        const V3<J>* h[3] = {&hand.t, &hand.m1, &hand.m2};
-        const char* names[3] = {"t", "m1", "m2"};
-        for (int v = 0; v < 3; ++v) {
-            expect_same_jet(h[v]->x, r[v]->x, names[v]);
-            expect_same_jet(h[v]->y, r[v]->y, names[v]);
-            expect_same_jet(h[v]->z, r[v]->z, names[v]);
-        }
+        expect_same_frame(hand, ref);
     }
 }
 
