@@ -51,6 +51,8 @@ bool is_direct(LinearSolverKind kind) {
     return kind != LinearSolverKind::ConjugateGradient;
 }
 
+namespace {
+
 // Most rows above the bins done as a dense Schur complement (s^2 doubles per thread).
 constexpr std::size_t MAX_SCHUR_ROWS = 2000;
 
@@ -68,10 +70,10 @@ struct RowSplit {
     std::vector<int> top_rows, top_index;     ///< the rows above in order; a row's place or -1
 };
 
-// The plan from the factor's elimination tree (parent, -1 at a root) and each row's cost. The
-// heaviest subtree is split into its children while that lowers the estimate (the rows above
-// the bins plus the heavier bin). Empty where the tree is not postordered (a subtree's rows
-// not contiguous) or nothing splits.
+// The plan from the factor's elimination tree (parent, -1 at a root) and each row's cost: the
+// heaviest subtree split into its children, step by step, and the split with the lowest
+// estimate (the rows above the bins plus the heavier bin) kept. Empty where the tree is not
+// postordered (a subtree's rows not contiguous) or nothing splits.
 RowSplit plan_row_split(const std::vector<int>& parent, const std::vector<double>& w) {
     RowSplit plan;
     const int n = static_cast<int>(parent.size());
@@ -182,6 +184,8 @@ RowSplit plan_row_split(const std::vector<int>& parent, const std::vector<double
                              : best_time / total;
     return plan;
 }
+
+} // namespace
 
 struct SparseSolver::Impl {
     // CHOLMOD
@@ -582,7 +586,12 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
         std::vector<int> perm;
         double fl = 0, lnz = 0;
     };
-    cholmod_sparse* given = sparse(1);
+    struct Freed { // the pattern as given, freed however the analysis ends
+        cholmod_sparse* s;
+        cholmod_common* c;
+        ~Freed() { cholmod_free_sparse(&s, c); }
+    } given_guard{sparse(1), &c};
+    cholmod_sparse* given = given_guard.s;
     std::memcpy(given->p, p.col_start.data(), (p.n + 1) * sizeof(int));
     std::memcpy(given->i, p.row.data(), nnz * sizeof(int));
     auto order = [&](int method) {
@@ -685,7 +694,6 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
             cholmod_free_sparse(&S, &c);
         }
     }
-    cholmod_free_sparse(&given, &c);
     return chosen.method;
 }
 
