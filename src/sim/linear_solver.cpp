@@ -518,7 +518,9 @@ struct SparseSolver::Impl {
     /// The ordering: AMD, and from 3000 DoFs, where AMD's factor is dense, also METIS,
     /// whichever factorises in fewer flops (neither wins everywhere: on open grid patches AMD
     /// takes 10-30 % fewer and its analysis a quarter of the time, on periodic sliding
-    /// supercells METIS 10x fewer). Returns the one used.
+    /// supercells METIS 10x fewer). With two threads (simplicial, from `parallel_flops`): the
+    /// plan for that ordering, and CHOLMOD's nested dissection with its plan, the one with the
+    /// lower flops x planned share kept. Returns the one used.
     int analyze_cholmod(const SparsePattern& p, bool supernodal);
 };
 

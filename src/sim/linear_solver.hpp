@@ -36,8 +36,9 @@ class SparseSolver {
 
     LinearSolverKind kind() const { return m_kind; }
     /// Symbolic analysis of the upper-triangular pattern (CHOLMOD: AMD, or METIS where it needs
-    /// fewer flops, tried from 3000 DoFs where AMD's factor is dense; Eigen: AMD). Keeps the
-    /// kind.
+    /// fewer flops, tried from 3000 DoFs where AMD's factor is dense; where the factorisation
+    /// can run on two threads (set_threads), also a nested dissection, kept where its planned
+    /// two-thread time is lower; Eigen: AMD). Keeps the kind.
     void analyze(const SparsePattern& pattern);
     /// Numeric factorisation of A + diag(shift) (values in pattern order; shift may be empty).
     /// False when the matrix is not positive definite (direct kinds; conjugate gradients: when
