@@ -457,8 +457,10 @@ template <class Sink>
 void RodNetwork::project_inputs(const InputRow* rows, int nin, const double* g_in,
                                 const double* h_in, int nseed,
                                 const std::array<int, JET_MAX>& seeded, Sink& sink) {
-    double g[JET_MAX] = {};
-    double h[JET_MAX * (JET_MAX + 1) / 2] = {};
+    double g[JET_MAX];
+    double h[JET_MAX * (JET_MAX + 1) / 2];
+    std::fill(g, g + nseed, 0.0); // only what the sink reads
+    std::fill(h, h + nseed * (nseed + 1) / 2, 0.0);
     double t[JET_MAX][JET_MAX]; // H_in J, rows of the inputs
     for (int p = 0; p < nin; ++p) {
         for (int b = 0; b < nseed; ++b)
@@ -640,8 +642,15 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
     const double E = m_section.youngs_modulus_mpa;
     const double EA = m_section.ea(), EI_in = E * m_section.i_in_plane();
     const int last = st.nv - 1;
-    double g_in[JET_MAX] = {};
-    double h_in[JET_MAX * (JET_MAX + 1) / 2] = {};
+    // The most inputs a kernel here has: a 3D bend's two edge vectors and twists (8) and, where
+    // the rest state is not cached, a material coordinate per vertex (a joint has 7 and two).
+    constexpr int MAX_INPUTS = 8 + static_cast<int>(std::tuple_size_v<decltype(Stencil::vtx)>);
+    double g_in[MAX_INPUTS] = {};
+    double h_in[MAX_INPUTS * (MAX_INPUTS + 1) / 2] = {};
+    auto project = [&](const InputRow* r, int n, const double* g, const double* h) {
+        assert(n <= MAX_INPUTS);
+        project_inputs(r, n, g, h, nseed, seeded, sink);
+    };
 
     // Where the rest state is not cached, its quantities (rest length, curvatures, twist,
     // Voronoi length) are intermediates: jets over the vertices' material coordinates.
@@ -672,7 +681,7 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
             const Jet<2> l = Jet<2>::variable(z[0].v, 0), L = Jet<2>::variable(z[1].v, 1);
             compose<2>(st.stiff * stretch_energy(l, L, EA), z, g_in, h_in);
         }
-        project_inputs(rows, nin, g_in, h_in, nseed, seeded, sink);
+        project(rows, nin, g_in, h_in);
         return true;
     }
     if (planar) {
@@ -742,7 +751,7 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
             const Jet<3> kappa = 2.0 * sin(0.5 * p) / cos(0.5 * p);
             compose<3>(st.stiff * planar_bend_energy(kappa, -k2, l, ei), z, g_in, h_in);
         }
-        project_inputs(rows, nin, g_in, h_in, nseed, seeded, sink);
+        project(rows, nin, g_in, h_in);
         return true;
     }
 
@@ -816,7 +825,7 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         compose<11>(bend_twist_of_dots_rest_derivatives(dv, EI_out, EI_in, GJ, scale), D, g_in,
                     h_in);
     }
-    project_inputs(rows, nin, g_in, h_in, nseed, seeded, sink);
+    project(rows, nin, g_in, h_in);
     return true;
 }
 
