@@ -141,31 +141,27 @@ RowSplit plan_row_split(const std::vector<int>& parent, const std::vector<double
     std::vector<int> bins[2];
     double heavier = 0;
     assign(best, bins, heavier);
-    std::vector<char> in_bin(static_cast<std::size_t>(n), 0);
+    plan.owner.assign(static_cast<std::size_t>(n), 2);
     for (int b = 0; b < 2; ++b) {
         for (int j : bins[b]) {
             plan.bins[b].push_back({first(j), j + 1});
-            std::fill(in_bin.begin() + first(j), in_bin.begin() + j + 1, 1);
+            std::fill(plan.owner.begin() + first(j), plan.owner.begin() + j + 1,
+                      static_cast<signed char>(b));
         }
         std::sort(plan.bins[b].begin(), plan.bins[b].end());
     }
     for (int k = 0; k < n;) {
-        if (in_bin[static_cast<std::size_t>(k)]) {
+        if (plan.owner[static_cast<std::size_t>(k)] != 2) {
             ++k;
             continue;
         }
         int e = k;
-        while (e < n && !in_bin[static_cast<std::size_t>(e)])
+        while (e < n && plan.owner[static_cast<std::size_t>(e)] == 2)
             ++e;
         plan.top.push_back({k, e});
         k = e;
     }
     plan.parent = parent;
-    plan.owner.assign(static_cast<std::size_t>(n), 2);
-    for (int b = 0; b < 2; ++b)
-        for (const auto& [begin, end] : plan.bins[b])
-            std::fill(plan.owner.begin() + begin, plan.owner.begin() + end,
-                      static_cast<signed char>(b));
     plan.top_index.assign(static_cast<std::size_t>(n), -1);
     for (const auto& [begin, end] : plan.top)
         for (int k = begin; k < end; ++k) {
@@ -217,15 +213,20 @@ struct SparseSolver::Impl {
         return threads > 0 ? threads
                            : static_cast<int>(std::min(2u, std::thread::hardware_concurrency()));
     }
+    /// A CHOLMOD workspace that prints nothing and factorises LL^T (fails on indefinite
+    /// matrices).
+    static void start(cholmod_common& common) {
+        cholmod_start(&common);
+        common.print = 0;
+        common.error_handler = nullptr;
+        common.final_ll = 1;
+    }
     explicit Impl(LinearSolverKind kind) {
-        cholmod_start(&c);
-        c.print = 0;
-        c.error_handler = nullptr;
+        start(c);
         // Supernodal runs dense BLAS on the supernodes: Debian's reference BLAS unless an
         // optimised one is installed (docs/simulation.md).
         c.supernodal =
             kind == LinearSolverKind::CholmodSupernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
-        c.final_ll = 1; // LL^T: fails on indefinite matrices
         c.quick_return_if_not_posdef = 1;
     }
     ~Impl() {
@@ -446,12 +447,8 @@ struct SparseSolver::Impl {
     /// updates summed per bin).
     bool factorize_two_threads() {
         if (!cw_started) {
-            for (auto& w : cw) {
-                cholmod_start(&w);
-                w.print = 0;
-                w.error_handler = nullptr;
-                w.final_ll = 1;
-            }
+            for (auto& w : cw)
+                start(w);
             cw_started = true;
         }
         double beta[2] = {0, 0};
@@ -460,7 +457,7 @@ struct SparseSolver::Impl {
         L->minor = n;
         cholmod_factor part[2] = {*L, *L};
         const bool by_schur = split.top_rows.size() <= MAX_SCHUR_ROWS;
-        bool ok[2] = {true, true}, grown = false;
+        bool ok[2] = {true, true}, grown[2] = {false, false}; // per bin: its thread's own
         auto run = [&](int b) {
             for (const auto& [begin, end] : split.bins[b])
                 if (!cholmod_rowfac(A, nullptr, beta, static_cast<std::size_t>(begin),
@@ -470,7 +467,7 @@ struct SparseSolver::Impl {
                     return;
                 }
             if (by_schur && !schur_part(b))
-                grown = true;
+                grown[b] = true;
         };
         std::thread second(run, 1);
         run(0);
@@ -479,7 +476,7 @@ struct SparseSolver::Impl {
             L->minor = std::min(part[0].minor, part[1].minor);
             return false;
         }
-        if (grown)
+        if (grown[0] || grown[1])
             throw std::runtime_error("CHOLMOD: a factor column outgrew its analysed pattern");
         if (by_schur) {
             if (!schur_top()) {
@@ -662,9 +659,8 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
             throw std::runtime_error("CHOLMOD: the permuted matrix was reordered");
         return f;
     };
-    perm = chosen.perm;
+    perm = std::move(chosen.perm);
     A = permuted(perm, slot);
-    L = natural(A);
     fl = chosen.fl;
     lnz = chosen.lnz;
     // Two threads: AMD's elimination trees on these patches are a long chain with small
@@ -682,10 +678,8 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
         cholmod_sparse* S = permuted(nd.perm, nd_slot);
         RowSplit nd_split = plan_for(S);
         if (!nd_split.bins[0].empty() && nd.fl * nd_split.parallel_time < 0.95 * time) {
-            cholmod_free_factor(&L, &c);
             cholmod_free_sparse(&A, &c);
             A = S;
-            L = natural(A);
             slot = std::move(nd_slot);
             perm = std::move(nd.perm);
             split = std::move(nd_split);
@@ -696,6 +690,7 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
             cholmod_free_sparse(&S, &c);
         }
     }
+    L = natural(A); // the ordering kept, analysed once
     return chosen.method;
 }
 
