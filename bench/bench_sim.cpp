@@ -6,7 +6,9 @@
 // small strain and at 10 % (preview), continued between anchors and all loaded from rest.
 // Usage: bench_sim [section ...] (default: all but scaling-large); bench_sim pull N [--steps]
 // [--solver NAME] (an N x N fused diagonal pull: time, parts per iteration, peak memory; with
-// --steps each load step's iterations and residuals; a linear solver other than the default).
+// --steps each load step's iterations and residuals; a linear solver other than the default);
+// bench_sim assembly-loop [N [fused|sliding]] (the 20 x 20 final states' assembly N times on
+// one thread, for a profiler).
 #include "design/design.hpp"
 #include "design/strand_graph.hpp"
 #include "job/job.hpp"
@@ -113,9 +115,16 @@ void iteration_parts(sim::RodNetwork& net, const char* what) {
                 assemble(bit(Term::SlideLimit) | bit(Term::Regularizer), false, 1),
                 assemble(~0u, true, 1), assemble(~0u, false, 2));
     net.derivatives(g, h);
-    for (auto kind :
-         {sim::LinearSolverKind::CholmodSimplicial, sim::LinearSolverKind::CholmodSupernodal}) {
+    // Simplicial on one thread (the "on one core") and as Newton runs it, supernodal.
+    struct Run {
+        sim::LinearSolverKind kind;
+        int threads;
+    };
+    for (auto [kind, threads] : {Run{sim::LinearSolverKind::CholmodSimplicial, 1},
+                                 Run{sim::LinearSolverKind::CholmodSimplicial, 0},
+                                 Run{sim::LinearSolverKind::CholmodSupernodal, 0}}) {
         sim::SparseSolver solver(kind);
+        solver.set_threads(threads);
         double ta = best_of(1, [&] { solver.analyze(net.pattern()); });
         std::vector<double> shift;
         if (!solver.factorize(h, shift)) // not at a minimum: shifted as Newton would
@@ -123,10 +132,12 @@ void iteration_parts(sim::RodNetwork& net, const char* what) {
         double tf = best_of(3, [&] { solver.factorize(h, shift); });
         std::vector<double> x;
         double ts = best_of(3, [&] { solver.solve(g, x); });
-        std::printf("  %-22s %-18s analysis %7.1f ms, factorisation %7.2f ms, solve %6.2f ms, "
+        const std::string name = std::string(sim::linear_solver_name(kind)) +
+                                 (solver.factor_threads() == 2 ? ", 2 thr" : ", 1 thr");
+        std::printf("  %-22s %-24s analysis %7.1f ms, factorisation %7.2f ms, solve %6.2f ms, "
                     "nnz(H) %zu, nnz(L) %.0f (%s)\n",
-                    "", sim::linear_solver_name(kind), 1e3 * ta, 1e3 * tf, 1e3 * ts,
-                    net.pattern().row.size(), solver.factor_nonzeros(), solver.ordering().c_str());
+                    "", name.c_str(), 1e3 * ta, 1e3 * tf, 1e3 * ts, net.pattern().row.size(),
+                    solver.factor_nonzeros(), solver.ordering().c_str());
     }
 }
 
@@ -286,6 +297,26 @@ void assembly_parts() {
     }
 }
 
+// The final states' assembly on one thread, repeated for a profiler (perf record): no other
+// work in the loop, so the profile is the closed forms' alone.
+void assembly_loop(int repeats, const char* only) {
+    for (const char* conn : PULL20_CONNECTIONS) {
+        if (only && !std::strstr(conn, only))
+            continue;
+        auto d = design::parse_design(grid20(conn, PULL20), "bench.json");
+        auto gr = design::build_strand_graph(d);
+        auto r = sim::simulate(gr, *d.simulation, sim::Section{});
+        r.network->set_assembly_threads(1);
+        std::vector<double> g, h;
+        double t0 = now_s();
+        for (int i = 0; i < repeats; ++i)
+            r.network->derivatives(g, h);
+        std::printf("%s, %s: %d assemblies on one thread, %.2f ms each\n",
+                    std::strstr(conn, "fused") ? "fused" : "sliding", r.model.c_str(), repeats,
+                    1e3 * (now_s() - t0) / repeats);
+    }
+}
+
 void authors_comparison() {
     std::printf("\nperiodic 20 x 20 grid (tiles of the 4 mm cell), 10 %% strain, one direction "
                 "(authors: sliding 46 s at 0 deg, 175 s at 45 deg; fused 2.8 s / 2.0 s); planar, "
@@ -385,6 +416,10 @@ int main(int argc, char** argv) {
                 solver = argv[++i];
         }
         pull(std::atoi(argv[2]), steps, solver);
+        return 0;
+    }
+    if (argc >= 2 && std::strcmp(argv[1], "assembly-loop") == 0) {
+        assembly_loop(argc >= 3 ? std::atoi(argv[2]) : 500, argc >= 4 ? argv[3] : nullptr);
         return 0;
     }
     auto want = [&](const char* s) {

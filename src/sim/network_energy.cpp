@@ -88,6 +88,55 @@ void RodNetwork::rest_state(const Stencil& st, const Vars<T>& x, T& len, T& k1, 
     }
 }
 
+namespace {
+
+/// A rest edge's length and direction angle as jets over its ends' material coordinates
+/// (variable 0: its start's, 1: its end's).
+struct RestEdgeJets {
+    Jet<2> len, angle;
+};
+
+// rest_edge_jets of the rest edge from material coordinate ma to mb of a curve, remembering
+// the last edge this thread built: consecutive bend stencils along a rod share an edge, and
+// consecutive edges a vertex (whose curve point is then reused). Keyed on the curve's id and
+// the coordinates' values, so a hit is the same jets bit for bit.
+const RestEdgeJets& memo_rest_edge(const RestCurve& curve, double ma, double mb) {
+    struct Memo {
+        std::uint64_t curve = 0;
+        double ma = NAN, mb = NAN;
+        RestPoint pb; ///< the end's curve point, a start's next time
+        RestEdgeJets edge;
+    };
+    thread_local Memo memo;
+    if (memo.curve == curve.id() && memo.ma == ma && memo.mb == mb)
+        return memo.edge;
+    auto point = [&](double m) {
+        Vec2 p, d1, d2;
+        curve.at_derivatives(m, p, d1, d2);
+        return RestPoint{{p.x, p.y}, {d1.x, d1.y}, {d2.x, d2.y}};
+    };
+    const RestPoint pa = memo.curve == curve.id() && memo.mb == ma ? memo.pb : point(ma);
+    memo.pb = point(mb);
+    rest_edge_jets(pa, 0, memo.pb, 1, memo.edge.len, memo.edge.angle);
+    memo.curve = curve.id();
+    memo.ma = ma;
+    memo.mb = mb;
+    return memo.edge;
+}
+
+/// A two-variable jet's entries placed at variables i and j (distinct) of a Jet<4>.
+Jet<4> placed(const Jet<2>& u, int i, int j) {
+    Jet<4> r(u.v);
+    r.g[i] = u.g[0];
+    r.g[j] = u.g[1];
+    r.h[i * (i + 1) / 2 + i] = u.h[0];
+    r.h[std::max(i, j) * (std::max(i, j) + 1) / 2 + std::min(i, j)] = u.h[1];
+    r.h[j * (j + 1) / 2 + j] = u.h[2];
+    return r;
+}
+
+} // namespace
+
 // rest_state's quantities as jets over the vertices' material coordinates (variable i: vertex
 // i), in closed form from the rest curve's derivatives: the rest edges' lengths and direction
 // angles (rest_edge_jets), the Voronoi length and kappa2 = -2 tan(phi / 2) of the turning angle
@@ -95,12 +144,12 @@ void RodNetwork::rest_state(const Stencil& st, const Vars<T>& x, T& len, T& k1, 
 void RodNetwork::rest_state_jets(const Stencil& st, const Vars<double>& x, Jet<4>* r) const {
     using J = Jet<4>;
     const RestCurve& curve = m_curves[m_rods[st.rod].strand];
-    RestPoint pt[4];
-    for (int i = 0; i < st.nv; ++i) {
-        Vec2 p, d1, d2;
-        curve.at_derivatives(x.m[i], p, d1, d2);
-        pt[i] = {{p.x, p.y}, {d1.x, d1.y}, {d2.x, d2.y}};
-    }
+    // The rest edge from stencil vertex i to j: its length and direction angle.
+    auto rest_edge = [&](int i, int j, J& len, J& angle) {
+        const RestEdgeJets& e = memo_rest_edge(curve, x.m[i], x.m[j]);
+        len = placed(e.len, i, j);
+        angle = placed(e.angle, i, j);
+    };
     // kappa2 = -2 tan(phi / 2) of a turning angle phi (its value wrapped to (-pi, pi]).
     auto minus_kappa = [](J phi, double value) {
         phi.v = value;
@@ -112,18 +161,18 @@ void RodNetwork::rest_state_jets(const Stencil& st, const Vars<double>& x, Jet<4
     J la, aa;
     switch (st.term) {
     case Term::Stretch:
-        rest_edge_jets(pt[0], 0, pt[1], 1, r[0], aa);
+        rest_edge(0, 1, r[0], aa);
         break;
     case Term::Bend: {
         J lb, ab;
-        rest_edge_jets(pt[0], 0, pt[1], 1, la, aa);
-        rest_edge_jets(pt[st.nv - 2], st.nv - 2, pt[st.nv - 1], st.nv - 1, lb, ab);
+        rest_edge(0, 1, la, aa);
+        rest_edge(st.nv - 2, st.nv - 1, lb, ab);
         r[0] = 0.5 * (la + lb);
         r[2] = minus_kappa(ab - aa, wrap(ab.v - aa.v));
         break;
     }
     case Term::Joint: {
-        rest_edge_jets(pt[0], 0, pt[1], 1, la, aa);
+        rest_edge(0, 1, la, aa);
         r[0] = 0.5 * la;
         const double ar = std::atan2(st.t_rest[1], st.t_rest[0]);
         r[2] = st.arriving ? minus_kappa(-aa, wrap(ar - aa.v)) : minus_kappa(aa, wrap(aa.v - ar));

@@ -2,6 +2,7 @@
 
 #include "design/spline.hpp"
 
+#include <atomic>
 #include <cmath>
 
 namespace pdw::sim {
@@ -16,9 +17,12 @@ bool is_corner(Vec2 a, Vec2 b, Vec2 c) {
     return std::abs(cross(u, v)) > 0.01 || dot(u, v) < 0;
 }
 
+std::atomic<std::uint64_t> g_next_curve_id{1};
+
 } // namespace
 
-RestCurve::RestCurve(const design::Strand& strand, double fillet_mm) : m_closed(strand.closed) {
+RestCurve::RestCurve(const design::Strand& strand, double fillet_mm)
+    : m_closed(strand.closed), m_id(g_next_curve_id.fetch_add(1, std::memory_order_relaxed)) {
     const auto& P = strand.points;
     const std::size_t n = P.size();
     std::vector<Vec2> pts;

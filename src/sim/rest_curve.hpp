@@ -8,6 +8,7 @@
 #include "sim/rod_math.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <vector>
 
 namespace pdw::sim {
@@ -19,6 +20,9 @@ class RestCurve {
     RestCurve(const design::Strand& strand, double fillet_mm);
 
     bool closed() const { return m_closed; }
+    /// Unique to each curve built (copies share it): a memo keyed on it and a material
+    /// coordinate never mistakes another curve's point for this one's.
+    std::uint64_t id() const { return m_id; }
     double length() const { return m_t.back() - m_t.front(); }
 
     /// Rest position (z = 0) at arc length s (wrapped for closed strands, extrapolated linearly
@@ -77,6 +81,7 @@ class RestCurve {
     std::vector<Vec2> m_p, m_m;
     std::vector<double> m_t;
     bool m_closed = false;
+    std::uint64_t m_id = 0;
 };
 
 } // namespace pdw::sim
