@@ -232,15 +232,47 @@ inline FrameJets<4> edge_frame_jets(const double* e, const V3<double>& ref_t,
                             il2;
     }
     const V3<J> tj{t[0], t[1], t[2]};
-    // transport_const for both directors, sharing b = ref_t x t, c = ref_t . t and 1 / (1 + c):
-    // u -> c u + b x u + (b . u) / (1 + c) b.
-    const V3<J> b = scaled(-1.0, cross(tj, ref_t));
-    const J c = dot(tj, ref_t);
-    const J k = 1.0 / (1.0 + c);
-    auto transported = [&](const V3<double>& u) {
-        return scaled(c, lift<J>(u)) + cross(b, u) + scaled(dot(b, u) * k, b);
-    };
-    const V3<J> d1 = transported(ref_d1), d2 = transported(cross(ref_t, ref_d1));
+    V3<J> d1, d2;
+    if (ref_t.x == tv[0] && ref_t.y == tv[1] && ref_t.z == tv[2]) {
+        // The reference frame is at the edge's tangent (update_frames after every Newton
+        // step): b = 0, c = 1 and dc = 0 there, so transport_const's jets reduce to
+        // dT(u)/de_j = -t u_j / l and
+        // d2T(u)/de_j de_k = ((t_j t_k - d_jk) u + t (u_j t_k + u_k t_j)
+        //                     + (v_j [t]x e_k + v_k [t]x e_j) / 2) / l^2, v = u x t,
+        // for a director u normal to t.
+        const double X[3][3] = {{0, -tv[2], tv[1]}, {tv[2], 0, -tv[0]}, {-tv[1], tv[0], 0}};
+        auto transported = [&](const V3<double>& uv) {
+            const double u[3] = {uv.x, uv.y, uv.z};
+            const double v[3] = {u[1] * tv[2] - u[2] * tv[1], u[2] * tv[0] - u[0] * tv[2],
+                                 u[0] * tv[1] - u[1] * tv[0]};
+            J r[3];
+            for (int i = 0; i < 3; ++i) {
+                r[i].v = u[i];
+                for (int j = 0; j < 3; ++j)
+                    r[i].g[j] = -tv[i] * u[j] * il;
+                for (int j = 0, q = 0; j < 3; ++j)
+                    for (int k = 0; k <= j; ++k, ++q)
+                        r[i].h[q] = ((tv[j] * tv[k] - (j == k ? 1.0 : 0.0)) * u[i] +
+                                     tv[i] * (u[j] * tv[k] + u[k] * tv[j]) +
+                                     0.5 * (v[j] * X[i][k] + v[k] * X[i][j])) *
+                                    il2;
+            }
+            return V3<J>{r[0], r[1], r[2]};
+        };
+        d1 = transported(ref_d1);
+        d2 = transported(cross(ref_t, ref_d1));
+    } else {
+        // transport_const for both directors, sharing b = ref_t x t, c = ref_t . t and
+        // 1 / (1 + c): u -> c u + b x u + (b . u) / (1 + c) b.
+        const V3<J> b = scaled(-1.0, cross(tj, ref_t));
+        const J c = dot(tj, ref_t);
+        const J k = 1.0 / (1.0 + c);
+        auto transported = [&](const V3<double>& u) {
+            return scaled(c, lift<J>(u)) + cross(b, u) + scaled(dot(b, u) * k, b);
+        };
+        d1 = transported(ref_d1);
+        d2 = transported(cross(ref_t, ref_d1));
+    }
     const double cs = std::cos(theta), sn = std::sin(theta);
     // m = p d1 + q d2 with (p, q) = (cos, sin) for m1 and (-sin, cos) for m2; its theta
     // derivative is the other director (dm1 = m2, dm2 = -m1).

@@ -165,7 +165,9 @@ void RodNetwork::update_frames() {
         const Rod& r = m_rods[m_edges[e].rod];
         Vec3 a = vertex_position(r.v[m_edges[e].k]), b = vertex_position(r.v[m_edges[e].k + 1]);
         V3<double> t{b.x - a.x, b.y - a.y, b.z - a.z};
-        t = scaled(1.0 / norm(t), t);
+        // Divided as edge_frame_jets divides, so that its aligned closed form applies.
+        const double l = norm(t);
+        t = {t.x / l, t.y / l, t.z / l};
         V3<double> told{m_ref_t[e][0], m_ref_t[e][1], m_ref_t[e][2]};
         V3<double> d{m_ref_d1[e][0], m_ref_d1[e][1], m_ref_d1[e][2]};
         if (1 + dot(told, t) > 1e-9)

@@ -585,6 +585,35 @@ TEST(FreeEnergies, EdgeFrameByHandEqualsJets) {
     }
 }
 
+// The same where the reference tangent is the edge's own (as update_frames leaves it, where
+// Newton assembles): edge_frame_jets' aligned closed form against material_frame's jets.
+TEST(FreeEnergies, EdgeFrameAtItsReferenceTangentByHandEqualsJets) {
+    std::mt19937 rng(23);
+    std::uniform_real_distribution<double> u(-1, 1);
+    int aligned = 0;
+    for (int trial = 0; trial < 50; ++trial) {
+        V3<double> t, ref_d1;
+        random_frame(rng, t, ref_d1);
+        const double len = 0.6 + 0.25 * u(rng);
+        const double e[3] = {len * t.x, len * t.y, len * t.z};
+        // The tangent as edge_frame_jets divides it out, so the closed form applies.
+        const double l = std::sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+        const V3<double> ref_t{e[0] / l, e[1] / l, e[2] / l};
+        ref_d1 = ref_d1 - scaled(dot(ref_d1, ref_t), ref_t);
+        ref_d1 = scaled(1 / norm(ref_d1), ref_d1);
+        const double theta = 3 * u(rng);
+        using J = Jet<4>;
+        const V3<J> zero{J(0.0), J(0.0), J(0.0)};
+        const V3<J> b{J::variable(e[0], 0), J::variable(e[1], 1), J::variable(e[2], 2)};
+        const FrameJets<4> ref =
+            frame_jets(material_frame(zero, b, ref_t, ref_d1, J::variable(theta, 3)));
+        const FrameJets<4> hand = edge_frame_jets(e, ref_t, ref_d1, theta);
+        expect_same_frame(hand, ref);
+        aligned += ref_t.x == hand.t.x.v && ref_t.y == hand.t.y.v && ref_t.z == hand.t.z.v;
+    }
+    EXPECT_EQ(aligned, 50) << "the reference tangent is not the one edge_frame_jets computes";
+}
+
 // A joint's frame at zero rotation by hand (where Newton assembles) against rotate_by's jets,
 // for random frames; away from zero both are rotate_by's.
 TEST(FreeEnergies, JointFrameAtZeroRotationByHandEqualsJets) {
