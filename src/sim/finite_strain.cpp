@@ -69,6 +69,9 @@ Path load_path(RodNetwork& net, NewtonSolver& solver, const NewtonOptions& no, d
     RodNetwork::Snapshot prev; // the converged state at e_prev, for the secant
     double e_prev = from;
     bool have_prev = false, predict = predictors;
+    // Where an attempt at the current step converged inside out, the smaller steps after it
+    // may fail in Newton instead: the collapse is still what stopped the path.
+    std::string inverted;
     for (;;) {
         const double remaining = to - e;
         if (std::abs(remaining) <= 1e-12 * std::max(1.0, std::abs(to)))
@@ -102,15 +105,16 @@ Path load_path(RodNetwork& net, NewtonSolver& solver, const NewtonOptions& no, d
             predict = predictors;
             e = next;
             in_row = 0;
+            inverted.clear();
             step = std::abs(2 * step) < std::abs(full) ? 2 * step : full;
             if (checkpoints)
                 checkpoints->push_back({e, net.snapshot()});
             continue;
         }
         net.restore(snap);
-        const std::string why =
-            r.converged ? "the cell turns inside out (det F = " + format_sci(det, 3) + ")"
-                        : r.reason;
+        if (r.converged)
+            inverted = "the cell turns inside out (det F = " + format_sci(det, 3) + ")";
+        const std::string why = !inverted.empty() ? inverted : r.reason;
         const bool spent = no.budget && !no.budget->exhausted().empty();
         if (predicted && !spent) { // the same step again from the last state before halving it
             predict = false;
