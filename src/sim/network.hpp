@@ -203,6 +203,10 @@ class RodNetwork final : public Objective {
                                const double* h_in, int nseed, const std::array<int, 20>& seeded,
                                Sink& sink);
     template <class Sink>
+    void stretch_derivatives(const Stencil& st, const Vars<double>& x0,
+                             const std::array<int, 20>& local, int comps, int nseed,
+                             const std::array<int, 20>& seeded, Sink& sink) const;
+    template <class Sink>
     bool closed_form_derivatives(const Stencil& st, const Vars<double>& x0,
                                  const std::array<int, 20>& local, int nseed,
                                  const std::array<int, 20>& seeded, Sink& sink) const;

@@ -510,6 +510,11 @@ void RodNetwork::project_inputs(const InputRow* rows, int nin, const double* g_i
     double h[JET_MAX * (JET_MAX + 1) / 2];
     std::fill(g, g + nseed, 0.0); // only what the sink reads
     std::fill(h, h + nseed * (nseed + 1) / 2, 0.0);
+    // H_in in full (symmetric): its entries read below without index arithmetic.
+    double hf[JET_MAX][JET_MAX];
+    for (int p = 0, k = 0; p < nin; ++p)
+        for (int q = 0; q <= p; ++q, ++k)
+            hf[p][q] = hf[q][p] = h_in[k];
     double t[JET_MAX][JET_MAX]; // H_in J, rows of the inputs
     for (int p = 0; p < nin; ++p) {
         for (int b = 0; b < nseed; ++b)
@@ -520,7 +525,7 @@ void RodNetwork::project_inputs(const InputRow* rows, int nin, const double* g_i
         if (rp.n == 0)
             continue;
         for (int q = 0; q < nin; ++q) {
-            const double hpq = p >= q ? h_in[p * (p + 1) / 2 + q] : h_in[q * (q + 1) / 2 + p];
+            const double hpq = hf[p][q];
             if (hpq == 0)
                 continue;
             const InputRow& rq = rows[q];
@@ -657,6 +662,58 @@ const FrameJets<4>& memo_edge_frame(const double* e, const std::array<double, 3>
 
 } // namespace
 
+// A stretching stencil whose rest length is cached and whose ends are not periodic images:
+// E(l) = stiff EA (l / L - 1)^2 L / 2 of its edge vector e = x1 - x0 in closed form (gradient
+// E' t, Hessian E' (I - t t^T) / l + E'' t t^T), straight to its two nodes' DoFs, whose map
+// from e is +1 and -1 per component.
+template <class Sink>
+void RodNetwork::stretch_derivatives(const Stencil& st, const Vars<double>& x0,
+                                     const std::array<int, JET_MAX>& local, int comps, int nseed,
+                                     const std::array<int, JET_MAX>& seeded, Sink& sink) const {
+    int sa[3], sb[3]; // the seeded indices of the nodes' DoFs (-1: fixed)
+    const Rod& rod = m_rods[st.rod];
+    for (int c = 0; c < comps; ++c) {
+        sa[c] = seed_of(st, local, 3 * rod.v[st.vtx[0]].node + c);
+        sb[c] = seed_of(st, local, 3 * rod.v[st.vtx[1]].node + c);
+    }
+    const V3<double> d = x0.p[1] - x0.p[0];
+    const double e[3] = {d.x, d.y, d.z};
+    double l2 = 0;
+    for (int c = 0; c < comps; ++c)
+        l2 += e[c] * e[c];
+    const double l = std::sqrt(l2), L = st.c_len, k = st.stiff * m_section.ea();
+    const double f1 = k * (l / L - 1.0), f2 = k / L; // E', E''
+    double g[JET_MAX];
+    double h[JET_MAX * (JET_MAX + 1) / 2];
+    std::fill(g, g + nseed, 0.0);
+    std::fill(h, h + nseed * (nseed + 1) / 2, 0.0);
+    auto add = [&](int r, int c, double v) {
+        if (r >= 0 && c >= 0)
+            add_lower(h, r, c, v);
+    };
+    double he[3][3];
+    for (int c = 0; c < comps; ++c) {
+        const double gc = f1 * e[c] / l;
+        if (sb[c] >= 0)
+            g[sb[c]] += gc;
+        if (sa[c] >= 0)
+            g[sa[c]] -= gc;
+        for (int r = 0; r <= c; ++r) {
+            const double tt = e[c] * e[r] / l2;
+            he[c][r] = he[r][c] = f1 * ((c == r ? 1.0 : 0.0) - tt) / l + f2 * tt;
+        }
+    }
+    for (int c = 0; c < comps; ++c) {
+        for (int r = 0; r <= c; ++r) { // the two nodes' own blocks
+            add(sb[c], sb[r], he[c][r]);
+            add(sa[c], sa[r], he[c][r]);
+        }
+        for (int r = 0; r < comps; ++r) // between them
+            add(sb[c], sa[r], -he[c][r]);
+    }
+    sink(nseed, seeded, g, h);
+}
+
 // The stretching, bending-twisting and joint kernels by composition (closed_form.hpp): planar
 // states, and 3D stencils whose rest state is cached (nothing slides). Inputs are edge vectors
 // (rows: the end vertex's position minus the start's), twists, the joint rotation and, where
@@ -669,6 +726,15 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         return false;
     const bool planar = m_planar_now;
     const int comps = planar ? 2 : 3;
+    // A periodic image's position carries the macro strain (add_position_rows).
+    auto image = [&](int i) {
+        const RodVertex& v = m_rods[st.rod].v[st.vtx[i]];
+        return m_macro0 >= 0 && (v.shift.x != 0 || v.shift.y != 0);
+    };
+    if (st.term == Term::Stretch && st.cached && !image(0) && !image(1)) {
+        stretch_derivatives(st, x0, local, comps, nseed, seeded, sink);
+        return true;
+    }
     InputRow rows[JET_MAX];
     int nin = 0;
     double e[2][3];
