@@ -418,20 +418,21 @@ void bend_twist_of_frames(const Jet<7>& F, const FrameJets<NA>& a, const int* ia
     for (int k = 0, t = 0; k < 7; ++k)
         for (int l = 0; l <= k; ++l, ++t)
             Fzz[k][l] = Fzz[l][k] = F.h[t];
-    for (int k = 0; k < 7; ++k) {
-        double w[N];
+    double P[7][N]; // F_zz G
+    for (int k = 0; k < 7; ++k)
         for (int i = 0; i < N; ++i) {
             double acc = 0;
             for (int l = 0; l < 7; ++l)
                 acc += Fzz[k][l] * G[l][i];
-            w[i] = acc;
+            P[k][i] = acc;
         }
-        for (int r = 0, t = 0; r < N; ++r) {
-            const double gr = G[k][r];
-            for (int q = 0; q <= r; ++q, ++t)
-                hl[t] += gr * w[q];
+    for (int r = 0, t = 0; r < N; ++r) // each entry summed over the dots in a register
+        for (int q = 0; q <= r; ++q, ++t) {
+            double acc = 0;
+            for (int k = 0; k < 7; ++k)
+                acc += G[k][r] * P[k][q];
+            hl[t] += acc;
         }
-    }
     int idx[N];
     for (int i = 0; i < NA; ++i)
         idx[i] = ia[i];
