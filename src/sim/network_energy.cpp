@@ -874,7 +874,7 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
     const double EI_out = E * m_section.i_out_of_plane();
     const double GJ = E / (2 * (1 + m_section.poisson)) * m_section.torsion_j();
     // The material frame of edge k (inputs: its vector and twist) as jets in 4 variables.
-    auto edge_frame = [&](int k, int slot) {
+    auto edge_frame = [&](int k, int slot) -> const FrameJets<4>& {
         const int eg = st.edge[slot];
         return memo_edge_frame(e[k], m_ref_t[eg], m_ref_d1[eg], x0.twist[slot]);
     };
@@ -902,7 +902,9 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         edge_input(1, last - 1, last);
         const int ib[4] = {ie[1][0], ie[1][1], ie[1][2], twist_input(1)};
         // In the rod's order, the first frame the last stencil's second (memo_edge_frame).
-        const FrameJets<4> fa = edge_frame(0, 0), fb = edge_frame(1, 1);
+        // fa copied (the memo holds one frame), fb read in place.
+        const FrameJets<4> fa = edge_frame(0, 0);
+        const FrameJets<4>& fb = edge_frame(1, 1);
         frames_energy(fa, ia, fb, ib, scale, D);
     } else {
         edge_input(0, 0, 1);
@@ -919,7 +921,7 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
                               R[6] * v[0] + R[7] * v[1] + R[8] * v[2]};
         };
         const FrameJets<3> fj = joint_frame_jets(rot(st.t_rest), rot({0, 0, 1}), x0.w);
-        const FrameJets<4> fe = edge_frame(0, 0);
+        const FrameJets<4>& fe = edge_frame(0, 0);
         scale *= m_options.joint_coupling;
         if (st.arriving)
             frames_energy(fe, ia, fj, iw, scale, D);
