@@ -350,14 +350,25 @@ int chunk_count(std::size_t n, int threads) {
     return threads <= 1 || n < 4000 ? 1 : threads;
 }
 
-// work(t, begin, end) over n items in `chunks` contiguous chunks, chunk t > 0 on a thread of
-// its own, chunk 0 on the caller's.
+// work(t, begin, end) over n items split among `chunks` threads, thread t > 0 of its own,
+// 0 the caller: in blocks of 256 dealt round robin (block b to thread b mod chunks), since the
+// stencils' costs vary along the list (a pattern's strands that slide come after those that
+// do not, and cost more), so halves would not balance. The same split for the same count.
 template <class Work> void in_chunks(std::size_t n, int chunks, const Work& work) {
     const auto c = static_cast<std::size_t>(chunks);
+    if (c == 1) {
+        work(0, 0, n);
+        return;
+    }
+    constexpr std::size_t BLOCK = 256;
+    auto run = [&](std::size_t t) {
+        for (std::size_t b = t * BLOCK; b < n; b += c * BLOCK)
+            work(static_cast<int>(t), b, std::min(n, b + BLOCK));
+    };
     std::vector<std::thread> pool;
     for (std::size_t t = 1; t < c; ++t)
-        pool.emplace_back([&, t] { work(static_cast<int>(t), n * t / c, n * (t + 1) / c); });
-    work(0, 0, n / c);
+        pool.emplace_back([&, t] { run(t); });
+    run(0);
     for (auto& th : pool)
         th.join();
 }
@@ -1108,7 +1119,7 @@ void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hes
     };
     grad.assign(nf, 0.0);
     hess.assign(nnz, 0.0);
-    // Stencils split in contiguous chunks, each thread into its own buffers (kept between
+    // Stencils split among the threads (in_chunks), each into its own buffers (kept between
     // calls: no fresh pages per iteration), then summed.
     const int chunks = chunk_count(ns, assembly_threads());
     auto& g = m_thread_grad;
