@@ -178,14 +178,17 @@ void pull(int n, bool steps, const char* solver) {
 }
 
 // The scaling curve: a patch of n x n of each pattern at its rest state, all DoFs free (3D)
-// and in plane; per size: DoFs, assembly on 1 and 2 threads, CHOLMOD's analysis, simplicial and
-// supernodal factorisation (of the rest Hessian shifted by 1e-8 of the lumped stiffness: a free
-// patch has rigid modes), solve, nonzeros of the Hessian and of its factor, peak memory so far.
+// and in plane; per size: DoFs, assembly on 1 and 2 threads (after a first assembly, which
+// builds the pattern), CHOLMOD's analysis (as Newton runs it), simplicial factorisation on one
+// thread and as Newton runs it (two threads from 10^7 flops), supernodal (each after a first
+// factorisation, which starts from the symbolic factor; of the rest Hessian
+// shifted by 1e-8 of the lumped stiffness: a free patch has rigid modes), solve, nonzeros of
+// the Hessian and of its factor (the ordering Newton's analysis keeps), peak memory so far.
 void scaling(bool large) {
     std::printf("\nscaling (rest state, all DoFs free, 1 mm edges); ms per iteration's part:\n");
-    std::printf("%-8s %-6s %4s %8s %9s %9s %9s %9s %9s %7s %10s %11s %7s\n", "pattern", "model",
-                "n", "DoFs", "asm 1t", "asm 2t", "analysis", "simplic.", "supernod.", "solve",
-                "nnz(H)", "nnz(L)", "MB");
+    std::printf("%-8s %-6s %4s %8s %9s %9s %9s %9s %9s %9s %7s %10s %11s %7s\n", "pattern", "model",
+                "n", "DoFs", "asm 1t", "asm 2t", "analysis", "simpl. 1t", "simpl.", "supernod.",
+                "solve", "nnz(H)", "nnz(L)", "MB");
     struct Pattern {
         const char* name;
         const char* json; // %d: rows and columns
@@ -246,26 +249,36 @@ void scaling(bool large) {
                 std::vector<double> gr, h, dscale, x;
                 const int reps = net->size() > 200000 ? 1 : 3;
                 double a1 = 0, a2 = 0;
+                // Each timed after a first call: it builds the pattern, the threads' buffers.
                 net->set_assembly_threads(1);
+                net->derivatives(gr, h);
                 a1 = best_of(reps, [&] { net->derivatives(gr, h); });
                 net->set_assembly_threads(2);
+                net->derivatives(gr, h);
                 a2 = best_of(reps, [&] { net->derivatives(gr, h); });
                 net->set_assembly_threads(0);
                 net->scale(dscale);
                 std::vector<double> shift(dscale.size());
                 for (std::size_t i = 0; i < shift.size(); ++i)
                     shift[i] = 1e-8 * dscale[i];
-                double tf[2] = {0, 0}, ta = 0, ts = 0, lnz = 0;
+                double tf[3] = {0, 0, 0}, ta = 0, ts = 0, lnz = 0;
+                struct Run {
+                    sim::LinearSolverKind kind;
+                    int threads;
+                };
                 int k = 0;
-                for (auto kind : {sim::LinearSolverKind::CholmodSimplicial,
-                                  sim::LinearSolverKind::CholmodSupernodal}) {
+                for (auto [kind, threads] : {Run{sim::LinearSolverKind::CholmodSimplicial, 1},
+                                             Run{sim::LinearSolverKind::CholmodSimplicial, 0},
+                                             Run{sim::LinearSolverKind::CholmodSupernodal, 0}}) {
                     sim::SparseSolver solver(kind);
+                    solver.set_threads(threads);
                     const double t = best_of(1, [&] { solver.analyze(net->pattern()); });
-                    bool ok = true;
+                    // After a first factorisation (from the symbolic factor, on one thread).
+                    bool ok = solver.factorize(h, shift);
                     tf[k] = best_of(reps, [&] { ok = solver.factorize(h, shift) && ok; });
                     if (!ok)
                         tf[k] = -1;
-                    if (k == 0) {
+                    if (k == 1) { // as Newton runs it
                         ta = t;
                         lnz = solver.factor_nonzeros();
                         ts = best_of(reps, [&] { solver.solve(gr, x); });
@@ -274,11 +287,12 @@ void scaling(bool large) {
                 }
                 rusage ru{};
                 getrusage(RUSAGE_SELF, &ru);
-                std::printf("%-8s %-6s %4d %8zu %9.2f %9.2f %9.1f %9.2f %9.2f %7.2f %10zu %11.0f "
-                            "%7.0f\n",
+                std::printf("%-8s %-6s %4d %8zu %9.2f %9.2f %9.1f %9.2f %9.2f %9.2f %7.2f %10zu "
+                            "%11.0f %7.0f\n",
                             pat.name, planar ? "planar" : "3d", n, net->size(), 1e3 * a1, 1e3 * a2,
-                            1e3 * ta, 1e3 * tf[0], 1e3 * tf[1], 1e3 * ts, net->pattern().row.size(),
-                            lnz, static_cast<double>(ru.ru_maxrss) / 1024.0);
+                            1e3 * ta, 1e3 * tf[0], 1e3 * tf[1], 1e3 * tf[2], 1e3 * ts,
+                            net->pattern().row.size(), lnz,
+                            static_cast<double>(ru.ru_maxrss) / 1024.0);
                 std::fflush(stdout);
             }
         }
