@@ -300,6 +300,7 @@ struct SparseSolver::Impl {
     struct SchurWork {
         std::vector<double> W, T, S, d;
         std::vector<int> mark, stack, path;
+        std::vector<int> bin_nz; ///< per column: its entries from the bin's own rows
         int stamp = 0;
     };
     SchurWork sw[2];
@@ -324,6 +325,12 @@ struct SparseSolver::Impl {
         w.mark.resize(n, 0);
         w.stack.resize(n);
         w.path.resize(n);
+        // A bin column holds its bin's rows first, then the rows above as they are appended
+        // here: its bin entries end at bin_nz (the rest are rows above, no owner test needed).
+        w.bin_nz.assign(Lnz, Lnz + n);
+        const int* bin_nz = w.bin_nz.data();
+        double* W = w.W.data();
+        double* T = w.T.data();
         for (std::size_t kt = 0; kt < ns; ++kt) {
             const int k = split.top_rows[kt];
             if (++w.stamp == 0) { // wrapped: start the marks again
@@ -340,7 +347,7 @@ struct SparseSolver::Impl {
                     break;
                 if (owner[i] != b)
                     continue;
-                w.W[static_cast<std::size_t>(i)] = Ax[p];
+                W[i] = Ax[p];
                 std::size_t len = 0;
                 for (; i >= 0 && owner[i] == b && w.mark[static_cast<std::size_t>(i)] != w.stamp;
                      i = parent[i]) {
@@ -353,18 +360,14 @@ struct SparseSolver::Impl {
             double dk = 0;
             for (std::size_t t = top; t < n; ++t) {
                 const int i = w.stack[t];
-                double y = w.W[static_cast<std::size_t>(i)];
-                w.W[static_cast<std::size_t>(i)] = 0;
-                int p = Lp[i];
-                const int pend = p + Lnz[i];
-                y /= Lx[p];
-                for (++p; p < pend; ++p) {
-                    const int r = Li[p];
-                    if (owner[r] == b)
-                        w.W[static_cast<std::size_t>(r)] -= Lx[p] * y;
-                    else
-                        w.T[static_cast<std::size_t>(top_index[r])] -= Lx[p] * y;
-                }
+                double y = W[i];
+                W[i] = 0;
+                const int p0 = Lp[i], pbin = p0 + bin_nz[i], pend = p0 + Lnz[i];
+                y /= Lx[p0];
+                for (int p = p0 + 1; p < pbin; ++p)
+                    W[Li[p]] -= Lx[p] * y;
+                for (int p = pbin; p < pend; ++p)
+                    T[top_index[Li[p]]] -= Lx[p] * y;
                 if (pend >= Lp[Lnext[i]])
                     return false;
                 Li[pend] = k;
@@ -374,8 +377,8 @@ struct SparseSolver::Impl {
             }
             double* row = w.S.data() + kt * ns;
             for (std::size_t lt = 0; lt < kt; ++lt) {
-                row[lt] = w.T[lt];
-                w.T[lt] = 0;
+                row[lt] = T[lt];
+                T[lt] = 0;
             }
             w.d[kt] = dk;
         }
