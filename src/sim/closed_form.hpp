@@ -42,17 +42,45 @@ inline void add_lower(double* h, int r, int c, double v) {
     h[r * (r + 1) / 2 + c] += v;
 }
 
+/// Whether idx[0..n) is 0, 1, ..., n - 1: a kernel's own inputs in the stencil's numbering
+/// (a bend's, a planar kernel's), where its lower triangle adds to h entry for entry.
+inline bool in_order(const int* idx, int n) {
+    for (int i = 0; i < n; ++i)
+        if (idx[i] != i)
+            return false;
+    return true;
+}
+
+/// g[idx[r]] += gl[r] and the lower triangle hl over the n inputs idx into h.
+inline void add_over(const int* idx, int n, const double* gl, const double* hl, double* g,
+                     double* h) {
+    if (in_order(idx, n)) {
+        for (int r = 0; r < n; ++r)
+            g[r] += gl[r];
+        for (int t = 0; t < n * (n + 1) / 2; ++t)
+            h[t] += hl[t];
+        return;
+    }
+    for (int r = 0, t = 0; r < n; ++r) {
+        g[idx[r]] += gl[r];
+        for (int q = 0; q <= r; ++q, ++t)
+            add_lower(h, idx[r], idx[q], hl[t]);
+    }
+}
+
 /// Adds the derivatives of F(z_0, ..., z_{K-1}) (F's jet over the intermediates) to g and h,
 /// densely over the union of the intermediates' inputs (at most 20):
 /// H = sum_k F_k H_k + G^T F_zz G with G the K gradients as rows.
 template <int K> void compose(const Jet<K>& F, const Partial* z, double* g, double* h) {
     if constexpr (K == 1) { // one intermediate: F' grad z, F' H_z + F'' grad z grad z^T
         const Partial& a = z[0];
+        double gl[8], hl[36];
         for (int i = 0, t = 0; i < a.n; ++i) {
-            g[a.idx[i]] += F.g[0] * a.g[i];
+            gl[i] = F.g[0] * a.g[i];
             for (int j = 0; j <= i; ++j, ++t)
-                add_lower(h, a.idx[i], a.idx[j], F.g[0] * a.h[t] + F.h[0] * a.g[i] * a.g[j]);
+                hl[t] = F.g[0] * a.h[t] + F.h[0] * a.g[i] * a.g[j];
         }
+        add_over(a.idx, a.n, gl, hl, g, h);
         return;
     }
     constexpr int U = 20;
@@ -119,11 +147,7 @@ template <int K> void compose(const Jet<K>& F, const Partial* z, double* g, doub
                 hl[t] += gr * w[c];
         }
     }
-    for (int r = 0, t = 0; r < nu; ++r) {
-        g[uidx[r]] += gu[r];
-        for (int c = 0; c <= r; ++c, ++t)
-            add_lower(h, uidx[r], uidx[c], hl[t]);
-    }
+    add_over(uidx, nu, gu, hl, g, h);
 }
 
 /// A jet's derivatives as a Partial over the inputs idx[0..N).
@@ -434,15 +458,21 @@ void bend_twist_of_frames(const Jet<7>& F, const FrameJets<NA>& a, const int* ia
             hl[t] += acc;
         }
     int idx[N];
+    bool ordered = true; // the inputs numbered 0..N-1 as here (a bend's, an arriving joint's)
     for (int i = 0; i < NA; ++i)
         idx[i] = ia[i];
     for (int j = 0; j < NB; ++j)
         idx[NA + j] = ib[j];
-    for (int r = 0, t = 0; r < N; ++r) {
-        g[idx[r]] += gl[r];
-        for (int q = 0; q <= r; ++q, ++t)
-            add_lower(h, idx[r], idx[q], hl[t]);
+    for (int i = 0; i < N; ++i)
+        ordered = ordered && idx[i] == i;
+    if (ordered) { // entry for entry, over N known here
+        for (int r = 0; r < N; ++r)
+            g[r] += gl[r];
+        for (int t = 0; t < N * (N + 1) / 2; ++t)
+            h[t] += hl[t];
+        return;
     }
+    add_over(idx, N, gl, hl, g, h);
 }
 
 /// Bending and twisting energy as a function of the seven frame dot products (frame_dots'
