@@ -364,6 +364,41 @@ TEST(Energies, EnergySummedByThreadsEqualsTheSerialSum) {
     }
 }
 
+// The same for the gradient and the Hessian: each thread assembles its blocks of stencils into
+// its own buffers, summed after; on two or three threads the result is the serial one to
+// round-off, entry by entry (every stencil counted once, whatever its block).
+TEST(Energies, DerivativesAssembledByThreadsEqualTheSerialOnes) {
+    for (const char* name : {"grid-fused-20x20.json", "squares-type3.json"}) {
+        auto d = design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name);
+        auto g = design::build_strand_graph(d);
+        auto net = build_patch_model(g, Section{});
+        std::mt19937 rng(37);
+        std::uniform_real_distribution<double> u(-1, 1);
+        for (std::size_t i = 0; i < net->dof_count(); ++i)
+            net->state()[i] += (net->kind(i) == DofKind::Slide ? 0.05 : 0.02) * u(rng);
+        net->set_assembly_threads(1);
+        std::vector<double> g1, h1;
+        net->derivatives(g1, h1);
+        double gs = 0, hs = 0;
+        for (double v : g1)
+            gs = std::max(gs, std::abs(v));
+        for (double v : h1)
+            hs = std::max(hs, std::abs(v));
+        ASSERT_GT(hs, 0) << name;
+        for (int threads : {2, 3}) {
+            net->set_assembly_threads(threads);
+            std::vector<double> gt, ht;
+            net->derivatives(gt, ht);
+            ASSERT_EQ(gt.size(), g1.size());
+            ASSERT_EQ(ht.size(), h1.size());
+            for (std::size_t i = 0; i < g1.size(); ++i)
+                ASSERT_NEAR(gt[i], g1[i], 1e-13 * gs) << name << ", " << threads << ", DoF " << i;
+            for (std::size_t k = 0; k < h1.size(); ++k)
+                ASSERT_NEAR(ht[k], h1[k], 1e-13 * hs) << name << ", " << threads << ", entry " << k;
+        }
+    }
+}
+
 // At a planar state the energy is even in the out-of-plane DoFs (z, twists, joint rotations
 // about in-plane axes), so the 3D Hessian has no block between them and the in-plane ones:
 // simulate's out-of-plane check factorises the out-of-plane block alone. Checked on the dense
@@ -559,6 +594,20 @@ void random_frame(std::mt19937& rng, V3<double>& t, V3<double>& d1) {
     d1 = scaled(1 / norm(d1), d1);
 }
 
+// edge_frame_jets (the assembly's) against the jets of material_frame (the reference) for one
+// edge vector, reference frame and twist; returns the former.
+FrameJets<4> expect_edge_frame_by_hand(const double* e, const V3<double>& ref_t,
+                                       const V3<double>& ref_d1, double theta) {
+    using J = Jet<4>;
+    const V3<J> zero{J(0.0), J(0.0), J(0.0)};
+    const V3<J> b{J::variable(e[0], 0), J::variable(e[1], 1), J::variable(e[2], 2)};
+    const FrameJets<4> ref =
+        frame_jets(material_frame(zero, b, ref_t, ref_d1, J::variable(theta, 3)));
+    const FrameJets<4> hand = edge_frame_jets(e, ref_t, ref_d1, theta);
+    expect_same_frame(hand, ref);
+    return hand;
+}
+
 // An edge's material frame by hand (the assembly's) against the jets of material_frame (the
 // reference), for edges of random lengths and directions, twisted up to 3 rad, transported
 // from random reference frames within ~80 degrees of their tangents.
@@ -574,14 +623,7 @@ TEST(FreeEnergies, EdgeFrameByHandEqualsJets) {
             dir = scaled(0.5, dir + ref_t);
         const double len = 0.6 + 0.25 * u(rng);
         const double e[3] = {len * dir.x, len * dir.y, len * dir.z};
-        const double theta = 3 * u(rng);
-        using J = Jet<4>;
-        const V3<J> zero{J(0.0), J(0.0), J(0.0)};
-        const V3<J> b{J::variable(e[0], 0), J::variable(e[1], 1), J::variable(e[2], 2)};
-        const FrameJets<4> ref =
-            frame_jets(material_frame(zero, b, ref_t, ref_d1, J::variable(theta, 3)));
-        const FrameJets<4> hand = edge_frame_jets(e, ref_t, ref_d1, theta);
-        expect_same_frame(hand, ref);
+        expect_edge_frame_by_hand(e, ref_t, ref_d1, 3 * u(rng));
     }
 }
 
@@ -601,14 +643,7 @@ TEST(FreeEnergies, EdgeFrameAtItsReferenceTangentByHandEqualsJets) {
         const V3<double> ref_t{e[0] / l, e[1] / l, e[2] / l};
         ref_d1 = ref_d1 - scaled(dot(ref_d1, ref_t), ref_t);
         ref_d1 = scaled(1 / norm(ref_d1), ref_d1);
-        const double theta = 3 * u(rng);
-        using J = Jet<4>;
-        const V3<J> zero{J(0.0), J(0.0), J(0.0)};
-        const V3<J> b{J::variable(e[0], 0), J::variable(e[1], 1), J::variable(e[2], 2)};
-        const FrameJets<4> ref =
-            frame_jets(material_frame(zero, b, ref_t, ref_d1, J::variable(theta, 3)));
-        const FrameJets<4> hand = edge_frame_jets(e, ref_t, ref_d1, theta);
-        expect_same_frame(hand, ref);
+        const FrameJets<4> hand = expect_edge_frame_by_hand(e, ref_t, ref_d1, 3 * u(rng));
         aligned += ref_t.x == hand.t.x.v && ref_t.y == hand.t.y.v && ref_t.z == hand.t.z.v;
     }
     EXPECT_EQ(aligned, 50) << "the reference tangent is not the one edge_frame_jets computes";
