@@ -196,6 +196,24 @@ void for_each_model(std::initializer_list<double> thetas,
     }
 }
 
+// A gradient and sparse Hessian against a reference, entry by entry, to tol of the reference's
+// largest entry (each separately).
+void expect_same_derivatives(const std::vector<double>& g, const std::vector<double>& h,
+                             const std::vector<double>& g_ref, const std::vector<double>& h_ref,
+                             double tol, const char* what) {
+    ASSERT_EQ(g.size(), g_ref.size()) << what;
+    ASSERT_EQ(h.size(), h_ref.size()) << what;
+    double gmax = 0, hmax = 0;
+    for (double v : g_ref)
+        gmax = std::max(gmax, std::abs(v));
+    for (double v : h_ref)
+        hmax = std::max(hmax, std::abs(v));
+    for (std::size_t i = 0; i < g.size(); ++i)
+        ASSERT_NEAR(g[i], g_ref[i], tol * gmax) << what << " gradient " << i;
+    for (std::size_t i = 0; i < h.size(); ++i)
+        ASSERT_NEAR(h[i], h_ref[i], tol * hmax) << what << " Hessian " << i;
+}
+
 // The planar kernels equal the 3D energies restricted to the plane: gradient and Hessian of a
 // random planar state (sliding, fused, curved, periodic with macro strain) to 1e-9 relative.
 TEST(Energies, PlanarKernelsEqualThe3DEnergiesInThePlane) {
@@ -226,15 +244,7 @@ TEST(Energies, PlanarKernelsEqualThe3DEnergiesInThePlane) {
         net.derivatives(g3, h3);
         double e3 = net.value();
         EXPECT_NEAR(e2, e3, 1e-10 * std::max(1.0, std::abs(e3))) << what;
-        double gmax = 0, hmax = 0;
-        for (double v : g3)
-            gmax = std::max(gmax, std::abs(v));
-        for (double v : h3)
-            hmax = std::max(hmax, std::abs(v));
-        for (std::size_t i = 0; i < g2.size(); ++i)
-            ASSERT_NEAR(g2[i], g3[i], 1e-9 * gmax) << what << " gradient " << i;
-        for (std::size_t i = 0; i < h2.size(); ++i)
-            ASSERT_NEAR(h2[i], h3[i], 1e-9 * hmax) << what << " Hessian " << i;
+        expect_same_derivatives(g2, h2, g3, h3, 1e-9, what);
     };
     for_each_model({0.0, 0.52, 1.1, 2.5}, check);
 }
@@ -271,18 +281,11 @@ TEST(Energies, FastDerivativesEqualTheDofJets) {
         net.use_reference_derivatives(true);
         net.derivatives(g_ref, h_ref);
         net.use_reference_derivatives(false);
-        ASSERT_EQ(g_in.size(), g_ref.size());
-        ASSERT_EQ(h_in.size(), h_ref.size());
-        double gmax = 0, hmax = 0;
+        double gmax = 0;
         for (double v : g_ref)
             gmax = std::max(gmax, std::abs(v));
-        for (double v : h_ref)
-            hmax = std::max(hmax, std::abs(v));
         ASSERT_GT(gmax, 0) << what;
-        for (std::size_t i = 0; i < g_in.size(); ++i)
-            ASSERT_NEAR(g_in[i], g_ref[i], 1e-11 * gmax) << what << " gradient " << i;
-        for (std::size_t i = 0; i < h_in.size(); ++i)
-            ASSERT_NEAR(h_in[i], h_ref[i], 1e-11 * hmax) << what << " Hessian " << i;
+        expect_same_derivatives(g_in, h_in, g_ref, h_ref, 1e-11, what);
     };
     for (bool planar : {false, true})
         for_each_model({0.0, 0.52, 2.5},
@@ -331,19 +334,26 @@ TEST(Energies, GradientChangeOfTheMovingStencilsEqualsTheAssembledOne) {
     for_each_model({0.52}, check);
 }
 
+// An example's patch model in a 3D state off rest: every DoF moved at random (slides by up to
+// 0.05, the rest by up to 0.02).
+std::unique_ptr<RodNetwork> perturbed_example_model(const char* name, unsigned seed) {
+    auto d = design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name);
+    auto g = design::build_strand_graph(d);
+    auto net = build_patch_model(g, Section{});
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (std::size_t i = 0; i < net->dof_count(); ++i)
+        net->state()[i] += (net->kind(i) == DofKind::Slide ? 0.05 : 0.02) * u(rng);
+    return net;
+}
+
 // The energy is summed over chunks of stencils, one per thread (the line search and the
 // predictors evaluate several per Newton iteration): the same total, term by term, on one
 // thread and on two or three, to round-off, on models large enough to be split (a fused
 // 20 x 20 grid and a sliding squares patch, 3D states).
 TEST(Energies, EnergySummedByThreadsEqualsTheSerialSum) {
     for (const char* name : {"grid-fused-20x20.json", "squares-type3.json"}) {
-        auto d = design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name);
-        auto g = design::build_strand_graph(d);
-        auto net = build_patch_model(g, Section{});
-        std::mt19937 rng(31);
-        std::uniform_real_distribution<double> u(-1, 1);
-        for (std::size_t i = 0; i < net->dof_count(); ++i)
-            net->state()[i] += (net->kind(i) == DofKind::Slide ? 0.05 : 0.02) * u(rng);
+        auto net = perturbed_example_model(name, 31);
         net->set_assembly_threads(1);
         const auto serial = net->energy_by_term(net->state());
         double total = 0;
@@ -369,32 +379,17 @@ TEST(Energies, EnergySummedByThreadsEqualsTheSerialSum) {
 // round-off, entry by entry (every stencil counted once, whatever its block).
 TEST(Energies, DerivativesAssembledByThreadsEqualTheSerialOnes) {
     for (const char* name : {"grid-fused-20x20.json", "squares-type3.json"}) {
-        auto d = design::load_design(std::string(PDWCAM_SOURCE_DIR) + "/examples/" + name);
-        auto g = design::build_strand_graph(d);
-        auto net = build_patch_model(g, Section{});
-        std::mt19937 rng(37);
-        std::uniform_real_distribution<double> u(-1, 1);
-        for (std::size_t i = 0; i < net->dof_count(); ++i)
-            net->state()[i] += (net->kind(i) == DofKind::Slide ? 0.05 : 0.02) * u(rng);
+        auto net = perturbed_example_model(name, 37);
         net->set_assembly_threads(1);
         std::vector<double> g1, h1;
         net->derivatives(g1, h1);
-        double gs = 0, hs = 0;
-        for (double v : g1)
-            gs = std::max(gs, std::abs(v));
-        for (double v : h1)
-            hs = std::max(hs, std::abs(v));
-        ASSERT_GT(hs, 0) << name;
+        ASSERT_GT(*std::max_element(h1.begin(), h1.end()), 0) << name;
         for (int threads : {2, 3}) {
             net->set_assembly_threads(threads);
             std::vector<double> gt, ht;
             net->derivatives(gt, ht);
-            ASSERT_EQ(gt.size(), g1.size());
-            ASSERT_EQ(ht.size(), h1.size());
-            for (std::size_t i = 0; i < g1.size(); ++i)
-                ASSERT_NEAR(gt[i], g1[i], 1e-13 * gs) << name << ", " << threads << ", DoF " << i;
-            for (std::size_t k = 0; k < h1.size(); ++k)
-                ASSERT_NEAR(ht[k], h1[k], 1e-13 * hs) << name << ", " << threads << ", entry " << k;
+            const std::string what = std::string(name) + ", " + std::to_string(threads);
+            expect_same_derivatives(gt, ht, g1, h1, 1e-13, what.c_str());
         }
     }
 }
