@@ -771,8 +771,15 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
     // The most inputs a kernel here has: a 3D bend's two edge vectors and twists (8) and, where
     // the rest state is not cached, a material coordinate per vertex (a joint has 7 and two).
     constexpr int MAX_INPUTS = 8 + static_cast<int>(std::tuple_size_v<decltype(Stencil::vtx)>);
-    double g_in[MAX_INPUTS] = {};
-    double h_in[MAX_INPUTS * (MAX_INPUTS + 1) / 2] = {};
+    // The inputs' gradient and Hessian, cleared as far as the final inputs reach just before
+    // the kernel adds into them (cleared()).
+    double g_in[MAX_INPUTS];
+    double h_in[MAX_INPUTS * (MAX_INPUTS + 1) / 2];
+    auto cleared = [&] {
+        assert(nin <= MAX_INPUTS);
+        std::fill(g_in, g_in + nin, 0.0);
+        std::fill(h_in, h_in + nin * (nin + 1) / 2, 0.0);
+    };
     auto project = [&](const InputRow* r, int n, const double* g, const double* h) {
         assert(n <= MAX_INPUTS);
         project_inputs(r, n, g, h, nseed, seeded, sink);
@@ -800,11 +807,13 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         z[0] = planar ? length_partial<2>(e[0], ie[0]) : length_partial<3>(e[0], ie[0]);
         if (st.cached) {
             const Jet<1> l = Jet<1>::variable(z[0].v, 0);
+            cleared();
             compose<1>(st.stiff * stretch_energy(l, Jet<1>(st.c_len), EA), z, g_in, h_in);
         } else {
             rest_inputs();
             z[1] = rest[0];
             const Jet<2> l = Jet<2>::variable(z[0].v, 0), L = Jet<2>::variable(z[1].v, 1);
+            cleared();
             compose<2>(st.stiff * stretch_energy(l, L, EA), z, g_in, h_in);
         }
         project(rows, nin, g_in, h_in);
@@ -867,6 +876,7 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         if (st.cached) {
             const Jet<1> p = Jet<1>::variable(phi.v, 0);
             const Jet<1> kappa = 2.0 * sin(0.5 * p) / cos(0.5 * p);
+            cleared();
             compose<1>(st.stiff * planar_bend_energy(kappa, Jet<1>(-st.c_k2), Jet<1>(st.c_len), ei),
                        z, g_in, h_in);
         } else {
@@ -875,6 +885,7 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
             const Jet<3> p = Jet<3>::variable(phi.v, 0), k2 = Jet<3>::variable(z[1].v, 1),
                          l = Jet<3>::variable(z[2].v, 2);
             const Jet<3> kappa = 2.0 * sin(0.5 * p) / cos(0.5 * p);
+            cleared();
             compose<3>(st.stiff * planar_bend_energy(kappa, -k2, l, ei), z, g_in, h_in);
         }
         project(rows, nin, g_in, h_in);
@@ -903,6 +914,7 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
                               dot(at, b2), dot(a1, b1), dot(a1, b2)};
         const Jet<7> F = bend_twist_of_dots_derivatives(dv, st.c_k1, st.c_k2, st.c_tw, st.c_len,
                                                         EI_out, EI_in, GJ, scale);
+        cleared();
         bend_twist_of_frames(F, fa, ia, fb, ib, g_in, h_in);
     };
     Partial D[11]; // the seven frame dot products, then the rest quantities if not cached
@@ -950,6 +962,7 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         double dv[11];
         for (int k = 0; k < 11; ++k)
             dv[k] = D[k].v;
+        cleared();
         compose<11>(bend_twist_of_dots_rest_derivatives(dv, EI_out, EI_in, GJ, scale), D, g_in,
                     h_in);
     }
