@@ -178,6 +178,10 @@ class RodNetwork final : public Objective {
     /// Adds the macro-strain displacement of a periodic image shifted by `shift` to (x, y):
     /// the one place the macro DoFs (strain in the loading direction's frame) map to positions.
     template <class T, class Get> void macro_shift(Vec2 shift, Get&& get, T& x, T& y) const;
+    /// Whether a rod vertex is a periodic image whose position carries the macro strain.
+    bool macro_image(const RodVertex& v) const {
+        return m_macro0 >= 0 && (v.shift.x != 0 || v.shift.y != 0);
+    }
     /// Evaluates a stencil's rest quantities once (nothing slides in it) and marks it cached.
     void cache_rest_state(Stencil& st) const;
     bool planar_state(const std::vector<double>& q) const;

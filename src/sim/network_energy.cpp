@@ -597,7 +597,7 @@ void RodNetwork::add_position_rows(InputRow* rows, int comps, const Stencil& st,
     const RodVertex& v = m_rods[st.rod].v[st.vtx[i]];
     for (int c = 0; c < comps; ++c)
         add_dof_row(rows[c], st, local, 3 * v.node + c, sign);
-    if (m_macro0 >= 0 && (v.shift.x != 0 || v.shift.y != 0))
+    if (macro_image(v))
         for (int j = 0; j < 3; ++j) {
             double cx = 0, cy = 0;
             macro_shift(
@@ -737,12 +737,10 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         return false;
     const bool planar = m_planar_now;
     const int comps = planar ? 2 : 3;
-    // A periodic image's position carries the macro strain (add_position_rows).
-    auto image = [&](int i) {
-        const RodVertex& v = m_rods[st.rod].v[st.vtx[i]];
-        return m_macro0 >= 0 && (v.shift.x != 0 || v.shift.y != 0);
-    };
-    if (st.term == Term::Stretch && st.cached && !image(0) && !image(1)) {
+    // A periodic image's position carries the macro strain: by the input rows below.
+    const Rod& rod = m_rods[st.rod];
+    if (st.term == Term::Stretch && st.cached && !macro_image(rod.v[st.vtx[0]]) &&
+        !macro_image(rod.v[st.vtx[1]])) {
         stretch_derivatives(st, x0, local, comps, nseed, seeded, sink);
         return true;
     }

@@ -122,7 +122,7 @@ void RodNetwork::gather(Stencil& st) const {
             st.add(m_slide0 + v.slide_a);
         if (v.slide_b >= 0)
             st.add(m_slide0 + v.slide_b);
-        if (m_macro0 >= 0 && (v.shift.x != 0 || v.shift.y != 0))
+        if (macro_image(v))
             for (int i = 0; i < 3; ++i)
                 st.add(m_macro0 + i);
     };
