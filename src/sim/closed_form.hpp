@@ -255,7 +255,6 @@ inline FrameJets<4> edge_frame_jets(const double* e, const V3<double>& ref_t,
                              (i == k ? tv[j] : 0.0) - (j == k ? tv[i] : 0.0)) *
                             il2;
     }
-    const V3<J> tj{t[0], t[1], t[2]};
     V3<J> d1, d2;
     if (ref_t.x == tv[0] && ref_t.y == tv[1] && ref_t.z == tv[2]) {
         // The reference frame is at the edge's tangent (update_frames after every Newton
@@ -267,8 +266,8 @@ inline FrameJets<4> edge_frame_jets(const double* e, const V3<double>& ref_t,
         const double X[3][3] = {{0, -tv[2], tv[1]}, {tv[2], 0, -tv[0]}, {-tv[1], tv[0], 0}};
         auto transported = [&](const V3<double>& uv) {
             const double u[3] = {uv.x, uv.y, uv.z};
-            const double v[3] = {u[1] * tv[2] - u[2] * tv[1], u[2] * tv[0] - u[0] * tv[2],
-                                 u[0] * tv[1] - u[1] * tv[0]};
+            const V3<double> uxt = cross(uv, ref_t); // ref_t is t here
+            const double v[3] = {uxt.x, uxt.y, uxt.z};
             J r[3];
             for (int i = 0; i < 3; ++i) {
                 r[i].v = u[i];
@@ -288,6 +287,7 @@ inline FrameJets<4> edge_frame_jets(const double* e, const V3<double>& ref_t,
     } else {
         // transport_const for both directors, sharing b = ref_t x t, c = ref_t . t and
         // 1 / (1 + c): u -> c u + b x u + (b . u) / (1 + c) b.
+        const V3<J> tj{t[0], t[1], t[2]};
         const V3<J> b = scaled(-1.0, cross(tj, ref_t));
         const J c = dot(tj, ref_t);
         const J k = 1.0 / (1.0 + c);
@@ -458,20 +458,10 @@ void bend_twist_of_frames(const Jet<7>& F, const FrameJets<NA>& a, const int* ia
             hl[t] += acc;
         }
     int idx[N];
-    bool ordered = true; // the inputs numbered 0..N-1 as here (a bend's, an arriving joint's)
     for (int i = 0; i < NA; ++i)
         idx[i] = ia[i];
     for (int j = 0; j < NB; ++j)
         idx[NA + j] = ib[j];
-    for (int i = 0; i < N; ++i)
-        ordered = ordered && idx[i] == i;
-    if (ordered) { // entry for entry, over N known here
-        for (int r = 0; r < N; ++r)
-            g[r] += gl[r];
-        for (int t = 0; t < N * (N + 1) / 2; ++t)
-            h[t] += hl[t];
-        return;
-    }
     add_over(idx, N, gl, hl, g, h);
 }
 
