@@ -63,6 +63,23 @@ const char* const PULL20 = R"(, "simulation": {"steps": 10,
 const char* const PULL20_CONNECTIONS[] = {R"({"default": "fused"})",
                                           R"({"default": "sliding", "slider": "vertical"})"};
 
+// The 20 x 20 pull with these connections, simulated to its final state.
+sim::SimulationResult pull20_final_state(const char* connections) {
+    auto d = design::parse_design(grid20(connections, PULL20), "bench.json");
+    auto g = design::build_strand_graph(d);
+    return sim::simulate(g, *d.simulation, sim::Section{});
+}
+
+// The factorisations timed: simplicial on one thread (the issue's "on one core") and as
+// Newton runs it (threads 0: two from 10^7 flops), supernodal.
+struct SolverRun {
+    sim::LinearSolverKind kind;
+    int threads;
+};
+const SolverRun SOLVER_RUNS[] = {{sim::LinearSolverKind::CholmodSimplicial, 1},
+                                 {sim::LinearSolverKind::CholmodSimplicial, 0},
+                                 {sim::LinearSolverKind::CholmodSupernodal, 0}};
+
 void patch_newton() {
     std::printf("20 x 20 grid patch, diagonal pull by 3 mm (corner held), 10 load steps:\n");
     std::printf("  %-8s %6s %6s %6s %9s %9s %9s %9s %8s\n", "", "model", "DoFs", "iters",
@@ -115,14 +132,7 @@ void iteration_parts(sim::RodNetwork& net, const char* what) {
                 assemble(bit(Term::SlideLimit) | bit(Term::Regularizer), false, 1),
                 assemble(~0u, true, 1), assemble(~0u, false, 2));
     net.derivatives(g, h);
-    // Simplicial on one thread (the issue's "on one core") and as Newton runs it, supernodal.
-    struct Run {
-        sim::LinearSolverKind kind;
-        int threads;
-    };
-    for (auto [kind, threads] : {Run{sim::LinearSolverKind::CholmodSimplicial, 1},
-                                 Run{sim::LinearSolverKind::CholmodSimplicial, 0},
-                                 Run{sim::LinearSolverKind::CholmodSupernodal, 0}}) {
+    for (auto [kind, threads] : SOLVER_RUNS) {
         sim::SparseSolver solver(kind);
         solver.set_threads(threads);
         double ta = best_of(1, [&] { solver.analyze(net.pattern()); });
@@ -262,14 +272,8 @@ void scaling(bool large) {
                 for (std::size_t i = 0; i < shift.size(); ++i)
                     shift[i] = 1e-8 * dscale[i];
                 double tf[3] = {0, 0, 0}, ta = 0, ts = 0, lnz = 0;
-                struct Run {
-                    sim::LinearSolverKind kind;
-                    int threads;
-                };
                 int k = 0;
-                for (auto [kind, threads] : {Run{sim::LinearSolverKind::CholmodSimplicial, 1},
-                                             Run{sim::LinearSolverKind::CholmodSimplicial, 0},
-                                             Run{sim::LinearSolverKind::CholmodSupernodal, 0}}) {
+                for (auto [kind, threads] : SOLVER_RUNS) {
                     sim::SparseSolver solver(kind);
                     solver.set_threads(threads);
                     const double t = best_of(1, [&] { solver.analyze(net->pattern()); });
@@ -302,9 +306,7 @@ void assembly_parts() {
     std::printf("\none Newton iteration's parts at the final state of the 20 x 20 diagonal "
                 "pulls (best of 5):\n");
     for (const char* conn : PULL20_CONNECTIONS) {
-        auto d = design::parse_design(grid20(conn, PULL20), "bench.json");
-        auto gr = design::build_strand_graph(d);
-        auto r = sim::simulate(gr, *d.simulation, sim::Section{});
+        auto r = pull20_final_state(conn);
         std::string what =
             std::string(std::strstr(conn, "fused") ? "fused" : "sliding") + ", " + r.model;
         iteration_parts(*r.network, what.c_str());
@@ -317,9 +319,7 @@ void assembly_loop(int repeats, const char* only) {
     for (const char* conn : PULL20_CONNECTIONS) {
         if (only && !std::strstr(conn, only))
             continue;
-        auto d = design::parse_design(grid20(conn, PULL20), "bench.json");
-        auto gr = design::build_strand_graph(d);
-        auto r = sim::simulate(gr, *d.simulation, sim::Section{});
+        auto r = pull20_final_state(conn);
         r.network->set_assembly_threads(1);
         std::vector<double> g, h;
         double t0 = now_s();
