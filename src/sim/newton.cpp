@@ -330,6 +330,69 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         return true;
     };
     const std::size_t n = f.size();
+    auto factorize_at = [&](double m) {
+        shift.assign(n, 0.0);
+        if (m > 0)
+            for (std::size_t i = 0; i < n; ++i)
+                shift[i] = m * d[i];
+        auto tf = Clock::now();
+        const bool ok = m_chol->factorize(h, m > 0 ? shift : std::vector<double>{});
+        ++rep.factorizations;
+        rep.factor_s += seconds_since(tf);
+        return ok;
+    };
+    // Where the unshifted Hessian fails, the lowest rung mu_min * 10^k of the ladder of shifts
+    // at which H + mu D factorises, its factor left in hand. Climbing from k = 0 took a
+    // factorisation per rung (the 100 x 100 pull's steps at 50-70 % climbed five rungs each);
+    // the search starts a rung below where the last one ended (this solve's, or through
+    // regularisation_memory an earlier one's on the load path) and climbs from there while
+    // rungs fail, or goes down in doubling strides then bisects while they factorise. The rung
+    // is the climb's (H + mu D is positive definite for every mu above a threshold), and so
+    // are mu's values, bit for bit. False: none up to mu_max.
+    int last_rung = o.regularisation_memory ? *o.regularisation_memory : -1;
+    auto rung_mu = [&](int k) {
+        double m = o.mu_min;
+        for (int i = 0; i < k; ++i)
+            m *= 10;
+        return m;
+    };
+    auto lowest_rung = [&] {
+        int k = std::max(0, last_rung - 1);
+        if (rung_mu(k) > o.mu_max)
+            k = 0;
+        int found = k;
+        if (!factorize_at(rung_mu(k))) {
+            do {
+                if (rung_mu(++k) > o.mu_max)
+                    return false;
+            } while (!factorize_at(rung_mu(k)));
+            found = k;
+        } else {
+            int lo = -1, step = 1, last = k; // lo: the highest rung known to fail
+            while (found > 0 && lo < 0) {
+                const int t = std::max(0, found - step);
+                last = t;
+                if (factorize_at(rung_mu(t))) {
+                    found = t;
+                    step *= 2;
+                } else {
+                    lo = t;
+                }
+            }
+            while (lo >= 0 && found - lo > 1) {
+                const int t = (lo + found) / 2;
+                last = t;
+                (factorize_at(rung_mu(t)) ? found : lo) = t;
+            }
+            if (last != found)
+                factorize_at(rung_mu(found)); // the factor of the rung found
+        }
+        mu = rung_mu(found);
+        last_rung = found;
+        if (o.regularisation_memory)
+            *o.regularisation_memory = found;
+        return true;
+    };
     if (n == 0) {
         rep.converged = true;
         rep.energy = f.value();
@@ -435,19 +498,18 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
         // Otherwise factorise, regularising when the Hessian is not positive definite (the
         // loop ends at a factor or returns).
         while (!chord) {
-            shift.assign(n, 0.0);
-            if (mu > 0)
-                for (std::size_t i = 0; i < n; ++i)
-                    shift[i] = mu * d[i];
-            auto tf = Clock::now();
-            const bool ok = m_chol->factorize(h, mu > 0 ? shift : std::vector<double>{});
-            ++rep.factorizations;
-            rep.factor_s += seconds_since(tf);
+            const bool ok = factorize_at(mu);
             if (ok) {
                 factor_reusable = mu == 0;
                 break;
             }
             factor_reusable = false;
+            if (mu == 0 && regularize && is_direct(o.linear_solver)) {
+                if (lowest_rung())
+                    break; // factor_reusable stays false: a shifted factor
+                rep.reason = "the Hessian stays indefinite under regularisation";
+                return rep;
+            }
             if (!more_regularisation(std::string("the Hessian is not positive definite (") +
                                      (o.naive ? "plain Newton" : "Newton without regularisation") +
                                      " stops here)"))

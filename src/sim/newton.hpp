@@ -56,6 +56,13 @@ struct NewtonOptions {
     /// are ~1e-12 at 2000 edges per strand; round-off in the Rayleigh quotient is ~1e-16.
     double neutral_eigenvalue = 1e-14;
     WorkBudget* budget = nullptr; ///< shared across solves of one run; none: max_iterations only
+    /// Shared across the solves of one load path (simulate's steps): the rung k of the shift
+    /// mu_min * 10^k at which the last regularised Hessian factorised (-1: none yet), where the
+    /// next search for the lowest rung starts (NewtonSolver::solve). The rung found is the
+    /// same as without it; the factorisations fewer where it changes little. None: each solve
+    /// starts from what it found itself (the preview's directions, whatever thread ran which
+    /// before: the counts stay independent of the threads).
+    int* regularisation_memory = nullptr;
     /// Chord steps, where one factorisation costs more than this many floating-point
     /// operations per Hessian entry (CHOLMOD's count for the ordering in use; an assembly costs
     /// about the same per entry at every size, the factorisation more the larger the patch):

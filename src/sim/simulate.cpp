@@ -291,6 +291,8 @@ RunOutcome run_steps(RodNetwork& net, const Scene& sc, int steps, double lam0,
     int halvings = 0;
     NewtonOptions no = o.newton;
     no.budget = &budget;
+    int last_rung = -1;
+    no.regularisation_memory = &last_rung;
     // Each step from the secant through the last two converged steps or the tangent,
     // whichever starts lower (continuation.hpp); the first step of a run (no secant) from the
     // tangent.

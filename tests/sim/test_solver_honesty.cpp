@@ -389,13 +389,14 @@ TEST(SolverHonesty, StabilityTellsTinyNegativeFromNeutral) {
     }
 }
 
-// A chain of nonlinear springs, E = sum 1/2 d^2 + 1/4 d^4 over d = x[i+1] - x[i], pulled by
+// A chain of nonlinear springs, E = sum 1/2 k d^2 + 1/4 d^4 over d = x[i+1] - x[i], pulled by
 // forces b, and tied to the origin by 1/2 anchor x[0]^2 (anchor 0: a free chain, whose
-// Hessian has the rigid shift as a neutral mode).
+// Hessian has the rigid shift as a neutral mode; k < 0: double wells, the Hessian indefinite
+// near d = 0).
 class SpringChain final : public Objective {
   public:
-    SpringChain(int n, double anchor)
-        : m_x(n, 0.0), m_b(n), m_anchor(anchor), m_p(chain_pattern(n)) {
+    SpringChain(int n, double anchor, double k = 1)
+        : m_x(n, 0.0), m_b(n), m_anchor(anchor), m_k(k), m_p(chain_pattern(n)) {
         for (int i = 0; i < n; ++i)
             m_b[i] = std::sin(1.0 + i); // sums to ~0: the free chain still has a minimum
         double mean = 0;
@@ -418,7 +419,7 @@ class SpringChain final : public Objective {
         g[0] += m_anchor * m_x[0];
         h[0] += m_anchor;
         for (std::size_t i = 0; i + 1 < n; ++i) {
-            const double d = m_x[i + 1] - m_x[i], f = d + d * d * d, k = 1 + 3 * d * d;
+            const double d = m_x[i + 1] - m_x[i], f = m_k * d + d * d * d, k = m_k + 3 * d * d;
             g[i] -= f;
             g[i + 1] += f;
             // Column c's entries: (c-1, c) at col_start[c], (c, c) after it.
@@ -447,12 +448,12 @@ class SpringChain final : public Objective {
             e -= m_b[i] * x[i];
         for (std::size_t i = 0; i + 1 < x.size(); ++i) {
             const double d = x[i + 1] - x[i];
-            e += 0.5 * d * d + 0.25 * d * d * d * d;
+            e += 0.5 * m_k * d * d + 0.25 * d * d * d * d;
         }
         return e;
     }
     std::vector<double> m_x, m_b;
-    double m_anchor;
+    double m_anchor, m_k;
     SparsePattern m_p;
 };
 
@@ -645,4 +646,40 @@ TEST(SolverHonesty, RefinementConvergesAt4000Edges) {
 }
 
 } // namespace
+// Where the Hessian is indefinite, the search for the lowest shift that factorises starts from
+// the rung the load path last needed (NewtonOptions::regularisation_memory): the same rung
+// whatever it starts from, above it, below it or at it, so the same steps and the same state
+// bit for bit, in fewer factorisations where the rung is the one remembered.
+TEST(SolverHonesty, RememberedShiftFindsTheSameShiftInFewerFactorisations) {
+    const int n = 30;
+    auto run = [&](int remembered, int* left) {
+        SpringChain chain(n, 1.0, -1.0); // double wells: indefinite at the straight start
+        NewtonSolver solver;
+        NewtonOptions o;
+        int memory = remembered;
+        o.regularisation_memory = &memory;
+        NewtonReport rep = solver.solve(chain, o);
+        EXPECT_TRUE(rep.converged) << rep.reason;
+        std::vector<double> x;
+        chain.get(x);
+        if (left)
+            *left = memory;
+        return std::pair{rep, x};
+    };
+    int found = -1;
+    const auto [fresh, x_fresh] = run(-1, &found);
+    ASSERT_GT(fresh.regularized_steps, 0);
+    ASSERT_GT(found, 2) << "the first shift needed is above the ladder's bottom rungs";
+    const auto [again, x_again] = run(found, nullptr);
+    EXPECT_EQ(again.iterations, fresh.iterations);
+    EXPECT_EQ(again.residual_history, fresh.residual_history);
+    EXPECT_EQ(x_again, x_fresh);
+    EXPECT_LT(again.factorizations, fresh.factorizations);
+    for (int start : {0, 1, found - 2, found + 1, found + 3, 16}) {
+        const auto [r, x] = run(start, nullptr);
+        EXPECT_EQ(r.residual_history, fresh.residual_history) << "from rung " << start;
+        EXPECT_EQ(x, x_fresh) << "from rung " << start;
+    }
+}
+
 } // namespace pdw::sim
