@@ -3,6 +3,7 @@
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
+#include <bit>
 #include <cholmod.h>
 #include <cmath>
 #include <cstring>
@@ -295,92 +296,133 @@ struct SparseSolver::Impl {
                 static_cast<const int*>(L->next), static_cast<int*>(L->i),
                 static_cast<double*>(L->x),       static_cast<int*>(L->nz)};
     }
-    /// Per thread: the up-looking solve's work vector and marks, and the bin's share of the
-    /// Schur complement of the rows above (lower triangle, s x s) and of its diagonal.
+    /// Per thread: the up-looking solves' work vectors (SCHUR_BLOCK per row, interleaved), the
+    /// rows of a block each node's solve belongs to, and the bin's share of the Schur
+    /// complement of the rows above (lower triangle, s x s) and of its diagonal.
     struct SchurWork {
         std::vector<double> W, T, S, d;
-        std::vector<int> mark, stack, path;
-        std::vector<int> bin_nz; ///< per column: its entries from the bin's own rows
-        int stamp = 0;
+        std::vector<unsigned char> in_rows; ///< per node: a bit per row of the block
+        std::vector<int> nodes;             ///< the block's row subtrees' nodes in the bin
+        std::vector<int> bin_nz;            ///< per column: its entries from the bin's own rows
     };
     SchurWork sw[2];
     std::vector<double> schur; ///< the complement, then its dense factor
-    /// Bin b's part of the rows above: for each such row k, in order, the solve of row k of L
-    /// over the bin's columns (as cholmod_rowfac's, restricted to the row subtree's nodes in the
-    /// bin), its entries L(k, i) appended to those columns, and what they subtract from the
-    /// row's entries in the rows above (S) and from its diagonal (d). The bins' columns do not
-    /// meet: the two run at once. False where a column would outgrow its space (not expected:
-    /// the pattern is the analysis's).
+    /// Bin b's part of the rows above: for each such row k, the solve of row k of L over the
+    /// bin's columns (as cholmod_rowfac's, restricted to the row subtree's nodes in the bin),
+    /// its entries L(k, i) appended to those columns, and what they subtract from the row's
+    /// entries in the rows above (S) and from its diagonal (d). The rows go SCHUR_BLOCK at a
+    /// time: consecutive rows of the top separator share most of their subtrees, and one pass
+    /// over a column of L serves the block's solves together, in vector operations (a pass
+    /// per row, scalar, was a fifth of the 100 x 100 pull's samples; 4 rows took the
+    /// 100 x 100 grid's two-thread factorisation 470-480 -> 420-433 ms, 8 and 6 rows less:
+    /// their subtrees' union grows). The nodes go in increasing order, which is every row's
+    /// order of descendants first (the tree is postordered). The bins' columns do not meet:
+    /// the two run at once. False where a column would outgrow its space (not expected: the
+    /// pattern is the analysis's).
+    static constexpr int SCHUR_BLOCK = 4;
+    static_assert(SCHUR_BLOCK <= 8, "a node's rows of the block are the bits of a byte");
     bool schur_part(int b) {
+        constexpr int B = SCHUR_BLOCK;
         SchurWork& w = sw[b];
         const std::size_t ns = split.top_rows.size();
         const auto [Ap, Ai, Ax, Lp, Lnext, Li, Lx, Lnz] = arrays();
         const signed char* owner = split.owner.data();
         const int* parent = split.parent.data();
         const int* top_index = split.top_index.data();
-        w.W.resize(n, 0.0);
-        w.T.assign(ns, 0.0);
+        w.W.resize(n * B, 0.0);
+        w.T.assign(ns * B, 0.0);
         w.S.assign(ns * ns, 0.0);
         w.d.assign(ns, 0.0);
-        w.mark.resize(n, 0);
-        w.stack.resize(n);
-        w.path.resize(n);
+        w.in_rows.resize(n, 0);
         // A bin column holds its bin's rows first, then the rows above as they are appended
         // here: its bin entries end at bin_nz (the rest are rows above, no owner test needed).
         w.bin_nz.assign(Lnz, Lnz + n);
         const int* bin_nz = w.bin_nz.data();
         double* W = w.W.data();
         double* T = w.T.data();
-        for (std::size_t kt = 0; kt < ns; ++kt) {
-            const int k = split.top_rows[kt];
-            if (++w.stamp == 0) { // wrapped: start the marks again
-                std::fill(w.mark.begin(), w.mark.end(), 0);
-                w.stamp = 1;
-            }
-            // Scatter the bin's entries of column k of triu(A) and gather the row subtree's
-            // nodes in the bin, descendants first (a path up to a marked node, placed before
-            // the paths gathered earlier).
-            std::size_t top = n;
-            for (int p = Ap[k]; p < Ap[k + 1]; ++p) {
-                int i = Ai[p];
-                if (i > k)
-                    break;
-                if (owner[i] != b)
-                    continue;
-                W[i] = Ax[p];
-                std::size_t len = 0;
-                for (; i >= 0 && owner[i] == b && w.mark[static_cast<std::size_t>(i)] != w.stamp;
-                     i = parent[i]) {
-                    w.path[len++] = i;
-                    w.mark[static_cast<std::size_t>(i)] = w.stamp;
+        unsigned char* in_rows = w.in_rows.data();
+        for (std::size_t kt0 = 0; kt0 < ns; kt0 += B) {
+            const int nb = static_cast<int>(std::min<std::size_t>(B, ns - kt0));
+            // Scatter the bin's entries of column k of triu(A) for each row k of the block,
+            // and gather the union of their row subtrees' nodes in the bin (a path up to a
+            // node already the row's).
+            w.nodes.clear();
+            for (int j = 0; j < nb; ++j) {
+                const int k = split.top_rows[kt0 + static_cast<std::size_t>(j)];
+                const auto bit = static_cast<unsigned char>(1u << j);
+                for (int p = Ap[k]; p < Ap[k + 1]; ++p) {
+                    int i = Ai[p];
+                    if (i > k)
+                        break;
+                    if (owner[i] != b)
+                        continue;
+                    W[static_cast<std::size_t>(i) * B + static_cast<std::size_t>(j)] = Ax[p];
+                    for (; i >= 0 && owner[i] == b && !(in_rows[i] & bit); i = parent[i]) {
+                        if (in_rows[i] == 0)
+                            w.nodes.push_back(i);
+                        in_rows[i] |= bit;
+                    }
                 }
-                while (len > 0)
-                    w.stack[--top] = w.path[--len];
             }
-            double dk = 0;
-            for (std::size_t t = top; t < n; ++t) {
-                const int i = w.stack[t];
-                double y = W[i];
-                W[i] = 0;
-                const int p0 = Lp[i], pbin = p0 + bin_nz[i], pend = p0 + Lnz[i];
-                y /= Lx[p0];
-                for (int p = p0 + 1; p < pbin; ++p)
-                    W[Li[p]] -= Lx[p] * y;
-                for (int p = pbin; p < pend; ++p)
-                    T[top_index[Li[p]]] -= Lx[p] * y;
-                if (pend >= Lp[Lnext[i]])
-                    return false;
-                Li[pend] = k;
-                Lx[pend] = y;
-                ++Lnz[i];
-                dk += y * y;
+            std::sort(w.nodes.begin(), w.nodes.end());
+            double Sb[B][B] = {}; // within the block: -sum_i L(k_j, i) L(k_m, i), m < j
+            double dk[B] = {};
+            using Rows = Eigen::Array<double, B, 1>; // one entry per row of the block
+            using RowsAt = Eigen::Map<Rows>;
+            for (const int i : w.nodes) {
+                RowsAt Wi(W + static_cast<std::size_t>(i) * B);
+                const Rows yv = Wi / Lx[Lp[i]]; // rows without node i: 0 throughout
+                Wi.setZero();
+                const double* y = yv.data();
+                const int p0 = Lp[i], pbin = p0 + bin_nz[i];
+                int pend = p0 + Lnz[i];
+                const unsigned rows = in_rows[i];
+                in_rows[i] = 0;
+                // All the block's rows at once where most of them have the node, else only
+                // those that do (the same operations on their entries either way).
+                if (2 * std::popcount(rows) > B) {
+                    for (int p = p0 + 1; p < pbin; ++p)
+                        RowsAt(W + static_cast<std::size_t>(Li[p]) * B) -= Lx[p] * yv;
+                    for (int p = pbin; p < pend; ++p)
+                        RowsAt(T + static_cast<std::size_t>(top_index[Li[p]]) * B) -= Lx[p] * yv;
+                } else {
+                    for (int j = 0; j < nb; ++j) {
+                        if (!(rows & (1u << j)))
+                            continue;
+                        const double yj = y[j];
+                        for (int p = p0 + 1; p < pbin; ++p)
+                            W[static_cast<std::size_t>(Li[p]) * B + static_cast<std::size_t>(j)] -=
+                                Lx[p] * yj;
+                        for (int p = pbin; p < pend; ++p)
+                            T[static_cast<std::size_t>(top_index[Li[p]]) * B +
+                              static_cast<std::size_t>(j)] -= Lx[p] * yj;
+                    }
+                }
+                for (int j = 0; j < nb; ++j) {
+                    if (!(rows & (1u << j)))
+                        continue;
+                    for (int m = 0; m < j; ++m)
+                        Sb[j][m] -= y[j] * y[m];
+                    dk[j] += y[j] * y[j];
+                    if (pend >= Lp[Lnext[i]])
+                        return false;
+                    Li[pend] = split.top_rows[kt0 + static_cast<std::size_t>(j)];
+                    Lx[pend] = y[j];
+                    ++pend;
+                    ++Lnz[i];
+                }
             }
-            double* row = w.S.data() + kt * ns;
-            for (std::size_t lt = 0; lt < kt; ++lt) {
-                row[lt] = T[lt];
-                T[lt] = 0;
+            for (int j = 0; j < nb; ++j) {
+                const std::size_t kt = kt0 + static_cast<std::size_t>(j);
+                double* row = w.S.data() + kt * ns;
+                for (std::size_t lt = 0; lt < kt0; ++lt) {
+                    row[lt] = T[lt * B + static_cast<std::size_t>(j)];
+                    T[lt * B + static_cast<std::size_t>(j)] = 0;
+                }
+                for (int m = 0; m < j; ++m)
+                    row[kt0 + static_cast<std::size_t>(m)] = Sb[j][m];
+                w.d[kt] = dk[j];
             }
-            w.d[kt] = dk;
         }
         return true;
     }
