@@ -296,9 +296,10 @@ struct SparseSolver::Impl {
                 static_cast<const int*>(L->next), static_cast<int*>(L->i),
                 static_cast<double*>(L->x),       static_cast<int*>(L->nz)};
     }
-    /// Per thread: the up-looking solves' work vectors (SCHUR_BLOCK per row, interleaved), the
-    /// rows of a block each node's solve belongs to, and the bin's share of the Schur
-    /// complement of the rows above (lower triangle, s x s) and of its diagonal.
+    /// Per thread: the up-looking solves' work vectors (interleaved: SCHUR_BLOCK entries per
+    /// node, one per row of the block), the block's rows each node belongs to, and the bin's
+    /// share of the Schur complement of the rows above (lower triangle, s x s) and of its
+    /// diagonal.
     struct SchurWork {
         std::vector<double> W, T, S, d;
         std::vector<unsigned char> in_rows; ///< per node: a bit per row of the block
