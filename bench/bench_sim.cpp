@@ -22,6 +22,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
+#include <limits>
 #include <string>
 #include <sys/resource.h>
 
@@ -70,15 +72,36 @@ sim::SimulationResult pull20_final_state(const char* connections) {
     return sim::simulate(g, *d.simulation, sim::Section{});
 }
 
-// The factorisations timed: simplicial on one thread (the issue's "on one core") and as
-// Newton runs it (threads 0: two from 10^7 flops), supernodal.
+// The factorisations timed: CHOLMOD's simplicial on one thread (the issue's "on one core"), as
+// Newton runs it (threads 0: two from 10^7 flops; ours from 10^8), CHOLMOD's simplicial on
+// two threads, ours on one and on two, and CHOLMOD's supernodal.
+constexpr double NEVER = std::numeric_limits<double>::infinity();
+constexpr double DEFAULT = -1;
 struct SolverRun {
     sim::LinearSolverKind kind;
     int threads;
+    double own_from; ///< set_own_supernodal's flops (DEFAULT: left as it is)
 };
-const SolverRun SOLVER_RUNS[] = {{sim::LinearSolverKind::CholmodSimplicial, 1},
-                                 {sim::LinearSolverKind::CholmodSimplicial, 0},
-                                 {sim::LinearSolverKind::CholmodSupernodal, 0}};
+const SolverRun SOLVER_RUNS[] = {{sim::LinearSolverKind::CholmodSimplicial, 1, NEVER},
+                                 {sim::LinearSolverKind::CholmodSimplicial, 0, DEFAULT},
+                                 {sim::LinearSolverKind::CholmodSimplicial, 0, NEVER},
+                                 {sim::LinearSolverKind::CholmodSimplicial, 1, 0},
+                                 {sim::LinearSolverKind::CholmodSimplicial, 0, 0},
+                                 {sim::LinearSolverKind::CholmodSupernodal, 0, DEFAULT}};
+constexpr int SOLVER_RUN_COUNT = static_cast<int>(std::size(SOLVER_RUNS));
+/// A solver as the run says.
+void configure(sim::SparseSolver& solver, const SolverRun& run) {
+    solver.set_threads(run.threads);
+    if (run.own_from != DEFAULT)
+        solver.set_own_supernodal(run.own_from);
+}
+const char* run_name(const SolverRun& run) {
+    if (run.kind == sim::LinearSolverKind::CholmodSupernodal)
+        return "cholmod-supernodal";
+    if (run.own_from == DEFAULT)
+        return "as Newton";
+    return run.own_from == NEVER ? "cholmod simplicial" : "ours";
+}
 
 void patch_newton() {
     std::printf("20 x 20 grid patch, diagonal pull by 3 mm (corner held), 10 load steps:\n");
@@ -132,9 +155,9 @@ void iteration_parts(sim::RodNetwork& net, const char* what) {
                 assemble(bit(Term::SlideLimit) | bit(Term::Regularizer), false, 1),
                 assemble(~0u, true, 1), assemble(~0u, false, 2));
     net.derivatives(g, h);
-    for (auto [kind, threads] : SOLVER_RUNS) {
-        sim::SparseSolver solver(kind);
-        solver.set_threads(threads);
+    for (const SolverRun& run : SOLVER_RUNS) {
+        sim::SparseSolver solver(run.kind);
+        configure(solver, run);
         double ta = best_of(1, [&] { solver.analyze(net.pattern()); });
         std::vector<double> shift;
         if (!solver.factorize(h, shift)) // not at a minimum: shifted as Newton would
@@ -142,8 +165,8 @@ void iteration_parts(sim::RodNetwork& net, const char* what) {
         double tf = best_of(3, [&] { solver.factorize(h, shift); });
         std::vector<double> x;
         double ts = best_of(3, [&] { solver.solve(g, x); });
-        const std::string name = std::string(sim::linear_solver_name(kind)) +
-                                 (solver.factor_threads() == 2 ? ", 2 thr" : ", 1 thr");
+        const std::string name =
+            std::string(run_name(run)) + (solver.factor_threads() == 2 ? ", 2 thr" : ", 1 thr");
         std::printf("  %-22s %-24s analysis %7.1f ms, factorisation %7.2f ms, solve %6.2f ms, "
                     "nnz(H) %zu, nnz(L) %.0f (%s)\n",
                     "", name.c_str(), 1e3 * ta, 1e3 * tf, 1e3 * ts, net.pattern().row.size(),
@@ -189,16 +212,16 @@ void pull(int n, bool steps, const char* solver) {
 
 // The scaling curve: a patch of n x n of each pattern at its rest state, all DoFs free (3D)
 // and in plane; per size: DoFs, assembly on 1 and 2 threads (after a first assembly, which
-// builds the pattern), CHOLMOD's analysis (as Newton runs it), simplicial factorisation on one
-// thread and as Newton runs it (two threads from 10^7 flops), supernodal (each after a first
-// factorisation, which starts from the symbolic factor; of the rest Hessian
+// builds the pattern), the analysis (as Newton runs it), the factorisations of SOLVER_RUNS
+// (each after a first factorisation, which starts from the symbolic factor; of the rest Hessian
 // shifted by 1e-8 of the lumped stiffness: a free patch has rigid modes), solve, nonzeros of
 // the Hessian and of its factor (the ordering Newton's analysis keeps), peak memory so far.
 void scaling(bool large) {
     std::printf("\nscaling (rest state, all DoFs free, 1 mm edges); ms per iteration's part:\n");
-    std::printf("%-8s %-6s %4s %8s %9s %9s %9s %9s %9s %9s %7s %10s %11s %7s\n", "pattern", "model",
-                "n", "DoFs", "asm 1t", "asm 2t", "analysis", "simpl. 1t", "simpl.", "supernod.",
-                "solve", "nnz(H)", "nnz(L)", "MB");
+    std::printf("%-8s %-6s %4s %8s %9s %9s %9s %9s %9s %9s %9s %9s %9s %7s %10s %11s %7s\n",
+                "pattern", "model", "n", "DoFs", "asm 1t", "asm 2t", "analysis", "simpl. 1t",
+                "Newton", "simpl. 2t", "ours 1t", "ours 2t", "supernod.", "solve", "nnz(H)",
+                "nnz(L)", "MB");
     struct Pattern {
         const char* name;
         const char* json; // %d: rows and columns
@@ -229,10 +252,10 @@ void scaling(bool large) {
             "connections": {"default": "fused"}}]})",
                        {50, 100},
                        0.5};
-    std::vector<Pattern> run(std::begin(patterns), std::end(patterns));
+    std::vector<Pattern> chosen(std::begin(patterns), std::end(patterns));
     if (large)
-        run = {fine};
-    for (const Pattern& pat : run)
+        chosen = {fine};
+    for (const Pattern& pat : chosen)
         for (int n : pat.sizes) {
             char json[1024];
             std::snprintf(json, sizeof json, pat.json, n, n);
@@ -271,11 +294,11 @@ void scaling(bool large) {
                 std::vector<double> shift(dscale.size());
                 for (std::size_t i = 0; i < shift.size(); ++i)
                     shift[i] = 1e-8 * dscale[i];
-                double tf[3] = {0, 0, 0}, ta = 0, ts = 0, lnz = 0;
+                double tf[SOLVER_RUN_COUNT] = {}, ta = 0, ts = 0, lnz = 0;
                 int k = 0;
-                for (auto [kind, threads] : SOLVER_RUNS) {
-                    sim::SparseSolver solver(kind);
-                    solver.set_threads(threads);
+                for (const SolverRun& run : SOLVER_RUNS) {
+                    sim::SparseSolver solver(run.kind);
+                    configure(solver, run);
                     const double t = best_of(1, [&] { solver.analyze(net->pattern()); });
                     // After a first factorisation (from the symbolic factor, on one thread).
                     bool ok = solver.factorize(h, shift);
@@ -291,11 +314,11 @@ void scaling(bool large) {
                 }
                 rusage ru{};
                 getrusage(RUSAGE_SELF, &ru);
-                std::printf("%-8s %-6s %4d %8zu %9.2f %9.2f %9.1f %9.2f %9.2f %9.2f %7.2f %10zu "
-                            "%11.0f %7.0f\n",
-                            pat.name, planar ? "planar" : "3d", n, net->size(), 1e3 * a1, 1e3 * a2,
-                            1e3 * ta, 1e3 * tf[0], 1e3 * tf[1], 1e3 * tf[2], 1e3 * ts,
-                            net->pattern().row.size(), lnz,
+                std::printf("%-8s %-6s %4d %8zu %9.2f %9.2f %9.1f", pat.name,
+                            planar ? "planar" : "3d", n, net->size(), 1e3 * a1, 1e3 * a2, 1e3 * ta);
+                for (double t : tf)
+                    std::printf(" %9.2f", 1e3 * t);
+                std::printf(" %7.2f %10zu %11.0f %7.0f\n", 1e3 * ts, net->pattern().row.size(), lnz,
                             static_cast<double>(ru.ru_maxrss) / 1024.0);
                 std::fflush(stdout);
             }

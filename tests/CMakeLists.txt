@@ -75,6 +75,13 @@ pdwcam_sim_test(test_sim sim/test_energies.cpp sim/test_validation.cpp sim/test_
                 sim/test_symmetry.cpp)
 # Dense reference spectra in the Bloch-wave tests.
 target_link_libraries(test_sim PRIVATE Eigen3::Eigen)
+# Our supernodal factorisation against CHOLMOD's simplicial one: small matrices, no physics,
+# so it runs under the sanitizers as well.
+add_executable(test_supernodal sim/test_supernodal.cpp)
+target_link_libraries(test_supernodal PRIVATE pdw_sim GTest::gtest_main)
+target_include_directories(test_supernodal PRIVATE ${PROJECT_SOURCE_DIR}/src)
+pdwcam_target_warnings(test_supernodal)
+gtest_discover_tests(test_supernodal DISCOVERY_TIMEOUT 60)
 # The paper's figures with the model as `preview` runs it (the job layer's process values).
 pdwcam_sim_test(test_paper sim/test_paper.cpp)
 target_link_libraries(test_paper PRIVATE pdw_job)

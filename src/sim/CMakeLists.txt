@@ -1,6 +1,6 @@
 # The simulator: rod energies, the rod-network model, CHOLMOD, Newton, load cases and
 # homogenisation. Knows the strand graph, never G-code.
-add_library(pdw_sim STATIC rest_curve.cpp network.cpp network_energy.cpp network_layout.cpp build.cpp linear_solver.cpp newton.cpp
+add_library(pdw_sim STATIC rest_curve.cpp network.cpp network_energy.cpp network_layout.cpp build.cpp linear_solver.cpp supernodal.cpp newton.cpp
                             continuation.cpp bloch.cpp symmetry.cpp
                             simulate.cpp report.cpp homogenize.cpp homogenize_detail.cpp
                             finite_strain.cpp supercell.cpp validate.cpp)

@@ -1,5 +1,7 @@
 #include "sim/linear_solver.hpp"
 
+#include "sim/supernodal.hpp"
+
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
@@ -53,6 +55,10 @@ bool is_direct(LinearSolverKind kind) {
 }
 
 namespace {
+
+// Flops per factorisation from which the simplicial kind factorises by our supernodal
+// factorisation instead (docs/simulation.md, "The solver").
+constexpr double DEFAULT_OWN_SUPERNODAL_FLOPS = 1e8;
 
 // Most rows above the bins done as a dense Schur complement (s^2 doubles per thread).
 constexpr std::size_t MAX_SCHUR_ROWS = 2000;
@@ -210,6 +216,11 @@ struct SparseSolver::Impl {
     double fl = 0, lnz = 0;      ///< the chosen analysis's flops and factor nonzeros
     cholmod_common cw[2]{};
     bool cw_started = false;
+    // Our supernodal factorisation (supernodal.hpp) on CHOLMOD's supernodal analysis, for the
+    // simplicial kind from `own_flops` flops per factorisation.
+    double own_flops = DEFAULT_OWN_SUPERNODAL_FLOPS;
+    detail::SupernodalCholesky own;
+    bool use_own = false;
     int thread_count() const {
         return threads > 0 ? threads
                            : static_cast<int>(std::min(2u, std::thread::hardware_concurrency()));
@@ -244,6 +255,7 @@ struct SparseSolver::Impl {
             cholmod_free_sparse(&A, &c);
         eigen_analyzed = false;
         split = RowSplit{};
+        use_own = false;
     }
     /// Whether to factorise on two threads: a plan, and the factor allocated (the first
     /// factorisation, by cholmod_factorize, allocates it; the rows' calls need its columns).
@@ -565,6 +577,37 @@ struct SparseSolver::Impl {
     /// plan for that ordering, and CHOLMOD's nested dissection with its plan, the one with the
     /// lower flops x planned share kept. Returns the one used.
     int analyze_cholmod(const SparsePattern& p, bool supernodal);
+    /// The factor of A (already permuted) analysed as supernodal, its values allocated, and
+    /// our factorisation prepared on it, on two threads where plan_row_split finds two halves
+    /// of its assembly tree worth them.
+    void own_supernodal() {
+        c.supernodal = CHOLMOD_SUPERNODAL;
+        c.nmethods = 1;
+        c.method[0].ordering = CHOLMOD_NATURAL;
+        c.postorder = 0;
+        L = cholmod_analyze(A, &c);
+        c.supernodal = CHOLMOD_SIMPLICIAL;
+        if (!L || c.status < 0 || !L->is_super || L->ordering != CHOLMOD_NATURAL)
+            throw std::runtime_error("CHOLMOD: supernodal symbolic analysis failed");
+        if (!cholmod_change_factor(CHOLMOD_REAL, 1, 1, 1, 1, L, &c) || !L->x)
+            throw std::runtime_error("CHOLMOD: out of memory allocating the factor");
+        detail::SupernodalLayout layout;
+        layout.n = static_cast<int>(n);
+        layout.nsuper = static_cast<int>(L->nsuper);
+        layout.super = static_cast<const int*>(L->super);
+        layout.pi = static_cast<const int*>(L->pi);
+        layout.px = static_cast<const int*>(L->px);
+        layout.rows = static_cast<const int*>(L->s);
+        if (!own.prepare(layout, static_cast<const int*>(A->p), static_cast<const int*>(A->i)))
+            throw std::runtime_error("CHOLMOD: the supernodal factor does not hold the matrix");
+        split = RowSplit{};
+        if (thread_count() >= 2 && fl >= parallel_flops) {
+            RowSplit plan = plan_row_split(own.parent(), own.work());
+            if (plan.parallel_time <= 0.85)
+                own.set_bins(plan.bins);
+        }
+        use_own = true;
+    }
 };
 
 SparseSolver::SparseSolver(LinearSolverKind kind) : m_kind(kind), m(std::make_unique<Impl>(kind)) {}
@@ -736,8 +779,16 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
             cholmod_free_sparse(&S, &c);
         }
     }
+    if (!supernodal && fl >= own_flops) {
+        own_supernodal();
+        return chosen.method;
+    }
     L = natural(A); // the ordering kept, analysed once
     return chosen.method;
+}
+
+void SparseSolver::set_own_supernodal(double min_flops) {
+    m->own_flops = min_flops;
 }
 
 void SparseSolver::set_threads(int threads, double min_flops) {
@@ -746,6 +797,8 @@ void SparseSolver::set_threads(int threads, double min_flops) {
 }
 
 int SparseSolver::factor_threads() const {
+    if (m->use_own)
+        return m->own.threads();
     return m_kind == LinearSolverKind::CholmodSimplicial && m->thread_count() >= 2 &&
                    !m->split.bins[0].empty() && !m->split.bins[1].empty()
                ? 2
@@ -784,6 +837,8 @@ bool SparseSolver::factorize(const std::vector<double>& values, const std::vecto
         break;
     }
     m->load_permuted(values, shift);
+    if (m->use_own)
+        return m->own.factorize(static_cast<const double*>(m->A->x), static_cast<double*>(m->L->x));
     if (m_kind == LinearSolverKind::CholmodSimplicial && m->L->xtype != CHOLMOD_PATTERN &&
         m->use_two_threads())
         return m->factorize_two_threads();

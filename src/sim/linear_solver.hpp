@@ -60,6 +60,10 @@ class SparseSolver {
     /// before analyze(): two threads factorise the rows of two halves of the elimination tree at
     /// once, and the analysis keeps the ordering (AMD or a nested dissection) that is faster so.
     void set_threads(int threads, double min_flops = 1e7);
+    /// The simplicial kind: from how many flops per factorisation (the analysis's count) it
+    /// factorises by our supernodal factorisation (dense kernels on the supernodes of CHOLMOD's
+    /// supernodal analysis) instead. Set before analyze(); 0: always, infinity: never.
+    void set_own_supernodal(double min_flops);
     /// 2 where factorize() runs on two threads, else 1.
     int factor_threads() const;
     /// Conjugate gradients: iterations of the last solve and whether it reached its tolerance

@@ -1,0 +1,490 @@
+#include "sim/supernodal.hpp"
+
+#include <algorithm>
+#include <barrier>
+#include <cmath>
+#include <cstddef>
+#include <thread>
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define PDW_X86_KERNELS 1
+#endif
+
+namespace pdw::sim::detail {
+
+namespace {
+
+using std::size_t;
+
+// C (m x n, column-major, leading dimension ldc) -= A (m x k) B (n x k)^T: the one dense kernel
+// of the factorisation (the updates between supernodes and within one).
+using GemmSub = void (*)(int m, int n, int k, const double* A, int lda, const double* B, int ldb,
+                         double* C, int ldc);
+
+// Portable: four columns at a time, each an AXPY over the rows the compiler vectorises.
+void gemm_sub_generic(int m, int n, int k, const double* A, int lda, const double* B, int ldb,
+                      double* C, int ldc) {
+    int j = 0;
+    for (; j + 4 <= n; j += 4) {
+        double* c0 = C + static_cast<size_t>(j) * ldc;
+        double* c1 = c0 + ldc;
+        double* c2 = c1 + ldc;
+        double* c3 = c2 + ldc;
+        for (int p = 0; p < k; ++p) {
+            const double* a = A + static_cast<size_t>(p) * lda;
+            const double* b = B + j + static_cast<size_t>(p) * ldb;
+            const double b0 = b[0], b1 = b[1], b2 = b[2], b3 = b[3];
+            for (int i = 0; i < m; ++i) {
+                c0[i] -= a[i] * b0;
+                c1[i] -= a[i] * b1;
+                c2[i] -= a[i] * b2;
+                c3[i] -= a[i] * b3;
+            }
+        }
+    }
+    for (; j < n; ++j) {
+        double* c = C + static_cast<size_t>(j) * ldc;
+        for (int p = 0; p < k; ++p) {
+            const double* a = A + static_cast<size_t>(p) * lda;
+            const double b = B[j + static_cast<size_t>(p) * ldb];
+            for (int i = 0; i < m; ++i)
+                c[i] -= a[i] * b;
+        }
+    }
+}
+
+#ifdef PDW_X86_KERNELS
+#define PDW_AVX2 __attribute__((target("avx2,fma")))
+
+// Tiles of C kept in registers across the k multiply-adds: 8 x 4 (eight accumulators), and the
+// edges 4 x 4, 8 x 1 and 4 x 1.
+PDW_AVX2 inline void tile8x4(int k, const double* a, int lda, const double* b, int ldb, double* c,
+                             int ldc) {
+    __m256d c00 = _mm256_setzero_pd(), c01 = c00, c02 = c00, c03 = c00;
+    __m256d c10 = c00, c11 = c00, c12 = c00, c13 = c00;
+    for (int p = 0; p < k; ++p, a += lda, b += ldb) {
+        const __m256d a0 = _mm256_loadu_pd(a), a1 = _mm256_loadu_pd(a + 4);
+        __m256d bb = _mm256_broadcast_sd(b);
+        c00 = _mm256_fmadd_pd(a0, bb, c00);
+        c10 = _mm256_fmadd_pd(a1, bb, c10);
+        bb = _mm256_broadcast_sd(b + 1);
+        c01 = _mm256_fmadd_pd(a0, bb, c01);
+        c11 = _mm256_fmadd_pd(a1, bb, c11);
+        bb = _mm256_broadcast_sd(b + 2);
+        c02 = _mm256_fmadd_pd(a0, bb, c02);
+        c12 = _mm256_fmadd_pd(a1, bb, c12);
+        bb = _mm256_broadcast_sd(b + 3);
+        c03 = _mm256_fmadd_pd(a0, bb, c03);
+        c13 = _mm256_fmadd_pd(a1, bb, c13);
+    }
+    auto put = [](double* to, __m256d v)
+                   PDW_AVX2 { _mm256_storeu_pd(to, _mm256_sub_pd(_mm256_loadu_pd(to), v)); };
+    put(c, c00);
+    put(c + 4, c10);
+    c += ldc;
+    put(c, c01);
+    put(c + 4, c11);
+    c += ldc;
+    put(c, c02);
+    put(c + 4, c12);
+    c += ldc;
+    put(c, c03);
+    put(c + 4, c13);
+}
+
+PDW_AVX2 inline void tile4x4(int k, const double* a, int lda, const double* b, int ldb, double* c,
+                             int ldc) {
+    __m256d c0 = _mm256_setzero_pd(), c1 = c0, c2 = c0, c3 = c0;
+    for (int p = 0; p < k; ++p, a += lda, b += ldb) {
+        const __m256d a0 = _mm256_loadu_pd(a);
+        c0 = _mm256_fmadd_pd(a0, _mm256_broadcast_sd(b), c0);
+        c1 = _mm256_fmadd_pd(a0, _mm256_broadcast_sd(b + 1), c1);
+        c2 = _mm256_fmadd_pd(a0, _mm256_broadcast_sd(b + 2), c2);
+        c3 = _mm256_fmadd_pd(a0, _mm256_broadcast_sd(b + 3), c3);
+    }
+    _mm256_storeu_pd(c, _mm256_sub_pd(_mm256_loadu_pd(c), c0));
+    c += ldc;
+    _mm256_storeu_pd(c, _mm256_sub_pd(_mm256_loadu_pd(c), c1));
+    c += ldc;
+    _mm256_storeu_pd(c, _mm256_sub_pd(_mm256_loadu_pd(c), c2));
+    c += ldc;
+    _mm256_storeu_pd(c, _mm256_sub_pd(_mm256_loadu_pd(c), c3));
+}
+
+PDW_AVX2 inline void tile8x1(int k, const double* a, int lda, const double* b, int ldb, double* c) {
+    __m256d c0 = _mm256_setzero_pd(), c1 = c0;
+    for (int p = 0; p < k; ++p, a += lda, b += ldb) {
+        const __m256d bb = _mm256_broadcast_sd(b);
+        c0 = _mm256_fmadd_pd(_mm256_loadu_pd(a), bb, c0);
+        c1 = _mm256_fmadd_pd(_mm256_loadu_pd(a + 4), bb, c1);
+    }
+    _mm256_storeu_pd(c, _mm256_sub_pd(_mm256_loadu_pd(c), c0));
+    _mm256_storeu_pd(c + 4, _mm256_sub_pd(_mm256_loadu_pd(c + 4), c1));
+}
+
+PDW_AVX2 inline void tile4x1(int k, const double* a, int lda, const double* b, int ldb, double* c) {
+    __m256d c0 = _mm256_setzero_pd();
+    for (int p = 0; p < k; ++p, a += lda, b += ldb)
+        c0 = _mm256_fmadd_pd(_mm256_loadu_pd(a), _mm256_broadcast_sd(b), c0);
+    _mm256_storeu_pd(c, _mm256_sub_pd(_mm256_loadu_pd(c), c0));
+}
+
+PDW_AVX2 void gemm_sub_avx2(int m, int n, int k, const double* A, int lda, const double* B, int ldb,
+                            double* C, int ldc) {
+    const int m8 = m - m % 8, m4 = m - m % 4;
+    auto rest = [&](int j) PDW_AVX2 { // rows m4 .. m of column j, scalar
+        double* c = C + static_cast<size_t>(j) * ldc;
+        for (int i = m4; i < m; ++i) {
+            double s = 0;
+            for (int p = 0; p < k; ++p)
+                s += A[i + static_cast<size_t>(p) * lda] * B[j + static_cast<size_t>(p) * ldb];
+            c[i] -= s;
+        }
+    };
+    int j = 0;
+    for (; j + 4 <= n; j += 4) {
+        double* c = C + static_cast<size_t>(j) * ldc;
+        for (int i = 0; i < m8; i += 8)
+            tile8x4(k, A + i, lda, B + j, ldb, c + i, ldc);
+        if (m4 > m8)
+            tile4x4(k, A + m8, lda, B + j, ldb, c + m8, ldc);
+        for (int jj = j; jj < j + 4; ++jj)
+            rest(jj);
+    }
+    for (; j < n; ++j) {
+        double* c = C + static_cast<size_t>(j) * ldc;
+        for (int i = 0; i < m8; i += 8)
+            tile8x1(k, A + i, lda, B + j, ldb, c + i);
+        if (m4 > m8)
+            tile4x1(k, A + m8, lda, B + j, ldb, c + m8);
+        rest(j);
+    }
+}
+#endif
+
+bool have_avx2() {
+#ifdef PDW_X86_KERNELS
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+    return false;
+#endif
+}
+
+const bool HAVE_AVX2 = have_avx2();
+bool use_avx2 = HAVE_AVX2; // SupernodalCholesky::use_generic_kernel
+
+void gemm_sub(int m, int n, int k, const double* A, int lda, const double* B, int ldb, double* C,
+              int ldc) {
+    if (m <= 0 || n <= 0 || k <= 0)
+        return;
+#ifdef PDW_X86_KERNELS
+    if (use_avx2)
+        return gemm_sub_avx2(m, n, k, A, lda, B, ldb, C, ldc);
+#endif
+    gemm_sub_generic(m, n, k, A, lda, B, ldb, C, ldc);
+}
+
+// Columns of a supernode factorised together: the block's diagonal and the rows below by the
+// unblocked method, the columns after it updated from them by gemm_sub.
+constexpr int PANEL = 32;
+
+} // namespace
+
+const char* SupernodalCholesky::kernel_name() {
+    return use_avx2 ? "avx2" : "generic";
+}
+
+void SupernodalCholesky::use_generic_kernel(bool generic) {
+    use_avx2 = HAVE_AVX2 && !generic;
+}
+
+bool SupernodalCholesky::prepare(const SupernodalLayout& layout, const int* Ap, const int* Ai) {
+    m_l = layout;
+    const int n = layout.n, ns = layout.nsuper;
+    const int *super = layout.super, *pi = layout.pi, *rows = layout.rows;
+    m_col_super.assign(static_cast<size_t>(n), -1);
+    m_parent.assign(static_cast<size_t>(ns), -1);
+    m_work.assign(static_cast<size_t>(ns), 0.0);
+    m_max_update = 0;
+    m_max_block = 0;
+    for (int s = 0; s < ns; ++s)
+        for (int c = super[s]; c < super[s + 1]; ++c)
+            m_col_super[static_cast<size_t>(c)] = s;
+    for (int s = 0; s < ns; ++s) {
+        const int nscol = super[s + 1] - super[s], nsrow = pi[s + 1] - pi[s];
+        if (nsrow < nscol)
+            return false;
+        for (int c = 0; c < nscol; ++c)
+            if (rows[pi[s] + c] != super[s] + c)
+                return false;
+        m_max_block = std::max(m_max_block, static_cast<size_t>(nsrow) * nscol);
+        m_work[static_cast<size_t>(s)] += 0.5 * nsrow * nscol * static_cast<double>(nscol);
+        if (nsrow > nscol)
+            m_parent[static_cast<size_t>(s)] =
+                m_col_super[static_cast<size_t>(rows[pi[s] + nscol])];
+        // The updates it sends, each to the supernode of a run of its rows.
+        for (int p = nscol; p < nsrow;) {
+            const int t = m_col_super[static_cast<size_t>(rows[pi[s] + p])];
+            int q = p;
+            while (q < nsrow && rows[pi[s] + q] < super[t + 1])
+                ++q;
+            m_work[static_cast<size_t>(t)] += static_cast<double>(nsrow - p) * (q - p) * nscol;
+            m_max_update = std::max(m_max_update, static_cast<size_t>(nsrow - p) * (q - p));
+            p = q;
+        }
+    }
+    // A's entries into the blocks: upper entry (i, j) is the factor's (j, i), column i.
+    std::vector<int> count(static_cast<size_t>(ns) + 1, 0);
+    for (int j = 0; j < n; ++j)
+        for (int t = Ap[j]; t < Ap[j + 1]; ++t) {
+            const int i = Ai[t];
+            if (i < 0 || i > j)
+                return false;
+            ++count[static_cast<size_t>(m_col_super[static_cast<size_t>(i)]) + 1];
+        }
+    for (int s = 0; s < ns; ++s)
+        count[static_cast<size_t>(s) + 1] += count[static_cast<size_t>(s)];
+    m_scatter_start = count;
+    const size_t nnz = static_cast<size_t>(count[static_cast<size_t>(ns)]);
+    m_scatter_src.assign(nnz, 0);
+    m_scatter_dst.assign(nnz, 0);
+    for (int j = 0; j < n; ++j)
+        for (int t = Ap[j]; t < Ap[j + 1]; ++t) {
+            const int i = Ai[t];
+            const int s = m_col_super[static_cast<size_t>(i)];
+            const int* r0 = rows + pi[s];
+            const int* r1 = rows + pi[s + 1];
+            const int* at = std::lower_bound(r0, r1, j);
+            if (at == r1 || *at != j)
+                return false;
+            const int nsrow = pi[s + 1] - pi[s];
+            const size_t to = static_cast<size_t>(count[static_cast<size_t>(s)]++);
+            m_scatter_src[to] = t;
+            m_scatter_dst[to] = (i - super[s]) * nsrow + static_cast<int>(at - r0);
+        }
+    m_next.assign(static_cast<size_t>(ns), -1);
+    m_pos.assign(static_cast<size_t>(ns), 0);
+    for (auto& w : m_w) {
+        w.map.assign(static_cast<size_t>(n), 0);
+        w.head.assign(static_cast<size_t>(ns), -1);
+        w.update.assign(m_max_update, 0.0);
+    }
+    m_bins[0].clear();
+    m_bins[1].clear();
+    m_top.clear();
+    return true;
+}
+
+void SupernodalCholesky::set_bins(const std::vector<std::pair<int, int>>* bins) {
+    m_top.clear();
+    m_bins[0].clear();
+    m_bins[1].clear();
+    if (!bins || bins[0].empty() || bins[1].empty())
+        return;
+    std::vector<char> in_bin(static_cast<size_t>(m_l.nsuper), 0);
+    for (int b = 0; b < 2; ++b) {
+        m_bins[b] = bins[b];
+        for (const auto& [begin, end] : bins[b])
+            std::fill(in_bin.begin() + begin, in_bin.begin() + end, 1);
+    }
+    for (int s = 0; s < m_l.nsuper; ++s)
+        if (!in_bin[static_cast<size_t>(s)])
+            m_top.push_back(s);
+    m_w[1].acc.assign(m_max_block, 0.0);
+}
+
+void SupernodalCholesky::scatter_a(int j, const double* Ax, double* x) const {
+    double* X = x + m_l.px[j];
+    const size_t size = static_cast<size_t>(m_l.pi[j + 1] - m_l.pi[j]) *
+                        static_cast<size_t>(m_l.super[j + 1] - m_l.super[j]);
+    std::fill(X, X + size, 0.0);
+    for (int t = m_scatter_start[static_cast<size_t>(j)];
+         t < m_scatter_start[static_cast<size_t>(j) + 1]; ++t)
+        X[m_scatter_dst[static_cast<size_t>(t)]] = Ax[m_scatter_src[static_cast<size_t>(t)]];
+}
+
+// Descendant k's update of supernode j (its rows from m_pos[k]: those in j's columns, and all
+// after them) subtracted from `target` (j's block, or one like it, leading dimension ld), with
+// map the places of j's rows. Returns where k's next update starts.
+int SupernodalCholesky::update_from(int k, int j, const int* map, double* buffer, double* x,
+                                    double* target, int ld) {
+    const int *pi = m_l.pi, *rows = m_l.rows;
+    const int nsrow = pi[k + 1] - pi[k], nscol = m_l.super[k + 1] - m_l.super[k];
+    const int p = m_pos[static_cast<size_t>(k)], end_col = m_l.super[j + 1], k1 = m_l.super[j];
+    const int* R = rows + pi[k] + p;
+    int q = p;
+    while (q < nsrow && rows[pi[k] + q] < end_col)
+        ++q;
+    const int n1 = q - p, n2 = nsrow - p;
+    const double* Kx = x + m_l.px[k] + p;
+    if (map[R[n2 - 1]] - map[R[0]] == n2 - 1 && R[n1 - 1] - R[0] == n1 - 1) {
+        // Rows and columns both consecutive in j: straight into its block.
+        gemm_sub(n2, n1, nscol, Kx, nsrow, Kx, nsrow,
+                 target + map[R[0]] + static_cast<size_t>(R[0] - k1) * ld, ld);
+        return q;
+    }
+    double* C = buffer;
+    std::fill(C, C + static_cast<size_t>(n1) * n2, 0.0);
+    gemm_sub(n2, n1, nscol, Kx, nsrow, Kx, nsrow, C, n2);
+    for (int c = 0; c < n1; ++c) {
+        double* to = target + static_cast<size_t>(R[c] - k1) * ld;
+        const double* from = C + static_cast<size_t>(c) * n2;
+        for (int r = c; r < n2; ++r)
+            to[map[R[r]]] += from[r];
+    }
+    return q;
+}
+
+bool SupernodalCholesky::factor_block(int j, double* x) const {
+    const int nsrow = m_l.pi[j + 1] - m_l.pi[j], nscol = m_l.super[j + 1] - m_l.super[j];
+    double* X = x + m_l.px[j];
+    auto col = [&](int c) { return X + static_cast<size_t>(c) * nsrow; };
+    for (int c0 = 0; c0 < nscol; c0 += PANEL) {
+        const int c1 = std::min(c0 + PANEL, nscol);
+        if (c0 > 0)
+            gemm_sub(nsrow - c0, c1 - c0, c0, X + c0, nsrow, X + c0, nsrow, col(c0) + c0, nsrow);
+        for (int c = c0; c < c1; ++c) {
+            double* xc = col(c);
+            const double d = xc[c];
+            if (!(d > 0)) // not positive definite, or not a number
+                return false;
+            const double l = std::sqrt(d);
+            xc[c] = l;
+            const double inv = 1 / l;
+            for (int r = c + 1; r < nsrow; ++r)
+                xc[r] *= inv;
+            for (int cc = c + 1; cc < c1; ++cc) {
+                double* xcc = col(cc);
+                const double f = xc[cc];
+                for (int r = cc; r < nsrow; ++r)
+                    xcc[r] -= f * xc[r];
+            }
+        }
+    }
+    for (int c = 1; c < nscol; ++c) // the unused upper triangle, zero as CHOLMOD leaves it
+        std::fill(col(c), col(c) + c, 0.0);
+    return true;
+}
+
+// k's next update, from its row p: onto the list of the supernode that row is in.
+void SupernodalCholesky::push(int k, int p, int* head) {
+    m_pos[static_cast<size_t>(k)] = p;
+    if (p >= m_l.pi[k + 1] - m_l.pi[k])
+        return;
+    const int t = m_col_super[static_cast<size_t>(m_l.rows[m_l.pi[k] + p])];
+    m_next[static_cast<size_t>(k)] = head[t];
+    head[t] = k;
+}
+
+bool SupernodalCholesky::supernode(int j, Work& w, double* x, const double* Ax, int* head) {
+    const int psi = m_l.pi[j], nsrow = m_l.pi[j + 1] - psi;
+    for (int i = 0; i < nsrow; ++i)
+        w.map[static_cast<size_t>(m_l.rows[psi + i])] = i;
+    scatter_a(j, Ax, x);
+    for (int k = head[j]; k >= 0;) {
+        const int next = m_next[static_cast<size_t>(k)];
+        push(k, update_from(k, j, w.map.data(), w.update.data(), x, x + m_l.px[j], nsrow), head);
+        k = next;
+    }
+    head[j] = -1;
+    if (!factor_block(j, x))
+        return false;
+    push(j, m_l.super[j + 1] - m_l.super[j], head);
+    return true;
+}
+
+bool SupernodalCholesky::factorize(const double* Ax, double* x) {
+    if (threads() == 2)
+        return factorize_two_threads(Ax, x);
+    Work& w = m_w[0];
+    std::fill(w.head.begin(), w.head.end(), -1);
+    for (int j = 0; j < m_l.nsuper; ++j)
+        if (!supernode(j, w, x, Ax, w.head.data()))
+            return false;
+    return true;
+}
+
+// The bins' supernodes at once, each thread with its own lists (a bin's supernodes update only
+// its own and those above the bins). Then each supernode above the bins in turn: the first
+// thread gathers its updates from both threads' lists and splits them by their multiply-adds,
+// each thread computes its share (the second into a block of its own, added after), and the
+// first factorises the block.
+bool SupernodalCholesky::factorize_two_threads(const double* Ax, double* x) {
+    for (auto& w : m_w)
+        std::fill(w.head.begin(), w.head.end(), -1);
+    bool failed[2] = {false, false};
+    bool stop = false;
+    std::vector<int> share[2];
+    std::barrier sync(2);
+    int* head0 = m_w[0].head.data();
+    const int* head1 = m_w[1].head.data();
+    auto run = [&](int b) {
+        Work& w = m_w[b];
+        for (const auto& [begin, end] : m_bins[b]) {
+            for (int j = begin; j < end && !failed[b]; ++j)
+                failed[b] = !supernode(j, w, x, Ax, w.head.data());
+        }
+        sync.arrive_and_wait();
+        if (failed[0] || failed[1])
+            return;
+        for (const int j : m_top) {
+            const int nsrow = m_l.pi[j + 1] - m_l.pi[j];
+            const size_t block =
+                static_cast<size_t>(nsrow) * static_cast<size_t>(m_l.super[j + 1] - m_l.super[j]);
+            if (b == 0 && !stop) {
+                for (int i = 0; i < nsrow; ++i)
+                    w.map[static_cast<size_t>(m_l.rows[m_l.pi[j] + i])] = i;
+                scatter_a(j, Ax, x);
+                share[0].clear();
+                share[1].clear();
+                double load[2] = {0, 0};
+                for (const int* h : {static_cast<const int*>(head0), head1})
+                    for (int k = h[j]; k >= 0; k = m_next[static_cast<size_t>(k)]) {
+                        const int nk = m_l.pi[k + 1] - m_l.pi[k] - m_pos[static_cast<size_t>(k)];
+                        const double cost =
+                            static_cast<double>(nk) * nk * (m_l.super[k + 1] - m_l.super[k]);
+                        const int t = load[1] < load[0] ? 1 : 0;
+                        load[t] += cost;
+                        share[t].push_back(k);
+                    }
+                head0[j] = -1;
+            }
+            sync.arrive_and_wait(); // the first thread's writes above (or its stop) seen
+            if (stop)
+                return;
+            const int* map = m_w[0].map.data();
+            if (b == 0) {
+                for (const int k : share[0])
+                    m_pos[static_cast<size_t>(k)] =
+                        update_from(k, j, map, w.update.data(), x, x + m_l.px[j], nsrow);
+            } else {
+                std::fill(w.acc.begin(), w.acc.begin() + static_cast<std::ptrdiff_t>(block), 0.0);
+                for (const int k : share[1])
+                    m_pos[static_cast<size_t>(k)] =
+                        update_from(k, j, map, w.update.data(), x, w.acc.data(), nsrow);
+            }
+            sync.arrive_and_wait(); // both shares done
+            if (b == 1)
+                continue;
+            double* X = x + m_l.px[j];
+            const double* acc = m_w[1].acc.data();
+            for (size_t t = 0; t < block; ++t)
+                X[t] += acc[t];
+            for (const auto& s : share)
+                for (const int k : s)
+                    push(k, m_pos[static_cast<size_t>(k)], head0);
+            if (factor_block(j, x))
+                push(j, m_l.super[j + 1] - m_l.super[j], head0);
+            else
+                failed[0] = stop = true; // both leave at the next supernode's first wait
+        }
+    };
+    std::thread second(run, 1);
+    run(0);
+    second.join();
+    return !failed[0] && !failed[1];
+}
+
+} // namespace pdw::sim::detail
