@@ -798,7 +798,7 @@ void SparseSolver::set_threads(int threads, double min_flops) {
 
 int SparseSolver::factor_threads() const {
     if (m->use_own)
-        return m->own.threads();
+        return std::min(m->own.threads(), m->thread_count());
     return m_kind == LinearSolverKind::CholmodSimplicial && m->thread_count() >= 2 &&
                    !m->split.bins[0].empty() && !m->split.bins[1].empty()
                ? 2
@@ -838,7 +838,8 @@ bool SparseSolver::factorize(const std::vector<double>& values, const std::vecto
     }
     m->load_permuted(values, shift);
     if (m->use_own)
-        return m->own.factorize(static_cast<const double*>(m->A->x), static_cast<double*>(m->L->x));
+        return m->own.factorize(static_cast<const double*>(m->A->x), static_cast<double*>(m->L->x),
+                                m->thread_count());
     if (m_kind == LinearSolverKind::CholmodSimplicial && m->L->xtype != CHOLMOD_PATTERN &&
         m->use_two_threads())
         return m->factorize_two_threads();

@@ -395,8 +395,8 @@ bool SupernodalCholesky::supernode(int j, Work& w, double* x, const double* Ax, 
     return true;
 }
 
-bool SupernodalCholesky::factorize(const double* Ax, double* x) {
-    if (threads() == 2)
+bool SupernodalCholesky::factorize(const double* Ax, double* x, int max_threads) {
+    if (threads() == 2 && max_threads >= 2)
         return factorize_two_threads(Ax, x);
     Work& w = m_w[0];
     std::fill(w.head.begin(), w.head.end(), -1);

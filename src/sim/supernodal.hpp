@@ -37,10 +37,10 @@ class SupernodalCholesky {
     /// subtrees) at once, then the others in increasing order. Empty bins: one thread.
     void set_bins(const std::vector<std::pair<int, int>>* bins);
     int threads() const { return m_bins[0].empty() || m_bins[1].empty() ? 1 : 2; }
-    /// L with L L^T = A into x (the layout's values) from A's values in the pattern's order.
-    /// False where A is not positive definite (a diagonal pivot not positive, or not a
-    /// number); x is then partly written.
-    bool factorize(const double* Ax, double* x);
+    /// L with L L^T = A into x (the layout's values) from A's values in the pattern's order,
+    /// on threads() threads or `max_threads` if fewer. False where A is not positive definite
+    /// (a diagonal pivot not positive, or not a number); x is then partly written.
+    bool factorize(const double* Ax, double* x, int max_threads = 2);
     /// The dense kernel in use: "avx2" or "generic".
     static const char* kernel_name();
     /// The portable kernel even where AVX2 is there (tests; not while a factorisation runs).

@@ -191,6 +191,13 @@ TEST(Supernodal, SolvesAsCholmodSimplicialOnOneAndTwoThreadsWithEitherKernel) {
                     EXPECT_LT(relative_difference(x, x_ref_shift), 1e-11) << what;
                     EXPECT_GT(relative_difference(x_ref_shift, x_ref), 1e-3) << what;
                 }
+                if (threads == 2) { // one thread after all, on the two threads' analysis
+                    s.set_threads(1, 0);
+                    EXPECT_EQ(s.factor_threads(), 1) << what;
+                    ASSERT_TRUE(s.factorize(m.values, {})) << what;
+                    ASSERT_TRUE(s.solve(rhs(m.p.n), x)) << what;
+                    EXPECT_LT(relative_difference(x, x_ref), 1e-11) << what;
+                }
             }
         }
     }
