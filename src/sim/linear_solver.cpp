@@ -598,7 +598,12 @@ struct SparseSolver::Impl {
         layout.pi = static_cast<const int*>(L->pi);
         layout.px = static_cast<const int*>(L->px);
         layout.rows = static_cast<const int*>(L->s);
-        if (!own.prepare(layout, static_cast<const int*>(A->p), static_cast<const int*>(A->i)))
+        // The values straight from the pattern's order: A's entry slot[k] is pattern slot k.
+        std::vector<int> value_index(slot.size());
+        for (std::size_t k = 0; k < slot.size(); ++k)
+            value_index[static_cast<std::size_t>(slot[k])] = static_cast<int>(k);
+        if (!own.prepare(layout, static_cast<const int*>(A->p), static_cast<const int*>(A->i),
+                         value_index.data()))
             throw std::runtime_error("CHOLMOD: the supernodal factor does not hold the matrix");
         split = RowSplit{};
         if (thread_count() >= 2 && fl >= parallel_flops) {
@@ -836,10 +841,18 @@ bool SparseSolver::factorize(const std::vector<double>& values, const std::vecto
     case LinearSolverKind::CholmodSupernodal:
         break;
     }
-    m->load_permuted(values, shift);
-    if (m->use_own)
-        return m->own.factorize(static_cast<const double*>(m->A->x), static_cast<double*>(m->L->x),
+    if (m->use_own) { // the values as they are, the shift in the factor's order
+        const double* shift_p = nullptr;
+        if (!shift.empty()) {
+            m->pb.resize(m->n);
+            for (std::size_t i = 0; i < m->n; ++i)
+                m->pb[i] = shift[static_cast<std::size_t>(m->perm[i])];
+            shift_p = m->pb.data();
+        }
+        return m->own.factorize(values.data(), shift_p, static_cast<double*>(m->L->x),
                                 m->thread_count());
+    }
+    m->load_permuted(values, shift);
     if (m_kind == LinearSolverKind::CholmodSimplicial && m->L->xtype != CHOLMOD_PATTERN &&
         m->use_two_threads())
         return m->factorize_two_threads();
@@ -907,6 +920,13 @@ bool SparseSolver::solve(const std::vector<double>& b, std::vector<double>& x) {
     m->pb.resize(m->n);
     for (std::size_t i = 0; i < m->n; ++i)
         m->pb[i] = b[static_cast<std::size_t>(m->perm[i])];
+    if (m->use_own) {
+        m->own.solve(m->pb.data(), static_cast<const double*>(m->L->x), m->thread_count());
+        x.resize(m->n);
+        for (std::size_t i = 0; i < m->n; ++i)
+            x[static_cast<std::size_t>(m->perm[i])] = m->pb[i];
+        return true;
+    }
     cholmod_dense Bd{};
     Bd.nrow = m->n;
     Bd.ncol = 1;

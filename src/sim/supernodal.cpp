@@ -187,8 +187,10 @@ void gemm_sub(int m, int n, int k, const double* A, int lda, const double* B, in
 }
 
 // Columns of a supernode factorised together: the block's diagonal and the rows below by the
-// unblocked method, the columns after it updated from them by gemm_sub.
-constexpr int PANEL = 32;
+// unblocked method, the columns after it updated from them by gemm_sub. Four: the 50 x 50
+// pull's two-thread factorisation 14.2 ms against 14.9 for 8, 15.8 for 16, 16.2 for 32 and
+// 16.1 for 2 (the unblocked method's column operations give way to the kernel's tiles).
+constexpr int PANEL = 4;
 
 } // namespace
 
@@ -200,7 +202,8 @@ void SupernodalCholesky::use_generic_kernel(bool generic) {
     use_avx2 = HAVE_AVX2 && !generic;
 }
 
-bool SupernodalCholesky::prepare(const SupernodalLayout& layout, const int* Ap, const int* Ai) {
+bool SupernodalCholesky::prepare(const SupernodalLayout& layout, const int* Ap, const int* Ai,
+                                 const int* value_index) {
     m_l = layout;
     const int n = layout.n, ns = layout.nsuper;
     const int *super = layout.super, *pi = layout.pi, *rows = layout.rows;
@@ -209,6 +212,7 @@ bool SupernodalCholesky::prepare(const SupernodalLayout& layout, const int* Ap, 
     m_work.assign(static_cast<size_t>(ns), 0.0);
     m_max_update = 0;
     m_max_block = 0;
+    m_max_rows = 0;
     for (int s = 0; s < ns; ++s)
         for (int c = super[s]; c < super[s + 1]; ++c)
             m_col_super[static_cast<size_t>(c)] = s;
@@ -220,6 +224,7 @@ bool SupernodalCholesky::prepare(const SupernodalLayout& layout, const int* Ap, 
             if (rows[pi[s] + c] != super[s] + c)
                 return false;
         m_max_block = std::max(m_max_block, static_cast<size_t>(nsrow) * nscol);
+        m_max_rows = std::max(m_max_rows, static_cast<size_t>(nsrow));
         m_work[static_cast<size_t>(s)] += 0.5 * nsrow * nscol * static_cast<double>(nscol);
         if (nsrow > nscol)
             m_parent[static_cast<size_t>(s)] =
@@ -261,7 +266,7 @@ bool SupernodalCholesky::prepare(const SupernodalLayout& layout, const int* Ap, 
                 return false;
             const int nsrow = pi[s + 1] - pi[s];
             const size_t to = static_cast<size_t>(count[static_cast<size_t>(s)]++);
-            m_scatter_src[to] = t;
+            m_scatter_src[to] = value_index ? value_index[t] : t;
             m_scatter_dst[to] = (i - super[s]) * nsrow + static_cast<int>(at - r0);
         }
     m_next.assign(static_cast<size_t>(ns), -1);
@@ -271,9 +276,12 @@ bool SupernodalCholesky::prepare(const SupernodalLayout& layout, const int* Ap, 
         w.head.assign(static_cast<size_t>(ns), -1);
         w.update.assign(m_max_update, 0.0);
     }
+    for (auto& t : m_scratch)
+        t.assign(m_max_rows, 0.0);
     m_bins[0].clear();
     m_bins[1].clear();
     m_top.clear();
+    m_top_cols.clear();
     return true;
 }
 
@@ -289,20 +297,30 @@ void SupernodalCholesky::set_bins(const std::vector<std::pair<int, int>>* bins) 
         for (const auto& [begin, end] : bins[b])
             std::fill(in_bin.begin() + begin, in_bin.begin() + end, 1);
     }
+    m_top_col.assign(static_cast<size_t>(m_l.n), 0);
     for (int s = 0; s < m_l.nsuper; ++s)
-        if (!in_bin[static_cast<size_t>(s)])
+        if (!in_bin[static_cast<size_t>(s)]) {
             m_top.push_back(s);
+            for (int c = m_l.super[s]; c < m_l.super[s + 1]; ++c) {
+                m_top_col[static_cast<size_t>(c)] = 1;
+                m_top_cols.push_back(c);
+            }
+        }
     m_w[1].acc.assign(m_max_block, 0.0);
+    for (auto& p : m_part)
+        p.assign(static_cast<size_t>(m_l.n), 0.0);
 }
 
 void SupernodalCholesky::scatter_a(int j, const double* Ax, double* x) const {
     double* X = x + m_l.px[j];
-    const size_t size = static_cast<size_t>(m_l.pi[j + 1] - m_l.pi[j]) *
-                        static_cast<size_t>(m_l.super[j + 1] - m_l.super[j]);
-    std::fill(X, X + size, 0.0);
+    const int nsrow = m_l.pi[j + 1] - m_l.pi[j], k1 = m_l.super[j], nscol = m_l.super[j + 1] - k1;
+    std::fill(X, X + static_cast<size_t>(nsrow) * static_cast<size_t>(nscol), 0.0);
     for (int t = m_scatter_start[static_cast<size_t>(j)];
          t < m_scatter_start[static_cast<size_t>(j) + 1]; ++t)
         X[m_scatter_dst[static_cast<size_t>(t)]] = Ax[m_scatter_src[static_cast<size_t>(t)]];
+    if (m_shift)
+        for (int c = 0; c < nscol; ++c)
+            X[static_cast<size_t>(c) * nsrow + c] += m_shift[k1 + c];
 }
 
 // Descendant k's update of supernode j (its rows from m_pos[k]: those in j's columns, and all
@@ -395,7 +413,9 @@ bool SupernodalCholesky::supernode(int j, Work& w, double* x, const double* Ax, 
     return true;
 }
 
-bool SupernodalCholesky::factorize(const double* Ax, double* x, int max_threads) {
+bool SupernodalCholesky::factorize(const double* Ax, const double* shift, double* x,
+                                   int max_threads) {
+    m_shift = shift;
     if (threads() == 2 && max_threads >= 2)
         return factorize_two_threads(Ax, x);
     Work& w = m_w[0];
@@ -485,6 +505,106 @@ bool SupernodalCholesky::factorize_two_threads(const double* Ax, double* x) {
     run(0);
     second.join();
     return !failed[0] && !failed[1];
+}
+
+// Supernode s's part of L y = b: its columns' entries of y by forward substitution on the
+// diagonal block, then what they subtract from its rows below, from y, or (top_part not null)
+// for the rows above the bins from top_part (added, subtracted from y once both threads are
+// done). t: scratch of the supernode's rows.
+void SupernodalCholesky::forward(int s, const double* x, double* y, double* top_part,
+                                 double* t) const {
+    const double* X = x + m_l.px[s];
+    const int nsrow = m_l.pi[s + 1] - m_l.pi[s], k1 = m_l.super[s], nscol = m_l.super[s + 1] - k1;
+    const int below = nsrow - nscol;
+    double* ys = y + k1;
+    std::fill(t, t + below, 0.0);
+    for (int c = 0; c < nscol; ++c) {
+        const double* col = X + static_cast<size_t>(c) * nsrow;
+        const double v = ys[c] / col[c];
+        ys[c] = v;
+        for (int r = c + 1; r < nscol; ++r)
+            ys[r] -= col[r] * v;
+        const double* low = col + nscol;
+        for (int r = 0; r < below; ++r)
+            t[r] += low[r] * v;
+    }
+    const int* rows = m_l.rows + m_l.pi[s] + nscol;
+    for (int r = 0; r < below; ++r) {
+        const int i = rows[r];
+        if (top_part && m_top_col[static_cast<size_t>(i)])
+            top_part[i] += t[r];
+        else
+            y[i] -= t[r];
+    }
+}
+
+// Supernode s's part of L^T y = b (its rows below already solved): its columns' entries, less
+// the rows below times its columns of L, by back substitution on the diagonal block.
+void SupernodalCholesky::backward(int s, const double* x, double* y, double* t) const {
+    const double* X = x + m_l.px[s];
+    const int nsrow = m_l.pi[s + 1] - m_l.pi[s], k1 = m_l.super[s], nscol = m_l.super[s + 1] - k1;
+    const int below = nsrow - nscol;
+    double* ys = y + k1;
+    const int* rows = m_l.rows + m_l.pi[s] + nscol;
+    for (int r = 0; r < below; ++r)
+        t[r] = y[rows[r]];
+    for (int c = nscol - 1; c >= 0; --c) {
+        const double* col = X + static_cast<size_t>(c) * nsrow;
+        const double* low = col + nscol;
+        double s0 = 0, s1 = 0, s2 = 0, s3 = 0; // four sums: the loop is bound by their adds
+        int r = 0;
+        for (; r + 4 <= below; r += 4) {
+            s0 += low[r] * t[r];
+            s1 += low[r + 1] * t[r + 1];
+            s2 += low[r + 2] * t[r + 2];
+            s3 += low[r + 3] * t[r + 3];
+        }
+        for (; r < below; ++r)
+            s0 += low[r] * t[r];
+        double v = ys[c] - ((s0 + s1) + (s2 + s3));
+        for (int q = c + 1; q < nscol; ++q)
+            v -= col[q] * ys[q];
+        ys[c] = v / col[c];
+    }
+}
+
+// Two threads: forward, the bins at once (their updates of the rows above the bins kept apart),
+// then the supernodes above; backward, those first, then the bins at once (each reads only its
+// own rows and those above, final by then).
+void SupernodalCholesky::solve(double* b, const double* x, int max_threads) {
+    if (threads() < 2 || max_threads < 2) {
+        for (int s = 0; s < m_l.nsuper; ++s)
+            forward(s, x, b, nullptr, m_scratch[0].data());
+        for (int s = m_l.nsuper - 1; s >= 0; --s)
+            backward(s, x, b, m_scratch[0].data());
+        return;
+    }
+    std::barrier sync(2);
+    auto run = [&](int t) {
+        double* part = m_part[t].data();
+        double* scratch = m_scratch[t].data();
+        for (const int c : m_top_cols)
+            part[c] = 0;
+        for (const auto& [begin, end] : m_bins[t])
+            for (int s = begin; s < end; ++s)
+                forward(s, x, b, part, scratch);
+        sync.arrive_and_wait();
+        if (t == 0) {
+            for (const int c : m_top_cols)
+                b[c] -= m_part[0][static_cast<size_t>(c)] + m_part[1][static_cast<size_t>(c)];
+            for (const int s : m_top)
+                forward(s, x, b, nullptr, scratch);
+            for (auto s = m_top.rbegin(); s != m_top.rend(); ++s)
+                backward(*s, x, b, scratch);
+        }
+        sync.arrive_and_wait();
+        for (auto range = m_bins[t].rbegin(); range != m_bins[t].rend(); ++range)
+            for (int s = range->second - 1; s >= range->first; --s)
+                backward(s, x, b, scratch);
+    };
+    std::thread second(run, 1);
+    run(0);
+    second.join();
 }
 
 } // namespace pdw::sim::detail

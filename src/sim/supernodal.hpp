@@ -25,9 +25,11 @@ class SupernodalCholesky {
   public:
     /// Prepares the factorisation of the symmetric matrix whose upper triangle has the CSC
     /// pattern (Ap, Ai) (in the factor's order, rows sorted in each column) into `layout`, on
-    /// one thread. False where the pattern does not fit the layout (an entry outside the
-    /// factor's pattern).
-    bool prepare(const SupernodalLayout& layout, const int* Ap, const int* Ai);
+    /// one thread; entry t's value is factorize()'s Ax[value_index[t]] (Ax[t] where null).
+    /// False where the pattern does not fit the layout (an entry outside the factor's
+    /// pattern).
+    bool prepare(const SupernodalLayout& layout, const int* Ap, const int* Ai,
+                 const int* value_index = nullptr);
     /// The assembly tree (each supernode's parent, -1 at a root; a supernode's descendants come
     /// right before it) and each supernode's work in multiply-adds: its own factorisation and
     /// the updates it receives from its descendants. For planning the two threads.
@@ -37,10 +39,14 @@ class SupernodalCholesky {
     /// subtrees) at once, then the others in increasing order. Empty bins: one thread.
     void set_bins(const std::vector<std::pair<int, int>>* bins);
     int threads() const { return m_bins[0].empty() || m_bins[1].empty() ? 1 : 2; }
-    /// L with L L^T = A into x (the layout's values) from A's values in the pattern's order,
-    /// on threads() threads or `max_threads` if fewer. False where A is not positive definite
-    /// (a diagonal pivot not positive, or not a number); x is then partly written.
-    bool factorize(const double* Ax, double* x, int max_threads = 2);
+    /// L with L L^T = A + diag(shift) into x (the layout's values) from A's values (as
+    /// prepare() says) and the shift in the factor's order (none where null), on threads()
+    /// threads or `max_threads` if fewer. False where the matrix is not positive definite (a
+    /// diagonal pivot not positive, or not a number); x is then partly written.
+    bool factorize(const double* Ax, const double* shift, double* x, int max_threads = 2);
+    /// Solves L L^T y = b in place (b in the factor's order), with x the values of the last
+    /// successful factorize(), on as many threads as it ran.
+    void solve(double* b, const double* x, int max_threads = 2);
     /// The dense kernel in use: "avx2" or "generic".
     static const char* kernel_name();
     /// The portable kernel even where AVX2 is there (tests; not while a factorisation runs).
@@ -61,7 +67,16 @@ class SupernodalCholesky {
     void push(int k, int p, int* head);
     bool factorize_two_threads(const double* Ax, double* x);
 
+    void forward(int s, const double* x, double* y, double* top_part, double* t) const;
+    void backward(int s, const double* x, double* y, double* t) const;
+
     SupernodalLayout m_l;
+    const double* m_shift = nullptr; ///< the factorisation's, in the factor's order
+    std::vector<char> m_top_col;     ///< per column: in a supernode above the bins
+    std::vector<int> m_top_cols;
+    std::vector<double> m_part[2]; ///< per thread: its updates of the rows above the bins
+    std::vector<double> m_scratch[2];
+    std::size_t m_max_rows = 0;
     std::vector<int> m_col_super; ///< per column: its supernode
     std::vector<int> m_parent;
     std::vector<double> m_work;
