@@ -698,8 +698,12 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
     // METIS only where AMD's factor is dense for its size (flops per nonzero of L): on every
     // open patch measured AMD needed fewer flops (its flops/nnz(L) 10-230), and the cases METIS
     // won had 144 and 1 181 (periodic sliding cells); below 120 its analysis (4x AMD's) is
-    // skipped.
-    if (p.n >= 3000 && chosen.fl > 120 * chosen.lnz) {
+    // skipped. Also where our supernodal factorisation will run on two threads: the nested
+    // dissection tried below for them (METIS's bisections at its top) takes its place (METIS's
+    // own was 2.9 s of the 100 x 100 pull's 6.1 s analysis, and lost to it).
+    const bool nested_dissection_next = !supernodal && thread_count() >= 2 &&
+                                        chosen.fl >= parallel_flops && chosen.fl >= own_flops;
+    if (p.n >= 3000 && chosen.fl > 120 * chosen.lnz && !nested_dissection_next) {
         Ordering metis = order(CHOLMOD_METIS);
         if (metis.fl < chosen.fl)
             chosen = std::move(metis);
