@@ -17,14 +17,16 @@ namespace {
 
 using std::size_t;
 
-// C (m x n, column-major, leading dimension ldc) -= A (m x k) B (n x k)^T: the one dense kernel
-// of the factorisation (the updates between supernodes and within one).
-using GemmSub = void (*)(int m, int n, int k, const double* A, int lda, const double* B, int ldb,
-                         double* C, int ldc);
+// C (m x n, column-major, leading dimension ldc) -= A (m x k) B (n x k)^T, or (store) C = -A
+// B^T: the one dense kernel of the factorisation (the updates between supernodes and within
+// one).
 
 // Portable: four columns at a time, each an AXPY over the rows the compiler vectorises.
 void gemm_sub_generic(int m, int n, int k, const double* A, int lda, const double* B, int ldb,
-                      double* C, int ldc) {
+                      double* C, int ldc, bool store) {
+    if (store)
+        for (int j = 0; j < n; ++j)
+            std::fill(C + static_cast<size_t>(j) * ldc, C + static_cast<size_t>(j) * ldc + m, 0.0);
     int j = 0;
     for (; j + 4 <= n; j += 4) {
         double* c0 = C + static_cast<size_t>(j) * ldc;
@@ -59,8 +61,14 @@ void gemm_sub_generic(int m, int n, int k, const double* A, int lda, const doubl
 
 // Tiles of C kept in registers across the k multiply-adds: 8 x 4 (eight accumulators), and the
 // edges 4 x 4, 8 x 1 and 4 x 1.
+// C's tile less the products, or (store) minus them.
+PDW_AVX2 inline void put(double* to, __m256d v, bool store) {
+    _mm256_storeu_pd(to, store ? _mm256_sub_pd(_mm256_setzero_pd(), v)
+                               : _mm256_sub_pd(_mm256_loadu_pd(to), v));
+}
+
 PDW_AVX2 inline void tile8x4(int k, const double* a, int lda, const double* b, int ldb, double* c,
-                             int ldc) {
+                             int ldc, bool store) {
     __m256d c00 = _mm256_setzero_pd(), c01 = c00, c02 = c00, c03 = c00;
     __m256d c10 = c00, c11 = c00, c12 = c00, c13 = c00;
     for (int p = 0; p < k; ++p, a += lda, b += ldb) {
@@ -78,23 +86,21 @@ PDW_AVX2 inline void tile8x4(int k, const double* a, int lda, const double* b, i
         c03 = _mm256_fmadd_pd(a0, bb, c03);
         c13 = _mm256_fmadd_pd(a1, bb, c13);
     }
-    auto put = [](double* to, __m256d v)
-                   PDW_AVX2 { _mm256_storeu_pd(to, _mm256_sub_pd(_mm256_loadu_pd(to), v)); };
-    put(c, c00);
-    put(c + 4, c10);
+    put(c, c00, store);
+    put(c + 4, c10, store);
     c += ldc;
-    put(c, c01);
-    put(c + 4, c11);
+    put(c, c01, store);
+    put(c + 4, c11, store);
     c += ldc;
-    put(c, c02);
-    put(c + 4, c12);
+    put(c, c02, store);
+    put(c + 4, c12, store);
     c += ldc;
-    put(c, c03);
-    put(c + 4, c13);
+    put(c, c03, store);
+    put(c + 4, c13, store);
 }
 
 PDW_AVX2 inline void tile4x4(int k, const double* a, int lda, const double* b, int ldb, double* c,
-                             int ldc) {
+                             int ldc, bool store) {
     __m256d c0 = _mm256_setzero_pd(), c1 = c0, c2 = c0, c3 = c0;
     for (int p = 0; p < k; ++p, a += lda, b += ldb) {
         const __m256d a0 = _mm256_loadu_pd(a);
@@ -103,35 +109,34 @@ PDW_AVX2 inline void tile4x4(int k, const double* a, int lda, const double* b, i
         c2 = _mm256_fmadd_pd(a0, _mm256_broadcast_sd(b + 2), c2);
         c3 = _mm256_fmadd_pd(a0, _mm256_broadcast_sd(b + 3), c3);
     }
-    _mm256_storeu_pd(c, _mm256_sub_pd(_mm256_loadu_pd(c), c0));
-    c += ldc;
-    _mm256_storeu_pd(c, _mm256_sub_pd(_mm256_loadu_pd(c), c1));
-    c += ldc;
-    _mm256_storeu_pd(c, _mm256_sub_pd(_mm256_loadu_pd(c), c2));
-    c += ldc;
-    _mm256_storeu_pd(c, _mm256_sub_pd(_mm256_loadu_pd(c), c3));
+    put(c, c0, store);
+    put(c + ldc, c1, store);
+    put(c + 2 * static_cast<size_t>(ldc), c2, store);
+    put(c + 3 * static_cast<size_t>(ldc), c3, store);
 }
 
-PDW_AVX2 inline void tile8x1(int k, const double* a, int lda, const double* b, int ldb, double* c) {
+PDW_AVX2 inline void tile8x1(int k, const double* a, int lda, const double* b, int ldb, double* c,
+                             bool store) {
     __m256d c0 = _mm256_setzero_pd(), c1 = c0;
     for (int p = 0; p < k; ++p, a += lda, b += ldb) {
         const __m256d bb = _mm256_broadcast_sd(b);
         c0 = _mm256_fmadd_pd(_mm256_loadu_pd(a), bb, c0);
         c1 = _mm256_fmadd_pd(_mm256_loadu_pd(a + 4), bb, c1);
     }
-    _mm256_storeu_pd(c, _mm256_sub_pd(_mm256_loadu_pd(c), c0));
-    _mm256_storeu_pd(c + 4, _mm256_sub_pd(_mm256_loadu_pd(c + 4), c1));
+    put(c, c0, store);
+    put(c + 4, c1, store);
 }
 
-PDW_AVX2 inline void tile4x1(int k, const double* a, int lda, const double* b, int ldb, double* c) {
+PDW_AVX2 inline void tile4x1(int k, const double* a, int lda, const double* b, int ldb, double* c,
+                             bool store) {
     __m256d c0 = _mm256_setzero_pd();
     for (int p = 0; p < k; ++p, a += lda, b += ldb)
         c0 = _mm256_fmadd_pd(_mm256_loadu_pd(a), _mm256_broadcast_sd(b), c0);
-    _mm256_storeu_pd(c, _mm256_sub_pd(_mm256_loadu_pd(c), c0));
+    put(c, c0, store);
 }
 
 PDW_AVX2 void gemm_sub_avx2(int m, int n, int k, const double* A, int lda, const double* B, int ldb,
-                            double* C, int ldc) {
+                            double* C, int ldc, bool store) {
     const int m8 = m - m % 8, m4 = m - m % 4;
     auto rest = [&](int j) PDW_AVX2 { // rows m4 .. m of column j, scalar
         double* c = C + static_cast<size_t>(j) * ldc;
@@ -139,25 +144,25 @@ PDW_AVX2 void gemm_sub_avx2(int m, int n, int k, const double* A, int lda, const
             double s = 0;
             for (int p = 0; p < k; ++p)
                 s += A[i + static_cast<size_t>(p) * lda] * B[j + static_cast<size_t>(p) * ldb];
-            c[i] -= s;
+            c[i] = store ? -s : c[i] - s;
         }
     };
     int j = 0;
     for (; j + 4 <= n; j += 4) {
         double* c = C + static_cast<size_t>(j) * ldc;
         for (int i = 0; i < m8; i += 8)
-            tile8x4(k, A + i, lda, B + j, ldb, c + i, ldc);
+            tile8x4(k, A + i, lda, B + j, ldb, c + i, ldc, store);
         if (m4 > m8)
-            tile4x4(k, A + m8, lda, B + j, ldb, c + m8, ldc);
+            tile4x4(k, A + m8, lda, B + j, ldb, c + m8, ldc, store);
         for (int jj = j; jj < j + 4; ++jj)
             rest(jj);
     }
     for (; j < n; ++j) {
         double* c = C + static_cast<size_t>(j) * ldc;
         for (int i = 0; i < m8; i += 8)
-            tile8x1(k, A + i, lda, B + j, ldb, c + i);
+            tile8x1(k, A + i, lda, B + j, ldb, c + i, store);
         if (m4 > m8)
-            tile4x1(k, A + m8, lda, B + j, ldb, c + m8);
+            tile4x1(k, A + m8, lda, B + j, ldb, c + m8, store);
         rest(j);
     }
 }
@@ -176,15 +181,20 @@ const bool HAVE_AVX2 = have_avx2();
 bool use_avx2 = HAVE_AVX2; // SupernodalCholesky::use_generic_kernel
 
 void gemm_sub(int m, int n, int k, const double* A, int lda, const double* B, int ldb, double* C,
-              int ldc) {
+              int ldc, bool store = false) {
     if (m <= 0 || n <= 0 || k <= 0)
         return;
 #ifdef PDW_X86_KERNELS
     if (use_avx2)
-        return gemm_sub_avx2(m, n, k, A, lda, B, ldb, C, ldc);
+        return gemm_sub_avx2(m, n, k, A, lda, B, ldb, C, ldc, store);
 #endif
-    gemm_sub_generic(m, n, k, A, lda, B, ldb, C, ldc);
+    gemm_sub_generic(m, n, k, A, lda, B, ldb, C, ldc, store);
 }
+
+// Columns of an update computed together: only the lower trapezoid of an update is needed
+// (its square top is symmetric), so it goes in blocks of this many columns, each from its
+// diagonal down.
+constexpr int UPDATE_COLUMNS = 16;
 
 // Columns of a supernode factorised together: the block's diagonal and the rows below by the
 // unblocked method, the columns after it updated from them by gemm_sub. Four: the 50 x 50
@@ -339,13 +349,16 @@ int SupernodalCholesky::update_from(int k, int j, const int* map, double* buffer
     const double* Kx = x + m_l.px[k] + p;
     if (map[R[n2 - 1]] - map[R[0]] == n2 - 1 && R[n1 - 1] - R[0] == n1 - 1) {
         // Rows and columns both consecutive in j: straight into its block.
-        gemm_sub(n2, n1, nscol, Kx, nsrow, Kx, nsrow,
-                 target + map[R[0]] + static_cast<size_t>(R[0] - k1) * ld, ld);
+        double* to = target + map[R[0]] + static_cast<size_t>(R[0] - k1) * ld;
+        for (int c = 0; c < n1; c += UPDATE_COLUMNS)
+            gemm_sub(n2 - c, std::min(UPDATE_COLUMNS, n1 - c), nscol, Kx + c, nsrow, Kx + c, nsrow,
+                     to + c + static_cast<size_t>(c) * ld, ld);
         return q;
     }
-    double* C = buffer;
-    std::fill(C, C + static_cast<size_t>(n1) * n2, 0.0);
-    gemm_sub(n2, n1, nscol, Kx, nsrow, Kx, nsrow, C, n2);
+    double* C = buffer; // the trapezoid, column c from row c down
+    for (int c = 0; c < n1; c += UPDATE_COLUMNS)
+        gemm_sub(n2 - c, std::min(UPDATE_COLUMNS, n1 - c), nscol, Kx + c, nsrow, Kx + c, nsrow,
+                 C + c + static_cast<size_t>(c) * n2, n2, true);
     for (int c = 0; c < n1; ++c) {
         double* to = target + static_cast<size_t>(R[c] - k1) * ld;
         const double* from = C + static_cast<size_t>(c) * n2;
