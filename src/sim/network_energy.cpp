@@ -373,6 +373,19 @@ template <class Work> void in_chunks(std::size_t n, int chunks, const Work& work
         th.join();
 }
 
+// [0, n) in `chunks` consecutive ranges, one per thread (the Hessian's buffers zeroed and
+// summed: 2 x 51 MB at the 100 x 100 pull's size, a sixth of its assembly on one thread).
+template <class Work> void in_ranges(std::size_t n, int chunks, const Work& work) {
+    const auto c = static_cast<std::size_t>(chunks);
+    auto range = [&](std::size_t t) { work(n * t / c, n * (t + 1) / c); };
+    std::vector<std::thread> pool;
+    for (std::size_t t = 1; t < c; ++t)
+        pool.emplace_back([&, t] { range(t); });
+    range(0);
+    for (auto& th : pool)
+        th.join();
+}
+
 } // namespace
 
 int RodNetwork::assembly_threads() const {
@@ -1128,29 +1141,38 @@ void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hes
                                 });
         }
     };
-    grad.assign(nf, 0.0);
-    hess.assign(nnz, 0.0);
     // Stencils split among the threads (in_chunks), each into its own buffers (kept between
-    // calls: no fresh pages per iteration), then summed.
+    // calls: no fresh pages per iteration), zeroed and summed by ranges on the same threads.
     const int chunks = chunk_count(ns, assembly_threads());
     auto& g = m_thread_grad;
     auto& h = m_thread_hess;
     g.resize(static_cast<std::size_t>(chunks - 1));
     h.resize(static_cast<std::size_t>(chunks - 1));
+    grad.assign(nf, 0.0);
+    hess.resize(nnz);
     for (int t = 0; t + 1 < chunks; ++t) {
         g[t].assign(nf, 0.0);
-        h[t].assign(nnz, 0.0);
+        h[t].resize(nnz);
     }
+    in_ranges(nnz, chunks, [&](std::size_t begin, std::size_t end) {
+        std::fill(hess.begin() + static_cast<std::ptrdiff_t>(begin),
+                  hess.begin() + static_cast<std::ptrdiff_t>(end), 0.0);
+        for (auto& ht : h)
+            std::fill(ht.begin() + static_cast<std::ptrdiff_t>(begin),
+                      ht.begin() + static_cast<std::ptrdiff_t>(end), 0.0);
+    });
     in_chunks(ns, chunks, [&](int t, std::size_t begin, std::size_t end) {
         assemble(begin, end, t == 0 ? grad.data() : g[t - 1].data(),
                  t == 0 ? hess.data() : h[t - 1].data());
     });
-    for (int t = 0; t + 1 < chunks; ++t) {
+    for (int t = 0; t + 1 < chunks; ++t)
         for (std::size_t i = 0; i < nf; ++i)
             grad[i] += g[t][i];
-        for (std::size_t k = 0; k < nnz; ++k)
-            hess[k] += h[t][k];
-    }
+    in_ranges(nnz, chunks, [&](std::size_t begin, std::size_t end) {
+        for (const auto& ht : h) // the same sums, in the same order, as on one thread
+            for (std::size_t k = begin; k < end; ++k)
+                hess[k] += ht[k];
+    });
     for (std::size_t i = 0; i < nf; ++i)
         grad[i] -= m_load[m_free_index[i]];
 }
