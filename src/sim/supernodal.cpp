@@ -196,6 +196,11 @@ void gemm_sub(int m, int n, int k, const double* A, int lda, const double* B, in
 // diagonal down.
 constexpr int UPDATE_COLUMNS = 16;
 
+// Supernodes above the bins of this many columns or more are factorised by both threads, in
+// panels of SHARED_PANEL columns (three waits per panel).
+constexpr int SHARED_FACTOR_COLUMNS = 128;
+constexpr int SHARED_PANEL = 16;
+
 // Columns of a supernode factorised together: the block's diagonal and the rows below by the
 // unblocked method, the columns after it updated from them by gemm_sub. Four: the 50 x 50
 // pull's two-thread factorisation 14.2 ms against 14.9 for 8, 15.8 for 16, 16.2 for 32 and
@@ -451,6 +456,65 @@ bool SupernodalCholesky::factorize_two_threads(const double* Ax, double* x) {
     bool stop = false;
     std::vector<int> share[2];
     std::barrier sync(2);
+    // A large supernode above the bins factorised by both threads: panel by panel, each
+    // thread its half of the rows below the panel (the first thread the panel's own rows and
+    // diagonal block); the same operations on each entry as factor_block's with panels of
+    // SHARED_PANEL columns.
+    bool bad = false;
+    auto factor_together = [&](int j, int b) {
+        const int nsrow = m_l.pi[j + 1] - m_l.pi[j], nscol = m_l.super[j + 1] - m_l.super[j];
+        double* X = x + m_l.px[j];
+        auto col = [&](int c) { return X + static_cast<size_t>(c) * nsrow; };
+        for (int c0 = 0; c0 < nscol; c0 += SHARED_PANEL) {
+            const int c1 = std::min(c0 + SHARED_PANEL, nscol);
+            const int mid = c1 + (nsrow - c1) / 2;
+            const int lo = b == 0 ? c0 : mid, hi = b == 0 ? mid : nsrow;
+            if (c0 > 0)
+                gemm_sub(hi - lo, c1 - c0, c0, X + lo, nsrow, X + c0, nsrow, col(c0) + lo, nsrow);
+            sync.arrive_and_wait(); // the panel's columns up to date (and the share added)
+            if (b == 0)
+                for (int c = c0; c < c1 && !bad; ++c) {
+                    double* xc = col(c);
+                    const double d = xc[c];
+                    if (!(d > 0)) { // not positive definite, or not a number
+                        bad = true;
+                        break;
+                    }
+                    const double l = std::sqrt(d);
+                    xc[c] = l;
+                    const double inv = 1 / l;
+                    for (int r = c + 1; r < c1; ++r)
+                        xc[r] *= inv;
+                    for (int cc = c + 1; cc < c1; ++cc) {
+                        double* xcc = col(cc);
+                        const double f = xc[cc];
+                        for (int r = cc; r < c1; ++r)
+                            xcc[r] -= f * xc[r];
+                    }
+                }
+            sync.arrive_and_wait(); // the diagonal block factorised (or refused)
+            if (bad)
+                return false;
+            const int r0 = std::max(lo, c1);
+            for (int c = c0; c < c1; ++c) {
+                double* xc = col(c);
+                const double inv = 1 / xc[c];
+                for (int r = r0; r < hi; ++r)
+                    xc[r] *= inv;
+                for (int cc = c + 1; cc < c1; ++cc) {
+                    double* xcc = col(cc);
+                    const double f = xc[cc];
+                    for (int r = r0; r < hi; ++r)
+                        xcc[r] -= f * xc[r];
+                }
+            }
+            sync.arrive_and_wait(); // the panel's rows below done: the next panel's updates
+        }
+        if (b == 0)
+            for (int c = 1; c < nscol; ++c) // the unused upper triangle, zero
+                std::fill(col(c), col(c) + c, 0.0);
+        return true;
+    };
     int* head0 = m_w[0].head.data();
     const int* head1 = m_w[1].head.data();
     auto run = [&](int b) {
@@ -499,16 +563,22 @@ bool SupernodalCholesky::factorize_two_threads(const double* Ax, double* x) {
                         update_from(k, j, map, w.update.data(), x, w.acc.data(), nsrow);
             }
             sync.arrive_and_wait(); // both shares done
-            if (b == 1)
+            const bool together = m_l.super[j + 1] - m_l.super[j] >= SHARED_FACTOR_COLUMNS;
+            if (b == 1 && !together)
                 continue;
+            // The second thread's share added (half by each thread where both factorise).
             double* X = x + m_l.px[j];
             const double* acc = m_w[1].acc.data();
-            for (size_t t = 0; t < block; ++t)
+            for (size_t t = together && b == 1 ? block / 2 : 0;
+                 t < (together && b == 0 ? block / 2 : block); ++t)
                 X[t] += acc[t];
+            const bool ok = together ? factor_together(j, b) : factor_block(j, x);
+            if (b == 1)
+                continue;
             for (const auto& s : share)
                 for (const int k : s)
                     push(k, m_pos[static_cast<size_t>(k)], head0);
-            if (factor_block(j, x))
+            if (ok)
                 push(j, m_l.super[j + 1] - m_l.super[j], head0);
             else
                 failed[0] = stop = true; // both leave at the next supernode's first wait

@@ -69,8 +69,9 @@ Matrix assemble(std::string name, int n, const std::map<std::pair<int, int>, dou
 
 // side x side nodes of d unknowns each, every node coupled (a dense d x d block) to its eight
 // neighbours, as a rod network's stencils couple a node to the next ones: the separators of a
-// nested dissection are dense blocks of tens to a hundred columns.
-Matrix block_grid(int side, int d, Random& rnd) {
+// nested dissection are dense blocks of tens to a hundred columns. Couplings of either sign,
+// or (attractive) all negative, an M-matrix: its lowest mode smooth over the whole grid.
+Matrix block_grid(int side, int d, Random& rnd, bool attractive = false) {
     std::map<std::pair<int, int>, double> upper;
     auto node = [&](int x, int y) { return (y * side + x) * d; };
     auto couple = [&](int a, int b) {
@@ -78,7 +79,8 @@ Matrix block_grid(int side, int d, Random& rnd) {
             for (int j = 0; j < d; ++j) {
                 const int r = a + i, c = b + j;
                 if (r != c)
-                    upper[{std::min(r, c), std::max(r, c)}] = rnd() - 0.5;
+                    upper[{std::min(r, c), std::max(r, c)}] =
+                        attractive ? -0.5 * rnd() : rnd() - 0.5;
             }
     };
     for (int y = 0; y < side; ++y)
@@ -238,6 +240,40 @@ TEST(Supernodal, RefusesIndefiniteAndNotANumberAndRecovers) {
                 EXPECT_LT(relative_difference(x, x_ref), 1e-11) << what;
             }
         }
+    }
+}
+
+// Shifted just past its lowest eigenvalue (found by bisection with CHOLMOD's simplicial
+// factorisation), an M-matrix is indefinite through its smooth lowest mode, whose pivot fails
+// last: in the supernodes above the bins (every principal submatrix's lowest eigenvalue is
+// higher), the largest of them factorised by both threads. Ours
+// refuses it on either thread count, and accepts the matrix shifted just short of it.
+TEST(Supernodal, RefusesJustPastTheLowestEigenvalue) {
+    Random rnd{99u};
+    const Matrix m = block_grid(36, 4, rnd, true);
+    SparseSolver ref;
+    ref.set_threads(1);
+    ref.set_own_supernodal(std::numeric_limits<double>::infinity());
+    ref.analyze(m.p);
+    auto definite = [&](SparseSolver& s, double sigma) {
+        return s.factorize(m.values, std::vector<double>(m.p.n, -sigma));
+    };
+    double lo = 0, hi = 1;
+    while (definite(ref, hi))
+        hi *= 2;
+    for (int i = 0; i < 60; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (definite(ref, mid) ? lo : hi) = mid;
+    }
+    ASSERT_GT(lo, 0);
+    for (int threads : {1, 2}) {
+        SparseSolver s;
+        s.set_threads(threads, 0);
+        s.set_own_supernodal(0);
+        s.analyze(m.p);
+        EXPECT_EQ(s.factor_threads(), threads);
+        EXPECT_FALSE(definite(s, hi * (1 + 1e-6))) << threads << " thread(s), lowest " << lo;
+        EXPECT_TRUE(definite(s, lo * (1 - 1e-6))) << threads << " thread(s), lowest " << lo;
     }
 }
 
