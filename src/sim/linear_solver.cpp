@@ -57,8 +57,12 @@ bool is_direct(LinearSolverKind kind) {
 namespace {
 
 // Flops per factorisation from which the simplicial kind factorises by our supernodal
-// factorisation instead (docs/simulation.md, "The solver").
-constexpr double DEFAULT_OWN_SUPERNODAL_FLOPS = 1e8;
+// factorisation instead (docs/simulation.md, "The solver"): ours is faster at every size
+// measured (0.06 against 0.16 ms at 990 DoFs), but below ~3 ms of CHOLMOD's work the time is
+// not worth a different round-off, and CHOLMOD's simplicial order of operations, on the
+// small matrices the tests build, finds exact zero pivots that ours rounds to tiny positive
+// ones (a free chain's rigid mode).
+constexpr double DEFAULT_OWN_SUPERNODAL_FLOPS = 1e7;
 
 // Most rows above the bins done as a dense Schur complement (s^2 doubles per thread).
 constexpr std::size_t MAX_SCHUR_ROWS = 2000;
@@ -701,8 +705,8 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
     // skipped. Also where our supernodal factorisation will run on two threads: the nested
     // dissection tried below for them (METIS's bisections at its top) takes its place (METIS's
     // own was 2.9 s of the 100 x 100 pull's 6.1 s analysis, and lost to it).
-    const bool nested_dissection_next = !supernodal && thread_count() >= 2 &&
-                                        chosen.fl >= parallel_flops && chosen.fl >= own_flops;
+    const bool nested_dissection_next =
+        !supernodal && thread_count() >= 2 && chosen.fl >= parallel_flops && chosen.fl >= own_flops;
     if (p.n >= 3000 && chosen.fl > 120 * chosen.lnz && !nested_dissection_next) {
         Ordering metis = order(CHOLMOD_METIS);
         if (metis.fl < chosen.fl)

@@ -1,7 +1,8 @@
 #pragma once
 // The linear solver under Newton's method, behind a pimpl (no CHOLMOD or Eigen in here): sparse
-// Cholesky by CHOLMOD (simplicial, the default, or supernodal), Eigen's SimplicialLDLT, or
-// conjugate gradients preconditioned by an incomplete Cholesky factor. The symbolic analysis is
+// Cholesky by CHOLMOD (simplicial, the default, or supernodal; the default kind factorises by
+// our supernodal factorisation, sim/supernodal.hpp, from 1e7 flops), Eigen's SimplicialLDLT,
+// or conjugate gradients preconditioned by an incomplete Cholesky factor. The symbolic analysis is
 // done once per pattern; the numeric work per Newton step. Every kind reports a matrix that is
 // not positive definite: the direct ones from the factorisation, conjugate gradients from the
 // negative curvature it meets while solving.
