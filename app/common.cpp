@@ -92,11 +92,14 @@ void add_linear_solver_option(CLI::App* sub, sim::LinearSolverKind& kind) {
     sub->add_option_function<std::string>(
            "--linear-solver",
            [&kind](const std::string& name) { sim::parse_linear_solver(name, kind); },
-           "The linear solver under Newton's method: cholmod (default: CHOLMOD simplicial), "
+           "The linear solver under Newton's method: cholmod (default: CHOLMOD's ordering; "
+           "its simplicial factorisation, pdwcam's supernodal one on two threads from 1e7 "
+           "flops), cholmod-simplicial (CHOLMOD's simplicial at every size), "
            "cholmod-supernodal, eigen-ldlt or cg (conjugate gradients with an incomplete "
            "Cholesky preconditioner; definiteness still checked directly); same results, "
-           "different speed (docs/speed-accuracy.md)")
-        ->check(CLI::IsMember({"cholmod", "cholmod-supernodal", "eigen-ldlt", "cg"}))
+           "different speed (docs/simulation.md, docs/speed-accuracy.md)")
+        ->check(CLI::IsMember(
+            {"cholmod", "cholmod-simplicial", "cholmod-supernodal", "eigen-ldlt", "cg"}))
         ->type_name("NAME");
 }
 

@@ -9,6 +9,7 @@
 #include <cholmod.h>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <thread>
 #include <utility>
@@ -25,12 +26,16 @@ struct KindName {
 };
 constexpr KindName KIND_NAMES[] = {
     {LinearSolverKind::CholmodSimplicial, "cholmod"},
+    {LinearSolverKind::CholmodSimplicialOnly, "cholmod-simplicial"},
     {LinearSolverKind::CholmodSupernodal, "cholmod-supernodal"},
     {LinearSolverKind::EigenLdlt, "eigen-ldlt"},
     {LinearSolverKind::ConjugateGradient, "cg"},
 };
+bool is_simplicial(LinearSolverKind k) {
+    return k == LinearSolverKind::CholmodSimplicial || k == LinearSolverKind::CholmodSimplicialOnly;
+}
 bool is_cholmod(LinearSolverKind k) {
-    return k == LinearSolverKind::CholmodSimplicial || k == LinearSolverKind::CholmodSupernodal;
+    return is_simplicial(k) || k == LinearSolverKind::CholmodSupernodal;
 }
 } // namespace
 
@@ -619,7 +624,10 @@ struct SparseSolver::Impl {
     }
 };
 
-SparseSolver::SparseSolver(LinearSolverKind kind) : m_kind(kind), m(std::make_unique<Impl>(kind)) {}
+SparseSolver::SparseSolver(LinearSolverKind kind) : m_kind(kind), m(std::make_unique<Impl>(kind)) {
+    if (kind == LinearSolverKind::CholmodSimplicialOnly)
+        m->own_flops = std::numeric_limits<double>::infinity();
+}
 SparseSolver::~SparseSolver() = default;
 bool SparseSolver::analyzed() const {
     return is_cholmod(m_kind) ? m->L != nullptr : m->eigen_analyzed;
@@ -801,7 +809,8 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
 }
 
 void SparseSolver::set_own_supernodal(double min_flops) {
-    m->own_flops = min_flops;
+    if (m_kind != LinearSolverKind::CholmodSimplicialOnly)
+        m->own_flops = min_flops;
 }
 
 void SparseSolver::set_threads(int threads, double min_flops) {
@@ -812,8 +821,8 @@ void SparseSolver::set_threads(int threads, double min_flops) {
 int SparseSolver::factor_threads() const {
     if (m->use_own)
         return std::min(m->own.threads(), m->thread_count());
-    return m_kind == LinearSolverKind::CholmodSimplicial && m->thread_count() >= 2 &&
-                   !m->split.bins[0].empty() && !m->split.bins[1].empty()
+    return is_simplicial(m_kind) && m->thread_count() >= 2 && !m->split.bins[0].empty() &&
+                   !m->split.bins[1].empty()
                ? 2
                : 1;
 }
@@ -846,6 +855,7 @@ bool SparseSolver::factorize(const std::vector<double>& values, const std::vecto
         m->ic.factorize(m->M);
         return m->ic.info() == Eigen::Success;
     case LinearSolverKind::CholmodSimplicial:
+    case LinearSolverKind::CholmodSimplicialOnly:
     case LinearSolverKind::CholmodSupernodal:
         break;
     }
@@ -861,8 +871,7 @@ bool SparseSolver::factorize(const std::vector<double>& values, const std::vecto
                                 m->thread_count());
     }
     m->load_permuted(values, shift);
-    if (m_kind == LinearSolverKind::CholmodSimplicial && m->L->xtype != CHOLMOD_PATTERN &&
-        m->use_two_threads())
+    if (is_simplicial(m_kind) && m->L->xtype != CHOLMOD_PATTERN && m->use_two_threads())
         return m->factorize_two_threads();
     int ok = cholmod_factorize(m->A, m->L, &m->c);
     if (!ok || m->c.status == CHOLMOD_NOT_POSDEF || m->L->minor < m->n)

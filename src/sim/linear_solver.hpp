@@ -16,12 +16,13 @@
 namespace pdw::sim {
 
 enum class LinearSolverKind {
-    CholmodSimplicial, ///< CHOLMOD LL^T, simplicial (the default)
-    CholmodSupernodal, ///< CHOLMOD LL^T, supernodal (dense BLAS on supernodes)
-    EigenLdlt,         ///< Eigen's SimplicialLDLT with its AMD ordering
-    ConjugateGradient, ///< conjugate gradients, incomplete-Cholesky preconditioner
+    CholmodSimplicial, ///< CHOLMOD's analysis; its simplicial LL^T, ours from 1e7 flops (default)
+    CholmodSimplicialOnly, ///< CHOLMOD's simplicial LL^T at every size (two threads its own way)
+    CholmodSupernodal,     ///< CHOLMOD LL^T, supernodal (dense BLAS on supernodes)
+    EigenLdlt,             ///< Eigen's SimplicialLDLT with its AMD ordering
+    ConjugateGradient,     ///< conjugate gradients, incomplete-Cholesky preconditioner
 };
-/// "cholmod", "cholmod-supernodal", "eigen-ldlt", "cg".
+/// "cholmod", "cholmod-simplicial", "cholmod-supernodal", "eigen-ldlt", "cg".
 const char* linear_solver_name(LinearSolverKind kind);
 /// False when `name` is none of linear_solver_name's.
 bool parse_linear_solver(const std::string& name, LinearSolverKind& kind);
@@ -61,9 +62,10 @@ class SparseSolver {
     /// before analyze(): two threads factorise the rows of two halves of the elimination tree at
     /// once, and the analysis keeps the ordering (AMD or a nested dissection) that is faster so.
     void set_threads(int threads, double min_flops = 1e7);
-    /// The simplicial kind: from how many flops per factorisation (the analysis's count) it
+    /// The default kind: from how many flops per factorisation (the analysis's count) it
     /// factorises by our supernodal factorisation (dense kernels on the supernodes of CHOLMOD's
-    /// supernodal analysis) instead. Set before analyze(); 0: always, infinity: never.
+    /// supernodal analysis) instead. Set before analyze(); 0: always, infinity: never (as the
+    /// kind CholmodSimplicialOnly, which ignores this).
     void set_own_supernodal(double min_flops);
     /// 2 where factorize() runs on two threads, else 1.
     int factor_threads() const;

@@ -398,7 +398,7 @@ run "$bin" preview "$src/examples/squares-type1.json" --strain 0.05 --cell-bc fr
 check "preview --cell-bc with an unknown value: exit 2 ($rc)" test "$rc" -eq 2
 # --linear-solver: every solver gives the same stiffness; an unknown one is refused.
 run "$bin" preview "$src/examples/fig4-cell-one-fused.json" --directions 6 --json "$tmp/ls0.json" -q
-for ls in cholmod-supernodal eigen-ldlt cg; do
+for ls in cholmod-simplicial cholmod-supernodal eigen-ldlt cg; do
     run "$bin" preview "$src/examples/fig4-cell-one-fused.json" --directions 6 --linear-solver "$ls" --json "$tmp/ls.json" -q
     check "preview --linear-solver $ls: exit 0 ($rc: $out)" test "$rc" -eq 0
     check "preview --linear-solver $ls: the default's E to 1e-6" python3 -c "import json, sys

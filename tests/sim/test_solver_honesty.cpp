@@ -100,8 +100,9 @@ TEST(SolverHonesty, EulerColumnsBuckleAtEveryResolution) {
 TEST(SolverHonesty, EveryLinearSolverBucklesTheColumnTheSameWay) {
     const double exact = elastica_tip(1.2, 20);
     double reference = 0;
-    for (auto kind : {LinearSolverKind::CholmodSimplicial, LinearSolverKind::CholmodSupernodal,
-                      LinearSolverKind::EigenLdlt, LinearSolverKind::ConjugateGradient}) {
+    for (auto kind : {LinearSolverKind::CholmodSimplicial, LinearSolverKind::CholmodSimplicialOnly,
+                      LinearSolverKind::CholmodSupernodal, LinearSolverKind::EigenLdlt,
+                      LinearSolverKind::ConjugateGradient}) {
         SimulationOptions o;
         o.newton.linear_solver = kind;
         auto r = column(100, 1.2, "3d", 5, o);
@@ -150,8 +151,9 @@ TEST(SolverHonesty, LinearSolversAgreeAndRefuseIndefinite) {
     std::vector<double> b(n), x, ref;
     for (int i = 0; i < n; ++i)
         b[i] = std::sin(0.3 * i) + 0.1 * i;
-    for (auto kind : {LinearSolverKind::CholmodSimplicial, LinearSolverKind::CholmodSupernodal,
-                      LinearSolverKind::EigenLdlt, LinearSolverKind::ConjugateGradient}) {
+    for (auto kind : {LinearSolverKind::CholmodSimplicial, LinearSolverKind::CholmodSimplicialOnly,
+                      LinearSolverKind::CholmodSupernodal, LinearSolverKind::EigenLdlt,
+                      LinearSolverKind::ConjugateGradient}) {
         SparseSolver s(kind);
         s.analyze(p);
         ASSERT_TRUE(s.factorize(matrix(2.5), {})) << linear_solver_name(kind);
@@ -258,8 +260,8 @@ TEST(SolverHonesty, PermutedFactorisationsSolveTheSystemAsGiven) {
     std::vector<double> scaled = values;
     for (double& v : scaled)
         v *= 3;
-    for (auto kind : {LinearSolverKind::CholmodSimplicial, LinearSolverKind::CholmodSupernodal,
-                      LinearSolverKind::EigenLdlt}) {
+    for (auto kind : {LinearSolverKind::CholmodSimplicial, LinearSolverKind::CholmodSimplicialOnly,
+                      LinearSolverKind::CholmodSupernodal, LinearSolverKind::EigenLdlt}) {
         SparseSolver s(kind);
         s.analyze(p);
         if (kind != LinearSolverKind::EigenLdlt) {
