@@ -354,17 +354,8 @@ int chunk_count(std::size_t n, int threads) {
 // 0 the caller: in blocks of 256 dealt round robin (block b to thread b mod chunks), since the
 // stencils' costs vary along the list (a pattern's strands that slide come after those that
 // do not, and cost more), so halves would not balance. The same split for the same count.
-template <class Work> void in_chunks(std::size_t n, int chunks, const Work& work) {
-    const auto c = static_cast<std::size_t>(chunks);
-    if (c == 1) {
-        work(0, 0, n);
-        return;
-    }
-    constexpr std::size_t BLOCK = 256;
-    auto run = [&](std::size_t t) {
-        for (std::size_t b = t * BLOCK; b < n; b += c * BLOCK)
-            work(static_cast<int>(t), b, std::min(n, b + BLOCK));
-    };
+// run(t) for t = 0 .. c - 1, each on its own thread (t = 0 on the caller's).
+template <class Run> void on_threads(std::size_t c, const Run& run) {
     std::vector<std::thread> pool;
     for (std::size_t t = 1; t < c; ++t)
         pool.emplace_back([&, t] { run(t); });
@@ -373,17 +364,24 @@ template <class Work> void in_chunks(std::size_t n, int chunks, const Work& work
         th.join();
 }
 
+template <class Work> void in_chunks(std::size_t n, int chunks, const Work& work) {
+    const auto c = static_cast<std::size_t>(chunks);
+    if (c == 1) {
+        work(0, 0, n);
+        return;
+    }
+    constexpr std::size_t BLOCK = 256;
+    on_threads(c, [&](std::size_t t) {
+        for (std::size_t b = t * BLOCK; b < n; b += c * BLOCK)
+            work(static_cast<int>(t), b, std::min(n, b + BLOCK));
+    });
+}
+
 // [0, n) in `chunks` consecutive ranges, one per thread (the Hessian's buffers zeroed and
 // summed: 2 x 51 MB at the 100 x 100 pull's size, a sixth of its assembly on one thread).
 template <class Work> void in_ranges(std::size_t n, int chunks, const Work& work) {
     const auto c = static_cast<std::size_t>(chunks);
-    auto range = [&](std::size_t t) { work(n * t / c, n * (t + 1) / c); };
-    std::vector<std::thread> pool;
-    for (std::size_t t = 1; t < c; ++t)
-        pool.emplace_back([&, t] { range(t); });
-    range(0);
-    for (auto& th : pool)
-        th.join();
+    on_threads(c, [&](std::size_t t) { work(n * t / c, n * (t + 1) / c); });
 }
 
 } // namespace

@@ -207,6 +207,54 @@ constexpr int SHARED_PANEL = 16;
 // 16.1 for 2 (the unblocked method's column operations give way to the kernel's tiles).
 constexpr int PANEL = 4;
 
+// The unblocked method on a panel, columns [c0, c1) of a block (leading dimension ld) whose
+// earlier columns' updates are in: its diagonal block (rows [c0, c1)), then the rows [r0, r1)
+// below it, which can go in parts and on another thread. False at a pivot not positive, or
+// not a number (not positive definite).
+bool factor_diagonal(double* X, int ld, int c0, int c1) {
+    auto col = [&](int c) { return X + static_cast<size_t>(c) * ld; };
+    for (int c = c0; c < c1; ++c) {
+        double* xc = col(c);
+        const double d = xc[c];
+        if (!(d > 0))
+            return false;
+        const double l = std::sqrt(d);
+        xc[c] = l;
+        const double inv = 1 / l;
+        for (int r = c + 1; r < c1; ++r)
+            xc[r] *= inv;
+        for (int cc = c + 1; cc < c1; ++cc) {
+            double* xcc = col(cc);
+            const double f = xc[cc];
+            for (int r = cc; r < c1; ++r)
+                xcc[r] -= f * xc[r];
+        }
+    }
+    return true;
+}
+
+void solve_below(double* X, int ld, int c0, int c1, int r0, int r1) {
+    auto col = [&](int c) { return X + static_cast<size_t>(c) * ld; };
+    for (int c = c0; c < c1; ++c) {
+        double* xc = col(c);
+        const double inv = 1 / xc[c];
+        for (int r = r0; r < r1; ++r)
+            xc[r] *= inv;
+        for (int cc = c + 1; cc < c1; ++cc) {
+            double* xcc = col(cc);
+            const double f = xc[cc];
+            for (int r = r0; r < r1; ++r)
+                xcc[r] -= f * xc[r];
+        }
+    }
+}
+
+// The diagonal blocks' unused upper triangle, zero as CHOLMOD leaves it.
+void zero_upper(double* X, int ld, int nscol) {
+    for (int c = 1; c < nscol; ++c)
+        std::fill(X + static_cast<size_t>(c) * ld, X + static_cast<size_t>(c) * ld + c, 0.0);
+}
+
 } // namespace
 
 const char* SupernodalCholesky::kernel_name() {
@@ -376,31 +424,16 @@ int SupernodalCholesky::update_from(int k, int j, const int* map, double* buffer
 bool SupernodalCholesky::factor_block(int j, double* x) const {
     const int nsrow = m_l.pi[j + 1] - m_l.pi[j], nscol = m_l.super[j + 1] - m_l.super[j];
     double* X = x + m_l.px[j];
-    auto col = [&](int c) { return X + static_cast<size_t>(c) * nsrow; };
     for (int c0 = 0; c0 < nscol; c0 += PANEL) {
         const int c1 = std::min(c0 + PANEL, nscol);
+        double* panel = X + static_cast<size_t>(c0) * nsrow;
         if (c0 > 0)
-            gemm_sub(nsrow - c0, c1 - c0, c0, X + c0, nsrow, X + c0, nsrow, col(c0) + c0, nsrow);
-        for (int c = c0; c < c1; ++c) {
-            double* xc = col(c);
-            const double d = xc[c];
-            if (!(d > 0)) // not positive definite, or not a number
-                return false;
-            const double l = std::sqrt(d);
-            xc[c] = l;
-            const double inv = 1 / l;
-            for (int r = c + 1; r < nsrow; ++r)
-                xc[r] *= inv;
-            for (int cc = c + 1; cc < c1; ++cc) {
-                double* xcc = col(cc);
-                const double f = xc[cc];
-                for (int r = cc; r < nsrow; ++r)
-                    xcc[r] -= f * xc[r];
-            }
-        }
+            gemm_sub(nsrow - c0, c1 - c0, c0, X + c0, nsrow, X + c0, nsrow, panel + c0, nsrow);
+        if (!factor_diagonal(X, nsrow, c0, c1))
+            return false;
+        solve_below(X, nsrow, c0, c1, c1, nsrow);
     }
-    for (int c = 1; c < nscol; ++c) // the unused upper triangle, zero as CHOLMOD leaves it
-        std::fill(col(c), col(c) + c, 0.0);
+    zero_upper(X, nsrow, nscol);
     return true;
 }
 
@@ -472,47 +505,16 @@ bool SupernodalCholesky::factorize_two_threads(const double* Ax, double* x) {
             if (c0 > 0)
                 gemm_sub(hi - lo, c1 - c0, c0, X + lo, nsrow, X + c0, nsrow, col(c0) + lo, nsrow);
             sync.arrive_and_wait(); // the panel's columns up to date (and the share added)
-            if (b == 0)
-                for (int c = c0; c < c1 && !bad; ++c) {
-                    double* xc = col(c);
-                    const double d = xc[c];
-                    if (!(d > 0)) { // not positive definite, or not a number
-                        bad = true;
-                        break;
-                    }
-                    const double l = std::sqrt(d);
-                    xc[c] = l;
-                    const double inv = 1 / l;
-                    for (int r = c + 1; r < c1; ++r)
-                        xc[r] *= inv;
-                    for (int cc = c + 1; cc < c1; ++cc) {
-                        double* xcc = col(cc);
-                        const double f = xc[cc];
-                        for (int r = cc; r < c1; ++r)
-                            xcc[r] -= f * xc[r];
-                    }
-                }
+            if (b == 0 && !factor_diagonal(X, nsrow, c0, c1))
+                bad = true;
             sync.arrive_and_wait(); // the diagonal block factorised (or refused)
             if (bad)
                 return false;
-            const int r0 = std::max(lo, c1);
-            for (int c = c0; c < c1; ++c) {
-                double* xc = col(c);
-                const double inv = 1 / xc[c];
-                for (int r = r0; r < hi; ++r)
-                    xc[r] *= inv;
-                for (int cc = c + 1; cc < c1; ++cc) {
-                    double* xcc = col(cc);
-                    const double f = xc[cc];
-                    for (int r = r0; r < hi; ++r)
-                        xcc[r] -= f * xc[r];
-                }
-            }
+            solve_below(X, nsrow, c0, c1, std::max(lo, c1), hi);
             sync.arrive_and_wait(); // the panel's rows below done: the next panel's updates
         }
         if (b == 0)
-            for (int c = 1; c < nscol; ++c) // the unused upper triangle, zero
-                std::fill(col(c), col(c) + c, 0.0);
+            zero_upper(X, nsrow, nscol);
         return true;
     };
     int* head0 = m_w[0].head.data();
