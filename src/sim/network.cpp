@@ -5,6 +5,7 @@
 
 #include "sim/energies.hpp"
 #include "sim/network_stencil.hpp"
+#include "sim/parallel.hpp"
 #include "sim/rest_curve.hpp"
 #include "sim/rod_math.hpp"
 
@@ -160,23 +161,33 @@ void RodNetwork::refine_crossing(int a, int b, double& s0, double& s1) const {
     }
 }
 
+void RodNetwork::transport_frame(std::size_t e) {
+    const Rod& r = m_rods[m_edges[e].rod];
+    Vec3 a = vertex_position(r.v[m_edges[e].k]), b = vertex_position(r.v[m_edges[e].k + 1]);
+    V3<double> t{b.x - a.x, b.y - a.y, b.z - a.z};
+    // Divided as edge_frame_jets divides, so that its aligned closed form applies.
+    const double l = norm(t);
+    t = {t.x / l, t.y / l, t.z / l};
+    V3<double> told{m_ref_t[e][0], m_ref_t[e][1], m_ref_t[e][2]};
+    V3<double> d{m_ref_d1[e][0], m_ref_d1[e][1], m_ref_d1[e][2]};
+    if (1 + dot(told, t) > 1e-9)
+        d = transport(d, told, t);
+    d = d - scaled(dot(d, t), t);
+    d = scaled(1.0 / norm(d), d);
+    m_ref_t[e] = {t.x, t.y, t.z};
+    m_ref_d1[e] = {d.x, d.y, d.z};
+}
+
 void RodNetwork::update_frames() {
-    for (std::size_t e = 0; e < m_edges.size(); ++e) {
-        const Rod& r = m_rods[m_edges[e].rod];
-        Vec3 a = vertex_position(r.v[m_edges[e].k]), b = vertex_position(r.v[m_edges[e].k + 1]);
-        V3<double> t{b.x - a.x, b.y - a.y, b.z - a.z};
-        // Divided as edge_frame_jets divides, so that its aligned closed form applies.
-        const double l = norm(t);
-        t = {t.x / l, t.y / l, t.z / l};
-        V3<double> told{m_ref_t[e][0], m_ref_t[e][1], m_ref_t[e][2]};
-        V3<double> d{m_ref_d1[e][0], m_ref_d1[e][1], m_ref_d1[e][2]};
-        if (1 + dot(told, t) > 1e-9)
-            d = transport(d, told, t);
-        d = d - scaled(dot(d, t), t);
-        d = scaled(1.0 / norm(d), d);
-        m_ref_t[e] = {t.x, t.y, t.z};
-        m_ref_d1[e] = {d.x, d.y, d.z};
-    }
+    // Each edge's frame on its own (on the assembly's threads from 20 000 edges: a serial
+    // 1-2 % of the 100 x 100 pull).
+    const std::size_t ne = m_edges.size();
+    const std::size_t parts =
+        ne >= 20000 ? static_cast<std::size_t>(std::max(1, assembly_threads())) : 1;
+    on_threads(parts, [&](std::size_t part) {
+        for (std::size_t e = ne * part / parts; e < ne * (part + 1) / parts; ++e)
+            transport_frame(e);
+    });
     for (std::size_t j = 0; j < m_joints.size(); ++j) {
         int jd = m_joint0 + 3 * static_cast<int>(j);
         V3<double> w{m_q[jd], m_q[jd + 1], m_q[jd + 2]};

@@ -161,6 +161,8 @@ class RodNetwork final : public Objective {
     double roundoff_residual() const override { return m_roundoff; }
 
   private:
+    /// Edge e's reference frame transported to its current tangent (update_frames).
+    void transport_frame(std::size_t e);
     struct Stencil;
     template <class T> struct Vars;
     struct EdgeRef {

@@ -5,6 +5,7 @@
 #include "sim/energies.hpp"
 #include "sim/network.hpp"
 #include "sim/network_stencil.hpp"
+#include "sim/parallel.hpp"
 #include "sim/rest_curve.hpp"
 #include "sim/rod_math.hpp"
 
@@ -354,16 +355,6 @@ int chunk_count(std::size_t n, int threads) {
 // 0 the caller: in blocks of 256 dealt round robin (block b to thread b mod chunks), since the
 // stencils' costs vary along the list (a pattern's strands that slide come after those that
 // do not, and cost more), so halves would not balance. The same split for the same count.
-// run(t) for t = 0 .. c - 1, each on its own thread (t = 0 on the caller's).
-template <class Run> void on_threads(std::size_t c, const Run& run) {
-    std::vector<std::thread> pool;
-    for (std::size_t t = 1; t < c; ++t)
-        pool.emplace_back([&, t] { run(t); });
-    run(0);
-    for (auto& th : pool)
-        th.join();
-}
-
 template <class Work> void in_chunks(std::size_t n, int chunks, const Work& work) {
     const auto c = static_cast<std::size_t>(chunks);
     if (c == 1) {

@@ -313,7 +313,9 @@ NewtonReport NewtonSolver::solve(Objective& f, const NewtonOptions& o) {
     prepare(f, o.linear_solver);
     const bool line_search = o.line_search && !o.naive;
     const bool regularize = o.regularize && !o.naive;
-    std::vector<double> x, g, h, d, shift, dx, trial;
+    std::vector<double> x, g, d, shift, dx, trial;
+    std::vector<double>& h = m_hessian; // kept across solves: 51 MB of fresh pages per load
+                                        // step at the 100 x 100 pull's size otherwise
     double mu = 0;
     // The Hessian is not positive definite: regularise more, or say why not (`refusal` when
     // regularisation is off). False: stop with rep.reason.

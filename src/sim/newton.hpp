@@ -168,6 +168,7 @@ class NewtonSolver {
     /// iterative kind (conjugate gradients cannot prove a minimum).
     std::unique_ptr<SparseSolver> m_check;
     SparsePattern m_pattern;
+    std::vector<double> m_hessian; ///< solve()'s Hessian values, its space reused
     /// The last converged state, and whether checker() still holds the unshifted factor of
     /// its Hessian.
     struct Solution {

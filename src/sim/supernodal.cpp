@@ -1,10 +1,11 @@
 #include "sim/supernodal.hpp"
 
+#include "sim/parallel.hpp"
+
 #include <algorithm>
 #include <barrier>
 #include <cmath>
 #include <cstddef>
-#include <thread>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
@@ -586,9 +587,7 @@ bool SupernodalCholesky::factorize_two_threads(const double* Ax, double* x) {
                 failed[0] = stop = true; // both leave at the next supernode's first wait
         }
     };
-    std::thread second(run, 1);
-    run(0);
-    second.join();
+    on_threads(2, [&](std::size_t t) { run(static_cast<int>(t)); });
     return !failed[0] && !failed[1];
 }
 
@@ -687,9 +686,7 @@ void SupernodalCholesky::solve(double* b, const double* x, int max_threads) {
             for (int s = range->second - 1; s >= range->first; --s)
                 backward(s, x, b, scratch);
     };
-    std::thread second(run, 1);
-    run(0);
-    second.join();
+    on_threads(2, [&](std::size_t t) { run(static_cast<int>(t)); });
 }
 
 } // namespace pdw::sim::detail
