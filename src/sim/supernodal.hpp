@@ -5,7 +5,8 @@
 // columns by eight rows at a time, AVX2 where the machine has it, chosen when the program
 // starts) instead of Debian's reference BLAS, and on two threads: the supernodes of two halves
 // of the assembly tree at once, then the supernodes above them with the updates they receive
-// shared between the threads.
+// shared between the threads, the largest factorised by both. The solve goes by the same
+// halves. docs/simulation.md, "The solver", has the measurements.
 
 #include <utility>
 #include <vector>
