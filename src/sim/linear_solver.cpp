@@ -586,17 +586,11 @@ struct SparseSolver::Impl {
     /// plan for that ordering, and CHOLMOD's nested dissection with its plan, the one with the
     /// lower flops x planned share kept. Returns the one used.
     int analyze_cholmod(const SparsePattern& p, bool supernodal);
-    /// The factor of A (already permuted) analysed as supernodal, its values allocated, and
-    /// our factorisation prepared on it, on two threads where plan_row_split finds two halves
-    /// of its assembly tree worth them.
+    /// On L, A's supernodal symbolic factor: its values allocated, and our factorisation
+    /// prepared on it, on two threads where plan_row_split finds two halves of its assembly
+    /// tree worth them.
     void own_supernodal() {
-        c.supernodal = CHOLMOD_SUPERNODAL;
-        c.nmethods = 1;
-        c.method[0].ordering = CHOLMOD_NATURAL;
-        c.postorder = 0;
-        L = cholmod_analyze(A, &c);
-        c.supernodal = CHOLMOD_SIMPLICIAL;
-        if (!L || c.status < 0 || !L->is_super || L->ordering != CHOLMOD_NATURAL)
+        if (!L->is_super)
             throw std::runtime_error("CHOLMOD: supernodal symbolic analysis failed");
         if (!cholmod_change_factor(CHOLMOD_REAL, 1, 1, 1, 1, L, &c) || !L->x)
             throw std::runtime_error("CHOLMOD: out of memory allocating the factor");
@@ -800,11 +794,13 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
             cholmod_free_sparse(&S, &c);
         }
     }
-    if (!supernodal && fl >= own_flops) {
-        own_supernodal();
-        return chosen.method;
-    }
+    const bool own_numeric = !supernodal && fl >= own_flops;
+    if (own_numeric) // CHOLMOD's supernodal symbolic factor, for our numeric one
+        c.supernodal = CHOLMOD_SUPERNODAL;
     L = natural(A); // the ordering kept, analysed once
+    c.supernodal = supernodal ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
+    if (own_numeric)
+        own_supernodal();
     return chosen.method;
 }
 

@@ -184,8 +184,8 @@ void RodNetwork::update_frames() {
     const std::size_t ne = m_edges.size();
     const std::size_t parts =
         ne >= 20000 ? static_cast<std::size_t>(std::max(1, assembly_threads())) : 1;
-    on_threads(parts, [&](std::size_t part) {
-        for (std::size_t e = ne * part / parts; e < ne * (part + 1) / parts; ++e)
+    in_ranges(ne, parts, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t e = begin; e < end; ++e)
             transport_frame(e);
     });
     for (std::size_t j = 0; j < m_joints.size(); ++j) {

@@ -368,13 +368,6 @@ template <class Work> void in_chunks(std::size_t n, int chunks, const Work& work
     });
 }
 
-// [0, n) in `chunks` consecutive ranges, one per thread (the Hessian's buffers zeroed and
-// summed: 2 x 51 MB at the 100 x 100 pull's size, a sixth of its assembly on one thread).
-template <class Work> void in_ranges(std::size_t n, int chunks, const Work& work) {
-    const auto c = static_cast<std::size_t>(chunks);
-    on_threads(c, [&](std::size_t t) { work(n * t / c, n * (t + 1) / c); });
-}
-
 } // namespace
 
 int RodNetwork::assembly_threads() const {
@@ -1131,7 +1124,8 @@ void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hes
         }
     };
     // Stencils split among the threads (in_chunks), each into its own buffers (kept between
-    // calls: no fresh pages per iteration), zeroed and summed by ranges on the same threads.
+    // calls: no fresh pages per iteration), zeroed and summed by ranges on the same threads
+    // (2 x 51 MB at the 100 x 100 pull's size, a sixth of its assembly on one thread).
     const int chunks = chunk_count(ns, assembly_threads());
     auto& g = m_thread_grad;
     auto& h = m_thread_hess;
@@ -1143,7 +1137,7 @@ void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hes
         g[t].assign(nf, 0.0);
         h[t].resize(nnz);
     }
-    in_ranges(nnz, chunks, [&](std::size_t begin, std::size_t end) {
+    in_ranges(nnz, static_cast<std::size_t>(chunks), [&](std::size_t begin, std::size_t end) {
         std::fill(hess.begin() + static_cast<std::ptrdiff_t>(begin),
                   hess.begin() + static_cast<std::ptrdiff_t>(end), 0.0);
         for (auto& ht : h)
@@ -1157,7 +1151,7 @@ void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hes
     for (int t = 0; t + 1 < chunks; ++t)
         for (std::size_t i = 0; i < nf; ++i)
             grad[i] += g[t][i];
-    in_ranges(nnz, chunks, [&](std::size_t begin, std::size_t end) {
+    in_ranges(nnz, static_cast<std::size_t>(chunks), [&](std::size_t begin, std::size_t end) {
         for (const auto& ht : h) // the same sums, in the same order, as on one thread
             for (std::size_t k = begin; k < end; ++k)
                 hess[k] += ht[k];
