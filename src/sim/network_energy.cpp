@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <thread>
 #include <tuple>
+#include <utility>
 
 namespace pdw::sim {
 
@@ -666,6 +667,122 @@ const FrameJets<4>& memo_edge_frame(const double* e, const std::array<double, 3>
     return memo.frame;
 }
 
+// One DoF of a stencil of fixed structure (a 3D bend or joint whose rest state is cached and
+// whose vertices are no periodic images) as the inputs it moves: at most two, each by +1 or -1
+// (an edge vector is its end vertex's position minus its start's).
+struct DofInputs {
+    int n;
+    int in[2]; ///< ascending
+    double sign[2];
+};
+
+// A bend's DoFs in the stencil's order (gather: x0, x1, x2, then the two twists) over its inputs
+// (e0 = x1 - x0, twist0, e1 = x2 - x1, twist1).
+constexpr std::array<DofInputs, 11> BEND_DOFS = {{{1, {0, 0}, {-1, 0}},
+                                                  {1, {1, 0}, {-1, 0}},
+                                                  {1, {2, 0}, {-1, 0}},
+                                                  {2, {0, 4}, {1, -1}},
+                                                  {2, {1, 5}, {1, -1}},
+                                                  {2, {2, 6}, {1, -1}},
+                                                  {1, {4, 0}, {1, 0}},
+                                                  {1, {5, 0}, {1, 0}},
+                                                  {1, {6, 0}, {1, 0}},
+                                                  {1, {3, 0}, {1, 0}},
+                                                  {1, {7, 0}, {1, 0}}}};
+// A joint arm's (x0, x1, the edge's twist, the joint's rotation) over its inputs (e = x1 - x0,
+// twist, rotation).
+constexpr std::array<DofInputs, 10> JOINT_DOFS = {{{1, {0, 0}, {-1, 0}},
+                                                   {1, {1, 0}, {-1, 0}},
+                                                   {1, {2, 0}, {-1, 0}},
+                                                   {1, {0, 0}, {1, 0}},
+                                                   {1, {1, 0}, {1, 0}},
+                                                   {1, {2, 0}, {1, 0}},
+                                                   {1, {3, 0}, {1, 0}},
+                                                   {1, {4, 0}, {1, 0}},
+                                                   {1, {5, 0}, {1, 0}},
+                                                   {1, {6, 0}, {1, 0}}}};
+
+// The lower-triangle index of entry (p, q) of a symmetric matrix.
+constexpr int lower_index(int p, int q) {
+    return p >= q ? p * (p + 1) / 2 + q : q * (q + 1) / 2 + p;
+}
+
+// Entry (A, B) of J^T H_in J for the DoFs' columns MAP of J, unrolled at compile time: the sum
+// over A's inputs p of sign_p (H_in J)[p][B], each a sum over B's inputs (project_inputs'
+// products and sums, in its order).
+template <const auto& MAP, std::size_t A, std::size_t B>
+inline double projected_entry(const double* h_in) {
+    constexpr DofInputs a = MAP[A], b = MAP[B];
+    auto column = [&](auto I) { // (H_in J)[a.in[I]][B]
+        constexpr int p = a.in[decltype(I)::value];
+        double t = 0;
+        t += h_in[lower_index(p, b.in[0])] * b.sign[0];
+        if constexpr (b.n > 1)
+            t += h_in[lower_index(p, b.in[1])] * b.sign[1];
+        return t;
+    };
+    double h = 0;
+    h += a.sign[0] * column(std::integral_constant<int, 0>{});
+    if constexpr (a.n > 1)
+        h += a.sign[1] * column(std::integral_constant<int, 1>{});
+    return h;
+}
+
+// The row and column of lower-triangle entry T.
+constexpr std::size_t lower_row(std::size_t t) {
+    std::size_t r = 0;
+    while ((r + 1) * (r + 2) / 2 <= t)
+        ++r;
+    return r;
+}
+
+template <const auto& MAP, std::size_t... A>
+inline void projected_gradient(const double* g_in, double* g, std::index_sequence<A...>) {
+    auto entry = [&](auto a) {
+        constexpr DofInputs d = MAP[decltype(a)::value];
+        double v = 0;
+        v += d.sign[0] * g_in[d.in[0]];
+        if constexpr (d.n > 1)
+            v += d.sign[1] * g_in[d.in[1]];
+        return v;
+    };
+    ((g[A] = entry(std::integral_constant<std::size_t, A>{})), ...);
+}
+
+template <const auto& MAP, std::size_t... T>
+inline void projected_hessian(const double* h_in, double* h, std::index_sequence<T...>) {
+    ((h[T] = projected_entry<MAP, lower_row(T), T - lower_row(T) * (lower_row(T) + 1) / 2>(h_in)),
+     ...);
+}
+
+// project_inputs for a stencil of fixed structure: g = J^T g_in and H = J^T H_in J over every
+// DoF of the stencil (MAP: its DoFs' columns of J; h_in the inputs' lower triangle), then those
+// seeded (local: each DoF's seeded index or -1, ascending where not -1). The same products and
+// sums in the same order as project_inputs, so the same values bit for bit.
+template <const auto& MAP, class Sink>
+void project_fixed(const double* g_in, const double* h_in, const std::array<int, JET_MAX>& local,
+                   int nseed, const std::array<int, JET_MAX>& seeded, Sink& sink) {
+    constexpr std::size_t N = MAP.size();
+    double g[JET_MAX], h[JET_MAX * (JET_MAX + 1) / 2];
+    projected_gradient<MAP>(g_in, g, std::make_index_sequence<N>{});
+    projected_hessian<MAP>(h_in, h, std::make_index_sequence<N*(N + 1) / 2>{});
+    if (nseed == static_cast<int>(N)) { // every DoF free: the seeded order is the stencil's
+        sink(nseed, seeded, g, h);
+        return;
+    }
+    for (std::size_t a = 0, t = 0, s = 0; a < N; ++a) {
+        if (local[a] < 0) {
+            t += a + 1;
+            continue;
+        }
+        g[local[a]] = g[a];
+        for (std::size_t b = 0; b <= a; ++b, ++t)
+            if (local[b] >= 0)
+                h[s++] = h[t];
+    }
+    sink(nseed, seeded, g, h);
+}
+
 } // namespace
 
 // A stretching stencil whose rest length is cached and whose ends are not periodic images:
@@ -910,8 +1027,53 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         cleared();
         bend_twist_of_frames(F, fa, ia, fb, ib, g_in, h_in);
     };
+    // A joint's frame vectors: the strand's rest ones turned by the joint's rotation.
+    auto joint_rotated = [&](const std::array<double, 3>& v) {
+        const auto& R = m_joints[st.joint].rotation;
+        return V3<double>{R[0] * v[0] + R[1] * v[1] + R[2] * v[2],
+                          R[3] * v[0] + R[4] * v[1] + R[5] * v[2],
+                          R[6] * v[0] + R[7] * v[1] + R[8] * v[2]};
+    };
     Partial D[11]; // the seven frame dot products, then the rest quantities if not cached
     double scale = st.stiff;
+    // The common case, a stencil of fixed structure (project_fixed): its rest state cached, its
+    // vertices no periodic images and on distinct nodes, its edges distinct (all its DoFs
+    // distinct). Its inputs are numbered as below without rows of J.
+    bool fixed =
+        st.cached && st.nv <= 3 &&
+        st.ndof == static_cast<int>(st.term == Term::Bend ? BEND_DOFS.size() : JOINT_DOFS.size());
+    for (int i = 0; fixed && i < st.nv; ++i)
+        fixed = !macro_image(rod.v[st.vtx[i]]);
+    if (fixed) {
+        auto edge_vector = [&](int k, int i0, int i1) {
+            const V3<double> d = x0.p[i1] - x0.p[i0];
+            e[k][0] = d.x, e[k][1] = d.y, e[k][2] = d.z;
+        };
+        edge_vector(0, 0, 1);
+        const int ia[4] = {0, 1, 2, 3};
+        if (st.term == Term::Bend) {
+            edge_vector(1, 1, 2);
+            const int ib[4] = {4, 5, 6, 7};
+            nin = 8;
+            const FrameJets<4> fa = edge_frame(0, 0); // as below
+            const FrameJets<4>& fb = edge_frame(1, 1);
+            frames_energy(fa, ia, fb, ib, scale, D);
+            project_fixed<BEND_DOFS>(g_in, h_in, local, nseed, seeded, sink);
+        } else {
+            const int iw[3] = {4, 5, 6};
+            nin = 7;
+            const FrameJets<3> fj =
+                joint_frame_jets(joint_rotated(st.t_rest), joint_rotated({0, 0, 1}), x0.w);
+            const FrameJets<4>& fe = edge_frame(0, 0);
+            scale *= m_options.joint_coupling;
+            if (st.arriving)
+                frames_energy(fe, ia, fj, iw, scale, D);
+            else
+                frames_energy(fj, iw, fe, ia, scale, D);
+            project_fixed<JOINT_DOFS>(g_in, h_in, local, nseed, seeded, sink);
+        }
+        return true;
+    }
     if (st.term == Term::Bend) {
         edge_input(0, 0, 1);
         const int ia[4] = {ie[0][0], ie[0][1], ie[0][2], twist_input(0)};
@@ -930,13 +1092,8 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
             iw[c] = nin;
             add_dof_row(rows[nin++], st, local, m_joint0 + 3 * st.joint + c, 1.0);
         }
-        const auto& R = m_joints[st.joint].rotation;
-        auto rot = [&](const std::array<double, 3>& v) {
-            return V3<double>{R[0] * v[0] + R[1] * v[1] + R[2] * v[2],
-                              R[3] * v[0] + R[4] * v[1] + R[5] * v[2],
-                              R[6] * v[0] + R[7] * v[1] + R[8] * v[2]};
-        };
-        const FrameJets<3> fj = joint_frame_jets(rot(st.t_rest), rot({0, 0, 1}), x0.w);
+        const FrameJets<3> fj =
+            joint_frame_jets(joint_rotated(st.t_rest), joint_rotated({0, 0, 1}), x0.w);
         const FrameJets<4>& fe = edge_frame(0, 0);
         scale *= m_options.joint_coupling;
         if (st.arriving)
