@@ -337,7 +337,8 @@ void assembly_parts() {
 }
 
 // The final states' assembly on one thread, repeated for a profiler (perf record): no other
-// work in the loop, so the profile is the closed forms' alone.
+// work in the loop, so the profile is the closed forms' alone; then the energy as often (what
+// the line search and the predictors evaluate), against it.
 void assembly_loop(int repeats, const char* only) {
     for (const char* conn : PULL20_CONNECTIONS) {
         if (only && !std::strstr(conn, only))
@@ -348,9 +349,16 @@ void assembly_loop(int repeats, const char* only) {
         double t0 = now_s();
         for (int i = 0; i < repeats; ++i)
             r.network->derivatives(g, h);
-        std::printf("%s, %s: %d assemblies on one thread, %.2f ms each\n",
+        const double assembly_ms = 1e3 * (now_s() - t0) / repeats;
+        double e = 0;
+        t0 = now_s();
+        for (int i = 0; i < repeats; ++i)
+            e += r.network->value();
+        const double energy_ms = 1e3 * (now_s() - t0) / repeats;
+        std::printf("%s, %s: %d assemblies on one thread, %.2f ms each; %d energies, %.2f ms each "
+                    "(%.0f %% of an assembly; mean %.6g N mm)\n",
                     std::strstr(conn, "fused") ? "fused" : "sliding", r.model.c_str(), repeats,
-                    1e3 * (now_s() - t0) / repeats);
+                    assembly_ms, repeats, energy_ms, 100 * energy_ms / assembly_ms, e / repeats);
     }
 }
 

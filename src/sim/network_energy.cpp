@@ -667,7 +667,7 @@ const FrameJets<4>& memo_edge_frame(const double* e, const std::array<double, 3>
     return memo.frame;
 }
 
-// One DoF of a stencil of fixed structure (a 3D bend or joint whose rest state is cached and
+// One DoF of a stencil of fixed structure (a bend or joint arm whose rest state is cached and
 // whose vertices are no periodic images) as the inputs it moves: at most two, each by +1 or -1
 // (an edge vector is its end vertex's position minus its start's).
 struct DofInputs {
@@ -702,6 +702,32 @@ constexpr std::array<DofInputs, 10> JOINT_DOFS = {{{1, {0, 0}, {-1, 0}},
                                                    {1, {5, 0}, {1, 0}},
                                                    {1, {6, 0}, {1, 0}}}};
 
+// The same in a planar state (m_planar_now), where the out-of-plane DoFs (z, twists, the
+// joint's rotation about in-plane axes) are never seeded: a bend's inputs e0 (0, 1) and e1
+// (2, 3) in plane, a joint arm's e (0, 1) and the rotation about z (2); no input moves the
+// out-of-plane DoFs (n = 0).
+constexpr std::array<DofInputs, 11> PLANAR_BEND_DOFS = {{{1, {0, 0}, {-1, 0}},
+                                                         {1, {1, 0}, {-1, 0}},
+                                                         {0, {0, 0}, {0, 0}},
+                                                         {2, {0, 2}, {1, -1}},
+                                                         {2, {1, 3}, {1, -1}},
+                                                         {0, {0, 0}, {0, 0}},
+                                                         {1, {2, 0}, {1, 0}},
+                                                         {1, {3, 0}, {1, 0}},
+                                                         {0, {0, 0}, {0, 0}},
+                                                         {0, {0, 0}, {0, 0}},
+                                                         {0, {0, 0}, {0, 0}}}};
+constexpr std::array<DofInputs, 10> PLANAR_JOINT_DOFS = {{{1, {0, 0}, {-1, 0}},
+                                                          {1, {1, 0}, {-1, 0}},
+                                                          {0, {0, 0}, {0, 0}},
+                                                          {1, {0, 0}, {1, 0}},
+                                                          {1, {1, 0}, {1, 0}},
+                                                          {0, {0, 0}, {0, 0}},
+                                                          {0, {0, 0}, {0, 0}},
+                                                          {0, {0, 0}, {0, 0}},
+                                                          {0, {0, 0}, {0, 0}},
+                                                          {1, {2, 0}, {1, 0}}}};
+
 // The lower-triangle index of entry (p, q) of a symmetric matrix.
 constexpr int lower_index(int p, int q) {
     return p >= q ? p * (p + 1) / 2 + q : q * (q + 1) / 2 + p;
@@ -713,6 +739,8 @@ constexpr int lower_index(int p, int q) {
 template <const auto& MAP, std::size_t A, std::size_t B>
 inline double projected_entry(const double* h_in) {
     constexpr DofInputs a = MAP[A], b = MAP[B];
+    if constexpr (a.n == 0 || b.n == 0) // a DoF no input moves (never seeded)
+        return 0.0;
     auto column = [&](auto I) { // (H_in J)[a.in[I]][B]
         constexpr int p = a.in[decltype(I)::value];
         double t = 0;
@@ -741,6 +769,8 @@ inline void projected_gradient(const double* g_in, double* g, std::index_sequenc
     auto entry = [&](auto a) {
         constexpr DofInputs d = MAP[decltype(a)::value];
         double v = 0;
+        if constexpr (d.n == 0)
+            return v;
         v += d.sign[0] * g_in[d.in[0]];
         if constexpr (d.n > 1)
             v += d.sign[1] * g_in[d.in[1]];
@@ -771,6 +801,7 @@ void project_fixed(const double* g_in, const double* h_in, const std::array<int,
         return;
     }
     for (std::size_t a = 0, t = 0, s = 0; a < N; ++a) {
+        assert(MAP[a].n > 0 || local[a] < 0);
         if (local[a] < 0) {
             t += a + 1;
             continue;
@@ -929,14 +960,38 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         project(rows, nin, g_in, h_in);
         return true;
     }
+    // The common case, a stencil of fixed structure (project_fixed): its rest state cached, its
+    // vertices no periodic images and on distinct nodes, its edges distinct (all its DoFs
+    // distinct). Its inputs are numbered as below without rows of J: edge vector k's components
+    // from comps * k (3D: 4 k, its twist after them), then a joint's rotation.
+    bool fixed =
+        st.cached && st.nv <= 3 &&
+        st.ndof == static_cast<int>(st.term == Term::Bend ? BEND_DOFS.size() : JOINT_DOFS.size());
+    for (int i = 0; fixed && i < st.nv; ++i)
+        fixed = !macro_image(rod.v[st.vtx[i]]);
+    auto edge_vector = [&](int k, int i0, int i1) {
+        const V3<double> d = x0.p[i1] - x0.p[i0];
+        e[k][0] = d.x, e[k][1] = d.y, e[k][2] = d.z;
+    };
     if (planar) {
-        edge_input(0, 0, 1);
-        if (st.term == Term::Bend)
-            edge_input(1, last - 1, last);
+        if (fixed) {
+            edge_vector(0, 0, 1);
+            ie[0][0] = 0, ie[0][1] = 1, nin = 2;
+            if (st.term == Term::Bend) {
+                edge_vector(1, 1, 2);
+                ie[1][0] = 2, ie[1][1] = 3, nin = 4;
+            }
+        } else {
+            edge_input(0, 0, 1);
+            if (st.term == Term::Bend)
+                edge_input(1, last - 1, last);
+        }
         int iw = -1;
         if (st.term == Term::Joint) {
             iw = nin;
-            add_dof_row(rows[nin++], st, local, m_joint0 + 3 * st.joint + 2, 1.0);
+            if (!fixed)
+                add_dof_row(rows[nin], st, local, m_joint0 + 3 * st.joint + 2, 1.0);
+            ++nin;
         }
         if (!st.cached)
             rest_inputs();
@@ -998,7 +1053,12 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
             cleared();
             compose<3>(st.stiff * planar_bend_energy(kappa, -k2, l, ei), z, g_in, h_in);
         }
-        project(rows, nin, g_in, h_in);
+        if (!fixed)
+            project(rows, nin, g_in, h_in);
+        else if (st.term == Term::Bend)
+            project_fixed<PLANAR_BEND_DOFS>(g_in, h_in, local, nseed, seeded, sink);
+        else
+            project_fixed<PLANAR_JOINT_DOFS>(g_in, h_in, local, nseed, seeded, sink);
         return true;
     }
 
@@ -1036,19 +1096,7 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
     };
     Partial D[11]; // the seven frame dot products, then the rest quantities if not cached
     double scale = st.stiff;
-    // The common case, a stencil of fixed structure (project_fixed): its rest state cached, its
-    // vertices no periodic images and on distinct nodes, its edges distinct (all its DoFs
-    // distinct). Its inputs are numbered as below without rows of J.
-    bool fixed =
-        st.cached && st.nv <= 3 &&
-        st.ndof == static_cast<int>(st.term == Term::Bend ? BEND_DOFS.size() : JOINT_DOFS.size());
-    for (int i = 0; fixed && i < st.nv; ++i)
-        fixed = !macro_image(rod.v[st.vtx[i]]);
     if (fixed) {
-        auto edge_vector = [&](int k, int i0, int i1) {
-            const V3<double> d = x0.p[i1] - x0.p[i0];
-            e[k][0] = d.x, e[k][1] = d.y, e[k][2] = d.z;
-        };
         edge_vector(0, 0, 1);
         const int ia[4] = {0, 1, 2, 3};
         if (st.term == Term::Bend) {
