@@ -382,13 +382,18 @@ double RodNetwork::evaluate(const std::vector<double>& q, unsigned mask,
     auto get = [&](int d) { return q[d]; };
     m_planar_now = planar_state(q);
     using Sums = std::array<double, TERM_COUNT>;
-    auto add_range = [&](std::size_t begin, std::size_t end, Sums& sum) {
+    // Summed in the thread's own variables, stored once: the threads' sums share a cache line
+    // (at 6.5 x 10^5 DoFs, two threads took 24.8 ms against one's 20.5 ms while they were
+    // added to in place).
+    auto add_range = [&](std::size_t begin, std::size_t end, Sums& out) {
+        Sums sum = out;
         for (std::size_t s = begin; s < end; ++s) {
             const Stencil& st = m_stencils[s];
             if (mask & (1u << static_cast<int>(st.term)))
                 sum[static_cast<int>(st.term)] +=
                     stencil_energy<double>(st, gather_vars<double>(st, get));
         }
+        out = sum;
     };
     // In the assembly's chunks, their sums added in chunk order (the same total for the same
     // thread count): the line search and the predictors evaluate several energies per Newton
