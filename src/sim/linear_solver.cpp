@@ -9,6 +9,7 @@
 #include <cholmod.h>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <limits>
 #include <stdexcept>
 #include <thread>
@@ -669,14 +670,17 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
             throw std::runtime_error("CHOLMOD: out of memory allocating the Hessian");
         return s;
     };
-    auto analyse = [&](cholmod_sparse* S, int method, int postorder) {
-        c.nmethods = 1;
-        c.method[0].ordering = method;
-        c.postorder = postorder;
-        cholmod_factor* f = cholmod_analyze(S, &c);
-        if (!f || c.status < 0)
+    auto analyse_in = [](cholmod_common& cc, cholmod_sparse* S, int method, int postorder) {
+        cc.nmethods = 1;
+        cc.method[0].ordering = method;
+        cc.postorder = postorder;
+        cholmod_factor* f = cholmod_analyze(S, &cc);
+        if (!f || cc.status < 0)
             throw std::runtime_error("CHOLMOD: symbolic analysis failed");
         return f;
+    };
+    auto analyse = [&](cholmod_sparse* S, int method, int postorder) {
+        return analyse_in(c, S, method, postorder);
     };
     // An ordering (with its postorder) of the pattern as given: its permutation, flops and
     // nonzeros of L.
@@ -693,13 +697,56 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
     cholmod_sparse* given = given_guard.s;
     std::memcpy(given->p, p.col_start.data(), (p.n + 1) * sizeof(int));
     std::memcpy(given->i, p.row.data(), nnz * sizeof(int));
-    auto order = [&](int method) {
-        cholmod_factor* f = analyse(given, method, 1);
+    auto order_in = [&](cholmod_common& cc, cholmod_sparse* S, int method) {
+        cholmod_factor* f = analyse_in(cc, S, method, 1);
         const auto* P = static_cast<const int*>(f->Perm);
-        Ordering o{method, std::vector<int>(P, P + p.n), c.fl, c.lnz};
-        cholmod_free_factor(&f, &c);
+        Ordering o{method, std::vector<int>(P, P + p.n), cc.fl, cc.lnz};
+        cholmod_free_factor(&f, &cc);
         return o;
     };
+    auto order = [&](int method) { return order_in(c, given, method); };
+    // CHOLMOD's nested dissection, METIS bisections down to a fifth of the unknowns (below).
+    const std::size_t nd_small = std::max<std::size_t>(200, p.n / 5);
+    // Where the nested dissection below is all but certain to be tried (a pattern of 2 x 10^4
+    // unknowns or more, for our two threads), it runs on a second thread beside AMD's ordering
+    // on this one, on its own workspace and copy of the pattern: the analysis is serial, the
+    // second core idle. METIS (a shared random state) never runs on both threads at once: the
+    // METIS trial below waits for it first. The same orderings as one after the other.
+    struct Speculative {
+        cholmod_common cc; ///< the thread's workspace, and its copy S of the pattern
+        cholmod_sparse* S = nullptr;
+        std::thread thread;
+        Ordering nd;
+        std::exception_ptr error;
+        Speculative() { start(cc); }
+        ~Speculative() {
+            if (thread.joinable())
+                thread.join();
+            cholmod_free_sparse(&S, &cc);
+            cholmod_finish(&cc);
+        }
+        Ordering take() {
+            if (thread.joinable())
+                thread.join();
+            if (error)
+                std::rethrow_exception(error);
+            return std::move(nd);
+        }
+    } speculative;
+    const bool speculate = !supernodal && thread_count() >= 2 && p.n >= 20000;
+    if (speculate) {
+        speculative.S = cholmod_copy_sparse(given, &speculative.cc);
+        if (!speculative.S)
+            throw std::runtime_error("CHOLMOD: out of memory copying the Hessian");
+        speculative.cc.method[0].nd_small = nd_small;
+        speculative.thread = std::thread([&] {
+            try {
+                speculative.nd = order_in(speculative.cc, speculative.S, CHOLMOD_NESDIS);
+            } catch (...) {
+                speculative.error = std::current_exception();
+            }
+        });
+    }
     Ordering chosen = order(CHOLMOD_AMD);
     // METIS only where AMD's factor is dense for its size (flops per nonzero of L): on every
     // open patch measured AMD needed fewer flops (its flops/nnz(L) 10-230), and the cases METIS
@@ -710,6 +757,8 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
     const bool nested_dissection_next =
         !supernodal && thread_count() >= 2 && chosen.fl >= parallel_flops && chosen.fl >= own_flops;
     if (p.n >= 3000 && chosen.fl > 120 * chosen.lnz && !nested_dissection_next) {
+        if (speculate)
+            speculative.take(); // METIS on one thread at a time
         Ordering metis = order(CHOLMOD_METIS);
         if (metis.fl < chosen.fl)
             chosen = std::move(metis);
@@ -775,9 +824,14 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
     if (!supernodal && thread_count() >= 2 && fl >= parallel_flops) {
         split = plan_for(A);
         const double time = fl * (split.bins[0].empty() ? 1.0 : split.parallel_time);
-        c.method[0].nd_small = std::max<std::size_t>(200, p.n / 5);
-        Ordering nd = order(CHOLMOD_NESDIS);
-        c.method[0].nd_small = 200; // CHOLMOD's default
+        Ordering nd;
+        if (speculate && speculative.thread.joinable()) {
+            nd = speculative.take();
+        } else {
+            c.method[0].nd_small = nd_small;
+            nd = order(CHOLMOD_NESDIS);
+            c.method[0].nd_small = 200; // CHOLMOD's default
+        }
         std::vector<int> nd_slot;
         cholmod_sparse* S = permuted(nd.perm, nd_slot);
         RowSplit nd_split = plan_for(S);
