@@ -229,6 +229,7 @@ struct SparseSolver::Impl {
     // Our supernodal factorisation (supernodal.hpp) on CHOLMOD's supernodal analysis, for the
     // simplicial kind from `own_flops` flops per factorisation.
     double own_flops = DEFAULT_OWN_SUPERNODAL_FLOPS;
+    bool concurrent_analysis = true; ///< set_concurrent_analysis
     detail::SupernodalCholesky own;
     bool use_own = false;
     int thread_count() const {
@@ -733,7 +734,8 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
             return std::move(nd);
         }
     } speculative;
-    const bool speculate = !supernodal && thread_count() >= 2 && p.n >= 20000;
+    const bool speculate =
+        concurrent_analysis && !supernodal && thread_count() >= 2 && p.n >= 20000;
     if (speculate) {
         speculative.S = cholmod_copy_sparse(given, &speculative.cc);
         if (!speculative.S)
@@ -861,6 +863,10 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
 void SparseSolver::set_own_supernodal(double min_flops) {
     if (m_kind != LinearSolverKind::CholmodSimplicialOnly)
         m->own_flops = min_flops;
+}
+
+void SparseSolver::set_concurrent_analysis(bool on) {
+    m->concurrent_analysis = on;
 }
 
 void SparseSolver::set_threads(int threads, double min_flops) {

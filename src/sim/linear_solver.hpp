@@ -67,6 +67,10 @@ class SparseSolver {
     /// supernodal analysis) instead. Set before analyze(); 0: always, infinity: never (as the
     /// kind CholmodSimplicialOnly, which ignores this).
     void set_own_supernodal(double min_flops);
+    /// Whether analyze() may start the nested dissection on a second thread beside AMD's
+    /// ordering (where it is tried for two threads, from 2 x 10^4 unknowns; the default). The
+    /// same orderings either way: off, for the test that checks so.
+    void set_concurrent_analysis(bool on);
     /// 2 where factorize() runs on two threads, else 1.
     int factor_threads() const;
     /// Conjugate gradients: iterations of the last solve and whether it reached its tolerance

@@ -277,5 +277,42 @@ TEST(Supernodal, RefusesJustPastTheLowestEigenvalue) {
     }
 }
 
+// The nested dissection started on a second thread beside AMD's ordering (from 2 x 10^4
+// unknowns, on two threads) gives the analysis it gives one after the other: the same
+// ordering, factor and solution bit for bit, every time (METIS, whose random state the threads
+// share, never runs on both at once).
+TEST(Supernodal, ConcurrentAnalysisIsTheSequentialOne) {
+    Random rnd{77u};
+    const Matrix m = block_grid(72, 4, rnd); // 20 736 unknowns
+    ASSERT_GE(m.p.n, 20000u);
+    auto analysed = [&](bool concurrent, std::string& ordering, double& lnz, double& fl) {
+        SparseSolver s;
+        s.set_threads(2);
+        s.set_concurrent_analysis(concurrent);
+        s.analyze(m.p);
+        ordering = s.ordering();
+        lnz = s.factor_nonzeros();
+        fl = s.factor_flops();
+        EXPECT_TRUE(s.factorize(m.values, {}));
+        std::vector<double> x;
+        EXPECT_TRUE(s.solve(rhs(m.p.n), x));
+        return x;
+    };
+    std::string o0, o1, o2;
+    double lnz0, lnz1, lnz2, fl0, fl1, fl2;
+    const auto x0 = analysed(false, o0, lnz0, fl0);
+    const auto x1 = analysed(true, o1, lnz1, fl1);
+    const auto x2 = analysed(true, o2, lnz2, fl2);
+    EXPECT_NE(o0.find("nested dissection"), std::string::npos) << o0;
+    EXPECT_EQ(o1, o0);
+    EXPECT_EQ(lnz1, lnz0);
+    EXPECT_EQ(fl1, fl0);
+    EXPECT_EQ(x1, x0);
+    EXPECT_EQ(o2, o0);
+    EXPECT_EQ(lnz2, lnz0);
+    EXPECT_EQ(x2, x0);
+    EXPECT_LT(relative_difference(x0, reference_solution(m, {})), 1e-12);
+}
+
 } // namespace
 } // namespace pdw::sim
