@@ -721,14 +721,16 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
         std::exception_ptr error;
         Speculative() { start(cc); }
         ~Speculative() {
-            if (thread.joinable())
-                thread.join();
+            wait();
             cholmod_free_sparse(&S, &cc);
             cholmod_finish(&cc);
         }
-        Ordering take() {
+        void wait() {
             if (thread.joinable())
                 thread.join();
+        }
+        Ordering take() {
+            wait();
             if (error)
                 std::rethrow_exception(error);
             return std::move(nd);
@@ -759,8 +761,7 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
     const bool nested_dissection_next =
         !supernodal && thread_count() >= 2 && chosen.fl >= parallel_flops && chosen.fl >= own_flops;
     if (p.n >= 3000 && chosen.fl > 120 * chosen.lnz && !nested_dissection_next) {
-        if (speculate)
-            speculative.take(); // METIS on one thread at a time
+        speculative.wait(); // METIS on one thread at a time (its result, or failure, unused)
         Ordering metis = order(CHOLMOD_METIS);
         if (metis.fl < chosen.fl)
             chosen = std::move(metis);
@@ -827,8 +828,8 @@ int SparseSolver::Impl::analyze_cholmod(const SparsePattern& p, bool supernodal)
         split = plan_for(A);
         const double time = fl * (split.bins[0].empty() ? 1.0 : split.parallel_time);
         Ordering nd;
-        if (speculate && speculative.thread.joinable()) {
-            nd = speculative.take();
+        if (speculate) {
+            nd = speculative.take(); // the thread's, waited for if still running
         } else {
             c.method[0].nd_small = nd_small;
             nd = order(CHOLMOD_NESDIS);
