@@ -896,21 +896,35 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
     int nin = 0;
     double e[2][3];
     int ie[2][3];
+    // The common case, a bend or joint arm of fixed structure: its rest state cached, its
+    // vertices no periodic images and on distinct nodes, its edges distinct (all its DoFs
+    // distinct). Its inputs are numbered as below but without rows of J: project_fixed maps
+    // them to its DoFs by a table (BEND_DOFS and the rest).
+    bool fixed =
+        (st.term == Term::Bend || st.term == Term::Joint) && st.cached && st.nv <= 3 &&
+        st.ndof == static_cast<int>(st.term == Term::Bend ? BEND_DOFS.size() : JOINT_DOFS.size());
+    for (int i = 0; fixed && i < st.nv; ++i)
+        fixed = !macro_image(rod.v[st.vtx[i]]);
     // Edge vector number k from stencil vertex i0 to i1.
     auto edge_input = [&](int k, int i0, int i1) {
         const V3<double> d = x0.p[i1] - x0.p[i0];
         const double dv[3] = {d.x, d.y, d.z};
-        add_position_rows(rows + nin, comps, st, local, i1, 1.0);
-        add_position_rows(rows + nin, comps, st, local, i0, -1.0);
+        if (!fixed) {
+            add_position_rows(rows + nin, comps, st, local, i1, 1.0);
+            add_position_rows(rows + nin, comps, st, local, i0, -1.0);
+        }
         for (int c = 0; c < comps; ++c) {
             e[k][c] = dv[c];
             ie[k][c] = nin++;
         }
     };
-    auto twist_input = [&](int slot) {
-        add_dof_row(rows[nin], st, local, m_twist0 + st.edge[slot], 1.0);
+    // An input that is one DoF (a twist, a joint's rotation component).
+    auto dof_input = [&](int dof) {
+        if (!fixed)
+            add_dof_row(rows[nin], st, local, dof, 1.0);
         return nin++;
     };
+    auto twist_input = [&](int slot) { return dof_input(m_twist0 + st.edge[slot]); };
     const double E = m_section.youngs_modulus_mpa;
     const double EA = m_section.ea(), EI_in = E * m_section.i_in_plane();
     const int last = st.nv - 1;
@@ -965,39 +979,13 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         project(rows, nin, g_in, h_in);
         return true;
     }
-    // The common case, a stencil of fixed structure (project_fixed): its rest state cached, its
-    // vertices no periodic images and on distinct nodes, its edges distinct (all its DoFs
-    // distinct). Its inputs are numbered as below without rows of J: edge vector k's components
-    // from comps * k (3D: 4 k, its twist after them), then a joint's rotation.
-    bool fixed =
-        st.cached && st.nv <= 3 &&
-        st.ndof == static_cast<int>(st.term == Term::Bend ? BEND_DOFS.size() : JOINT_DOFS.size());
-    for (int i = 0; fixed && i < st.nv; ++i)
-        fixed = !macro_image(rod.v[st.vtx[i]]);
-    auto edge_vector = [&](int k, int i0, int i1) {
-        const V3<double> d = x0.p[i1] - x0.p[i0];
-        e[k][0] = d.x, e[k][1] = d.y, e[k][2] = d.z;
-    };
     if (planar) {
-        if (fixed) {
-            edge_vector(0, 0, 1);
-            ie[0][0] = 0, ie[0][1] = 1, nin = 2;
-            if (st.term == Term::Bend) {
-                edge_vector(1, 1, 2);
-                ie[1][0] = 2, ie[1][1] = 3, nin = 4;
-            }
-        } else {
-            edge_input(0, 0, 1);
-            if (st.term == Term::Bend)
-                edge_input(1, last - 1, last);
-        }
+        edge_input(0, 0, 1);
+        if (st.term == Term::Bend)
+            edge_input(1, last - 1, last);
         int iw = -1;
-        if (st.term == Term::Joint) {
-            iw = nin;
-            if (!fixed)
-                add_dof_row(rows[nin], st, local, m_joint0 + 3 * st.joint + 2, 1.0);
-            ++nin;
-        }
+        if (st.term == Term::Joint)
+            iw = dof_input(m_joint0 + 3 * st.joint + 2);
         if (!st.cached)
             rest_inputs();
         // The turning angle phi between the two tangents (kappa = 2 tan(phi / 2)).
@@ -1101,32 +1089,6 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
     };
     Partial D[11]; // the seven frame dot products, then the rest quantities if not cached
     double scale = st.stiff;
-    if (fixed) {
-        edge_vector(0, 0, 1);
-        const int ia[4] = {0, 1, 2, 3};
-        if (st.term == Term::Bend) {
-            edge_vector(1, 1, 2);
-            const int ib[4] = {4, 5, 6, 7};
-            nin = 8;
-            const FrameJets<4> fa = edge_frame(0, 0); // as below
-            const FrameJets<4>& fb = edge_frame(1, 1);
-            frames_energy(fa, ia, fb, ib, scale, D);
-            project_fixed<BEND_DOFS>(g_in, h_in, local, nseed, seeded, sink);
-        } else {
-            const int iw[3] = {4, 5, 6};
-            nin = 7;
-            const FrameJets<3> fj =
-                joint_frame_jets(joint_rotated(st.t_rest), joint_rotated({0, 0, 1}), x0.w);
-            const FrameJets<4>& fe = edge_frame(0, 0);
-            scale *= m_options.joint_coupling;
-            if (st.arriving)
-                frames_energy(fe, ia, fj, iw, scale, D);
-            else
-                frames_energy(fj, iw, fe, ia, scale, D);
-            project_fixed<JOINT_DOFS>(g_in, h_in, local, nseed, seeded, sink);
-        }
-        return true;
-    }
     if (st.term == Term::Bend) {
         edge_input(0, 0, 1);
         const int ia[4] = {ie[0][0], ie[0][1], ie[0][2], twist_input(0)};
@@ -1141,10 +1103,8 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         edge_input(0, 0, 1);
         const int ia[4] = {ie[0][0], ie[0][1], ie[0][2], twist_input(0)};
         int iw[3];
-        for (int c = 0; c < 3; ++c) {
-            iw[c] = nin;
-            add_dof_row(rows[nin++], st, local, m_joint0 + 3 * st.joint + c, 1.0);
-        }
+        for (int c = 0; c < 3; ++c)
+            iw[c] = dof_input(m_joint0 + 3 * st.joint + c);
         const FrameJets<3> fj =
             joint_frame_jets(joint_rotated(st.t_rest), joint_rotated({0, 0, 1}), x0.w);
         const FrameJets<4>& fe = edge_frame(0, 0);
@@ -1169,7 +1129,12 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         compose<11>(bend_twist_of_dots_rest_derivatives(dv, EI_out, EI_in, GJ, scale), D, g_in,
                     h_in);
     }
-    project(rows, nin, g_in, h_in);
+    if (!fixed)
+        project(rows, nin, g_in, h_in);
+    else if (st.term == Term::Bend)
+        project_fixed<BEND_DOFS>(g_in, h_in, local, nseed, seeded, sink);
+    else
+        project_fixed<JOINT_DOFS>(g_in, h_in, local, nseed, seeded, sink);
     return true;
 }
 
