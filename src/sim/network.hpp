@@ -261,7 +261,14 @@ class RodNetwork final : public Objective {
     std::vector<std::array<double, 3>> m_ref_t, m_ref_d1; ///< per edge reference frame
     // Built on first use after the free set changes.
     mutable SparsePattern m_pattern;
-    mutable std::vector<std::vector<int>> m_slots; ///< per stencil: CSC slot per local pair
+    /// Per stencil: the CSC slot of each of its free DoFs' pairs (lower triangle, in the
+    /// stencil's order), in one array: stencil s's from slots[slot_start[s]].
+    struct Slots {
+        std::vector<int> slots;
+        std::vector<std::size_t> slot_start;
+        const int* of(std::size_t s) const { return slots.data() + slot_start[s]; }
+    };
+    mutable Slots m_slots;
     mutable bool m_pattern_dirty = true;
     /// The free set before the last change, with its pattern and slots when they were built:
     /// switching back (planar <-> 3D at each out-of-plane check) costs no rebuild.
@@ -269,7 +276,7 @@ class RodNetwork final : public Objective {
         std::vector<char> free;
         std::vector<int> free_index, full_to_free;
         SparsePattern pattern;
-        std::vector<std::vector<int>> slots;
+        Slots slots;
         bool built = false;
     };
     Layout m_previous;

@@ -1288,7 +1288,7 @@ void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hes
         for (std::size_t s = begin; s < end; ++s) {
             if (!(m_assembly_mask & (1u << static_cast<int>(m_stencils[s].term))))
                 continue;
-            const auto& sl = m_slots[s];
+            const int* sl = m_slots.of(s);
             stencil_derivatives(m_stencils[s], m_q, &m_full_to_free,
                                 [&](int n, const auto& seeded, const double* sg, const double* sh) {
                                     for (int i = 0; i < n; ++i)

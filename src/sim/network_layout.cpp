@@ -567,16 +567,26 @@ void RodNetwork::build_pattern() const {
         auto e = m_pattern.row.begin() + m_pattern.col_start[c + 1];
         return static_cast<int>(std::lower_bound(b, e, r) - m_pattern.row.begin());
     };
-    m_slots.assign(m_stencils.size(), {});
+    auto& sl = m_slots.slots;
+    auto& start = m_slots.slot_start;
+    start.assign(m_stencils.size() + 1, 0);
+    for (std::size_t s = 0; s < m_stencils.size(); ++s) { // the sizes first: no spare capacity
+        std::size_t nf = 0;
+        for (int a = 0; a < m_stencils[s].ndof; ++a)
+            nf += m_full_to_free[m_stencils[s].dof[a]] >= 0;
+        start[s + 1] = start[s] + nf * (nf + 1) / 2;
+    }
+    sl.clear();
+    sl.shrink_to_fit();
+    sl.reserve(start.back());
     for (std::size_t s = 0; s < m_stencils.size(); ++s) {
         const auto& st = m_stencils[s];
-        std::vector<int> fr;
+        int fr[JET_MAX], nf = 0;
         for (int a = 0; a < st.ndof; ++a)
             if (m_full_to_free[st.dof[a]] >= 0)
-                fr.push_back(m_full_to_free[st.dof[a]]);
-        auto& sl = m_slots[s];
-        for (std::size_t i = 0; i < fr.size(); ++i)
-            for (std::size_t j = 0; j <= i; ++j)
+                fr[nf++] = m_full_to_free[st.dof[a]];
+        for (int i = 0; i < nf; ++i)
+            for (int j = 0; j <= i; ++j)
                 sl.push_back(slot(std::min(fr[i], fr[j]), std::max(fr[i], fr[j])));
     }
 }
