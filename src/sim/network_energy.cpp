@@ -681,57 +681,47 @@ struct DofInputs {
     double sign[2];
 };
 
-// A bend's DoFs in the stencil's order (gather: x0, x1, x2, then the two twists) over its inputs
-// (e0 = x1 - x0, twist0, e1 = x2 - x1, twist1).
-constexpr std::array<DofInputs, 11> BEND_DOFS = {{{1, {0, 0}, {-1, 0}},
-                                                  {1, {1, 0}, {-1, 0}},
-                                                  {1, {2, 0}, {-1, 0}},
-                                                  {2, {0, 4}, {1, -1}},
-                                                  {2, {1, 5}, {1, -1}},
-                                                  {2, {2, 6}, {1, -1}},
-                                                  {1, {4, 0}, {1, 0}},
-                                                  {1, {5, 0}, {1, 0}},
-                                                  {1, {6, 0}, {1, 0}},
-                                                  {1, {3, 0}, {1, 0}},
-                                                  {1, {7, 0}, {1, 0}}}};
-// A joint arm's (x0, x1, the edge's twist, the joint's rotation) over its inputs (e = x1 - x0,
-// twist, rotation).
-constexpr std::array<DofInputs, 10> JOINT_DOFS = {{{1, {0, 0}, {-1, 0}},
-                                                   {1, {1, 0}, {-1, 0}},
-                                                   {1, {2, 0}, {-1, 0}},
-                                                   {1, {0, 0}, {1, 0}},
-                                                   {1, {1, 0}, {1, 0}},
-                                                   {1, {2, 0}, {1, 0}},
-                                                   {1, {3, 0}, {1, 0}},
-                                                   {1, {4, 0}, {1, 0}},
-                                                   {1, {5, 0}, {1, 0}},
-                                                   {1, {6, 0}, {1, 0}}}};
-
-// The same in a planar state (m_planar_now), where the out-of-plane DoFs (z, twists, the
-// joint's rotation about in-plane axes) are never seeded: a bend's inputs e0 (0, 1) and e1
-// (2, 3) in plane, a joint arm's e (0, 1) and the rotation about z (2); no input moves the
-// out-of-plane DoFs (n = 0).
-constexpr std::array<DofInputs, 11> PLANAR_BEND_DOFS = {{{1, {0, 0}, {-1, 0}},
-                                                         {1, {1, 0}, {-1, 0}},
-                                                         {0, {0, 0}, {0, 0}},
-                                                         {2, {0, 2}, {1, -1}},
-                                                         {2, {1, 3}, {1, -1}},
-                                                         {0, {0, 0}, {0, 0}},
-                                                         {1, {2, 0}, {1, 0}},
-                                                         {1, {3, 0}, {1, 0}},
-                                                         {0, {0, 0}, {0, 0}},
-                                                         {0, {0, 0}, {0, 0}},
-                                                         {0, {0, 0}, {0, 0}}}};
-constexpr std::array<DofInputs, 10> PLANAR_JOINT_DOFS = {{{1, {0, 0}, {-1, 0}},
-                                                          {1, {1, 0}, {-1, 0}},
-                                                          {0, {0, 0}, {0, 0}},
-                                                          {1, {0, 0}, {1, 0}},
-                                                          {1, {1, 0}, {1, 0}},
-                                                          {0, {0, 0}, {0, 0}},
-                                                          {0, {0, 0}, {0, 0}},
-                                                          {0, {0, 0}, {0, 0}},
-                                                          {0, {0, 0}, {0, 0}},
-                                                          {1, {2, 0}, {1, 0}}}};
+// The DoFs of a stencil of fixed structure in the stencil's order (gather: its vertices'
+// positions, three each, then its edges' twists, then a joint's rotation) over its inputs as
+// closed_form_derivatives numbers them: per edge k from vertex k to k + 1 its vector (+1 at
+// the end vertex, -1 at the start), in 3D followed by its twist, then a joint's rotation. In a
+// planar state (m_planar_now) only the in-plane components and the rotation about z are
+// inputs: the out-of-plane DoFs are never seeded there, and no input moves them (n = 0).
+template <std::size_t N>
+constexpr std::array<DofInputs, N> fixed_layout(int edges, bool joint, bool planar) {
+    std::array<DofInputs, N> m{};
+    const int comps = planar ? 2 : 3, stride = planar ? 2 : 4;
+    auto add = [](DofInputs& d, int in, double sign) {
+        d.in[d.n] = in;
+        d.sign[d.n] = sign;
+        ++d.n;
+    };
+    for (int v = 0; v <= edges; ++v)
+        for (int c = 0; c < comps; ++c) {
+            DofInputs& d = m[static_cast<std::size_t>(3 * v + c)];
+            if (v > 0)
+                add(d, stride * (v - 1) + c, 1.0);
+            if (v < edges)
+                add(d, stride * v + c, -1.0);
+        }
+    const int twist0 = 3 * (edges + 1), rotation0 = twist0 + edges;
+    for (int k = 0; k < edges && !planar; ++k)
+        add(m[static_cast<std::size_t>(twist0 + k)], stride * k + 3, 1.0);
+    for (int c = 0; c < 3 && joint; ++c)
+        if (!planar || c == 2)
+            add(m[static_cast<std::size_t>(rotation0 + c)], stride * edges + (planar ? 0 : c), 1.0);
+    return m;
+}
+constexpr auto BEND_DOFS = fixed_layout<11>(2, false, false);
+constexpr auto JOINT_DOFS = fixed_layout<10>(1, true, false);
+constexpr auto PLANAR_BEND_DOFS = fixed_layout<11>(2, false, true);
+constexpr auto PLANAR_JOINT_DOFS = fixed_layout<10>(1, true, true);
+// A bend's x1 moves the end of e0 and the start of e1; a joint arm's rotation is its last
+// inputs.
+static_assert(BEND_DOFS[3].n == 2 && BEND_DOFS[3].in[1] == 4 && BEND_DOFS[3].sign[1] == -1 &&
+              BEND_DOFS[10].in[0] == 7 && JOINT_DOFS[9].in[0] == 6 &&
+              PLANAR_BEND_DOFS[4].in[1] == 3 && PLANAR_BEND_DOFS[9].n == 0 &&
+              PLANAR_JOINT_DOFS[9].in[0] == 2 && PLANAR_JOINT_DOFS[8].n == 0);
 
 // The lower-triangle index of entry (p, q) of a symmetric matrix.
 constexpr int lower_index(int p, int q) {
