@@ -934,6 +934,21 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         assert(n <= MAX_INPUTS);
         project_inputs(r, n, g, h, nseed, seeded, sink);
     };
+    // The bends' and joint arms' derivatives in their inputs to the DoFs: by the rows of J, or
+    // by the table of a fixed structure.
+    auto projected = [&] {
+        const bool bend = st.term == Term::Bend;
+        if (!fixed)
+            project(rows, nin, g_in, h_in);
+        else if (planar && bend)
+            project_fixed<PLANAR_BEND_DOFS>(g_in, h_in, local, nseed, seeded, sink);
+        else if (planar)
+            project_fixed<PLANAR_JOINT_DOFS>(g_in, h_in, local, nseed, seeded, sink);
+        else if (bend)
+            project_fixed<BEND_DOFS>(g_in, h_in, local, nseed, seeded, sink);
+        else
+            project_fixed<JOINT_DOFS>(g_in, h_in, local, nseed, seeded, sink);
+    };
 
     // Where the rest state is not cached, its quantities (rest length, curvatures, twist,
     // Voronoi length) are intermediates: jets over the vertices' material coordinates.
@@ -1036,12 +1051,7 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
             cleared();
             compose<3>(st.stiff * planar_bend_energy(kappa, -k2, l, ei), z, g_in, h_in);
         }
-        if (!fixed)
-            project(rows, nin, g_in, h_in);
-        else if (st.term == Term::Bend)
-            project_fixed<PLANAR_BEND_DOFS>(g_in, h_in, local, nseed, seeded, sink);
-        else
-            project_fixed<PLANAR_JOINT_DOFS>(g_in, h_in, local, nseed, seeded, sink);
+        projected();
         return true;
     }
 
@@ -1119,12 +1129,7 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
         compose<11>(bend_twist_of_dots_rest_derivatives(dv, EI_out, EI_in, GJ, scale), D, g_in,
                     h_in);
     }
-    if (!fixed)
-        project(rows, nin, g_in, h_in);
-    else if (st.term == Term::Bend)
-        project_fixed<BEND_DOFS>(g_in, h_in, local, nseed, seeded, sink);
-    else
-        project_fixed<JOINT_DOFS>(g_in, h_in, local, nseed, seeded, sink);
+    projected();
     return true;
 }
 
