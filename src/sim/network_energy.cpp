@@ -734,24 +734,26 @@ constexpr int lower_index(int p, int q) {
 template <const auto& MAP, std::size_t A, std::size_t B>
 inline double projected_entry(const double* h_in) {
     constexpr DofInputs a = MAP[A], b = MAP[B];
-    if constexpr (a.n == 0 || b.n == 0) // a DoF no input moves (never seeded)
+    if constexpr (a.n == 0 || b.n == 0) { // a DoF no input moves (never seeded)
         return 0.0;
-    auto column = [&](auto I) { // (H_in J)[a.in[I]][B]
-        constexpr int p = a.in[decltype(I)::value];
-        double t = 0;
-        t += h_in[lower_index(p, b.in[0])] * b.sign[0];
-        if constexpr (b.n > 1)
-            t += h_in[lower_index(p, b.in[1])] * b.sign[1];
-        return t;
-    };
-    double h = 0;
-    h += a.sign[0] * column(std::integral_constant<int, 0>{});
-    if constexpr (a.n > 1)
-        h += a.sign[1] * column(std::integral_constant<int, 1>{});
-    return h;
+    } else {
+        auto column = [&](auto I) { // (H_in J)[a.in[I]][B]
+            constexpr int p = a.in[decltype(I)::value];
+            double t = 0;
+            t += h_in[lower_index(p, b.in[0])] * b.sign[0];
+            if constexpr (b.n > 1)
+                t += h_in[lower_index(p, b.in[1])] * b.sign[1];
+            return t;
+        };
+        double h = 0;
+        h += a.sign[0] * column(std::integral_constant<int, 0>{});
+        if constexpr (a.n > 1)
+            h += a.sign[1] * column(std::integral_constant<int, 1>{});
+        return h;
+    }
 }
 
-// The row and column of lower-triangle entry T.
+// The row of lower-triangle entry t (its column: t - row (row + 1) / 2).
 constexpr std::size_t lower_row(std::size_t t) {
     std::size_t r = 0;
     while ((r + 1) * (r + 2) / 2 <= t)
@@ -764,9 +766,8 @@ inline void projected_gradient(const double* g_in, double* g, std::index_sequenc
     auto entry = [&](auto a) {
         constexpr DofInputs d = MAP[decltype(a)::value];
         double v = 0;
-        if constexpr (d.n == 0)
-            return v;
-        v += d.sign[0] * g_in[d.in[0]];
+        if constexpr (d.n > 0)
+            v += d.sign[0] * g_in[d.in[0]];
         if constexpr (d.n > 1)
             v += d.sign[1] * g_in[d.in[1]];
         return v;
