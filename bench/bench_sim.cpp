@@ -133,7 +133,8 @@ template <class F> double best_of(int reps, F&& f) {
 }
 
 // One Newton iteration's parts on a model's current state: assembly by term, with the DoF
-// jets (the reference) and the input jets, on 1 and 2 threads; factorisation and solve.
+// jets (the reference) and the input jets, on 1 and 2 threads; the floor under any assembly
+// (the energy's values and the assembly's memory traffic); factorisation and solve.
 void iteration_parts(sim::RodNetwork& net, const char* what) {
     std::vector<double> g, h;
     auto assemble = [&](unsigned mask, bool reference, int threads) {
@@ -154,6 +155,18 @@ void iteration_parts(sim::RodNetwork& net, const char* what) {
                 assemble(bit(Term::Bend), false, 1), assemble(bit(Term::Joint), false, 1),
                 assemble(bit(Term::SlideLimit) | bit(Term::Regularizer), false, 1),
                 assemble(~0u, true, 1), assemble(~0u, false, 2));
+    // The floor of any assembly into this storage, on one thread: the energy (the values every
+    // derivative needs) and the assembly's memory traffic without its arithmetic.
+    net.set_assembly_threads(1);
+    const double energy_ms = 1e3 * best_of(5, [&] { (void)net.value(); });
+    const double traffic_ms = 1e3 * best_of(5, [&] { net.assembly_traffic(g, h); });
+    net.set_assembly_threads(0);
+    double entries = 0;
+    for (double v : h)
+        entries += v;
+    std::printf("  %-22s floor (ms, 1 thread): energy %.2f + traffic %.2f (%.0f stencil entries "
+                "into %zu slots) = %.2f\n",
+                "", energy_ms, traffic_ms, entries, h.size(), energy_ms + traffic_ms);
     net.derivatives(g, h);
     for (const SolverRun& run : SOLVER_RUNS) {
         sim::SparseSolver solver(run.kind);

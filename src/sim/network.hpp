@@ -124,6 +124,12 @@ class RodNetwork final : public Objective {
     void use_reference_derivatives(bool on) { m_reference_derivatives = on; }
     /// Benchmarks: derivatives() assembles only the terms in `mask` (bit per Term).
     void restrict_assembly(unsigned mask) { m_assembly_mask = mask; }
+    /// Benchmarks: derivatives()'s memory traffic without its arithmetic, on the same threads
+    /// and buffers: every stencil adds 1 at its free DoFs' gradient entries and at its Hessian
+    /// slots (so hess[k] counts the stencil entries summed into slot k; grad less the load, as in
+    /// derivatives()). Its time is the floor
+    /// of an assembly into this storage.
+    void assembly_traffic(std::vector<double>& grad, std::vector<double>& hess);
     /// Assembly threads (ModelOptions::threads: 0 up to 4, as the machine has cores).
     void set_assembly_threads(int threads) { m_options.threads = threads; }
     /// Refreshes reference frames (parallel transport to the current tangents) and folds the
@@ -232,6 +238,11 @@ class RodNetwork final : public Objective {
     std::vector<double> channel_stiffness(const Rod& rod,
                                           const std::vector<CrossingReach>& reach) const;
     void build_pattern() const;
+    /// derivatives() and assembly_traffic(): per_stencil(st, sink) over the stencils, summed
+    /// into grad (less the load) and the CSC values hess.
+    template <class PerStencil>
+    void assemble(std::vector<double>& grad, std::vector<double>& hess,
+                  const PerStencil& per_stencil);
     void update_roundoff();
     /// ModelOptions::threads, or up to 4 as the machine has cores (assembly and energies).
     int assembly_threads() const;

@@ -1275,23 +1275,28 @@ bool RodNetwork::local_hessians(const std::vector<char>& seed, const LocalHessia
     return true;
 }
 
-void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hess) {
+// An assembly pass: per_stencil(st, sink) feeds each stencil's gradient and Hessian in its free
+// DoFs to sink(n, seeded, g, h), which adds them at the DoFs' free indices and the stencil's
+// CSC slots.
+template <class PerStencil>
+void RodNetwork::assemble(std::vector<double>& grad, std::vector<double>& hess,
+                          const PerStencil& per_stencil) {
     if (m_pattern_dirty)
         build_pattern();
     m_planar_now = planar_state(m_q);
     const std::size_t ns = m_stencils.size(), nf = m_free_index.size(), nnz = m_pattern.row.size();
-    auto assemble = [&](std::size_t begin, std::size_t end, double* g, double* h) {
+    auto assemble_range = [&](std::size_t begin, std::size_t end, double* g, double* h) {
         for (std::size_t s = begin; s < end; ++s) {
             if (!(m_assembly_mask & (1u << static_cast<int>(m_stencils[s].term))))
                 continue;
             const int* sl = m_slots.of(s);
-            stencil_derivatives(m_stencils[s], m_q, &m_full_to_free,
-                                [&](int n, const auto& seeded, const double* sg, const double* sh) {
-                                    for (int i = 0; i < n; ++i)
-                                        g[m_full_to_free[seeded[i]]] += sg[i];
-                                    for (int k = 0, e = n * (n + 1) / 2; k < e; ++k)
-                                        h[sl[k]] += sh[k];
-                                });
+            per_stencil(m_stencils[s],
+                        [&](int n, const auto& seeded, const double* sg, const double* sh) {
+                            for (int i = 0; i < n; ++i)
+                                g[m_full_to_free[seeded[i]]] += sg[i];
+                            for (int k = 0, e = n * (n + 1) / 2; k < e; ++k)
+                                h[sl[k]] += sh[k];
+                        });
         }
     };
     // Stencils split among the threads (in_chunks), each into its own buffers (kept between
@@ -1316,8 +1321,8 @@ void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hes
                       ht.begin() + static_cast<std::ptrdiff_t>(end), 0.0);
     });
     in_chunks(ns, chunks, [&](int t, std::size_t begin, std::size_t end) {
-        assemble(begin, end, t == 0 ? grad.data() : g[t - 1].data(),
-                 t == 0 ? hess.data() : h[t - 1].data());
+        assemble_range(begin, end, t == 0 ? grad.data() : g[t - 1].data(),
+                       t == 0 ? hess.data() : h[t - 1].data());
     });
     for (int t = 0; t + 1 < chunks; ++t)
         for (std::size_t i = 0; i < nf; ++i)
@@ -1329,6 +1334,28 @@ void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hes
     });
     for (std::size_t i = 0; i < nf; ++i)
         grad[i] -= m_load[m_free_index[i]];
+}
+
+void RodNetwork::derivatives(std::vector<double>& grad, std::vector<double>& hess) {
+    assemble(grad, hess, [&](const Stencil& st, const auto& sink) {
+        stencil_derivatives(st, m_q, &m_full_to_free, sink);
+    });
+}
+
+void RodNetwork::assembly_traffic(std::vector<double>& grad, std::vector<double>& hess) {
+    static const std::array<double, JET_MAX*(JET_MAX + 1) / 2> ones = [] {
+        std::array<double, JET_MAX*(JET_MAX + 1) / 2> a;
+        a.fill(1.0);
+        return a;
+    }();
+    assemble(grad, hess, [&](const Stencil& st, const auto& sink) {
+        std::array<int, JET_MAX> seeded{};
+        int n = 0;
+        for (int i = 0; i < st.ndof; ++i)
+            if (m_full_to_free[st.dof[i]] >= 0)
+                seeded[n++] = st.dof[i];
+        sink(n, seeded, ones.data(), ones.data());
+    });
 }
 
 } // namespace pdw::sim

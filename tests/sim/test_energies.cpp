@@ -8,6 +8,7 @@
 #include "sim/rod_math.hpp"
 #include "sim_fixtures.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -391,6 +392,49 @@ TEST(Energies, DerivativesAssembledByThreadsEqualTheSerialOnes) {
             const std::string what = std::string(name) + ", " + std::to_string(threads);
             expect_same_derivatives(gt, ht, g1, h1, 1e-13, what.c_str());
         }
+    }
+}
+
+// bench_sim's floor under the assembly: assembly_traffic adds 1 per stencil entry where
+// derivatives() sums it, so each CSC slot holds the number of stencils' free DoF pairs that land
+// on it, and each gradient entry the number of stencils that read its DoF (counted here from
+// local_hessians' stencils and the pattern), on one and two threads, with some DoFs held.
+TEST(Energies, AssemblyTrafficCountsTheStencilEntriesOfEverySlot) {
+    auto net = perturbed_example_model("squares-type3.json", 41);
+    std::vector<char> free = net->free_mask();
+    for (std::size_t i = 0; i < free.size(); i += 7)
+        free[i] = 0;
+    net->set_free(free);
+    std::vector<int> to_free(net->dof_count(), -1);
+    for (std::size_t i = 0; i < net->size(); ++i)
+        to_free[net->free_dof(i)] = static_cast<int>(i);
+    const SparsePattern& p = net->pattern();
+    auto slot = [&](int r, int c) {
+        if (r > c)
+            std::swap(r, c);
+        const auto begin = p.row.begin() + p.col_start[c], end = p.row.begin() + p.col_start[c + 1];
+        const auto it = std::lower_bound(begin, end, r);
+        EXPECT_TRUE(it != end && *it == r) << "no slot for (" << r << ", " << c << ")";
+        return static_cast<std::size_t>(it - p.row.begin());
+    };
+    std::vector<double> slots(p.row.size(), 0.0), reads(net->size(), 0.0);
+    ASSERT_TRUE(net->local_hessians(free, [&](int n, const int* dof, const auto*, const double*) {
+        for (int i = 0; i < n; ++i) {
+            reads[to_free[dof[i]]] += 1;
+            for (int j = 0; j <= i; ++j)
+                slots[slot(to_free[dof[i]], to_free[dof[j]])] += 1;
+        }
+    }));
+    double entries = 0;
+    for (double c : slots)
+        entries += c;
+    ASSERT_GT(entries, 1.5 * static_cast<double>(p.row.size())); // slots shared by stencils
+    for (int threads : {1, 2}) {
+        net->set_assembly_threads(threads);
+        std::vector<double> g, h;
+        net->assembly_traffic(g, h);
+        EXPECT_EQ(h, slots) << threads << " threads";
+        EXPECT_EQ(g, reads) << threads << " threads";
     }
 }
 
