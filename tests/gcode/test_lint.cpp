@@ -360,6 +360,48 @@ TEST(LintStats, ArcsAreFollowed) {
     EXPECT_EQ(count(cw, "E001"), 0u) << "clockwise it bulges towards X 230";
 }
 
+// Absolute extrusion (M82, as many slicers write) declares the mode: no E007. Its E values are
+// positions, so the filament is their advance, G92 E0 starting it again.
+TEST(LintRules, M82DeclaresAbsoluteExtrusion) {
+    std::string text = START;
+    ASSERT_EQ(text.rfind("M83\n", 0), 0u);
+    text.replace(0, 4, "M82\n");
+    text += "G92 E0\nG1 X10 Y10 F3000\nG1 X20 Y10 E0.4 F1200\nG1 X30 Y10 E0.8\nG92 E0\n"
+            "G1 X40 Y10 E0.4\n" +
+            END;
+    const LintReport r = lint_text(text);
+    EXPECT_EQ(count(r, "E007"), 0u);
+    EXPECT_EQ(r.errors, 0u);
+    EXPECT_NEAR(r.stats.filament_mm, 1.2, 1e-9);
+}
+
+// The radius form of an arc (R; negative: the longer way round) and arcs in relative
+// coordinates (G91) are followed as the centre form is.
+TEST(LintStats, RadiusFormAndRelativeArcsAreFollowed) {
+    // A counter-clockwise half circle from (40, 30) to (20, 30) about (30, 30): up to Y 40.
+    for (const std::string arc :
+         {"G3 X20 Y30 R10 E1.5 F3600\n", "G91\nG3 X-20 Y0 I-10 J0 E1.5 F3600\nG90\n",
+          "G91\nG3 X-20 Y0 R10 E1.5 F3600\nG90\n", "G2 X20 Y30 R-10 E1.5 F3600\n"}) {
+        const LintReport r = lint_text(framed("G1 X40 Y30 F3600\n" + arc));
+        EXPECT_EQ(r.errors, 0u) << arc;
+        const Box2& b = r.stats.extrusion_bbox;
+        const bool up = arc.find("G3") != std::string::npos;
+        EXPECT_NEAR(b.y_max, up ? 40 : 30, 0.01) << arc;
+        EXPECT_NEAR(b.y_min, up ? 30 : 20, 0.01) << arc;
+        EXPECT_NEAR(b.x_min, 20, 1e-6) << arc;
+        EXPECT_NEAR(b.x_max, 40, 1e-6) << arc;
+    }
+    // A quarter circle from (40, 30) to (30, 40): by R 10 the short way about (30, 30); by
+    // R -10 three quarters about (40, 40), out to X 50 and Y 50.
+    const LintReport s = lint_text(framed("G1 X40 Y30 F3600\nG3 X30 Y40 R10 E1 F3600\n"));
+    EXPECT_NEAR(s.stats.extrusion_bbox.x_max, 40, 1e-6);
+    EXPECT_NEAR(s.stats.extrusion_bbox.y_max, 40, 1e-6);
+    const LintReport l = lint_text(framed("G1 X40 Y30 F3600\nG3 X30 Y40 R-10 E3 F3600\n"));
+    EXPECT_NEAR(l.stats.extrusion_bbox.x_max, 50, 0.01);
+    EXPECT_NEAR(l.stats.extrusion_bbox.y_max, 50, 0.01);
+    EXPECT_NEAR(l.stats.extrusion_bbox.y_min, 30, 1e-6);
+}
+
 TEST(LintRobustness, JunkTruncatedAndHugeInputsGiveDiagnostics) {
     std::mt19937 rng(7);
     std::string junk(1 << 18, '\0');

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <gtest/gtest.h>
+#include <string>
+#include <utility>
 
 using namespace pdw;
 using namespace pdw::gcode;
@@ -89,6 +91,45 @@ TEST(Toolpath, DesignsLargerThanTheBedAreRejected) {
     e = error_of(
         R"("placement": {"center_mm": [3, 100]}, "patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 4}])");
     EXPECT_NE(e.find("does not fit"), std::string::npos) << e;
+}
+
+// The bed check includes half the strand's width on every side: strands whose centrelines stop
+// w / 4 inside an edge of the bed overhang it by w / 4 and are rejected; 3 w / 4 inside, they
+// fit. Each edge on its own (the design moved there by "placement").
+TEST(Toolpath, TheBedCheckIncludesHalfTheStrandWidthOnEverySide) {
+    const std::string grid =
+        R"("patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 10, "overhang_mm": 5}])";
+    const CompileResult r = compile_json(grid);
+    const Box2 b = r.graph.bounds();
+    const double hx = (b.x_max - b.x_min) / 2, hy = (b.y_max - b.y_min) / 2;
+    const double w = r.presets.process.strand_width_mm;
+    const presets::Range bx = r.presets.printer.bed_x, by = r.presets.printer.bed_y;
+    const double cx = (bx.min + bx.max) / 2, cy = (by.min + by.max) / 2;
+    for (double inside : {0.25 * w, 0.75 * w})
+        for (const auto& [x, y] :
+             {std::pair{bx.min + hx + inside, cy}, std::pair{bx.max - hx - inside, cy},
+              std::pair{cx, by.min + hy + inside}, std::pair{cx, by.max - hy - inside}}) {
+            const std::string e = error_of(R"("placement": {"center_mm": [)" + std::to_string(x) +
+                                           ", " + std::to_string(y) + "]}, " + grid);
+            if (inside > w / 2)
+                EXPECT_EQ(e, "(no error)") << "centre " << x << ", " << y;
+            else
+                EXPECT_NE(e.find("does not fit on the bed"), std::string::npos)
+                    << "centre " << x << ", " << y << ": " << e;
+        }
+}
+
+// A slider that ends closer to its crossing than the channel's search window along it reaches
+// (short anchors, 2 mm of overhang): the feet's clearance from the slider is measured up to its
+// end, and every crossing still gets its channel and lift, with G-code that passes the lint.
+TEST(Toolpath, SlidersEndingNearTheirCrossingsGetTheirChannels) {
+    const CompileResult r = compile_json(
+        R"("process": {"inherits": "pdw-paper", "name": "short anchors", "anchor_mm": 0.2},
+        "patterns": [{"type": "grid", "rows": 3, "columns": 3, "pitch_mm": 5, "overhang_mm": 2,
+        "connections": {"default": "sliding", "slider": "vertical"}}])");
+    EXPECT_EQ(r.toolpath.channels.size(), 9u);
+    EXPECT_EQ(r.toolpath.lifts.size(), 9u);
+    EXPECT_EQ(r.gcode.lint.errors, 0u);
 }
 
 TEST(Toolpath, CrossingsTooCloseForChannelsOrRampsAreRejected) {
