@@ -120,12 +120,33 @@ TEST(LintRules, E011_MalformedAndNonFiniteNumbers) {
     EXPECT_EQ(count(lint_text(framed("G1 Xnan\n")), "E011"), 1u);
     EXPECT_EQ(count(lint_text(framed("G1 X10 Finf\n")), "E011"), 1u);
     EXPECT_EQ(count(lint_text(framed("G1 X10 F0\n")), "E011"), 1u);
+    // A command letter without its number.
+    EXPECT_EQ(count(lint_text(framed("G X10\n")), "E011"), 1u);
+    EXPECT_EQ(count(lint_text(framed("M-3\n")), "E011"), 1u);
+}
+
+// Lower-case commands and words read as upper-case ones (the firmware's parser does).
+TEST(LintRules, LowerCaseGcodeReadsAsUpperCase) {
+    const LintReport upper = lint_text(framed("G1 X10 Y10 F3000\nG1 X20 Y12 E0.4 F1200\n"));
+    const LintReport lower = lint_text(framed("g1 x10 y10 f3000\ng1 x20 y12 e0.4 f1200\n"));
+    EXPECT_EQ(lower.errors, 0u);
+    EXPECT_EQ(lower.warnings, upper.warnings);
+    EXPECT_DOUBLE_EQ(lower.stats.filament_mm, upper.stats.filament_mm);
+    EXPECT_DOUBLE_EQ(lower.stats.extrusion_bbox.x_max, 20);
+    EXPECT_DOUBLE_EQ(lower.stats.extrusion_bbox.y_max, 12);
 }
 
 TEST(LintRules, E012_UnexpandedPlaceholders) {
     EXPECT_EQ(count(lint_text(framed("M104 S215 ; {comment} is fine\n")), "E012"), 0u);
     EXPECT_EQ(count(lint_text(framed("M104 S{temperature}\n")), "E012"), 1u);
     EXPECT_EQ(count(lint_text(framed("M104 S[first_layer_temperature]\n")), "E012"), 1u);
+    // The message quotes the word from its letter on.
+    const LintReport r = lint_text(framed("G1 X{print_min_x} F3000\n"));
+    ASSERT_EQ(count(r, "E012"), 1u);
+    bool quoted = false;
+    for (const auto& d : r.diagnostics)
+        quoted = quoted || d.message.find("\"X{print_min_x}") != std::string::npos;
+    EXPECT_TRUE(quoted);
 }
 
 TEST(LintRules, E013_UnknownCommands) {

@@ -2,10 +2,14 @@
 #include "gcode/compile.hpp"
 #include "job/job.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <gtest/gtest.h>
+#include <sstream>
 #include <string>
 #include <utility>
+#include <vector>
 
 using namespace pdw;
 using namespace pdw::gcode;
@@ -130,6 +134,86 @@ TEST(Toolpath, SlidersEndingNearTheirCrossingsGetTheirChannels) {
     EXPECT_EQ(r.toolpath.channels.size(), 9u);
     EXPECT_EQ(r.toolpath.lifts.size(), 9u);
     EXPECT_EQ(r.gcode.lint.errors, 0u);
+}
+
+// The mesh bed levelling area (M555 X Y W H on the MK4 and CORE One, as Prusa's profiles
+// compute it) starts at the print's left edge (bead included) or 32 mm from the bed's right
+// edge, is at least 32 mm wide, reaches 4 mm in front of the print and ends at its back edge.
+// The XL's print area (M555 too) is the print's extent with the bead.
+TEST(Toolpath, MeshBedLevellingAreaIsThePrintsAsPrusaComputesIt) {
+    auto m555 = [](const std::string& gcode) {
+        std::array<double, 4> v{NAN, NAN, NAN, NAN};
+        const auto at = gcode.find("\nM555 ");
+        if (at == std::string::npos)
+            return v;
+        std::istringstream line(gcode.substr(at + 6, gcode.find('\n', at + 1) - at - 6));
+        std::string word;
+        while (line >> word && word[0] != ';')
+            for (int k = 0; k < 4; ++k)
+                if (word[0] == "XYWH"[k])
+                    v[k] = std::stod(word.substr(1));
+        return v;
+    };
+    const std::string small =
+        R"("patterns": [{"type": "grid", "rows": 2, "columns": 2, "pitch_mm": 10, "overhang_mm": 5}])";
+    const std::string wide =
+        R"("patterns": [{"type": "grid", "rows": 2, "columns": 5, "pitch_mm": 10, "overhang_mm": 5}])";
+    for (const std::string printer : {"prusa-mk4", "prusa-coreone", "prusa-xl"})
+        for (const std::string placement : {"", "right", "wide"}) {
+            const bool xl = printer == "prusa-xl";
+            std::string body = "\"printer\": \"" + printer + "\", ";
+            if (placement == "right") { // the print's right edge 2 mm from the bed's
+                const CompileResult centred = compile_json(body + small);
+                const Box2 e = centred.toolpath.extrusion_bounds;
+                const double x = centred.presets.printer.bed_x.max - 2 - (e.x_max - e.x_min) / 2;
+                body += R"("placement": {"center_mm": [)" + std::to_string(x) + ", 100]}, ";
+            }
+            const CompileResult r = compile_json(body + (placement == "wide" ? wide : small));
+            const std::string what = printer + " " + placement;
+            const presets::Range bx = r.presets.printer.bed_x;
+            const double half = r.presets.process.strand_width_mm / 2;
+            const Box2 e = r.toolpath.extrusion_bounds;
+            const double x0 = e.x_min - half, x1 = e.x_max + half, y0 = e.y_min - half,
+                         y1 = e.y_max + half;
+            const auto [x, y, w, h] = m555(r.gcode.text);
+            constexpr double TOL = 1.5e-3; // three decimals
+            if (xl) {
+                EXPECT_NEAR(x, x0, TOL) << what;
+                EXPECT_NEAR(y, y0, TOL) << what;
+                EXPECT_NEAR(w, x1 - x0, TOL) << what;
+                EXPECT_NEAR(h, y1 - y0, TOL) << what;
+                continue;
+            }
+            ASSERT_EQ(placement == "wide", x1 - x0 > 32) << what;
+            EXPECT_NEAR(x, placement == "right" ? bx.max - 32 : x0, TOL) << what;
+            EXPECT_NEAR(w, placement == "wide" ? x1 - x0 : 32, TOL) << what;
+            EXPECT_NEAR(y, y0 - 4, TOL) << what;
+            EXPECT_NEAR(h, y1 - y0 + 4, TOL) << what;
+        }
+}
+
+// The end of a job lifts the nozzle 2 mm above the print's top before parking it higher (the
+// MK4's end G-code: "move print head up" twice), both within the printer's height.
+TEST(Toolpath, TheEndLiftsClearOfThePrintThenParks) {
+    const CompileResult r = compile_json(
+        R"("printer": "prusa-mk4", "patterns": [{"type": "grid", "rows": 2, "columns": 2,
+        "pitch_mm": 10, "overhang_mm": 5, "connections": {"default": "sliding"}}])");
+    const std::string& g = r.gcode.text;
+    std::vector<double> ups;
+    for (std::size_t at = g.find("; move print head up"); at != std::string::npos;
+         at = g.find("; move print head up", at + 1)) {
+        const std::size_t start = g.rfind('\n', at) + 1;
+        ASSERT_EQ(g.compare(start, 4, "G1 Z"), 0) << g.substr(start, at - start);
+        ups.push_back(std::stod(g.substr(start + 4)));
+    }
+    ASSERT_EQ(ups.size(), 2u);
+    const presets::Printer& pr = r.presets.printer;
+    EXPECT_GT(r.toolpath.max_z_mm, 1.0); // lifted sliders
+    constexpr double TOL = 0.05 + 1e-9;  // heights are written to 0.1 mm
+    EXPECT_NEAR(ups[0], std::min(pr.max_height_mm, r.toolpath.max_z_mm + 2), TOL);
+    EXPECT_NEAR(ups[1], std::min(pr.max_height_mm, r.toolpath.max_z_mm + pr.park_clearance_mm),
+                TOL);
+    EXPECT_LT(ups[0], ups[1]);
 }
 
 TEST(Toolpath, CrossingsTooCloseForChannelsOrRampsAreRejected) {
