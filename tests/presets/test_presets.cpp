@@ -2,6 +2,7 @@
 #include "core/error.hpp"
 #include "presets/presets.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <gtest/gtest.h>
 
@@ -238,6 +239,37 @@ TEST(PrusaIni, ABundleSectionIsChosenByNameWithItsInheritance) {
         error_of([&] { PresetLibrary::printer_by_name_or_file(path + "#Nope"); });
     EXPECT_NE(e2.find("inherits \"Nope\", which this file does not define"), std::string::npos)
         << e2;
+}
+
+// "inherits = A; B; C" (PrusaSlicer's bundles): the parents in order, a later one's keys over an
+// earlier one's, the profile's own over all of them.
+TEST(PrusaIni, SeveralParentsApplyInOrder) {
+    std::string text = MY_PRINTER_INI;
+    text.replace(text.find("bed_shape"), 0, "[printer:*common*]\n");
+    text += "\n[printer:*tall*]\nmax_print_height = 300\nnozzle_diameter = 0.8\n"
+            "\n[printer:*taller*]\nmax_print_height = 320\n"
+            "\n[printer:Mine]\ninherits = *common*; *tall*;*taller*\nnozzle_diameter = 0.6\n";
+    Printer p = PresetLibrary::printer_by_name_or_file(write_ini("parents.ini", text));
+    EXPECT_EQ(p.name, "Mine");
+    EXPECT_DOUBLE_EQ(p.max_height_mm, 320);      // *taller* over *tall* over *common*'s 250
+    EXPECT_DOUBLE_EQ(p.nozzle_diameter_mm, 0.6); // its own over *tall*'s
+    EXPECT_DOUBLE_EQ(p.bed_x.max, 220);          // *common*'s alone
+}
+
+// In the G-code values, a '[' that no ']' closes is text (an M117 message), while a '{' that no
+// '}' closes is an error naming the line.
+TEST(PrusaIni, UnclosedBracketsInGcode) {
+    std::string text = MY_PRINTER_INI;
+    text.replace(text.find("G28\\n"), 5, "M117 [homing\\nG28\\n");
+    Printer p = PresetLibrary::printer_by_name_or_file(write_ini("bracket.ini", text));
+    EXPECT_NE(std::find(p.start_gcode.begin(), p.start_gcode.end(), "M117 [homing"),
+              p.start_gcode.end());
+    text.replace(text.find("M117 [homing"), 12, "M117 {homing");
+    const std::string path = write_ini("brace.ini", text);
+    const std::string e = error_of([&] { PresetLibrary::printer_by_name_or_file(path); });
+    EXPECT_NE(e.find("brace.ini:start_gcode line 9: an unterminated { in: M117 {homing"),
+              std::string::npos)
+        << e;
 }
 
 TEST(PrusaIni, WhatCannotBeImportedIsAClearError) {
