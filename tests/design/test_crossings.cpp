@@ -103,6 +103,15 @@ TEST(Crossings, CrossingThroughAPolylineVertexIsFoundOnce) {
         {"type": "curve", "id": "v", "interpolation": "polyline", "points": [[-5, -5], [0, 0], [5, -5]]},
         {"type": "curve", "id": "l", "interpolation": "polyline", "points": [[-8, 0], [8, 0]]}])");
     EXPECT_NE(e.find("touch without crossing"), std::string::npos) << e;
+    // Upside down (the neighbours' angles wrap past the first one's): the same verdicts.
+    g = build(R"([
+        {"type": "curve", "id": "v", "interpolation": "polyline", "points": [[-5, 5], [0, 0], [5, 5]]},
+        {"type": "curve", "id": "l", "interpolation": "polyline", "points": [[0, -8], [0, 8]]}])");
+    EXPECT_EQ(g.crossings.size(), 1u);
+    e = error_of(R"([
+        {"type": "curve", "id": "v", "interpolation": "polyline", "points": [[-5, 5], [0, 0], [5, 5]]},
+        {"type": "curve", "id": "l", "interpolation": "polyline", "points": [[-8, 0], [8, 0]]}])");
+    EXPECT_NE(e.find("touch without crossing"), std::string::npos) << e;
 }
 
 TEST(Crossings, ThreeStrandsThroughOnePointAreRejected) {
@@ -112,6 +121,15 @@ TEST(Crossings, ThreeStrandsThroughOnePointAreRejected) {
         {"type": "curve", "id": "c", "interpolation": "polyline", "points": [[-5, -5], [5, 5]]}])");
     EXPECT_NE(e.find("more than two strands (a, b, c)"), std::string::npos) << e;
     EXPECT_NE(e.find("(0, 0)"), std::string::npos) << e;
+    // The same beside two ordinary crossings elsewhere.
+    e = error_of(R"([
+        {"type": "curve", "id": "p", "interpolation": "polyline", "points": [[-30, -20], [-10, -20]]},
+        {"type": "curve", "id": "q", "interpolation": "polyline", "points": [[-20, -30], [-20, -10]]},
+        {"type": "curve", "id": "r", "interpolation": "polyline", "points": [[-25, -25], [-15, -12]]},
+        {"type": "curve", "id": "a", "interpolation": "polyline", "points": [[-5, 0], [5, 0]]},
+        {"type": "curve", "id": "b", "interpolation": "polyline", "points": [[0, -5], [0, 5]]},
+        {"type": "curve", "id": "c", "interpolation": "polyline", "points": [[-5, -5], [5, 5]]}])");
+    EXPECT_NE(e.find("more than two strands (a, b, c)"), std::string::npos) << e;
 }
 
 TEST(Crossings, OverlapAndTouchingContactAreRejected) {
