@@ -66,6 +66,16 @@ TEST(Connections, OverridesByIdAndPositionWin) {
     EXPECT_EQ(g.crossings[1].type, ConnectionType::Sliding);
     EXPECT_EQ(slider_id(g, at(g, 0, 0)), "g.row2");
     EXPECT_EQ(slider_id(g, at(g, 4, 4)), "g.col3");
+    // A position away from the origin picks the crossing nearest to it, and only that one.
+    g = build(R"("connections": {"default": "fused"},
+        "patterns": [{"type": "grid", "id": "g", "rows": 3, "columns": 3, "pitch_mm": 4}],
+        "overrides": [{"at_mm": [4.3, -3.8], "type": "sliding", "slider": "g.row1"}])");
+    for (const auto& c : g.crossings)
+        EXPECT_EQ(c.type, std::abs(c.pos.x - 4) < 1e-9 && std::abs(c.pos.y + 4) < 1e-9
+                              ? ConnectionType::Sliding
+                              : ConnectionType::Fused)
+            << c.pos.x << ", " << c.pos.y;
+    EXPECT_EQ(slider_id(g, at(g, 4, -4)), "g.row1");
 }
 
 TEST(Connections, BadOverridesAreReportedWithTheirPath) {
@@ -101,6 +111,16 @@ TEST(Connections, ActuationCurveSlidesItselfAndIsFusedAtItsTip) {
     EXPECT_EQ(g.crossings[1].type, ConnectionType::Sliding);
     EXPECT_EQ(g.crossings[2].type, ConnectionType::Fused); // the tip: farthest along the curve
     EXPECT_EQ(g.strands.back().role, StrandRole::Actuation);
+    // Listed first, across bars so long that their arc lengths at the crossings exceed the
+    // curve's: the tip is still the crossing farthest along the curve.
+    g = build(R"("connections": {"default": "fused"}, "patterns": [
+        {"type": "curve", "id": "act", "role": "actuation", "interpolation": "polyline",
+         "points": [[1, -9], [1, 9]], "connections": {"default": "sliding", "tip": "fused"}},
+        {"type": "grid", "id": "bars", "rows": 3, "columns": 0, "pitch_mm": [4, 5], "overhang_mm": 40}])");
+    ASSERT_EQ(g.crossings.size(), 3u);
+    EXPECT_EQ(g.crossings[0].type, ConnectionType::Sliding);
+    EXPECT_EQ(g.crossings[1].type, ConnectionType::Sliding);
+    EXPECT_EQ(g.crossings[2].type, ConnectionType::Fused);
 }
 
 TEST(Connections, SquaresCellLocalIndicesFollowCornersAndEdges) {
