@@ -154,6 +154,31 @@ TEST(DesignJson, CurvesNeedEnoughDistinctPoints) {
         std::string::npos);
 }
 
+// Pattern ids: letters, digits, '_' and '-' (strands are named "<id>.row1" and so on, so no
+// '.'); each id once, whichever two patterns repeat it.
+TEST(DesignJson, PatternIdsAreWordsAndUnique) {
+    auto with_ids = [](const std::string& a, const std::string& b, const std::string& c) {
+        auto grid = [](const std::string& id, int at) {
+            return R"({"type": "grid", "id": ")" + id + R"(", "rows": 1, "columns": 1,
+                "pitch_mm": 4, "offset_mm": [)" +
+                   std::to_string(at) + ", 0]}";
+        };
+        return R"({"pdwcam": 1, "patterns": [)" + grid(a, 0) + ", " + grid(b, 20) + ", " +
+               grid(c, 40) + "]}";
+    };
+    EXPECT_EQ(error_of(with_ids("left_bar-2", "B", "c3")), "(no error)");
+    for (const char* bad : {"a.b", "a b", "a/b"}) {
+        const std::string e = error_of(with_ids("a", bad, "c"));
+        EXPECT_NE(e.find("/patterns/1/id"), std::string::npos) << bad << ": " << e;
+        EXPECT_NE(e.find("may contain only letters, digits, '_' and '-'"), std::string::npos)
+            << bad << ": " << e;
+    }
+    const std::string e = error_of(with_ids("a", "b", "b"));
+    EXPECT_NE(e.find("/patterns/2/id: duplicate pattern id \"b\" (also /patterns/1)"),
+              std::string::npos)
+        << e;
+}
+
 TEST(DesignJson, SimulationBlock) {
     auto with = [](const std::string& sim) {
         return std::string(R"({"pdwcam": 1, "patterns": [{"type": "grid", "rows": 3, "columns": 4,
@@ -175,6 +200,21 @@ TEST(DesignJson, SimulationBlock) {
     ASSERT_EQ(s.fix.size(), 1u);
     EXPECT_FALSE(s.fix[0].rotations);
     EXPECT_EQ(s.fix[0].where.strands, std::vector<std::string>{"grid1"});
+    // Every strand a selector lists is kept, in order.
+    const Design two = parse_design(
+        with(R"({"fix": [{"at_mm": [0, 0], "strands": ["grid1.row1", "grid1.col2", "grid1"]}]})"),
+        "d.json");
+    EXPECT_EQ(two.simulation->fix[0].where.strands,
+              (std::vector<std::string>{"grid1.row1", "grid1.col2", "grid1"}));
+    // And every entry of each list.
+    const Design many = parse_design(with(R"({"fix": [{"at_mm": [0, 0]}, {"at_mm": [4, 0]}],
+        "displace": [{"at_mm": [0, 4], "by_mm": [1, 0]}, {"at_mm": [4, 4], "by_mm": [0, 1]},
+                     {"at_mm": [8, 4], "by_mm": [1, 1]}]})"),
+                                     "d.json");
+    ASSERT_EQ(many.simulation->fix.size(), 2u);
+    EXPECT_DOUBLE_EQ(many.simulation->fix[1].where.at_mm->x, 4);
+    ASSERT_EQ(many.simulation->displace.size(), 3u);
+    EXPECT_DOUBLE_EQ(many.simulation->displace[2].by_mm.y, 1);
     EXPECT_DOUBLE_EQ(s.fix[0].where.region->y_max, 2);
     EXPECT_DOUBLE_EQ(s.displace[0].by_mm.y, 2);
     EXPECT_DOUBLE_EQ(s.displace[0].by_mm.z, 0);
