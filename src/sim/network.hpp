@@ -127,8 +127,7 @@ class RodNetwork final : public Objective {
     /// Benchmarks: derivatives()'s memory traffic without its arithmetic, on the same threads
     /// and buffers: every stencil adds 1 at its free DoFs' gradient entries and at its Hessian
     /// slots (so hess[k] counts the stencil entries summed into slot k; grad less the load, as in
-    /// derivatives()). Its time is the floor
-    /// of an assembly into this storage.
+    /// derivatives()). Its time is the floor of an assembly into this storage.
     void assembly_traffic(std::vector<double>& grad, std::vector<double>& hess);
     /// Assembly threads (ModelOptions::threads: 0 up to 4, as the machine has cores).
     void set_assembly_threads(int threads) { m_options.threads = threads; }
@@ -193,6 +192,8 @@ class RodNetwork final : public Objective {
     /// Evaluates a stencil's rest quantities once (nothing slides in it) and marks it cached.
     void cache_rest_state(Stencil& st) const;
     bool planar_state(const std::vector<double>& q) const;
+    static int seed_dofs(const Stencil& st, const std::vector<int>* to_free,
+                         std::array<int, 20>& local, std::array<int, 20>& seeded);
     template <class Sink>
     void stencil_derivatives(const Stencil& st, const std::vector<double>& q,
                              const std::vector<int>* to_free, Sink&& sink) const;

@@ -1134,19 +1134,27 @@ bool RodNetwork::closed_form_derivatives(const Stencil& st, const Vars<double>& 
     return true;
 }
 
+// The stencil's free DoFs (all where to_free is null) in its order: local[i], DoF i's index
+// among them or -1; seeded, their DoFs. Returns how many.
+int RodNetwork::seed_dofs(const Stencil& st, const std::vector<int>* to_free,
+                          std::array<int, JET_MAX>& local, std::array<int, JET_MAX>& seeded) {
+    int nseed = 0;
+    for (int i = 0; i < st.ndof; ++i) {
+        const bool is_free = !to_free || (*to_free)[st.dof[i]] >= 0;
+        local[i] = is_free ? nseed : -1;
+        if (is_free)
+            seeded[nseed++] = st.dof[i];
+    }
+    return nseed;
+}
+
 // Evaluates one stencil's gradient and Hessian in its free DoFs (all DoFs when to_free is
 // null) with the smallest jet that holds them; sink(n, dofs, grad, lower-triangle Hessian).
 template <class Sink>
 void RodNetwork::stencil_derivatives(const Stencil& st, const std::vector<double>& q,
                                      const std::vector<int>* to_free, Sink&& sink) const {
     std::array<int, JET_MAX> local{}, seeded{};
-    int nseed = 0;
-    for (int i = 0; i < st.ndof; ++i) {
-        bool is_free = !to_free || (*to_free)[st.dof[i]] >= 0;
-        local[i] = is_free ? nseed : -1;
-        if (is_free)
-            seeded[nseed++] = st.dof[i];
-    }
+    const int nseed = seed_dofs(st, to_free, local, seeded);
     if (m_reference_derivatives) {
         if (nseed <= 4)
             stencil_derivatives_n<4>(st, q, local, nseed, seeded, sink);
@@ -1349,12 +1357,8 @@ void RodNetwork::assembly_traffic(std::vector<double>& grad, std::vector<double>
         return a;
     }();
     assemble(grad, hess, [&](const Stencil& st, const auto& sink) {
-        std::array<int, JET_MAX> seeded{};
-        int n = 0;
-        for (int i = 0; i < st.ndof; ++i)
-            if (m_full_to_free[st.dof[i]] >= 0)
-                seeded[n++] = st.dof[i];
-        sink(n, seeded, ones.data(), ones.data());
+        std::array<int, JET_MAX> local{}, seeded{};
+        sink(seed_dofs(st, &m_full_to_free, local, seeded), seeded, ones.data(), ones.data());
     });
 }
 
