@@ -539,18 +539,23 @@ const SparsePattern& RodNetwork::pattern() const {
 void RodNetwork::build_pattern() const {
     m_pattern_dirty = false;
     std::size_t n = m_free_index.size();
+    // A stencil's free DoFs (seed_dofs, the assembly's) as free indices into fr; how many.
+    auto free_indices = [&](const Stencil& st, int* fr) {
+        std::array<int, JET_MAX> local{}, seeded{};
+        const int nf = seed_dofs(st, &m_full_to_free, local, seeded);
+        for (int i = 0; i < nf; ++i)
+            fr[i] = m_full_to_free[seeded[i]];
+        return nf;
+    };
     std::vector<std::vector<int>> cols(n);
-    for (const auto& st : m_stencils)
-        for (int a = 0; a < st.ndof; ++a) {
-            int fa = m_full_to_free[st.dof[a]];
-            if (fa < 0)
-                continue;
-            for (int b = 0; b < st.ndof; ++b) {
-                int fb = m_full_to_free[st.dof[b]];
-                if (fb >= 0 && fb <= fa)
-                    cols[fa].push_back(fb);
-            }
-        }
+    for (const auto& st : m_stencils) {
+        int fr[JET_MAX];
+        const int nf = free_indices(st, fr);
+        for (int a = 0; a < nf; ++a)
+            for (int b = 0; b < nf; ++b)
+                if (fr[b] <= fr[a])
+                    cols[fr[a]].push_back(fr[b]);
+    }
     m_pattern.n = n;
     m_pattern.col_start.assign(n + 1, 0);
     m_pattern.row.clear();
@@ -570,21 +575,16 @@ void RodNetwork::build_pattern() const {
     auto& sl = m_slots.slots;
     auto& start = m_slots.slot_start;
     start.assign(m_stencils.size() + 1, 0);
+    int fr[JET_MAX];
     for (std::size_t s = 0; s < m_stencils.size(); ++s) { // the sizes first: no spare capacity
-        std::size_t nf = 0;
-        for (int a = 0; a < m_stencils[s].ndof; ++a)
-            nf += m_full_to_free[m_stencils[s].dof[a]] >= 0;
+        const auto nf = static_cast<std::size_t>(free_indices(m_stencils[s], fr));
         start[s + 1] = start[s] + nf * (nf + 1) / 2;
     }
     sl.clear();
     sl.shrink_to_fit();
     sl.reserve(start.back());
-    for (std::size_t s = 0; s < m_stencils.size(); ++s) {
-        const auto& st = m_stencils[s];
-        int fr[JET_MAX], nf = 0;
-        for (int a = 0; a < st.ndof; ++a)
-            if (m_full_to_free[st.dof[a]] >= 0)
-                fr[nf++] = m_full_to_free[st.dof[a]];
+    for (const auto& st : m_stencils) {
+        const int nf = free_indices(st, fr);
         for (int i = 0; i < nf; ++i)
             for (int j = 0; j <= i; ++j)
                 sl.push_back(slot(std::min(fr[i], fr[j]), std::max(fr[i], fr[j])));
